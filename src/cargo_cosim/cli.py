@@ -1,0 +1,77 @@
+"""Command-line entry points: ``cargo-cosim <subcommand>`` and ``run_ssp``.
+
+Each subcommand lives in ``cargo_cosim.commands.<name>`` as ``add_arguments(parser)`` and ``run(args) -> int``,
+imported only when used so that ``cargo-cosim paper-check`` does not pay for FMPy or matplotlib. This module turns
+errors into one line on stderr and an exit code: 0 success, 1 the simulation (or a check) failed, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import Callable, Optional, Sequence
+
+from .errors import ParameterError, SimulationError, UserInputError
+
+# subcommand -> (module under cargo_cosim.commands, one-line help)
+SUBCOMMANDS = {
+    "paper-check": ("paper_check", "print every number of the paper that the models compute, ours beside it"),
+    "build": ("build", "build the FMUs into fmus/build and pack ssp/build/system.ssp"),
+    "run": ("run_ssp", "run an SSP system (same as the run_ssp command)"),
+    "verify": ("verify", "run the cross-tool verification and write a report"),
+    "envelope": ("envelope", "sweep speeds x road classes on Dask and map the safe-speed envelope"),
+}
+
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_BAD_INPUT = 2
+
+
+def _load(module_name: str):
+    return importlib.import_module(f"cargo_cosim.commands.{module_name}")
+
+
+def _guarded(func: Callable[[], int], prog: str) -> int:
+    """Run ``func``; map our errors to a one-line message and an exit code (no traceback for user mistakes)."""
+    try:
+        return int(func())
+    except (UserInputError, ParameterError) as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except SimulationError as exc:
+        print(f"{prog}: simulation failed: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """``cargo-cosim``: dispatch to a subcommand."""
+    parser = argparse.ArgumentParser(prog="cargo-cosim", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    argv = list(sys.argv[1:] if argv is None else argv)
+    # Only the chosen subcommand's module is imported: build the parser for it alone.
+    chosen = next((a for a in argv if not a.startswith("-")), None)
+    for name, (module_name, help_text) in SUBCOMMANDS.items():
+        p = sub.add_parser(name, help=help_text)
+        if name == chosen:
+            _load(module_name).add_arguments(p)
+    args = parser.parse_args(argv)
+    module = _load(SUBCOMMANDS[args.command][0])
+    return _guarded(lambda: module.run(args), f"cargo-cosim {args.command}")
+
+
+def run_ssp_main(argv: Optional[Sequence[str]] = None) -> int:
+    """``run_ssp PATH ...``: run an SSP system."""
+    module = _load("run_ssp")
+    parser = argparse.ArgumentParser(prog="run_ssp", description="Run an SSP system of FMI 2.0 co-simulation FMUs.")
+    module.add_arguments(parser)
+    args = parser.parse_args(argv)
+    return _guarded(lambda: module.run(args), "run_ssp")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
