@@ -1,0 +1,225 @@
+"""The paper's filtered-white-noise road: a seeded Ornstein-Uhlenbeck process on its own time grid.
+
+Model (time domain, vehicle at constant speed v):
+
+    dz/dt = -a z + 2 pi n0 sqrt(Gd(n0) v) w(t),   a = 2 pi n00 v   (1/s),
+
+with w(t) white noise of unit one-sided PSD and the lower cut-off n00 = 0.011 cycles/m. Its stationary spatial PSD
+is ``Gd(n) = Gd(n0) n0^2 / (n^2 + n00^2)`` (m^3): the ISO 8608 ``Gd(n0) (n/n0)^-2`` above ~ 10 n00, flattened
+below n00 so that the variance stays finite, ``sigma^2 = pi n0^2 Gd(n0) / (2 n00)`` (class E: sigma = 76.5 mm).
+
+Discretisation: the exact update of the process over one internal step dt (no Euler error, any dt),
+
+    z_(j+1) = e^(-a dt) z_j + sigma sqrt(1 - e^(-2 a dt)) xi_j,   xi_j ~ N(0, 1) iid,
+
+on the grid ``t_j = j dt_internal_s`` that is fixed by the road, not by the caller, and one ``xi`` drawn per grid
+step from ``numpy.random.default_rng(seed)``: the grid values depend only on the seed, never on how often or at
+which times the road is queried. Between grid points the road is linear: ``value_at(t)`` returns the interpolated
+elevation and the slope of the current segment, so dz/dt is consistent with z.
+"""
+
+from __future__ import annotations
+
+import copy
+import enum
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy import signal
+
+from .errors import ParameterError, require_positive
+from .road_harmonic import require_seed
+from .road_spectrum import Iso8608Spectrum
+
+DEFAULT_N00_CYCLES_PER_M = 0.011
+DEFAULT_DT_INTERNAL_S = 1e-3
+_GRID_SNAP = 1e-9  # |t/dt - j| below this (in grid steps) counts as the grid point j itself
+
+
+class InitialElevation(enum.Enum):
+    """Start of the noise road: ZERO (z_0 = 0 m, the default: a vehicle at rest on z = 0 sees no step) or
+    STATIONARY (z_0 ~ N(0, sigma^2), the stationary distribution: no start-up transient of length 1/a)."""
+
+    ZERO = "zero"
+    STATIONARY = "stationary"
+
+
+@dataclass(frozen=True)
+class FilteredWhiteNoiseState:
+    """Everything that determines the continuation of a :class:`FilteredWhiteNoiseRoad` (picklable).
+
+    ``grid_index`` j of the current segment [t_j, t_(j+1)], its end values ``z_m`` = z_j and ``z_next_m`` = z_(j+1)
+    (m), ``rng_state`` the bit generator's state after drawing xi_j, ``last_time_s`` the latest time queried, and
+    ``road_key`` the parameters of the road it belongs to (checked on :meth:`FilteredWhiteNoiseRoad.set_state`).
+    """
+
+    grid_index: int
+    z_m: float
+    z_next_m: float
+    rng_state: dict[str, Any]
+    last_time_s: float
+    road_key: tuple
+
+
+class FilteredWhiteNoiseRoad:
+    """Filtered-white-noise road elevation at speed v; stateful, on its internal time grid (see module docstring).
+
+    Args:
+        spectrum: ISO 8608 spectrum (Gd(n0), n0); the process' PSD is ``Gd(n0) n0^2 / (n^2 + n00^2)``; the
+            spectrum's waviness is not used (the filter's roll-off is n^-2 by construction).
+        speed_m_per_s: vehicle speed v (m/s), > 0 (the paper: 60 km/h = 16.67 m/s).
+        n00_cycles_per_m: lower cut-off n00 (cycles/m), > 0; the paper: 0.011.
+        seed: seed (int >= 0) of ``numpy.random.default_rng``.
+        dt_internal_s: internal grid step (s), > 0. The grid resolves spatial frequencies up to
+            ``1 / (2 v dt)`` cycles/m (500 Hz, 30 cycles/m at 60 km/h for the default 1 ms).
+        initial: :class:`InitialElevation` of z_0 (default ZERO).
+    """
+
+    def __init__(
+        self,
+        spectrum: Iso8608Spectrum,
+        speed_m_per_s: float,
+        n00_cycles_per_m: float = DEFAULT_N00_CYCLES_PER_M,
+        seed: int = 0,
+        dt_internal_s: float = DEFAULT_DT_INTERNAL_S,
+        initial: InitialElevation = InitialElevation.ZERO,
+    ) -> None:
+        if not isinstance(spectrum, Iso8608Spectrum):
+            raise ParameterError("spectrum", spectrum, "an Iso8608Spectrum")
+        if not isinstance(initial, InitialElevation):
+            raise ParameterError("initial", initial, f"one of {[i.name for i in InitialElevation]}")
+        self.spectrum = spectrum
+        self.speed_m_per_s = require_positive("speed_m_per_s", speed_m_per_s, "m/s")
+        self.n00_cycles_per_m = require_positive("n00_cycles_per_m", n00_cycles_per_m, "cycles/m")
+        self.seed = require_seed(seed)
+        self.dt_internal_s = require_positive("dt_internal_s", dt_internal_s, "s")
+        self.initial = initial
+        n0, gd = spectrum.n0_cycles_per_m, spectrum.gd_n0_m3
+        self.a_per_s = 2.0 * math.pi * self.n00_cycles_per_m * self.speed_m_per_s
+        self.sigma_m = math.sqrt(math.pi * n0**2 * gd / (2.0 * self.n00_cycles_per_m))
+        self._alpha = math.exp(-self.a_per_s * self.dt_internal_s)
+        # sqrt(1 - e^(-2 a dt)) via expm1 keeps its accuracy when a dt << 1
+        self._beta_m = self.sigma_m * math.sqrt(-math.expm1(-2.0 * self.a_per_s * self.dt_internal_s))
+        self.reset()
+
+    # --- spectrum of the process ---------------------------------------------------------------------------------
+    def psd_m3(self, n_cycles_per_m: float | np.ndarray) -> float | np.ndarray:
+        """Stationary one-sided spatial PSD ``Gd(n0) n0^2 / (n^2 + n00^2)`` (m^3) of the continuous process."""
+        n = np.asarray(n_cycles_per_m, dtype=float)
+        g = self.spectrum.gd_n0_m3 * self.spectrum.n0_cycles_per_m**2 / (n**2 + self.n00_cycles_per_m**2)
+        return float(g) if g.ndim == 0 else g
+
+    @property
+    def dx_internal_m(self) -> float:
+        """Distance between internal grid points, ``v dt_internal`` (m)."""
+        return self.speed_m_per_s * self.dt_internal_s
+
+    # --- stepping ------------------------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to t = 0 with a fresh generator from the seed (the road is then replayed identically)."""
+        self._rng = np.random.default_rng(self.seed)
+        z0 = self.sigma_m * float(self._rng.standard_normal()) if self.initial is InitialElevation.STATIONARY else 0.0
+        self._j = 0
+        self._z = z0
+        self._z_next = float(self._advance(z0, 1)[-1])
+        self._last_t = 0.0
+
+    def value_at(self, t_s: float) -> tuple[float, float]:
+        """``(z_m, dz_m_per_s)`` at time ``t_s`` (s), which must be >= 0 and >= the previous query.
+
+        ``z`` is linear between grid points; ``dz`` is the slope ``(z_(j+1) - z_j) / dt`` of the segment
+        [t_j, t_(j+1)) that contains t (a time within 1e-9 grid steps of t_j counts as t_j).
+        """
+        t = float(t_s)
+        if not (t >= 0.0 and math.isfinite(t)):
+            raise ParameterError("t_s", t_s, ">= 0 and finite", "s")
+        if t < self._last_t:
+            previous = f">= the previous query time {self._last_t!r} (time must not decrease)"
+            raise ParameterError("t_s", t_s, previous, "s")
+        q = t / self.dt_internal_s
+        j = round(q)
+        if abs(q - j) <= _GRID_SNAP:
+            frac = 0.0  # on a grid point (up to rounding of t): exactly the grid value z_j
+        else:
+            j = math.floor(q)
+            frac = q - j
+        if j < self._j:  # a hair before t_j of the segment that an earlier query entered by snapping
+            j, frac = self._j, 0.0
+        if j > self._j:
+            self._move_to(j)
+        self._last_t = t
+        slope = (self._z_next - self._z) / self.dt_internal_s
+        z = self._z if frac == 0.0 else self._z + (self._z_next - self._z) * frac
+        return z, slope
+
+    def _move_to(self, j: int) -> None:
+        """Advance the current segment to [t_j, t_(j+1)], drawing one normal per grid step."""
+        steps = j - self._j
+        if steps == 1:
+            self._z, self._z_next = self._z_next, float(self._advance(self._z_next, 1)[-1])
+        else:
+            values = self._advance(self._z_next, steps)  # z_(old j+2) .. z_(j+1)
+            self._z, self._z_next = (float(values[-2]), float(values[-1]))
+        self._j = j
+
+    def _advance(self, z_start_m: float, steps: int) -> np.ndarray:
+        """The next ``steps`` grid values after ``z_start_m`` by the exact update (consumes ``steps`` normals).
+
+        ``lfilter([beta], [1, -alpha])`` computes ``y_i = alpha y_(i-1) + beta xi_i`` element by element in the
+        same arithmetic for any chunking, so the grid values do not depend on how the stepping is split up.
+        """
+        xi = self._rng.standard_normal(steps)
+        y, _ = signal.lfilter([self._beta_m], [1.0, -self._alpha], xi, zi=[self._alpha * z_start_m])
+        return y
+
+    # --- FMU get/set state ---------------------------------------------------------------------------------------
+    def _key(self) -> tuple:
+        return (
+            self.spectrum.gd_n0_m3, self.spectrum.n0_cycles_per_m, self.speed_m_per_s, self.n00_cycles_per_m,
+            self.seed, self.dt_internal_s, self.initial.value,
+        )
+
+    def get_state(self) -> FilteredWhiteNoiseState:
+        """A snapshot (independent of later stepping) from which :meth:`set_state` continues bit for bit."""
+        return FilteredWhiteNoiseState(
+            grid_index=self._j, z_m=self._z, z_next_m=float(self._z_next),
+            rng_state=copy.deepcopy(self._rng.bit_generator.state), last_time_s=self._last_t, road_key=self._key(),
+        )
+
+    def set_state(self, state: FilteredWhiteNoiseState) -> None:
+        """Restore a snapshot taken by :meth:`get_state` of a road with the same parameters."""
+        if not isinstance(state, FilteredWhiteNoiseState):
+            raise ParameterError("state", type(state).__name__, "a FilteredWhiteNoiseState from get_state()")
+        if state.road_key != self._key():
+            raise ParameterError(
+                "state.road_key", state.road_key, f"the parameters of this road {self._key()} (a state of another road)"
+            )
+        self._rng = np.random.default_rng(self.seed)
+        self._rng.bit_generator.state = copy.deepcopy(state.rng_state)
+        self._j, self._z, self._z_next = state.grid_index, state.z_m, state.z_next_m
+        self._last_t = state.last_time_s
+
+    # --- whole record --------------------------------------------------------------------------------------------
+    def sample_profile(self, duration_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """Grid times ``t_j = j dt`` (s) for 0 <= t_j <= duration_s and the elevations z_j (m) there.
+
+        Pure: replays the road from t = 0 with the seed (this object's state is untouched); the values are those
+        that :meth:`value_at` returns at the grid points. The distance of sample j is ``x_j = v t_j``.
+        """
+        duration = float(duration_s)
+        if not (duration >= 0.0 and math.isfinite(duration)):
+            raise ParameterError("duration_s", duration_s, ">= 0 and finite", "s")
+        q = duration / self.dt_internal_s
+        last = round(q) if abs(q - round(q)) <= _GRID_SNAP else math.floor(q)
+        replay = FilteredWhiteNoiseRoad(
+            self.spectrum, self.speed_m_per_s, self.n00_cycles_per_m, self.seed, self.dt_internal_s, self.initial
+        )
+        z = np.empty(last + 1)
+        z[0] = replay._z
+        if last >= 1:
+            z[1] = replay._z_next
+        if last >= 2:
+            z[2:] = replay._advance(replay._z_next, last - 1)
+        return np.arange(last + 1) * self.dt_internal_s, z
