@@ -80,9 +80,8 @@ class DegenerateRopeError(ParameterError):
     """A pose puts a cargo securing point on its deck anchor (rope length ~ 0, direction undefined)."""
 
     def __init__(self, rope_index: int, length_m: float, pose: tuple[float, ...]) -> None:
-        pose_text = ", ".join(
-            f"{name}={value:.6g}" for name, value in zip(("x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad"), pose)
-        )
+        names = ("x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad")
+        pose_text = ", ".join(f"{name}={value:.6g}" for name, value in zip(names, pose))
         self.rope_index = rope_index
         self.pose = pose
         super().__init__(
@@ -210,7 +209,7 @@ def homogeneous_transform(
 
 
 def pose_from_transform(transform: np.ndarray) -> tuple[float, float, float, float, float, float]:
-    """Inverse of :func:`homogeneous_transform`: (x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad), pitch in [-pi/2, pi/2]."""
+    """Inverse of :func:`homogeneous_transform`: (x_m, y_m, z_m, roll_rad, pitch_rad, yaw_rad), |pitch| <= pi/2."""
     t = np.asarray(transform, dtype=float)
     r = t[:3, :3]
     pitch = -math.asin(max(-1.0, min(1.0, r[2, 0])))

@@ -1,0 +1,269 @@
+"""Vertical dynamics of the secured cargo (paper Eq. 13, row 3) with two securing-stiffness models.
+
+    m_3 z_cargo'' = F_securing(z_rel, v_rel),   z_rel = z_cargo - z_platform,  v_rel = v_cargo - v_platform   [N]
+
+Displacements are perturbations about the static equilibrium, + up (gravity and the static rope/deck forces cancel
+and do not appear). The securing force on the cargo is
+
+* ``StiffnessModel.EQUIVALENT``: ``F = -(k_3 z_rel + c_3 v_rel)`` with the paper's k_3 = 8e4 N/m, c_3 = 1.2e3 N s/m
+  (Table 3): linear.
+* ``StiffnessModel.ROPES``: the six tension-only ropes of ``securing_geometry``/``ropes`` at the nominal pose
+  translated vertically by ``z_rel``: ``F = -(sum_i T_i u_iz - sum_i T_0 u_iz0) - c_3 v_rel`` with
+  ``T_i = max(0, T_0 + EA/L_i0 (L_i - L_i0) + c_rope dL_i/dt)`` and ``dL_i/dt = u_iz v_rel``. Nonlinear (geometry,
+  slack); its small-signal stiffness is K_zz = 4.69e6 N/m (``ropes.vertical_stiffness_N_per_m``).
+  The deck contact under the cargo is not modelled (as in the paper's 3-DOF model): the cargo hangs on its ropes.
+
+The force on the platform is the reaction ``-F`` (+ up). Per-step outputs (:class:`CargoVerticalOutputs`): the six
+rope tensions and lengths (for both models from the rope kinematics at the displaced pose), that force, the cargo's
+kinetic energy ``m_3 v^2 / 2`` (its term of Eq. 27), and slack (any tension = 0) / overload (any tension > S_p).
+
+Time stepping (:meth:`CargoVertical.step`) holds the platform inputs (z_platform, v_platform) constant over the step
+(zero-order hold, as the co-simulation master delivers them). EQUIVALENT is integrated exactly (matrix exponential
+of the augmented system, cached per step size). ROPES uses classical RK4 on ``ceil(dt / max_substep_s)`` equal
+substeps (<= 0.1 ms by default): at the rope model's 6.3 Hz (omega h = 0.004) the truncation error is ~1e-12
+relative, so the result does not depend on the caller's step beyond the input hold.
+"""
+
+from __future__ import annotations
+
+import enum
+import functools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from .errors import ParameterError, require_non_negative, require_positive
+from .ropes import RopeParams, nominal_rest_lengths_m, strength_N
+from .securing_geometry import MIN_ROPE_LENGTH_M, DegenerateRopeError, SecuringGeometry, default_geometry
+
+
+class StiffnessModel(enum.IntEnum):
+    """Which securing stiffness the cargo sees (the FMU parameter's integer value)."""
+
+    EQUIVALENT = 0  # the paper's k_3, c_3 (Table 3)
+    ROPES = 1  # the six tension-only ropes of the 6-SPS geometry
+
+
+@dataclass(frozen=True)
+class CargoVerticalParams:
+    """Parameters of the cargo's vertical model.
+
+    m_cargo_kg: m_3 (Table 3: 3 t); k_securing_N_per_m, c_securing_Ns_per_m: k_3, c_3 (Table 3; c_3 is also the
+    lumped damping of the ROPES model); rope_strength_N: overload threshold S_p (Eq. 11: 24.5 kN);
+    max_substep_s: largest internal RK4 substep of the ROPES model.
+    """
+
+    m_cargo_kg: float = 3000.0
+    stiffness_model: StiffnessModel = StiffnessModel.EQUIVALENT
+    k_securing_N_per_m: float = 8e4
+    c_securing_Ns_per_m: float = 1.2e3
+    geometry: SecuringGeometry = field(default_factory=default_geometry)
+    rope: RopeParams = field(default_factory=RopeParams)
+    rope_strength_N: float = field(default_factory=strength_N)
+    max_substep_s: float = 1e-4
+
+    def __post_init__(self) -> None:
+        require_positive("m_cargo_kg", self.m_cargo_kg, "kg")
+        try:
+            object.__setattr__(self, "stiffness_model", StiffnessModel(self.stiffness_model))
+        except ValueError:
+            raise ParameterError(
+                "stiffness_model", self.stiffness_model, "0 (EQUIVALENT) or 1 (ROPES)"
+            ) from None
+        require_positive("k_securing_N_per_m", self.k_securing_N_per_m, "N/m")
+        require_non_negative("c_securing_Ns_per_m", self.c_securing_Ns_per_m, "N s/m")
+        if not isinstance(self.geometry, SecuringGeometry):
+            raise ParameterError("geometry", self.geometry, "a SecuringGeometry")
+        if not isinstance(self.rope, RopeParams):
+            raise ParameterError("rope", self.rope, "a RopeParams")
+        require_positive("rope_strength_N", self.rope_strength_N, "N")
+        require_positive("max_substep_s", self.max_substep_s, "s")
+
+
+@dataclass(frozen=True)
+class _VerticalRopes:
+    """Nominal rope vectors reduced to what a vertical translation changes (plain floats: 6 ropes, hot loop)."""
+
+    horizontal_sq_m2: tuple[float, ...]  # l_ix^2 + l_iy^2 at the nominal pose
+    vertical_m: tuple[float, ...]  # l_iz at the nominal pose
+    rest_lengths_m: tuple[float, ...]  # L_i0
+    axial_stiffness_N_per_m: tuple[float, ...]  # EA / L_i0
+    nominal_vertical_force_N: float  # sum T_0 u_iz0
+    height_m: float
+
+
+@functools.lru_cache(maxsize=32)
+def _vertical_ropes(geometry: SecuringGeometry, rope: RopeParams) -> _VerticalRopes:
+    t = geometry.nominal_transform
+    vectors = geometry.anchors_cargo_m @ t[:3, :3].T + t[:3, 3] - geometry.anchors_platform_m
+    rest = nominal_rest_lengths_m(geometry)
+    return _VerticalRopes(
+        horizontal_sq_m2=tuple(float(v) for v in vectors[:, 0] ** 2 + vectors[:, 1] ** 2),
+        vertical_m=tuple(float(v) for v in vectors[:, 2]),
+        rest_lengths_m=tuple(float(v) for v in rest),
+        axial_stiffness_N_per_m=tuple(float(rope.EA_N / v) for v in rest),
+        nominal_vertical_force_N=float(np.sum(rope.pretension_N * vectors[:, 2] / rest)),
+        height_m=geometry.cargo_height_m,
+    )
+
+
+def _rope_state(
+    ropes: _VerticalRopes, rope: RopeParams, z_rel_m: float, v_rel_m_per_s: float
+) -> tuple[list[float], list[float], list[float]]:
+    """Lengths L_i, vertical unit components u_iz and tensions T_i (6 each) with the cargo raised by z_rel."""
+    lengths, uz, tensions = [], [], []
+    t0, c_rope = rope.pretension_N, rope.damping_Ns_per_m
+    for i, (hsq, lz0, rest, k_axial) in enumerate(
+        zip(ropes.horizontal_sq_m2, ropes.vertical_m, ropes.rest_lengths_m, ropes.axial_stiffness_N_per_m)
+    ):
+        lz = lz0 + z_rel_m
+        length = math.sqrt(hsq + lz * lz)
+        if length <= MIN_ROPE_LENGTH_M:
+            raise DegenerateRopeError(i, length, (0.0, 0.0, ropes.height_m + z_rel_m, 0.0, 0.0, 0.0))
+        u = lz / length
+        tension = t0 + k_axial * (length - rest) + c_rope * u * v_rel_m_per_s
+        lengths.append(length)
+        uz.append(u)
+        tensions.append(tension if tension > 0.0 else 0.0)
+    return lengths, uz, tensions
+
+
+def securing_force_on_cargo_N(params: CargoVerticalParams, z_rel_m: float, v_rel_m_per_s: float) -> float:
+    """Perturbation securing force on the cargo (N, + up) for ``z_rel = z_cargo - z_platform`` (m), ``v_rel`` (m/s).
+
+    EQUIVALENT: ``-(k_3 z_rel + c_3 v_rel)``; ROPES: ``-(sum T_i u_iz - sum T_0 u_iz0) - c_3 v_rel`` (module doc).
+    """
+    z_rel, v_rel = float(z_rel_m), float(v_rel_m_per_s)
+    if params.stiffness_model is StiffnessModel.EQUIVALENT:
+        return -(params.k_securing_N_per_m * z_rel + params.c_securing_Ns_per_m * v_rel)
+    return _ropes_force_on_cargo_N(_vertical_ropes(params.geometry, params.rope), params, z_rel, v_rel)
+
+
+def _ropes_force_on_cargo_N(ropes: _VerticalRopes, params: CargoVerticalParams, z_rel: float, v_rel: float) -> float:
+    _, uz, tensions = _rope_state(ropes, params.rope, z_rel, v_rel)
+    vertical = sum(t * u for t, u in zip(tensions, uz))
+    return -(vertical - ropes.nominal_vertical_force_N) - params.c_securing_Ns_per_m * v_rel
+
+
+@dataclass(frozen=True)
+class CargoVerticalOutputs:
+    """What the cargo reports at one instant (all SI)."""
+
+    tensions_N: np.ndarray  # (6,) rope tensions
+    lengths_m: np.ndarray  # (6,) rope lengths
+    force_on_platform_N: float  # reaction of the securing on the platform, + up (perturbation)
+    kinetic_energy_J: float  # m_3 v_cargo^2 / 2 (Eq. 27, cargo term)
+    max_tension_N: float
+    max_tension_ratio: float  # max tension / S_p
+    slack: bool  # any rope tension == 0
+    overload: bool  # any rope tension > S_p
+
+
+class CargoVertical:
+    """The cargo's vertical model with state ``x = [z_cargo_m, v_cargo_m_per_s]`` (perturbation, + up)."""
+
+    def __init__(self, params: CargoVerticalParams) -> None:
+        if not isinstance(params, CargoVerticalParams):
+            raise ParameterError("params", params, "a CargoVerticalParams")
+        self.params = params
+        self._ropes = _vertical_ropes(params.geometry, params.rope)
+        self._discrete_cache: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+
+    def acceleration_m_per_s2(self, x: np.ndarray, z_platform_m: float, v_platform_m_per_s: float) -> float:
+        """``z_cargo'' = F_securing / m_3`` (m/s^2)."""
+        z, v = _check_state(x)
+        force = securing_force_on_cargo_N(self.params, z - z_platform_m, v - v_platform_m_per_s)
+        return force / self.params.m_cargo_kg
+
+    def step(self, x: np.ndarray, z_platform_m: float, v_platform_m_per_s: float, dt_s: float) -> np.ndarray:
+        """Advance ``x`` by ``dt_s`` with the platform inputs held; returns the new state (2,)."""
+        z, v = _check_state(x)
+        dt = require_positive("dt_s", dt_s, "s")
+        zp = _finite("z_platform_m", z_platform_m, "m")
+        vp = _finite("v_platform_m_per_s", v_platform_m_per_s, "m/s")
+        if self.params.stiffness_model is StiffnessModel.EQUIVALENT:
+            ad, bd = self._discretization(dt)
+            return ad @ np.array([z, v]) + bd @ np.array([zp, vp])
+        return self._rk4(z, v, zp, vp, dt)
+
+    def outputs(self, x: np.ndarray, z_platform_m: float, v_platform_m_per_s: float) -> CargoVerticalOutputs:
+        """Tensions, lengths, force on the platform, kinetic energy and flags at state ``x``."""
+        z, v = _check_state(x)
+        z_rel = z - _finite("z_platform_m", z_platform_m, "m")
+        v_rel = v - _finite("v_platform_m_per_s", v_platform_m_per_s, "m/s")
+        lengths, _, tension_list = _rope_state(self._ropes, self.params.rope, z_rel, v_rel)
+        tensions = np.array(tension_list)
+        max_tension = float(np.max(tensions))
+        return CargoVerticalOutputs(
+            tensions_N=tensions,
+            lengths_m=np.array(lengths),
+            force_on_platform_N=-securing_force_on_cargo_N(self.params, z_rel, v_rel),
+            kinetic_energy_J=0.5 * self.params.m_cargo_kg * v * v,
+            max_tension_N=max_tension,
+            max_tension_ratio=max_tension / self.params.rope_strength_N,
+            slack=bool(np.any(tensions <= 0.0)),
+            overload=bool(np.any(tensions > self.params.rope_strength_N)),
+        )
+
+    def substeps(self, dt_s: float) -> int:
+        """Number of equal RK4 substeps the ROPES model takes for a step of ``dt_s``."""
+        return max(1, math.ceil(dt_s / self.params.max_substep_s * (1.0 - 1e-12)))
+
+    def _discretization(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        cached = self._discrete_cache.get(dt)
+        if cached is None:
+            m, k, c = self.params.m_cargo_kg, self.params.k_securing_N_per_m, self.params.c_securing_Ns_per_m
+            aug = np.zeros((4, 4))
+            aug[:2, :2] = [[0.0, 1.0], [-k / m, -c / m]]
+            aug[:2, 2:] = [[0.0, 0.0], [k / m, c / m]]
+            phi = scipy.linalg.expm(aug * dt)
+            cached = (phi[:2, :2].copy(), phi[:2, 2:].copy())
+            if len(self._discrete_cache) >= 16:
+                self._discrete_cache.clear()
+            self._discrete_cache[dt] = cached
+        return cached
+
+    def _rk4(self, z: float, v: float, zp: float, vp: float, dt: float) -> np.ndarray:
+        n = self.substeps(dt)
+        h = dt / n
+        inv_m = 1.0 / self.params.m_cargo_kg
+        ropes, params = self._ropes, self.params
+
+        def accel(zc: float, vc: float) -> float:
+            return _ropes_force_on_cargo_N(ropes, params, zc - zp, vc - vp) * inv_m
+
+        for _ in range(n):
+            a1 = accel(z, v)
+            z2, v2 = z + 0.5 * h * v, v + 0.5 * h * a1
+            a2 = accel(z2, v2)
+            z3, v3 = z + 0.5 * h * v2, v + 0.5 * h * a2
+            a3 = accel(z3, v3)
+            z4, v4 = z + h * v3, v + h * a3
+            a4 = accel(z4, v4)
+            z, v = z + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        return np.array([z, v])
+
+
+def _finite(name: str, value: float, unit: str) -> float:
+    v = float(value)
+    if not math.isfinite(v):
+        raise ParameterError(name, value, "finite", unit)
+    return v
+
+
+def _check_state(x: np.ndarray) -> tuple[float, float]:
+    arr = np.asarray(x, dtype=float)
+    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+        raise ParameterError("x", arr.tolist(), "finite [z_cargo_m, v_cargo_m_per_s]")
+    return float(arr[0]), float(arr[1])
+
+
+__all__ = [
+    "StiffnessModel",
+    "CargoVerticalParams",
+    "CargoVerticalOutputs",
+    "CargoVertical",
+    "securing_force_on_cargo_N",
+]
