@@ -292,6 +292,21 @@ def test_noise_grid_values_do_not_depend_on_the_callers_step(step_s):
     np.testing.assert_allclose(values[:, 1], np.diff(z_grid)[segment] / 1e-3, rtol=1e-12, atol=1e-12)
 
 
+def test_noise_long_jump_and_late_grid_points():
+    spectrum = Iso8608Spectrum.from_class("E")
+    # a jump over 600 000 grid steps (generated in chunks) lands on the same values as sample_profile
+    t_grid, z_grid = FilteredWhiteNoiseRoad(spectrum, V, seed=12).sample_profile(600.002)
+    road = FilteredWhiteNoiseRoad(spectrum, V, seed=12)
+    assert road.value_at(600.0) == (z_grid[600_000], (z_grid[600_001] - z_grid[600_000]) / 1e-3)
+    # late in a long run, t = k h / dt is off a grid point by more than 1e-9 steps through rounding alone
+    # (q ~ 1e8, ulp 1.5e-8): it must still count as the grid point (frac = 0)
+    late = FilteredWhiteNoiseRoad(spectrum, V, dt_internal_s=1e-3)
+    assert abs(100_002_470 * 0.7e-3 / 1e-3 - 70_001_729) > 1e-9  # 1.5e-8 steps off: beyond the fixed tolerance
+    assert late._grid_position(100_002_470 * 0.7e-3) == (70_001_729, 0.0)
+    j, frac = late._grid_position(100_002_471 * 0.7e-3)
+    assert j == 70_001_729 and frac == pytest.approx(0.7, abs=1e-6)
+
+
 def test_noise_state_round_trip_is_bit_exact():
     road = FilteredWhiteNoiseRoad(Iso8608Spectrum.from_class("E"), V, seed=8)
     _query(road, np.arange(0, 3001) * 1e-3)
@@ -374,6 +389,7 @@ BAD_INPUT = [
     ("x_m", "not finite", lambda: HarmonicRoad(E).elevation_m(np.array([1.0, np.nan]))),
     ("speed_m_per_s", "0.0", lambda: FilteredWhiteNoiseRoad(E, 0.0)),
     ("speed_m_per_s", "-16.0", lambda: FilteredWhiteNoiseRoad(E, -16.0)),
+    ("spectrum.waviness", "2.5", lambda: FilteredWhiteNoiseRoad(Iso8608Spectrum(1e-6, waviness=2.5), V)),
     ("n00_cycles_per_m", "0.0", lambda: FilteredWhiteNoiseRoad(E, V, n00_cycles_per_m=0.0)),
     ("dt_internal_s", "0.0", lambda: FilteredWhiteNoiseRoad(E, V, dt_internal_s=0.0)),
     ("seed", "1.5", lambda: FilteredWhiteNoiseRoad(E, V, seed=1.5)),

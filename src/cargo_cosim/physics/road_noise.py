@@ -23,6 +23,7 @@ from __future__ import annotations
 import copy
 import enum
 import math
+import sys
 from dataclasses import dataclass
 from typing import Any
 
@@ -36,6 +37,7 @@ from .road_spectrum import Iso8608Spectrum
 DEFAULT_N00_CYCLES_PER_M = 0.011
 DEFAULT_DT_INTERNAL_S = 1e-3
 _GRID_SNAP = 1e-9  # |t/dt - j| below this (in grid steps) counts as the grid point j itself
+_MAX_CHUNK_STEPS = 1 << 18  # grid steps generated per array when the road jumps far ahead (2 MB of normals)
 
 
 class InitialElevation(enum.Enum):
@@ -67,8 +69,8 @@ class FilteredWhiteNoiseRoad:
     """Filtered-white-noise road elevation at speed v; stateful, on its internal time grid (see module docstring).
 
     Args:
-        spectrum: ISO 8608 spectrum (Gd(n0), n0); the process' PSD is ``Gd(n0) n0^2 / (n^2 + n00^2)``; the
-            spectrum's waviness is not used (the filter's roll-off is n^-2 by construction).
+        spectrum: ISO 8608 spectrum (Gd(n0), n0); the process' PSD is ``Gd(n0) n0^2 / (n^2 + n00^2)``. Its
+            waviness must be 2: the first-order filter rolls off as n^-2 by construction.
         speed_m_per_s: vehicle speed v (m/s), > 0 (the paper: 60 km/h = 16.67 m/s).
         n00_cycles_per_m: lower cut-off n00 (cycles/m), > 0; the paper: 0.011.
         seed: seed (int >= 0) of ``numpy.random.default_rng``.
@@ -88,6 +90,10 @@ class FilteredWhiteNoiseRoad:
     ) -> None:
         if not isinstance(spectrum, Iso8608Spectrum):
             raise ParameterError("spectrum", spectrum, "an Iso8608Spectrum")
+        if spectrum.waviness != 2.0:
+            raise ParameterError(
+                "spectrum.waviness", spectrum.waviness, "2.0 (the first-order filter rolls off as n^-2)"
+            )
         if not isinstance(initial, InitialElevation):
             raise ParameterError("initial", initial, f"one of {[i.name for i in InitialElevation]}")
         self.spectrum = spectrum
@@ -138,13 +144,7 @@ class FilteredWhiteNoiseRoad:
         if t < self._last_t:
             previous = f">= the previous query time {self._last_t!r} (time must not decrease)"
             raise ParameterError("t_s", t_s, previous, "s")
-        q = t / self.dt_internal_s
-        j = round(q)
-        if abs(q - j) <= _GRID_SNAP:
-            frac = 0.0  # on a grid point (up to rounding of t): exactly the grid value z_j
-        else:
-            j = math.floor(q)
-            frac = q - j
+        j, frac = self._grid_position(t)
         if j < self._j:  # a hair before t_j of the segment that an earlier query entered by snapping
             j, frac = self._j, 0.0
         if j > self._j:
@@ -154,15 +154,30 @@ class FilteredWhiteNoiseRoad:
         z = self._z if frac == 0.0 else self._z + (self._z_next - self._z) * frac
         return z, slope
 
+    def _grid_position(self, t_s: float) -> tuple[int, float]:
+        """``(j, frac)`` with ``t = (j + frac) dt``, 0 <= frac < 1; frac = 0 exactly when t is a grid point up to
+        the rounding of ``t = k h`` (1e-9 steps plus a few ulps of t/dt), so grid values are returned exactly."""
+        q = t_s / self.dt_internal_s
+        j = round(q)
+        if abs(q - j) <= _GRID_SNAP + 16.0 * sys.float_info.epsilon * q:
+            return j, 0.0
+        j = math.floor(q)
+        return j, q - j
+
     def _move_to(self, j: int) -> None:
         """Advance the current segment to [t_j, t_(j+1)], drawing one normal per grid step."""
         steps = j - self._j
         if steps == 1:
             self._z, self._z_next = self._z_next, float(self._advance(self._z_next, 1)[-1])
-        else:
-            values = self._advance(self._z_next, steps)  # z_(old j+2) .. z_(j+1)
-            self._z, self._z_next = (float(values[-2]), float(values[-1]))
-        self._j = j
+            self._j = j
+            return
+        while steps > 0:  # in chunks, so that a long jump in time does not allocate one array per grid step
+            chunk = min(steps, _MAX_CHUNK_STEPS)
+            values = self._advance(self._z_next, chunk)  # z_(j0+2) .. z_(j0+1+chunk), j0 the current index
+            self._z = float(values[-2]) if chunk >= 2 else self._z_next
+            self._z_next = float(values[-1])
+            self._j += chunk
+            steps -= chunk
 
     def _advance(self, z_start_m: float, steps: int) -> np.ndarray:
         """The next ``steps`` grid values after ``z_start_m`` by the exact update (consumes ``steps`` normals).
@@ -211,8 +226,7 @@ class FilteredWhiteNoiseRoad:
         duration = float(duration_s)
         if not (duration >= 0.0 and math.isfinite(duration)):
             raise ParameterError("duration_s", duration_s, ">= 0 and finite", "s")
-        q = duration / self.dt_internal_s
-        last = round(q) if abs(q - round(q)) <= _GRID_SNAP else math.floor(q)
+        last, _ = self._grid_position(duration)
         replay = FilteredWhiteNoiseRoad(
             self.spectrum, self.speed_m_per_s, self.n00_cycles_per_m, self.seed, self.dt_internal_s, self.initial
         )
