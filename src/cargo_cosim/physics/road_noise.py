@@ -136,7 +136,7 @@ class FilteredWhiteNoiseRoad:
         """``(z_m, dz_m_per_s)`` at time ``t_s`` (s), which must be >= 0 and >= the previous query.
 
         ``z`` is linear between grid points; ``dz`` is the slope ``(z_(j+1) - z_j) / dt`` of the segment
-        [t_j, t_(j+1)) that contains t (a time within 1e-9 grid steps of t_j counts as t_j).
+        [t_j, t_(j+1)) that contains t (a time within 1e-9 grid steps, plus rounding, of t_j counts as t_j).
         """
         t = float(t_s)
         if not (t >= 0.0 and math.isfinite(t)):
