@@ -1,0 +1,35 @@
+"""The co-simulation master: runs a :class:`~cargo_cosim.ssp.flat.FlatSystem` of FMI 2.0 co-simulation FMUs.
+
+Public API::
+
+    simulate(system, settings=SimulationSettings(), *, components=None) -> SimulationResult
+    SimulationSettings(start_time_s, stop_time_s, step_size_s, algorithm, output_interval_s, record,
+                       extrapolation, extrapolation_per_input, progress, init_max_iterations, init_rtol,
+                       init_atol, snapshot)
+    Algorithm.JACOBI | Algorithm.GAUSS_SEIDEL;  Extrapolation.NONE | LINEAR | QUADRATIC
+    SimulationResult(time_s, names, values, units, error, snapshot, ...).column(name) / write_csv(path)
+    Component (protocol), Fmu2Component (FMPy), step_order(n, edges)
+"""
+
+from .component import Component, Status, VariableInfo
+from .engine import build_components, simulate
+from .fmu2 import Fmu2Component
+from .order import step_order
+from .result import SimulationResult
+from .settings import Algorithm, Extrapolation, SimulationSettings, TimeGrid, resolve_grid
+
+__all__ = [
+    "Algorithm",
+    "Component",
+    "Extrapolation",
+    "Fmu2Component",
+    "SimulationResult",
+    "SimulationSettings",
+    "Status",
+    "TimeGrid",
+    "VariableInfo",
+    "build_components",
+    "resolve_grid",
+    "simulate",
+    "step_order",
+]

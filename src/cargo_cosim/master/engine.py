@@ -1,0 +1,384 @@
+"""Run a FlatSystem: instantiate, initialize, step (Jacobi or Gauss-Seidel), record, clean up on every path.
+
+Life cycle (FMI 2.0.4 co-simulation, section 4.2.4): instantiate every component, set its start values, setup
+experiment, enter initialization mode, propagate connected values in Gauss-Seidel sweeps until no value changes
+by more than ``atol + rtol |v|`` (else: an algebraic loop that does not settle, a SimulationError naming the
+values still changing), exit initialization mode, then step on the grid ``t_k = t_start + k h``:
+
+- Jacobi, per step: every FMU does ``doStep(t_k, h)``; then each reads its coupling outputs (one batched get per
+  FMU and type); then each consumer gets its inputs (one batched set). A consumer therefore sees its producer's
+  values with a one-step delay.
+- Gauss-Seidel, per step, FMU by FMU in :func:`~cargo_cosim.master.order.step_order`: set inputs, doStep, get
+  outputs. A consumer sees the t_k+1 values of producers earlier in the order.
+
+At an output point the coupling get of each FMU also reads its recorded variables (same call). Outputs are
+recorded as at that time; a recorded *input* holds the value its FMU used over the step that ends there.
+Any status above warning stops the loop; the rows recorded so far are returned with ``error`` set. Whatever
+happens, every instantiated FMU is terminated (unless it failed) and freed (unless it reported fatal).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from ..errors import SimulationError, OptionError
+from ..ssp.flat import FlatSystem, VariableType
+from .component import Component, Status
+from .exchange import ComponentExchange, build_exchange, record_views, run_copies
+from .order import step_order
+from .result import SimulationResult
+from .settings import Algorithm, Extrapolation, SimulationSettings, TimeGrid, resolve_grid
+from .validate import Endpoint, ResolvedConnection, check_recordable, default_record, resolve_connections, resolve_names
+
+
+class _CallFailed(Exception):
+    def __init__(self, component: int, call: str, status: int, time_s: float) -> None:
+        super().__init__(call)
+        self.component, self.call, self.status, self.time_s = component, call, status, time_s
+
+
+def build_components(system: FlatSystem) -> List[Component]:
+    """One :class:`~cargo_cosim.master.fmu2.Fmu2Component` per FlatComponent; each FMU file unpacked once."""
+    from .fmu2 import Fmu2Component
+
+    memo: Dict = {}
+    return [Fmu2Component(fc.name, fc.fmu_path, memo) for fc in system.components]
+
+
+def simulate(
+    system: FlatSystem,
+    settings: SimulationSettings = SimulationSettings(),
+    *,
+    components: Optional[Sequence[Component]] = None,
+) -> SimulationResult:
+    """Run ``system``; ``components`` replaces the FMUs (same names, same order), e.g. by in-memory fakes.
+
+    Raises UserInputError subclasses for bad settings or connections (before anything is instantiated); a
+    failure of a component during the run is returned as ``SimulationResult.error`` with the rows so far.
+    """
+    grid = resolve_grid(settings, system.default_experiment)
+    if components is None:
+        components = build_components(system)
+    else:
+        names = [c.name for c in components]
+        expected = [fc.name for fc in system.components]
+        if names != expected:
+            raise OptionError(f"components {names} do not match the system's components {expected}")
+    components = list(components)
+    resolved = resolve_connections(system, components)
+    record = resolve_names(settings.record, components, "--record") if settings.record is not None else (
+        default_record(components)
+    )
+    check_recordable(record, components)
+    snapshot = resolve_names(settings.snapshot, components, "snapshot")
+    dynamic = [rc for rc in resolved if not rc.source.info.is_static]
+    order = step_order(len(components), [(rc.source.component, rc.target.component) for rc in dynamic])
+    if settings.algorithm is Algorithm.JACOBI:
+        order = list(range(len(components)))
+    extrapolation = _extrapolation_map(settings, dynamic)
+    position = {ci: p for p, ci in enumerate(order)}
+    forward = {
+        rc.target_name: settings.algorithm is Algorithm.GAUSS_SEIDEL
+        and position[rc.source.component] < position[rc.target.component]
+        for rc in dynamic
+    }
+    run = _Run(system, components, grid, settings, resolved, dynamic, record, snapshot, order, extrapolation, forward)
+    return run.execute()
+
+
+def _extrapolation_map(settings: SimulationSettings, dynamic: Sequence[ResolvedConnection]) -> Dict[str, Extrapolation]:
+    reals = {rc.target_name for rc in dynamic if rc.target.info.type is VariableType.REAL}
+    per_input = dict(settings.extrapolation_per_input)
+    unknown = sorted(set(per_input) - reals)
+    if unknown:
+        raise OptionError(
+            f"extrapolation: {', '.join(unknown)} is not a Real input fed by a changing source "
+            f"(candidates: {', '.join(sorted(reals)) or 'none'})"
+        )
+    return {name: per_input.get(name, settings.extrapolation) for name in reals}
+
+
+class _Run:
+    """State of one run (kept off the frozen system and settings objects)."""
+
+    def __init__(self, system, components, grid: TimeGrid, settings, resolved, dynamic, record: List[Endpoint],
+                 snapshot: List[Endpoint], order, extrapolation, forward) -> None:
+        self.system, self.components, self.grid, self.settings = system, components, grid, settings
+        self.resolved, self.dynamic, self.record, self.snapshot_eps = resolved, dynamic, record, snapshot
+        self.order, self.extrapolation, self.forward = order, extrapolation, forward
+        self.row_steps = grid.row_steps()
+        self.n_rows_done = 0
+        self.n_steps_done = 0
+        self.snapshot: Dict[str, float] = {}
+        self.failed: Dict[int, int] = {}
+
+    # -- life cycle ------------------------------------------------------------------------------------------
+    def execute(self) -> SimulationResult:
+        wall0 = time.perf_counter()
+        error: Optional[str] = None
+        instantiated: List[int] = []
+        self.blocks: List[np.ndarray] = []
+        self.block_names: List[List[Endpoint]] = []
+        try:
+            try:
+                for ci, comp in enumerate(self.components):
+                    comp.instantiate()
+                    instantiated.append(ci)
+                starts = {fc.name: fc.start_values for fc in self.system.components}
+                for comp in self.components:
+                    comp.set_start_values(dict(starts.get(comp.name, {})))
+                    comp.setup_experiment(self.grid.start_time_s, self.grid.stop_time_s)
+                for comp in self.components:
+                    comp.enter_initialization_mode()
+                self._initialize()
+                for comp in self.components:
+                    comp.exit_initialization_mode()
+                self._prepare_stepping()
+                self._loop()
+            except _CallFailed as exc:
+                self.failed[exc.component] = exc.status
+                error = (
+                    f"component {self.components[exc.component].name!r}: {exc.call} at t = {exc.time_s!r} s "
+                    f"returned {Status.label(exc.status)} (status {exc.status})"
+                )
+            except SimulationError as exc:
+                error = str(exc)
+        finally:
+            cleanup_error = self._cleanup(instantiated)
+        if error is None and cleanup_error is not None:
+            error = cleanup_error
+        return self._result(error, time.perf_counter() - wall0)
+
+    def _cleanup(self, instantiated: Sequence[int]) -> Optional[str]:
+        first: Optional[str] = None
+        for ci in reversed(instantiated):
+            comp = self.components[ci]
+            status = self.failed.get(ci)
+            try:
+                if status is None:
+                    comp.terminate()
+            except SimulationError as exc:
+                first = first or str(exc)
+            finally:
+                if status != Status.FATAL:  # after fmi2Fatal no function of the FMU may be called
+                    comp.free()
+        return first
+
+    # -- initialization --------------------------------------------------------------------------------------
+    def _check(self, ci: int, call: str, status: int, t: float) -> None:
+        if status > 1:
+            raise _CallFailed(ci, call, status, t)
+
+    def _initialize(self) -> None:
+        t0 = self.grid.start_time_s
+        plans = build_exchange(self.components, self.resolved)
+        for ci, plan in enumerate(plans):
+            for get in plan.gets(False):
+                self._check(ci, "fmi2Get (initialization)", get(), t0)
+        s = self.settings
+        for sweep in range(1, max(1, s.init_max_iterations) + 1):
+            changes: List[tuple] = []
+            for ci in self.order:
+                plan = plans[ci]
+                run_copies(plan)
+                for put in plan.sets():
+                    self._check(ci, "fmi2Set (initialization)", put(), t0)
+                before = {t: list(rs.buffer) for t, rs in plan.reads.items()}
+                for get in plan.gets(False):
+                    self._check(ci, "fmi2Get (initialization)", get(), t0)
+                for t, rs in plan.reads.items():
+                    for info, old, new in zip(rs.infos, before[t], rs.buffer):
+                        if t is VariableType.REAL:
+                            if not abs(new - old) <= s.init_atol + s.init_rtol * abs(new):
+                                changes.append((abs(new - old), f"{self.components[ci].name}.{info.name}"))
+                        elif new != old:
+                            changes.append((float("inf"), f"{self.components[ci].name}.{info.name}"))
+            if not changes:
+                break
+        else:
+            changes.sort(reverse=True)
+            names = ", ".join(name for _, name in changes[:5])
+            raise SimulationError(
+                f"initialization: the connected values did not settle after {s.init_max_iterations} sweeps "
+                f"(an algebraic loop?): still changing: {names} (largest change {changes[0][0]:.3g})"
+            )
+        for ep in self.snapshot_eps:
+            comp = self.components[ep.component]
+            buf = (_ctype(ep.info.type) * 1)()
+            self._check(ep.component, "fmi2Get (snapshot)",
+                        comp.bind_get(ep.info.type, [ep.info.value_reference], buf)(), t0)
+            self.snapshot[f"{comp.name}.{ep.info.name}"] = buf[0]
+
+    # -- stepping ----------------------------------------------------------------------------------------------
+    def _prepare_stepping(self) -> None:
+        t0 = self.grid.start_time_s
+        self.plans: List[ComponentExchange] = build_exchange(
+            self.components, self.dynamic, self.record, self.extrapolation, self.forward
+        )
+        n_rows = len(self.row_steps)
+        for rs, view, n_rec in record_views(self.plans):
+            self.blocks.append(np.full((n_rows, n_rec), np.nan))
+            self.block_names.append(rs.infos[rs.record_start:])
+        self._views = [view for _, view, _ in record_views(self.plans)]
+        self._block_components = []
+        for ci, plan in enumerate(self.plans):
+            for rs in plan.reads.values():
+                if len(rs.infos) > rs.record_start:
+                    self._block_components.append(ci)
+        # row 0: values after initialization; then give every consumer its inputs from them
+        for ci, plan in enumerate(self.plans):
+            for get in plan.gets(True):
+                self._check(ci, "fmi2Get", get(), t0)
+        self._store_row(0)
+        gauss_seidel = self.settings.algorithm is Algorithm.GAUSS_SEIDEL
+        for ci, plan in enumerate(self.plans):
+            for dst, di, src, si, f, o in plan.real_copies:
+                dst[di] = src[si] * f + o
+            for dst, di, src, si, mapping in plan.other_copies:
+                dst[di] = src[si] if mapping is None else mapping.get(src[si], src[si])
+            for op in plan.extrapolated:
+                op.prime(first_run_sees_u0=gauss_seidel and not op.forward)
+            for put in plan.sets():
+                self._check(ci, "fmi2Set", put(), t0)
+
+    def _store_row(self, row: int) -> None:
+        for block, view in zip(self.blocks, self._views):
+            block[row] = view
+        self.n_rows_done = row + 1
+
+    def _loop(self) -> None:
+        grid = self.grid
+        bar = None
+        if self.settings.progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=grid.n_steps, unit="step", file=sys.stderr, delay=2.0, mininterval=0.5,
+                       dynamic_ncols=True, leave=False)
+        try:
+            if self.settings.algorithm is Algorithm.JACOBI:
+                self._loop_jacobi(bar)
+            else:
+                self._loop_gauss_seidel(bar)
+        finally:
+            if bar is not None:
+                bar.close()
+
+    def _rows(self, bar):
+        """Yield (k_end, row) for every output row after t_start, updating the progress bar."""
+        previous = 0
+        every = max(1, len(self.row_steps) // 500)
+        for row in range(1, len(self.row_steps)):
+            k_end = self.row_steps[row]
+            yield k_end, row
+            self.n_steps_done = k_end
+            if bar is not None and (row % every == 0 or row == len(self.row_steps) - 1):
+                bar.update(k_end - previous)
+                previous = k_end
+
+    def _loop_jacobi(self, bar) -> None:
+        grid, plans, store = self.grid, self.plans, self._store_row
+        t0, h, n = grid.start_time_s, grid.step_size_s, grid.n_steps
+        h_last = grid.stop_time_s - grid.time(n - 1)
+        steps = [(ci, self.components[ci].bind_do_step()) for ci in range(len(plans))]
+        gets_plain = [(ci, g) for ci, p in enumerate(plans) for g in p.gets(False)]
+        gets_rec = [(ci, g) for ci, p in enumerate(plans) for g in p.gets(True)]
+        exchange = [(ci, p.real_copies, p.other_copies, p.extrapolated, p.sets()) for ci, p in enumerate(plans)
+                    if p.sets()]
+        k = 0
+        for k_end, row in self._rows(bar):
+            while k < k_end:
+                t = t0 + k * h
+                hk = h if k != n - 1 else h_last
+                for ci, do_step in steps:
+                    st = do_step(t, hk, 1)
+                    if st > 1:
+                        raise _CallFailed(ci, "fmi2DoStep", st, t)
+                k += 1
+                for ci, get in (gets_rec if k == k_end else gets_plain):
+                    st = get()
+                    if st > 1:
+                        raise _CallFailed(ci, "fmi2Get", st, t + hk)
+                for ci, copies, others, extrapolated, sets in exchange:
+                    for dst, di, src, si, f, o in copies:
+                        dst[di] = src[si] * f + o
+                    if others:
+                        _copy_others(others)
+                    for op in extrapolated:
+                        op.run()
+                    for put in sets:
+                        st = put()
+                        if st > 1:
+                            raise _CallFailed(ci, "fmi2Set", st, t + hk)
+            store(row)
+
+    def _loop_gauss_seidel(self, bar) -> None:
+        grid, plans, store = self.grid, self.plans, self._store_row
+        t0, h, n = grid.start_time_s, grid.step_size_s, grid.n_steps
+        h_last = grid.stop_time_s - grid.time(n - 1)
+        entries = []
+        for ci in self.order:
+            p = plans[ci]
+            entries.append((ci, p.real_copies, p.other_copies, p.extrapolated, p.sets(),
+                            self.components[ci].bind_do_step(), p.gets(False), p.gets(True)))
+        k = 0
+        for k_end, row in self._rows(bar):
+            while k < k_end:
+                t = t0 + k * h
+                hk = h if k != n - 1 else h_last
+                k += 1
+                record = k == k_end
+                for ci, copies, others, extrapolated, sets, do_step, gets_plain, gets_rec in entries:
+                    for dst, di, src, si, f, o in copies:
+                        dst[di] = src[si] * f + o
+                    if others:
+                        _copy_others(others)
+                    for op in extrapolated:
+                        op.run()
+                    for put in sets:
+                        st = put()
+                        if st > 1:
+                            raise _CallFailed(ci, "fmi2Set", st, t)
+                    st = do_step(t, hk, 1)
+                    if st > 1:
+                        raise _CallFailed(ci, "fmi2DoStep", st, t)
+                    for get in (gets_rec if record else gets_plain):
+                        st = get()
+                        if st > 1:
+                            raise _CallFailed(ci, "fmi2Get", st, t + hk)
+            store(row)
+
+    # -- result ------------------------------------------------------------------------------------------------
+    def _result(self, error: Optional[str], wall_time_s: float) -> SimulationResult:
+        n_rows = self.n_rows_done
+        names = tuple(f"{self.components[ep.component].name}.{ep.info.name}" for ep in self.record)
+        columns: Dict[str, np.ndarray] = {}
+        for block, infos, ci in zip(self.blocks, self.block_names, self._block_components if self.blocks else []):
+            for j, info in enumerate(infos):
+                columns[f"{self.components[ci].name}.{info.name}"] = block[:n_rows, j]
+        values = np.empty((n_rows, len(names)))
+        for j, name in enumerate(names):
+            values[:, j] = columns[name] if name in columns else np.nan
+        time_s = np.array([self.grid.time(k) for k in self.row_steps[:n_rows]], dtype=float)
+        return SimulationResult(
+            time_s=time_s, names=names, values=values, units=tuple(ep.info.unit for ep in self.record),
+            error=error, snapshot=dict(self.snapshot), start_time_s=self.grid.start_time_s,
+            stop_time_s=self.grid.stop_time_s, step_size_s=self.grid.step_size_s,
+            algorithm=self.settings.algorithm.value, step_order=tuple(self.components[ci].name for ci in self.order),
+            n_steps_done=self.n_steps_done, wall_time_s=wall_time_s,
+        )
+
+
+def _copy_others(others) -> None:
+    for dst, di, src, si, mapping in others:
+        value = src[si]
+        dst[di] = value if mapping is None else mapping.get(value, value)
+
+
+def _ctype(var_type: VariableType):
+    from .component import buffer_type, fmi_type
+
+    return buffer_type(fmi_type(var_type))

@@ -1,0 +1,240 @@
+"""The exchange plan: which values move between components, in which buffers, with which calls. Built once.
+
+Per component and FMI type there is at most one read (``fmi2GetReal`` of every output that some consumer reads,
+plus, at output points only, the recorded variables in the same call) and one write (``fmi2SetReal`` of every
+input fed by a changing source). Inputs fed by constants or parameters are written during initialization only.
+A connection copies ``target = factor * source + offset`` (Real) or ``mapping.get(source, source)``
+(Integer/Boolean/Enumeration) from the producer's read buffer into the consumer's write buffer.
+
+Read buffer layout per component and type: ``[coupling-only | coupling-and-recorded | recorded-only]``, so the
+coupling part (read every step) and the recorded part (copied into the result at output points) are each one
+contiguous slice of the same ctypes array.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from ..ssp.flat import VariableType
+from .component import BoundCall, Component, VariableInfo, buffer_type, fmi_type
+from .settings import Extrapolation
+from .validate import Endpoint, ResolvedConnection
+
+_TYPES = (VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN, VariableType.STRING)
+
+
+@dataclass
+class ReadSet:
+    """Reads of one component for one FMI type."""
+
+    var_type: VariableType
+    infos: List[VariableInfo] = field(default_factory=list)
+    n_coupling: int = 0  # infos[:n_coupling] are read every step
+    record_start: int = 0  # infos[record_start:] are recorded
+    buffer: object = None
+    get_coupling: Optional[BoundCall] = None  # None when no coupling values
+    get_all: Optional[BoundCall] = None  # coupling + recorded, None when nothing at all
+
+    def slot(self, name: str) -> int:
+        for i, info in enumerate(self.infos):
+            if info.name == name:
+                return i
+        raise KeyError(name)
+
+
+@dataclass
+class WriteSet:
+    var_type: VariableType
+    infos: List[VariableInfo] = field(default_factory=list)
+    buffer: object = None
+    set_call: Optional[BoundCall] = None
+
+
+class ExtrapolatedCopy:
+    """A Real connection whose input is set to the source's estimated value at the step midpoint.
+
+    ``forward`` = the source has already stepped to t_k+1 when the copy runs (Gauss-Seidel, producer first):
+    interpolate between u_k and u_k+1; otherwise extrapolate from u_k, u_k-1 (, u_k-2). See
+    :class:`cargo_cosim.master.settings.Extrapolation` for the formulas.
+    """
+
+    __slots__ = ("dst", "di", "src", "si", "factor", "offset", "forward", "quadratic", "history")
+
+    def __init__(self, dst, di, src, si, factor, offset, forward: bool, quadratic: bool) -> None:
+        self.dst, self.di, self.src, self.si = dst, di, src, si
+        self.factor, self.offset = factor, offset
+        self.forward, self.quadratic = forward, quadratic
+        self.history: List[float] = []  # previous source samples on the grid, newest last
+
+    def prime(self, first_run_sees_u0: bool) -> None:
+        """Set the input to the source value at t_start and start the history there.
+
+        ``first_run_sees_u0``: the first :meth:`run` will see u_0 again (a Gauss-Seidel delayed connection), so
+        u_0 must not be in the history yet.
+        """
+        u0 = self.src[self.si]
+        self.dst[self.di] = u0 * self.factor + self.offset
+        self.history = [] if first_run_sees_u0 else [u0]
+
+    def run(self) -> None:
+        u = self.src[self.si]
+        h = self.history
+        if self.forward:
+            if not h:
+                est = u
+            elif self.quadratic and len(h) >= 2:
+                est = (3.0 * u + 6.0 * h[-1] - h[-2]) * 0.125
+            else:
+                est = 0.5 * (u + h[-1])
+        else:
+            if not h:
+                est = u
+            elif self.quadratic and len(h) >= 2:
+                est = (15.0 * u - 10.0 * h[-1] + 3.0 * h[-2]) * 0.125
+            else:
+                est = u + 0.5 * (u - h[-1])
+        h.append(u)
+        if len(h) > 2:
+            del h[0]
+        self.dst[self.di] = est * self.factor + self.offset
+
+
+@dataclass
+class ComponentExchange:
+    reads: Dict[VariableType, ReadSet]
+    writes: Dict[VariableType, WriteSet]
+    real_copies: List[Tuple] = field(default_factory=list)  # (dst, di, src, si, factor, offset)
+    other_copies: List[Tuple] = field(default_factory=list)  # (dst, di, src, si, mapping | None)
+    extrapolated: List[ExtrapolatedCopy] = field(default_factory=list)
+
+    def gets(self, with_record: bool) -> Tuple[BoundCall, ...]:
+        calls = []
+        for rs in self.reads.values():
+            call = rs.get_all if with_record else rs.get_coupling
+            if call is not None:
+                calls.append(call)
+        return tuple(calls)
+
+    def sets(self) -> Tuple[BoundCall, ...]:
+        return tuple(ws.set_call for ws in self.writes.values() if ws.set_call is not None)
+
+
+def _normalize_mapping(var_type: VariableType, mapping):
+    if mapping is None:
+        return None
+    if fmi_type(var_type) is VariableType.BOOLEAN:
+        return {int(bool(k)): int(bool(v)) for k, v in mapping.items()}
+    return {int(k): int(v) for k, v in mapping.items()}
+
+
+def build_exchange(
+    components: Sequence[Component],
+    connections: Sequence[ResolvedConnection],
+    record: Sequence[Endpoint] = (),
+    extrapolation: Optional[Dict[str, Extrapolation]] = None,
+    forward: Optional[Dict[str, bool]] = None,
+) -> List[ComponentExchange]:
+    """Allocate buffers and bind calls for ``connections`` (and ``record`` reads) once; see the module docstring.
+
+    ``extrapolation`` maps target ``component.variable`` -> mode for continuous Real connections; ``forward``
+    says per target whether its source steps before it (Gauss-Seidel) -- both only for the stepping exchange.
+    """
+    n = len(components)
+    coupling: List[Dict[VariableType, List[VariableInfo]]] = [{} for _ in range(n)]
+    recorded: List[Dict[VariableType, List[VariableInfo]]] = [{} for _ in range(n)]
+    inputs: List[Dict[VariableType, List[VariableInfo]]] = [{} for _ in range(n)]
+    for rc in connections:
+        t = fmi_type(rc.source.info.type)
+        lst = coupling[rc.source.component].setdefault(t, [])
+        if rc.source.info not in lst:
+            lst.append(rc.source.info)
+        inputs[rc.target.component].setdefault(fmi_type(rc.target.info.type), []).append(rc.target.info)
+    for ep in record:
+        lst = recorded[ep.component].setdefault(fmi_type(ep.info.type), [])
+        if ep.info not in lst:
+            lst.append(ep.info)
+
+    plans: List[ComponentExchange] = []
+    for ci, comp in enumerate(components):
+        reads: Dict[VariableType, ReadSet] = {}
+        writes: Dict[VariableType, WriteSet] = {}
+        for t in _TYPES:
+            c_vars = coupling[ci].get(t, [])
+            r_vars = recorded[ci].get(t, [])
+            if c_vars or r_vars:
+                rec_names = {v.name for v in r_vars}
+                c_names = {v.name for v in c_vars}
+                ordered = [v for v in c_vars if v.name not in rec_names] + [v for v in c_vars if v.name in rec_names]
+                ordered += [v for v in r_vars if v.name not in c_names]
+                rs = ReadSet(t, ordered, n_coupling=len(c_vars), record_start=len(ordered) - len(r_vars))
+                ctype = buffer_type(t)
+                rs.buffer = (ctype * len(ordered))()
+                vrs = [v.value_reference for v in ordered]
+                rs.get_all = comp.bind_get(t, vrs, rs.buffer)
+                if len(c_vars) == len(ordered):
+                    rs.get_coupling = rs.get_all
+                elif c_vars:  # (String reads are never recorded, so they never take this branch)
+                    view = (ctype * len(c_vars)).from_buffer(rs.buffer)
+                    rs.get_coupling = comp.bind_get(t, vrs[: len(c_vars)], view)
+                reads[t] = rs
+            in_vars = inputs[ci].get(t, [])
+            if in_vars:
+                ws = WriteSet(t, list(in_vars))
+                ws.buffer = (buffer_type(t) * len(in_vars))()
+                ws.set_call = comp.bind_set(t, [v.value_reference for v in in_vars], ws.buffer)
+                writes[t] = ws
+        plans.append(ComponentExchange(reads, writes))
+
+    for rc in connections:
+        t = fmi_type(rc.target.info.type)
+        rs = plans[rc.source.component].reads[t]
+        src_buf = rs.buffer
+        si = rs.slot(rc.source.info.name)
+        ws = plans[rc.target.component].writes[t]
+        di = ws.infos.index(rc.target.info)
+        target = rc.target_name
+        mode = (extrapolation or {}).get(target, Extrapolation.NONE)
+        conn = rc.connection
+        if t is VariableType.REAL:
+            if mode is not Extrapolation.NONE and rc.source.info.variability.value == "continuous":
+                plans[rc.target.component].extrapolated.append(
+                    ExtrapolatedCopy(ws.buffer, di, src_buf, si, float(conn.factor), float(conn.offset),
+                                     forward=bool((forward or {}).get(target, False)),
+                                     quadratic=mode is Extrapolation.QUADRATIC)
+                )
+            else:
+                plans[rc.target.component].real_copies.append(
+                    (ws.buffer, di, src_buf, si, float(conn.factor), float(conn.offset))
+                )
+        else:
+            plans[rc.target.component].other_copies.append(
+                (ws.buffer, di, src_buf, si, _normalize_mapping(t, conn.mapping))
+            )
+    return plans
+
+
+def run_copies(plan: ComponentExchange) -> None:
+    """Fill ``plan``'s write buffers from its producers' read buffers (the slow, general path)."""
+    for dst, di, src, si, factor, offset in plan.real_copies:
+        dst[di] = src[si] * factor + offset
+    for dst, di, src, si, mapping in plan.other_copies:
+        value = src[si]
+        dst[di] = value if mapping is None else mapping.get(value, value)
+    for op in plan.extrapolated:
+        op.run()
+
+
+def record_views(plans: Sequence[ComponentExchange]) -> List[Tuple[ReadSet, np.ndarray, int]]:
+    """Per read set with recorded values: (read set, numpy view of the recorded slice, number of columns)."""
+    out = []
+    for plan in plans:
+        for rs in plan.reads.values():
+            n_rec = len(rs.infos) - rs.record_start
+            if n_rec:
+                dtype = np.float64 if rs.var_type is VariableType.REAL else np.intc
+                full = np.frombuffer(rs.buffer, dtype=dtype)
+                out.append((rs, full[rs.record_start:], n_rec))
+    return out

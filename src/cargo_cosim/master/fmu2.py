@@ -1,0 +1,200 @@
+"""An FMI 2.0 co-simulation FMU as a master :class:`~cargo_cosim.master.component.Component`, on FMPy.
+
+Life-cycle calls go through :class:`fmpy.fmi2.FMU2Slave` (which raises on a bad status; we re-raise as
+:class:`SimulationError` naming the component). The per-step calls bypass FMPy's Python wrapper: ``bind_get`` /
+``bind_set`` / ``bind_do_step`` return ``functools.partial`` objects of the raw ctypes function pointers
+(``fmi2GetReal(c, vr, nvr, value)`` etc., FMI 2.0.4 section 2.1.7 and 4.2.2) with the instance pointer, the
+value-reference array, its length and the value buffer already bound, so a step costs one C-level call each.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+from pathlib import Path
+from typing import Dict, Mapping, Optional, Sequence
+
+from ..errors import SimulationError, SspError
+from ..ssp.flat import ScalarValue, VariableType
+from .component import BoundCall, Causality, DoStep, VariableInfo, Variability, buffer_type, fmi_type
+from .fmu_cache import unpacked_fmu
+
+_TYPE_BY_NAME = {t.value: t for t in VariableType}
+
+# FMI call family per variable type: (getter, setter) names of the raw functions in FMU2Slave._functions
+_RAW_NAMES = {
+    VariableType.REAL: ("fmi2GetReal", "fmi2SetReal"),
+    VariableType.INTEGER: ("fmi2GetInteger", "fmi2SetInteger"),
+    VariableType.BOOLEAN: ("fmi2GetBoolean", "fmi2SetBoolean"),
+    VariableType.STRING: ("fmi2GetString", "fmi2SetString"),
+}
+
+
+def read_variables(model_description) -> Dict[str, VariableInfo]:
+    """Map FMU variable name -> :class:`VariableInfo` from an ``fmpy`` model description."""
+    out: Dict[str, VariableInfo] = {}
+    for mv in model_description.modelVariables:
+        var_type = _TYPE_BY_NAME.get(mv.type)
+        if var_type is None:  # FMI 3 types cannot appear in an FMI 2.0 description
+            continue
+        unit = mv.unit
+        if unit is None and mv.declaredType is not None:
+            unit = getattr(mv.declaredType, "unit", None)
+        out[mv.name] = VariableInfo(
+            name=mv.name,
+            value_reference=int(mv.valueReference),
+            type=var_type,
+            causality=Causality(mv.causality or "local"),
+            variability=Variability(mv.variability or "continuous"),
+            unit=unit,
+        )
+    return out
+
+
+class Fmu2Component:
+    """One instance of an FMI 2.0 co-simulation FMU.
+
+    ``unpack_memo`` maps FMU file -> unpacked folder so that several instances of one file share one unpack.
+    """
+
+    def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
+        from fmpy import read_model_description
+
+        self.name = name
+        self.fmu_path = Path(fmu_path)
+        self._folder = unpacked_fmu(self.fmu_path, unpack_memo)
+        try:
+            md = read_model_description(str(self._folder))
+        except Exception as exc:
+            raise SspError(f"{self.fmu_path}: cannot read modelDescription.xml: {exc}") from None
+        if md.fmiVersion != "2.0":
+            raise SspError(f"{self.fmu_path}: fmiVersion {md.fmiVersion!r} is not supported (expected '2.0')")
+        if md.coSimulation is None:
+            raise SspError(f"{self.fmu_path}: the FMU does not support co-simulation (no <CoSimulation>)")
+        self.model_description = md
+        self.variables: Mapping[str, VariableInfo] = read_variables(md)
+        self._slave = None
+        self._instance = None
+        self._raw: Dict[str, object] = {}
+        self._terminated = False
+
+    # -- life cycle -------------------------------------------------------------------------------------------
+    def _fail(self, call: str, exc: BaseException) -> SimulationError:
+        status = getattr(exc, "status", None)
+        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(exc))
+        return SimulationError(f"component {self.name!r}: {call} failed ({label})")
+
+    def instantiate(self) -> None:
+        from fmpy.fmi2 import FMU2Slave
+
+        md = self.model_description
+        try:
+            slave = FMU2Slave(
+                guid=md.guid,
+                unzipDirectory=str(self._folder),
+                modelIdentifier=md.coSimulation.modelIdentifier,
+                instanceName=self.name,
+            )
+        except Exception as exc:
+            raise SimulationError(f"component {self.name!r}: cannot load the FMU's binary: {exc}") from None
+        self._slave = slave
+        try:
+            slave.instantiate(loggingOn=False)
+        except Exception as exc:
+            raise self._fail("fmi2Instantiate", exc) from None
+        self._instance = slave.component
+        self._raw = dict(slave._functions)  # noqa: SLF001 -- the raw ctypes pointers are FMPy's documented layer
+
+    def set_start_values(self, values: Mapping[str, ScalarValue]) -> None:
+        groups: Dict[VariableType, list] = {}
+        for var_name, value in values.items():
+            info = self.variables.get(var_name)
+            if info is None:
+                raise SspError(f"component {self.name!r} ({self.fmu_path.name}): no variable {var_name!r}")
+            groups.setdefault(fmi_type(info.type), []).append((info, value))
+        for var_type, items in groups.items():
+            buf = (buffer_type(var_type) * len(items))()
+            for i, (info, value) in enumerate(items):
+                buf[i] = _to_buffer_value(var_type, value, f"{self.name}.{info.name}")
+            call = self.bind_set(var_type, [info.value_reference for info, _ in items], buf)
+            status = call()
+            if status > 1:
+                names = ", ".join(info.name for info, _ in items)
+                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed (status {status})")
+
+    def setup_experiment(self, start_time_s: float, stop_time_s: float) -> None:
+        try:
+            self._slave.setupExperiment(startTime=start_time_s, stopTime=stop_time_s)
+        except Exception as exc:
+            raise self._fail("fmi2SetupExperiment", exc) from None
+
+    def enter_initialization_mode(self) -> None:
+        try:
+            self._slave.enterInitializationMode()
+        except Exception as exc:
+            raise self._fail("fmi2EnterInitializationMode", exc) from None
+
+    def exit_initialization_mode(self) -> None:
+        try:
+            self._slave.exitInitializationMode()
+        except Exception as exc:
+            raise self._fail("fmi2ExitInitializationMode", exc) from None
+
+    def terminate(self) -> None:
+        if self._slave is not None and self._instance is not None and not self._terminated:
+            self._terminated = True
+            try:
+                self._slave.terminate()
+            except Exception as exc:
+                raise self._fail("fmi2Terminate", exc) from None
+
+    def free(self) -> None:
+        slave, self._slave = self._slave, None
+        if slave is None:
+            return
+        try:
+            if self._instance is not None:
+                slave.freeInstance()
+        finally:
+            self._instance = None
+            self._raw = {}
+            slave.freeLibrary()
+
+    # -- bound calls for the loop -----------------------------------------------------------------------------
+    def _bind(self, raw_name: str, value_references: Sequence[int], buffer) -> BoundCall:
+        n = len(value_references)
+        vr_array = (ctypes.c_uint * n)(*value_references)
+        call = functools.partial(self._raw[raw_name], self._instance, vr_array, n, buffer)
+        call.keepalive = vr_array  # type: ignore[attr-defined]  # partial binds it; stated for the reader
+        return call
+
+    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+        return self._bind(_RAW_NAMES[fmi_type(var_type)][0], value_references, buffer)
+
+    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+        return self._bind(_RAW_NAMES[fmi_type(var_type)][1], value_references, buffer)
+
+    def bind_do_step(self) -> DoStep:
+        return functools.partial(self._raw["fmi2DoStep"], self._instance)
+
+
+def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str):
+    """Convert a typed start value to what the ctypes buffer of ``var_type`` holds; bad types name the variable."""
+    try:
+        if var_type is VariableType.REAL:
+            if isinstance(value, str):
+                raise TypeError
+            return float(value)
+        if var_type is VariableType.BOOLEAN:
+            if isinstance(value, str):
+                raise TypeError
+            return 1 if value else 0
+        if var_type is VariableType.STRING:
+            return str(value).encode("utf-8")
+        if isinstance(value, float) and not value.is_integer():
+            raise TypeError
+        if isinstance(value, str):
+            raise TypeError
+        return int(value)
+    except (TypeError, ValueError):
+        raise SspError(f"{where}: start value {value!r} does not fit the variable's type {var_type.value}") from None

@@ -1,0 +1,145 @@
+"""The settings of one co-simulation run, and the time grid they define.
+
+Time grid: ``t_k = t_start + k h`` for ``k = 0 .. n`` (computed, never accumulated), with
+``n = ceil((t_stop - t_start) / h)`` and ``t_n = t_stop`` exactly; when the span is not a whole number of steps
+(relative tolerance 1e-9) the last step is shortened to end on ``t_stop``. Output rows are at ``t_start``, at every
+``k`` that is a multiple of ``m = output_interval / h`` (which must be a whole number) and at ``t_stop``.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+from ..errors import OptionError
+from ..ssp.flat import DefaultExperiment
+
+_GRID_RTOL = 1e-9
+
+
+class Algorithm(enum.Enum):
+    """Jacobi: every FMU steps from the values of t_k. Gauss-Seidel: FMUs step in the order of the connection
+    graph and a consumer sees its producers' t_(k+1) values (the loop is broken by a documented rule, see
+    :func:`cargo_cosim.master.order.step_order`)."""
+
+    JACOBI = "jacobi"
+    GAUSS_SEIDEL = "gauss-seidel"
+
+
+class Extrapolation(enum.Enum):
+    """How a continuous Real coupling input is set for the step [t_k, t_k+1].
+
+    FMI 2.0 co-simulation holds an input constant over doStep (without input derivatives), so the best constant is
+    the signal's value at the step midpoint t_k + h/2 (the ZOH error of a linear signal then cancels to O(h^2)):
+
+    - ``NONE``: the latest source value (u_k for delayed connections, u_k+1 for Gauss-Seidel forward ones).
+    - ``LINEAR``: delayed connections (source still at t_k) ``u_k + (u_k - u_k-1)/2``; Gauss-Seidel forward
+      connections (source already at t_k+1) the interpolation ``(u_k + u_k+1)/2``.
+    - ``QUADRATIC``: delayed ``(15 u_k - 10 u_k-1 + 3 u_k-2)/8`` (Lagrange through three points evaluated at
+      +h/2); forward ``(3 u_k+1 + 6 u_k - u_k-1)/8``.
+
+    The first step(s) fall back to the orders that the available history allows.
+    """
+
+    NONE = "none"
+    LINEAR = "linear"
+    QUADRATIC = "quadratic"
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """One run's settings; ``None`` = take it from the system's DefaultExperiment (or the documented default).
+
+    - ``start_time_s``: default DefaultExperiment startTime, else 0.0.
+    - ``stop_time_s``: default DefaultExperiment stopTime (required from one or the other).
+    - ``step_size_s``: communication step h; default the SSD's step-size annotation (required from one of them).
+    - ``output_interval_s``: a whole multiple of h; default h (every step is a row).
+    - ``record``: ``component.variable`` names to record; default every output of every component.
+    - ``extrapolation``: for every continuous Real coupling input, overridden per input ``component.variable`` by
+      ``extrapolation_per_input``.
+    - ``init_max_iterations``, ``init_rtol``, ``init_atol``: initialization propagates connected values until no
+      value changes by more than ``atol + rtol |value|`` over one sweep.
+    - ``snapshot``: ``component.variable`` names read once after initialization (e.g. calculated parameters).
+    """
+
+    start_time_s: Optional[float] = None
+    stop_time_s: Optional[float] = None
+    step_size_s: Optional[float] = None
+    algorithm: Algorithm = Algorithm.GAUSS_SEIDEL
+    output_interval_s: Optional[float] = None
+    record: Optional[Tuple[str, ...]] = None
+    extrapolation: Extrapolation = Extrapolation.NONE
+    extrapolation_per_input: Tuple[Tuple[str, Extrapolation], ...] = ()
+    progress: bool = False
+    init_max_iterations: int = 100
+    init_rtol: float = 1e-12
+    init_atol: float = 1e-15
+    snapshot: Tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class TimeGrid:
+    """The resolved grid: ``n_steps`` steps of ``step_size_s`` (the last maybe shorter), rows every ``stride``."""
+
+    start_time_s: float
+    stop_time_s: float
+    step_size_s: float
+    n_steps: int
+    stride: int
+
+    def time(self, k: int) -> float:
+        """t_k = t_start + k h, with t_n = t_stop exactly."""
+        if k >= self.n_steps:
+            return self.stop_time_s
+        return self.start_time_s + k * self.step_size_s
+
+    def row_steps(self) -> Tuple[int, ...]:
+        """The step indices k at which a row is recorded: 0, stride, 2 stride, ..., and n."""
+        ks = list(range(0, self.n_steps, self.stride))
+        ks.append(self.n_steps)
+        return tuple(ks)
+
+
+def _finite(name: str, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise OptionError(f"{name} = {value!r} is not a number") from None
+    if not math.isfinite(v):
+        raise OptionError(f"{name} = {value!r} is not allowed: must be finite")
+    return v
+
+
+def resolve_grid(settings: SimulationSettings, experiment: DefaultExperiment) -> TimeGrid:
+    """Combine settings and the system's DefaultExperiment into a :class:`TimeGrid`; bad values raise OptionError."""
+    start = settings.start_time_s if settings.start_time_s is not None else experiment.start_time
+    start = _finite("start time", 0.0 if start is None else start)
+    stop = settings.stop_time_s if settings.stop_time_s is not None else experiment.stop_time
+    if stop is None:
+        raise OptionError("no stop time: give --stop-time or a DefaultExperiment stopTime in the SSD")
+    stop = _finite("stop time", stop)
+    if not stop > start:
+        raise OptionError(f"stop time = {stop!r} s is not allowed: must be > start time {start!r} s")
+    step = settings.step_size_s if settings.step_size_s is not None else experiment.step_size
+    if step is None:
+        raise OptionError("no step size: give --step-size or a step-size annotation in the SSD")
+    step = _finite("step size", step)
+    if not step > 0.0:
+        raise OptionError(f"step size = {step!r} s is not allowed: must be > 0")
+    span_steps = (stop - start) / step
+    n_steps = max(1, int(round(span_steps)) if abs(span_steps - round(span_steps)) <= _GRID_RTOL * max(1.0, span_steps)
+                  else int(math.ceil(span_steps)))
+    if settings.output_interval_s is None:
+        stride = 1
+    else:
+        interval = _finite("output interval", settings.output_interval_s)
+        ratio = interval / step
+        stride = int(round(ratio))
+        if stride < 1 or abs(ratio - stride) > _GRID_RTOL * max(1.0, ratio):
+            raise OptionError(
+                f"output interval = {interval!r} s is not allowed: must be a whole multiple (>= 1) of the step "
+                f"size {step!r} s"
+            )
+    return TimeGrid(start, stop, step, n_steps, stride)

@@ -1,0 +1,141 @@
+"""Check a FlatSystem's connections and names against the components' variables, all problems at once.
+
+A connection is accepted when both ends exist, the target is an input (FMI 2.0 co-simulation lets a master set
+inputs during stepping), the source is an output, parameter or calculated parameter, both ends have the same FMI
+type family (Enumeration travels as Integer) and no input has two sources. Real connections carry factor/offset,
+Integer/Boolean/Enumeration connections an optional mapping.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Dict, List, Optional, Sequence, Tuple
+
+from ..errors import OptionError, SspConnectionError
+from ..ssp.flat import FlatConnection, FlatSystem, VariableType
+from .component import Causality, Component, VariableInfo, fmi_type
+
+_SOURCE_CAUSALITIES = (Causality.OUTPUT, Causality.PARAMETER, Causality.CALCULATED_PARAMETER)
+
+
+@dataclass(frozen=True)
+class Endpoint:
+    """A resolved variable: index of the component in system order and its :class:`VariableInfo`."""
+
+    component: int
+    info: VariableInfo
+
+
+@dataclass(frozen=True)
+class ResolvedConnection:
+    source: Endpoint
+    target: Endpoint
+    connection: FlatConnection
+
+    @property
+    def target_name(self) -> str:
+        return str(self.connection.target)
+
+
+def resolve_connections(system: FlatSystem, components: Sequence[Component]) -> List[ResolvedConnection]:
+    """Resolve every connection; raise one :class:`SspConnectionError` listing every problem."""
+    index = {comp.name: i for i, comp in enumerate(components)}
+    problems: List[str] = []
+    resolved: List[ResolvedConnection] = []
+    seen_targets: Dict[Tuple[str, str], str] = {}
+
+    def lookup(ref, role: str) -> Optional[Endpoint]:
+        ci = index.get(ref.component)
+        if ci is None:
+            problems.append(f"{role} {ref}: no component {ref.component!r}")
+            return None
+        info = components[ci].variables.get(ref.variable)
+        if info is None:
+            problems.append(f"{role} {ref}: component {ref.component!r} has no variable {ref.variable!r}")
+            return None
+        return Endpoint(ci, info)
+
+    for conn in system.connections:
+        src = lookup(conn.source, "connection source")
+        dst = lookup(conn.target, "connection target")
+        if src is None or dst is None:
+            continue
+        where = f"connection {conn.source} -> {conn.target}"
+        ok = True
+        if dst.info.causality is not Causality.INPUT:
+            problems.append(f"{where}: target causality is {dst.info.causality.value!r}, expected 'input'")
+            ok = False
+        if src.info.causality not in _SOURCE_CAUSALITIES:
+            problems.append(
+                f"{where}: source causality is {src.info.causality.value!r}, expected output, parameter or "
+                "calculatedParameter"
+            )
+            ok = False
+        if fmi_type(src.info.type) is not fmi_type(dst.info.type):
+            problems.append(f"{where}: type mismatch, source is {src.info.type.value}, target {dst.info.type.value}")
+            ok = False
+        elif fmi_type(conn.type) is not fmi_type(dst.info.type):
+            problems.append(f"{where}: connection type {conn.type.value} but the variables are {dst.info.type.value}")
+            ok = False
+        if conn.mapping is not None and fmi_type(dst.info.type) in (VariableType.REAL, VariableType.STRING):
+            problems.append(f"{where}: a value mapping is only allowed on Integer/Boolean/Enumeration connections")
+            ok = False
+        if (conn.factor != 1.0 or conn.offset != 0.0) and fmi_type(dst.info.type) is not VariableType.REAL:
+            problems.append(f"{where}: factor/offset are only allowed on Real connections")
+            ok = False
+        key = (conn.target.component, conn.target.variable)
+        if key in seen_targets:
+            problems.append(f"input {conn.target} has two sources: {seen_targets[key]} and {conn.source}")
+            ok = False
+        else:
+            seen_targets[key] = str(conn.source)
+        if ok:
+            resolved.append(ResolvedConnection(src, dst, conn))
+    if problems:
+        raise SspConnectionError(f"{len(problems)} connection problem(s): " + "; ".join(problems))
+    return resolved
+
+
+def resolve_names(names: Sequence[str], components: Sequence[Component], what: str) -> List[Endpoint]:
+    """Resolve ``component.variable`` names (component names may themselves contain dots); one error for all."""
+    out: List[Endpoint] = []
+    unknown: List[str] = []
+    for name in names:
+        hit = _split_name(name, components)
+        if hit is None:
+            unknown.append(name)
+        else:
+            out.append(hit)
+    if unknown:
+        known = ", ".join(c.name for c in components)
+        raise OptionError(
+            f"{what}: unknown variable(s) {', '.join(repr(u) for u in unknown)} "
+            f"(expected component.variable with component one of: {known})"
+        )
+    return out
+
+
+def _split_name(name: str, components: Sequence[Component]) -> Optional[Endpoint]:
+    for ci, comp in enumerate(components):
+        prefix = comp.name + "."
+        if name.startswith(prefix):
+            info = comp.variables.get(name[len(prefix):])
+            if info is not None:
+                return Endpoint(ci, info)
+    return None
+
+
+def default_record(components: Sequence[Component]) -> List[Endpoint]:
+    """Every output (Real/Integer/Boolean/Enumeration) of every component, in system and model order."""
+    out: List[Endpoint] = []
+    for ci, comp in enumerate(components):
+        for info in comp.variables.values():
+            if info.causality is Causality.OUTPUT and info.type is not VariableType.STRING:
+                out.append(Endpoint(ci, info))
+    return out
+
+
+def check_recordable(endpoints: Sequence[Endpoint], components: Sequence[Component]) -> None:
+    bad = [f"{components[e.component].name}.{e.info.name}" for e in endpoints if e.info.type is VariableType.STRING]
+    if bad:
+        raise OptionError(f"--record: String variables cannot be recorded: {', '.join(bad)}")
