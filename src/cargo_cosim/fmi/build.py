@@ -1,0 +1,284 @@
+"""Build the cargo-cosim FMUs: ``build_fmu(model_script, out_dir) -> Path`` and ``build_all(out_dir) -> dict``.
+
+An FMU is a zip (FMI 2.0 section 2.3)::
+
+    modelDescription.xml            written by the model class itself (runtime/description.py)
+    binaries/linux64/<id>.so        the status shim (shim/fmi2_status_shim.c), compiled here with cc
+    binaries/linux64/libpythonfmu-export.so   pythonfmu's FMI library, loaded by the shim
+    binaries/win64/<id>.dll         pythonfmu's library unwrapped (no compiler for Windows here: errors are
+                                    reported as fmi2Discard there, see shim/)
+    resources/slavemodule.txt       the model module's name, read by pythonfmu
+    resources/<module>.py           the model script, its ``cargo_cosim.*`` imports pointing into <module>_lib
+    resources/<module>_lib/         physics/ and fmi/runtime/ copied verbatim, and a private copy of pythonfmu
+
+Naming (pythonfmu FMUs share one interpreter per process and Python caches modules by name): the model module
+is ``cargo_cosim_<ModelIdentifier>_<digest10>`` and everything it imports lives under
+``cargo_cosim_<ModelIdentifier>_<digest10>_lib``, where digest10 starts the SHA-256 of all bundled sources. Two
+FMUs, or two builds of one FMU from different sources, therefore never share a module, and none of them can
+shadow the installed ``cargo_cosim`` or ``pythonfmu`` (the bundle imports its own copy of pythonfmu; nothing
+with a common name sits on the ``sys.path`` entry that pythonfmu adds for the resources folder).
+
+We package ourselves instead of calling ``pythonfmu.FmuBuilder``: its builder puts ``resources/pythonfmu`` on
+the host's path, leaves the script folder on ``sys.path`` and the module in ``sys.modules`` of the building
+process, and writes a zip with build-time timestamps. Here the same sources give a byte-identical FMU.
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+import importlib
+import io
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import zipfile
+from pathlib import Path
+from typing import Dict, Iterable, List, Optional, Tuple
+from xml.dom.minidom import parseString
+from xml.etree.ElementTree import tostring
+
+import pythonfmu
+
+from .. import __version__ as CARGO_COSIM_VERSION
+from ..errors import FmuBuildError
+
+PACKAGE_DIR = Path(__file__).resolve().parents[1]  # src/cargo_cosim
+REPO_DIR = PACKAGE_DIR.parents[1]
+FMUS_DIR = REPO_DIR / "fmus"
+DEFAULT_OUT_DIR = FMUS_DIR / "build"
+MODELS: Tuple[str, ...] = ("RoadProfile", "VehicleSuspension", "CargoSecuring")
+
+PHYSICS_DIR = PACKAGE_DIR / "physics"
+RUNTIME_DIR = PACKAGE_DIR / "fmi" / "runtime"
+SHIM_SOURCE = PACKAGE_DIR / "fmi" / "shim" / "fmi2_status_shim.c"
+PYTHONFMU_DIR = Path(pythonfmu.__file__).resolve().parent
+PYTHONFMU_BINARIES = PYTHONFMU_DIR / "resources" / "binaries"
+INNER_LIBRARY = "libpythonfmu-export.so"
+FORMAT_VERSION = "cargo-cosim-fmu-build/1"  # bump when the layout below changes
+_ZIP_DATE = (1980, 1, 1, 0, 0, 0)
+_ALLOWED_IMPORTS = ("cargo_cosim.physics", "cargo_cosim.fmi.runtime")
+_BUILD_LOCK = threading.Lock()
+
+
+def model_scripts(fmus_dir: Path = FMUS_DIR) -> Dict[str, Path]:
+    """``{model identifier: fmus/<id>.py}`` for the three models; raises FmuBuildError if one is missing."""
+    scripts = {name: Path(fmus_dir) / f"{name}.py" for name in MODELS}
+    missing = [str(p) for p in scripts.values() if not p.is_file()]
+    if missing:
+        raise FmuBuildError(f"model scripts not found: {', '.join(missing)} (build from a source checkout)")
+    return scripts
+
+
+# ---------------------------------------------------------------------------------------------- sources
+def _python_files(folder: Path) -> List[Path]:
+    return sorted(p for p in folder.rglob("*.py") if "__pycache__" not in p.parts)
+
+
+def _bundle_files() -> List[Tuple[str, Path]]:
+    """(archive path under <lib>/, source file) of everything bundled next to the model script."""
+    files = [(f"physics/{p.relative_to(PHYSICS_DIR).as_posix()}", p) for p in _python_files(PHYSICS_DIR)]
+    files += [(f"fmi/runtime/{p.relative_to(RUNTIME_DIR).as_posix()}", p) for p in _python_files(RUNTIME_DIR)]
+    files += [(f"_pythonfmu/{p.name}", p) for p in sorted(PYTHONFMU_DIR.glob("*.py"))]
+    return files
+
+
+def source_digest(model_script: Path) -> str:
+    """SHA-256 (hex) of everything that determines the FMU: script, bundled sources, shim, binaries, versions."""
+    h = hashlib.sha256()
+
+    def add(label: str, data: bytes) -> None:
+        h.update(f"{label}\0{len(data)}\0".encode())
+        h.update(data)
+
+    add("format", FORMAT_VERSION.encode())
+    add("cargo_cosim", CARGO_COSIM_VERSION.encode())
+    add("pythonfmu", pythonfmu.__version__.encode())
+    add(f"script:{Path(model_script).name}", Path(model_script).read_bytes())
+    for arcname, path in _bundle_files():
+        add(arcname, path.read_bytes())
+    add("shim", SHIM_SOURCE.read_bytes())
+    for lib in sorted(PYTHONFMU_BINARIES.rglob("*")):
+        if lib.is_file():
+            add(f"binary:{lib.relative_to(PYTHONFMU_BINARIES).as_posix()}", lib.read_bytes())
+    return h.hexdigest()
+
+
+def module_names(model_identifier: str, digest: str) -> Tuple[str, str]:
+    """(model module, bundle package) names of an FMU: unique per model and per source digest."""
+    module = f"cargo_cosim_{model_identifier}_{digest[:10]}"
+    return module, f"{module}_lib"
+
+
+def rewrite_imports(source: str, filename: str, bundle: str, private_pythonfmu: str) -> str:
+    """Point ``cargo_cosim.physics``/``cargo_cosim.fmi.runtime`` and ``pythonfmu`` imports at the bundle.
+
+    Only ``from cargo_cosim.X import ...`` / ``import cargo_cosim.X as y`` of the bundled subpackages are
+    allowed (anything else in ``cargo_cosim`` is not shipped in the FMU); the rewrite touches import lines only.
+    """
+    tree = ast.parse(source, filename=filename)
+    lines = source.splitlines(keepends=True)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names = [node.module]
+        elif isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+            for alias in node.names:
+                if alias.name.split(".")[0] in ("cargo_cosim", "pythonfmu") and "." in alias.name and not alias.asname:
+                    raise FmuBuildError(f"{filename}:{node.lineno}: write 'import {alias.name} as ...' or a from-import")
+        else:
+            continue
+        for name in names:
+            top = name.split(".")[0]
+            if top == "cargo_cosim":
+                if not any(name == p or name.startswith(p + ".") for p in _ALLOWED_IMPORTS):
+                    raise FmuBuildError(f"{filename}:{node.lineno}: imports {name}, which is not bundled into the "
+                                        f"FMU (allowed: {', '.join(_ALLOWED_IMPORTS)})")
+            elif top != "pythonfmu":
+                continue
+            for i in range(node.lineno - 1, node.end_lineno):
+                lines[i] = re.sub(r"\bcargo_cosim(?=\.)", bundle, lines[i])
+                lines[i] = re.sub(r"(?<![\w.])pythonfmu\b", private_pythonfmu, lines[i])
+    return "".join(lines)
+
+
+def _check_relative_only(path: Path) -> None:
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    for node in ast.walk(tree):
+        names = []
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names = [node.module]
+        elif isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        for name in names:
+            if name.split(".")[0] == "cargo_cosim":
+                raise FmuBuildError(f"{path}:{node.lineno}: absolute import of {name}; the physics layer and the "
+                                    f"FMU runtime must use relative imports (they are bundled under another name)")
+
+
+# ---------------------------------------------------------------------------------------------- staging
+def _stage(model_script: Path, stage: Path, digest: str) -> Tuple[str, str]:
+    model_identifier = model_script.stem
+    module, bundle = module_names(model_identifier, digest)
+    private_pythonfmu = f"{bundle}._pythonfmu"
+    root = stage / bundle
+    for arcname, path in _bundle_files():
+        target = root / arcname
+        target.parent.mkdir(parents=True, exist_ok=True)
+        if arcname.startswith("_pythonfmu/"):
+            shutil.copyfile(path, target)  # pythonfmu uses relative imports only
+            continue
+        _check_relative_only(path) if arcname.startswith("physics/") else None
+        text = path.read_text(encoding="utf-8")
+        if arcname.startswith("fmi/runtime/"):
+            text = rewrite_imports(text, str(path), bundle, private_pythonfmu)
+        target.write_text(text, encoding="utf-8")
+    (root / "__init__.py").write_text(
+        f'"""Private copy of the cargo-cosim physics and FMU runtime inside the {model_identifier} FMU."""\n\n'
+        f'__version__ = "{CARGO_COSIM_VERSION}"\nSOURCE_DIGEST = "{digest}"\n', encoding="utf-8")
+    (root / "fmi" / "__init__.py").write_text('"""FMU runtime (bundled)."""\n', encoding="utf-8")
+    script = rewrite_imports(model_script.read_text(encoding="utf-8"), str(model_script), bundle, private_pythonfmu)
+    (stage / f"{module}.py").write_text(script, encoding="utf-8")
+    (stage / "slavemodule.txt").write_text(module, encoding="utf-8")
+    return module, bundle
+
+
+def _model_description(stage: Path, module: str, bundle: str, model_identifier: str) -> bytes:
+    """Import the staged model exactly as the FMU will, write its description, and forget the modules again."""
+    saved_path = list(sys.path)
+    before = set(sys.modules)
+    sys.path.insert(0, str(stage))
+    try:
+        importlib.invalidate_caches()
+        mod = importlib.import_module(module)
+        cls = getattr(mod, model_identifier, None)
+        if cls is None:
+            raise FmuBuildError(f"{model_identifier}.py defines no class {model_identifier} (the class name is the "
+                                f"model identifier and must equal the file name)")
+        instance = cls(instance_name="build", resources=str(stage))
+        if instance.modelName != model_identifier:
+            raise FmuBuildError(f"{model_identifier}.py: modelName {instance.modelName!r} != {model_identifier!r}")
+        xml = parseString(tostring(instance.to_xml(), "UTF-8")).toprettyxml(encoding="UTF-8")
+    finally:
+        sys.path[:] = saved_path
+        for name in set(sys.modules) - before:
+            if name == module or name == bundle or name.startswith(bundle + "."):
+                del sys.modules[name]
+    return xml
+
+
+def _compile_shim(out_file: Path) -> None:
+    include = Path(importlib.import_module("fmpy").__file__).resolve().parent / "c-code"
+    cc = os.environ.get("CC", "cc")
+    cmd = [cc, "-O2", "-shared", "-fPIC", f"-I{include}", "-o", str(out_file), str(SHIM_SOURCE), "-ldl",
+           "-lpthread"]
+    try:
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    except FileNotFoundError:
+        raise FmuBuildError(f"no C compiler {cc!r} to build the FMU status shim (set CC)") from None
+    if done.returncode != 0:
+        raise FmuBuildError(f"compiling the FMU status shim failed: {' '.join(cmd)}\n{done.stderr}")
+
+
+def _write_zip(target: Path, entries: Iterable[Tuple[str, bytes]]) -> None:
+    """Reproducible zip: sorted entries, fixed timestamps and permissions."""
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as zf:
+        for arcname, data in sorted(entries):
+            info = zipfile.ZipInfo(arcname, date_time=_ZIP_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = (0o755 if arcname.startswith("binaries/") else 0o644) << 16
+            zf.writestr(info, data)
+    tmp = target.with_name(f".{target.name}.{os.getpid()}.{threading.get_ident()}.tmp")
+    tmp.write_bytes(buffer.getvalue())
+    os.replace(tmp, target)
+
+
+def build_fmu(model_script: Path, out_dir: Path) -> Path:
+    """Build ``<out_dir>/<ModelIdentifier>.fmu`` from ``model_script`` (its stem is the model identifier)."""
+    model_script = Path(model_script).resolve()
+    if not model_script.is_file():
+        raise FmuBuildError(f"model script not found: {model_script}")
+    if not (PYTHONFMU_BINARIES / "linux64" / INNER_LIBRARY).is_file():
+        raise FmuBuildError(f"pythonfmu at {PYTHONFMU_DIR} has no linux64 binary (is it a copy from inside an FMU?)")
+    model_identifier = model_script.stem
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    digest = source_digest(model_script)
+    with _BUILD_LOCK, tempfile.TemporaryDirectory(prefix=f"cargo_cosim_build_{model_identifier}_") as tmp:
+        stage = Path(tmp) / "resources"
+        stage.mkdir()
+        module, bundle = _stage(model_script, stage, digest)
+        description = _model_description(stage, module, bundle, model_identifier)
+        shim = Path(tmp) / "shim.so"
+        _compile_shim(shim)
+        entries = [("modelDescription.xml", description),
+                   (f"binaries/linux64/{model_identifier}.so", shim.read_bytes()),
+                   (f"binaries/linux64/{INNER_LIBRARY}", (PYTHONFMU_BINARIES / "linux64" / INNER_LIBRARY).read_bytes())]
+        win = PYTHONFMU_BINARIES / "win64" / "pythonfmu-export.dll"
+        if win.is_file():
+            entries.append((f"binaries/win64/{model_identifier}.dll", win.read_bytes()))
+        for path in sorted(stage.rglob("*")):
+            if path.is_file() and "__pycache__" not in path.parts:
+                entries.append((f"resources/{path.relative_to(stage).as_posix()}", path.read_bytes()))
+        target = out_dir / f"{model_identifier}.fmu"
+        _write_zip(target, entries)
+    return target
+
+
+def build_all(out_dir: Optional[Path] = None, fmus_dir: Path = FMUS_DIR) -> Dict[str, Path]:
+    """Build RoadProfile, VehicleSuspension and CargoSecuring into ``out_dir`` (default fmus/build)."""
+    out = Path(out_dir) if out_dir is not None else DEFAULT_OUT_DIR
+    return {name: build_fmu(script, out) for name, script in model_scripts(fmus_dir).items()}
+
+
+def build_digest(fmus_dir: Path = FMUS_DIR) -> str:
+    """One digest over the three FMUs' sources (for caches of built FMUs, e.g. the test fixture)."""
+    h = hashlib.sha256()
+    for name, script in model_scripts(fmus_dir).items():
+        h.update(f"{name}={source_digest(script)}\n".encode())
+    return h.hexdigest()

@@ -1,0 +1,209 @@
+"""``CargoSlave``: the pythonfmu base class of every cargo-cosim FMU.
+
+Why subclasses and not a post-build rewrite of modelDescription.xml: the unit, range, description and
+dependencies of a variable are written once, where the model registers it, and the modelDescription is produced
+by ``to_xml`` from the very variable list the running FMU serves; a post-build rewrite would need a second table
+keyed by variable name (and value reference) that nothing keeps in step with the class. The only post-build
+step (``cargo_cosim.fmi.build``) concerns the archive (binaries, reproducible zip), never the description.
+
+A model class subclasses :class:`CargoSlave`, sets its parameters as attributes (the attribute is the only
+place a start value is written), registers them with the helpers below, and implements
+
+- ``setup()``: validate the parameters (raise ``ParameterError``), build the physics objects, set the outputs
+  at the start time; called from ``exit_initialization_mode`` after the generic min/max check;
+- ``step(t_s, dt_s)``: advance from ``t_s`` to ``t_s + dt_s`` and set the outputs (inputs are already checked
+  to be finite);
+- ``model_state()`` / ``restore_model_state(state)``: the internal state that the registered variables do not
+  hold (integrator state, RNG state, grid position), for fmi2Get/SetFMUstate.
+
+Errors never leave the Python side as exceptions: pythonfmu 0.7 turns any Python exception into fmi2Fatal and
+frees the Python instance while the host still holds it. Instead the error is logged with status fmi2Error
+(naming variable, value and allowed range) and ``do_step`` returns False; the status shim compiled into the
+FMU's binary (``cargo_cosim/fmi/shim``) turns "an fmi2Error was logged during this call" into the fmi2Error
+return code that the FMI standard asks for, for initialization and doStep alike.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from typing import Any, List, Optional, Sequence
+
+from pythonfmu import Fmi2Slave
+from pythonfmu._version import __version__ as PYTHONFMU_VERSION
+from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
+
+from ...physics.errors import ParameterError
+from . import state as _state
+from .description import complete_model_description
+from .variables import BooleanVariable, IntegerVariable, RealVariable
+
+_ROOT_PACKAGE = __name__.split(".")[0]  # "cargo_cosim", or the FMU's unique bundle package
+
+
+def _root_attribute(name: str, default: str) -> str:
+    return str(getattr(importlib.import_module(_ROOT_PACKAGE), name, default))
+
+
+class CargoSlave(Fmi2Slave):
+    """Base of the cargo-cosim FMUs: described variables, complete modelDescription, full state, no exceptions."""
+
+    author = "cargo-cosim"
+    license = "BSD-2-Clause"
+    # FMI capability flags written into <CoSimulation> (pythonfmu defaults otherwise)
+    model_options = {"canGetAndSetFMUstate": True, "canSerializeFMUstate": True}
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.version = _root_attribute("__version__", "0")
+        self._finite_inputs: List[str] = []
+        self._ready = False
+        self._failure: Optional[str] = None
+
+    # ---------------------------------------------------------------- variable registration helpers
+    def real_parameter(self, name: str, unit: str, description: str, *, min: Optional[float] = None,
+                       max: Optional[float] = None, nominal: Optional[float] = None, tunable: bool = False) -> None:
+        """Register attribute ``name`` as a Real parameter (``fixed`` unless ``tunable``)."""
+        variability = Fmi2Variability.tunable if tunable else Fmi2Variability.fixed
+        self.register_variable(RealVariable(name, unit=unit, description=description, min=min, max=max,
+                                            nominal=nominal, causality=Fmi2Causality.parameter,
+                                            variability=variability))
+
+    def integer_parameter(self, name: str, description: str, *, min: int, max: int, tunable: bool = False) -> None:
+        """Register attribute ``name`` as an Integer parameter with the allowed range ``[min, max]``."""
+        variability = Fmi2Variability.tunable if tunable else Fmi2Variability.fixed
+        self.register_variable(IntegerVariable(name, description=description, min=min, max=max,
+                                               causality=Fmi2Causality.parameter, variability=variability))
+
+    def real_input(self, name: str, unit: str, description: str, *, nominal: Optional[float] = None) -> None:
+        """Register attribute ``name`` as a continuous Real input; ``do_step`` refuses non-finite values."""
+        self.register_variable(RealVariable(name, unit=unit, description=description, nominal=nominal,
+                                            causality=Fmi2Causality.input, variability=Fmi2Variability.continuous))
+        self._finite_inputs.append(name)
+
+    def real_output(self, name: str, unit: str, description: str, *, depends_on: Optional[Sequence[str]] = None,
+                    nominal: Optional[float] = None, min: Optional[float] = None) -> None:
+        """Register attribute ``name`` as a continuous Real output (``depends_on``: direct input dependencies)."""
+        self.register_variable(RealVariable(name, unit=unit, description=description, nominal=nominal, min=min,
+                                            depends_on=depends_on, causality=Fmi2Causality.output,
+                                            variability=Fmi2Variability.continuous))
+
+    def boolean_output(self, name: str, description: str, *, depends_on: Optional[Sequence[str]] = None) -> None:
+        """Register attribute ``name`` as a discrete Boolean output."""
+        self.register_variable(BooleanVariable(name, description=description, depends_on=depends_on,
+                                               causality=Fmi2Causality.output, variability=Fmi2Variability.discrete))
+
+    def real_calculated_parameter(self, name: str, unit: str, description: str) -> None:
+        """Register attribute ``name`` as a calculated parameter (computed by ``setup`` from the parameters)."""
+        self.register_variable(RealVariable(name, unit=unit, description=description,
+                                            causality=Fmi2Causality.calculatedParameter,
+                                            variability=Fmi2Variability.fixed, initial=Fmi2Initial.calculated))
+
+    # ---------------------------------------------------------------- hooks for the model classes
+    def setup(self) -> None:  # pragma: no cover - every model overrides it
+        """Validate parameters, build the physics objects, set the initial outputs."""
+
+    def step(self, t_s: float, dt_s: float) -> None:  # pragma: no cover - every model overrides it
+        """Advance the model from ``t_s`` by ``dt_s`` and set the outputs."""
+        raise NotImplementedError
+
+    def model_state(self) -> Any:
+        """Internal state not held by registered variables (deep-copied by the caller)."""
+        return None
+
+    def restore_model_state(self, state: Any) -> None:
+        """Inverse of :meth:`model_state` (receives a private copy)."""
+
+    # ---------------------------------------------------------------- FMI entry points (called by pythonfmu)
+    def exit_initialization_mode(self) -> None:
+        self._ready = False
+        try:
+            self._check_declared_ranges()
+            self.setup()
+        except ParameterError as exc:
+            self._fail(f"initialization failed: {exc}")
+            return
+        except Exception as exc:  # noqa: BLE001 - must not reach pythonfmu (exception = fmi2Fatal + freed instance)
+            self._fail(f"initialization failed: {type(exc).__name__}: {exc}")
+            return
+        self._failure = None
+        self._ready = True
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        if not self._ready:
+            reason = self._failure or "the FMU was not initialized (fmi2ExitInitializationMode not called)"
+            self.log(f"{self.instance_name}: doStep at t = {current_time!r} s refused: {reason}", Fmi2Status.error)
+            return False
+        for name in self._finite_inputs:
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                self.log(f"{self.instance_name}: input {name} = {value!r} at t = {current_time!r} s is not allowed: "
+                         f"must be finite", Fmi2Status.error)
+                return False
+        if not (step_size > 0.0 and math.isfinite(step_size)):
+            self.log(f"{self.instance_name}: communication step size = {step_size!r} s is not allowed: "
+                     f"must be > 0 and finite", Fmi2Status.error)
+            return False
+        try:
+            self.step(current_time, step_size)
+        except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
+            self.log(f"{self.instance_name}: doStep at t = {current_time!r} s failed: {type(exc).__name__}: {exc}",
+                     Fmi2Status.error)
+            return False
+        return True
+
+    def _fail(self, message: str) -> None:
+        self._failure = message
+        self.log(f"{self.instance_name}: {message}", Fmi2Status.error)
+
+    def _check_declared_ranges(self) -> None:
+        """Every parameter and input must be finite and inside its declared [min, max]."""
+        for variable in self.vars.values():
+            if variable.causality not in (Fmi2Causality.parameter, Fmi2Causality.input):
+                continue
+            value = variable.getter()
+            if isinstance(variable, RealVariable) and not math.isfinite(value):
+                raise ParameterError(variable.name, value, "finite", variable.unit or "")
+            low, high = getattr(variable, "min", None), getattr(variable, "max", None)
+            unit = getattr(variable, "unit", None) or ""
+            if low is not None and high is not None and not low <= value <= high:
+                raise ParameterError(variable.name, value, f"in [{low!r}, {high!r}]", unit)
+            if low is not None and high is None and not value >= low:
+                raise ParameterError(variable.name, value, f">= {low!r}", unit)
+            if high is not None and low is None and not value <= high:
+                raise ParameterError(variable.name, value, f"<= {high!r}", unit)
+
+    # ---------------------------------------------------------------- model description
+    def to_xml(self, model_options=None):
+        options = dict(self.model_options)
+        options.update(model_options or {})
+        root = super().to_xml(options)
+        return complete_model_description(
+            root, self.vars, _root_attribute("SOURCE_DIGEST", "unbundled"),
+            f"cargo-cosim {self.version} (PythonFMU {PYTHONFMU_VERSION})")
+
+    # ---------------------------------------------------------------- FMU state (see state.py)
+    def _get_fmu_state(self) -> _state.Snapshot:
+        values = {v.name: v.getter() for v in self.vars.values()}
+        flags = {"ready": self._ready, "failure": self._failure}
+        return _state.take(self.modelName, values, self.model_state(), flags)
+
+    def _set_fmu_state(self, snapshot: _state.Snapshot) -> None:
+        if not isinstance(snapshot, _state.Snapshot) or snapshot.model != self.modelName:
+            self.log(f"{self.instance_name}: fmi2SetFMUstate got a state that is not a {self.modelName} state",
+                     Fmi2Status.error)
+            return
+        for variable in self.vars.values():
+            if variable.setter is not None and variable.name in snapshot.variables:
+                variable.setter(snapshot.variables[variable.name])
+        self._ready = snapshot.flags["ready"]
+        self._failure = snapshot.flags["failure"]
+        self.restore_model_state(_state.restore_copy(snapshot))
+
+    @staticmethod
+    def _fmu_state_to_bytes(snapshot: _state.Snapshot) -> bytes:
+        return _state.to_bytes(snapshot)
+
+    @staticmethod
+    def _fmu_state_from_bytes(data: bytes) -> _state.Snapshot:
+        return _state.from_bytes(data, _ROOT_PACKAGE)

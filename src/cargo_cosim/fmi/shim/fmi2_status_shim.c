@@ -1,0 +1,327 @@
+/*
+ * cargo-cosim FMI 2.0 status shim: the binary <modelIdentifier>.so of every cargo-cosim FMU.
+ *
+ * It forwards every fmi2 call to pythonfmu's export library (shipped next to it as libpythonfmu-export.so) and
+ * fixes two things pythonfmu 0.7 cannot express:
+ *  1. fmi2Error. pythonfmu maps a Python exception to fmi2Fatal (and frees the Python instance the host still
+ *     holds), and a do_step that returns False to fmi2Discard; nothing yields fmi2Error. The Python side
+ *     (CargoSlave) never raises: it logs the failure with status fmi2Error. This shim records the worst status
+ *     logged during each call and returns fmi2Error when the call itself reported OK/Warning/Discard but an
+ *     error was logged; a logged warning with an OK call gives fmi2Warning.
+ *  2. Logging. pythonfmu drops every message unless the host switched debug logging on. The shim runs the inner
+ *     instance with logging on and forwards to the host every message of status >= fmi2Warning, and OK messages
+ *     only when the host asked for debug logging (of that category). Messages are passed as "%s" arguments,
+ *     so a '%' in a Python message is never read as a format directive.
+ * After an fmi2Fatal the instance is marked dead: every later call returns fmi2Error without touching the freed
+ * Python objects, and fmi2FreeInstance does not call into the inner library (a leak instead of a crash).
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+
+#ifndef INNER_LIBRARY_NAME
+#define INNER_LIBRARY_NAME "libpythonfmu-export.so"
+#endif
+#define MAX_CATEGORIES 16
+
+typedef struct {
+    fmi2GetTypesPlatformTYPE *GetTypesPlatform;
+    fmi2GetVersionTYPE *GetVersion;
+    fmi2SetDebugLoggingTYPE *SetDebugLogging;
+    fmi2InstantiateTYPE *Instantiate;
+    fmi2FreeInstanceTYPE *FreeInstance;
+    fmi2SetupExperimentTYPE *SetupExperiment;
+    fmi2EnterInitializationModeTYPE *EnterInitializationMode;
+    fmi2ExitInitializationModeTYPE *ExitInitializationMode;
+    fmi2TerminateTYPE *Terminate;
+    fmi2ResetTYPE *Reset;
+    fmi2GetRealTYPE *GetReal;
+    fmi2GetIntegerTYPE *GetInteger;
+    fmi2GetBooleanTYPE *GetBoolean;
+    fmi2GetStringTYPE *GetString;
+    fmi2SetRealTYPE *SetReal;
+    fmi2SetIntegerTYPE *SetInteger;
+    fmi2SetBooleanTYPE *SetBoolean;
+    fmi2SetStringTYPE *SetString;
+    fmi2GetFMUstateTYPE *GetFMUstate;
+    fmi2SetFMUstateTYPE *SetFMUstate;
+    fmi2FreeFMUstateTYPE *FreeFMUstate;
+    fmi2SerializedFMUstateSizeTYPE *SerializedFMUstateSize;
+    fmi2SerializeFMUstateTYPE *SerializeFMUstate;
+    fmi2DeSerializeFMUstateTYPE *DeSerializeFMUstate;
+    fmi2DoStepTYPE *DoStep;
+    fmi2GetRealStatusTYPE *GetRealStatus;
+} Inner;
+
+typedef struct {
+    fmi2Component inner;
+    fmi2CallbackFunctions host;
+    fmi2CallbackFunctions mine;
+    fmi2Status worst;
+    int dead;
+    int host_logging;
+    size_t n_categories;
+    char *categories[MAX_CATEGORIES];
+    char *instance_name;
+} Shim;
+
+static Inner inner;
+static int inner_loaded = 0;
+static pthread_mutex_t inner_mutex = PTHREAD_MUTEX_INITIALIZER;
+static char inner_error[4608];
+
+static void *symbol(void *handle, const char *name, int *missing) {
+    void *p = dlsym(handle, name);
+    if (!p) *missing = 1;
+    return p;
+}
+
+static int load_inner(void) {
+    pthread_mutex_lock(&inner_mutex);
+    if (!inner_loaded) {
+        Dl_info info;
+        char path[4096];
+        if (!dladdr((void *)&load_inner, &info) || !info.dli_fname) {
+            snprintf(inner_error, sizeof inner_error, "cannot locate the shim library itself");
+        } else {
+            const char *slash = strrchr(info.dli_fname, '/');
+            size_t dir = slash ? (size_t)(slash - info.dli_fname + 1) : 0;
+            snprintf(path, sizeof path, "%.*s%s", (int)dir, info.dli_fname, INNER_LIBRARY_NAME);
+            void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+            if (!h) {
+                snprintf(inner_error, sizeof inner_error, "cannot load %s: %s", path, dlerror());
+            } else {
+                int missing = 0;
+#define LOAD(name) inner.name = (fmi2##name##TYPE *)symbol(h, "fmi2" #name, &missing)
+                LOAD(GetTypesPlatform); LOAD(GetVersion); LOAD(SetDebugLogging); LOAD(Instantiate);
+                LOAD(FreeInstance); LOAD(SetupExperiment); LOAD(EnterInitializationMode);
+                LOAD(ExitInitializationMode); LOAD(Terminate); LOAD(Reset); LOAD(GetReal); LOAD(GetInteger);
+                LOAD(GetBoolean); LOAD(GetString); LOAD(SetReal); LOAD(SetInteger); LOAD(SetBoolean);
+                LOAD(SetString); LOAD(GetFMUstate); LOAD(SetFMUstate); LOAD(FreeFMUstate);
+                LOAD(SerializedFMUstateSize); LOAD(SerializeFMUstate); LOAD(DeSerializeFMUstate); LOAD(DoStep);
+                LOAD(GetRealStatus);
+#undef LOAD
+                if (missing) snprintf(inner_error, sizeof inner_error, "%s lacks an fmi2 function", path);
+                else inner_loaded = 1;
+            }
+        }
+    }
+    pthread_mutex_unlock(&inner_mutex);
+    return inner_loaded;
+}
+
+static void host_log(Shim *s, fmi2Status status, const char *category, const char *message) {
+    if (!s->host.logger) return;
+    if (status == fmi2OK) {
+        if (!s->host_logging) return;
+        if (s->n_categories > 0) {
+            size_t i;
+            for (i = 0; i < s->n_categories; i++)
+                if (category && strcmp(category, s->categories[i]) == 0) break;
+            if (i == s->n_categories) return;
+        }
+    }
+    s->host.logger(s->host.componentEnvironment, s->instance_name, status, category ? category : "", "%s",
+                   message ? message : "");
+}
+
+/* Logger given to the inner instance: the message is already complete text (pythonfmu passes no arguments). */
+static void shim_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
+                        fmi2String message, ...) {
+    Shim *s = (Shim *)env;
+    (void)name;
+    if (!s) return;
+    if (status > s->worst) s->worst = status;
+    host_log(s, status, category, message);
+}
+
+static fmi2Status finish(Shim *s, fmi2Status status) {
+    if (status == fmi2Fatal || s->worst == fmi2Fatal) {
+        s->dead = 1;
+        return fmi2Fatal;
+    }
+    if (status == fmi2Pending) return status;
+    if (s->worst == fmi2Error && status != fmi2Error) return fmi2Error;
+    if (s->worst == fmi2Warning && status == fmi2OK) return fmi2Warning;
+    return status;
+}
+
+#define SHIM(c) ((Shim *)(c))
+#define GUARD(c)                                                                              \
+    do {                                                                                      \
+        if (!(c)) return fmi2Error;                                                           \
+        if (SHIM(c)->dead) {                                                                  \
+            host_log(SHIM(c), fmi2Error, "logStatusError",                                    \
+                     "the instance had a fatal error before: only fmi2FreeInstance is allowed"); \
+            return fmi2Error;                                                                 \
+        }                                                                                     \
+        SHIM(c)->worst = fmi2OK;                                                              \
+    } while (0)
+#define FORWARD(c, call) do { GUARD(c); return finish(SHIM(c), inner.call); } while (0)
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn) {
+    if (!functions) return NULL;
+    Shim *s = (Shim *)calloc(1, sizeof(Shim));
+    if (!s) return NULL;
+    s->host = *functions;
+    s->instance_name = strdup(instanceName ? instanceName : "");
+    s->host_logging = loggingOn;
+    if (!load_inner()) {
+        host_log(s, fmi2Fatal, "logStatusFatal", inner_error);
+        free(s->instance_name);
+        free(s);
+        return NULL;
+    }
+    s->mine = *functions;
+    s->mine.logger = shim_logger;
+    s->mine.componentEnvironment = s;
+    s->inner = inner.Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, &s->mine, visible, fmi2True);
+    if (!s->inner) {
+        free(s->instance_name);
+        free(s);
+        return NULL;
+    }
+    return s;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    Shim *s = SHIM(c);
+    size_t i;
+    if (!s) return;
+    if (!s->dead) inner.FreeInstance(s->inner);
+    for (i = 0; i < s->n_categories; i++) free(s->categories[i]);
+    free(s->instance_name);
+    free(s);
+}
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[]) {
+    Shim *s = SHIM(c);
+    size_t i;
+    GUARD(c);
+    for (i = 0; i < s->n_categories; i++) free(s->categories[i]);
+    s->n_categories = 0;
+    s->host_logging = loggingOn;
+    for (i = 0; i < nCategories && i < MAX_CATEGORIES; i++) s->categories[s->n_categories++] = strdup(categories[i]);
+    return fmi2OK; /* the inner instance keeps logging everything to the shim */
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+    FORWARD(c, SetupExperiment(SHIM(c)->inner, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime));
+}
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) { FORWARD(c, EnterInitializationMode(SHIM(c)->inner)); }
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) { FORWARD(c, ExitInitializationMode(SHIM(c)->inner)); }
+fmi2Status fmi2Terminate(fmi2Component c) { FORWARD(c, Terminate(SHIM(c)->inner)); }
+fmi2Status fmi2Reset(fmi2Component c) { FORWARD(c, Reset(SHIM(c)->inner)); }
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    FORWARD(c, GetReal(SHIM(c)->inner, vr, nvr, value));
+}
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
+    FORWARD(c, GetInteger(SHIM(c)->inner, vr, nvr, value));
+}
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
+    FORWARD(c, GetBoolean(SHIM(c)->inner, vr, nvr, value));
+}
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
+    FORWARD(c, GetString(SHIM(c)->inner, vr, nvr, value));
+}
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    FORWARD(c, SetReal(SHIM(c)->inner, vr, nvr, value));
+}
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
+    FORWARD(c, SetInteger(SHIM(c)->inner, vr, nvr, value));
+}
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
+    FORWARD(c, SetBoolean(SHIM(c)->inner, vr, nvr, value));
+}
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
+    FORWARD(c, SetString(SHIM(c)->inner, vr, nvr, value));
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    GUARD(c);
+    if (state && *state) {  /* FMI: overwrite the given state; pythonfmu would leak it, so free it first */
+        inner.FreeFMUstate(SHIM(c)->inner, state);
+        *state = NULL;
+    }
+    return finish(SHIM(c), inner.GetFMUstate(SHIM(c)->inner, state));
+}
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) { FORWARD(c, SetFMUstate(SHIM(c)->inner, state)); }
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    GUARD(c);
+    if (!state || !*state) return fmi2OK;
+    fmi2Status status = finish(SHIM(c), inner.FreeFMUstate(SHIM(c)->inner, state));
+    *state = NULL;
+    return status;
+}
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+    FORWARD(c, SerializedFMUstateSize(SHIM(c)->inner, state, size));
+}
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
+    FORWARD(c, SerializeFMUstate(SHIM(c)->inner, state, bytes, size));
+}
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state) {
+    FORWARD(c, DeSerializeFMUstate(SHIM(c)->inner, bytes, size, state));
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                      fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    FORWARD(c, DoStep(SHIM(c)->inner, currentCommunicationPoint, communicationStepSize,
+                      noSetFMUStatePriorToCurrentPoint));
+}
+
+static fmi2Status unsupported(fmi2Component c, const char *what) {
+    GUARD(c);
+    host_log(SHIM(c), fmi2Error, "logStatusError", what);
+    return fmi2Error;
+}
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
+                                        const fmi2ValueReference vKnown_ref[], size_t nKnown,
+                                        const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
+    (void)vUnknown_ref; (void)nUnknown; (void)vKnown_ref; (void)nKnown; (void)dvKnown; (void)dvUnknown;
+    return unsupported(c, "fmi2GetDirectionalDerivative is not supported (providesDirectionalDerivative=false)");
+}
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[]) {
+    (void)vr; (void)nvr; (void)order; (void)value;
+    return unsupported(c, "fmi2SetRealInputDerivatives is not supported (canInterpolateInputs=false)");
+}
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[]) {
+    (void)vr; (void)nvr; (void)order; (void)value;
+    return unsupported(c, "fmi2GetRealOutputDerivatives is not supported (maxOutputDerivativeOrder=0)");
+}
+fmi2Status fmi2CancelStep(fmi2Component c) {
+    return unsupported(c, "fmi2CancelStep is not supported (canRunAsynchronuously=false)");
+}
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetStatus is not supported");
+}
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    FORWARD(c, GetRealStatus(SHIM(c)->inner, s, value));
+}
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetIntegerStatus is not supported");
+}
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetBooleanStatus is not supported");
+}
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetStringStatus is not supported");
+}
