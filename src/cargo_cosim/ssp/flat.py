@@ -54,6 +54,8 @@ class FlatComponent:
 class FlatConnection:
     """``target = factor * source + offset`` for Real; ``mapping`` maps source to target for Integer/Boolean/Enum.
 
+    A source value that is not a key of ``mapping`` passes unchanged (``mapping.get(v, v)``).
+
     ``factor``/``offset`` combine the unit conversion across the connection (unless suppressUnitConversion) and an
     SSP LinearTransformation. ``mapping`` is None when the value passes unchanged.
     """
@@ -84,6 +86,8 @@ class FlatSystem:
     connections: Tuple[FlatConnection, ...]
     default_experiment: DefaultExperiment = DefaultExperiment()
     source_file: Optional[Path] = None
+    #: Notes from resolving, e.g. parameter names that matched nothing and were ignored (SSP 1.0 allows that).
+    warnings: Tuple[str, ...] = ()
 
     def component(self, name: str) -> FlatComponent:
         for comp in self.components:

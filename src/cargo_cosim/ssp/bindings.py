@@ -1,0 +1,201 @@
+"""Parameter bindings -> start values, by SSP 1.0 precedence.
+
+Precedence (SSP 1.0, ``TParameterBindings`` documentation), lowest to highest:
+
+1. bindings on deeper elements lose to bindings on elements higher up the hierarchy (a system's binding beats a
+   binding of a component or subsystem inside it);
+2. among the bindings of one element, a later ParameterBinding beats an earlier one (document order);
+3. within one parameter set a later entry for the same name beats an earlier one;
+4. the ``parameter_set`` given to :func:`cargo_cosim.ssp.load_system` (``--parameter-set``) is applied as if it
+   were the last binding of the top-level system, above everything in the SSD;
+5. ``overrides`` (``--set component.variable=value``) beat everything.
+
+Names: a binding on a component uses the FMU's variable names; a binding on a system uses hierarchical names
+(``road.amplitude``, ``sub.road.amplitude``, or a connector of the system itself). The binding's ``prefix`` is
+prepended first, then the ParameterMapping (.ssm) renames (entries not in the mapping keep their names) and
+transforms values. A name that matches nothing is ignored (SSP 1.0) and reported in ``FlatSystem.warnings``. A
+name that matches a variable that cannot be set before initialization (a calculated output, a constant) is an
+error. Values are typed as the FMU declares the variable: Real takes Real or Integer values (a Real with a unit is
+converted to the FMU variable's unit unless the mapping entry suppresses it), Integer/Boolean/String take their
+own type, Enumeration takes an item name (or its Integer value). A value bound to a system connector flows along
+that connector's connections into the component variables it feeds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, List, Optional, Tuple
+
+from ..errors import SspError
+from .connect import Feed
+from .flat import ScalarValue, VariableType
+from .model import LinearTransformation, MappingEntry, MappingTransformation, Parameter, ParameterSet
+from .reader import read_ssm, read_ssv
+from .tree import Tree, resolve_source
+from .units import apply, conversion, maybe_unit
+
+__all__ = ["Assignment", "collect_bindings", "coerce"]
+
+Target = Tuple[str, str, str]  # ("var" | "sys", owner path, variable or connector name)
+
+
+@dataclass(frozen=True)
+class Assignment:
+    priority: Tuple[int, ...]
+    value: ScalarValue
+    origin: str
+
+
+def coerce(param: Parameter, vtype: VariableType, unit_name: Optional[str], enum_items: Dict[str, int],
+           unit_tables: tuple, target_units: dict, entry: Optional[MappingEntry]) -> ScalarValue:
+    """Type ``param.value`` as ``vtype``; ValueError with a reason when it does not fit."""
+    tr = entry.transformation if entry is not None else None
+    value = param.value
+    if vtype is VariableType.REAL:
+        if param.type not in (VariableType.REAL, VariableType.INTEGER):
+            raise ValueError(f"{param.type.value} value {value!r} for a Real variable")
+        value = float(value)
+        suppress = entry is not None and entry.suppress_unit_conversion
+        if not suppress and param.unit is not None and unit_name is not None:
+            src = maybe_unit(param.unit, *unit_tables)
+            dst = maybe_unit(unit_name, target_units, *unit_tables)
+            value = apply(conversion(src, dst), value)
+        if isinstance(tr, LinearTransformation):
+            value = tr.factor * value + tr.offset
+        if not math.isfinite(value):
+            raise ValueError(f"value {value!r} is not finite")
+        return value
+    if isinstance(tr, MappingTransformation):
+        value = dict(tr.entries).get(value, value)
+    if vtype is VariableType.ENUMERATION:
+        if param.type is VariableType.ENUMERATION or isinstance(value, str):
+            if value not in enum_items:
+                raise ValueError(f"{value!r} is not an item of the enumeration (items: {sorted(enum_items)})")
+            return enum_items[value]
+        if param.type is VariableType.INTEGER:
+            if enum_items and value not in enum_items.values():
+                raise ValueError(f"{value!r} is not the value of an enumeration item")
+            return int(value)
+        raise ValueError(f"{param.type.value} value {value!r} for an Enumeration variable")
+    expected = {VariableType.INTEGER: int, VariableType.BOOLEAN: bool, VariableType.STRING: str}[vtype]
+    if param.type is not vtype:
+        raise ValueError(f"{param.type.value} value {value!r} for a {vtype.value} variable")
+    return expected(value)
+
+
+class _Collector:
+    def __init__(self, tree: Tree, base_dir: Path, root: Optional[Path]) -> None:
+        self.tree = tree
+        self.base_dir = base_dir
+        self.root = root
+        self.assignments: Dict[Target, Assignment] = {}
+        self.warnings: List[str] = []
+
+    def resolve(self, owner: str, name: str) -> Optional[Target]:
+        node = self.tree.nodes[owner]
+        if node.is_component:
+            return ("var", owner, name) if name in node.fmu.variables else None
+        system = node.element
+        if system.connector(name) is not None:
+            return ("sys", owner, name)
+        for el in sorted(system.elements, key=lambda e: -len(e.name)):
+            if name.startswith(el.name + "."):
+                hit = self.resolve(f"{owner}.{el.name}" if owner else el.name, name[len(el.name) + 1:])
+                if hit is not None:
+                    return hit
+        return None
+
+    def load_set(self, binding, where: str) -> ParameterSet:
+        if binding.values is not None:
+            return binding.values
+        if binding.source is None:
+            return ParameterSet("", ())
+        return read_ssv(resolve_source(binding.source, self.base_dir, self.root, where))
+
+    def load_mapping(self, binding, where: str):
+        if binding.mapping is not None:
+            return binding.mapping
+        if binding.mapping_source:
+            return read_ssm(resolve_source(binding.mapping_source, self.base_dir, self.root, where))
+        return None
+
+    def apply_set(self, owner: str, pset: ParameterSet, prefix: str, mapping, priority: Tuple[int, ...],
+                  where: str) -> None:
+        entries: Dict[str, List[MappingEntry]] = {}
+        for e in (mapping.entries if mapping is not None else ()):
+            entries.setdefault(e.source, []).append(e)
+        origin = str(pset.source_file or where)
+        set_units = {u.name: u for u in pset.units}
+        set_enums = {e.name: dict(e.items) for e in pset.enumerations}
+        for i, param in enumerate(pset.parameters):
+            name = prefix + param.name
+            for entry in entries.get(name, [None]):
+                target_name = entry.target if entry is not None else name
+                target = self.resolve(owner, target_name)
+                if target is None:
+                    self.warnings.append(f"{origin}: parameter {target_name!r} matches no variable or connector "
+                                         f"of {owner or 'the system'!r}; ignored (SSP 1.0)")
+                    continue
+                self.assign(target, param, entry, priority + (i,), origin, set_units, set_enums)
+
+    def assign(self, target: Target, param: Parameter, entry, priority, origin, set_units, set_enums) -> None:
+        kind, owner, name = target
+        label = f"{owner}.{name}" if owner else name
+        if kind == "var":
+            node = self.tree.nodes[owner]
+            var = node.fmu.variables[name]
+            if not var.settable_before_init:
+                raise SspError(f"{origin}: parameter {param.name!r} -> {label}: the FMU variable has causality "
+                               f"{var.causality!r}, variability {var.variability!r} and cannot be set")
+            vtype, unit, items, fmu_units = var.type, var.unit, dict(var.enum_items), node.fmu.units
+        else:
+            conn = self.tree.connector(owner, name)
+            vtype = conn.type or param.type
+            unit, fmu_units = conn.unit, {}
+            items = dict(next((e.items for e in self.tree.ssd.enumerations if e.name == conn.enumeration), ()))
+        if not items and param.type is VariableType.ENUMERATION:
+            items = set_enums.get(param.unit or "", {})
+        try:
+            value = coerce(param, vtype, unit, items, (set_units, self.tree.units), fmu_units, entry)
+        except ValueError as exc:
+            raise SspError(f"{origin}: parameter {param.name!r} = {param.value!r} -> {label}: {exc}") from None
+        old = self.assignments.get(target)
+        if old is None or old.priority <= priority:
+            self.assignments[target] = Assignment(priority, value, origin)
+
+    def collect(self) -> None:
+        for path in self.tree.order:
+            node = self.tree.nodes[path]
+            for seq, binding in enumerate(node.element.bindings):
+                where = f"{self.tree.ssd.source_file}: element {path or node.element.name!r} binding {seq + 1}"
+                self.apply_set(path, self.load_set(binding, where), binding.prefix,
+                               self.load_mapping(binding, where), (0, -node.depth, seq), where)
+
+
+def collect_bindings(tree: Tree, base_dir: Path, root: Optional[Path], feeds: Tuple[Feed, ...],
+                     parameter_set: Optional[ParameterSet]) -> Tuple[Dict[str, Dict[str, ScalarValue]], List[str]]:
+    """Start values per component path (FMU variable -> typed value) and the warnings about ignored names."""
+    c = _Collector(tree, base_dir, root)
+    c.collect()
+    if parameter_set is not None:
+        c.apply_set("", parameter_set, "", None, (1, 0, 0), str(parameter_set.source_file))
+    for feed in feeds:
+        a = c.assignments.get(("sys",) + feed.system_connector)
+        if a is None:
+            continue
+        value = a.value
+        if feed.type is VariableType.REAL:
+            value = apply(feed.affine, float(value))
+        elif feed.mapping is not None:
+            value = feed.mapping.get(value, value)
+        target = ("var", feed.target.component, feed.target.variable)
+        old = c.assignments.get(target)
+        if old is None or old.priority <= a.priority:
+            c.assignments[target] = Assignment(a.priority, value, a.origin)
+    values: Dict[str, Dict[str, ScalarValue]] = {n.path: {} for n in tree.components}
+    for (kind, owner, name), a in sorted(c.assignments.items(), key=lambda kv: kv[0]):
+        if kind == "var":
+            values[owner][name] = a.value
+    return values, c.warnings

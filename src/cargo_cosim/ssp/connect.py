@@ -1,0 +1,267 @@
+"""Check every connection against the FMUs' model descriptions, then flatten them into FMU-to-FMU connections.
+
+Checks (all problems are collected and raised together in one :class:`SspConnectionError`, before any FMU is
+instantiated): the element and the connector exist; a component connector names an FMU variable whose
+causality matches the connector kind and whose type matches the connector type (SSP 1.0: a differing type is an
+error); the connector's unit agrees with the FMU variable's; a connection runs from a source side (FMU
+output/calculatedParameter, a system's own input/parameter seen from inside, a subsystem's output) to a target
+side (FMU input, a system's own output, a subsystem's input/parameter); both ends have the same type; the
+transformation fits the type; units convert; every target has at most one source.
+
+Flattening: chains through system-level connectors of nested systems are followed back to the FMU output that
+drives them. Along the chain each hop converts units (unless ``suppressUnitConversion``; a connector without a
+unit takes the unit of what flows into it) and then applies its LinearTransformation (SSP 1.0: the source is
+converted to the target unit first, then ``target = factor * source + offset``); the hops compose into one
+``factor``/``offset``. Mapping transformations compose as tables; values not in a table pass unchanged.
+A chain that starts at an undriven system connector (a system parameter) is returned as a *feed*: the value bound
+to that system connector is later written, transformed, into the target's start value.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Dict, List, Optional, Tuple
+
+from ..errors import SspConnectionError
+from .flat import FlatConnection, ScalarValue, VariableRef, VariableType
+from .model import Connection, ConnectorKind, LinearTransformation, MappingTransformation, Unit
+from .tree import Tree, join
+from .units import Affine, compose, conversion, equivalent, maybe_unit
+
+__all__ = ["Endpoint", "Feed", "FlattenResult", "flatten_connections"]
+
+Endpoint = Tuple[str, str]  # (owner path, connector name)
+
+_KIND_FOR_CAUSALITY = {"input": ConnectorKind.INPUT, "output": ConnectorKind.OUTPUT,
+                       "parameter": ConnectorKind.PARAMETER, "calculatedParameter": ConnectorKind.CALCULATED_PARAMETER}
+
+
+@dataclass(frozen=True)
+class _Hop:
+    start: Endpoint
+    end: Endpoint
+    connection: Connection
+    where: str
+
+
+@dataclass(frozen=True)
+class Feed:
+    """A component variable fed from an undriven system connector: start value = affine/mapping of its value."""
+
+    system_connector: Endpoint
+    target: VariableRef
+    type: VariableType
+    affine: Affine = (1.0, 0.0)
+    mapping: Optional[Dict[ScalarValue, ScalarValue]] = None
+
+
+@dataclass(frozen=True)
+class FlattenResult:
+    connections: Tuple[FlatConnection, ...]
+    feeds: Tuple[Feed, ...]
+
+
+class _Checker:
+    def __init__(self, tree: Tree) -> None:
+        self.tree = tree
+        self.problems: List[str] = []
+        self.origin = str(tree.ssd.source_file or "<ssd>")
+
+    def problem(self, text: str) -> None:
+        self.problems.append(text)
+
+    # ---- endpoint properties -------------------------------------------------------------------------------
+    def etype(self, ep: Endpoint) -> Optional[VariableType]:
+        conn = self.tree.connector(*ep)
+        if conn is not None and conn.type is not None:
+            return conn.type
+        var = self.tree.fmu_variable(*ep)
+        return var.type if var is not None else None
+
+    def eunit(self, ep: Endpoint) -> Optional[Unit]:
+        conn = self.tree.connector(*ep)
+        if conn is not None and conn.unit is not None:
+            return self.tree.units.get(conn.unit, Unit(conn.unit))
+        var = self.tree.fmu_variable(*ep)
+        if var is not None and var.unit is not None:
+            return maybe_unit(var.unit, self.tree.nodes[ep[0]].fmu.units)
+        return None
+
+    def enum_items(self, ep: Endpoint) -> Dict[str, int]:
+        var = self.tree.fmu_variable(*ep)
+        if var is not None and var.enum_items:
+            return dict(var.enum_items)
+        conn = self.tree.connector(*ep)
+        if conn is not None and conn.enumeration:
+            for e in self.tree.ssd.enumerations:
+                if e.name == conn.enumeration:
+                    return dict(e.items)
+        return {}
+
+    # ---- connectors ----------------------------------------------------------------------------------------
+    def check_component_connectors(self) -> None:
+        for node in self.tree.components:
+            for c in node.element.connectors:
+                where = f"{self.origin}: connector {join(node.path, c.name)!r}"
+                var = node.fmu.variables.get(c.name)
+                if var is None:
+                    self.problem(f"{where}: FMU {node.fmu.path.name} has no variable {c.name!r}")
+                    continue
+                if _KIND_FOR_CAUSALITY.get(var.causality) is not c.kind:
+                    self.problem(f"{where}: kind {c.kind.value!r} does not match the FMU variable's causality "
+                                 f"{var.causality!r}")
+                if c.type is not None and c.type is not var.type:
+                    self.problem(f"{where}: type {c.type.value} does not match the FMU variable's type "
+                                 f"{var.type.value}")
+                if c.unit is not None:
+                    if c.unit not in self.tree.units:
+                        self.problem(f"{where}: unit {c.unit!r} is not defined in the SSD's Units")
+                    elif var.unit is not None:
+                        fmu_unit = maybe_unit(var.unit, node.fmu.units)
+                        if not equivalent(self.tree.units[c.unit], fmu_unit):
+                            self.problem(f"{where}: unit {c.unit!r} differs from the FMU variable's unit "
+                                         f"{var.unit!r}")
+
+    # ---- connections ---------------------------------------------------------------------------------------
+    def _end(self, system_path: str, element: Optional[str], connector: str, where: str,
+             as_start: bool) -> Optional[Endpoint]:
+        system = self.tree.nodes[system_path].element
+        if element and system.element(element) is None:
+            self.problem(f"{where}: unknown element {element!r} in system {system.name!r}")
+            return None
+        owner = join(system_path, element)
+        node = self.tree.nodes[owner]
+        conn = node.element.connector(connector)
+        if conn is None:
+            self.problem(f"{where}: element {element or system.name!r} has no connector {connector!r}")
+            return None
+        inner = not element  # the system's own connector, seen from inside
+        if node.is_component and conn.name not in node.fmu.variables:
+            return None  # reported by check_component_connectors
+        kind = conn.kind
+        if as_start:
+            ok = kind in ((ConnectorKind.INPUT, ConnectorKind.PARAMETER, ConnectorKind.INOUT) if inner else
+                          (ConnectorKind.OUTPUT, ConnectorKind.CALCULATED_PARAMETER, ConnectorKind.INOUT))
+        else:
+            ok = kind in ((ConnectorKind.OUTPUT, ConnectorKind.INOUT) if inner else
+                          (ConnectorKind.INPUT, ConnectorKind.PARAMETER, ConnectorKind.INOUT))
+        if not ok:
+            side = "start" if as_start else "end"
+            self.problem(f"{where}: connector {join(owner, connector)!r} of kind {kind.value!r} cannot be the "
+                         f"{side} of a connection")
+            return None
+        return (owner, connector)
+
+    def collect_hops(self) -> List[_Hop]:
+        hops: List[_Hop] = []
+        for path in self.tree.order:
+            node = self.tree.nodes[path]
+            if node.is_component:
+                continue
+            for c in node.element.connections:
+                where = f"{self.origin}: connection {c.describe()} in system {node.element.name!r}"
+                start = self._end(path, c.start_element, c.start_connector, where, True)
+                end = self._end(path, c.end_element, c.end_connector, where, False)
+                if start is None or end is None:
+                    continue
+                ts, te = self.etype(start), self.etype(end)
+                if ts is not None and te is not None and ts is not te:
+                    self.problem(f"{where}: type mismatch {ts.value} -> {te.value}")
+                    continue
+                t = ts or te
+                tr = c.transformation
+                if isinstance(tr, LinearTransformation) and t not in (None, VariableType.REAL):
+                    self.problem(f"{where}: LinearTransformation needs Real connectors, not {t.value}")
+                    continue
+                if isinstance(tr, MappingTransformation) and t is not None and not (
+                        tr.type is t or (tr.type is VariableType.INTEGER and t is VariableType.ENUMERATION)):
+                    self.problem(f"{where}: {tr.type.value}MappingTransformation does not fit {t.value} "
+                                 "connectors")
+                    continue
+                hops.append(_Hop(start, end, c, where))
+        return hops
+
+    def mapping_of(self, hop: _Hop) -> Dict[ScalarValue, ScalarValue]:
+        tr = hop.connection.transformation
+        if tr.type is not VariableType.ENUMERATION:
+            return dict(tr.entries)
+        src, dst = self.enum_items(hop.start), self.enum_items(hop.end)
+        out: Dict[ScalarValue, ScalarValue] = {}
+        for s, t in tr.entries:
+            if s not in src or t not in dst:
+                bad = s if s not in src else t
+                self.problem(f"{hop.where}: enumeration item {bad!r} is not an item of the connected variable")
+                continue
+            out[src[s]] = dst[t]
+        return out
+
+    def chain_maps(self, chain: List[_Hop], vtype: Optional[VariableType]):
+        affine: Affine = (1.0, 0.0)
+        mapping: Optional[Dict[ScalarValue, ScalarValue]] = None
+        unit = self.eunit(chain[0].start)
+        for hop in chain:
+            nxt = self.eunit(hop.end)
+            if vtype is VariableType.REAL:
+                if not hop.connection.suppress_unit_conversion and unit is not None and nxt is not None:
+                    try:
+                        affine = compose(affine, conversion(unit, nxt))
+                    except ValueError as exc:
+                        self.problem(f"{hop.where}: {exc}")
+                tr = hop.connection.transformation
+                if isinstance(tr, LinearTransformation):
+                    affine = compose(affine, (tr.factor, tr.offset))
+            elif isinstance(hop.connection.transformation, MappingTransformation):
+                table = self.mapping_of(hop)
+                if mapping is None:
+                    mapping = table
+                else:
+                    keys = list(mapping) + [k for k in table if k not in mapping]
+                    mapping = {k: table.get(mapping.get(k, k), mapping.get(k, k)) for k in keys}
+            unit = nxt if nxt is not None else unit
+        return affine, mapping
+
+
+def flatten_connections(tree: Tree) -> FlattenResult:
+    """Check all connectors and connections of ``tree`` and flatten them (see the module docstring)."""
+    ck = _Checker(tree)
+    ck.check_component_connectors()
+    hops = ck.collect_hops()
+    incoming: Dict[Endpoint, List[_Hop]] = {}
+    for hop in hops:
+        incoming.setdefault(hop.end, []).append(hop)
+    for end, hs in incoming.items():
+        if len(hs) > 1:
+            sources = ", ".join(join(*h.start) for h in hs)
+            ck.problem(f"{ck.origin}: {join(*end)!r} has {len(hs)} sources ({sources}); one input takes one source")
+
+    connections: List[FlatConnection] = []
+    feeds: List[Feed] = []
+    for end, hs in incoming.items():
+        if len(hs) != 1 or not tree.nodes[end[0]].is_component:
+            continue
+        chain = [hs[0]]
+        seen = {end}
+        while not tree.nodes[chain[0].start[0]].is_component:
+            up = incoming.get(chain[0].start)
+            if not up or len(up) != 1 or chain[0].start in seen:
+                break
+            seen.add(chain[0].start)
+            chain.insert(0, up[0])
+        source = chain[0].start
+        vtype = ck.etype(end) or ck.etype(source)
+        affine, mapping = ck.chain_maps(chain, vtype)
+        target = VariableRef(*end)
+        target_var = tree.fmu_variable(*end)
+        if tree.nodes[source[0]].is_component:
+            if target_var is not None and target_var.causality == "parameter":
+                ck.problem(f"{chain[-1].where}: FMU output {join(*source)!r} cannot drive parameter "
+                           f"{join(*end)!r} (only inputs can be connected to outputs)")
+                continue
+            connections.append(FlatConnection(VariableRef(*source), target, vtype, affine[0], affine[1], mapping))
+        else:
+            feeds.append(Feed(source, target, vtype, affine, mapping))
+    if ck.problems:
+        err = SspConnectionError(f"{len(ck.problems)} connection problem(s): " + " | ".join(ck.problems))
+        err.problems = tuple(ck.problems)
+        raise err
+    return FlattenResult(tuple(connections), tuple(feeds))

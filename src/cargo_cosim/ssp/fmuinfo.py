@@ -1,0 +1,85 @@
+"""What the resolver needs from an FMU's modelDescription.xml, read with FMPy (validated, never instantiated)."""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, Optional, Tuple
+
+from ..errors import SspError
+from .flat import VariableType
+from .model import BaseUnit, Unit
+
+__all__ = ["FmuVariable", "FmuInfo", "read_fmu_info"]
+
+_FMI_TYPES = {"Real": VariableType.REAL, "Integer": VariableType.INTEGER, "Boolean": VariableType.BOOLEAN,
+              "String": VariableType.STRING, "Enumeration": VariableType.ENUMERATION}
+
+
+@dataclass(frozen=True)
+class FmuVariable:
+    name: str
+    type: VariableType
+    causality: str
+    variability: str
+    initial: Optional[str]
+    unit: Optional[str]
+    enum_items: Tuple[Tuple[str, int], ...] = ()
+
+    @property
+    def settable_before_init(self) -> bool:
+        """FMI 2.0 / SSP 1.0: variability != constant and (input, or initial exact/approx; parameters are exact)."""
+        if self.variability == "constant" or self.causality == "independent":
+            return False
+        if self.causality in ("parameter", "input"):
+            return True
+        return self.initial in ("exact", "approx")
+
+
+@dataclass(frozen=True)
+class FmuInfo:
+    path: Path
+    model_name: str
+    fmi_version: str
+    co_simulation: bool
+    variables: Dict[str, FmuVariable]
+    units: Dict[str, Unit]
+
+
+@functools.lru_cache(maxsize=64)
+def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
+    from fmpy.model_description import read_model_description
+
+    try:
+        md = read_model_description(str(path))
+    except Exception as exc:  # fmpy raises bare Exceptions for invalid FMUs
+        raise SspError(f"{path}: cannot read the FMU's modelDescription.xml: {exc}") from None
+    units = {}
+    for u in md.unitDefinitions or ():
+        b = u.baseUnit
+        base = None if b is None else BaseUnit(b.kg, b.m, b.s, b.A, b.K, b.mol, b.cd, b.rad,
+                                               float(b.factor), float(b.offset))
+        units[u.name] = Unit(u.name, base)
+    variables = {}
+    for v in md.modelVariables:
+        vtype = _FMI_TYPES.get(v.type)
+        if vtype is None:
+            continue
+        declared = v.declaredType
+        unit = v.unit or (declared.unit if declared is not None else None)
+        items: Tuple[Tuple[str, int], ...] = ()
+        if vtype is VariableType.ENUMERATION and declared is not None:
+            items = tuple((i.name, int(i.value)) for i in declared.items)
+        variables[v.name] = FmuVariable(v.name, vtype, v.causality or "local", v.variability or "continuous",
+                                        v.initial, unit, items)
+    return FmuInfo(path, md.modelName, md.fmiVersion, md.coSimulation is not None, variables, units)
+
+
+def read_fmu_info(path: Path) -> FmuInfo:
+    """Read (and cache by path, mtime and size) the model description of the FMU at ``path``."""
+    path = Path(path).resolve()
+    if not path.is_file():
+        raise SspError(f"{path}: FMU file not found")
+    st = path.stat()
+    return _read(path, st.st_mtime_ns, st.st_size)

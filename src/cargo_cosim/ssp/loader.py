@@ -1,0 +1,136 @@
+"""``load_system``: from an .ssp / folder / .ssd path to a checked, resolved :class:`FlatSystem`."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Dict, Optional, Sequence, Tuple, Union
+
+from ..errors import OptionError, SspError
+from .archive import unpack_ssp
+from .bindings import collect_bindings
+from .connect import flatten_connections
+from .flat import FlatComponent, FlatSystem, ScalarValue, VariableType
+from .model import ParameterSet, SystemStructure
+from .reader import read_ssd, read_ssv
+from .tree import Tree, build_tree
+
+__all__ = ["load_system", "locate", "parse_override"]
+
+SSD_NAME = "SystemStructure.ssd"
+
+
+def locate(path: Union[str, Path]) -> Tuple[Path, Path, Optional[Path]]:
+    """Return (folder holding the SSD, default SSD file, archive extraction root or None) for ``path``."""
+    path = Path(path)
+    if not path.exists():
+        raise SspError(f"{path}: file not found")
+    if path.is_dir():
+        ssd = path / SSD_NAME
+        if not ssd.is_file():
+            raise SspError(f"{path}: {SSD_NAME} missing in the folder")
+        return path, ssd, None
+    if path.suffix.lower() == ".ssd":
+        return path.parent, path, None
+    root = unpack_ssp(path)
+    return root, root / SSD_NAME, root
+
+
+def _variant(folder: Path, default: Path, variant: Optional[str]) -> Path:
+    if variant is None:
+        return default
+    stem = variant[:-4] if variant.lower().endswith(".ssd") else variant
+    candidate = folder / f"{stem}.ssd"
+    if stem in ("", ".", "..") or "/" in stem or "\\" in stem or not candidate.is_file():
+        known = sorted(p.stem for p in folder.glob("*.ssd") if p.name != SSD_NAME)
+        raise SspError(f"{folder}: unknown variant {variant!r} (available: {known or 'none'})")
+    return candidate
+
+
+def _parameter_set(folder: Path, name: Optional[str]) -> Optional[ParameterSet]:
+    if name is None:
+        return None
+    as_path = Path(name)
+    if as_path.suffix.lower() == ".ssv" and as_path.is_file():
+        return read_ssv(as_path)
+    candidate = folder / "resources" / f"{name}.ssv"
+    if "/" not in name and "\\" not in name and name not in ("", ".", "..") and candidate.is_file():
+        return read_ssv(candidate)
+    known = sorted(p.stem for p in (folder / "resources").glob("*.ssv"))
+    raise SspError(f"{folder}: unknown parameter set {name!r} (available: {known or 'none'}, or a path to an "
+                   ".ssv file)")
+
+
+_TRUE = {"true", "1", "yes", "on"}
+_FALSE = {"false", "0", "no", "off"}
+
+
+def parse_override(tree: Tree, text: str) -> Tuple[str, str, ScalarValue]:
+    """Parse ``component.variable=value`` against the FMU's declared type; OptionError when it does not fit."""
+    if "=" not in text:
+        raise OptionError(f"--set {text!r}: expected component.variable=value")
+    name, raw = (s.strip() for s in text.split("=", 1))
+    comps = sorted((n.path for n in tree.components), key=len, reverse=True)
+    comp = next((c for c in comps if name.startswith(c + ".")), None)
+    if comp is None:
+        raise OptionError(f"--set {text!r}: {name!r} does not start with a component name "
+                          f"(components: {sorted(comps)})")
+    var_name = name[len(comp) + 1:]
+    var = tree.fmu_variable(comp, var_name)
+    if var is None:
+        raise OptionError(f"--set {text!r}: component {comp!r} has no variable {var_name!r}")
+    if not var.settable_before_init:
+        raise OptionError(f"--set {text!r}: {name} has causality {var.causality!r} and cannot be set")
+    bad = OptionError(f"--set {text!r}: {raw!r} is not a valid {var.type.value} value for {name}")
+    try:
+        if var.type is VariableType.REAL:
+            value: ScalarValue = float(raw)
+            if not math.isfinite(value):
+                raise bad
+        elif var.type is VariableType.INTEGER:
+            value = int(raw)
+        elif var.type is VariableType.BOOLEAN:
+            if raw.lower() not in _TRUE | _FALSE:
+                raise bad
+            value = raw.lower() in _TRUE
+        elif var.type is VariableType.ENUMERATION:
+            items = dict(var.enum_items)
+            value = items[raw] if raw in items else int(raw)
+            if items and value not in items.values():
+                raise bad
+        else:
+            value = raw
+    except ValueError:
+        raise bad from None
+    return comp, var_name, value
+
+
+def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_set: Optional[ParameterSet],
+            overrides: Sequence[str]) -> FlatSystem:
+    tree = build_tree(ssd, folder, root)
+    flat = flatten_connections(tree)
+    values, warnings = collect_bindings(tree, folder, root, flat.feeds, parameter_set)
+    for text in overrides:
+        comp, var, value = parse_override(tree, text)
+        values[comp][var] = value
+    components = tuple(
+        FlatComponent(node.path, node.fmu.path, dict(values[node.path])) for node in tree.components
+    )
+    return FlatSystem(name=ssd.name, components=components, connections=flat.connections,
+                      default_experiment=ssd.default_experiment or FlatSystem.__dataclass_fields__[
+                          "default_experiment"].default,
+                      source_file=ssd.source_file, warnings=tuple(warnings))
+
+
+def load_system(path: Union[str, Path], *, variant: Optional[str] = None, parameter_set: Optional[str] = None,
+                overrides: Sequence[str] = ()) -> FlatSystem:
+    """Read, check and resolve an SSP system (see :mod:`cargo_cosim.ssp`)."""
+    folder, default, root = locate(path)
+    ssd_path = _variant(folder, default, variant)
+    ssd = read_ssd(ssd_path)
+    pset = _parameter_set(folder, parameter_set)
+    return resolve(ssd, folder, root, pset, overrides)
+
+
+def component_values(system: FlatSystem) -> Dict[str, Dict[str, ScalarValue]]:
+    return {c.name: dict(c.start_values) for c in system.components}

@@ -1,0 +1,295 @@
+"""Read .ssd, .ssv and .ssm files into the frozen dataclasses of :mod:`cargo_cosim.ssp.model`.
+
+Each file is parsed safely and validated against its SSP 1.0 XSD first (:mod:`cargo_cosim.ssp.xmlsafe`); the
+code below can then rely on the structure the schema guarantees. Inline ``ssv:ParameterSet`` and
+``ssm:ParameterMapping`` content inside an SSD is validated against the SSV/SSM schemas too (the SSD schema
+accepts it as ``xs:any`` only).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import List, Optional, Tuple
+
+from lxml import etree
+
+from ..errors import SspSchemaError
+from .flat import DefaultExperiment, VariableType
+from .model import (
+    OSP_ANNOTATION,
+    STEP_SIZE_ANNOTATION,
+    BaseUnit,
+    Component,
+    Connection,
+    Connector,
+    ConnectorKind,
+    EnumerationType,
+    LinearTransformation,
+    MappingEntry,
+    MappingTransformation,
+    Parameter,
+    ParameterBinding,
+    ParameterMapping,
+    ParameterSet,
+    System,
+    SystemStructure,
+    Transformation,
+    Unit,
+)
+from .xmlsafe import NS, parse_file, qname, validate
+
+__all__ = ["read_ssd", "read_ssv", "read_ssm", "parse_ssd", "parse_ssv", "parse_ssm"]
+
+_TYPES = {t.value: t for t in VariableType}
+
+
+def _bool(text: Optional[str], default: bool = False) -> bool:
+    if text is None:
+        return default
+    return text.strip() in ("true", "1")
+
+
+def _float(text: Optional[str], default: Optional[float] = None) -> Optional[float]:
+    return default if text is None else float(text)
+
+
+def _units(parent: Optional[etree._Element]) -> Tuple[Unit, ...]:
+    if parent is None:
+        return ()
+    units = []
+    for u in parent.findall("ssc:Unit", NS):
+        b = u.find("ssc:BaseUnit", NS)
+        base = None
+        if b is not None:
+            base = BaseUnit(
+                **{k: int(b.get(k, "0")) for k in ("kg", "m", "s", "A", "K", "mol", "cd", "rad")},
+                factor=float(b.get("factor", "1")), offset=float(b.get("offset", "0")),
+            )
+        units.append(Unit(u.get("name"), base))
+    return tuple(units)
+
+
+def _enumerations(parent: Optional[etree._Element]) -> Tuple[EnumerationType, ...]:
+    if parent is None:
+        return ()
+    return tuple(
+        EnumerationType(e.get("name"), tuple((i.get("name"), int(i.get("value"))) for i in e.findall("ssc:Item", NS)))
+        for e in parent.findall("ssc:Enumeration", NS)
+    )
+
+
+def _transformation(parent: etree._Element) -> Optional[Transformation]:
+    lt = parent.find("ssc:LinearTransformation", NS)
+    if lt is not None:
+        return LinearTransformation(float(lt.get("factor", "1.0")), float(lt.get("offset", "0.0")))
+    for local, vtype, conv in (
+        ("BooleanMappingTransformation", VariableType.BOOLEAN, _bool),
+        ("IntegerMappingTransformation", VariableType.INTEGER, int),
+        ("EnumerationMappingTransformation", VariableType.ENUMERATION, str),
+    ):
+        mt = parent.find(f"ssc:{local}", NS)
+        if mt is not None:
+            entries = tuple((conv(e.get("source")), conv(e.get("target"))) for e in mt.findall("ssc:MapEntry", NS))
+            return MappingTransformation(vtype, entries)
+    return None
+
+
+def _connectors(parent: etree._Element) -> Tuple[Connector, ...]:
+    conns = parent.find("ssd:Connectors", NS)
+    if conns is None:
+        return ()
+    out = []
+    for c in conns.findall("ssd:Connector", NS):
+        vtype = unit = enum = None
+        for child in c:
+            if not isinstance(child.tag, str) or etree.QName(child).namespace != NS["ssc"]:
+                continue
+            local = etree.QName(child).localname
+            if local == "Binary":
+                raise SspSchemaError(f"connector {c.get('name')!r}: Binary connectors are not supported")
+            if local in _TYPES:
+                vtype = _TYPES[local]
+                unit = child.get("unit")
+                enum = child.get("name") if local == "Enumeration" else None
+        out.append(Connector(c.get("name"), ConnectorKind(c.get("kind")), vtype, unit, enum))
+    return tuple(out)
+
+
+def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet:
+    params: List[Parameter] = []
+    for p in root.find("ssv:Parameters", NS).findall("ssv:Parameter", NS):
+        typed = next((ch for ch in p if isinstance(ch.tag, str) and etree.QName(ch).namespace == NS["ssv"]
+                      and etree.QName(ch).localname != "Annotations"), None)
+        local = etree.QName(typed).localname
+        if local == "Binary":
+            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: Binary parameters are not supported")
+        vtype = _TYPES[local]
+        raw = typed.get("value")
+        value = {
+            VariableType.REAL: float,
+            VariableType.INTEGER: int,
+            VariableType.BOOLEAN: _bool,
+            VariableType.STRING: str,
+            VariableType.ENUMERATION: str,
+        }[vtype](raw)
+        params.append(Parameter(p.get("name"), vtype, value, typed.get("unit")))
+    return ParameterSet(
+        name=root.get("name"), parameters=tuple(params), units=_units(root.find("ssv:Units", NS)),
+        enumerations=_enumerations(root.find("ssv:Enumerations", NS)), source_file=origin,
+        version=root.get("version"), description=root.get("description"),
+    )
+
+
+def _parameter_mapping(root: etree._Element, origin: Optional[Path]) -> ParameterMapping:
+    entries = tuple(
+        MappingEntry(e.get("source"), e.get("target"), _bool(e.get("suppressUnitConversion")), _transformation(e))
+        for e in root.findall("ssm:MappingEntry", NS)
+    )
+    return ParameterMapping(entries, origin)
+
+
+def _inline(parent: etree._Element, prefix: str, local: str, kind: str, where: str) -> Optional[etree._Element]:
+    holder = parent
+    found = [ch for ch in holder if isinstance(ch.tag, str)]
+    match = [ch for ch in found if ch.tag == qname(prefix, local)]
+    if not match:
+        if found:
+            raise SspSchemaError(f"{where}: inline content must be an {prefix}:{local} element")
+        return None
+    validate(match[0], kind, where)
+    return match[0]
+
+
+def _bindings(parent: etree._Element, ssd_path: Optional[Path], where: str) -> Tuple[ParameterBinding, ...]:
+    pbs = parent.find("ssd:ParameterBindings", NS)
+    if pbs is None:
+        return ()
+    out = []
+    for pb in pbs.findall("ssd:ParameterBinding", NS):
+        if pb.get("type", "application/x-ssp-parameter-set") != "application/x-ssp-parameter-set":
+            raise SspSchemaError(f"{where}: ParameterBinding type {pb.get('type')!r} is not supported "
+                                 "(only application/x-ssp-parameter-set)")
+        if pb.get("sourceBase", "SSD") != "SSD":
+            raise SspSchemaError(f"{where}: ParameterBinding sourceBase='component' is not supported")
+        values = None
+        pv = pb.find("ssd:ParameterValues", NS)
+        if pv is not None:
+            if pb.get("source"):
+                raise SspSchemaError(f"{where}: ParameterBinding has both a source and inline ParameterValues")
+            el = _inline(pv, "ssv", "ParameterSet", "ssv", f"{where} inline ParameterValues")
+            values = _parameter_set(el, ssd_path) if el is not None else None
+        elif not pb.get("source"):
+            raise SspSchemaError(f"{where}: ParameterBinding has neither a source nor ParameterValues")
+        mapping = mapping_source = None
+        pm = pb.find("ssd:ParameterMapping", NS)
+        if pm is not None:
+            mapping_source = pm.get("source")
+            if not mapping_source:
+                el = _inline(pm, "ssm", "ParameterMapping", "ssm", f"{where} inline ParameterMapping")
+                mapping = _parameter_mapping(el, ssd_path) if el is not None else None
+        out.append(ParameterBinding(pb.get("source"), values, pb.get("prefix", ""), mapping, mapping_source))
+    return tuple(out)
+
+
+def _connections(system: etree._Element) -> Tuple[Connection, ...]:
+    conns = system.find("ssd:Connections", NS)
+    if conns is None:
+        return ()
+    return tuple(
+        Connection(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"),
+                   _bool(c.get("suppressUnitConversion")), _transformation(c))
+        for c in conns.findall("ssd:Connection", NS)
+    )
+
+
+def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:
+    name = el.get("name")
+    where = f"{ssd_path}: system {path or name!r}"
+    elements = []
+    container = el.find("ssd:Elements", NS)
+    for child in (container if container is not None else ()):
+        if not isinstance(child.tag, str):
+            continue
+        local = etree.QName(child).localname
+        cname = child.get("name")
+        if local == "System":
+            elements.append(_system(child, ssd_path, f"{path}.{cname}" if path else cname))
+        elif local == "Component":
+            cwhere = f"{ssd_path}: component {cname!r}"
+            elements.append(Component(
+                name=cname, source=child.get("source"), connectors=_connectors(child),
+                bindings=_bindings(child, ssd_path, cwhere),
+                type=child.get("type", "application/x-fmu-sharedlibrary"),
+                implementation=child.get("implementation", "any"),
+            ))
+        else:
+            raise SspSchemaError(f"{where}: element {local} ({cname!r}) is not supported")
+    names = [e.name for e in elements]
+    dupes = sorted({n for n in names if names.count(n) > 1})
+    if dupes:
+        raise SspSchemaError(f"{where}: duplicate element names {dupes}")
+    return System(name=name, elements=tuple(elements), connectors=_connectors(el), connections=_connections(el),
+                  bindings=_bindings(el, ssd_path, where), description=el.get("description"))
+
+
+def _default_experiment(el: Optional[etree._Element], origin: str) -> Optional[DefaultExperiment]:
+    if el is None:
+        return None
+    ours = osp = None
+    annotations = el.find("ssd:Annotations", NS)
+    for ann in (annotations.findall("ssc:Annotation", NS) if annotations is not None else ()):
+        try:
+            if ann.get("type") == STEP_SIZE_ANNOTATION:
+                fs = ann.find("cc:FixedStep", NS)
+                if fs is None or fs.get("stepSize") is None:
+                    raise SspSchemaError(f"{origin}: annotation {STEP_SIZE_ANNOTATION!r} needs "
+                                         f"<cc:FixedStep stepSize=...> (xmlns:cc={NS['cc']!r})")
+                ours = float(fs.get("stepSize"))
+            elif ann.get("type") == OSP_ANNOTATION:
+                fs = ann.find("osp:Algorithm/osp:FixedStepAlgorithm", NS)
+                if fs is not None and fs.get("baseStepSize") is not None:
+                    osp = float(fs.get("baseStepSize"))
+        except ValueError:
+            raise SspSchemaError(f"{origin}: step-size annotation {ann.get('type')!r}: value is not a number") from None
+    if ours is not None and osp is not None and ours != osp:
+        raise SspSchemaError(f"{origin}: step size {ours} s in {STEP_SIZE_ANNOTATION!r} differs from "
+                             f"baseStepSize {osp} s in {OSP_ANNOTATION!r}")
+    step = ours if ours is not None else osp
+    if step is not None and not step > 0.0:
+        raise SspSchemaError(f"{origin}: annotated step size {step} s must be > 0")
+    return DefaultExperiment(_float(el.get("startTime")), _float(el.get("stopTime")), step)
+
+
+def parse_ssd(root: etree._Element, path: Optional[Path]) -> SystemStructure:
+    origin = str(path) if path else "<ssd>"
+    validate(root, "ssd", origin)
+    return SystemStructure(
+        name=root.get("name"), version=root.get("version"),
+        system=_system(root.find("ssd:System", NS), path, ""),
+        units=_units(root.find("ssd:Units", NS)), enumerations=_enumerations(root.find("ssd:Enumerations", NS)),
+        default_experiment=_default_experiment(root.find("ssd:DefaultExperiment", NS), origin),
+        source_file=path, description=root.get("description"), generation_tool=root.get("generationTool"),
+    )
+
+
+def parse_ssv(root: etree._Element, path: Optional[Path]) -> ParameterSet:
+    validate(root, "ssv", str(path) if path else "<ssv>")
+    return _parameter_set(root, path)
+
+
+def parse_ssm(root: etree._Element, path: Optional[Path]) -> ParameterMapping:
+    validate(root, "ssm", str(path) if path else "<ssm>")
+    return _parameter_mapping(root, path)
+
+
+def read_ssd(path: Path) -> SystemStructure:
+    """Parse and validate one .ssd file (no FMU is opened)."""
+    return parse_ssd(parse_file(Path(path)), Path(path))
+
+
+def read_ssv(path: Path) -> ParameterSet:
+    return parse_ssv(parse_file(Path(path)), Path(path))
+
+
+def read_ssm(path: Path) -> ParameterMapping:
+    return parse_ssm(parse_file(Path(path)), Path(path))

@@ -1,0 +1,121 @@
+"""The element tree of one SSD with every component's FMU located and its model description read.
+
+Element paths are dotted from the top-level system (which itself has path ``""``): ``road``, ``sub.road``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, List, Optional, Tuple
+from urllib.parse import unquote, urlparse
+
+from ..errors import SspError
+from .fmuinfo import FmuInfo, FmuVariable, read_fmu_info
+from .model import Component, Connector, Element, System, SystemStructure, Unit
+
+__all__ = ["Node", "Tree", "build_tree", "join"]
+
+_FMU_TYPES = ("application/x-fmu-sharedlibrary",)
+
+
+def join(path: str, name: Optional[str]) -> str:
+    if not name:
+        return path
+    return f"{path}.{name}" if path else name
+
+
+@dataclass(frozen=True)
+class Node:
+    path: str
+    element: Element
+    depth: int
+    fmu: Optional[FmuInfo] = None
+
+    @property
+    def is_component(self) -> bool:
+        return isinstance(self.element, Component)
+
+
+@dataclass(frozen=True)
+class Tree:
+    ssd: SystemStructure
+    nodes: Dict[str, Node]
+    order: Tuple[str, ...]
+    units: Dict[str, Unit]
+
+    @property
+    def components(self) -> List[Node]:
+        return [self.nodes[p] for p in self.order if self.nodes[p].is_component]
+
+    def connector(self, owner: str, name: str) -> Optional[Connector]:
+        node = self.nodes.get(owner)
+        return None if node is None else node.element.connector(name)
+
+    def fmu_variable(self, owner: str, name: str) -> Optional[FmuVariable]:
+        node = self.nodes.get(owner)
+        if node is None or node.fmu is None:
+            return None
+        return node.fmu.variables.get(name)
+
+
+def resolve_source(source: str, base_dir: Path, root: Optional[Path], where: str) -> Path:
+    """Resolve a component ``source`` URI relative to the SSD's folder; inside ``root`` when given (archives)."""
+    parsed = urlparse(source)
+    if parsed.scheme in ("", "file"):
+        rel = unquote(parsed.path if parsed.scheme else source)
+    else:
+        raise SspError(f"{where}: source {source!r}: URI scheme {parsed.scheme!r} is not supported "
+                       "(relative paths and file: only)")
+    path = Path(rel) if Path(rel).is_absolute() else base_dir / rel
+    path = path.resolve()
+    if root is not None:
+        r = root.resolve()
+        if path != r and r not in path.parents:
+            raise SspError(f"{where}: source {source!r} points outside the SSP archive")
+    return path
+
+
+def build_tree(ssd: SystemStructure, base_dir: Path, root: Optional[Path] = None) -> Tree:
+    """Index the elements of ``ssd`` and read every component's model description.
+
+    Raises one :class:`SspError` listing every component whose source is missing or unreadable.
+    """
+    nodes: Dict[str, Node] = {}
+    order: List[str] = []
+    problems: List[str] = []
+    origin = ssd.source_file or "<ssd>"
+
+    def visit(element: Element, path: str, depth: int) -> None:
+        fmu = None
+        if isinstance(element, Component):
+            where = f"{origin}: component {path!r}"
+            if element.type not in _FMU_TYPES:
+                problems.append(f"{where}: type {element.type!r} is not supported (FMUs only)")
+            elif element.implementation not in ("any", "CoSimulation"):
+                problems.append(f"{where}: implementation {element.implementation!r} is not supported "
+                                "(CoSimulation only)")
+            else:
+                try:
+                    fmu_path = resolve_source(element.source, base_dir, root, where)
+                    if not fmu_path.is_file():
+                        problems.append(f"{where}: source {element.source!r} not found ({fmu_path})")
+                    else:
+                        fmu = read_fmu_info(fmu_path)
+                        if not fmu.co_simulation:
+                            problems.append(f"{where}: FMU {element.source!r} has no CoSimulation interface")
+                        elif fmu.fmi_version != "2.0":
+                            problems.append(f"{where}: FMU {element.source!r} is FMI {fmu.fmi_version}, "
+                                            "only FMI 2.0 is supported")
+                except SspError as exc:
+                    problems.append(str(exc))
+        nodes[path] = Node(path, element, depth, fmu)
+        order.append(path)
+        if isinstance(element, System):
+            for child in element.elements:
+                visit(child, join(path, child.name), depth + 1)
+
+    visit(ssd.system, "", 0)
+    if problems:
+        raise SspError(f"{len(problems)} component problem(s): " + " | ".join(problems))
+    return Tree(ssd, nodes, tuple(order), {u.name: u for u in ssd.units})
