@@ -66,6 +66,41 @@ static int solve(int n, double *P, double *Q) {
     return 0;
 }
 
+/* Diagonal balancing (Parlett and Reinsch 1969, as in LAPACK dgebal without permutations): find powers of two
+ * d_i such that row and column i of D^-1 M D have similar 1-norms (off the diagonal). Since
+ * expm(D^-1 M D) = D^-1 expm(M) D and powers of two scale without rounding, this changes nothing but the norm
+ * seen by the scaling step: for the quarter vehicle, whose velocity rows are ~omega^2 h and displacement rows ~h,
+ * it cuts ||M||_1 by about omega and with it the number of squarings, the main source of rounding error.
+ * Rows or columns with no off-diagonal entries (the held inputs' zero rows) are left alone. */
+static void balance(int n, double *A, double *d) {
+    for (int i = 0; i < n; ++i) d[i] = 1.0;
+    for (int sweep = 0; sweep < 100; ++sweep) {
+        int changed = 0;
+        for (int i = 0; i < n; ++i) {
+            double c = 0.0, r = 0.0;
+            for (int j = 0; j < n; ++j) {
+                if (j == i) continue;
+                c += fabs(A[j * n + i]);
+                r += fabs(A[i * n + j]);
+            }
+            if (c == 0.0 || r == 0.0) continue;
+            double f = 1.0;
+            const double sum = c + r;
+            while (c < r / 2.0) { c *= 2.0; r /= 2.0; f *= 2.0; }
+            while (c >= r * 2.0) { c /= 2.0; r *= 2.0; f /= 2.0; }
+            if ((c + r) < 0.95 * sum) {
+                changed = 1;
+                d[i] *= f;
+                for (int j = 0; j < n; ++j) {
+                    A[i * n + j] /= f; /* row i of D^-1 A */
+                    A[j * n + i] *= f; /* column i of A D */
+                }
+            }
+        }
+        if (!changed) break;
+    }
+}
+
 int vs_expm(int n, const double *M, double *E) {
     if (n < 1 || n > NMAX) return -1;
     const int nn = n * n;
@@ -75,11 +110,14 @@ int vs_expm(int n, const double *M, double *E) {
     double A[NMAX * NMAX], A2[NMAX * NMAX], A4[NMAX * NMAX], A6[NMAX * NMAX];
     double T[NMAX * NMAX], W[NMAX * NMAX], U[NMAX * NMAX], V[NMAX * NMAX];
 
-    const double norm = norm1(n, M);
+    double d[NMAX];
+    memcpy(A, M, sizeof(double) * (size_t)nn);
+    balance(n, A, d);
+    const double norm = norm1(n, A);
     int s = 0;
     if (norm > THETA13) s = (int)ceil(log2(norm / THETA13));
     const double scale = ldexp(1.0, -s); /* exact power of two: no rounding in the scaling */
-    for (int i = 0; i < nn; ++i) A[i] = M[i] * scale;
+    for (int i = 0; i < nn; ++i) A[i] *= scale;
 
     matmul(n, A, A, A2);
     matmul(n, A2, A2, A4);
@@ -110,6 +148,8 @@ int vs_expm(int n, const double *M, double *E) {
         matmul(n, W, W, T);
         memcpy(W, T, sizeof(double) * (size_t)nn);
     }
-    memcpy(E, W, sizeof(double) * (size_t)nn);
+    /* undo the balancing: expm(M) = D expm(D^-1 M D) D^-1 */
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) E[i * n + j] = W[i * n + j] * d[i] / d[j];
     return 0;
 }

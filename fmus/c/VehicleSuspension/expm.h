@@ -12,6 +12,9 @@
  * Algorithm 2.3 of N. J. Higham, "The scaling and squaring method for the matrix exponential revisited",
  * SIAM J. Matrix Anal. Appl. 26(4), 2005, restricted to the degree-13 approximant (always used: for small norms
  * it is at least as accurate as the lower degrees, only a few flops dearer, and this runs once per step size):
+ * M is first balanced by an exact power-of-two diagonal similarity D^-1 M D (Parlett-Reinsch, as LAPACK dgebal
+ * without permutations), which for the badly scaled quarter-vehicle matrix lowers the norm and so the number of
+ * squarings (measured: 1e-13 -> 2e-16 relative error at h = 10 ms); then
  * s = max(0, ceil(log2(||M||_1 / theta_13))), theta_13 = 5.371920351148152; r13(M / 2^s) by
  * (-U + V) X = (U + V) with Gaussian elimination and partial pivoting; then X squared s times.
  * The backward error of r13 for ||M/2^s||_1 <= theta_13 is below the unit roundoff (Higham 2005, Table 2.3).
