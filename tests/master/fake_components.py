@@ -81,6 +81,9 @@ class FakeComponent:
         self.log.append((self.name, "free", None))
         self.state = "freed"
 
+    def unload(self) -> None:
+        self.log.append((self.name, "unload", None))
+
     # bound calls
     def bind_get(self, var_type, value_references, buffer):
         names = [self._by_vr[vr] for vr in value_references]

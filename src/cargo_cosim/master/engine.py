@@ -115,6 +115,7 @@ class _Run:
         self.n_steps_done = 0
         self.snapshot: Dict[str, float] = {}
         self.failed: Dict[int, int] = {}
+        self.loop_wall_time_s = 0.0
 
     # -- life cycle ------------------------------------------------------------------------------------------
     def execute(self) -> SimulationResult:
@@ -138,7 +139,11 @@ class _Run:
                 for comp in self.components:
                     comp.exit_initialization_mode()
                 self._prepare_stepping()
-                self._loop()
+                loop0 = time.perf_counter()
+                try:
+                    self._loop()
+                finally:
+                    self.loop_wall_time_s = time.perf_counter() - loop0
             except _CallFailed as exc:
                 self.failed[exc.component] = exc.status
                 error = (
@@ -166,6 +171,9 @@ class _Run:
             finally:
                 if status != Status.FATAL:  # after fmi2Fatal no function of the FMU may be called
                     comp.free()
+        for ci in reversed(instantiated):
+            if self.failed.get(ci) != Status.FATAL:
+                self.components[ci].unload()
         return first
 
     # -- initialization --------------------------------------------------------------------------------------
@@ -368,7 +376,7 @@ class _Run:
             error=error, snapshot=dict(self.snapshot), start_time_s=self.grid.start_time_s,
             stop_time_s=self.grid.stop_time_s, step_size_s=self.grid.step_size_s,
             algorithm=self.settings.algorithm.value, step_order=tuple(self.components[ci].name for ci in self.order),
-            n_steps_done=self.n_steps_done, wall_time_s=wall_time_s,
+            n_steps_done=self.n_steps_done, wall_time_s=wall_time_s, loop_wall_time_s=self.loop_wall_time_s,
         )
 
 

@@ -149,15 +149,17 @@ class Fmu2Component:
                 raise self._fail("fmi2Terminate", exc) from None
 
     def free(self) -> None:
-        slave, self._slave = self._slave, None
-        if slave is None:
-            return
-        try:
-            if self._instance is not None:
-                slave.freeInstance()
-        finally:
-            self._instance = None
+        """fmi2FreeInstance. The shared library stays loaded until :meth:`unload`."""
+        if self._slave is not None and self._instance is not None:
+            instance, self._instance = self._instance, None
             self._raw = {}
+            self._slave.fmi2FreeInstance(instance)
+
+    def unload(self) -> None:
+        """Unload the shared library; the master calls it only after *every* instance of the run is freed
+        (unloading one pythonfmu library while another pythonfmu FMU is still live crashes the process)."""
+        slave, self._slave = self._slave, None
+        if slave is not None:
             slave.freeLibrary()
 
     # -- bound calls for the loop -----------------------------------------------------------------------------

@@ -1,0 +1,29 @@
+"""Fixtures of the master tests: tiny pythonfmu FMUs built once per session into a temporary folder."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from mini_fmu_sources import SOURCES
+
+
+@pytest.fixture(scope="session")
+def mini_fmus(tmp_path_factory) -> dict:
+    """name -> path of a built .fmu (MiniRoad, MiniMass, MiniGain)."""
+    from pythonfmu import FmuBuilder
+
+    folder = tmp_path_factory.mktemp("mini_fmus")
+    out = {}
+    for name, source in SOURCES.items():
+        script = folder / f"{name.lower()}.py"
+        script.write_text(source)
+        out[name] = Path(FmuBuilder.build_FMU(script, dest=folder))
+    return out
+
+
+@pytest.fixture(autouse=True)
+def _fmu_cache(tmp_path_factory, monkeypatch):
+    """Unpack FMUs into a per-session cache folder, not into the user's ~/.cache."""
+    monkeypatch.setenv("CARGO_COSIM_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cache"))
