@@ -177,7 +177,7 @@ def _bindings(parent: etree._Element, ssd_path: Optional[Path], where: str) -> T
             if pb.get("source"):
                 raise SspSchemaError(f"{where}: ParameterBinding has both a source and inline ParameterValues")
             el = _inline(pv, "ssv", "ParameterSet", "ssv", f"{where} inline ParameterValues")
-            values = _parameter_set(el, ssd_path) if el is not None else None
+            values = _parameter_set(el, None) if el is not None else None
         elif not pb.get("source"):
             raise SspSchemaError(f"{where}: ParameterBinding has neither a source nor ParameterValues")
         mapping = mapping_source = None
@@ -186,7 +186,7 @@ def _bindings(parent: etree._Element, ssd_path: Optional[Path], where: str) -> T
             mapping_source = pm.get("source")
             if not mapping_source:
                 el = _inline(pm, "ssm", "ParameterMapping", "ssm", f"{where} inline ParameterMapping")
-                mapping = _parameter_mapping(el, ssd_path) if el is not None else None
+                mapping = _parameter_mapping(el, None) if el is not None else None
         out.append(ParameterBinding(pb.get("source"), values, pb.get("prefix", ""), mapping, mapping_source))
     return tuple(out)
 
