@@ -10,7 +10,7 @@ Build, in :func:`build_c_fmu`:
    name and bytes of each file in sorted order, written as ``{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}``. The same
    sources always give the same GUID, and any change to them gives another one.
 2. ``vs_guid.h`` (``#define VS_GUID "..."``) is generated, the template's ``@GUID@`` replaced, and
-   ``cc -shared -fPIC -O2 ... fmi2.c model.c expm.c -lm`` builds ``<modelIdentifier>.so`` (``$CC`` if set).
+   ``cc -shared -fPIC -O2 ... fmi2.c fmi2_state.c instance.c model.c expm.c -lm`` builds ``<modelIdentifier>.so`` (``$CC`` if set).
 3. The zip is written deterministically: sorted entries, fixed 1980-01-01 timestamps and permissions, so the same
    sources and compiler give a byte-identical FMU. It holds ``modelDescription.xml``,
    ``binaries/linux64/VehicleSuspension.so`` and ``sources/`` (the C files and ``vs_guid.h``, declared in
@@ -38,7 +38,7 @@ MODEL_IDENTIFIER = "VehicleSuspension"
 SOURCE_DIR = Path(__file__).resolve().parents[3] / "fmus" / "c" / MODEL_IDENTIFIER
 """Default location of the C sources and the modelDescription template (``fmus/c/VehicleSuspension``)."""
 
-C_SOURCES = ("fmi2.c", "model.c", "expm.c")
+C_SOURCES = ("fmi2.c", "fmi2_state.c", "instance.c", "model.c", "expm.c")
 """Translation units, in link order."""
 
 TEMPLATE_NAME = "modelDescription.xml.in"
@@ -95,7 +95,7 @@ def _platform_folder() -> str:
 
 def _source_files(source_dir: Path) -> list[Path]:
     files = sorted(p for p in source_dir.iterdir() if p.suffix in (".c", ".h") and p.is_file())
-    missing = [name for name in (*C_SOURCES, "model.h", "expm.h") if not (source_dir / name).is_file()]
+    missing = [name for name in (*C_SOURCES, "instance.h", "model.h", "expm.h") if not (source_dir / name).is_file()]
     if missing or not (source_dir / TEMPLATE_NAME).is_file():
         raise FmuBuildError(
             f"C FMU sources incomplete in {source_dir}: missing {', '.join(missing + [TEMPLATE_NAME])}"

@@ -59,6 +59,8 @@ class CargoSlave(Fmi2Slave):
         self._finite_inputs: List[str] = []
         self._ready = False
         self._failure: Optional[str] = None
+        self._outputs_stale = True
+        self.start_time_s = 0.0
 
     # ---------------------------------------------------------------- variable registration helpers
     def real_parameter(self, name: str, unit: str, description: str, *, min: Optional[float] = None,
@@ -78,7 +80,8 @@ class CargoSlave(Fmi2Slave):
     def real_input(self, name: str, unit: str, description: str, *, nominal: Optional[float] = None) -> None:
         """Register attribute ``name`` as a continuous Real input; ``do_step`` refuses non-finite values."""
         self.register_variable(RealVariable(name, unit=unit, description=description, nominal=nominal,
-                                            causality=Fmi2Causality.input, variability=Fmi2Variability.continuous))
+                                            causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
+                                            setter=self._input_setter(name)))
         self._finite_inputs.append(name)
 
     def real_output(self, name: str, unit: str, description: str, *, depends_on: Optional[Sequence[str]] = None,
@@ -86,12 +89,13 @@ class CargoSlave(Fmi2Slave):
         """Register attribute ``name`` as a continuous Real output (``depends_on``: direct input dependencies)."""
         self.register_variable(RealVariable(name, unit=unit, description=description, nominal=nominal, min=min,
                                             depends_on=depends_on, causality=Fmi2Causality.output,
-                                            variability=Fmi2Variability.continuous))
+                                            variability=Fmi2Variability.continuous, getter=self._output_getter(name)))
 
     def boolean_output(self, name: str, description: str, *, depends_on: Optional[Sequence[str]] = None) -> None:
         """Register attribute ``name`` as a discrete Boolean output."""
         self.register_variable(BooleanVariable(name, description=description, depends_on=depends_on,
-                                               causality=Fmi2Causality.output, variability=Fmi2Variability.discrete))
+                                               causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
+                                               getter=self._output_getter(name)))
 
     def real_calculated_parameter(self, name: str, unit: str, description: str) -> None:
         """Register attribute ``name`` as a calculated parameter (computed by ``setup`` from the parameters)."""
@@ -99,13 +103,39 @@ class CargoSlave(Fmi2Slave):
                                             causality=Fmi2Causality.calculatedParameter,
                                             variability=Fmi2Variability.fixed, initial=Fmi2Initial.calculated))
 
+    def _input_setter(self, name: str):
+        def set_input(value) -> None:
+            setattr(self, name, value)
+            self._outputs_stale = True
+        return set_input
+
+    def _output_getter(self, name: str):
+        """Outputs are computed on first read after a step or an input change (``update_outputs``), so an output
+        with direct feedthrough (``depends_on`` inputs) reflects the inputs just set, and is computed once."""
+        def get_output():
+            if self._outputs_stale and self._ready:
+                self._outputs_stale = False
+                try:
+                    self.update_outputs()
+                except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
+                    self.log(f"{self.instance_name}: computing the outputs failed: {type(exc).__name__}: {exc}",
+                             Fmi2Status.error)
+            return getattr(self, name)
+        return get_output
+
     # ---------------------------------------------------------------- hooks for the model classes
     def setup(self) -> None:  # pragma: no cover - every model overrides it
         """Validate parameters, build the physics objects, set the initial outputs."""
 
     def step(self, t_s: float, dt_s: float) -> None:  # pragma: no cover - every model overrides it
-        """Advance the model from ``t_s`` by ``dt_s`` and set the outputs."""
+        """Advance the internal state from ``t_s`` by ``dt_s`` (outputs follow in ``update_outputs``)."""
         raise NotImplementedError
+
+    def update_outputs(self) -> None:
+        """Set the output attributes from the internal state and the current inputs (called lazily)."""
+
+    # physics parameter name -> FMU variable name, so a physics ParameterError names the FMU variable
+    physics_names: dict = {}
 
     def model_state(self) -> Any:
         """Internal state not held by registered variables (deep-copied by the caller)."""
@@ -115,19 +145,25 @@ class CargoSlave(Fmi2Slave):
         """Inverse of :meth:`model_state` (receives a private copy)."""
 
     # ---------------------------------------------------------------- FMI entry points (called by pythonfmu)
+    def setup_experiment(self, start_time: float = 0.0, *args) -> None:
+        self.start_time_s = float(start_time)
+
     def exit_initialization_mode(self) -> None:
         self._ready = False
         try:
             self._check_declared_ranges()
             self.setup()
         except ParameterError as exc:
-            self._fail(f"initialization failed: {exc}")
+            name = self.physics_names.get(exc.name, exc.name)
+            text = str(ParameterError(name, exc.value, exc.allowed, exc.unit)) if name != exc.name else str(exc)
+            self._fail(f"initialization failed: {text}")
             return
         except Exception as exc:  # noqa: BLE001 - must not reach pythonfmu (exception = fmi2Fatal + freed instance)
             self._fail(f"initialization failed: {type(exc).__name__}: {exc}")
             return
         self._failure = None
         self._ready = True
+        self._outputs_stale = True
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         if not self._ready:
@@ -146,6 +182,7 @@ class CargoSlave(Fmi2Slave):
             return False
         try:
             self.step(current_time, step_size)
+            self._outputs_stale = True
         except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
             self.log(f"{self.instance_name}: doStep at t = {current_time!r} s failed: {type(exc).__name__}: {exc}",
                      Fmi2Status.error)
@@ -190,8 +227,9 @@ class CargoSlave(Fmi2Slave):
 
     def _set_fmu_state(self, snapshot: _state.Snapshot) -> None:
         if not isinstance(snapshot, _state.Snapshot) or snapshot.model != self.modelName:
-            self.log(f"{self.instance_name}: fmi2SetFMUstate got a state that is not a {self.modelName} state",
-                     Fmi2Status.error)
+            why = snapshot.flags.get("error", "") if isinstance(snapshot, _state.Snapshot) else ""
+            self.log(f"{self.instance_name}: fmi2SetFMUstate got a state that is not a {self.modelName} state"
+                     f"{': ' + why if why else ''}", Fmi2Status.error)
             return
         for variable in self.vars.values():
             if variable.setter is not None and variable.name in snapshot.variables:
@@ -199,6 +237,7 @@ class CargoSlave(Fmi2Slave):
         self._ready = snapshot.flags["ready"]
         self._failure = snapshot.flags["failure"]
         self.restore_model_state(_state.restore_copy(snapshot))
+        self._outputs_stale = True
 
     @staticmethod
     def _fmu_state_to_bytes(snapshot: _state.Snapshot) -> bytes:
@@ -206,4 +245,9 @@ class CargoSlave(Fmi2Slave):
 
     @staticmethod
     def _fmu_state_from_bytes(data: bytes) -> _state.Snapshot:
-        return _state.from_bytes(data, _ROOT_PACKAGE)
+        # never raise (an exception would be fmi2Fatal): a bad byte string becomes a snapshot that
+        # fmi2SetFMUstate refuses with fmi2Error and the reason
+        try:
+            return _state.from_bytes(data, _ROOT_PACKAGE)
+        except ValueError as exc:
+            return _state.Snapshot("", {}, None, {"error": str(exc)})

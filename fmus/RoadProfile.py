@@ -1,0 +1,115 @@
+"""RoadProfile FMU (SSP component ``road``): road elevation under the tire, three generators.
+
+    profile 0, sine (Eq. 15):           z(t) = B0 sin(2 pi v t / lambda)
+    profile 1, ISO 8608 harmonics:      z(t) = sum_k A_k cos(2 pi n_k x + phi_k),  x = v t
+    profile 2, ISO 8608 filtered noise: dz/dt = -2 pi n00 v z + 2 pi n0 sqrt(Gd(n0) v) w(t)  (own 1 ms grid)
+
+with Gd(n0) = ``roughness`` or, if 0, the geometric mean of ``road_class`` (1..8 = A..H). Time is the absolute
+simulation time; all three are functions of time alone (the noise road on its internal grid, linear in between),
+so the outputs do not depend on the communication step. Physics: ``cargo_cosim.physics.road``.
+"""
+
+from cargo_cosim.fmi.runtime import CargoSlave
+from cargo_cosim.physics.errors import ParameterError
+from cargo_cosim.physics.road import (
+    PAPER_SINE_AMPLITUDE_M,
+    PAPER_SINE_FREQUENCY_HZ,
+    PAPER_SPEED_M_PER_S,
+    FilteredWhiteNoiseRoad,
+    HarmonicRoad,
+    Iso8608Spectrum,
+    SineRoad,
+)
+from pythonfmu import DefaultExperiment
+
+PROFILE_SINE, PROFILE_HARMONIC, PROFILE_NOISE = 0, 1, 2
+
+
+class RoadProfile(CargoSlave):
+    """Road elevation z, its rate dz and the travelled distance, for a sine or an ISO 8608 road."""
+
+    description = ("Road profile under the tire: sine (Eq. 15) or ISO 8608 class A-H road by harmonic "
+                   "superposition or filtered white noise; outputs elevation, its rate and distance.")
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=20.0, step_size=1e-3)
+    physics_names = {"amplitude_m": "amplitude", "wavelength_m": "wavelength", "speed_m_per_s": "speed",
+                     "n_min_cycles_per_m": "n_min", "n_max_cycles_per_m": "n_max", "gd_n0_m3": "roughness"}
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.profile = PROFILE_SINE
+        self.amplitude = PAPER_SINE_AMPLITUDE_M
+        self.speed = PAPER_SPEED_M_PER_S
+        self.wavelength = PAPER_SPEED_M_PER_S / PAPER_SINE_FREQUENCY_HZ
+        self.road_class = 5
+        self.roughness = 0.0
+        self.seed = 0
+        self.n_min = 0.011
+        self.n_max = 2.83
+        self.harmonics = 200
+        self.z = 0.0
+        self.dz = 0.0
+        self.distance = 0.0
+        self.integer_parameter("profile", "Road generator: 0 sine (Eq. 15), 1 ISO 8608 harmonic superposition, "
+                               "2 ISO 8608 filtered white noise.", min=0, max=2)
+        self.real_parameter("amplitude", "m", "Amplitude B0 of the sine road (profile 0).", min=0.0, max=1.0)
+        self.real_parameter("wavelength", "m", "Wavelength of the sine road (profile 0); the default gives 0.33 Hz "
+                            "at the default speed.", min=1e-3, max=1e5)
+        self.real_parameter("speed", "m/s", "Vehicle speed over the road (default 60 km/h).", min=1e-3, max=100.0,
+                            nominal=10.0)
+        self.integer_parameter("road_class", "ISO 8608 road class 1..8 = A..H (profiles 1 and 2).", min=1, max=8)
+        self.real_parameter("roughness", "m3", "Displacement PSD Gd(n0) at n0 = 0.1 cycles/m; 0 selects the "
+                            "geometric mean of road_class.", min=0.0, max=1.0, nominal=1e-3)
+        self.integer_parameter("seed", "Seed of the random phases (profile 1) or of the white noise (profile 2).",
+                               min=0, max=2**31 - 1)
+        self.real_parameter("n_min", "1/m", "Lowest spatial frequency of the harmonic band (profile 1); also the "
+                            "cut-off n00 of the filtered noise (profile 2).", min=1e-4, max=100.0)
+        self.real_parameter("n_max", "1/m", "Highest spatial frequency of the harmonic band (profile 1).",
+                            min=1e-4, max=100.0)
+        self.integer_parameter("harmonics", "Number of harmonics of the superposition (profile 1).",
+                               min=1, max=100000)
+        self.real_output("z", "m", "Road elevation under the tire, positive up.", depends_on=(), nominal=1e-3)
+        self.real_output("dz", "m/s", "Rate of change of the road elevation under the tire.", depends_on=(),
+                         nominal=1e-2)
+        self.real_output("distance", "m", "Distance travelled since t = 0, speed times time.", depends_on=())
+        self._road = None
+        self._t_s = 0.0
+
+    def setup(self):
+        if self.profile == PROFILE_SINE:
+            self._road = SineRoad(self.amplitude, self.wavelength, self.speed)
+        else:
+            spectrum = (Iso8608Spectrum(self.roughness) if self.roughness > 0.0
+                        else Iso8608Spectrum.from_class(int(self.road_class)))
+            if self.profile == PROFILE_HARMONIC:
+                if not self.n_min < self.n_max:
+                    raise ParameterError("n_min", self.n_min, f"< n_max = {self.n_max!r} (a band n_min < n_max)",
+                                         "1/m")
+                self._road = HarmonicRoad(spectrum, self.n_min, self.n_max, int(self.harmonics), int(self.seed))
+            else:
+                self._road = FilteredWhiteNoiseRoad(spectrum, self.speed, self.n_min, int(self.seed))
+        if self.start_time_s < 0.0:
+            raise ParameterError("startTime", self.start_time_s, ">= 0 (the road starts at t = 0)", "s")
+        self._t_s = self.start_time_s
+
+    def step(self, t_s, dt_s):
+        self._t_s = t_s + dt_s
+
+    def update_outputs(self):
+        t = self._t_s
+        if self.profile == PROFILE_SINE:
+            self.z, self.dz = self._road.z_m(t), self._road.dz_m_per_s(t)
+        elif self.profile == PROFILE_HARMONIC:
+            z, slope = self._road.evaluate(self.speed * t)
+            self.z, self.dz = float(z), float(slope) * self.speed
+        else:
+            self.z, self.dz = self._road.value_at(t)
+        self.distance = self.speed * t
+
+    def model_state(self):
+        noise = self._road.get_state() if isinstance(self._road, FilteredWhiteNoiseRoad) else None
+        return {"t_s": self._t_s, "noise": noise}
+
+    def restore_model_state(self, state):
+        self._t_s = state["t_s"]
+        if state["noise"] is not None and isinstance(self._road, FilteredWhiteNoiseRoad):
+            self._road.set_state(state["noise"])
