@@ -226,6 +226,22 @@ def test_interface_matches_the_contract_of_issue_3(md) -> None:
     }
 
 
+def test_interface_equals_the_python_fmu(md, tmp_path: Path) -> None:
+    """Issue 6: swapping the component's source must not change its connectors (names, units, causality)."""
+    from cargo_cosim.fmi import build
+
+    script = build.FMUS_DIR / "VehicleSuspension.py"
+    if not script.is_file():
+        pytest.skip(f"the Python VehicleSuspension FMU ({script}) is not in the tree yet")
+    python_md = read_model_description(str(build.build_fmu(script, tmp_path)))
+
+    def interface(description) -> list:
+        return sorted((v.name, v.causality, v.variability, v.unit, v.start, v.description)
+                      for v in description.modelVariables if v.causality in ("parameter", "input", "output"))
+
+    assert interface(md) == interface(python_md)
+
+
 def test_guid_is_derived_from_the_sources(md, tmp_path: Path) -> None:
     assert md.guid == c_fmu.content_guid()
     changed = tmp_path / "src"
@@ -257,6 +273,22 @@ def test_binary_needs_only_libc_and_libm_and_exports_only_fmi2(unzipped: Path) -
                              check=True).stdout.split()
     exported = {s for s in symbols if s[0].isalpha() and len(s) > 1}
     assert exported and all(s.startswith("fmi2") for s in exported), exported
+
+
+def test_declared_source_files_compile_into_a_working_binary(unzipped: Path, md, tmp_path: Path) -> None:
+    """<SourceFiles> promises a host on another platform can build the FMU from sources/ and the FMI headers."""
+    files = md.buildConfigurations[0].sourceFileSets[0].sourceFiles
+    assert sorted(files) == sorted(c_fmu.C_SOURCES)
+    library = tmp_path / "VehicleSuspension.so"
+    subprocess.run([c_fmu.find_c_compiler(), "-shared", "-fPIC", "-O2", f"-I{c_fmu.fmi2_header_dir()}",
+                    *files, "-o", str(library), "-lm"], cwd=unzipped / "sources", check=True)
+    rebuilt = tmp_path / "fmu"
+    shutil.copytree(unzipped, rebuilt)
+    shutil.copy2(library, rebuilt / "binaries" / "linux64" / library.name)
+    times = np.arange(201) * H_S
+    u = signal_inputs(times)
+    assert np.array_equal(fmu_run(rebuilt, md, PARAMS, u, np.full(200, H_S)),
+                          fmu_run(unzipped, md, PARAMS, u, np.full(200, H_S)))
 
 
 # --- the matrix exponential ------------------------------------------------------------------------------------
