@@ -80,6 +80,7 @@ def write_fmu(path: Path, name: str, variables: Sequence[Var], enum_items=()) ->
 #: A source with a Real output in mm, Integer/Boolean/Enumeration outputs and a Real parameter.
 SOURCE_VARS: Sequence[Var] = (
     ("y", "Real", "output", "continuous", "mm", None),
+    ("w", "Real", "output", "continuous", "m", None),
     ("n", "Integer", "output", "discrete", None, None),
     ("b", "Boolean", "output", "discrete", None, None),
     ("e", "Enumeration", "output", "discrete", None, None),
