@@ -138,6 +138,7 @@ class _Run:
                 self._initialize()
                 for comp in self.components:
                     comp.exit_initialization_mode()
+                self._read_snapshot()
                 self._prepare_stepping()
                 loop0 = time.perf_counter()
                 try:
@@ -214,6 +215,9 @@ class _Run:
                 f"initialization: the connected values did not settle after {s.init_max_iterations} sweeps "
                 f"(an algebraic loop?): still changing: {names} (largest change {changes[0][0]:.3g})"
             )
+    def _read_snapshot(self) -> None:
+        """Read the snapshot values once, after exitInitializationMode (calculated parameters are final there)."""
+        t0 = self.grid.start_time_s
         for ep in self.snapshot_eps:
             comp = self.components[ep.component]
             buf = (_ctype(ep.info.type) * 1)()

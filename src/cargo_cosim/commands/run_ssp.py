@@ -1,0 +1,134 @@
+"""``run_ssp PATH`` / ``cargo-cosim run PATH``: run an SSP system of FMI 2.0 co-simulation FMUs.
+
+Reads the system (:func:`cargo_cosim.ssp.load_system`: variant, parameter set, ``--set`` overrides), runs it with
+the master (:func:`cargo_cosim.master.simulate`), writes the CSV (``"time","road.z",...``) and the figure, and
+prints a summary: min/max/RMS per recorded output and, for a cargo-securing component, the verdict.
+Exit codes (via :mod:`cargo_cosim.cli`): 0 ran, 1 the simulation failed (the rows so far are still written),
+2 bad input. Existing ``--output``/``--plot`` files are not overwritten without ``--force``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+from ..errors import OptionError, SimulationError, SspError
+
+ALGORITHMS = ("jacobi", "gauss-seidel")
+EXTRAPOLATIONS = ("none", "linear", "quadratic")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("path", metavar="PATH", help="system: .ssp archive, unpacked folder or .ssd file")
+    parser.add_argument("--stop-time", type=float, metavar="S", help="stop time [s] (default: the SSD's)")
+    parser.add_argument("--step-size", type=float, metavar="S", help="communication step [s] (default: the SSD's)")
+    parser.add_argument("--output-interval", type=float, metavar="S",
+                        help="time between recorded rows [s], a whole multiple of the step (default: every step)")
+    parser.add_argument("--algorithm", choices=ALGORITHMS, default="gauss-seidel",
+                        help="coupling: jacobi (all from t_k) or gauss-seidel (connection-graph order; default)")
+    parser.add_argument("--extrapolation", choices=EXTRAPOLATIONS, default="none",
+                        help="set continuous Real coupling inputs to their estimated step-midpoint value")
+    parser.add_argument("--parameter-set", metavar="NAME|FILE.ssv", help="parameter set: resources/NAME.ssv or a file")
+    parser.add_argument("--set", dest="overrides", action="extend", nargs="+", default=[],
+                        metavar="COMPONENT.VARIABLE=VALUE", help="override a start value or parameter (repeatable)")
+    parser.add_argument("--variant", metavar="NAME", help="variant .ssd beside SystemStructure.ssd (file stem)")
+    parser.add_argument("--output", metavar="results.csv", help="write the recorded rows as CSV")
+    parser.add_argument("--plot", metavar="results.png", help="write a figure of the run (.png/.pdf/.svg)")
+    parser.add_argument("--record", action="append", default=[], metavar="COMPONENT.VARIABLE,...",
+                        help="record only these variables (comma separated, repeatable; default: every output)")
+    parser.add_argument("--force", action="store_true", help="overwrite existing --output/--plot files")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bar and no statistics table (the securing verdict is still printed)")
+
+
+def _check_writable(option: str, value: Optional[str], force: bool) -> Optional[Path]:
+    if value is None:
+        return None
+    path = Path(value)
+    if path.exists() and not force:
+        raise OptionError(f"{option} {path}: file exists; not overwriting it (use --force)")
+    if path.exists() and path.is_dir():
+        raise OptionError(f"{option} {path}: is a folder, expected a file name")
+    if not path.parent.is_dir():
+        raise OptionError(f"{option} {path}: folder {path.parent} does not exist")
+    return path
+
+
+def _record_names(raw: List[str]) -> Optional[List[str]]:
+    names = [n.strip() for item in raw for n in item.split(",") if n.strip()]
+    return names or None
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..master import Algorithm, Extrapolation, SimulationSettings, build_components, simulate
+    from ..report import summary
+    from ..ssp import load_system
+
+    output = _check_writable("--output", args.output, args.force)
+    plot = _check_writable("--plot", args.plot, args.force)
+    if args.plot is not None and Path(args.plot).suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise OptionError(f"--plot {args.plot}: unknown figure format (expected .png, .pdf or .svg)")
+    source = Path(args.path)
+    if not source.exists():
+        raise SspError(f"{source}: no such file or folder")
+    system = load_system(source, variant=args.variant, parameter_set=args.parameter_set,
+                         overrides=tuple(args.overrides))
+    components = build_components(system)
+    securing = [c.name for c in components if summary.is_securing_component(c.variables)]
+    user_record = _record_names(args.record)
+    record: Optional[List[str]] = list(user_record) if user_record is not None else None
+    snapshot: List[str] = []
+    if record is None and securing:
+        record = [f"{c.name}.{v.name}" for c in components for v in c.variables.values()
+                  if v.causality.value == "output" and v.type.value != "String"]
+    for name in securing:
+        comp = next(c for c in components if c.name == name)
+        needed = summary.securing_record(name, has_platform_input="z_platform" in comp.variables)
+        record += [n for n in needed if n not in record]
+        snapshot += [f"{name}.{p}" for p in summary.SECURING_PARAMETERS if p in comp.variables]
+    show_progress = not args.quiet and sys.stderr.isatty()
+    settings = SimulationSettings(
+        stop_time_s=args.stop_time, step_size_s=args.step_size, output_interval_s=args.output_interval,
+        algorithm=Algorithm(args.algorithm), extrapolation=Extrapolation(args.extrapolation),
+        record=tuple(record) if record is not None else None, snapshot=tuple(snapshot), progress=show_progress,
+    )
+    result = simulate(system, settings, components=components)
+
+    csv_result = result.select(user_record) if user_record is not None else (
+        result.select([n for n in result.names if n in _default_names(components)]) if securing else result
+    )
+    if output is not None:
+        csv_result.write_csv(output)
+    verdicts = []
+    if len(result.time_s):
+        columns = {n: result.values[:, j] for j, n in enumerate(result.names)}
+        verdicts = [summary.securing_verdict(name, result.time_s, columns, result.snapshot) for name in securing]
+    if plot is not None and len(result.time_s):
+        from ..report.plots import plot_result
+
+        plot_result(plot, result.time_s, result.names, result.values, result.units,
+                    securing=verdicts[0] if verdicts else None, title=system.name)
+
+    lines = [f"{system.name}: {result.algorithm}, h = {result.step_size_s:g} s, t = {result.start_time_s:g} .. "
+             f"{result.time_s[-1] if len(result.time_s) else result.start_time_s:g} s, {len(result.time_s)} rows, "
+             f"{result.wall_time_s:.2f} s wall"]
+    if not args.quiet and len(result.time_s):
+        stats = summary.output_statistics(csv_result.time_s, csv_result.names, csv_result.values, csv_result.units)
+        lines.append(summary.format_statistics(stats))
+    lines += [summary.format_verdict(v) for v in verdicts]
+    if output is not None:
+        lines.append(f"wrote {output} ({len(csv_result.time_s)} rows, {len(csv_result.names)} columns)")
+    if plot is not None and len(result.time_s):
+        lines.append(f"wrote {plot}")
+    print("\n".join(lines))
+    if result.error is not None:
+        kept = f"; rows up to t = {result.time_s[-1]:g} s kept" if len(result.time_s) else ""
+        raise SimulationError(result.error + kept)
+    return 0
+
+
+def _default_names(components) -> set:
+    return {f"{c.name}.{v.name}" for c in components for v in c.variables.values()
+            if v.causality.value == "output" and v.type.value != "String"}

@@ -1,0 +1,190 @@
+"""The end-of-run summary: statistics of every recorded output and, for a cargo-securing component, the verdict.
+
+A component is a cargo-securing component when it has the variables ``tension_1`` .. ``tension_6``,
+``utilization``, ``slack``, ``overload`` and ``z_cargo`` (the CargoSecuring FMU's interface). Its verdict uses
+the rope tensions, the slack/overload flags, ``z_cargo`` and the ``z_platform`` input from the recorded rows, and
+the calculated parameters ``strength`` (S_p, paper Eq. 11) and ``required_tension`` (EN 12195-1, paper Eq. 12)
+read after initialization.
+
+Episodes of a flag are runs of consecutive rows where it is true; with the recorded rows taken as sample-and-hold,
+an episode starting at row i and ending at row j lasts ``t[j+1] - t[i]`` (``t[j] - t[i]`` at the end of the run),
+so the durations are resolved to the output interval.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+N_ROPES = 6
+SECURING_VARIABLES = tuple(f"tension_{i}" for i in range(1, N_ROPES + 1)) + (
+    "utilization", "slack", "overload", "z_cargo")
+SECURING_PARAMETERS = ("strength", "required_tension")
+
+
+def is_securing_component(variable_names: Iterable[str]) -> bool:
+    names = set(variable_names)
+    return all(v in names for v in SECURING_VARIABLES)
+
+
+def securing_record(component: str, has_platform_input: bool = True) -> Tuple[str, ...]:
+    """The ``component.variable`` names the verdict needs recorded."""
+    names = [f"{component}.{v}" for v in SECURING_VARIABLES]
+    if has_platform_input:
+        names.append(f"{component}.z_platform")
+    return tuple(names)
+
+
+@dataclass(frozen=True)
+class OutputStats:
+    name: str
+    unit: Optional[str]
+    min: float
+    max: float
+    rms: float
+
+
+def output_statistics(time_s: np.ndarray, names: Sequence[str], values: np.ndarray,
+                      units: Sequence[Optional[str]]) -> List[OutputStats]:
+    """min, max and RMS (root mean square over the recorded rows, sqrt(mean(x^2))) of every column."""
+    out = []
+    for j, name in enumerate(names):
+        col = values[:, j]
+        col = col[np.isfinite(col)]
+        if col.size == 0:
+            out.append(OutputStats(name, units[j], float("nan"), float("nan"), float("nan")))
+        else:
+            out.append(OutputStats(name, units[j], float(col.min()), float(col.max()), float(np.sqrt(np.mean(col ** 2)))))
+    return out
+
+
+@dataclass(frozen=True)
+class Episodes:
+    count: int
+    total_duration_s: float
+    first_time_s: Optional[float]
+
+
+def flag_episodes(time_s: np.ndarray, flag: np.ndarray) -> Episodes:
+    """Runs of true rows, their total sample-and-hold duration and the time of the first one (module docstring)."""
+    on = np.asarray(flag) > 0.5
+    if not on.any():
+        return Episodes(0, 0.0, None)
+    starts = np.flatnonzero(on & ~np.concatenate(([False], on[:-1])))
+    dt = np.diff(time_s)
+    duration = float(np.sum(dt[on[:-1]])) if len(time_s) > 1 else 0.0
+    return Episodes(int(starts.size), duration, float(time_s[starts[0]]))
+
+
+@dataclass(frozen=True)
+class SecuringVerdict:
+    """The cargo-securing verdict of one run (tensions in N, displacement in m, times in s)."""
+
+    component: str
+    max_tension_N: float
+    max_tension_rope: int
+    max_tension_time_s: float
+    min_tension_N: float
+    min_tension_rope: int
+    min_tension_time_s: float
+    strength_N: Optional[float]
+    required_tension_N: Optional[float]
+    slack: Episodes
+    overload: Episodes
+    max_relative_displacement_m: Optional[float]
+    max_relative_displacement_time_s: Optional[float]
+
+    @property
+    def max_to_strength(self) -> Optional[float]:
+        return self.max_tension_N / self.strength_N if self.strength_N else None
+
+    @property
+    def max_to_required(self) -> Optional[float]:
+        return self.max_tension_N / self.required_tension_N if self.required_tension_N else None
+
+    @property
+    def min_to_required(self) -> Optional[float]:
+        return self.min_tension_N / self.required_tension_N if self.required_tension_N else None
+
+    def problems(self) -> List[str]:
+        """Why the securing is not adequate: overload (T > S_p), slack (T = 0), T below the EN 12195-1 tension."""
+        out = []
+        if self.overload.count or (self.strength_N and self.max_tension_N > self.strength_N):
+            out.append("rope tension above the strength")
+        if self.slack.count or self.min_tension_N <= 0.0:
+            out.append("slack rope")
+        if self.required_tension_N and self.min_tension_N < self.required_tension_N:
+            out.append("rope tension below the EN 12195-1 required tension")
+        return out
+
+
+def securing_verdict(component: str, time_s: np.ndarray, columns: Mapping[str, np.ndarray],
+                     snapshot: Mapping[str, float]) -> SecuringVerdict:
+    """Compute the verdict from the recorded columns (``component.variable`` -> series) and the snapshot."""
+    tensions = np.column_stack([columns[f"{component}.tension_{i}"] for i in range(1, N_ROPES + 1)])
+    i_max, rope_max = np.unravel_index(int(np.nanargmax(tensions)), tensions.shape)
+    i_min, rope_min = np.unravel_index(int(np.nanargmin(tensions)), tensions.shape)
+    rel = None
+    rel_t = None
+    zp = columns.get(f"{component}.z_platform")
+    if zp is not None:
+        d = np.abs(columns[f"{component}.z_cargo"] - zp)
+        k = int(np.nanargmax(d))
+        rel, rel_t = float(d[k]), float(time_s[k])
+    return SecuringVerdict(
+        component=component,
+        max_tension_N=float(tensions[i_max, rope_max]), max_tension_rope=int(rope_max) + 1,
+        max_tension_time_s=float(time_s[i_max]),
+        min_tension_N=float(tensions[i_min, rope_min]), min_tension_rope=int(rope_min) + 1,
+        min_tension_time_s=float(time_s[i_min]),
+        strength_N=snapshot.get(f"{component}.strength"),
+        required_tension_N=snapshot.get(f"{component}.required_tension"),
+        slack=flag_episodes(time_s, columns[f"{component}.slack"]),
+        overload=flag_episodes(time_s, columns[f"{component}.overload"]),
+        max_relative_displacement_m=rel, max_relative_displacement_time_s=rel_t,
+    )
+
+
+def _g(x: Optional[float], fmt: str = ".4g") -> str:
+    return "n/a" if x is None else format(x, fmt)
+
+
+def format_statistics(stats: Sequence[OutputStats]) -> str:
+    width = max([len(s.name) for s in stats] + [6])
+    lines = [f"{'output':<{width}}  {'unit':<6} {'min':>12} {'max':>12} {'rms':>12}"]
+    for s in stats:
+        lines.append(f"{s.name:<{width}}  {(s.unit or ''):<6} {s.min:>12.5g} {s.max:>12.5g} {s.rms:>12.5g}")
+    return "\n".join(lines)
+
+
+def _episodes_text(name: str, e: Episodes) -> str:
+    if not e.count:
+        return f"{name}: none"
+    return f"{name}: {e.count} episode(s), {e.total_duration_s:.4g} s in total, first at t = {e.first_time_s:.6g} s"
+
+
+def format_verdict(v: SecuringVerdict) -> str:
+    lines = [f"cargo securing ({v.component}):"]
+    lines.append(
+        f"  largest rope tension {v.max_tension_N / 1e3:.4g} kN (rope {v.max_tension_rope}, t = "
+        f"{v.max_tension_time_s:.6g} s): {_g(v.max_to_strength, '.3f')} of the strength S_p = "
+        f"{_g(v.strength_N and v.strength_N / 1e3)} kN, {_g(v.max_to_required, '.3f')} of the EN 12195-1 required "
+        f"tension {_g(v.required_tension_N and v.required_tension_N / 1e3)} kN"
+    )
+    lines.append(
+        f"  lowest rope tension {v.min_tension_N / 1e3:.4g} kN (rope {v.min_tension_rope}, t = "
+        f"{v.min_tension_time_s:.6g} s): {_g(v.min_to_required, '.3f')} of the required tension"
+    )
+    lines.append("  " + _episodes_text("slack", v.slack))
+    lines.append("  " + _episodes_text("overload", v.overload))
+    if v.max_relative_displacement_m is not None:
+        lines.append(
+            f"  largest cargo-platform displacement {v.max_relative_displacement_m * 1e3:.4g} mm "
+            f"(t = {v.max_relative_displacement_time_s:.6g} s)"
+        )
+    problems = v.problems()
+    lines.append("  verdict: " + ("SECURE (no overload, no slack, tension >= required)" if not problems
+                                   else "NOT SECURE: " + "; ".join(problems)))
+    return "\n".join(lines)
