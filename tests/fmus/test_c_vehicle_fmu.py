@@ -226,20 +226,41 @@ def test_interface_matches_the_contract_of_issue_3(md) -> None:
     }
 
 
-def test_interface_equals_the_python_fmu(md, tmp_path: Path) -> None:
-    """Issue 6: swapping the component's source must not change its connectors (names, units, causality)."""
+@pytest.fixture(scope="module")
+def python_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
     from cargo_cosim.fmi import build
 
     script = build.FMUS_DIR / "VehicleSuspension.py"
     if not script.is_file():
         pytest.skip(f"the Python VehicleSuspension FMU ({script}) is not in the tree yet")
-    python_md = read_model_description(str(build.build_fmu(script, tmp_path)))
+    return build.build_fmu(script, tmp_path_factory.mktemp("python_fmu"))
+
+
+def test_interface_equals_the_python_fmu(md, python_fmu: Path) -> None:
+    """Issue 6: swapping the component's source must not change its connectors or parameters."""
 
     def interface(description) -> list:
-        return sorted((v.name, v.causality, v.variability, v.unit, v.start, v.description)
-                      for v in description.modelVariables if v.causality in ("parameter", "input", "output"))
+        return [(v.name, v.valueReference, v.causality, v.variability, v.unit, v.description,
+                 *(None if x is None else float(x) for x in (v.start, v.min, v.max, v.nominal)))
+                for v in description.modelVariables]
 
+    python_md = read_model_description(str(python_fmu))
     assert interface(md) == interface(python_md)
+    assert [u.variable.name for u in md.outputs] == [u.variable.name for u in python_md.outputs]
+
+
+def test_run_equals_the_python_fmu_run(unzipped: Path, md, python_fmu: Path, tmp_path: Path) -> None:
+    from fmpy import extract
+
+    python_dir = Path(extract(str(python_fmu), str(tmp_path / "python")))
+    python_md = read_model_description(str(python_fmu))
+    times = np.arange(1001) * H_S
+    u = signal_inputs(times)
+    params = {**PARAMS, **LITERAL}
+    got = fmu_run(unzipped, md, params, u, np.full(1000, H_S))
+    ref = fmu_run(python_dir, python_md, params, u, np.full(1000, H_S))
+    # both are exact ZOH steps of the same model: equal to rounding (1e-10 of each output's range)
+    assert np.all(np.abs(got - ref) <= 1e-10 * (ref.max(axis=0) - ref.min(axis=0)))
 
 
 def test_guid_is_derived_from_the_sources(md, tmp_path: Path) -> None:
@@ -413,6 +434,25 @@ def test_state_round_trip_and_serialization(unzipped: Path, md) -> None:
     assert np.ptp(first[:, 1]) > 1e-5  # the platform did move over these steps
 
 
+def test_a_platform_has_direct_feedthrough_of_f_cargo(unzipped: Path, md) -> None:
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped), modelIdentifier="VehicleSuspension",
+                    instanceName="vehicle")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.setReal([vr["z_road"], vr["F_cargo"]], [1e-3, 500.0])
+    fmu.doStep(0.0, H_S)
+    a_held = fmu.getReal([vr["a_platform"]])[0]
+    fmu.setReal([vr["F_cargo"]], [-1500.0])
+    # m2 a2 = ... + F_cargo: a jump of dF / m2 = -2000 N / 4000 kg, declared as dependency on F_cargo only
+    assert fmu.getReal([vr["a_platform"]])[0] - a_held == pytest.approx(-0.5, rel=1e-12)
+    assert [d.name for d in md.outputs[3].dependencies] == ["F_cargo"]
+    fmu.terminate()
+    fmu.freeInstance()
+
+
 def test_two_instances_in_one_process_are_independent(unzipped: Path, md) -> None:
     times = np.arange(1001) * H_S
     u = signal_inputs(times)
@@ -426,8 +466,8 @@ def test_two_instances_in_one_process_are_independent(unzipped: Path, md) -> Non
 
 # --- bad input ------------------------------------------------------------------------------------------------
 
-POSITIVE = ("m_tire", "k_tire", "m_platform", "k_suspension")  # > 0; the others >= 0 (QuarterVehicleParams)
-BAD = [(name, value) for name in PARAMS for value in (-1.0, math.nan, math.inf)] + [
+POSITIVE = ("m_tire", "k_tire", "m_platform", "k_suspension")  # min = 1e-3; the others min = 0
+BAD = [(name, value) for name in PARAMS for value in (-1.0, 1e11, math.nan, math.inf)] + [
     (name, 0.0) for name in POSITIVE
 ]
 
@@ -446,10 +486,10 @@ def test_bad_parameter_is_an_error_naming_it_and_the_host_survives(unzipped: Pat
     with pytest.raises(FMICallException) as info:
         fmu.exitInitializationMode()
     assert info.value.status == 3  # fmi2Error
-    unit = next(v.unit for v in md.modelVariables if v.name == name)
-    bound = ">" if name in POSITIVE else ">="
-    # same wording as cargo_cosim.physics.errors.ParameterError
-    expected = f"fmi2ExitInitializationMode: {name} = {value:.17g} {unit} is not allowed: must be {bound} 0 and finite"
+    variable = next(v for v in md.modelVariables if v.name == name)
+    allowed = f"in [{float(variable.min)!r}, {float(variable.max)!r}]" if math.isfinite(value) else "finite"
+    # the wording of cargo_cosim.physics.errors.ParameterError, as the pythonfmu FMU logs it
+    expected = f"vehicle: initialization failed: {name} = {value!r} {variable.unit} is not allowed: must be {allowed}"
     assert expected in [m for status, m in messages if status == 3], messages
     # the host goes on: reset, run with good parameters
     fmu.reset()
@@ -482,8 +522,10 @@ def test_non_finite_input_makes_do_step_an_error(unzipped: Path, md, name: str, 
     with pytest.raises(FMICallException) as info:
         fmu.doStep(H_S, H_S)
     assert info.value.status == 3
-    assert any(f"fmi2DoStep: input {name} = " in m and "must be finite" in m for s, m in messages if s == 3)
-    assert fmu.getReal([vr[n] for n in OUTPUTS]) == before  # no NaN leaked into the outputs
+    expected = f"vehicle: input {name} = {value!r} at t = {H_S!r} s is not allowed: must be finite"
+    assert expected in [m for s, m in messages if s == 3], messages
+    # the state did not advance (a_platform follows its input F_cargo by feedthrough, like the Python FMU)
+    assert fmu.getReal([vr[n] for n in OUTPUTS[:3]]) == before[:3]
     with pytest.raises(FMICallException):  # in the error state, no further step ...
         fmu.doStep(H_S, H_S)
     fmu.setFMUstate(state)  # ... until the master rolls back
@@ -515,7 +557,8 @@ def test_misuse_is_refused_with_a_message(unzipped: Path, md) -> None:
         fmu.doStep(0.0, 0.0)  # zero step size (the FMU is in the error state afterwards)
     text = "\n".join(m for s, m in messages if s == 3)
     for expected in ("fmi2DoStep is not allowed in the state 'instantiated'", "m_tire is a fixed parameter",
-                     "z_tire is an output", "unknown value reference 99", "communicationStepSize = 0 s"):
+                     "z_tire is an output", "unknown value reference 99",
+                     "vehicle: communication step size = 0.0 s is not allowed: must be > 0 and finite"):
         assert expected in text
     fmu.freeInstance()
 

@@ -155,13 +155,19 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     return fmi2OK;
 }
 
-static int check_inputs(vs_instance *inst, const char *func) {
+/* Inputs must be finite; the message reads like the pythonfmu FMU's. at_init selects its wording. */
+static int check_inputs(vs_instance *inst, int at_init) {
+    char value[32], time[32];
     for (int i = 0; i < VS_NU; ++i) {
-        if (!isfinite(inst->d.u[i])) {
-            vs_log(inst, fmi2Error, LOG_ERROR, "%s: input %s = %g %s is not allowed: must be finite", func,
-                   INPUT_NAMES[i], inst->d.u[i], INPUT_UNITS[i]);
-            return 0;
-        }
+        if (isfinite(inst->d.u[i])) continue;
+        vs_repr(inst->d.u[i], value, sizeof value);
+        if (at_init)
+            vs_log(inst, fmi2Error, LOG_ERROR, "%s: initialization failed: %s = %s %s is not allowed: must be finite",
+                   inst->name, INPUT_NAMES[i], value, INPUT_UNITS[i]);
+        else
+            vs_log(inst, fmi2Error, LOG_ERROR, "%s: input %s = %s at t = %s s is not allowed: must be finite",
+                   inst->name, INPUT_NAMES[i], value, vs_repr(inst->d.time, time, sizeof time));
+        return 0;
     }
     return 1;
 }
@@ -171,13 +177,21 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     if (!vs_allowed(inst, "fmi2ExitInitializationMode", M_INIT)) return fmi2Error;
     const int bad = vs_check_params(inst->d.p);
     if (bad >= 0) {
+        /* the wording of cargo_cosim.physics.errors.ParameterError, as the pythonfmu FMU logs it */
         const vs_param_info *info = &VS_PARAM_INFO[bad];
-        vs_log(inst, fmi2Error, LOG_ERROR, "fmi2ExitInitializationMode: %s = %.17g %s is not allowed: must be %s 0 "
-               "and finite", info->name, inst->d.p[bad], info->unit, info->low_open ? ">" : ">=");
+        char value[32], low[32], high[32];
+        vs_repr(inst->d.p[bad], value, sizeof value);
+        if (isfinite(inst->d.p[bad]))
+            vs_log(inst, fmi2Error, LOG_ERROR, "%s: initialization failed: %s = %s %s is not allowed: must be in "
+                   "[%s, %s]", inst->name, info->name, value, info->unit, vs_repr(info->min, low, sizeof low),
+                   vs_repr(info->max, high, sizeof high));
+        else
+            vs_log(inst, fmi2Error, LOG_ERROR, "%s: initialization failed: %s = %s %s is not allowed: must be finite",
+                   inst->name, info->name, value, info->unit);
         inst->d.mode = MODE_ERROR;
         return fmi2Error;
     }
-    if (!check_inputs(inst, "fmi2ExitInitializationMode")) {
+    if (!check_inputs(inst, 1)) {
         inst->d.mode = MODE_ERROR;
         return fmi2Error;
     }
@@ -187,7 +201,6 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
         inst->d.mode = MODE_ERROR;
         return fmi2Error;
     }
-    inst->d.a_platform = vs_a_platform(inst->d.p, inst->d.x, inst->d.u);
     inst->d.mode = MODE_STEP;
     return fmi2OK;
 }
@@ -222,11 +235,9 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
         else if (r == VR_Z_PLATFORM) value[i] = inst->d.x[2];
         else if (r == VR_V_PLATFORM) value[i] = inst->d.x[3];
         else if (r == VR_A_PLATFORM)
-            /* Before the first step: from the current inputs; afterwards: at the end of the last step with the
-             * inputs held over it (the value a zero-order-hold master pairs with the step's end state). */
-            value[i] = (inst->d.mode == MODE_INSTANTIATED || inst->d.mode == MODE_INIT)
-                           ? vs_a_platform(inst->d.p, inst->d.x, inst->d.u)
-                           : inst->d.a_platform;
+            /* direct feedthrough (declared in ModelStructure): the equation of motion at the current state with
+             * the current inputs; right after a step, before new inputs are set, those are the held inputs */
+            value[i] = vs_a_platform(inst->d.p, inst->d.x, inst->d.u);
         else {
             vs_log(inst, fmi2Error, LOG_ERROR, "fmi2GetReal: unknown value reference %u (this FMU has 0..%d)",
                    (unsigned)r, N_VR - 1);
@@ -341,13 +352,15 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!vs_allowed(inst, "fmi2DoStep", M_STEP)) return fmi2Error;
     const double h = communicationStepSize;
-    if (!(h > 0.0) || !isfinite(h) || !isfinite(currentCommunicationPoint)) {
-        vs_log(inst, fmi2Error, LOG_ERROR, "fmi2DoStep: communicationStepSize = %g s at t = %g s is not allowed: "
-               "must be > 0 and finite", h, currentCommunicationPoint);
+    char text[32];
+    inst->d.time = currentCommunicationPoint;
+    if (!check_inputs(inst, 0)) {
         inst->d.mode = MODE_ERROR;
         return fmi2Error;
     }
-    if (!check_inputs(inst, "fmi2DoStep")) {
+    if (!(h > 0.0) || !isfinite(h) || !isfinite(currentCommunicationPoint)) {
+        vs_log(inst, fmi2Error, LOG_ERROR, "%s: communication step size = %s s is not allowed: must be > 0 and finite",
+               inst->name, vs_repr(h, text, sizeof text));
         inst->d.mode = MODE_ERROR;
         return fmi2Error;
     }
@@ -368,7 +381,6 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         }
     }
     memcpy(inst->d.x, x_next, sizeof x_next);
-    inst->d.a_platform = vs_a_platform(inst->d.p, inst->d.x, inst->d.u);
     inst->d.time = currentCommunicationPoint + h; /* from the master's grid: never accumulated here */
     return fmi2OK;
 }

@@ -1,5 +1,5 @@
 /* FMU state of the C VehicleSuspension FMU: fmi2Get/Set/FreeFMUstate and (de)serialization.
- * A state is a copy of vs_data (parameters, inputs, model state, last a_platform, time, mode): complete, since the
+ * A state is a copy of vs_data (parameters, inputs, model state, time, mode): complete, since the
  * cached discrete matrices are a function of the parameters and are dropped when a restored state changes them. */
 #include <string.h>
 

@@ -1,6 +1,7 @@
 /* Helpers shared by the FMI functions of the C VehicleSuspension FMU: logging, memory, state checks. */
 #include "instance.h"
 
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -49,6 +50,29 @@ int vs_allowed(const vs_instance *inst, const char *func, unsigned mode_mask) {
     }
     vs_log(inst, fmi2OK, LOG_CALLS, "%s", func);
     return 1;
+}
+
+const char *vs_repr(double v, char *buf, size_t size) {
+    if (isnan(v)) {
+        snprintf(buf, size, "nan");
+        return buf;
+    }
+    if (isinf(v)) {
+        snprintf(buf, size, v > 0 ? "inf" : "-inf");
+        return buf;
+    }
+    int digits = 1;
+    for (; digits < 17; ++digits) { /* shortest round trip, as Python's repr */
+        snprintf(buf, size, "%.*e", digits - 1, v);
+        if (strtod(buf, NULL) == v) break;
+    }
+    const int exponent = v == 0.0 ? 0 : (int)floor(log10(fabs(strtod(buf, NULL))));
+    if (exponent >= -4 && exponent < 16) { /* Python's repr: fixed notation in this range, with a '.' */
+        const int decimals = digits - 1 - exponent > 0 ? digits - 1 - exponent : 0;
+        snprintf(buf, size, "%.*f", decimals, v);
+        if (strchr(buf, '.') == NULL && strlen(buf) + 2 < size) strcat(buf, ".0");
+    } /* else keep %e, which writes the exponent as Python does: 1e-05, 1.5e+16 */
+    return buf;
 }
 
 void vs_clear_cache(vs_instance *inst) {

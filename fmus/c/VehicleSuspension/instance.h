@@ -24,7 +24,6 @@ typedef struct {
     double p[VS_N_PARAMS];
     double u[VS_NU];
     double x[VS_NX];
-    double a_platform;
     double time;
     vs_mode mode;
 } vs_data;
@@ -65,6 +64,9 @@ void *vs_alloc(const fmi2CallbackFunctions *cb, size_t n, size_t size);
 void vs_free(const fmi2CallbackFunctions *cb, void *ptr);
 /* 1 if inst is non-NULL and in one of the modes of mode_mask (M_*), else 0 with an error logged. */
 int vs_allowed(const vs_instance *inst, const char *func, unsigned mode_mask);
+/* Shortest text that reads back as v, written like Python's repr(float) ("30.0", "0.001", "1e-05", "nan",
+ * "inf"), so that this FMU's messages read exactly like the pythonfmu FMU's (and ParameterError's). */
+const char *vs_repr(double v, char *buf, size_t size);
 /* Forget the cached discrete matrices (they belong to the parameters they were computed with). */
 void vs_clear_cache(vs_instance *inst);
 

@@ -5,26 +5,23 @@
 
 #include "expm.h"
 
-/* Start values are the paper's Table 3 (c_tire = 0: the paper gives no tire damping). Ranges as in
- * cargo_cosim.physics.suspension.QuarterVehicleParams: masses and stiffnesses k1, k2 > 0, dampers and the
- * ground terms >= 0, all finite. */
+/* Start values are the paper's Table 3 (c_tire = 0: the paper gives no tire damping); ranges as declared by the
+ * pythonfmu VehicleSuspension FMU (fmus/VehicleSuspension.py), so both implementations accept the same set. */
 const vs_param_info VS_PARAM_INFO[VS_N_PARAMS] = {
-    {"m_tire", "kg", 30.0, 0.0, 1, INFINITY},
-    {"k_tire", "N/m", 400e3, 0.0, 1, INFINITY},
-    {"c_tire", "N.s/m", 0.0, 0.0, 0, INFINITY},
-    {"m_platform", "kg", 4000.0, 0.0, 1, INFINITY},
-    {"k_suspension", "N/m", 265e3, 0.0, 1, INFINITY},
-    {"c_suspension", "N.s/m", 4.2e3, 0.0, 0, INFINITY},
-    {"k_ground", "N/m", 0.0, 0.0, 0, INFINITY},
-    {"c_ground", "N.s/m", 0.0, 0.0, 0, INFINITY},
+    {"m_tire", "kg", 30.0, 1e-3, 1e5},
+    {"k_tire", "N/m", 400e3, 1e-3, 1e10},
+    {"c_tire", "N.s/m", 0.0, 0.0, 1e8},
+    {"m_platform", "kg", 4000.0, 1e-3, 1e6},
+    {"k_suspension", "N/m", 265e3, 1e-3, 1e10},
+    {"c_suspension", "N.s/m", 4.2e3, 0.0, 1e8},
+    {"k_ground", "N/m", 0.0, 0.0, 1e10},
+    {"c_ground", "N.s/m", 0.0, 0.0, 1e8},
 };
 
 int vs_check_params(const double p[VS_N_PARAMS]) {
     for (int i = 0; i < VS_N_PARAMS; ++i) {
-        const vs_param_info *info = &VS_PARAM_INFO[i];
         const double v = p[i];
-        const int low_ok = info->low_open ? (v > info->low) : (v >= info->low);
-        if (!isfinite(v) || !low_ok || v > info->high) return i;
+        if (!isfinite(v) || !(v >= VS_PARAM_INFO[i].min && v <= VS_PARAM_INFO[i].max)) return i;
     }
     return -1;
 }

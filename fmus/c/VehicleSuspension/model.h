@@ -29,14 +29,14 @@ enum {
     VS_N_PARAMS
 };
 
-/* Allowed range of a parameter: finite, > low (low_open) or >= low, and <= high. */
+/* A parameter's name, unit, start value and allowed range [min, max] (finite, both bounds inclusive): the
+ * same values as the min/max attributes in modelDescription.xml.in and as the pythonfmu VehicleSuspension FMU. */
 typedef struct {
     const char *name;
     const char *unit;
     double start;
-    double low;
-    int low_open;
-    double high;
+    double min;
+    double max;
 } vs_param_info;
 
 extern const vs_param_info VS_PARAM_INFO[VS_N_PARAMS];
