@@ -2,7 +2,9 @@
 
 Integrator (``Cargo6Dof.step``): ``n = ceil(dt / max_substep_s)`` equal substeps h (0.1 ms by default) whatever
 the caller's step; inputs held over the call. Each substep is a velocity-Verlet (Stormer) step whose two half kicks
-take the velocity-dependent forces (contact and rope damping, friction) implicitly, linearised at the kick's start::
+take the velocity-dependent forces (contact and rope damping, friction) implicitly, linearised at the kick's start
+(two force evaluations per substep; nothing but the flat state carries over between substeps, so the result does
+not depend on how the caller splits time)::
 
     (M - h/2 D(x_n, nu_n)) (nu_{n+1/2} - nu_n) = h/2 Q(x_n, nu_n)                  (half kick)
     c_{n+1} = c_n + h v_{n+1/2},   q_{n+1} = q_n (x) exp(h omega_{n+1/2} / 2)        (drift, exact rotation)
@@ -165,18 +167,18 @@ class Cargo6Dof:
         slip_path = float(x[I_SLIP_PATH])
         model = self.model
         bottom_centre = np.array([0.0, 0.0, model.com_in_cargo_frame_m[2]])
-        ev = evaluate(model, pos, quat, nu[:3], nu[3:], load)
+        bz = bottom_centre[2]
         for _ in range(n):
+            ev = evaluate(model, pos, quat, nu[:3], nu[3:], load)
             nu = nu + np.linalg.solve(mass - 0.5 * h * ev.d_generalized, 0.5 * h * ev.q_generalized)
-            in_contact = bool(np.any(ev.contact_normal_N > 0.0))
-            if in_contact:
-                v_bottom = nu[:3] + ev.rotation @ np.cross(nu[3:], bottom_centre)
+            if ev.contact_normal_N.max() > 0.0:
+                # horizontal velocity of the bottom-face centre: v_c + R (omega x (0, 0, bz))
+                v_bottom = nu[:3] + ev.rotation @ np.array([nu[4] * bz, -nu[3] * bz, 0.0])
                 slip_path += h * math.hypot(v_bottom[0], v_bottom[1])
             pos = pos + h * nu[:3]
             quat = integrate_quaternion(quat, nu[3:], h)
             ev = evaluate(model, pos, quat, nu[:3], nu[3:], load)
             nu = nu + np.linalg.solve(mass - 0.5 * h * ev.d_generalized, 0.5 * h * ev.q_generalized)
-            ev = evaluate(model, pos, quat, nu[:3], nu[3:], load)
         out = np.empty(N_STATE)
         out[POS], out[QUAT], out[VEL], out[OMEGA] = pos, quat, nu[:3], nu[3:]
         out[I_SLIP_PATH] = slip_path
