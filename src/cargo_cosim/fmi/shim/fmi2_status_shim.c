@@ -10,8 +10,9 @@
  *     error was logged; a logged warning with an OK call gives fmi2Warning.
  *  2. Logging. pythonfmu drops every message unless the host switched debug logging on. The shim runs the inner
  *     instance with logging on and forwards to the host every message of status >= fmi2Warning, and OK messages
- *     only when the host asked for debug logging (of that category). Messages are passed as "%s" arguments,
- *     so a '%' in a Python message is never read as a format directive.
+ *     only when the host asked for debug logging (of that category). The message is the format argument of
+ *     the FMI logger (hosts that do not format, such as FMPy, print it as is) with every '%' doubled, so that
+ *     hosts that do format print the text unchanged and never read a Python '%' as a directive.
  * After an fmi2Fatal the instance is marked dead: every later call returns fmi2Error without touching the freed
  * Python objects, and fmi2FreeInstance does not call into the inner library (a leak instead of a crash).
  */
@@ -126,8 +127,20 @@ static void host_log(Shim *s, fmi2Status status, const char *category, const cha
             if (i == s->n_categories) return;
         }
     }
-    s->host.logger(s->host.componentEnvironment, s->instance_name, status, category ? category : "", "%s",
-                   message ? message : "");
+    char stack[1024];
+    const char *text = message ? message : "";
+    size_t n = 0, need = 1;
+    const char *p;
+    for (p = text; *p; p++) need += (*p == '%') ? 2 : 1;
+    char *escaped = need <= sizeof stack ? stack : (char *)malloc(need);
+    if (!escaped) return;
+    for (p = text; *p; p++) {
+        escaped[n++] = *p;
+        if (*p == '%') escaped[n++] = '%';
+    }
+    escaped[n] = '\0';
+    s->host.logger(s->host.componentEnvironment, s->instance_name, status, category ? category : "", escaped);
+    if (escaped != stack) free(escaped);
 }
 
 /* Logger given to the inner instance: the message is already complete text (pythonfmu passes no arguments). */

@@ -1,0 +1,52 @@
+"""Project-wide fixtures. ``built_fmus``: the three Python FMUs, built once per test run.
+
+Under pytest-xdist every worker is its own session; the FMUs are built into one folder shared by all workers
+(the parent of the workers' base temp folders), named by a digest of all their sources, under a file lock:
+the first worker builds, the others wait and reuse. Without xdist the folder is in the session's temp folder.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from pathlib import Path
+from typing import Dict, Iterator
+
+import pytest
+
+
+@contextlib.contextmanager
+def _file_lock(path: Path) -> Iterator[None]:
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX: every worker then builds its own copy
+        yield
+        return
+    with open(path, "a+b") as handle:
+        fcntl.flock(handle.fileno(), fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
+
+
+@pytest.fixture(scope="session")
+def built_fmus(tmp_path_factory) -> Dict[str, Path]:
+    """``{"RoadProfile": Path, "VehicleSuspension": Path, "CargoSecuring": Path}`` of freshly built FMUs.
+
+    Treat the files as read-only (they are shared between xdist workers); copy one before modifying it.
+    """
+    from cargo_cosim.fmi.build import MODELS, build_all, build_digest
+
+    base = tmp_path_factory.getbasetemp()
+    shared = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    folder = shared / f"cargo_cosim_fmus_{build_digest()[:16]}"
+    with _file_lock(shared / f"{folder.name}.lock"):
+        marker = folder / "BUILT"
+        if not marker.is_file():
+            build_all(folder)
+            marker.write_text("complete\n")
+    paths = {name: folder / f"{name}.fmu" for name in MODELS}
+    missing = [str(p) for p in paths.values() if not p.is_file()]
+    assert not missing, f"built_fmus: missing {missing}"
+    return paths
