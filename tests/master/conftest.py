@@ -27,3 +27,13 @@ def mini_fmus(tmp_path_factory) -> dict:
 def _fmu_cache(tmp_path_factory, monkeypatch):
     """Unpack FMUs into a per-session cache folder, not into the user's ~/.cache."""
     monkeypatch.setenv("CARGO_COSIM_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cache"))
+
+
+@pytest.fixture(scope="session")
+def cargo_ssp(built_fmus, tmp_path_factory) -> Path:
+    """``ssp/`` (SystemStructure.ssd, variants, parameter sets) packed with freshly built FMUs into a .ssp."""
+    from cargo_cosim.ssp import pack_system
+
+    repo = Path(__file__).resolve().parents[2]
+    out = tmp_path_factory.mktemp("cargo_ssp") / "system.ssp"
+    return pack_system(repo / "ssp", {f"{name}.fmu": path for name, path in built_fmus.items()}, out)

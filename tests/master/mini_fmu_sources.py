@@ -94,10 +94,10 @@ class MiniGain(Fmi2Slave):
         self.register_variable(Real("fail_at", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed))
         self.register_variable(Real("u", causality=Fmi2Causality.input))
         self.register_variable(Real("y", causality=Fmi2Causality.output))
-        self.register_variable(Integer("n_in", causality=Fmi2Causality.input))
-        self.register_variable(Integer("n_out", causality=Fmi2Causality.output))
-        self.register_variable(Boolean("b_in", causality=Fmi2Causality.input))
-        self.register_variable(Boolean("b_out", causality=Fmi2Causality.output))
+        self.register_variable(Integer("n_in", causality=Fmi2Causality.input, variability=Fmi2Variability.discrete))
+        self.register_variable(Integer("n_out", causality=Fmi2Causality.output, variability=Fmi2Variability.discrete))
+        self.register_variable(Boolean("b_in", causality=Fmi2Causality.input, variability=Fmi2Variability.discrete))
+        self.register_variable(Boolean("b_out", causality=Fmi2Causality.output, variability=Fmi2Variability.discrete))
 
     def do_step(self, t, dt):
         if t >= self.fail_at - 1e-12:

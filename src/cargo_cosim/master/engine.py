@@ -25,7 +25,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from ..errors import SimulationError, OptionError
+from ..errors import OptionError, SimulationError, SspError
 from ..ssp.flat import FlatSystem, VariableType
 from .component import Component, Status
 from .exchange import ComponentExchange, build_exchange, record_views, run_copies
@@ -69,6 +69,7 @@ def simulate(
         if names != expected:
             raise OptionError(f"components {names} do not match the system's components {expected}")
     components = list(components)
+    _check_start_values(system, components)
     resolved = resolve_connections(system, components)
     record = resolve_names(settings.record, components, "--record") if settings.record is not None else (
         default_record(components)
@@ -88,6 +89,15 @@ def simulate(
     }
     run = _Run(system, components, grid, settings, resolved, dynamic, record, snapshot, order, extrapolation, forward)
     return run.execute()
+
+
+def _check_start_values(system: FlatSystem, components: Sequence[Component]) -> None:
+    """Every start value names a variable of its component (checked before anything is instantiated)."""
+    by_name = {c.name: c for c in components}
+    unknown = [f"{fc.name}.{var}" for fc in system.components for var in fc.start_values
+               if var not in by_name[fc.name].variables]
+    if unknown:
+        raise SspError(f"start values for unknown variables: {', '.join(unknown)}")
 
 
 def _extrapolation_map(settings: SimulationSettings, dynamic: Sequence[ResolvedConnection]) -> Dict[str, Extrapolation]:
@@ -147,9 +157,11 @@ class _Run:
                     self.loop_wall_time_s = time.perf_counter() - loop0
             except _CallFailed as exc:
                 self.failed[exc.component] = exc.status
+                comp = self.components[exc.component]
+                said = getattr(comp, "last_message", lambda: None)()
                 error = (
-                    f"component {self.components[exc.component].name!r}: {exc.call} at t = {exc.time_s!r} s "
-                    f"returned {Status.label(exc.status)} (status {exc.status})"
+                    f"component {comp.name!r}: {exc.call} at t = {exc.time_s!r} s "
+                    f"returned {Status.label(exc.status)} (status {exc.status})" + (f": {said}" if said else "")
                 )
             except SimulationError as exc:
                 error = str(exc)

@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import sys
 from pathlib import Path
 from typing import Dict, Mapping, Optional, Sequence
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType
-from .component import BoundCall, Causality, DoStep, VariableInfo, Variability, buffer_type, fmi_type
+from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Variability, buffer_type, fmi_type
 from .fmu_cache import unpacked_fmu
 
 _TYPE_BY_NAME = {t.value: t for t in VariableType}
@@ -77,12 +78,45 @@ class Fmu2Component:
         self._instance = None
         self._raw: Dict[str, object] = {}
         self._terminated = False
+        self.messages: list = []
+        self._callbacks = None
+
+    def _make_callbacks(self):
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                               fmi2CallbackLoggerTYPE)
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:  # FMPy's proxy formats the printf-style arguments of the message
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(ctypes.byref(callbacks))
+        except Exception:  # pragma: no cover - without the proxy the raw message is still logged
+            pass
+        self._callbacks = callbacks  # the FMU keeps a pointer to it: it must outlive the instance
+        return callbacks
 
     # -- life cycle -------------------------------------------------------------------------------------------
     def _fail(self, call: str, exc: BaseException) -> SimulationError:
         status = getattr(exc, "status", None)
         label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(exc))
-        return SimulationError(f"component {self.name!r}: {call} failed ({label})")
+        said = self.last_message()
+        return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
+
+    def _log(self, component, instance_name, status, category, message) -> None:
+        """fmi2CallbackLogger: keep warnings and errors (for the error message) and echo them to stderr."""
+        if status >= 1:
+            text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+            self.messages.append(text)
+            del self.messages[:-20]
+            print(f"[{Status.label(status)}] {self.name}: {text}", file=sys.stderr)
+
+    def last_message(self) -> Optional[str]:
+        """The FMU's last warning/error log message, if any."""
+        return self.messages[-1] if self.messages else None
 
     def instantiate(self) -> None:
         from fmpy.fmi2 import FMU2Slave
@@ -99,7 +133,7 @@ class Fmu2Component:
             raise SimulationError(f"component {self.name!r}: cannot load the FMU's binary: {exc}") from None
         self._slave = slave
         try:
-            slave.instantiate(loggingOn=False)
+            slave.instantiate(loggingOn=False, callbacks=self._make_callbacks())
         except Exception as exc:
             raise self._fail("fmi2Instantiate", exc) from None
         self._instance = slave.component
