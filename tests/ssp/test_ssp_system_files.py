@@ -125,3 +125,53 @@ def test_libcosim_runs_our_ssd(system_ssp, which, tmp_path):
     # our inline component-level default binding reached the FMU (FMU default k_ground is 0)
     assert float(out["KGROUND"]) == k_ground
     assert out["SLAVES"] == "cargo,road,vehicle"
+
+
+def _ecos(tmp_path: Path) -> Path:
+    try:
+        import ecospy.lib  # noqa: F401  (fails with OSError when Debian's libtbb12 is missing)
+    except ModuleNotFoundError:
+        pytest.skip("ecospy is not installed")
+    except OSError as exc:
+        print(f"ecos cannot run here: {exc}; apt-get install -y libtbb12")
+        pytest.skip(f"ecos cannot run here: {exc} (apt-get install -y libtbb12)")
+    import shutil
+    import stat
+
+    import ecospy
+
+    folder = tmp_path / "ecos"
+    folder.mkdir()
+    for name in ("ecos", "libecosc.so", "proxyfmu"):  # the wheel ships them without the executable bit
+        shutil.copy2(Path(ecospy.__file__).parent / "binaries" / name, folder / name)
+        (folder / name).chmod((folder / name).stat().st_mode | stat.S_IXUSR)
+    return folder / "ecos"
+
+
+@pytest.mark.thirdparty
+def test_native_ecos_runs_our_ssd_with_its_bindings(system_ssp, tmp_path):
+    import os
+    import shutil
+    import sysconfig
+
+    ecos = _ecos(tmp_path)
+    # ecos reads SystemStructure.ssd only: put the literal-eq13 variant in its place in a copy of the archive
+    folder = tmp_path / "variant"
+    shutil.copytree(unpack_ssp(system_ssp), folder)
+    shutil.copy2(folder / "literal-eq13.ssd", folder / "SystemStructure.ssd")
+    libpython = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("LDLIBRARY")
+    env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "HOME": str(tmp_path), "LD_PRELOAD": str(libpython)}
+    # ecos applies a component-level parameter set only when named (our inline default binding is "paper-sine")
+    command = [str(ecos), "simulate", "--path", str(folder), "--stopTime", "0.01", "--stepSize", "0.001",
+               "--parameterSet", "paper-sine", "--noParallel", "-l", "warn"]
+    result = subprocess.run(command, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    import csv
+
+    rows = list(csv.reader(open(tmp_path / "variant.csv")))
+    header = [h.strip() for h in rows[0]]
+    last = dict(zip(header, (v.strip() for v in rows[-1])))
+    assert float(last["vehicle::k_ground[REAL]"]) == 8e4  # the variant's inline binding (FMU default 0)
+    assert float(last["road::wavelength[REAL]"]) == pytest.approx(16.6667 / 0.33, abs=1e-6)  # 6 decimals in CSV
+    times = [float(r[header.index("time")]) for r in rows[1:]]
+    assert times == pytest.approx([0.001 * k for k in range(len(times))], abs=1e-9) and len(times) >= 10
