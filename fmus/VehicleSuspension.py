@@ -69,8 +69,6 @@ class VehicleSuspension(CargoSlave):
         self._vehicle = None
         self._x = np.zeros(4)
         self._u = np.zeros(3)
-        self._dt = None
-        self._ad = self._bd = None
 
     def setup(self):
         params = QuarterVehicleParams(self.m_tire, self.k_tire, self.c_tire, self.m_platform, self.k_suspension,
@@ -80,15 +78,13 @@ class VehicleSuspension(CargoSlave):
         self._c_accel = [float(v) for v in c[5]]  # output row 5: a_platform
         self._d_accel = [float(v) for v in d[5]]
         self._x = np.zeros(4)  # static equilibrium (perturbation variables)
-        self._dt = None
 
     def step(self, t_s, dt_s):
-        if dt_s != self._dt:
-            self._ad, self._bd = self._vehicle.discrete_matrices(dt_s)
-            self._dt = dt_s
+        # cached per step size by the physics (a master's t_(k+1) - t_k takes a few float values, all cached)
+        ad, bd = self._vehicle.discrete_matrices(dt_s)
         u = self._u
         u[0], u[1], u[2] = self.z_road, self.dz_road, self.F_cargo
-        self._x = self._ad @ self._x + self._bd @ u
+        self._x = ad @ self._x + bd @ u
 
     def update_outputs(self):
         x1, v1, x2, v2 = self._x.tolist()
