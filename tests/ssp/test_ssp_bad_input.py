@@ -233,3 +233,18 @@ def test_zip_bomb_refused(tmp_path):
     (tmp_path / "bomb.ssp").write_bytes(data)
     with pytest.raises(SspArchiveError, match=r"compression ratio \d+ > 200 \(zip bomb\?\)"):
         load_system(tmp_path / "bomb.ssp")
+
+
+def test_unsupported_component_kinds_listed_together(toy_dir):
+    text = system().replace('source="resources/Source.fmu"',
+                            'source="resources/Other.ssd" type="application/x-ssp-definition"')
+    put(toy_dir, text.replace('source="resources/Sink.fmu"', 'source="resources/Sink.fmu" implementation="ModelExchange"'))
+    with pytest.raises(SspError, match=r"2 component problem\(s\): .*'src': type 'application/x-ssp-definition' "
+                                       r"is not supported .*'sink': implementation 'ModelExchange'"):
+        load_system(toy_dir)
+
+
+def test_binary_connector_refused_with_file_and_component(toy_dir):
+    put(toy_dir, system(src='<ssd:Connector name="y" kind="output"><ssc:Binary/></ssd:Connector>'))
+    with pytest.raises(SspSchemaError, match=r"SystemStructure.ssd: component 'src': connector 'y': Binary"):
+        load_system(toy_dir)

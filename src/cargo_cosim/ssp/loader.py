@@ -10,7 +10,7 @@ from ..errors import OptionError, SspError
 from .archive import unpack_ssp
 from .bindings import collect_bindings
 from .connect import flatten_connections
-from .flat import FlatComponent, FlatSystem, ScalarValue, VariableType
+from .flat import DefaultExperiment, FlatComponent, FlatSystem, ScalarValue, VariableType
 from .model import ParameterSet, SystemStructure
 from .reader import read_ssd, read_ssv
 from .tree import Tree, build_tree
@@ -117,8 +117,7 @@ def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_
         FlatComponent(node.path, node.fmu.path, dict(values[node.path])) for node in tree.components
     )
     return FlatSystem(name=ssd.name, components=components, connections=flat.connections,
-                      default_experiment=ssd.default_experiment or FlatSystem.__dataclass_fields__[
-                          "default_experiment"].default,
+                      default_experiment=ssd.default_experiment or DefaultExperiment(),
                       source_file=ssd.source_file, warnings=tuple(warnings))
 
 

@@ -94,7 +94,7 @@ def _transformation(parent: etree._Element) -> Optional[Transformation]:
     return None
 
 
-def _connectors(parent: etree._Element) -> Tuple[Connector, ...]:
+def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
     conns = parent.find("ssd:Connectors", NS)
     if conns is None:
         return ()
@@ -106,7 +106,7 @@ def _connectors(parent: etree._Element) -> Tuple[Connector, ...]:
                 continue
             local = etree.QName(child).localname
             if local == "Binary":
-                raise SspSchemaError(f"connector {c.get('name')!r}: Binary connectors are not supported")
+                raise SspSchemaError(f"{where}: connector {c.get('name')!r}: Binary connectors are not supported")
             if local in _TYPES:
                 vtype = _TYPES[local]
                 unit = child.get("unit")
@@ -217,7 +217,7 @@ def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:
         elif local == "Component":
             cwhere = f"{ssd_path}: component {cname!r}"
             elements.append(Component(
-                name=cname, source=child.get("source"), connectors=_connectors(child),
+                name=cname, source=child.get("source"), connectors=_connectors(child, cwhere),
                 bindings=_bindings(child, ssd_path, cwhere),
                 type=child.get("type", "application/x-fmu-sharedlibrary"),
                 implementation=child.get("implementation", "any"),
@@ -228,7 +228,7 @@ def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:
     dupes = sorted({n for n in names if names.count(n) > 1})
     if dupes:
         raise SspSchemaError(f"{where}: duplicate element names {dupes}")
-    return System(name=name, elements=tuple(elements), connectors=_connectors(el), connections=_connections(el),
+    return System(name=name, elements=tuple(elements), connectors=_connectors(el, where), connections=_connections(el),
                   bindings=_bindings(el, ssd_path, where), description=el.get("description"))
 
 
