@@ -46,6 +46,11 @@ def quarter_vehicle(params: dict) -> QuarterVehicle:
     return QuarterVehicle(QuarterVehicleParams(**{PARAMS_FIELD[k]: v for k, v in params.items()}))
 
 
+def slave(unzipped: Path, md, instance_name: str) -> FMU2Slave:
+    return FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped), modelIdentifier=md.coSimulation.modelIdentifier,
+                     instanceName=instance_name)
+
+
 def signal_inputs(times: np.ndarray) -> np.ndarray:
     """Inputs at the communication points: 1 mm road sine at 1.3 Hz with its exact rate, and a force with a
     0.7 Hz sine on a 300 N offset (non-zero at t = 0, so a_platform's initial value is tested too)."""
@@ -80,8 +85,7 @@ def fmu_run(unzipped: Path, md, params, u: np.ndarray, steps: np.ndarray) -> np.
     vr = {v.name: v.valueReference for v in md.modelVariables}
     fmus = []
     for i, p in enumerate(params if many else [params]):
-        fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped), modelIdentifier="VehicleSuspension",
-                        instanceName=f"vehicle{i}")
+        fmu = slave(unzipped, md, f"vehicle{i}")
         fmu.instantiate()
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
@@ -215,7 +219,7 @@ def test_interface_matches_the_contract_of_issue_3(md) -> None:
     assert all(len(v.description) > 20 and v.description.endswith(".") for v in md.modelVariables)
     assert [u.variable.name for u in md.outputs] == list(OUTPUTS)
     assert [u.variable.name for u in md.initialUnknowns] == list(OUTPUTS)
-    assert md.coSimulation.modelIdentifier == "VehicleSuspension"
+    assert (md.modelName, md.coSimulation.modelIdentifier) == ("VehicleSuspension", c_fmu.MODEL_IDENTIFIER)
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
     assert (md.defaultExperiment.startTime, md.defaultExperiment.stepSize) == ("0.0", "0.001")
     # SI base-unit exponents (kg, m, s) of every unit used
@@ -284,7 +288,7 @@ def test_missing_compiler_is_a_clear_build_error(monkeypatch: pytest.MonkeyPatch
 
 
 def test_binary_needs_only_libc_and_libm_and_exports_only_fmi2(unzipped: Path) -> None:
-    library = unzipped / "binaries" / "linux64" / "VehicleSuspension.so"
+    library = unzipped / "binaries" / "linux64" / f"{c_fmu.MODEL_IDENTIFIER}.so"
     if shutil.which("readelf") is None or shutil.which("nm") is None:
         pytest.skip("binutils (readelf, nm) not installed")
     dynamic = subprocess.run(["readelf", "-d", str(library)], capture_output=True, text=True, check=True).stdout
@@ -300,7 +304,7 @@ def test_declared_source_files_compile_into_a_working_binary(unzipped: Path, md,
     """<SourceFiles> promises a host on another platform can build the FMU from sources/ and the FMI headers."""
     files = md.buildConfigurations[0].sourceFileSets[0].sourceFiles
     assert sorted(files) == sorted(c_fmu.C_SOURCES)
-    library = tmp_path / "VehicleSuspension.so"
+    library = tmp_path / f"{c_fmu.MODEL_IDENTIFIER}.so"
     subprocess.run([c_fmu.find_c_compiler(), "-shared", "-fPIC", "-O2", f"-I{c_fmu.fmi2_header_dir()}",
                     *files, "-o", str(library), "-lm"], cwd=unzipped / "sources", check=True)
     rebuilt = tmp_path / "fmu"
@@ -398,8 +402,7 @@ def test_variable_step_sizes_use_the_right_matrices(unzipped: Path, md) -> None:
 
 def test_state_round_trip_and_serialization(unzipped: Path, md) -> None:
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped), modelIdentifier="VehicleSuspension",
-                    instanceName="vehicle")
+    fmu = slave(unzipped, md, "vehicle")
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
@@ -436,8 +439,7 @@ def test_state_round_trip_and_serialization(unzipped: Path, md) -> None:
 
 def test_a_platform_has_direct_feedthrough_of_f_cargo(unzipped: Path, md) -> None:
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped), modelIdentifier="VehicleSuspension",
-                    instanceName="vehicle")
+    fmu = slave(unzipped, md, "vehicle")
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
@@ -477,8 +479,7 @@ def test_bad_parameter_is_an_error_naming_it_and_the_host_survives(unzipped: Pat
                                                                    value: float) -> None:
     vr = {v.name: v.valueReference for v in md.modelVariables}
     callbacks, messages = logging_callbacks()
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped), modelIdentifier="VehicleSuspension",
-                    instanceName="vehicle")
+    fmu = slave(unzipped, md, "vehicle")
     fmu.instantiate(callbacks=callbacks)
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
@@ -508,8 +509,7 @@ def test_bad_parameter_is_an_error_naming_it_and_the_host_survives(unzipped: Pat
 def test_non_finite_input_makes_do_step_an_error(unzipped: Path, md, name: str, value: float) -> None:
     vr = {v.name: v.valueReference for v in md.modelVariables}
     callbacks, messages = logging_callbacks()
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped), modelIdentifier="VehicleSuspension",
-                    instanceName="vehicle")
+    fmu = slave(unzipped, md, "vehicle")
     fmu.instantiate(callbacks=callbacks)
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
@@ -539,8 +539,7 @@ def test_non_finite_input_makes_do_step_an_error(unzipped: Path, md, name: str, 
 def test_misuse_is_refused_with_a_message(unzipped: Path, md) -> None:
     vr = {v.name: v.valueReference for v in md.modelVariables}
     callbacks, messages = logging_callbacks()
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped), modelIdentifier="VehicleSuspension",
-                    instanceName="vehicle")
+    fmu = slave(unzipped, md, "vehicle")
     fmu.instantiate(callbacks=callbacks)
     with pytest.raises(FMICallException):
         fmu.doStep(0.0, H_S)  # before initialization
@@ -629,7 +628,7 @@ def test_native_ecos_runs_it_with_no_libpython_preload(fmu_path: Path, tmp_path:
                "--scenarioConfig", str(scenario), "--noParallel", "-l", "warn"]
     result = subprocess.run(command, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
-    table = np.genfromtxt(tmp_path / "VehicleSuspension.csv", delimiter=",", names=True, deletechars="")
+    table = np.genfromtxt(tmp_path / f"{c_fmu.MODEL_IDENTIFIER}.csv", delimiter=",", names=True, deletechars="")
     columns = {name.strip(): name for name in table.dtype.names}
     times = table[columns["time"]]
     n = len(times) - 1
