@@ -238,7 +238,8 @@ def test_zip_bomb_refused(tmp_path):
 def test_unsupported_component_kinds_listed_together(toy_dir):
     text = system().replace('source="resources/Source.fmu"',
                             'source="resources/Other.ssd" type="application/x-ssp-definition"')
-    put(toy_dir, text.replace('source="resources/Sink.fmu"', 'source="resources/Sink.fmu" implementation="ModelExchange"'))
+    text = text.replace('source="resources/Sink.fmu"', 'source="resources/Sink.fmu" implementation="ModelExchange"')
+    put(toy_dir, text)
     with pytest.raises(SspError, match=r"2 component problem\(s\): .*'src': type 'application/x-ssp-definition' "
                                        r"is not supported .*'sink': implementation 'ModelExchange'"):
         load_system(toy_dir)

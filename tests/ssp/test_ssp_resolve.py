@@ -271,3 +271,31 @@ def test_bare_ssd_file(toy_dir):
     path = write(toy_dir, system("", "", ""), name="other.ssd") / "other.ssd"
     flat = load_system(path)
     assert flat.source_file == path and len(flat.components) == 2
+
+
+def test_nested_system_output_connector_as_source(toy_dir):
+    # sub.src.y [mm] -> sub.yo (system output, no unit: takes mm from upstream) -> sink.u [m]: factor 1e-3
+    sub = ('<ssd:System name="sub"><ssd:Connectors>' + connector("yo", "output", None) + '</ssd:Connectors>'
+           '<ssd:Elements>' + SRC.format(connector("y", "output", unit="mm")) + '</ssd:Elements><ssd:Connections>'
+           '<ssd:Connection startElement="src" startConnector="y" endConnector="yo"/></ssd:Connections></ssd:System>')
+    body = (f'<ssd:System name="top"><ssd:Elements>{sub}{SINK.format(connector("u", "input", unit="m"))}'
+            f'</ssd:Elements><ssd:Connections>{conn("sub.yo", "sink.u")}</ssd:Connections></ssd:System>'
+            f'{units_xml("m", "mm")}')
+    write(toy_dir, ssd(body))
+    (c,) = load_system(toy_dir).connections
+    assert c.source == VariableRef("sub.src", "y") and c.target == VariableRef("sink", "u")
+    assert c.factor == pytest.approx(1e-3, rel=1e-15)
+
+
+def test_unwritable_cache_is_a_clear_error(toy_dir, tmp_path, monkeypatch):
+    from cargo_cosim.errors import SspArchiveError
+    from cargo_cosim.ssp import pack_system
+
+    write(toy_dir, system("", "", ""))
+    out = pack_system(toy_dir, {"Source.fmu": toy_dir / "resources" / "Source.fmu",
+                                "Sink.fmu": toy_dir / "resources" / "Sink.fmu"}, tmp_path / "s.ssp")
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("x")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))
+    with pytest.raises(SspArchiveError, match="cannot create the unpack cache folder"):
+        load_system(out)

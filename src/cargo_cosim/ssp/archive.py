@@ -127,8 +127,12 @@ def unpack_ssp(path: Path, limits: ArchiveLimits = ArchiveLimits()) -> Path:
             check_members(zf, path, limits)
             if "SystemStructure.ssd" not in zf.namelist():
                 raise SspArchiveError(f"{path}: SystemStructure.ssd missing at the archive root")
-            root.mkdir(parents=True, exist_ok=True)
-            tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{digest[:16]}-", dir=root))
+            try:
+                root.mkdir(parents=True, exist_ok=True)
+                tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{digest[:16]}-", dir=root))
+            except OSError as exc:
+                raise SspArchiveError(f"{path}: cannot create the unpack cache folder {root}: {exc} "
+                                      "(set XDG_CACHE_HOME to a writable folder)") from None
             try:
                 _extract(zf, tmp, path, limits)
                 try:
