@@ -1,9 +1,11 @@
-"""``cargo-cosim build``: build the FMUs into fmus/build (then, added by the lead, the SSP and the C FMU).
+"""``cargo-cosim build``: build the FMUs into fmus/build and pack ssp/build/system.ssp.
 
 Steps, in order; each prints what it wrote:
-1. the three Python FMUs RoadProfile, VehicleSuspension, CargoSecuring (``cargo_cosim.fmi.build.build_all``);
-2. (lead) compile the C FMU;
-3. (lead) pack ssp/build/system.ssp from ssp/ and the FMUs of step 1.
+1. the Python FMUs, one per model script in fmus/ (``cargo_cosim.fmi.build``);
+2. the C implementation of VehicleSuspension, ``VehicleSuspensionC.fmu`` (``cargo_cosim.fmi.c_fmu``, the system's
+   C compiler; skipped with a message by ``--no-c``);
+3. ``ssp/build/system.ssp`` from ssp/ (SystemStructure.ssd, the variants, resources/*.ssv) and every FMU built
+   (skipped when ``--only`` builds a subset: the archive must hold every component source of every variant).
 """
 
 from __future__ import annotations
@@ -20,7 +22,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out-dir", type=Path, default=DEFAULT_OUT_DIR,
                         help=f"folder for the .fmu files (default: {DEFAULT_OUT_DIR})")
     parser.add_argument("--only", action="append", choices=MODELS, metavar="MODEL",
-                        help=f"build only this FMU (repeatable; one of {', '.join(MODELS)})")
+                        help=f"build only this FMU (repeatable; one of {', '.join(MODELS)}); no SSP is packed")
+    parser.add_argument("--no-c", action="store_true", help="do not compile the C VehicleSuspension FMU")
+    parser.add_argument("--ssp-source", type=Path, default=None,
+                        help="folder with SystemStructure.ssd, variants and resources/ (default: the repository's ssp/)")
+    parser.add_argument("--ssp-out", type=Path, default=None,
+                        help="where to write the packed system (default: <ssp-source>/build/system.ssp)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -36,6 +43,20 @@ def run(args: argparse.Namespace) -> int:
     for name in chosen:
         built[name] = build_fmu(scripts[name], out_dir)
         print(f"built {built[name]}")
-    # -- step 2 (lead): compile the C FMU here, e.g. `built["VehicleSuspensionC"] = build_c_fmu(...)`
-    # -- step 3 (lead): pack ssp/build/system.ssp here from ssp/ and `built`
+    # -- step 2: the C FMU (no Python inside: the one FMU a non-Python host loads without preloading libpython)
+    if not args.no_c and not args.only:
+        from ..fmi.c_fmu import build_c_fmu  # noqa: PLC0415
+
+        built["VehicleSuspensionC"] = build_c_fmu(out_dir)
+        print(f"built {built['VehicleSuspensionC']}")
+    # -- step 3: the SSP archive
+    if args.only:
+        return 0
+    from ..fmi.build import REPO_DIR  # noqa: PLC0415
+    from ..ssp import pack_system  # noqa: PLC0415
+
+    ssp_source = Path(args.ssp_source) if args.ssp_source is not None else REPO_DIR / "ssp"
+    ssp_out = Path(args.ssp_out) if args.ssp_out is not None else ssp_source / "build" / "system.ssp"
+    pack_system(ssp_source, {path.name: path for path in built.values()}, ssp_out)
+    print(f"packed {ssp_out}")
     return 0

@@ -1,7 +1,7 @@
 """The cargo-securing SSP system (``ssp/`` in the repository), defined once here and written with the writer.
 
-``python -m cargo_cosim.ssp.cargo_system ssp`` regenerates ``ssp/SystemStructure.ssd``, ``ssp/literal-eq13.ssd``
-and ``ssp/resources/*.ssv``; a test checks that the committed files equal the generated ones.
+``python -m cargo_cosim.ssp.cargo_system ssp`` regenerates ``ssp/SystemStructure.ssd``, ``ssp/literal-eq13.ssd``,
+``ssp/c-vehicle.ssd`` (the same system with the C VehicleSuspension FMU) and ``ssp/resources/*.ssv``; a test checks that the committed files equal the generated ones.
 
 Components and connections (DESIGN.md, displacement-force coupling):
 road.z -> vehicle.z_road, road.dz -> vehicle.dz_road, vehicle.z_platform -> cargo.z_platform,
@@ -121,11 +121,17 @@ def _c(name, kind, vtype, unit=None) -> Connector:
     return Connector(name, kind, vtype, unit if vtype is R else None)
 
 
-def system_structure(literal_eq13: bool = False) -> SystemStructure:
+PYTHON_VEHICLE_SOURCE = "resources/VehicleSuspension.fmu"
+# The independent C implementation of the same contract (fmus/c/VehicleSuspension): the ``c-vehicle`` variant
+# differs from SystemStructure.ssd only in this component source (issue 6: swapping a model through SSP).
+C_VEHICLE_SOURCE = "resources/VehicleSuspensionC.fmu"
+
+
+def system_structure(literal_eq13: bool = False, vehicle_source: str = PYTHON_VEHICLE_SOURCE) -> SystemStructure:
     road = Component("road", "resources/RoadProfile.fmu",
                      (_c("z", OUT, R, "m"), _c("dz", OUT, R, "m/s"), _c("distance", OUT, R, "m")), _inline("road"))
     ground = [("k_ground", R, 8e4, "N/m"), ("c_ground", R, 1.2e3, "N.s/m")] if literal_eq13 else []
-    vehicle = Component("vehicle", "resources/VehicleSuspension.fmu", (
+    vehicle = Component("vehicle", vehicle_source, (
         _c("z_road", IN, R, "m"), _c("dz_road", IN, R, "m/s"), _c("F_cargo", IN, R, "N"),
         _c("z_tire", OUT, R, "m"), _c("z_platform", OUT, R, "m"), _c("v_platform", OUT, R, "m/s"),
         _c("a_platform", OUT, R, "m/s2")), _inline("vehicle", ground))
@@ -155,7 +161,8 @@ def system_structure(literal_eq13: bool = False) -> SystemStructure:
 
 def generated_files() -> Dict[str, bytes]:
     files = {"SystemStructure.ssd": ssd_to_xml(system_structure()),
-             "literal-eq13.ssd": ssd_to_xml(system_structure(literal_eq13=True))}
+             "literal-eq13.ssd": ssd_to_xml(system_structure(literal_eq13=True)),
+             "c-vehicle.ssd": ssd_to_xml(system_structure(vehicle_source=C_VEHICLE_SOURCE))}
     for name in PARAMETER_SETS:
         files[f"resources/{name}.ssv"] = ssv_to_xml(parameter_set(name))
     return files
