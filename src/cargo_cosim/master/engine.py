@@ -29,16 +29,11 @@ from ..errors import OptionError, SimulationError, SspError
 from ..ssp.flat import FlatSystem, VariableType
 from .component import Component, Status
 from .exchange import ComponentExchange, build_exchange, record_views, run_copies
+from .loops import CallFailed, compile_loop, run_loop
 from .order import step_order
 from .result import SimulationResult
 from .settings import Algorithm, Extrapolation, SimulationSettings, TimeGrid, resolve_grid
 from .validate import Endpoint, ResolvedConnection, check_recordable, default_record, resolve_connections, resolve_names
-
-
-class _CallFailed(Exception):
-    def __init__(self, component: int, call: str, status: int, time_s: float) -> None:
-        super().__init__(call)
-        self.component, self.call, self.status, self.time_s = component, call, status, time_s
 
 
 def build_components(system: FlatSystem) -> List[Component]:
@@ -122,7 +117,6 @@ class _Run:
         self.order, self.extrapolation, self.forward = order, extrapolation, forward
         self.row_steps = grid.row_steps()
         self.n_rows_done = 0
-        self.n_steps_done = 0
         self.snapshot: Dict[str, float] = {}
         self.failed: Dict[int, int] = {}
         self.loop_wall_time_s = 0.0
@@ -155,7 +149,7 @@ class _Run:
                     self._loop()
                 finally:
                     self.loop_wall_time_s = time.perf_counter() - loop0
-            except _CallFailed as exc:
+            except CallFailed as exc:
                 self.failed[exc.component] = exc.status
                 comp = self.components[exc.component]
                 said = getattr(comp, "last_message", lambda: None)()
@@ -192,7 +186,7 @@ class _Run:
     # -- initialization --------------------------------------------------------------------------------------
     def _check(self, ci: int, call: str, status: int, t: float) -> None:
         if status > 1:
-            raise _CallFailed(ci, call, status, t)
+            raise CallFailed(ci, call, status, t)
 
     def _initialize(self) -> None:
         t0 = self.grid.start_time_s
@@ -282,98 +276,24 @@ class _Run:
 
             bar = tqdm(total=grid.n_steps, unit="step", file=sys.stderr, delay=2.0, mininterval=0.5,
                        dynamic_ncols=True, leave=False)
+        every = max(1, (len(self.row_steps) - 1) // 500)
+        last = len(self.row_steps) - 1
+        done = [0]
+
+        def on_row(row: int) -> None:
+            if row % every == 0 or row == last:
+                k_end = self.row_steps[row]
+                bar.update(k_end - done[0])
+                done[0] = k_end
+
+        do_steps = [comp.bind_do_step() for comp in self.components]
+        jacobi = self.settings.algorithm is Algorithm.JACOBI
+        loop = compile_loop(jacobi, self.order, self.plans, do_steps)
         try:
-            if self.settings.algorithm is Algorithm.JACOBI:
-                self._loop_jacobi(bar)
-            else:
-                self._loop_gauss_seidel(bar)
+            run_loop(loop, grid, self.row_steps, self._store_row, on_row if bar is not None else None)
         finally:
             if bar is not None:
                 bar.close()
-
-    def _rows(self, bar):
-        """Yield (k_end, row) for every output row after t_start, updating the progress bar."""
-        previous = 0
-        every = max(1, len(self.row_steps) // 500)
-        for row in range(1, len(self.row_steps)):
-            k_end = self.row_steps[row]
-            yield k_end, row
-            self.n_steps_done = k_end
-            if bar is not None and (row % every == 0 or row == len(self.row_steps) - 1):
-                bar.update(k_end - previous)
-                previous = k_end
-
-    def _loop_jacobi(self, bar) -> None:
-        grid, plans, store = self.grid, self.plans, self._store_row
-        t0, h, n = grid.start_time_s, grid.step_size_s, grid.n_steps
-        h_last = grid.stop_time_s - grid.time(n - 1)
-        steps = [(ci, self.components[ci].bind_do_step()) for ci in range(len(plans))]
-        gets_plain = [(ci, g) for ci, p in enumerate(plans) for g in p.gets(False)]
-        gets_rec = [(ci, g) for ci, p in enumerate(plans) for g in p.gets(True)]
-        exchange = [(ci, p.real_copies, p.other_copies, p.extrapolated, p.sets()) for ci, p in enumerate(plans)
-                    if p.sets()]
-        k = 0
-        for k_end, row in self._rows(bar):
-            while k < k_end:
-                t = t0 + k * h
-                hk = h if k != n - 1 else h_last
-                for ci, do_step in steps:
-                    st = do_step(t, hk, 1)
-                    if st > 1:
-                        raise _CallFailed(ci, "fmi2DoStep", st, t)
-                k += 1
-                for ci, get in (gets_rec if k == k_end else gets_plain):
-                    st = get()
-                    if st > 1:
-                        raise _CallFailed(ci, "fmi2Get", st, t + hk)
-                for ci, copies, others, extrapolated, sets in exchange:
-                    for dst, di, src, si, f, o in copies:
-                        dst[di] = src[si] * f + o
-                    if others:
-                        _copy_others(others)
-                    for op in extrapolated:
-                        op.run()
-                    for put in sets:
-                        st = put()
-                        if st > 1:
-                            raise _CallFailed(ci, "fmi2Set", st, t + hk)
-            store(row)
-
-    def _loop_gauss_seidel(self, bar) -> None:
-        grid, plans, store = self.grid, self.plans, self._store_row
-        t0, h, n = grid.start_time_s, grid.step_size_s, grid.n_steps
-        h_last = grid.stop_time_s - grid.time(n - 1)
-        entries = []
-        for ci in self.order:
-            p = plans[ci]
-            entries.append((ci, p.real_copies, p.other_copies, p.extrapolated, p.sets(),
-                            self.components[ci].bind_do_step(), p.gets(False), p.gets(True)))
-        k = 0
-        for k_end, row in self._rows(bar):
-            while k < k_end:
-                t = t0 + k * h
-                hk = h if k != n - 1 else h_last
-                k += 1
-                record = k == k_end
-                for ci, copies, others, extrapolated, sets, do_step, gets_plain, gets_rec in entries:
-                    for dst, di, src, si, f, o in copies:
-                        dst[di] = src[si] * f + o
-                    if others:
-                        _copy_others(others)
-                    for op in extrapolated:
-                        op.run()
-                    for put in sets:
-                        st = put()
-                        if st > 1:
-                            raise _CallFailed(ci, "fmi2Set", st, t)
-                    st = do_step(t, hk, 1)
-                    if st > 1:
-                        raise _CallFailed(ci, "fmi2DoStep", st, t)
-                    for get in (gets_rec if record else gets_plain):
-                        st = get()
-                        if st > 1:
-                            raise _CallFailed(ci, "fmi2Get", st, t + hk)
-            store(row)
 
     # -- result ------------------------------------------------------------------------------------------------
     def _result(self, error: Optional[str], wall_time_s: float) -> SimulationResult:
@@ -392,14 +312,8 @@ class _Run:
             error=error, snapshot=dict(self.snapshot), start_time_s=self.grid.start_time_s,
             stop_time_s=self.grid.stop_time_s, step_size_s=self.grid.step_size_s,
             algorithm=self.settings.algorithm.value, step_order=tuple(self.components[ci].name for ci in self.order),
-            n_steps_done=self.n_steps_done, wall_time_s=wall_time_s, loop_wall_time_s=self.loop_wall_time_s,
+            n_steps_done=self.row_steps[n_rows - 1] if n_rows else 0, wall_time_s=wall_time_s, loop_wall_time_s=self.loop_wall_time_s,
         )
-
-
-def _copy_others(others) -> None:
-    for dst, di, src, si, mapping in others:
-        value = src[si]
-        dst[di] = value if mapping is None else mapping.get(value, value)
 
 
 def _ctype(var_type: VariableType):

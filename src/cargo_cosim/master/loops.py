@@ -1,0 +1,176 @@
+"""The stepping loops (Jacobi, Gauss-Seidel), compiled once per run from the exchange plan.
+
+The per-step cost of the loop is benchmarked against a bare loop of the same FMI calls (issue 5: at most 1.15x),
+so the loop is generated as straight-line Python for the plan at hand -- every bound call, every copy
+``in_c[i] = out_p[j] * factor + offset`` and every status check written out, with the buffers and calls bound as
+closure variables -- instead of interpreting lists of tuples per step (which costs ~2 us per step on a
+3-FMU system). The generated source is kept on the function (``loop.source``) for inspection; it contains only
+names and numeric literals made here (``repr`` of floats, indices), never text from the system or the user.
+
+Per step and component the plan is reduced beforehand to at most one set call, one doStep, one get call (several
+FMI types are folded into one callable only when a component has them) and an optional ``special`` callable for
+Integer/Boolean/String and extrapolated copies. A status above warning raises :class:`CallFailed`.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Dict, List, Optional, Sequence
+
+from .exchange import ComponentExchange
+from .settings import TimeGrid
+
+
+class CallFailed(Exception):
+    """A bound call returned discard/error/fatal: which component, which call, which status, at which time."""
+
+    def __init__(self, component: int, call: str, status: int, time_s: float) -> None:
+        super().__init__(call)
+        self.component, self.call, self.status, self.time_s = component, call, status, time_s
+
+
+def _fold(calls: Sequence[Callable[[], int]]) -> Optional[Callable[[], int]]:
+    """None for no call, the call itself for one, else one callable running all and returning the worst status."""
+    if not calls:
+        return None
+    if len(calls) == 1:
+        return calls[0]
+
+    def all_calls() -> int:
+        worst = 0
+        for call in calls:
+            status = call()
+            worst = max(worst, status)
+            if status > 1:
+                break
+        return worst
+
+    return all_calls
+
+
+def _special(plan: ComponentExchange) -> Optional[Callable[[], None]]:
+    """The non-Real and extrapolated copies of one consumer as one callable (None when there are none)."""
+    others, extrapolated = plan.other_copies, plan.extrapolated
+    if not others and not extrapolated:
+        return None
+
+    def run() -> None:
+        for dst, di, src, si, mapping in others:
+            value = src[si]
+            dst[di] = value if mapping is None else mapping.get(value, value)
+        for op in extrapolated:
+            op.run()
+
+    return run
+
+
+class _Emitter:
+    """Collects closure variables and source lines of the generated loop."""
+
+    def __init__(self) -> None:
+        self.ns: Dict[str, object] = {"CallFailed": CallFailed}
+        self.lines: List[str] = []
+        self._ids: Dict[int, str] = {}
+
+    def name(self, obj: object, prefix: str) -> str:
+        key = id(obj)
+        if key not in self._ids:
+            self._ids[key] = f"{prefix}{len(self._ids)}"
+            self.ns[self._ids[key]] = obj
+        return self._ids[key]
+
+    def emit(self, indent: int, text: str) -> None:
+        self.lines.append("    " * indent + text)
+
+    def copies(self, indent: int, plan: ComponentExchange) -> None:
+        for dst, di, src, si, factor, offset in plan.real_copies:
+            expr = f"{self.name(src, 'buf')}[{int(si)}]"
+            if factor != 1.0:
+                expr += f" * {float(factor)!r}"
+            if offset != 0.0:
+                expr += f" + {float(offset)!r}"
+            self.emit(indent, f"{self.name(dst, 'buf')}[{int(di)}] = {expr}")
+        special = _special(plan)
+        if special is not None:
+            self.emit(indent, f"{self.name(special, 'special')}()")
+
+    def call(self, indent: int, call: Callable, ci: int, what: str, when: str, args: str = "") -> None:
+        self.emit(indent, f"st = {self.name(call, 'call')}({args})")
+        self.emit(indent, f"if st > 1: raise CallFailed({ci}, {what!r}, st, {when})")
+
+    def get(self, indent: int, plan: ComponentExchange, ci: int) -> None:
+        plain, rec = _fold(plan.gets(False)), _fold(plan.gets(True))
+        if plain is rec and plain is not None:
+            self.call(indent, plain, ci, "fmi2Get", "t + hk")
+        elif rec is not None:
+            self.emit(indent, "if record:")
+            self.call(indent + 1, rec, ci, "fmi2Get", "t + hk")
+            if plain is not None:
+                self.emit(indent, "else:")
+                self.call(indent + 1, plain, ci, "fmi2Get", "t + hk")
+
+    def build(self, body_indent_lines: List[str]) -> Callable:
+        header = [
+            "def make(" + ", ".join(self.ns) + "):",
+            "    def loop(t0, h, n, h_last, row_steps, store_row, on_row):",
+            "        k = 0",
+            "        for row in range(1, len(row_steps)):",
+            "            k_end = row_steps[row]",
+            "            while k < k_end:",
+            "                t = t0 + k * h",
+            "                hk = h if k != n - 1 else h_last",
+            "                k += 1",
+            "                record = k == k_end",
+        ]
+        footer = [
+            "            store_row(row)",
+            "            if on_row is not None:",
+            "                on_row(row)",
+            "    return loop",
+        ]
+        source = "\n".join(header + ["    " * 4 + line for line in self.lines] + footer) + "\n"
+        scope: Dict[str, object] = {}
+        exec(compile(source, "<cargo_cosim.master generated loop>", "exec"), scope)  # noqa: S102 -- see module doc
+        loop = scope["make"](**self.ns)
+        loop.source = source  # type: ignore[attr-defined]
+        return loop
+
+
+def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentExchange],
+                 do_steps: Sequence[Callable]) -> Callable:
+    """The loop ``loop(t0, h, n, h_last, row_steps, store_row, on_row)`` for this plan.
+
+    Jacobi, per step: every doStep(t_k, h) (system order); every get; every consumer's copies and set (the inputs
+    for t_k+1). Gauss-Seidel, per step, component by component in ``order``: copies and set from the latest
+    producer values, doStep, get. ``record`` (the last step before an output row) selects the gets that also read
+    the recorded variables; ``store_row(row)`` copies them into the result.
+    """
+    em = _Emitter()
+    if jacobi:
+        for ci in range(len(plans)):
+            em.call(0, do_steps[ci], ci, "fmi2DoStep", "t", "t, hk, 1")
+        for ci, plan in enumerate(plans):
+            em.get(0, plan, ci)
+        for ci, plan in enumerate(plans):
+            put = _fold(plan.sets())
+            if put is not None:
+                em.copies(0, plan)
+                em.call(0, put, ci, "fmi2Set", "t + hk")
+    else:
+        for ci in order:
+            plan = plans[ci]
+            put = _fold(plan.sets())
+            if put is not None:
+                em.copies(0, plan)
+                em.call(0, put, ci, "fmi2Set", "t")
+            em.call(0, do_steps[ci], ci, "fmi2DoStep", "t", "t, hk, 1")
+            em.get(0, plan, ci)
+    if not em.lines:
+        em.emit(0, "pass")
+    return em.build(em.lines)
+
+
+def run_loop(loop: Callable, grid: TimeGrid, row_steps: Sequence[int], store_row: Callable[[int], None],
+             on_row: Optional[Callable[[int], None]] = None) -> None:
+    """Run a compiled loop over the whole grid (t_k = t_start + k h, the last step ending on t_stop)."""
+    n = grid.n_steps
+    loop(grid.start_time_s, grid.step_size_s, n, grid.stop_time_s - grid.time(n - 1), row_steps, store_row, on_row)
