@@ -50,3 +50,28 @@ def built_fmus(tmp_path_factory) -> Dict[str, Path]:
     missing = [str(p) for p in paths.values() if not p.is_file()]
     assert not missing, f"built_fmus: missing {missing}"
     return paths
+
+
+@pytest.fixture(scope="session")
+def built_c_vehicle(built_fmus) -> Path:
+    """``VehicleSuspensionC.fmu`` (the C implementation), built once beside the Python FMUs, under the same lock."""
+    from cargo_cosim.fmi.c_fmu import build_c_fmu, content_guid
+
+    folder = next(iter(built_fmus.values())).parent
+    with _file_lock(folder.parent / f"{folder.name}.c.lock"):
+        marker = folder / f"BUILT_C_{content_guid()[:16]}"
+        if not marker.is_file():
+            build_c_fmu(folder)
+            marker.write_text("complete\n")
+    return folder / "VehicleSuspensionC.fmu"
+
+
+@pytest.fixture(scope="session")
+def system_ssp(built_fmus, built_c_vehicle, tmp_path_factory) -> Path:
+    """The repository's ``ssp/`` packed with every FMU its variants use, as ``cargo-cosim build`` packs it."""
+    from cargo_cosim.ssp import pack_system
+
+    repo = Path(__file__).resolve().parents[1]
+    fmus = {path.name: path for path in list(built_fmus.values()) + [built_c_vehicle]}
+    out = tmp_path_factory.mktemp("system_ssp") / "system.ssp"
+    return pack_system(repo / "ssp", fmus, out)

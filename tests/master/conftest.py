@@ -30,10 +30,6 @@ def _fmu_cache(tmp_path_factory, monkeypatch):
 
 
 @pytest.fixture(scope="session")
-def cargo_ssp(built_fmus, tmp_path_factory) -> Path:
+def cargo_ssp(system_ssp) -> Path:
     """``ssp/`` (SystemStructure.ssd, variants, parameter sets) packed with freshly built FMUs into a .ssp."""
-    from cargo_cosim.ssp import pack_system
-
-    repo = Path(__file__).resolve().parents[2]
-    out = tmp_path_factory.mktemp("cargo_ssp") / "system.ssp"
-    return pack_system(repo / "ssp", {f"{name}.fmu": path for name, path in built_fmus.items()}, out)
+    return system_ssp

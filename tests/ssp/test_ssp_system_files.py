@@ -55,12 +55,6 @@ def test_connections_as_specified():
     assert literal == conns - {"cargo.F_platform -> vehicle.F_cargo"}
 
 
-@pytest.fixture(scope="module")
-def system_ssp(built_fmus, tmp_path_factory) -> Path:
-    fmus = {f"{name}.fmu": path for name, path in built_fmus.items()}
-    return pack_system(SSP_DIR, fmus, tmp_path_factory.mktemp("ssp") / "system.ssp")
-
-
 def test_loads_with_real_fmus(system_ssp):
     flat = load_system(system_ssp)
     assert flat.warnings == ()

@@ -8,6 +8,7 @@ independent; each result is written to the store the moment it arrives (``as_com
 from __future__ import annotations
 
 import contextlib
+import logging
 import sys
 from pathlib import Path
 from typing import Callable, Dict, Iterator, List, Optional, Sequence
@@ -38,7 +39,7 @@ def dask_client(scheduler: Optional[str], workers: int) -> Iterator[object]:
     if workers < 1:
         raise OptionError(f"--workers {workers}: need at least 1")
     cluster = LocalCluster(
-        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs="error"
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
     )
     client = Client(cluster)
     try:
