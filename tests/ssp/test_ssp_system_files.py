@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from cargo_cosim.ssp import load_system, pack_system, read_ssd, read_ssv, unpack_ssp
+from cargo_cosim.ssp import load_system, read_ssd, read_ssv, unpack_ssp
 from cargo_cosim.ssp.cargo_system import PARAMETER_SETS, generated_files
 
 REPO = Path(__file__).resolve().parents[2]
