@@ -44,6 +44,7 @@ def test_case_overrides_and_ids():
     assert case.case_id == "v72_E_s3"
     assert case.road_class_index == 5
     assert case.overrides() == ("road.speed=20.0", "road.road_class=5", "road.seed=3")
+    assert case.overrides("r")[0] == "r.speed=20.0"
     cases = make_cases([40, 60], ["A", "E"], seeds=2)
     assert len(cases) == 8 and len({c.case_id for c in cases}) == 8
 

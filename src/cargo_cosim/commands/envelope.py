@@ -9,7 +9,7 @@ from ..errors import OptionError
 from ..sweep.aggregate import ENVELOPE_FIELDS, envelope_rows, safe_speed_per_class
 from ..sweep.cases import make_cases, parse_road_classes, parse_speeds_kmh
 from ..sweep.store import write_csv
-from ..sweep.worker import SweepSettings
+from ..sweep.worker import ROAD_PROFILE_FILTERED_NOISE, ROAD_PROFILE_HARMONIC, SweepSettings
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,6 +24,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--variant", default=None, help="variant .ssd of the system (as run_ssp)")
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="COMP.VAR=VALUE",
                         help="override a start value in every case (as run_ssp); repeatable")
+    parser.add_argument("--road-generator", choices=("filtered-noise", "harmonic"), default="filtered-noise",
+                        help="ISO 8608 generator of the RoadProfile FMU: the paper's filtered white noise (default) "
+                             "or harmonic superposition")
+    parser.add_argument("--road-component", default="road", help="name of the RoadProfile component (default road)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: a local cluster)")
     parser.add_argument("--workers", type=int, default=2, help="worker processes of the local cluster (default 2)")
@@ -48,6 +52,8 @@ def run(args: argparse.Namespace) -> int:
         parameter_set=args.parameter_set,
         variant=args.variant,
         overrides=tuple(args.overrides),
+        road_component=args.road_component,
+        road_profile=ROAD_PROFILE_HARMONIC if args.road_generator == "harmonic" else ROAD_PROFILE_FILTERED_NOISE,
     )
     rows = run_sweep(settings, cases, args.out, scheduler=args.scheduler, workers=args.workers,
                      progress=not args.quiet)

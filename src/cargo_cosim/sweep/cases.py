@@ -39,12 +39,12 @@ class Case:
         """1..8 for A..H, the RoadProfile FMU's ``road_class`` parameter."""
         return ROAD_CLASSES.index(self.road_class) + 1
 
-    def overrides(self) -> Tuple[str, ...]:
-        """``--set`` strings that put this case into the system (road component ``road``)."""
+    def overrides(self, road_component: str = "road") -> Tuple[str, ...]:
+        """``--set`` strings that put this case into the system's RoadProfile component."""
         return (
-            f"road.speed={self.speed_m_per_s!r}",
-            f"road.road_class={self.road_class_index}",
-            f"road.seed={self.seed}",
+            f"{road_component}.speed={self.speed_m_per_s!r}",
+            f"{road_component}.road_class={self.road_class_index}",
+            f"{road_component}.seed={self.seed}",
         )
 
 

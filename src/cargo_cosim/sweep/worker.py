@@ -14,6 +14,10 @@ from typing import Dict, Optional, Tuple
 from .cases import Case
 from .metrics import METRIC_FIELDS, case_metrics
 
+# RoadProfile's ``profile`` parameter: 1 ISO 8608 harmonic superposition, 2 the paper's filtered white noise.
+ROAD_PROFILE_HARMONIC = 1
+ROAD_PROFILE_FILTERED_NOISE = 2
+
 
 @dataclass(frozen=True)
 class SweepSettings:
@@ -25,6 +29,8 @@ class SweepSettings:
     parameter_set: Optional[str] = None
     variant: Optional[str] = None
     overrides: Tuple[str, ...] = ()
+    road_component: str = "road"
+    road_profile: int = ROAD_PROFILE_FILTERED_NOISE
 
     def as_dict(self) -> Dict[str, object]:
         return {
@@ -34,7 +40,15 @@ class SweepSettings:
             "parameter_set": self.parameter_set,
             "variant": self.variant,
             "overrides": list(self.overrides),
+            "road_component": self.road_component,
+            "road_profile": self.road_profile,
         }
+
+    def case_overrides(self, case: Case) -> Tuple[str, ...]:
+        """The sweep's own ``--set`` strings, then the road profile and the case (these win)."""
+        return tuple(self.overrides) + (f"{self.road_component}.profile={self.road_profile}",) + case.overrides(
+            self.road_component
+        )
 
 
 CASE_FIELDS = ("case_id", "speed_kmh", "road_class", "seed", "status") + METRIC_FIELDS + ("wall_time_s", "error")
@@ -60,7 +74,7 @@ def run_case(settings: SweepSettings, case: Case) -> Dict[str, object]:
             settings.system_path,
             variant=settings.variant,
             parameter_set=settings.parameter_set,
-            overrides=tuple(settings.overrides) + case.overrides(),
+            overrides=settings.case_overrides(case),
         )
         result = simulate(
             system,
