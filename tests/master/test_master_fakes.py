@@ -285,3 +285,16 @@ def test_quadratic_extrapolation_is_exact_for_a_parabola(algorithm):
 def test_extrapolation_per_input_must_name_a_coupled_real_input():
     with pytest.raises(OptionError, match="extrapolation"):
         run([clock("a"), follower("b")], [("a.y", "b.u")], extrapolation_per_input=(("b.y", Extrapolation.LINEAR),))
+
+
+@pytest.mark.parametrize("algorithm", [JAC, GS])
+def test_feedthrough_output_is_read_with_the_end_of_step_input(algorithm):
+    # b.y = u at read time (direct feedthrough). With extrapolation the step runs with the midpoint value, but
+    # before b.y is read u is set to its t_k+1 estimate, exact for the linear source y = t: b.y(t_k+1) = t_k+1.
+    a = clock("a")
+    b = FakeComponent("b", inputs=["u"], outputs=["y", "held"], feedthrough=lambda v, t: v.__setitem__("y", v["u"]),
+                      step=lambda v, t, h: v.__setitem__("held", v["u"]))
+    r = run([a, b], [("a.y", "b.u")], algorithm=algorithm, extrapolation=Extrapolation.LINEAR)
+    start = 2 if algorithm is JAC else 1
+    np.testing.assert_allclose(r.column("b.y")[start:], r.time_s[start:], atol=1e-14)
+    np.testing.assert_allclose(r.column("b.held")[start:], r.time_s[start - 1:-1] + 0.05, atol=1e-14)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import ctypes
 import enum
 from dataclasses import dataclass
-from typing import Callable, Mapping, Optional, Protocol, Sequence, runtime_checkable
+from typing import Callable, Mapping, Optional, Protocol, Sequence, Tuple, runtime_checkable
 
 from ..ssp.flat import ScalarValue, VariableType
 
@@ -71,6 +71,7 @@ class VariableInfo:
     causality: Causality
     variability: Variability
     unit: Optional[str] = None
+    depends_on: Optional[Tuple[str, ...]] = None  # outputs: the variables it depends on (ModelStructure); None = all
 
     @property
     def is_static(self) -> bool:

@@ -61,13 +61,15 @@ class ExtrapolatedCopy:
     :class:`cargo_cosim.master.settings.Extrapolation` for the formulas.
     """
 
-    __slots__ = ("dst", "di", "src", "si", "factor", "offset", "forward", "quadratic", "history")
+    __slots__ = ("dst", "di", "src", "si", "factor", "offset", "forward", "quadratic", "history", "forward_u",
+                 "target")
 
-    def __init__(self, dst, di, src, si, factor, offset, forward: bool, quadratic: bool) -> None:
-        self.dst, self.di, self.src, self.si = dst, di, src, si
+    def __init__(self, dst, di, src, si, factor, offset, forward: bool, quadratic: bool, target: str = "") -> None:
+        self.dst, self.di, self.src, self.si, self.target = dst, di, src, si, target
         self.factor, self.offset = factor, offset
         self.forward, self.quadratic = forward, quadratic
         self.history: List[float] = []  # previous source samples on the grid, newest last
+        self.forward_u = 0.0
 
     def prime(self, first_run_sees_u0: bool) -> None:
         """Set the input to the source value at t_start and start the history there.
@@ -97,8 +99,23 @@ class ExtrapolatedCopy:
             else:
                 est = u + 0.5 * (u - h[-1])
         h.append(u)
-        if len(h) > 2:
+        if len(h) > 3:
             del h[0]
+        self.forward_u = u
+        self.dst[self.di] = est * self.factor + self.offset
+
+    def run_end(self) -> None:
+        """Set the input to its estimate at the step's end t_k+1 (after doStep, before the outputs are read).
+
+        Forward: u_k+1 itself. Delayed: linear ``2 u_k - u_k-1``, quadratic ``3 u_k - 3 u_k-1 + u_k-2``.
+        """
+        h = self.history
+        if self.forward or len(h) < 2:
+            est = h[-1]
+        elif self.quadratic and len(h) >= 3:
+            est = 3.0 * h[-1] - 3.0 * h[-2] + h[-3]
+        else:
+            est = 2.0 * h[-1] - h[-2]
         self.dst[self.di] = est * self.factor + self.offset
 
 
@@ -203,7 +220,7 @@ def build_exchange(
                 plans[rc.target.component].extrapolated.append(
                     ExtrapolatedCopy(ws.buffer, di, src_buf, si, float(conn.factor), float(conn.offset),
                                      forward=bool((forward or {}).get(target, False)),
-                                     quadratic=mode is Extrapolation.QUADRATIC)
+                                     quadratic=mode is Extrapolation.QUADRATIC, target=rc.target.info.name)
                 )
             else:
                 plans[rc.target.component].real_copies.append(

@@ -34,6 +34,10 @@ _RAW_NAMES = {
 def read_variables(model_description) -> Dict[str, VariableInfo]:
     """Map FMU variable name -> :class:`VariableInfo` from an ``fmpy`` model description."""
     out: Dict[str, VariableInfo] = {}
+    depends: Dict[str, Optional[tuple]] = {}
+    for unknown in getattr(model_description, "outputs", None) or ():
+        deps = unknown.dependencies
+        depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
     for mv in model_description.modelVariables:
         var_type = _TYPE_BY_NAME.get(mv.type)
         if var_type is None:  # FMI 3 types cannot appear in an FMI 2.0 description
@@ -48,6 +52,7 @@ def read_variables(model_description) -> Dict[str, VariableInfo]:
             causality=Causality(mv.causality or "local"),
             variability=Variability(mv.variability or "continuous"),
             unit=unit,
+            depends_on=depends.get(mv.name),
         )
     return out
 

@@ -63,6 +63,22 @@ def _special(plan: ComponentExchange) -> Optional[Callable[[], None]]:
     return run
 
 
+def _end_correction(plan: ComponentExchange) -> Optional[Callable[[], None]]:
+    """For a consumer with extrapolated inputs whose outputs are read: set those inputs to their t_k+1 estimate."""
+    ops = plan.extrapolated
+    extrapolated_inputs = {op.target for op in ops}
+    read_now = [info for rs in plan.reads.values() for info in rs.infos]
+    if not ops or not any(info.depends_on is None or extrapolated_inputs & set(info.depends_on)
+                          for info in read_now):
+        return None  # no output that is read depends on an extrapolated input (ModelStructure): nothing to fix
+
+    def run() -> None:
+        for op in ops:
+            op.run_end()
+
+    return run
+
+
 class _Emitter:
     """Collects closure variables and source lines of the generated loop."""
 
@@ -96,6 +112,12 @@ class _Emitter:
     def call(self, indent: int, call: Callable, ci: int, what: str, when: str, args: str = "") -> None:
         self.emit(indent, f"st = {self.name(call, 'call')}({args})")
         self.emit(indent, f"if st > 1: raise CallFailed({ci}, {what!r}, st, {when})")
+
+    def end_correction(self, indent: int, plan: ComponentExchange, ci: int, when: str) -> None:
+        fix, put = _end_correction(plan), _fold(plan.sets())
+        if fix is not None and put is not None:
+            self.emit(indent, f"{self.name(fix, 'special')}()")
+            self.call(indent, put, ci, "fmi2Set", when)
 
     def get(self, indent: int, plan: ComponentExchange, ci: int) -> None:
         plain, rec = _fold(plan.gets(False)), _fold(plan.gets(True))
@@ -149,6 +171,8 @@ def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentEx
         for ci in range(len(plans)):
             em.call(0, do_steps[ci], ci, "fmi2DoStep", "t", "t, hk, 1")
         for ci, plan in enumerate(plans):
+            em.end_correction(0, plan, ci, "t + hk")
+        for ci, plan in enumerate(plans):
             em.get(0, plan, ci)
         for ci, plan in enumerate(plans):
             put = _fold(plan.sets())
@@ -163,6 +187,7 @@ def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentEx
                 em.copies(0, plan)
                 em.call(0, put, ci, "fmi2Set", "t")
             em.call(0, do_steps[ci], ci, "fmi2DoStep", "t", "t, hk, 1")
+            em.end_correction(0, plan, ci, "t + hk")
             em.get(0, plan, ci)
     if not em.lines:
         em.emit(0, "pass")
