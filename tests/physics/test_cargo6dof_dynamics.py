@@ -42,8 +42,8 @@ def test_natural_frequencies_equal_the_eigenvalues_of_the_core_stiffness() -> No
     m = an.mass_matrix_about_origin(cargo, x_eq)
     freqs, modes = an.natural_frequencies_hz(k, m)
     # 3 rope-held horizontal modes (x + pitch coupled 3.37 Hz, y + roll 6.06 Hz, yaw 6.47 Hz) and 3 contact modes
-    # (bounce 184 Hz, roll 270 Hz, pitch 314 Hz)
-    assert freqs == pytest.approx([3.3666, 6.0634, 6.4676, 183.884, 270.164, 313.681], rel=1e-4)
+    # (bounce 113 Hz, roll 166 Hz, pitch 192 Hz)
+    assert freqs == pytest.approx([3.3642, 6.0490, 6.4673, 112.715, 165.846, 192.228], rel=1e-4)
     p_eq, r_eq = an.origin_pose(cargo, x_eq)
     for j in range(6):
         mode = modes[:, j]
@@ -101,7 +101,7 @@ def _ramp(t: float, target: float, t_fast: float, t_end: float) -> float:
 def test_braking_ramp_starts_sliding_at_the_friction_and_lashing_balance() -> None:
     """EN 12195-1 balance with the model's own rope forces and mu: sliding starts when
     m a = mu (m g + sum T_i u_iz) - sum T_i u_ix (the ropes' vertical components press the cargo on the deck; their
-    horizontal resultant is zero at the symmetric equilibrium). mu = 0.3: a* = 11.94 m/s^2 (1.22 g; the paper's
+    horizontal resultant is zero at the symmetric equilibrium). mu = 0.3: a* = 11.92 m/s^2 (1.21 g; the paper's
     c_x = 0.8 g is held by friction alone thanks to the 90 kN rope pull).
 
     Tolerance 1.5 %: the regularised friction reaches 99.5 % of mu N at the flag's 10 v_eps (-0.5 %), and the creep
@@ -111,7 +111,7 @@ def test_braking_ramp_starts_sliding_at_the_friction_and_lashing_balance() -> No
     """
     cargo = Cargo6Dof(Cargo6DofParams())
     a_star = an.sliding_onset_acceleration_m_per_s2(cargo, np.array([-1.0, 0.0, 0.0]))
-    assert a_star == pytest.approx(11.938, rel=1e-3)
+    assert a_star == pytest.approx(11.915, rel=1e-3)
     x, dt, onset = cargo.initial_state(), 1e-3, None
     for k in range(900):
         x = cargo.step(x, make_inputs(a_longitudinal_m_per_s2=-_ramp(k * dt, a_star, 0.3, 0.9)), dt)
@@ -132,16 +132,24 @@ def test_braking_ramp_starts_sliding_at_the_friction_and_lashing_balance() -> No
 
 def test_lateral_ramp_tips_at_the_moment_balance_when_friction_is_high() -> None:
     """mu = 3 (no sliding: a_slide = 119 m/s^2): a left-turn ramp tips the cargo over its bottom edge y = -d/2 when
-    m a (z_c - z_E) equals the restoring moment of weight and rope forces about that edge: a_tip = 63.54 m/s^2
-    (= (g + sum T u_z / m) d / h: the ropes' 90 kN pull acts like extra weight).
+    m a (z_c - z_E) equals the restoring moment of weight and rope forces about that edge.
 
-    Onset = the +y corners unloaded (N = 0). Tolerance 1 %: before lift-off the contact compliance rolls the cargo
-    by 6e-5 rad, which changes the rope moment by ~0.3 %; measured +0.3 %. The tipping flag (corner lift > 10 um)
+    * Rigid-deck balance with the equilibrium rope forces (EN 12195-1 style): a_tip = 63.41 m/s^2
+      (~ (g + sum T u_z / m) d / h: the ropes' 90 kN pull acts like extra weight).
+    * The same balance at the pose where the penalty deck really reaches far-edge lift-off (rolled by
+      theta = N / (2 k_j d) = 1.67e-4 rad about the near edge, which stretches the far ropes: +2.2 % rope moment):
+      64.34 m/s^2.
+    Onset = both +y corners unloaded (N = 0). Tolerances: 0.5 % against the compliant balance (the rest is the
+    friction creep of the lateral position and the ramp's lag; measured +0.2 %) and 2.5 % above the rigid one
+    (measured +1.7 %, the contact-compliance effect; +0.75 % at k = 4e9 N/m). The tipping flag (corner lift > 10 um)
     follows within a further 1 % of a.
     """
     cargo = Cargo6Dof(Cargo6DofParams(friction_coefficient=3.0))
-    a_tip = an.tipping_onset_acceleration_m_per_s2(cargo, +1.0)
-    assert a_tip == pytest.approx(63.537, rel=1e-3)
+    a_rigid = an.tipping_onset_acceleration_m_per_s2(cargo, +1.0)
+    a_tip = an.tipping_onset_acceleration_m_per_s2(cargo, +1.0, compliant=True)
+    assert a_rigid == pytest.approx(63.413, rel=1e-3)
+    assert a_tip == pytest.approx(64.343, rel=1e-3)
+    assert an.tipping_onset_acceleration_m_per_s2(cargo, -1.0, compliant=True) == pytest.approx(a_tip, rel=1e-12)
     assert an.sliding_onset_acceleration_m_per_s2(cargo, np.array([0.0, 1.0, 0.0])) > 1.8 * a_tip
     far_side = cargo.model.contact_points_m[:, 1] > 0.0
     x, dt, unloaded, flagged = cargo.initial_state(), 1e-3, None, None
@@ -156,13 +164,14 @@ def test_lateral_ramp_tips_at_the_moment_balance_when_friction_is_high() -> None
             break
         assert not out.sliding
     assert unloaded is not None and flagged is not None
-    assert unloaded == pytest.approx(a_tip, rel=0.01)
-    assert unloaded <= flagged < 1.01 * unloaded + 0.01 * a_tip
+    assert unloaded == pytest.approx(a_tip, rel=0.005)
+    assert 0.0 < unloaded / a_rigid - 1.0 < 0.025
+    assert unloaded <= flagged < 1.01 * unloaded
     assert out.roll_rad > 0.0 and out.max_corner_lift_m > cargo.params.lift_threshold_m
 
 
 def test_default_friction_slides_before_it_tips() -> None:
-    """mu = 0.3: a_slide = 11.9 m/s^2 << a_tip = 63.5 m/s^2, so a lateral ramp makes it slide, never tip."""
+    """mu = 0.3: a_slide = 11.9 m/s^2 << a_tip = 63.4 m/s^2 (rigid balance), so a lateral ramp makes it slide, never tip."""
     cargo = Cargo6Dof(Cargo6DofParams())
     a_slide = an.sliding_onset_acceleration_m_per_s2(cargo, np.array([0.0, 1.0, 0.0]))
     assert a_slide < 0.2 * an.tipping_onset_acceleration_m_per_s2(cargo, +1.0)
@@ -186,8 +195,8 @@ def test_paper_sine_vertical_motion_agrees_with_the_3dof_ropes_model() -> None:
 
     * 3-DOF CargoVertical ROPES (no deck; cargo hangs on its ropes) reproduces the analytic |z3| = 0.6184 mm to
       1e-7 of the amplitude (check of the driver).
-    * The 6-DOF cargo rests on the deck: it follows the platform to 2e-9 m, the analytic relative motion of a cargo
-      on the deck spring (k = 4e9 N/m + K_zz, c = contact damping): m w^2 z_p / (k - m w^2 + i w c), within 5 %.
+    * The 6-DOF cargo rests on the deck: it follows the platform to 5.3e-9 m, the analytic relative motion of a cargo
+      on the deck spring (k = 1.5e9 N/m + K_zz, c = contact damping): m w^2 z_p / (k - m w^2 + i w c), within 5 %.
     * So 6-DOF and 3-DOF ROPES agree to 0.28 % of the amplitude, and the difference is exactly the 3-DOF's bounce on
       its rope stiffness m w^2 / K_zz = 0.28 % (matched within 5 %), which the deck contact suppresses. The paper's
       0.0545 mm (and its 8.34 % ADAMS-MATLAB gap) is not reproduced: at 0.33 Hz, far below every securing
@@ -223,12 +232,12 @@ def test_paper_sine_vertical_motion_agrees_with_the_3dof_ropes_model() -> None:
         z3.append(x3[0])
         zp.append(z_p(t1))
         t_out.append(t1)
-        if t1 > 0.1:  # after the 184 Hz contact transient of the start (zeta = 0.1: 5e-6 left)
+        if t1 > 0.1:  # after the 113 Hz contact transient of the start (zeta = 0.1: 1e-3 left)
             rel6_err.append(out.z_cargo_m - z_p(t1) - (rel_deck * np.exp(1j * w * t1)).imag)
     z6_a, z3_a, zp_a = np.array(z6), np.array(z3), np.array(zp)
     amplitude = abs(h[2]) * b0
     assert np.max(np.abs(z3_a - np.array([z3_analytic(t) for t in t_out]))) < 1e-7 * amplitude
-    assert np.max(np.abs(z6_a - zp_a)) < 3e-9
+    assert np.max(np.abs(z6_a - zp_a)) < 1e-8  # m w^2 |z_p| / k_deck = 5.3e-9 m
     assert np.max(np.abs(rel6_err)) < 0.05 * abs(rel_deck)
     bounce_3dof = abs(h[2] - h[1]) * b0
     assert bounce_3dof == pytest.approx(m * w * w / k_zz * abs(h[1]) * b0, rel=0.02)

@@ -121,9 +121,9 @@ def test_static_equilibrium_equals_the_analytic_force_balance(cargo: Cargo6Dof) 
     assert out.rope_tensions_N == pytest.approx(tensions, rel=1e-9)
     assert out.displacement_m == pytest.approx([0.0, 0.0, -delta], abs=1e-12)
     assert (out.roll_rad, out.pitch_rad, out.yaw_rad) == pytest.approx((0.0, 0.0, 0.0), abs=1e-12)
-    # Numbers: 119.38 kN on the deck = 29.43 kN weight + 89.95 kN rope pull; 0.0298 mm < 0.1 mm penetration (0.02985)
-    assert normal_total == pytest.approx(119.38e3, rel=1e-4)
-    assert delta == pytest.approx(2.985e-5, rel=1e-3) and delta < 1e-4
+    # Numbers: 119.15 kN on the deck = 29.43 kN weight + 89.72 kN rope pull; 0.079 mm < 0.1 mm penetration
+    assert normal_total == pytest.approx(119.15e3, rel=1e-4)
+    assert delta == pytest.approx(7.943e-5, rel=1e-3) and delta < 1e-4
     # the platform carries exactly the weight (ropes pull it up, contact pushes it down)
     assert out.force_on_platform_N == pytest.approx([0.0, 0.0, -weight], abs=1e-6)
     assert out.force_on_platform_dynamic_N == pytest.approx(0.0, abs=1e-6)
@@ -132,8 +132,8 @@ def test_static_equilibrium_equals_the_analytic_force_balance(cargo: Cargo6Dof) 
     x1 = cargo.step(x, make_inputs(), 0.1)
     assert np.max(np.abs(x1[:3] - x[:3])) < 1e-12
     # and the dynamics settle there from the nominal pose (bottom face at deck height, contact unloaded): the bounce
-    # mode (184 Hz, zeta = 0.1) decays by exp(-0.1 * 2 pi 184 * 0.2 s) = 1e-10 in 0.2 s
-    settled = cargo.outputs(cargo.step(cargo.nominal_state(), make_inputs(), 0.2), make_inputs())
+    # mode (113 Hz, zeta = 0.1) decays by exp(-0.1 * 2 pi 113 * 0.3 s) = 6e-10 in 0.3 s
+    settled = cargo.outputs(cargo.step(cargo.nominal_state(), make_inputs(), 0.3), make_inputs())
     assert settled.normal_force_total_N == pytest.approx(normal_total, rel=1e-6)
     assert settled.displacement_m[2] == pytest.approx(-delta, abs=1e-12)
 

@@ -190,28 +190,66 @@ def sliding_onset_acceleration_m_per_s2(cargo: Cargo6Dof, direction: np.ndarray,
     return (mu * normal - float(rope_force[:2] @ d[:2])) / m
 
 
-def tipping_onset_acceleration_m_per_s2(cargo: Cargo6Dof, lateral_sign: float = 1.0, x: np.ndarray | None = None) -> float:
-    """Lateral vehicle acceleration magnitude at which the cargo starts to tip (moment balance about a bottom edge).
+def tipping_onset_acceleration_m_per_s2(
+    cargo: Cargo6Dof, lateral_sign: float = 1.0, compliant: bool = False, x: np.ndarray | None = None
+) -> float:
+    """Lateral vehicle acceleration magnitude at which the far bottom edge lifts off (moment balance about an edge).
 
-    A left turn (``a_lateral = +a``) loads the cargo with ``-m a e_y`` at its centre of mass and tips it over the
-    bottom edge at ``y = -d/2``. About that edge (axis X) the weight and the rope forces at the equilibrium give the
-    restoring moment ``M_0 = sum (P - E) x F`` (x component); the inertial force gives ``m a (z_c - z_E)``; tipping
-    (the far-side corners unloaded) starts at ``a = -M_0 / (m (z_c - z_E))``.
+    A left turn (``a_lateral = +a``, ``lateral_sign = +1``) loads the cargo with ``-m a e_y`` at its centre of mass
+    and tips it over the near bottom edge E at ``y = -d/2`` (``lateral_sign = -1``: mirrored). About that edge
+    (axis X) the weight, the rope forces and the deck forces give the moment ``M_0 = sum (P - E) x F`` (x component)
+    and the inertial force ``sign m a (z_c - z_E)``; lift-off of the far edge starts at
+    ``a = -sign M_0 / (m (z_c - z_E))``.
+
+    ``compliant=False``: rigid deck, at the static equilibrium pose ``x`` (default the model's): the classic
+    EN 12195-1 tipping balance with the rope forces of the equilibrium (deck moment about E zero).
+    ``compliant=True``: at the pose where the penalty contact actually reaches far-edge lift-off: rolled about the
+    near edge by ``theta = delta_E / d`` with the near edge pressed in by ``delta_E`` (so the far edge is at deck
+    height), ``delta_E`` from the vertical force balance ``sum N_j = m g - sum f_iz`` (fixed-point iteration).
+    With the 2 x 2 corner grid all load is then on the near edge; finer grids have interior points that carry load
+    (elastic-foundation profile) and lift the far edge earlier than the rigid balance.
     """
-    x = cargo.initial_state() if x is None else x
+    model, p = cargo.model, cargo.params
     sign = 1.0 if lateral_sign >= 0.0 else -1.0
-    model = cargo.model
+    m, w = p.m_cargo_kg, p.geometry.cargo_width_m
+    weight = body_load_N(model, np.zeros(N_INPUT), 0.0)
+    if compliant:
+        if model.contact_law is None:
+            raise ValueError("compliant tipping onset needs the deck contact (contact_enabled=True)")
+        s_near = np.array([0.0, -sign * 0.5 * w, model.com_in_cargo_frame_m[2]])
+        delta = float(np.max(-cargo.initial_state()[2] - (model.corners_m[:, 2])))
+        for _ in range(50):
+            theta = math.asin(min(1.0, delta / w))
+            q = quaternion_from_rotation_vector(np.array([sign * theta, 0.0, 0.0]))
+            r = rotation_from_quaternion(q)
+            x = np.zeros(N_STATE)
+            x[QUAT] = q
+            x[POS] = np.array([0.0, -sign * 0.5 * w, -delta]) - r @ s_near
+            ev = evaluate(model, x[POS], x[QUAT], np.zeros(3), np.zeros(3), np.zeros(3))
+            vertical_load = m * p.g_m_per_s2 - float(ev.rope_forces_N[:, 2].sum())
+            heights = x[POS][2] + (model.contact_points_m @ r.T)[:, 2]
+            lever = np.maximum(-heights, 0.0) / max(delta, 1e-300)  # penetration per unit delta
+            new_delta = vertical_load / (model.contact_law.k_point_N_per_m * float(lever.sum()))
+            if abs(new_delta - delta) < 1e-15:
+                break
+            delta = new_delta
+    else:
+        x = cargo.initial_state() if x is None else x
+        ev = evaluate(model, x[POS], x[QUAT], np.zeros(3), np.zeros(3), np.zeros(3), contact=False)
     r = rotation_from_quaternion(x[QUAT])
     corners = x[POS] + model.corners_m @ r.T
-    edge_point = corners[np.argmin(sign * corners[:, 1])].copy()
-    edge_point[0] = 0.0
-    ev = evaluate(model, x[POS], x[QUAT], np.zeros(3), np.zeros(3), np.zeros(3))
+    edge = corners[np.argmin(sign * corners[:, 1])].copy()
+    edge[0] = 0.0
     anchors = x[POS] + model.rope_points_m @ r.T
-    moment = float(np.sum(np.cross(anchors - edge_point, ev.rope_forces_N)[:, 0]))
-    weight = body_load_N(model, np.zeros(N_INPUT), 0.0)
-    moment += float(np.cross(x[POS] - edge_point, weight)[0])
-    arm_z = float(x[POS][2] - edge_point[2])
-    return -sign * moment / (cargo.params.m_cargo_kg * arm_z)
+    moment = float(np.sum(np.cross(anchors - edge, ev.rope_forces_N)[:, 0]))
+    moment += float(np.cross(x[POS] - edge, weight)[0])
+    if compliant:
+        contact_points = x[POS] + model.contact_points_m @ r.T
+        normal = model.contact_law.k_point_N_per_m * np.maximum(-contact_points[:, 2], 0.0)
+        forces = np.zeros_like(contact_points)
+        forces[:, 2] = normal
+        moment += float(np.sum(np.cross(contact_points - edge, forces)[:, 0]))
+    return -sign * moment / (m * float(x[POS][2] - edge[2]))
 
 
 __all__ = [

@@ -13,7 +13,7 @@ not depend on how the caller splits time)::
 With conservative forces only (D = 0) this is the symplectic, second-order velocity Verlet (bounded energy error
 ~ (omega h)^2 / 8, no drift); the implicit kicks are L-stable for the stiff damping of the regularised friction
 (mu N / v_eps = 3.6e8 N s/m) and of the contact, so those do not limit h. The explicit limit is the stiffest
-conservative mode, the pitch mode on the deck contact: omega h = 0.20 at 0.1 ms (stable below 2).
+conservative mode, the pitch mode on the deck contact: omega h = 0.12 at 0.1 ms (stable below 2).
 
 The flat state (``cargo6dof_params.STATE_NAMES``) is the whole state, so FMI get/set state is a copy of it.
 """
@@ -105,7 +105,7 @@ class Cargo6Dof:
     def static_equilibrium(self) -> np.ndarray:
         """State at rest where ropes, contact and gravity balance (residual < 1e-6 N), zero inputs.
 
-        With contact the bottom face sinks by ~ (m g + sum T_0 u_iz) / k into the deck (0.030 mm by default); without
+        With contact the bottom face sinks by ~ (m g + sum T_0 u_iz) / k into the deck (0.079 mm by default); without
         contact and without gravity the nominal pose is returned if the ropes alone have no equilibrium nearby.
         """
         return self._equilibrium.copy()

@@ -86,9 +86,12 @@ class Cargo6DofParams:
     axes, or None for the homogeneous box. g_m_per_s2: gravity (9.81).
     contact_enabled: the bottom face touches the deck (False: the cargo hangs on its ropes only).
     contact_stiffness_N_per_m: total normal penalty stiffness of the bottom face, shared equally by the contact
-    points. Default 4e9 N/m: under weight + pretension (119.5 kN with the defaults) the face sinks 0.030 mm
-    (< 0.1 mm); the bounce / roll / pitch modes on it are at 184 / 270 / 314 Hz, i.e. omega h = 0.12 / 0.17 / 0.20 at
-    the 0.1 ms internal step (stable below 2, Verlet phase error (omega h)^2 / 24 < 0.2 %).
+    points. Default 1.5e9 N/m: under weight + pretension (119.15 kN with the defaults) the face sinks 0.079 mm
+    (< 0.1 mm); the bounce / roll / pitch modes on it are at 113 / 166 / 192 Hz, i.e. omega h = 0.07 / 0.10 / 0.12 at
+    the 0.1 ms internal step (stable below 2, Verlet phase error (omega h)^2 / 24 < 0.06 %). Not stiffer, because
+    the explicit two-way coupling with the quarter vehicle (platform 4 t) is unstable when the cargo-platform
+    contact frequency ``sqrt(k (1/m_cargo + 1/m_platform))`` times the communication step exceeds ~1.2: measured
+    unstable at 4e9 N/m (1527 rad/s) and stable at 1.5e9 / 2e9 N/m (935 / 1080 rad/s) with a 1 ms step.
     contact_damping_ratio: damping of the bounce mode, ``c = 2 zeta sqrt(k m)`` shared by the points (0.1).
     contact_points_x, contact_points_y: grid of contact points on the bottom face (2 x 2 = the four corners).
     friction_coefficient: Coulomb mu (0.3, the paper's mu f_mu).
@@ -107,7 +110,7 @@ class Cargo6DofParams:
     inertia_kg_m2: tuple[float, float, float] | None = None
     g_m_per_s2: float = G_STANDARD_M_PER_S2
     contact_enabled: bool = True
-    contact_stiffness_N_per_m: float = 4e9
+    contact_stiffness_N_per_m: float = 1.5e9
     contact_damping_ratio: float = 0.1
     contact_points_x: int = 2
     contact_points_y: int = 2
