@@ -31,7 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--extrapolation", choices=EXTRAPOLATIONS, default="none",
                         help="set continuous Real coupling inputs to their estimated step-midpoint value")
     parser.add_argument("--parameter-set", metavar="NAME|FILE.ssv", help="parameter set: resources/NAME.ssv or a file")
-    parser.add_argument("--set", dest="overrides", action="extend", nargs="+", default=[],
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="COMPONENT.VARIABLE=VALUE", help="override a start value or parameter (repeatable)")
     parser.add_argument("--variant", metavar="NAME", help="variant .ssd beside SystemStructure.ssd (file stem)")
     parser.add_argument("--output", metavar="results.csv", help="write the recorded rows as CSV")
