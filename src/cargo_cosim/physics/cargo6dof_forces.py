@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cargo6dof_body import rotation_from_quaternion, skew
+from .cargo6dof_body import rotation_from_quaternion
 from .cargo6dof_contact import ContactLaw, bottom_corners_m, bottom_face_points_m, contact_forces
 from .cargo6dof_params import I_A_X, I_A_Y, I_PITCH, I_ROLL, Cargo6DofParams
 from .ropes import nominal_rest_lengths_m
@@ -49,6 +49,8 @@ class ForceModel:
     contact_points_m: np.ndarray  # (n, 3) s_j, contact points relative to the centre of mass
     corners_m: np.ndarray  # (4, 3) bottom corners relative to the centre of mass
     contact_law: ContactLaw | None  # None: contact disabled
+    all_points_m: np.ndarray  # (6 + n, 3) rope then contact points, for one rotation per evaluation
+    contact_rows_template: np.ndarray  # (3 n, 6) point-velocity rows with the constant unit-vector part filled
 
 
 def force_model(params: Cargo6DofParams) -> ForceModel:
@@ -80,6 +82,8 @@ def force_model(params: Cargo6DofParams) -> ForceModel:
         contact_points_m=points,
         corners_m=bottom_corners_m(g.cargo_length_m, g.cargo_width_m, g.cargo_height_m),
         contact_law=law,
+        all_points_m=np.vstack([g.anchors_cargo_m - com, points]),
+        contact_rows_template=np.tile(np.hstack([np.eye(3), np.zeros((3, 3))]), (points.shape[0], 1)),
     )
 
 
@@ -112,48 +116,24 @@ class Evaluation:
     contact_slip_m_per_s: np.ndarray  # (n,)
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (n, 3) arrays (or a (3,) with an (n, 3)); np.cross is ~10x slower on tiny arrays."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+def _skew3(v: np.ndarray) -> np.ndarray:
+    """[v]x (3, 3) of one vector."""
+    x, y, z = float(v[0]), float(v[1]), float(v[2])
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
-def _diagonal_point_damping(
-    rotation: np.ndarray, arms_m: np.ndarray, alpha: np.ndarray, beta: np.ndarray
-) -> np.ndarray:
-    """``sum_j J_j^T A_j J_j`` (6, 6) for ``A_j = diag(alpha_j, alpha_j, beta_j)`` (horizontal, vertical damping).
-
-    With ``J_j = [I, -[a_j]x R]`` (``cargo6dof_body``), assembled in (v_c, omega_world) and rotated by
-    ``T = diag(I, R)``: ``A = alpha I + (beta - alpha) e_z e_z^T`` gives
-    ``D_w = [[S I, -[S_a]x], [[S_a]x, S_aa]] + sum_j (beta_j - alpha_j) g_j g_j^T`` with ``S = sum alpha``,
-    ``S_a = sum alpha a``, ``S_aa = sum alpha (|a|^2 I - a a^T)``, ``g_j = (0, 0, 1, a_jy, -a_jx, 0)``.
-    """
-    s = alpha.sum()
-    s_a = alpha @ arms_m
-    wa = arms_m * alpha[:, None]
-    s_aa = np.eye(3) * float((wa * arms_m).sum()) - wa.T @ arms_m
-    d = np.zeros((6, 6))
-    d[0, 0] = d[1, 1] = d[2, 2] = s
-    sx = skew(s_a)
-    d[:3, 3:] = -sx @ rotation
-    d[3:, :3] = rotation.T @ sx
-    g = np.zeros((arms_m.shape[0], 6))
-    g[:, 2] = 1.0
-    g[:, 3] = arms_m[:, 1]
-    g[:, 4] = -arms_m[:, 0]
-    g[:, 3:] = g[:, 3:] @ rotation
-    d[3:, 3:] = rotation.T @ s_aa @ rotation
-    d += g.T @ (g * (beta - alpha)[:, None])
-    return d
+def _moment_sum(arms_m: np.ndarray, forces_N: np.ndarray) -> np.ndarray:
+    """``sum_i a_i x f_i`` (3,) from ``P = A^T F``: ``(P_12 - P_21, P_20 - P_02, P_01 - P_10)``."""
+    pm = arms_m.T @ forces_N
+    return np.array([pm[1, 2] - pm[2, 1], pm[2, 0] - pm[0, 2], pm[0, 1] - pm[1, 0]])
 
 
-def _axial_point_damping(rotation: np.ndarray, arms_m: np.ndarray, c_axial: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """``sum_j J_j^T (-c_j u_j u_j^T) J_j`` (6, 6): dampers along the unit vectors ``u_j`` (ropes)."""
-    g = np.empty((arms_m.shape[0], 6))
-    g[:, :3] = u
-    g[:, 3:] = _cross(arms_m, u) @ rotation  # u . (omega_w x a) = omega_w . (a x u)
-    return -(g.T @ (g * c_axial[:, None]))
+def _damping_matrix(rotation: np.ndarray, rows: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """``sum_k w_k g_k g_k^T`` (6, 6) for point-velocity rows ``g_k = (e_k, a_k x e_k)`` in (v_c, omega_world),
+    rotated to (v_c, omega_cargo): ``g -> (e, R^T (a x e))`` (``cargo6dof_body``: J = [I, -[a]x R])."""
+    g = rows.copy()
+    g[:, 3:] = rows[:, 3:] @ rotation
+    return g.T @ (g * weights[:, None])
 
 
 def evaluate(
@@ -169,71 +149,83 @@ def evaluate(
     """Generalized force Q and its velocity Jacobian D at one state (see module docstring).
 
     ``ropes=False`` / ``contact=False`` drop the rope / contact forces (stiffness decomposition in
-    ``cargo6dof_analysis``).
-    The tension law is ``ropes.rope_tensions_N``'s, written out here because that function's input validation
-    costs more than the whole evaluation (a test checks that both agree). The friction part of D keeps only the
-    isotropic term ``-mu N / s`` of ``d f_t / d v_t`` (exact in stick, where it matters; an over-estimate of the
-    implicit damping along a fast slip, where the force itself is evaluated exactly): see ``cargo6dof_contact``.
+    ``cargo6dof_analysis``). The tension law is ``ropes.rope_tensions_N``'s, written out here because that
+    function's input validation costs more than the whole evaluation (a test checks that both agree).
+    D holds the rope damping along each rope, the contact damping along z and, of the friction derivative
+    ``-mu N (I / s - v_t v_t^T / s^3)``, the isotropic part ``-mu N / s`` (exact in stick, where the implicit step
+    needs it; along a fast slip it over-states the implicit damping of a force that is itself evaluated exactly).
     """
     r = rotation_from_quaternion(quaternion)
-    omega_w = r @ omega_rad_per_s
-    total_force = np.array(body_load, dtype=float)
+    omega_x = _skew3(r @ omega_rad_per_s)
+    n_r = model.rope_points_m.shape[0]
+    arms_all = model.all_points_m @ r.T
+    arms, arms_c = arms_all[:n_r], arms_all[n_r:]
+    forces_all = np.zeros(arms_all.shape)
     rope = model.params.rope
 
-    arms = model.rope_points_m @ r.T
     vectors = position_m + arms - model.rope_anchors_platform_m
-    lengths = np.sqrt((vectors * vectors).sum(axis=1))
+    lengths = np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
     if lengths.min() <= MIN_ROPE_LENGTH_M:
         i = int(np.argmin(lengths))
         raise DegenerateRopeError(i, float(lengths[i]), tuple(float(v) for v in position_m) + (0.0, 0.0, 0.0))
     u = vectors / lengths[:, None]
+    damped_ropes = ropes and rope.damping_Ns_per_m > 0.0
     if ropes:
         tensions = rope.pretension_N + model.axial_stiffness_N_per_m * (lengths - model.rest_lengths_m)
-        if rope.damping_Ns_per_m > 0.0:
-            v_anchor = velocity_m_per_s + _cross(omega_w, arms)
-            tensions = tensions + rope.damping_Ns_per_m * (u * v_anchor).sum(axis=1)
+        if damped_ropes:
+            v_anchor = velocity_m_per_s + arms @ omega_x.T
+            tensions += rope.damping_Ns_per_m * np.einsum("ij,ij->i", u, v_anchor)
         tensions = np.maximum(tensions, 0.0)
-        f_rope = u * -tensions[:, None]
+        forces_all[:n_r] = u * -tensions[:, None]
     else:
-        tensions = np.zeros(lengths.shape)
-        f_rope = np.zeros(vectors.shape)
-    total_force += f_rope.sum(axis=0)
-    moment_w = _cross(arms, f_rope).sum(axis=0)
-    if ropes and rope.damping_Ns_per_m > 0.0:
-        d_gen = _axial_point_damping(r, arms, rope.damping_Ns_per_m * (tensions > 0.0), u)
-    else:
-        d_gen = np.zeros((6, 6))
+        tensions = np.zeros(n_r)
+    d_gen = None
+    if damped_ropes:
+        rows = np.empty((n_r, 6))
+        rows[:, :3] = u
+        rows[:, 3:] = np.cross(arms, u)  # u . (omega x a) = omega . (a x u)
+        d_gen = _damping_matrix(r, rows, -rope.damping_Ns_per_m * (tensions > 0.0))
 
-    n_c = model.contact_points_m.shape[0]
-    arms_c = model.contact_points_m @ r.T
     heights = position_m[2] + arms_c[:, 2]
     law = model.contact_law if contact else None
+    n_c = arms_c.shape[0]
     if law is not None:
-        v_points = velocity_m_per_s + _cross(omega_w, arms_c)
+        v_points = velocity_m_per_s + arms_c @ omega_x.T
         cf = contact_forces(law, heights, v_points)
-        total_force += cf.forces_N.sum(axis=0)
-        moment_w += _cross(arms_c, cf.forces_N).sum(axis=0)
-        d_gen += _diagonal_point_damping(r, arms_c, cf.damping_horizontal_Ns_per_m, cf.damping_vertical_Ns_per_m)
-        normal, forces_c, slip = cf.normal_N, cf.forces_N, cf.slip_speed_m_per_s
+        forces_all[n_r:] = cf.forces_N
+        # rows of the point velocity along x, y, z: (e, a x e); a x e_x = (0, a_z, -a_y), a x e_y = (-a_z, 0, a_x),
+        # a x e_z = (a_y, -a_x, 0)
+        rows = model.contact_rows_template.copy()
+        ax, ay, az = arms_c[:, 0], arms_c[:, 1], arms_c[:, 2]
+        rows[0::3, 4], rows[0::3, 5] = az, -ay
+        rows[1::3, 3], rows[1::3, 5] = -az, ax
+        rows[2::3, 3], rows[2::3, 4] = ay, -ax
+        weights = np.empty(3 * n_c)
+        weights[0::3] = weights[1::3] = cf.damping_horizontal_Ns_per_m
+        weights[2::3] = cf.damping_vertical_Ns_per_m
+        d_contact = _damping_matrix(r, rows, weights)
+        d_gen = d_contact if d_gen is None else d_gen + d_contact
+        normal, slip = cf.normal_N, cf.slip_speed_m_per_s
     else:
-        normal, forces_c, slip = np.zeros(n_c), np.zeros((n_c, 3)), np.zeros(n_c)
+        normal, slip = np.zeros(n_c), np.zeros(n_c)
 
-    inertia = model.inertia_kg_m2
-    q_gen = np.empty(6)
-    q_gen[:3] = total_force
     w = omega_rad_per_s
-    iw = inertia * w
-    q_gen[3:] = r.T @ moment_w - (w[1] * iw[2] - w[2] * iw[1], w[2] * iw[0] - w[0] * iw[2], w[0] * iw[1] - w[1] * iw[0])
+    iw = model.inertia_kg_m2 * w
+    q_gen = np.empty(6)
+    q_gen[:3] = body_load + forces_all.sum(axis=0)
+    q_gen[3:] = r.T @ _moment_sum(arms_all, forces_all) - (
+        w[1] * iw[2] - w[2] * iw[1], w[2] * iw[0] - w[0] * iw[2], w[0] * iw[1] - w[1] * iw[0]
+    )
     return Evaluation(
         q_generalized=q_gen,
-        d_generalized=d_gen,
+        d_generalized=np.zeros((6, 6)) if d_gen is None else d_gen,
         rotation=r,
         rope_lengths_m=lengths,
         rope_tensions_N=tensions,
-        rope_forces_N=f_rope,
+        rope_forces_N=forces_all[:n_r],
         contact_heights_m=heights,
         contact_normal_N=normal,
-        contact_forces_N=forces_c,
+        contact_forces_N=forces_all[n_r:],
         contact_slip_m_per_s=slip,
     )
 
