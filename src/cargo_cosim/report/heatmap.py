@@ -24,9 +24,14 @@ def envelope_heatmap(env_rows: Sequence[Dict[str, object]], path: Path, title: s
         grid[i, j] = float(r["utilization_p95"])
         safe[i, j] = int(r["safe"]) == 1
 
-    fig, ax = plt.subplots(figsize=(1.2 + 0.9 * len(speeds), 1.4 + 0.6 * len(classes)), constrained_layout=True)
-    vmax = max(1.5, float(np.nanmax(grid)) if np.isfinite(grid).any() else 1.5)
-    image = ax.imshow(grid, origin="lower", aspect="auto", cmap="RdYlGn_r", vmin=0.0, vmax=vmax)
+    from matplotlib.colors import TwoSlopeNorm
+
+    fig, ax = plt.subplots(figsize=(max(5.5, 2.5 + 0.9 * len(speeds)), 2.0 + 0.6 * len(classes)),
+                           constrained_layout=True)
+    # Diverging at utilization 1: green below (margin left), red above (tension beyond the rope's strength); the
+    # decision lives near 1, so the colours span 0.5..1.5 and clip beyond (the numbers are printed in each cell).
+    norm = TwoSlopeNorm(vmin=0.5, vcenter=1.0, vmax=1.5)
+    image = ax.imshow(grid, origin="lower", aspect="auto", cmap="RdYlGn_r", norm=norm)
     if len(speeds) > 1 and len(classes) > 1 and np.isfinite(grid).all():
         ax.contour(np.arange(len(speeds)), np.arange(len(classes)), grid, levels=[1.0], colors="k", linewidths=2)
     for i in range(len(classes)):
@@ -37,8 +42,9 @@ def envelope_heatmap(env_rows: Sequence[Dict[str, object]], path: Path, title: s
     ax.set_yticks(range(len(classes)), classes)
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel("ISO 8608 road class")
-    ax.set_title(title or "P95 rope utilization (max tension / strength); black line: utilization = 1")
-    fig.colorbar(image, ax=ax, label="P95 utilization [1]")
+    ax.set_title(title or "P95 rope utilization (max tension / strength)\nblack line: utilization = 1",
+                 fontsize=10)
+    fig.colorbar(image, ax=ax, label="P95 utilization [1]", extend="both")
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return Path(path)
