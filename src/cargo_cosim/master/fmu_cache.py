@@ -49,6 +49,8 @@ def unpacked_fmu(fmu_path: Path, memo: Dict[Path, Path] | None = None) -> Path:
     else:
         folder = cache_root() / "fmu" / file_sha256(fmu_path)
         if not (folder / "modelDescription.xml").is_file():
+            if folder.exists():  # an unpack that was interrupted before the rename cannot be: only a damaged cache
+                shutil.rmtree(folder, ignore_errors=True)
             folder.parent.mkdir(parents=True, exist_ok=True)
             staging = Path(tempfile.mkdtemp(prefix=".unpack-", dir=folder.parent))
             try:
