@@ -128,7 +128,7 @@ BAD = [
     ({"kind": 2, "lateral_acceleration_m_per_s2": 0.0},
      "lateral_acceleration_m_per_s2 = 0.0 m/s^2 is not allowed: must be nonzero for CORNERING"),
     ({"kind": 3, "lateral_acceleration_m_per_s2": 2.0, "lane_offset_m": -3.5},
-     "lane_offset_m = -3.5 m is not allowed: must be nonzero with the sign of lateral_acceleration_m_per_s2"),
+     "lane_offset_m = -3.5 m is not allowed: must be nonzero, with the sign of the lateral acceleration 2.0 m/s^2"),
     ({"lateral_acceleration_m_per_s2": 60.0}, "lateral_acceleration_m_per_s2 = 60.0 m/s^2 is not allowed"),
 ]
 

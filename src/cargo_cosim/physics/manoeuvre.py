@@ -110,8 +110,9 @@ class ManoeuvreParams:
         if self.kind in (ManoeuvreKind.LANE_CHANGE, ManoeuvreKind.DOUBLE_LANE_CHANGE):
             if self.lane_offset_m == 0.0 or (self.lane_offset_m > 0.0) != (self.lateral_acceleration_m_per_s2 > 0.0):
                 raise ParameterError("lane_offset_m", self.lane_offset_m,
-                                     f"nonzero with the sign of lateral_acceleration_m_per_s2 = "
-                                     f"{self.lateral_acceleration_m_per_s2!r} (the first swerve's direction)", "m")
+                                     f"nonzero, with the sign of the lateral acceleration "
+                                     f"{self.lateral_acceleration_m_per_s2!r} m/s^2 (the first swerve's direction)",
+                                     "m")
 
     @property
     def braking_stop_time_s(self) -> float:
