@@ -120,6 +120,7 @@ class _Run:
         self.snapshot: Dict[str, float] = {}
         self.failed: Dict[int, int] = {}
         self.loop_wall_time_s = 0.0
+        self.loop_source = ""
 
     # -- life cycle ------------------------------------------------------------------------------------------
     def execute(self) -> SimulationResult:
@@ -289,6 +290,7 @@ class _Run:
         do_steps = [comp.bind_do_step() for comp in self.components]
         jacobi = self.settings.algorithm is Algorithm.JACOBI
         loop = compile_loop(jacobi, self.order, self.plans, do_steps)
+        self.loop_source = loop.source
         try:
             run_loop(loop, grid, self.row_steps, self._store_row, on_row if bar is not None else None)
         finally:
@@ -313,6 +315,7 @@ class _Run:
             stop_time_s=self.grid.stop_time_s, step_size_s=self.grid.step_size_s,
             algorithm=self.settings.algorithm.value, step_order=tuple(self.components[ci].name for ci in self.order),
             n_steps_done=self.row_steps[n_rows - 1] if n_rows else 0, wall_time_s=wall_time_s, loop_wall_time_s=self.loop_wall_time_s,
+            loop_source=self.loop_source,
         )
 
 

@@ -20,7 +20,8 @@ class SimulationResult:
     settle); the rows recorded before the failure are kept. ``snapshot`` holds the values named in
     ``SimulationSettings.snapshot`` as read right after initialization. ``algorithm`` and ``step_size_s`` are the
     resolved settings; ``step_order`` the component names in stepping order; ``wall_time_s`` the whole run,
-    ``loop_wall_time_s`` the stepping loop alone (what a per-step cost is computed from).
+    ``loop_wall_time_s`` the stepping loop alone (what a per-step cost is computed from); ``loop_source`` the
+    generated loop (the exact per-step FMI call sequence, for benchmarks that replicate it).
     """
 
     time_s: np.ndarray
@@ -37,6 +38,7 @@ class SimulationResult:
     n_steps_done: int = 0
     wall_time_s: float = 0.0
     loop_wall_time_s: float = 0.0
+    loop_source: str = ""
 
     def column(self, name: str) -> np.ndarray:
         """The time series of ``name`` (``component.variable``); KeyError naming the known columns."""
@@ -61,7 +63,7 @@ class SimulationResult:
             units=tuple(self.units[i] for i in idx), error=self.error, snapshot=dict(self.snapshot),
             start_time_s=self.start_time_s, stop_time_s=self.stop_time_s, step_size_s=self.step_size_s,
             algorithm=self.algorithm, step_order=self.step_order, n_steps_done=self.n_steps_done,
-            wall_time_s=self.wall_time_s, loop_wall_time_s=self.loop_wall_time_s,
+            wall_time_s=self.wall_time_s, loop_wall_time_s=self.loop_wall_time_s, loop_source=self.loop_source,
         )
 
     def write_csv(self, path: Path) -> None:
