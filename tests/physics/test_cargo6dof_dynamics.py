@@ -243,3 +243,40 @@ def test_paper_sine_vertical_motion_agrees_with_the_3dof_ropes_model() -> None:
     assert bounce_3dof == pytest.approx(m * w * w / k_zz * abs(h[1]) * b0, rel=0.02)
     assert np.max(np.abs(z6_a - z3_a)) < 0.003 * amplitude
     assert np.max(np.abs(z6_a - z3_a)) == pytest.approx(bounce_3dof, rel=0.05)
+
+
+def test_two_way_coupling_with_the_quarter_vehicle_at_1ms_is_stable_and_matches_the_3dof_steady_state() -> None:
+    """Quarter vehicle (physics.suspension, Table 3) and the 6-DOF cargo exchanging values every 1 ms like the
+    co-simulation (Jacobi: the vehicle gets the cargo's force on the platform of t_k, the cargo the platform's
+    acceleration of t_k, ACCELERATION mode), started at the analytic 3-DOF steady state of the paper-sine road
+    (k3 = K_zz of the ropes). Over 1 s the platform follows the analytic B0 Im(H2 e^{iwt}) within 0.5 % of its
+    amplitude (measured 0.18 %: the held force lags by half a step, and the 6-DOF cargo rests on the deck instead of
+    bouncing 0.28 % on its ropes), and the cargo stays on the platform to 1e-8 m.
+
+    The default deck stiffness is chosen for this: with 4e9 N/m the same loop diverges within 0.6 s (cargo-platform
+    contact mode sqrt(k (1/m3 + 1/m2)) = 1527 rad/s, i.e. 1.5 per 1 ms step); with 1.5e9 N/m (935 rad/s) it does not.
+    """
+    from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
+
+    vehicle = QuarterVehicle(QuarterVehicleParams())
+    cargo = Cargo6Dof(Cargo6DofParams())
+    b0, f, step = 0.5e-3, 0.33, 1e-3
+    w = 2.0 * math.pi * f
+    h = frequency_response(ThreeDofParams(k3=vertical_stiffness_N_per_m(cargo.params.geometry, cargo.params.rope)), f)
+    xv = np.array([b0 * h[0].imag, b0 * w * h[0].real, b0 * h[1].imag, b0 * w * h[1].real])
+    x = cargo.initial_state()
+    force = cargo.outputs(x, make_inputs(xv[2], xv[3])).force_on_platform_dynamic_N
+    platform_err, rel = [], []
+    for k in range(1000):
+        t = k * step
+        road = [b0 * math.sin(w * t), b0 * w * math.cos(w * t)]
+        u = make_inputs(xv[2], xv[3], vehicle.accelerations(xv, road + [force])[1])
+        xv = vehicle.step(xv, road + [force], step)
+        x = cargo.step(x, u, step)
+        u1 = make_inputs(xv[2], xv[3], vehicle.accelerations(xv, road + [force])[1])
+        out = cargo.outputs(x, u1)
+        force = out.force_on_platform_dynamic_N
+        platform_err.append(xv[2] - b0 * (h[1] * np.exp(1j * w * (t + step))).imag)
+        rel.append(out.z_cargo_m - xv[2])
+    assert np.max(np.abs(platform_err)) < 0.005 * abs(h[1]) * b0
+    assert np.max(np.abs(rel)) < 1e-8

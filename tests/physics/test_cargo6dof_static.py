@@ -91,13 +91,17 @@ def test_quaternion_kinematics_match_the_geometry_convention() -> None:
     assert euler_from_rotation(rotation_from_quaternion(q1))[2] == pytest.approx(0.7, abs=1e-14)
 
 
-def test_static_equilibrium_equals_the_analytic_force_balance(cargo: Cargo6Dof) -> None:
-    """Gravity + pretension: the deck carries m g + sum T_i u_iz, shared equally by the four corners (symmetry).
+@pytest.mark.parametrize("grid", [(2, 2), (3, 4)], ids=["corners", "grid3x4"])
+def test_static_equilibrium_equals_the_analytic_force_balance(grid: tuple[int, int]) -> None:
+    """Gravity + pretension: the deck carries m g + sum T_i u_iz, shared equally by the contact points (symmetry:
+    the face sinks uniformly, so the total stiffness k, not the grid, sets the penetration).
 
     Analytic: the face sinks by delta where k delta = m g + sum_i T_i(delta) u_iz(delta), with the ropes of
     securing_geometry/ropes at the nominal pose lowered by delta (solved here by fixed-point iteration). Tolerance
     1e-6 relative on forces (Newton residual 1e-6 N on ~1e5 N) and 1e-12 m on lengths.
     """
+    cargo = Cargo6Dof(Cargo6DofParams(contact_points_x=grid[0], contact_points_y=grid[1]))
+    n_points = grid[0] * grid[1]
     p = cargo.params
     geometry, rope = p.geometry, p.rope
     weight = p.m_cargo_kg * p.g_m_per_s2
@@ -116,7 +120,7 @@ def test_static_equilibrium_equals_the_analytic_force_balance(cargo: Cargo6Dof) 
     x = cargo.initial_state()
     out = cargo.outputs(x, make_inputs())
     assert out.normal_force_total_N == pytest.approx(normal_total, rel=1e-9)
-    assert out.contact_normal_N == pytest.approx(np.full(4, normal_total / 4.0), rel=1e-9)
+    assert out.contact_normal_N == pytest.approx(np.full(n_points, normal_total / n_points), rel=1e-9)
     assert out.rope_lengths_m == pytest.approx(lengths, abs=1e-12)
     assert out.rope_tensions_N == pytest.approx(tensions, rel=1e-9)
     assert out.displacement_m == pytest.approx([0.0, 0.0, -delta], abs=1e-12)
@@ -234,3 +238,21 @@ def test_platform_tilt_tilts_gravity() -> None:
     assert load == pytest.approx([g * math.sin(0.1), 0.0, -g * math.cos(0.1)], rel=1e-14)
     load = body_load_N(c.model, make_inputs(a_longitudinal_m_per_s2=-2.0, roll_platform_rad=0.05), 0.0)
     assert load == pytest.approx([6000.0, -g * math.sin(0.05), -g * math.cos(0.05)], rel=1e-14)
+
+
+def test_whole_cargo_lifts_off_when_the_platform_drops_faster_than_the_rope_pull_holds_it() -> None:
+    """The deck pushes only (unilateral): with the platform accelerating down at 60 m/s^2 > g + sum T u_z / m =
+    39.7 m/s^2, the ropes alone hold the cargo and it leaves the deck: all normal forces 0, lift_off set, tipping
+    not (no corner bears load); it comes back and settles when the input is removed (ropes pull it down)."""
+    cargo = Cargo6Dof(Cargo6DofParams())
+    x = cargo.initial_state()
+    down = make_inputs(a_platform_m_per_s2=-60.0)
+    x = cargo.step(x, down, 0.02)
+    out = cargo.outputs(x, down)
+    assert np.all(out.contact_normal_N == 0.0) and out.lift_off and not out.tipping
+    # relative rise of the centre of mass: the net upward 60 - 39.7 m/s^2 acting on the rope stiffness K_zz
+    # (6.3 Hz mode) gives at most 2 x 20.3 * 3000 / 4.69e6 = 26 mm; after 20 ms it is ~ a t^2 / 2 = 4 mm
+    assert 1e-3 < out.max_corner_lift_m < 26e-3
+    x = cargo.step(x, make_inputs(), 0.5)
+    back = cargo.outputs(x, make_inputs())
+    assert back.normal_force_total_N > 0.0 and not back.lift_off
