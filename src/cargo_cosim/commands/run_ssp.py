@@ -83,9 +83,10 @@ def run(args: argparse.Namespace) -> int:
     if record is None and securing:
         record = [f"{c.name}.{v.name}" for c in components for v in c.variables.values()
                   if v.causality.value == "output" and v.type.value != "String"]
+    platforms = {name: _platform_column(system, components, name) for name in securing}
     for name in securing:
         comp = next(c for c in components if c.name == name)
-        needed = summary.securing_record(name, has_platform_input="z_platform" in comp.variables)
+        needed = summary.securing_record(name, platforms[name])
         record += [n for n in needed if n not in record]
         snapshot += [f"{name}.{p}" for p in summary.SECURING_PARAMETERS if p in comp.variables]
     show_progress = not args.quiet and sys.stderr.isatty()
@@ -104,7 +105,8 @@ def run(args: argparse.Namespace) -> int:
     verdicts = []
     if len(result.time_s):
         columns = {n: result.values[:, j] for j, n in enumerate(result.names)}
-        verdicts = [summary.securing_verdict(name, result.time_s, columns, result.snapshot) for name in securing]
+        verdicts = [summary.securing_verdict(name, result.time_s, columns, result.snapshot, platforms[name])
+                    for name in securing]
     if plot is not None and len(result.time_s):
         from ..report.plots import plot_result
 
@@ -127,6 +129,17 @@ def run(args: argparse.Namespace) -> int:
         kept = f"; rows up to t = {result.time_s[-1]:g} s kept" if len(result.time_s) else ""
         raise SimulationError(result.error + kept)
     return 0
+
+
+def _platform_column(system, components, securing: str) -> Optional[str]:
+    """The output feeding ``securing.z_platform`` unchanged (e.g. ``vehicle.z_platform``: under Jacobi the input
+    lags it by a step), else the input itself, else None."""
+    for conn in system.connections:
+        if (conn.target.component == securing and conn.target.variable == "z_platform"
+                and conn.factor == 1.0 and conn.offset == 0.0):  # same quantity and unit on both ends
+            return str(conn.source)
+    comp = next(c for c in components if c.name == securing)
+    return f"{securing}.z_platform" if "z_platform" in comp.variables else None
 
 
 def _default_names(components) -> set:

@@ -29,11 +29,12 @@ def is_securing_component(variable_names: Iterable[str]) -> bool:
     return all(v in names for v in SECURING_VARIABLES)
 
 
-def securing_record(component: str, has_platform_input: bool = True) -> Tuple[str, ...]:
-    """The ``component.variable`` names the verdict needs recorded."""
+def securing_record(component: str, platform: Optional[str] = None) -> Tuple[str, ...]:
+    """The ``component.variable`` names the verdict needs recorded; ``platform`` names the platform displacement
+    (the output that feeds the component's ``z_platform`` input, or that input itself), None if there is none."""
     names = [f"{component}.{v}" for v in SECURING_VARIABLES]
-    if has_platform_input:
-        names.append(f"{component}.z_platform")
+    if platform is not None:
+        names.append(platform)
     return tuple(names)
 
 
@@ -121,14 +122,18 @@ class SecuringVerdict:
 
 
 def securing_verdict(component: str, time_s: np.ndarray, columns: Mapping[str, np.ndarray],
-                     snapshot: Mapping[str, float]) -> SecuringVerdict:
-    """Compute the verdict from the recorded columns (``component.variable`` -> series) and the snapshot."""
+                     snapshot: Mapping[str, float], platform: Optional[str] = None) -> SecuringVerdict:
+    """Compute the verdict from the recorded columns (``component.variable`` -> series) and the snapshot.
+
+    ``platform``: the column of the platform displacement (default ``component.z_platform``, the input; the
+    producing output is better under Jacobi, where the input lags one step).
+    """
     tensions = np.column_stack([columns[f"{component}.tension_{i}"] for i in range(1, N_ROPES + 1)])
     i_max, rope_max = np.unravel_index(int(np.nanargmax(tensions)), tensions.shape)
     i_min, rope_min = np.unravel_index(int(np.nanargmin(tensions)), tensions.shape)
     rel = None
     rel_t = None
-    zp = columns.get(f"{component}.z_platform")
+    zp = columns.get(platform or f"{component}.z_platform")
     if zp is not None:
         d = np.abs(columns[f"{component}.z_cargo"] - zp)
         k = int(np.nanargmax(d))
