@@ -1,0 +1,87 @@
+"""Accuracy per cost: run_ssp against the monolithic solution for steps 1, 2, 5, 10 ms, with and without input
+extrapolation.
+
+Reference: :func:`cargo_cosim.verification.monolithic.monolithic_reference`, i.e.
+``physics.reference.simulate_monolithic`` (vehicle + cargo in one LSODA solve, rtol 1e-10, largest step the
+road's 1 ms grid) on the road component's own filtered-white-noise realization, with the rope tensions from the
+same securing law as the cargo FMU. It is computed once on the 1 ms grid; every step size here is a whole
+multiple of it, so each co-simulation row has a reference row at the same time.
+
+Errors over the whole record (every communication point): ``max_k |z_cargo(t_k) - z_ref(t_k)|`` (m) and
+``max_k |tension_max(t_k) - tension_max_ref(t_k)|`` (N). The monolithic RK4 runner's error is listed too.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import List, Sequence
+
+import numpy as np
+
+from bench_common import Case, load
+
+STEPS_S = (1e-3, 2e-3, 5e-3, 10e-3)
+EXTRAPOLATIONS = ("none", "linear", "quadratic")
+
+
+@dataclass(frozen=True)
+class AccuracyRow:
+    runner: str
+    algorithm: str
+    step_size_s: float
+    extrapolation: str
+    z_cargo_error_m: float
+    tension_error_N: float
+    z_cargo_max_m: float
+    calls_per_s: float  # FMI calls per simulated second (cost proxy)
+    wall_s: float
+
+
+def reference(case: Case):
+    """(t_s on the 1 ms grid, z_cargo_m, tension_max_N, seconds it took)."""
+    from cargo_cosim.verification.monolithic import monolithic_reference
+
+    system = load(case)
+    t = 1e-3 * np.arange(int(round(case.stop_time_s / 1e-3)) + 1)
+    started = time.perf_counter()
+    ref = monolithic_reference(system, t)
+    return t, ref.z_cargo_m, np.max(ref.rope_tensions_N, axis=1), time.perf_counter() - started
+
+
+def accuracy_table(case: Case, steps_s: Sequence[float] = STEPS_S, calls_per_step: int = 8,
+                   progress=print) -> List[AccuracyRow]:
+    from cargo_cosim.master import Algorithm, Extrapolation, SimulationSettings, simulate
+
+    system = load(case)
+    t_ref, z_ref, tension_ref, ref_wall = reference(case)
+    progress(f"  monolithic reference (LSODA rtol 1e-10) over {case.stop_time_s:g} s: {ref_wall:.1f} s")
+    rows: List[AccuracyRow] = []
+    z_max = float(np.max(np.abs(z_ref)))
+    for algorithm in (Algorithm.GAUSS_SEIDEL, Algorithm.JACOBI):
+        for h in steps_s:
+            stride = int(round(h / 1e-3))
+            for extrapolation in EXTRAPOLATIONS:
+                settings = SimulationSettings(stop_time_s=case.stop_time_s, step_size_s=h, algorithm=algorithm,
+                                              extrapolation=Extrapolation(extrapolation),
+                                              record=("cargo.z_cargo", "cargo.tension_max"))
+                started = time.perf_counter()
+                result = simulate(system, settings)
+                wall = time.perf_counter() - started
+                if result.error:
+                    raise RuntimeError(f"accuracy run {algorithm.value} h={h} {extrapolation}: {result.error}")
+                idx = np.rint(result.time_s / 1e-3).astype(int)
+                if not np.allclose(t_ref[idx], result.time_s, atol=1e-9) or stride * (len(idx) - 1) != idx[-1]:
+                    raise RuntimeError(f"accuracy run h={h}: rows are not on the reference grid")
+                rows.append(AccuracyRow(
+                    runner="run_ssp", algorithm=algorithm.value, step_size_s=h, extrapolation=extrapolation,
+                    z_cargo_error_m=float(np.max(np.abs(result.column("cargo.z_cargo") - z_ref[idx]))),
+                    tension_error_N=float(np.max(np.abs(result.column("cargo.tension_max") - tension_ref[idx]))),
+                    z_cargo_max_m=z_max, calls_per_s=calls_per_step / h, wall_s=wall))
+    from bench_monolithic import rk4_series
+
+    t_rk, z_rk = rk4_series(Case(case.ssp_path, case.stop_time_s, 1e-3, case.parameter_set))
+    rows.append(AccuracyRow(runner="monolithic-rk4", algorithm="-", step_size_s=1e-3, extrapolation="-",
+                            z_cargo_error_m=float(np.max(np.abs(z_rk - z_ref[: len(z_rk)]))), tension_error_N=float("nan"),
+                            z_cargo_max_m=z_max, calls_per_s=0.0, wall_s=0.0))
+    return rows

@@ -1,0 +1,136 @@
+"""Statistics over the interleaved runs, the tables (plain text and Markdown) and the README section.
+
+Per runner: median of the per-step microseconds over the runs, min..max and the spread (max - min) / median,
+median peak RSS, median time outside the loop (load, unpack, instantiate, initialize, free). Ratios to run_ssp
+(Gauss-Seidel, our default) and to both floors are ratios of medians; the 1.15x target is judged on the *paired*
+ratio run_ssp / floor 2 of each round (both ran back to back in the same round), median over rounds.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence
+
+from bench_common import median
+
+LABELS = {
+    "floor1": "floor 1: 3 doStep, bare loop",
+    "floor2": "floor 2: master's GS calls, raw ctypes",
+    "floor2-jacobi": "floor 2: master's Jacobi calls, raw ctypes",
+    "run_ssp-gs": "run_ssp Gauss-Seidel",
+    "run_ssp-jacobi": "run_ssp Jacobi",
+    "fmpy": "FMPy simulate_ssp",
+    "libcosim": "libcosim (libcosimpy)",
+    "ecos": "ecos (libecosc via ecospy)",
+    "monolithic-rk4": "monolithic RK4, pure Python",
+}
+OURS = "run_ssp-gs"
+
+
+@dataclass
+class RunnerStats:
+    runner: str
+    us_median: float
+    us_min: float
+    us_max: float
+    n_runs: int
+    rss_mib: float
+    outside_loop_s: float
+    calls: Dict[str, int]
+    note: str
+
+    @property
+    def spread(self) -> float:
+        return (self.us_max - self.us_min) / self.us_median if self.us_median > 0 else math.nan
+
+
+def summarize(measurements: Dict[str, List[dict]]) -> Dict[str, RunnerStats]:
+    out = {}
+    for runner, runs in measurements.items():
+        ok = [m for m in runs if "error" not in m]
+        if not ok:
+            continue
+        us = [m["loop_s"] / m["n_steps"] * 1e6 for m in ok]
+        out[runner] = RunnerStats(
+            runner=runner, us_median=median(us), us_min=min(us), us_max=max(us), n_runs=len(ok),
+            rss_mib=median([m["peak_rss_mib"] for m in ok]),
+            outside_loop_s=median([m["total_s"] - m["loop_s"] for m in ok]),
+            calls=ok[0].get("calls_per_step", {}), note=ok[0].get("note", ""))
+    return out
+
+
+def paired_ratio(measurements: Dict[str, List[dict]], a: str, b: str) -> Optional[List[float]]:
+    """Per round: us/step of ``a`` / us/step of ``b`` (rounds where both ran)."""
+    ra, rb = measurements.get(a, []), measurements.get(b, [])
+    out = []
+    for ma, mb in zip(ra, rb):
+        if "error" in ma or "error" in mb:
+            continue
+        out.append((ma["loop_s"] / ma["n_steps"]) / (mb["loop_s"] / mb["n_steps"]))
+    return out or None
+
+
+def _ratio(stats: Dict[str, RunnerStats], runner: str, base: str) -> str:
+    if runner not in stats or base not in stats:
+        return "-"
+    return f"{stats[runner].us_median / stats[base].us_median:.2f}"
+
+
+def cost_rows(stats: Dict[str, RunnerStats], order: Sequence[str]) -> List[List[str]]:
+    rows = []
+    for runner in order:
+        if runner not in stats:
+            continue
+        s = stats[runner]
+        rows.append([LABELS.get(runner, runner), f"{s.us_median:.1f}", f"{s.us_min:.1f}..{s.us_max:.1f}",
+                     f"{100 * s.spread:.0f}%", f"{s.rss_mib:.0f}", f"{s.outside_loop_s:.2f}",
+                     _ratio(stats, runner, OURS), _ratio(stats, runner, "floor1"), _ratio(stats, runner, "floor2")])
+    return rows
+
+
+COST_HEADER = ["runner", "us/step median", "min..max", "spread", "peak RSS MiB", "outside loop s", "x run_ssp",
+               "x floor 1", "x floor 2"]
+ACC_HEADER = ["runner", "algorithm", "h ms", "extrapolation", "max |z_cargo err| um", "rel. to max|z|",
+              "max |tension err| N", "FMI calls per sim. s", "wall s"]
+
+
+def accuracy_rows(rows) -> List[List[str]]:
+    out = []
+    for r in rows:
+        tension = "-" if math.isnan(r.tension_error_N) else f"{r.tension_error_N:.3g}"
+        out.append([r.runner, r.algorithm, f"{r.step_size_s * 1e3:g}", r.extrapolation, f"{r.z_cargo_error_m * 1e6:.3g}",
+                    f"{r.z_cargo_error_m / r.z_cargo_max_m:.1e}", tension,
+                    f"{r.calls_per_s:.0f}" if r.calls_per_s else "-", f"{r.wall_s:.2f}" if r.wall_s else "-"])
+    return out
+
+
+def text_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    widths = [max(len(str(x)) for x in col) for col in zip(header, *rows)]
+    fmt = lambda cells: "  ".join(str(c).rjust(w) if i else str(c).ljust(w)  # noqa: E731
+                                  for i, (c, w) in enumerate(zip(cells, widths)))
+    return "\n".join([fmt(header), fmt(["-" * w for w in widths])] + [fmt(r) for r in rows])
+
+
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" if i == 0 else "---:" for i in range(len(header))) + "|"]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+START, END = "<!-- bench:start -->", "<!-- bench:end -->"
+
+
+def write_section(markdown: str, readme: Path, fallback: Path) -> Path:
+    """Replace the text between the bench markers of ``readme``; without markers write ``fallback`` instead."""
+    text = readme.read_text(encoding="utf-8") if readme.is_file() else ""
+    if START in text and END in text:
+        new = re.sub(re.escape(START) + r".*?" + re.escape(END), lambda _: f"{START}\n{markdown}\n{END}", text,
+                     count=1, flags=re.S)
+        readme.write_text(new, encoding="utf-8")
+        return readme
+    fallback.parent.mkdir(parents=True, exist_ok=True)
+    fallback.write_text("# Benchmarks\n\n" + markdown + "\n", encoding="utf-8")
+    return fallback

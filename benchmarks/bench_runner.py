@@ -1,0 +1,206 @@
+"""Benchmark of run_ssp against its floors and peers, on the class-E set of ssp/build/system.ssp (issue 5).
+
+    python benchmarks/bench_runner.py            # 100 s simulated at h = 1 ms (100 000 macro steps), 5 rounds
+    python benchmarks/bench_runner.py --quick    # 10 s simulated, 5 rounds, accuracy over 10 s
+    python benchmarks/bench_runner.py --write-readme   # also put the tables into README.md's bench section
+
+Runners (each run in a fresh process, :mod:`bench_worker`), interleaved: round 1 runs A B C ..., round 2 again
+A B C ..., so slow drifts of the machine's load hit every runner alike:
+
+floor 1 (the three doStep calls in a bare loop), floor 2 (the exact FMI calls of our master per step through raw
+ctypes pointers: Gauss-Seidel and Jacobi), run_ssp Gauss-Seidel and Jacobi, FMPy simulate_ssp, libcosim, ecos,
+and the monolithic solution (pure-Python RK4 of the same equations). Prints per-step microseconds (median,
+min..max, spread over the rounds), peak RSS, every runner's ratio to run_ssp and to both floors; then the
+accuracy table (max z_cargo and max tension error against the monolithic solution for h = 1, 2, 5, 10 ms, with
+and without input extrapolation), the whole-process run_ssp time of a 1 s simulation, and the targets.
+A benchmark, not a test: nothing here asserts a time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Dict, List
+
+import bench_report as report
+from bench_common import REPO, Case, ensure_ssp, median
+
+RUNNERS = ("floor1", "floor2", "floor2-jacobi", "run_ssp-gs", "run_ssp-jacobi", "fmpy", "libcosim", "ecos",
+           "monolithic-rk4")
+WORKER = Path(__file__).resolve().parent / "bench_worker.py"
+
+
+def run_one(runner: str, case: Case) -> dict:
+    proc = subprocess.run([sys.executable, str(WORKER), runner, case.to_json()], capture_output=True, text=True)
+    for line in proc.stdout.splitlines():
+        if line.startswith("BENCH-RESULT "):
+            return json.loads(line[len("BENCH-RESULT "):])
+    tail = (proc.stderr.strip().splitlines() or [f"exit code {proc.returncode}"])[-1]
+    return {"runner": runner, "error": tail[-300:]}
+
+
+def check_agreement(measurements: Dict[str, List[dict]], say) -> None:
+    """Floor 2 must end where run_ssp ends (same calls, same values): compare the final values."""
+    for floor, ours in (("floor2", "run_ssp-gs"), ("floor2-jacobi", "run_ssp-jacobi")):
+        a = next((m for m in measurements.get(floor, []) if "error" not in m), None)
+        b = next((m for m in measurements.get(ours, []) if "error" not in m), None)
+        if a is None or b is None:
+            continue
+        common = sorted(set(a["final"]) & set(b["final"]))
+        worst = max((abs(a["final"][k] - b["final"][k]) for k in common), default=float("nan"))
+        say(f"  {floor} vs {ours}: {len(common)} final values compared, largest difference {worst:.3g} "
+            f"({'identical: floor 2 replays the master exactly' if worst == 0.0 else 'NOT identical'})")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="10 s simulated instead of 100 s (accuracy too)")
+    parser.add_argument("--stop-time", type=float, help="simulated seconds per run (default 100, --quick 10)")
+    parser.add_argument("--runs", type=int, default=5, help="interleaved rounds (default 5)")
+    parser.add_argument("--runners", default=",".join(RUNNERS), help=f"comma separated subset of {','.join(RUNNERS)}")
+    parser.add_argument("--accuracy-stop-time", type=float,
+                        help="simulated seconds of the accuracy runs (default 20, --quick 10)")
+    parser.add_argument("--no-accuracy", action="store_true")
+    parser.add_argument("--no-startup", action="store_true")
+    parser.add_argument("--ssp", type=Path, help="system archive (default ssp/build/system.ssp, else packed)")
+    parser.add_argument("--json", type=Path, help="write every measurement as JSON here")
+    parser.add_argument("--write-readme", action="store_true",
+                        help="write the tables into README.md between the bench markers (else docs/benchmarks.md)")
+    args = parser.parse_args(argv)
+    stop = args.stop_time or (10.0 if args.quick else 100.0)
+    acc_stop = args.accuracy_stop_time or (10.0 if args.quick else 20.0)
+    runners = [r.strip() for r in args.runners.split(",") if r.strip()]
+    unknown = [r for r in runners if r not in RUNNERS]
+    if unknown or args.runs < 1:
+        parser.error(f"unknown runner(s) {unknown}" if unknown else "--runs must be >= 1")
+    ssp = ensure_ssp(args.ssp)
+    case = Case(str(ssp), stop, 1e-3)
+    command = "python benchmarks/bench_runner.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    load0 = os.getloadavg()
+    say = print
+    say(f"bench: {ssp} (class-E-60kmh), {stop:g} s at h = 1 ms = {case.n_steps} macro steps, {args.runs} rounds, "
+        f"{os.cpu_count()} CPUs, load average {load0[0]:.2f}")
+
+    measurements: Dict[str, List[dict]] = {r: [] for r in runners}
+    started = time.perf_counter()
+    for rnd in range(1, args.runs + 1):
+        for runner in runners:
+            m = run_one(runner, case)
+            measurements[runner].append(m)
+            if "error" in m:
+                say(f"  round {rnd} {runner}: FAILED: {m['error']}")
+            else:
+                say(f"  round {rnd} {runner:15s} {m['loop_s'] / m['n_steps'] * 1e6:8.1f} us/step  "
+                    f"(loop {m['loop_s']:.2f} s of {m['total_s']:.2f} s, {m['peak_rss_mib']:.0f} MiB)")
+    cost_wall = time.perf_counter() - started
+    check_agreement(measurements, say)
+    stats = report.summarize(measurements)
+    rows = report.cost_rows(stats, runners)
+    load1 = os.getloadavg()
+    say("")
+    say(report.text_table(report.COST_HEADER, rows))
+    calls = {r: stats[r].calls for r in ("floor1", "floor2", "floor2-jacobi") if r in stats}
+    for r, c in calls.items():
+        say(f"  FMI calls per step, {r}: {', '.join(f'{k} {v}' for k, v in c.items())}")
+
+    accuracy = []
+    if not args.no_accuracy:
+        from bench_accuracy import accuracy_table
+
+        say(f"\naccuracy over {acc_stop:g} s against the monolithic solution:")
+        n_calls = sum(v for k, v in stats["floor2"].calls.items() if k.startswith("fmi2")) if "floor2" in stats else 8
+        accuracy = accuracy_table(Case(str(ssp), acc_stop, 1e-3), calls_per_step=n_calls, progress=say)
+        say(report.text_table(report.ACC_HEADER, report.accuracy_rows(accuracy)))
+
+    startup = None
+    if not args.no_startup:
+        from bench_startup import whole_process
+
+        startup = whole_process(ssp, runs=args.runs)
+        say(f"\nwhole-process run_ssp, 1 s simulated: warm cache median {startup['warm_median_s']:.2f} s "
+            f"({startup['warm_min_s']:.2f}..{startup['warm_max_s']:.2f}), cold cache {startup['cold_s']:.2f} s"
+            f"\n  {startup['command']}")
+
+    targets = evaluate_targets(stats, measurements, accuracy, startup)
+    say("\ntargets:")
+    for line in targets:
+        say("  " + line)
+    say(f"\ncost rounds took {cost_wall:.0f} s; load average {load0[0]:.2f} at start, {load1[0]:.2f} after the rounds")
+
+    if args.json:
+        args.json.write_text(json.dumps({"case": asdict(case), "measurements": measurements,
+                                         "accuracy": [asdict(a) for a in accuracy], "startup": startup}, indent=1))
+    if args.write_readme:
+        md = markdown(case, args.runs, command, stats, rows, accuracy, startup, targets, load0, load1, acc_stop)
+        where = report.write_section(md, REPO / "README.md", REPO / "docs" / "benchmarks.md")
+        say(f"wrote the tables into {where}")
+    return 0
+
+
+def evaluate_targets(stats, measurements, accuracy, startup) -> List[str]:
+    out = []
+
+    def have(*names):
+        return all(n in stats for n in names)
+
+    for ours, floor in (("run_ssp-gs", "floor2"), ("run_ssp-jacobi", "floor2-jacobi")):
+        if have(ours, floor):
+            paired = report.paired_ratio(measurements, ours, floor)
+            r = median(paired)
+            out.append(f"[{'met' if r <= 1.15 else 'NOT met'}] {ours} / {floor} <= 1.15: paired median {r:.3f} "
+                       f"(rounds {min(paired):.3f}..{max(paired):.3f})")
+    for peer, factor in (("fmpy", 2.0), ("libcosim", 8.0)):
+        if have("run_ssp-gs", peer):
+            r = stats[peer].us_median / stats["run_ssp-gs"].us_median
+            out.append(f"[{'met' if r >= factor else 'NOT met'}] run_ssp >= {factor:g}x faster than {peer}: {r:.2f}x")
+    if "floor2" in stats:
+        c = stats["floor2"].calls
+        out.append("[info] our FMI calls per step (GS): " + ", ".join(f"{k} {v}" for k, v in c.items()))
+    if accuracy:
+        for alg in ("gauss-seidel", "jacobi"):
+            base = next((a for a in accuracy if a.algorithm == alg and a.step_size_s == 1e-3
+                         and a.extrapolation == "none"), None)
+            for ex in ("linear", "quadratic"):
+                big = next((a for a in accuracy if a.algorithm == alg and abs(a.step_size_s - 1e-2) < 1e-12
+                            and a.extrapolation == ex), None)
+                if base and big:
+                    ok = big.z_cargo_error_m <= base.z_cargo_error_m
+                    out.append(f"[{'met' if ok else 'NOT met'}] {alg}: 10 ms {ex} max z_cargo error "
+                               f"{big.z_cargo_error_m * 1e6:.3g} um <= 1 ms none {base.z_cargo_error_m * 1e6:.3g} um")
+    if startup:
+        ok = startup["warm_median_s"] < 1.5
+        out.append(f"[{'met' if ok else 'NOT met'}] whole-process run_ssp 1 s < 1.5 s: warm median "
+                   f"{startup['warm_median_s']:.2f} s (cold cache {startup['cold_s']:.2f} s)")
+    return out
+
+
+def markdown(case, runs, command, stats, rows, accuracy, startup, targets, load0, load1, acc_stop) -> str:
+    lines = [f"Made by `{command.strip()}` on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} "
+             f"({platform.python_implementation()} {platform.python_version()}, {os.cpu_count()} CPUs, load "
+             f"average {load0[0]:.1f} before / {load1[0]:.1f} after, shared machine): class-E-60kmh, "
+             f"{case.stop_time_s:g} s at h = 1 ms ({case.n_steps} macro steps), {runs} interleaved rounds, "
+             "each run in a fresh process; time of the stepping loop only (see benchmarks/bench_worker.py).", "",
+             report.markdown_table(report.COST_HEADER, rows), ""]
+    if "floor2" in stats:
+        lines.append("FMI calls per macro step of run_ssp (= floor 2): "
+                     + ", ".join(f"{k} {v}" for k, v in stats["floor2"].calls.items()) + ".")
+        lines.append("")
+    if accuracy:
+        lines += [f"Accuracy against the monolithic solution (LSODA, rtol 1e-10) over {acc_stop:g} s:", "",
+                  report.markdown_table(report.ACC_HEADER, report.accuracy_rows(accuracy)), ""]
+    if startup:
+        lines += [f"Whole-process `{startup['command']}`: warm cache median {startup['warm_median_s']:.2f} s "
+                  f"({startup['warm_min_s']:.2f}..{startup['warm_max_s']:.2f}), cold cache {startup['cold_s']:.2f} s.", ""]
+    lines += ["Targets (issue 5):", ""] + [f"- {t}" for t in targets]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,180 @@
+"""One run of one runner in a fresh process: ``python benchmarks/bench_worker.py RUNNER '<case json>'``.
+
+Prints one JSON line (a :class:`bench_common.Measurement`). A fresh process per run keeps the runners apart
+(each loads its own copies of the FMUs; a crash of a native engine cannot take the benchmark down) and makes the
+peak RSS of the process the runner's peak memory.
+
+What is timed (``loop_s``) is the stepping alone, per runner:
+
+* ``floor1``/``floor2``/``floor2-jacobi``: the generated loop (:mod:`bench_floors`).
+* ``run_ssp-gs``/``run_ssp-jacobi``: :func:`cargo_cosim.master.simulate`'s own loop timer
+  (``SimulationResult.loop_wall_time_s``: the stepping loop including recording at every step).
+* ``fmpy``: ``fmpy.ssp.simulation.simulate_ssp`` through our adapter; the loop is the time between the last
+  ``instantiate_fmu`` returning and the first ``free_fmu`` (both wrapped with a timer in this process only).
+* ``libcosim``: our adapter; the loop is ``CosimExecution.simulate_until`` (wrapped with a timer here), which also
+  runs libcosim's initialization (enter/exit initialization mode, a few calls).
+* ``ecos``: libecosc through ``ecospy.EcosSimulation`` with its own CSV writer recording the same variables; the
+  loop is the single ``sim.step(N)`` call (a native loop; our library adapter steps from Python, which would time
+  Python, not ecos).
+* ``monolithic-rk4``: the generated RK4 loop (:mod:`bench_monolithic`).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import tempfile
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+from bench_common import Case, Measurement, load, peak_rss_mib, real_outputs, start_values
+
+
+def run_ours(case: Case, algorithm_name: str) -> Measurement:
+    from cargo_cosim.master import Algorithm, SimulationSettings, simulate
+
+    started = time.perf_counter()
+    system = load(case)
+    settings = SimulationSettings(stop_time_s=case.stop_time_s, step_size_s=case.step_size_s,
+                                  algorithm=Algorithm(algorithm_name))
+    result = simulate(system, settings)
+    if result.error:
+        raise RuntimeError(f"run_ssp failed: {result.error}")
+    final = {name: float(v) for name, v in zip(result.names, result.values[-1])}
+    return Measurement(runner="", n_steps=case.n_steps, loop_s=result.loop_wall_time_s,
+                       total_s=time.perf_counter() - started, final=final)
+
+
+def _request(case: Case, system):
+    from cargo_cosim.verification.hosts import HostRequest
+
+    return HostRequest(ssp_path=Path(case.ssp_path), step_size_s=case.step_size_s, stop_time_s=case.stop_time_s,
+                       variables=real_outputs(system), start_values=start_values(system))
+
+
+def run_fmpy(case: Case) -> Measurement:
+    import fmpy.ssp.simulation as fmpy_ssp
+
+    from cargo_cosim.verification.hosts import run_fmpy_ssp
+
+    marks = {"loop_start": None, "loop_end": None}
+    instantiate, free = fmpy_ssp.instantiate_fmu, fmpy_ssp.free_fmu
+
+    def timed_instantiate(*args, **kwargs):
+        out = instantiate(*args, **kwargs)
+        marks["loop_start"] = time.perf_counter()
+        return out
+
+    def timed_free(*args, **kwargs):
+        if marks["loop_end"] is None:
+            marks["loop_end"] = time.perf_counter()
+        return free(*args, **kwargs)
+
+    fmpy_ssp.instantiate_fmu, fmpy_ssp.free_fmu = timed_instantiate, timed_free
+    started = time.perf_counter()
+    system = load(case)
+    run = run_fmpy_ssp(_request(case, system))
+    final = {name: float(values[-1]) for name, values in run.series.items()}
+    return Measurement(runner="", n_steps=case.n_steps, loop_s=marks["loop_end"] - marks["loop_start"],
+                       total_s=time.perf_counter() - started, final=final, note=run.version)
+
+
+def run_libcosim(case: Case) -> Measurement:
+    from libcosimpy.CosimExecution import CosimExecution
+
+    from cargo_cosim.verification.hosts import run_libcosim as adapter
+
+    spent = []
+    original = CosimExecution.simulate_until
+
+    def timed(self, target_time):
+        t0 = time.perf_counter()
+        try:
+            return original(self, target_time)
+        finally:
+            spent.append(time.perf_counter() - t0)
+
+    CosimExecution.simulate_until = timed
+    started = time.perf_counter()
+    system = load(case)
+    run = adapter(_request(case, system))
+    final = {name: float(values[-1]) for name, values in run.series.items()}
+    return Measurement(runner="", n_steps=case.n_steps, loop_s=sum(spent), total_s=time.perf_counter() - started,
+                       final=final, note=run.version)
+
+
+def run_ecos(case: Case) -> Measurement:
+    from ecospy import EcosSimulation
+
+    from cargo_cosim.verification.hosts.ecos_host import ecospy_version
+
+    started = time.perf_counter()
+    system = load(case)
+    names = real_outputs(system)
+    sim = EcosSimulation(step_size=case.step_size_s, ssp_path=str(Path(case.ssp_path).resolve()))
+    try:
+        for name, value in start_values(system).items():
+            ident = name.replace(".", "::", 1)
+            if isinstance(value, bool):
+                sim.set_bool(ident, value)
+            elif isinstance(value, int):
+                sim.set_integer(ident, value)
+            elif isinstance(value, float):
+                sim.set_real(ident, value)
+        with tempfile.TemporaryDirectory(prefix="cargo-cosim-bench-ecos-") as folder:
+            sim.add_csv_writer(str(Path(folder) / "ecos.csv"), identifiers=[n.replace(".", "::", 1) for n in names])
+            if not sim.init(0.0):
+                raise RuntimeError("ecos: init failed")
+            t0 = time.perf_counter()
+            sim.step(case.n_steps)
+            loop_s = time.perf_counter() - t0
+            final = {name: float(sim.get_real(name.replace(".", "::", 1))) for name in names}
+            sim.terminate()
+    finally:
+        sim.free()
+    return Measurement(runner="", n_steps=case.n_steps, loop_s=loop_s, total_s=time.perf_counter() - started,
+                       final=final, note=f"ecospy {ecospy_version()}")
+
+
+def run(runner: str, case: Case) -> Measurement:
+    if runner in ("floor1", "floor2", "floor2-jacobi"):
+        from bench_floors import run_floor
+
+        from cargo_cosim.master import Algorithm
+
+        algorithm = Algorithm.JACOBI if runner.endswith("jacobi") else Algorithm.GAUSS_SEIDEL
+        m = run_floor(case, 1 if runner == "floor1" else 2, algorithm)
+    elif runner == "run_ssp-gs":
+        m = run_ours(case, "gauss-seidel")
+    elif runner == "run_ssp-jacobi":
+        m = run_ours(case, "jacobi")
+    elif runner == "fmpy":
+        m = run_fmpy(case)
+    elif runner == "libcosim":
+        m = run_libcosim(case)
+    elif runner == "ecos":
+        m = run_ecos(case)
+    elif runner == "monolithic-rk4":
+        from bench_monolithic import run_rk4
+
+        m = run_rk4(case)
+    else:
+        raise SystemExit(f"bench_worker: unknown runner {runner!r}")
+    m.runner = runner
+    m.peak_rss_mib = peak_rss_mib()
+    return m
+
+
+def main(argv) -> int:
+    runner, case = argv[0], Case.from_json(argv[1])
+    m = run(runner, case)
+    sys.stdout.write("BENCH-RESULT " + json.dumps(asdict(m)) + "\n")
+    sys.stdout.flush()
+    import os
+
+    os._exit(0)  # skip interpreter teardown: embedded pythonfmu interpreters and native engines dislike atexit
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
