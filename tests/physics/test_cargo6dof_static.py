@@ -256,3 +256,23 @@ def test_whole_cargo_lifts_off_when_the_platform_drops_faster_than_the_rope_pull
     x = cargo.step(x, make_inputs(), 0.5)
     back = cargo.outputs(x, make_inputs())
     assert back.normal_force_total_N > 0.0 and not back.lift_off
+
+
+def test_reaction_on_the_platform_balances_the_load_in_quasi_static_cornering() -> None:
+    """Newton's third law + equilibrium: once the cargo is at rest relative to the platform under a constant
+    lateral acceleration (a_y = 3 m/s^2, friction holds: utilisation 0.25), ropes and deck load the platform with
+    exactly the cargo's load m (g_P - a_P) at its centre of mass: force and moment about O (tolerance 1e-4 of m g:
+    the residual is the cargo's creep acceleration, ~1e-6 m/s^2)."""
+    cargo = Cargo6Dof(Cargo6DofParams())
+    u = make_inputs(a_lateral_m_per_s2=3.0)
+    x = cargo.step(cargo.initial_state(), u, 0.3)
+    out = cargo.outputs(x, u)
+    from cargo_cosim.physics.cargo6dof_forces import body_load_N
+
+    load = body_load_N(cargo.model, u, 0.0)
+    weight = cargo.params.m_cargo_kg * cargo.params.g_m_per_s2
+    assert out.force_on_platform_N == pytest.approx(load, abs=1e-4 * weight)
+    assert out.moment_on_platform_Nm == pytest.approx(np.cross(x[:3], load), abs=1e-4 * weight)
+    # the overturning moment about X: m a_y z_c = 3000 * 3 * 0.2975 = 2677 N m (the cargo leans on its -y edge)
+    assert out.moment_on_platform_Nm[0] == pytest.approx(3000.0 * 3.0 * x[2], rel=1e-3)
+    assert not out.sliding and out.contact_normal_N[0] > out.contact_normal_N[1]

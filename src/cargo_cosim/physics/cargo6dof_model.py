@@ -76,6 +76,7 @@ class Cargo6DofOutputs:
     kinetic_energy_J: float  # relative to the platform, m v^2 / 2 + omega^T I omega / 2
     force_on_platform_N: np.ndarray  # (3,) total force of ropes and contact on the platform
     force_on_platform_dynamic_N: float  # its z component minus the static value (-m g): + up, perturbation
+    moment_on_platform_Nm: np.ndarray  # (3,) moment of those forces about the platform origin O
 
 
 class Cargo6Dof:
@@ -122,9 +123,8 @@ class Cargo6Dof:
             if np.max(np.abs(residual)) < _EQUILIBRIUM_TOL_N:
                 return x
             jac = np.empty((6, 6))
-            for k in range(6):
-                step = 1e-9 if k < 3 else 1e-9
-                jac[:, k] = (self._static_residual(_perturbed(x, k, step), load) - residual) / step
+            for k in range(6):  # forward differences, 1e-9 m / rad (contact springs ~4e8 N/m: 0.4 N per step)
+                jac[:, k] = (self._static_residual(_perturbed(x, k, 1e-9), load) - residual) / 1e-9
             try:
                 delta = np.linalg.solve(jac, -residual)
             except np.linalg.LinAlgError:
@@ -209,6 +209,12 @@ class Cargo6Dof:
         max_tension = float(np.max(tensions))
         omega = x[OMEGA]
         force_platform = -(ev.rope_forces_N.sum(axis=0) + ev.contact_forces_N.sum(axis=0))
+        # reactions: rope i pulls the platform at B_i with -f_i, the deck gets -F_j at the contact point j
+        contact_points = x[POS] + model.contact_points_m @ r.T
+        moment_platform = -(
+            np.cross(model.rope_anchors_platform_m, ev.rope_forces_N).sum(axis=0)
+            + np.cross(contact_points, ev.contact_forces_N).sum(axis=0)
+        )
         return Cargo6DofOutputs(
             displacement_m=origin - p.geometry.nominal_position_m,
             roll_rad=roll,
@@ -235,6 +241,7 @@ class Cargo6Dof:
             + 0.5 * float(omega @ (model.inertia_kg_m2 * omega)),
             force_on_platform_N=force_platform,
             force_on_platform_dynamic_N=float(force_platform[2]) + p.m_cargo_kg * p.g_m_per_s2,
+            moment_on_platform_Nm=moment_platform,
         )
 
 
