@@ -298,3 +298,21 @@ def test_feedthrough_output_is_read_with_the_end_of_step_input(algorithm):
     start = 2 if algorithm is JAC else 1
     np.testing.assert_allclose(r.column("b.y")[start:], r.time_s[start:], atol=1e-14)
     np.testing.assert_allclose(r.column("b.held")[start:], r.time_s[start - 1:-1] + 0.05, atol=1e-14)
+
+
+def test_grid_with_nonzero_start_time():
+    log: list = []
+    r = run([clock("c", log)], start=2.0, stop=3.0, step=0.25)
+    assert r.time_s.tolist() == [2.0, 2.25, 2.5, 2.75, 3.0]
+    assert [d[0] for _, call, d in log if call == "step"] == [2.0, 2.25, 2.5, 2.75]  # t_k = t_start + k h
+
+
+def test_csv_round_trips(tmp_path):
+    r = run([clock()], stop=0.3, step=0.1)
+    path = tmp_path / "r.csv"
+    r.write_csv(path)
+    lines = path.read_text().splitlines()
+    assert lines[0] == '"time","clock.y"'
+    parsed = np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
+    np.testing.assert_array_equal(parsed[:, 0], r.time_s)  # repr: shortest text that parses back exactly
+    np.testing.assert_array_equal(parsed[:, 1], r.column("clock.y"))
