@@ -130,6 +130,27 @@ def test_braking_ramp_starts_sliding_at_the_friction_and_lashing_balance() -> No
     assert not out.tipping
 
 
+def test_braking_at_0_8_g_holds_with_the_documented_friction_creep() -> None:
+    """EN 12195-1 c_x = 0.8 g braking, mu = 0.3: below the friction limit (utilisation r = 7.85 / 11.92 = 0.66), so no
+    sliding; the regularised friction's error is a creep at v = v_eps r / sqrt(1 - r^2) = 8.75e-5 m/s
+    (cargo6dof_contact), i.e. 0.26 mm over a 3 s stop. Measured over 0.4 s after a 0.1 s ramp: within 3 %."""
+    cargo = Cargo6Dof(Cargo6DofParams())
+    a = 0.8 * 9.81
+    r = a / an.sliding_onset_acceleration_m_per_s2(cargo, np.array([-1.0, 0.0, 0.0]))
+    v_creep = cargo.params.friction_velocity_scale_m_per_s * r / math.sqrt(1.0 - r * r)
+    x = cargo.initial_state()
+    for k in range(50):
+        x = cargo.step(x, make_inputs(a_longitudinal_m_per_s2=-a * min(1.0, (k + 1) / 25.0)), 2e-3)
+    u = make_inputs(a_longitudinal_m_per_s2=-a)
+    d0 = cargo.outputs(x, u).displacement_m[0]
+    for _ in range(200):
+        x = cargo.step(x, u, 2e-3)
+    out = cargo.outputs(x, u)
+    assert (out.displacement_m[0] - d0) / 0.4 == pytest.approx(v_creep, rel=0.03)
+    assert v_creep == pytest.approx(8.75e-5, rel=1e-2)
+    assert not out.sliding and not out.tipping and out.sliding_distance_m < 1e-4
+
+
 def test_lateral_ramp_tips_at_the_moment_balance_when_friction_is_high() -> None:
     """mu = 3 (no sliding: a_slide = 119 m/s^2): a left-turn ramp tips the cargo over its bottom edge y = -d/2 when
     m a (z_c - z_E) equals the restoring moment of weight and rope forces about that edge.
@@ -228,6 +249,7 @@ def test_paper_sine_vertical_motion_agrees_with_the_3dof_ropes_model() -> None:
             x3 = cargo3.step(x3, z_p(t + (j + 0.5) * dt3), v_p(t + (j + 0.5) * dt3), dt3)
         t1 = t + dt
         out = cargo6.outputs(x6, make_inputs(z_p(t1), v_p(t1), a_p(t1)))
+        assert not (out.sliding or out.tipping or out.lift_off or out.slack)
         z6.append(out.z_cargo_m)
         z3.append(x3[0])
         zp.append(z_p(t1))

@@ -64,7 +64,10 @@ class PlatformVertical(enum.IntEnum):
     ACCELERATION: the ``a_platform`` input, held over the step (e.g. the vehicle's platform acceleration output).
     VELOCITY_DIFFERENCE: ``(v_platform - v_platform_prev) / dt`` over each step, for hosts that only deliver the
     platform's displacement and velocity (the 3-DOF cargo interface). It is exact on average (the relative velocity
-    jump over a step equals the platform's velocity change) and lags the platform by half a step.
+    jump over a step equals the platform's velocity change) and lags the platform by half a step. Use it for a
+    prescribed (one-way) platform motion only: in an explicit two-way coupling with the quarter vehicle the extra
+    step of delay makes the loop unstable (measured at 1 ms with 1.5e9 N/m and even 5e8 N/m deck stiffness, and at
+    0.5 ms), while ACCELERATION with the vehicle's ``a_platform`` output is stable at 1 ms.
     """
 
     ACCELERATION = 0
