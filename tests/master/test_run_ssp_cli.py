@@ -36,6 +36,7 @@ def test_run_writes_csv_plot_and_verdict(cargo_ssp, tmp_path, capsys):
     assert "largest rope tension" in out and "of the strength S_p = 24.5 kN" in out
     assert "EN 12195-1 required tension 15.39 kN" in out and "verdict: SECURE" in out
     assert "cargo.z_cargo" in out  # the statistics table
+    assert "step/s" not in err  # no progress bar when stderr is not a terminal (pytest captures it)
 
 
 def test_record_limits_the_csv_columns(cargo_ssp, tmp_path, capsys):
