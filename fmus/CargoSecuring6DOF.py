@@ -159,6 +159,9 @@ class CargoSecuring6DOF(CargoSlave):
         self._corners = [0, 1, 2, 3]
 
     def _register_outputs(self):
+        self.z_cargo = self.v_cargo = self.F_platform = 0.0
+        self.tension_max = self.utilization = self.kinetic_energy = 0.0
+        self.slack = self.overload = False
         o = self.real_output
         o("z_cargo", "m", "Cargo centre-of-mass vertical displacement about the static equilibrium, positive up.",
           depends_on=("z_platform",), nominal=1e-3)

@@ -50,6 +50,16 @@ def test_validates(cargo6_fmu):
     assert read_model_description(str(cargo6_fmu)).coSimulation.canGetAndSetFMUstate
 
 
+def test_every_output_is_readable_in_initialization_mode(unpacked):
+    """A master propagates coupled values before fmi2ExitInitializationMode: every output must answer by then."""
+    inst = unpacked.instantiate("init", initialize=False)
+    names = [v.name for v in unpacked.description.modelVariables if v.causality == "output"]
+    values = inst.get(*names)
+    assert len(values) == len(names) == 44  # 20 of the 3-DOF interface + 24 of the 6-DOF model
+    inst.slave.exitInitializationMode()
+    free(inst)
+
+
 def test_interface_contains_the_3dof_interface(cargo6_fmu, built_fmus):
     """Every input, output and calculated parameter of CargoSecuring that means the same exists with the same
     type, unit and causality (so the 6-DOF FMU can take the 3-DOF FMU's place in SystemStructure.ssd)."""
