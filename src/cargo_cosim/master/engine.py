@@ -289,11 +289,13 @@ class _Run:
 
         do_steps = [comp.bind_do_step() for comp in self.components]
         jacobi = self.settings.algorithm is Algorithm.JACOBI
-        loop = compile_loop(jacobi, self.order, self.plans, do_steps)
+        loop = compile_loop(jacobi, self.order, self.plans, do_steps, list(zip(self.blocks, self._views)))
         self.loop_source = loop.source
+        rows_done = [self.n_rows_done]
         try:
-            run_loop(loop, grid, self.row_steps, self._store_row, on_row if bar is not None else None)
+            run_loop(loop, grid, self.row_steps, rows_done, on_row if bar is not None else None)
         finally:
+            self.n_rows_done = rows_done[0]
             if bar is not None:
                 bar.close()
 

@@ -130,10 +130,12 @@ class _Emitter:
                 self.emit(indent, "else:")
                 self.call(indent + 1, plain, ci, "fmi2Get", "t + hk")
 
-    def build(self, body_indent_lines: List[str]) -> Callable:
+    def build(self, body_indent_lines: List[str], record_pairs: Sequence) -> Callable:
+        stores = [f"            {self.name(block, 'block')}[row] = {self.name(view, 'view')}"
+                  for block, view in record_pairs]
         header = [
             "def make(" + ", ".join(self.ns) + "):",
-            "    def loop(t0, h, n, h_last, row_steps, store_row, on_row):",
+            "    def loop(t0, h, n, h_last, row_steps, rows_done, on_row):",
             "        k = 0",
             "        for row in range(1, len(row_steps)):",
             "            k_end = row_steps[row]",
@@ -143,8 +145,8 @@ class _Emitter:
             "                k += 1",
             "                record = k == k_end",
         ]
-        footer = [
-            "            store_row(row)",
+        footer = stores + [
+            "            rows_done[0] = row + 1",
             "            if on_row is not None:",
             "                on_row(row)",
             "    return loop",
@@ -158,13 +160,14 @@ class _Emitter:
 
 
 def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentExchange],
-                 do_steps: Sequence[Callable]) -> Callable:
-    """The loop ``loop(t0, h, n, h_last, row_steps, store_row, on_row)`` for this plan.
+                 do_steps: Sequence[Callable], record_pairs: Sequence = ()) -> Callable:
+    """The loop ``loop(t0, h, n, h_last, row_steps, rows_done, on_row)`` for this plan.
 
     Jacobi, per step: every doStep(t_k, h) (system order); every get; every consumer's copies and set (the inputs
     for t_k+1). Gauss-Seidel, per step, component by component in ``order``: copies and set from the latest
     producer values, doStep, get. ``record`` (the last step before an output row) selects the gets that also read
-    the recorded variables; ``store_row(row)`` copies them into the result.
+    the recorded variables; after it, ``block[row] = view`` for every (result block, numpy view of the recorded
+    part of a read buffer) in ``record_pairs`` stores the row, and ``rows_done[0]`` counts the stored rows.
     """
     em = _Emitter()
     if jacobi:
@@ -191,11 +194,11 @@ def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentEx
             em.get(0, plan, ci)
     if not em.lines:
         em.emit(0, "pass")
-    return em.build(em.lines)
+    return em.build(em.lines, record_pairs)
 
 
-def run_loop(loop: Callable, grid: TimeGrid, row_steps: Sequence[int], store_row: Callable[[int], None],
+def run_loop(loop: Callable, grid: TimeGrid, row_steps: Sequence[int], rows_done: List[int],
              on_row: Optional[Callable[[int], None]] = None) -> None:
     """Run a compiled loop over the whole grid (t_k = t_start + k h, the last step ending on t_stop)."""
     n = grid.n_steps
-    loop(grid.start_time_s, grid.step_size_s, n, grid.stop_time_s - grid.time(n - 1), row_steps, store_row, on_row)
+    loop(grid.start_time_s, grid.step_size_s, n, grid.stop_time_s - grid.time(n - 1), row_steps, rows_done, on_row)
