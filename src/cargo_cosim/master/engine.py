@@ -11,8 +11,12 @@ values still changing), exit initialization mode, then step on the grid ``t_k = 
 - Gauss-Seidel, per step, FMU by FMU in :func:`~cargo_cosim.master.order.step_order`: set inputs, doStep, get
   outputs. A consumer sees the t_k+1 values of producers earlier in the order.
 
+With extrapolation (:class:`~cargo_cosim.master.settings.Extrapolation`) a continuous Real input is set to its
+estimated step-midpoint value before doStep and, if a read output depends on it, to its t_k+1 estimate after.
+
 At an output point the coupling get of each FMU also reads its recorded variables (same call). Outputs are
-recorded as at that time; a recorded *input* holds the value its FMU used over the step that ends there.
+recorded as at that time; a recorded *input* holds the value its FMU used over the step that ends there (with
+extrapolation: its end-of-step estimate).
 Any status above warning stops the loop; the rows recorded so far are returned with ``error`` set. Whatever
 happens, every instantiated FMU is terminated (unless it failed) and freed (unless it reported fatal).
 """
