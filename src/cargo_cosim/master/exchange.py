@@ -61,15 +61,13 @@ class ExtrapolatedCopy:
     :class:`cargo_cosim.master.settings.Extrapolation` for the formulas.
     """
 
-    __slots__ = ("dst", "di", "src", "si", "factor", "offset", "forward", "quadratic", "history", "forward_u",
-                 "target")
+    __slots__ = ("dst", "di", "src", "si", "factor", "offset", "forward", "quadratic", "history", "target")
 
     def __init__(self, dst, di, src, si, factor, offset, forward: bool, quadratic: bool, target: str = "") -> None:
         self.dst, self.di, self.src, self.si, self.target = dst, di, src, si, target
         self.factor, self.offset = factor, offset
         self.forward, self.quadratic = forward, quadratic
-        self.history: List[float] = []  # previous source samples on the grid, newest last
-        self.forward_u = 0.0
+        self.history: List[float] = []  # the last three source samples on the grid, newest last
 
     def prime(self, first_run_sees_u0: bool) -> None:
         """Set the input to the source value at t_start and start the history there.
@@ -101,7 +99,6 @@ class ExtrapolatedCopy:
         h.append(u)
         if len(h) > 3:
             del h[0]
-        self.forward_u = u
         self.dst[self.di] = est * self.factor + self.offset
 
     def run_end(self) -> None:
