@@ -14,11 +14,12 @@ from typing import Dict, Optional, Sequence, Tuple
 import numpy as np
 
 from ..errors import SimulationError, UserInputError
-from ..master import Algorithm, SimulationResult, SimulationSettings, simulate
+from ..master import Algorithm, Extrapolation, SimulationResult, SimulationSettings, simulate
 from ..physics.cargo_vertical import CargoVerticalParams, StiffnessModel
 from ..physics.reference import ThreeDofParams
 from ..physics.ropes import RopeParams, strength_N
-from ..physics.securing_geometry import SecuringGeometry
+from ..physics.en12195 import en12195_required_tension_N
+from ..physics.securing_geometry import SecuringGeometry, rope_angles_to_platform_rad
 from ..physics.suspension import QuarterVehicleParams
 from ..ssp import FlatSystem, load_system
 
@@ -77,22 +78,26 @@ def vehicle_params(system: FlatSystem) -> QuarterVehicleParams:
 
 @dataclass(frozen=True)
 class CargoSetup:
-    """The cargo component's physics: the vertical model's parameters and the two tension limits (N)."""
+    """The cargo component's physics: the vertical model's parameters, the pretension (Eq. 10), the rope strength
+    (Eq. 11) and the EN 12195-1 required tension at the corner-rope angle (Eq. 12), all in N, as the FMU computes them."""
 
     params: CargoVerticalParams
     strength_N: float
     pretension_N: float
+    en12195_required_N: float
 
 
 def cargo_setup(system: FlatSystem) -> CargoSetup:
     c = component_values(system, "cargo")
     geometry = SecuringGeometry(c["cargo_length"], c["cargo_width"], c["cargo_height"], c["gap_x"], c["gap_y"])
     rope = RopeParams(c["E_rope"], c["A_rope"], c["pretension_strain"])
-    params = CargoVerticalParams(m_cargo_kg=c["m_cargo"], stiffness_model=StiffnessModel(int(c["stiffness_model"])),
-                                 k_securing_N_per_m=c["k_securing"], c_securing_Ns_per_m=c["c_securing"],
-                                 geometry=geometry, rope=rope)
-    return CargoSetup(params=params, strength_N=strength_N(c["nominal_load"], c["k_p"], c["k_r"], c["g"]),
-                      pretension_N=rope.pretension_N)
+    strength = strength_N(c["nominal_load"], c["k_p"], c["k_r"], c["g"])
+    params = CargoVerticalParams(c["m_cargo"], StiffnessModel(int(c["stiffness_model"])), c["k_securing"],
+                                 c["c_securing"], geometry, rope, strength)
+    gamma_1 = float(rope_angles_to_platform_rad(geometry, geometry.nominal_transform)[0])
+    required = en12195_required_tension_N(c["m_cargo"], gamma_1, c["mu"], c["f_mu"], c["c_x"], c["c_z"], c["g"])
+    return CargoSetup(params=params, strength_N=strength, pretension_N=rope.pretension_N,
+                      en12195_required_N=required)
 
 
 def load(ssp_path: Path, *, variant: Optional[str] = None, parameter_set: Optional[str] = None,
@@ -104,11 +109,12 @@ def load(ssp_path: Path, *, variant: Optional[str] = None, parameter_set: Option
 
 def run_ours(system: FlatSystem, *, algorithm: Algorithm, step_size_s: Optional[float] = None,
              stop_time_s: Optional[float] = None, record: Optional[Sequence[str]] = SYSTEM_OUTPUTS,
-             output_interval_s: Optional[float] = None) -> SimulationResult:
+             output_interval_s: Optional[float] = None,
+             extrapolation: Extrapolation = Extrapolation.NONE) -> SimulationResult:
     """Our master on ``system``; SimulationError if the run stopped midway."""
     settings = SimulationSettings(stop_time_s=stop_time_s, step_size_s=step_size_s, algorithm=algorithm,
                                   record=None if record is None else tuple(record),
-                                  output_interval_s=output_interval_s)
+                                  output_interval_s=output_interval_s, extrapolation=extrapolation)
     result = simulate(system, settings)
     if result.error is not None:
         raise SimulationError(f"run_ssp ({algorithm.name}) stopped at t = {result.time_s[-1]:g} s: {result.error}")

@@ -18,7 +18,10 @@ relative for displacement and tension, 10 steps for the time of the maximum (the
 The ROPES securing (vertical stiffness 4.34e6 N/m, coupled mode ~8 Hz, damping ratio 0.7 %) is a stiff
 coupling for a 1 ms Jacobi/Gauss-Seidel exchange: the one-step delay of F_cargo acts as negative damping of
 order w h / 2 = 2.5 %, larger than the physical 0.7 %, so the relative motion grows (z_rel max 9.5 mm vs
-4.6 mm after 4 s at 1 ms; 5.9 mm at 0.5 ms; 5.0 mm at 0.2 ms). The check reports that as it is.
+4.6 mm after 4 s at 1 ms; 5.9 mm at 0.5 ms; 5.0 mm at 0.2 ms). Linear extrapolation of the coupled inputs
+(``--extrapolation linear``) removes that delay to first order: at 1 ms, z_rel max 4.61 mm (Jacobi) / 4.57 mm
+(Gauss-Seidel) vs 4.56 mm, z_cargo within 3.5e-4 / 8.5e-5 of its range. The ROPES rows therefore run with
+LINEAR extrapolation (``EXTRAPOLATION``), the EQUIVALENT rows without (the issue's plain coupling).
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from typing import List, Optional
 
 import numpy as np
 
-from ..master import Algorithm, SimulationResult
+from ..master import Algorithm, Extrapolation, SimulationResult
 from ..physics.cargo_vertical import CargoVertical, StiffnessModel
 from ..physics.reference import Coupling, MonolithicResult, MonolithicSettings, simulate_monolithic
 from ..physics.road import FilteredWhiteNoiseRoad, Iso8608Spectrum
@@ -42,6 +45,8 @@ TENSION_REL_TOL = 1e-2
 TIME_OF_MAX_STEPS = 10
 PROFILE_NOISE = 2
 PARAMETER_SETS = {StiffnessModel.EQUIVALENT: "class-E-60kmh", StiffnessModel.ROPES: "ropes-class-E-60kmh"}
+#: The stiff rope coupling needs extrapolation at 1 ms (module docstring); the soft k3 coupling does not.
+EXTRAPOLATION = {StiffnessModel.EQUIVALENT: Extrapolation.NONE, StiffnessModel.ROPES: Extrapolation.LINEAR}
 
 
 def noise_road(system) -> FilteredWhiteNoiseRoad:
@@ -102,16 +107,21 @@ def time_of_max(t_s: np.ndarray, values: np.ndarray) -> float:
 
 def monolithic_check(ssp_path: Path, *, model: StiffnessModel = StiffnessModel.EQUIVALENT,
                      algorithm: Algorithm = Algorithm.JACOBI, step_size_s: Optional[float] = None,
-                     stop_time_s: float = 20.0, tool: str = "run_ssp") -> MonolithicOutcome:
+                     stop_time_s: float = 20.0, tool: str = "run_ssp",
+                     extrapolation: Optional[Extrapolation] = None) -> MonolithicOutcome:
     """Rows: max |z_cargo|, RMS z_cargo, max tension and its time, run_ssp vs the monolithic reference."""
     system = load(ssp_path, parameter_set=PARAMETER_SETS[model])
     setup = cargo_setup(system)
     if setup.params.stiffness_model is not model:
         raise ValueError(f"parameter set {PARAMETER_SETS[model]} gives stiffness_model "
                          f"{setup.params.stiffness_model.name}, expected {model.name}")
-    result = run_ours(system, algorithm=algorithm, step_size_s=step_size_s, stop_time_s=stop_time_s)
+    extrapolation = EXTRAPOLATION[model] if extrapolation is None else extrapolation
+    result = run_ours(system, algorithm=algorithm, step_size_s=step_size_s, stop_time_s=stop_time_s,
+                      extrapolation=extrapolation)
     reference = monolithic_reference(system, result.time_s, setup)
     label = f"{tool} {ALGORITHM_LABEL[algorithm]} h={result.step_size_s * 1e3:g} ms"
+    if extrapolation is not Extrapolation.NONE:
+        label += f" {extrapolation.name.lower()} extrap."
     m = model.name.lower()
     z = result.column("cargo.z_cargo")
     z_ref = reference.z_cargo_m

@@ -1,0 +1,90 @@
+"""Write the verification report: ``DIR/report.md`` with one table per check and the figures beside it.
+
+Table columns (issue 6): tool, quantity, value, reference, error, tolerance, pass. ``error`` is relative ("rel"),
+absolute in the row's unit ("abs"), relative to the reference signal's range ("range"), a difference of orders
+("order") or a yes/no ("status"); the kind is printed with the error. Figures are linked by relative path so
+the folder can be moved as a whole.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+import sys
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Iterable, List, Sequence
+
+from ..verification.rows import CheckRow
+
+KIND_TEXT = {"rel": "rel", "abs": "abs", "range": "/range", "order": "|dp|", "status": ""}
+
+
+def _num(value: float) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "-"
+    if isinstance(value, float) and math.isinf(value):
+        return "inf"
+    return f"{value:.6g}"
+
+
+def _escape(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def rows_table(rows: Sequence[CheckRow]) -> List[str]:
+    """Markdown table lines for ``rows``."""
+    lines = ["| tool | quantity | value | reference | error | tolerance | pass | note |",
+             "|---|---|---:|---:|---:|---:|:---:|---|"]
+    for r in rows:
+        unit = f" {r.unit}" if r.unit and r.error_kind in ("abs",) else ""
+        value_unit = f" {r.unit}" if r.unit and r.error_kind in ("abs", "rel") else ""
+        kind = KIND_TEXT.get(r.error_kind, r.error_kind)
+        error = "-" if r.error_kind == "status" else f"{_num(r.error)}{unit} {kind}".strip()
+        tolerance = "-" if r.error_kind == "status" else f"{_num(r.tolerance)}{unit}"
+        lines.append(f"| {_escape(r.tool)} | {_escape(r.quantity)} | {_num(r.value)}{value_unit} | "
+                     f"{_num(r.reference)}{value_unit} | {error} | {tolerance} | "
+                     f"{'pass' if r.passed else '**FAIL**'} | {_escape(r.note)} |")
+    return lines
+
+
+def write_report(out_dir: Path, sections: Iterable, ssp_path: Path, command: str) -> Path:
+    """Write ``out_dir/report.md`` for ``sections`` (objects with key, title, description, rows, figures,
+    details, wall_time_s) and return its path."""
+    out_dir = Path(out_dir)
+    sections = list(sections)
+    rows = [r for s in sections for r in s.rows]
+    n_fail = sum(not r.passed for r in rows)
+    verdict = "ALL CHECKS PASS" if rows and n_fail == 0 else f"{n_fail} of {len(rows)} rows FAIL"
+    lines = [
+        "# cargo-cosim cross-tool verification report",
+        "",
+        f"- verdict: **{verdict}** ({len(rows)} rows in {len(sections)} sections)",
+        f"- system: `{ssp_path}`",
+        f"- command: `{command}`",
+        f"- generated: {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M:%S UTC')} on {platform.platform()}, "
+        f"Python {sys.version.split()[0]}",
+        "",
+        "Error kinds: `rel` = |value - reference| / |reference|; `abs` = |value - reference| in the row's unit; "
+        "`/range` = max |theirs - ours| / (max - min of the reference series), value = max |diff|, reference = "
+        "range; `|dp|` = |fitted order - expected|.",
+        "",
+        "| section | rows | pass | fail | time |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for s in sections:
+        fails = sum(not r.passed for r in s.rows)
+        lines.append(f"| {s.title} | {len(s.rows)} | {len(s.rows) - fails} | {fails} | {s.wall_time_s:.0f} s |")
+    for s in sections:
+        lines += ["", f"## {s.title}", "", s.description, ""]
+        lines += rows_table(s.rows)
+        if s.details:
+            lines += [""] + [f"- {d}" if not d.startswith("```") else d for d in s.details]
+        for key, path in sorted(s.figures.items()):
+            rel = os.path.relpath(Path(path), out_dir)
+            lines += ["", f"![{key}]({rel})"]
+    lines.append("")
+    report = out_dir / "report.md"
+    report.write_text("\n".join(lines), encoding="utf-8")
+    return report

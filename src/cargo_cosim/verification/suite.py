@@ -1,0 +1,231 @@
+"""Everything ``cargo-cosim verify`` runs: the checks in order, the figures, one :class:`SuiteResult`.
+
+Sections (issue 6): analytical, monolithic, convergence, third-party masters, each FMU alone, the C-vehicle
+swap, the paper. Each section keeps its rows, the settings it ran with, and the figures drawn from its runs
+(the runs themselves are not kept). A section that cannot run (a tool missing, a file missing) becomes one
+failing row saying why, so the report always shows every section.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Dict, List, Optional, Sequence
+
+import numpy as np
+
+from ..master import Algorithm
+from ..physics.cargo_vertical import StiffnessModel
+from ..report import figures
+from .rows import CheckRow, failure_row
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class SuiteSettings:
+    """``quick`` shortens every record (for a smoke run); the defaults are the report's."""
+
+    ssp_path: Path
+    out_dir: Path
+    quick: bool = False
+    hosts: Sequence[str] = ("libcosim", "ecos-lib", "ecos-cli", "fmpy-ssp")
+    c_vehicle: bool = True
+
+    def duration(self, full_s: float, quick_s: float) -> float:
+        return quick_s if self.quick else full_s
+
+
+@dataclass
+class Section:
+    key: str
+    title: str
+    description: str
+    rows: List[CheckRow] = field(default_factory=list)
+    figures: Dict[str, Path] = field(default_factory=dict)
+    details: List[str] = field(default_factory=list)
+    wall_time_s: float = 0.0
+
+
+@dataclass
+class SuiteResult:
+    sections: List[Section]
+
+    @property
+    def rows(self) -> List[CheckRow]:
+        return [r for s in self.sections for r in s.rows]
+
+    @property
+    def passed(self) -> bool:
+        rows = self.rows
+        return bool(rows) and all(r.passed for r in rows)
+
+
+def _guard(section: Section, func: Callable[[], None], progress: Progress) -> None:
+    started = time.perf_counter()
+    progress(f"[verify] {section.title} ...")
+    try:
+        func()
+    except Exception as exc:  # noqa: BLE001 - a broken check must show up in the report, not abort it
+        section.rows.append(failure_row(section.key, "verify", "section ran", f"{type(exc).__name__}: {exc}"))
+        section.details.append("```\n" + traceback.format_exc(limit=6) + "```")
+    section.wall_time_s = time.perf_counter() - started
+    ok = sum(r.passed for r in section.rows)
+    progress(f"[verify] {section.title}: {ok}/{len(section.rows)} rows pass ({section.wall_time_s:.0f} s)")
+
+
+def _analytical(settings: SuiteSettings, section: Section) -> None:
+    from .analytical import analytical_check
+
+    fig_dir = settings.out_dir / "figures"
+    for variant in (None, "literal-eq13"):
+        for algorithm in (Algorithm.JACOBI, Algorithm.GAUSS_SEIDEL):
+            outcome = analytical_check(settings.ssp_path, variant=variant, algorithm=algorithm,
+                                       stop_time_s=settings.duration(40.0, 32.0))
+            section.rows += outcome.rows
+            if algorithm is Algorithm.JACOBI:
+                r = outcome.result
+                prefix = "" if variant is None else "literal_"
+                source = f"run_ssp Jacobi, h = {r.step_size_s * 1e3:g} ms" + ("" if variant is None else
+                                                                                ", literal Eq. 13")
+                section.figures.update({f"{prefix}{k}": v for k, v in figures.sine_response_figures(
+                    fig_dir, r.time_s, r.column("road.z"), r.column("vehicle.z_tire"), r.column("vehicle.z_platform"),
+                    r.column("cargo.z_cargo"), source, prefix=prefix).items()})
+
+
+def _monolithic(settings: SuiteSettings, section: Section) -> None:
+    from ..physics.road import estimate_psd_m3
+    from .monolithic import monolithic_check, noise_road
+
+    fig_dir = settings.out_dir / "figures"
+    for model in (StiffnessModel.EQUIVALENT, StiffnessModel.ROPES):
+        for algorithm in (Algorithm.JACOBI, Algorithm.GAUSS_SEIDEL):
+            stop = settings.duration(20.0, 5.0) if model is StiffnessModel.EQUIVALENT else settings.duration(10.0, 3.0)
+            outcome = monolithic_check(settings.ssp_path, model=model, algorithm=algorithm, stop_time_s=stop)
+            section.rows += outcome.rows
+            if algorithm is not Algorithm.JACOBI:
+                continue
+            r, setup = outcome.result, outcome.setup
+            name = model.name.lower()
+            label = outcome.rows[0].tool
+            section.figures.update({f"{k}_{name}": v for k, v in figures.class_e_figures(
+                fig_dir, r.time_s, r.column("vehicle.z_platform"), r.column("cargo.z_cargo"),
+                r.column("cargo.tension_2"), r.column("cargo.tension_5"), r.column("cargo.kinetic_energy"),
+                setup.strength_N, setup.en12195_required_N, setup.pretension_N, name, label).items()})
+            if model is StiffnessModel.EQUIVALENT:
+                from .common import load
+
+                system = load(settings.ssp_path, parameter_set="class-E-60kmh")
+                road = noise_road(system)
+                z = r.column("road.z")
+                dx = road.speed_m_per_s * r.step_size_s
+                n, gd = estimate_psd_m3(z, dx, nperseg=min(z.size, 1 << 13))
+                section.figures["road_psd"] = figures.road_psd_figure(
+                    fig_dir / "road_psd_class_e.png", n, gd, "E", road.psd_m3(n),
+                    source=f"of run_ssp road.z, {r.time_s[-1]:g} s at {road.speed_m_per_s:g} m/s")
+                section.details.append(
+                    f"Class E road: {r.time_s[-1]:g} s at {road.speed_m_per_s:g} m/s = "
+                    f"{r.time_s[-1] * road.speed_m_per_s:.0f} m, sigma of the generator {road.sigma_m * 1e3:.1f} mm, "
+                    f"RMS of the record {np.sqrt(np.mean(z**2)) * 1e3:.1f} mm (a short record of a process with "
+                    f"correlation length 1/(2 pi n00) = {1 / (2 * np.pi * road.n00_cycles_per_m):.0f} m).")
+    section.details.append(
+        "Without extrapolation the ROPES securing at 1 ms diverges from the monolithic solution (z_rel max "
+        "9.5 mm vs 4.6 mm after 4 s, Jacobi): the one-step delay of F_cargo acts as negative damping "
+        "(~ w h / 2 = 2.5 %) larger than the ropes' physical 0.7 %. Its rows use linear extrapolation.")
+
+
+def _convergence(settings: SuiteSettings, section: Section) -> None:
+    from .convergence import convergence_check
+
+    fig_dir = settings.out_dir / "figures"
+    for parameter_set, key in (("paper-sine", "convergence"), ("class-E-60kmh", "convergence_class_e")):
+        outcome = convergence_check(settings.ssp_path, parameter_set=parameter_set,
+                                    stop_time_s=settings.duration(5.0, 2.0))
+        section.rows += outcome.rows
+        section.figures[key] = figures.convergence_figure(
+            fig_dir / f"{key}.png", outcome.steps_s, outcome.errors, outcome.orders,
+            f"z_cargo (m), {parameter_set}")
+        for label, errs in outcome.errors.items():
+            section.details.append(f"{parameter_set} {label}: fitted order {outcome.orders[label]:.3f}; " + ", ".join(
+                f"h = {h * 1e3:g} ms -> {e:.3e} m" for h, e in zip(outcome.steps_s, errs)))
+
+
+def _third_party(settings: SuiteSettings, section: Section) -> None:
+    from .third_party import third_party_check
+
+    outcome = third_party_check(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0), hosts=settings.hosts)
+    section.rows += outcome.rows
+    for host, run in outcome.runs.items():
+        section.details.append(f"**{run.tool}** ({run.version}, {run.wall_time_s:.1f} s): `{run.invocation}`"
+                               + (f" Quirks worked around: {'; '.join(run.notes)}." if run.notes else ""))
+    for host, why in outcome.unavailable.items():
+        section.details.append(f"**{host}** not available: {why}")
+
+
+def _fmu_alone(settings: SuiteSettings, section: Section) -> None:
+    from .fmu_alone import fmu_alone_check
+
+    section.rows += fmu_alone_check(settings.ssp_path)
+
+
+def _swap(settings: SuiteSettings, section: Section) -> None:
+    from .swap import build_c_vehicle, pack_with_c_vehicle, swap_check
+
+    work = settings.out_dir / "work"
+    c_fmu = build_c_vehicle(work)
+    archive = pack_with_c_vehicle(settings.ssp_path, c_fmu, work / "system-with-c-vehicle.ssp")
+    section.details.append(f"C FMU built with `cargo_cosim.fmi.c_fmu.build_c_fmu` -> {c_fmu}; archive "
+                           f"{archive} = {settings.ssp_path} + SystemStructure-c-vehicle.ssd + that FMU.")
+    outcome = swap_check(archive, stop_time_s=settings.duration(10.0, 2.0))
+    section.rows += outcome.rows
+
+
+def _paper(settings: SuiteSettings, section: Section) -> None:
+    from .paper import paper_check_rows
+
+    section.rows += paper_check_rows()
+
+
+SECTIONS = (
+    ("analytical", "1. Analytical: sine road vs the 3-DOF frequency response", _analytical,
+     "run_ssp on paper-sine (default SSD and the literal-eq13 variant), steady-state amplitude and phase of "
+     "z_tire, z_platform, z_cargo and the response frequency, against Eq. 16-22 (module "
+     "`cargo_cosim.verification.analytical`)."),
+    ("monolithic", "2. Monolithic: class E road vs one ODE on the same road", _monolithic,
+     "run_ssp on class-E-60kmh (EQUIVALENT) and ropes-class-E-60kmh (ROPES) against "
+     "`physics.reference.simulate_monolithic` on the same filtered-white-noise realization."),
+    ("convergence", "3. Convergence: error vs communication step", _convergence,
+     "Max |z_cargo error| against the monolithic solution for h = 0.5, 1, 2, 5, 10 ms, Jacobi and Gauss-Seidel, "
+     "no extrapolation; fitted order p (expected 1 +- 0.25)."),
+    ("third-party", "4. Third-party masters on ssp/build/system.ssp", _third_party,
+     "libcosim, ecos (libecosc and the native CLI) and FMPy's simulate_ssp on the same archive at the same step, "
+     "every Real output against our Jacobi run; tolerance 1e-9 of the signal range."),
+    ("fmu-alone", "5. Each FMU alone in FMPy vs the physics layer", _fmu_alone,
+     "fmpy.simulate_fmu of RoadProfile, VehicleSuspension, CargoSecuring with held inputs, against the physics "
+     "functions they bundle."),
+    ("swap", "6. Swapping a model: the C VehicleSuspension via a variant .ssd", _swap,
+     "SystemStructure-c-vehicle.ssd changes only the vehicle's source; run_ssp (Jacobi, Gauss-Seidel) and "
+     "libcosim, C vehicle vs Python vehicle."),
+    ("paper", "7. The paper: cargo-cosim paper-check rows", _paper,
+     "Every number of Zhang et al. 2023 that the models compute, within its documented tolerance or documented "
+     "as not reproducible."),
+)
+
+
+def run_suite(settings: SuiteSettings, progress: Optional[Progress] = None,
+              only: Optional[Sequence[str]] = None) -> SuiteResult:
+    """Run the sections (all, or those whose key is in ``only``) and return their rows and figures."""
+    progress = progress or (lambda message: None)
+    settings.out_dir.mkdir(parents=True, exist_ok=True)
+    sections = []
+    for key, title, func, description in SECTIONS:
+        if only and key not in only:
+            continue
+        if key == "swap" and not settings.c_vehicle:
+            continue
+        section = Section(key=key, title=title, description=description)
+        _guard(section, lambda: func(settings, section), progress)
+        sections.append(section)
+    return SuiteResult(sections=sections)

@@ -1,0 +1,160 @@
+"""Check 6, swapping a model: the C VehicleSuspension swapped in through a variant .ssd.
+
+``ssp/SystemStructure-c-vehicle.ssd`` is ``SystemStructure.ssd`` with one attribute changed: the ``vehicle``
+component's ``source`` points to ``resources/VehicleSuspensionC.fmu`` (the C implementation of the same
+contract, :mod:`cargo_cosim.fmi.c_fmu`). :func:`c_vehicle_variant_text` derives it, and a test checks the
+committed file equals the derivation, so the two cannot drift apart.
+
+Comparison: the run with the C vehicle equals the run with the Python vehicle to within the integration
+tolerance, in run_ssp (Jacobi and Gauss-Seidel) and in libcosim. Both vehicles integrate the same linear model
+exactly over a step (zero-order hold, matrix exponential: scipy's ``expm`` in Python, a Pade-13 scaling and
+squaring in C), so they differ by floating-point rounding of the exponential only (~1e-13 relative per step).
+Tolerance: 1e-9 of each signal's range, the issue's cross-tool tolerance; measured values are in the rows.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import shutil
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from ..errors import SspError
+from ..master import Algorithm, SimulationResult
+from .common import ALGORITHM_LABEL, load, run_ours, signal_range
+from .hosts import HostError, HostRequest, HostUnavailable, run_isolated
+from .rows import CheckRow, failure_row, range_row, status_row
+
+CHECK = "swap C vehicle"
+VARIANT = "SystemStructure-c-vehicle"
+PYTHON_SOURCE = 'source="resources/VehicleSuspension.fmu"'
+C_FMU_NAME = "VehicleSuspensionC.fmu"
+C_SOURCE = f'source="resources/{C_FMU_NAME}"'
+RANGE_TOL = 1e-9
+COMPARED = ("vehicle.z_tire", "vehicle.z_platform", "vehicle.v_platform", "vehicle.a_platform", "cargo.z_cargo",
+            "cargo.v_cargo", "cargo.F_platform", "cargo.tension_2", "cargo.tension_max")
+
+
+def c_vehicle_variant_text(base_ssd_text: str) -> str:
+    """``SystemStructure.ssd`` with the vehicle's source replaced by the C FMU (and nothing else changed)."""
+    if base_ssd_text.count(PYTHON_SOURCE) != 1:
+        raise SspError(f"SystemStructure.ssd must contain {PYTHON_SOURCE} exactly once to derive {VARIANT}.ssd "
+                       f"(found {base_ssd_text.count(PYTHON_SOURCE)})")
+    return base_ssd_text.replace(PYTHON_SOURCE, C_SOURCE)
+
+
+def write_c_vehicle_variant(ssp_dir: Path) -> Path:
+    """(Re)write ``ssp_dir/SystemStructure-c-vehicle.ssd`` from ``ssp_dir/SystemStructure.ssd``."""
+    base = Path(ssp_dir) / "SystemStructure.ssd"
+    target = Path(ssp_dir) / f"{VARIANT}.ssd"
+    target.write_text(c_vehicle_variant_text(base.read_text(encoding="utf-8")), encoding="utf-8")
+    return target
+
+
+def pack_with_c_vehicle(system_ssp: Path, c_fmu: Path, out: Path) -> Path:
+    """A copy of ``system_ssp`` with the variant .ssd and ``resources/VehicleSuspensionC.fmu`` added (if the
+    archive already holds them, it is copied as is). Entries are written in sorted order with fixed times."""
+    with zipfile.ZipFile(system_ssp) as src:
+        entries = {info.filename: src.read(info) for info in src.infolist() if not info.is_dir()}
+    if "SystemStructure.ssd" not in entries:
+        raise SspError(f"{system_ssp}: no SystemStructure.ssd")
+    entries.setdefault(f"{VARIANT}.ssd", c_vehicle_variant_text(entries["SystemStructure.ssd"].decode()).encode())
+    entries.setdefault(f"resources/{C_FMU_NAME}", Path(c_fmu).read_bytes())
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
+        for name in sorted(entries):
+            info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            dst.writestr(info, entries[name])
+    return out
+
+
+def _interface(fmu_path: Path) -> Dict[str, tuple]:
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu_path), validate=False)
+    return {v.name: (v.causality, v.variability, v.type, v.unit or (v.declaredType.unit if v.declaredType else None),
+                     v.start) for v in md.modelVariables}
+
+
+@dataclass(frozen=True)
+class SwapOutcome:
+    rows: List[CheckRow]
+    python: Dict[str, SimulationResult]
+    c: Dict[str, SimulationResult]
+
+
+def _compare(rows: List[CheckRow], tool: str, ref: Dict[str, np.ndarray], other: Dict[str, np.ndarray],
+             names: Sequence[str]) -> None:
+    for name in names:
+        diff = float(np.max(np.abs(other[name] - ref[name])))
+        rows.append(range_row(CHECK, tool, name, diff, signal_range(ref[name]), RANGE_TOL, "",
+                              "C vehicle vs Python vehicle, same SSD bindings; exact ZOH in both"))
+
+
+def swap_check(archive: Path, *, stop_time_s: float = 10.0,
+               algorithms: Sequence[Algorithm] = (Algorithm.JACOBI, Algorithm.GAUSS_SEIDEL),
+               third_party: bool = True) -> SwapOutcome:
+    """``archive`` must hold both SystemStructure.ssd and the C variant (see :func:`pack_with_c_vehicle`)."""
+    rows: List[CheckRow] = []
+    base = load(archive)
+    swapped = load(archive, variant=VARIANT)
+    py_fmu, c_fmu = base.component("vehicle").fmu_path, swapped.component("vehicle").fmu_path
+    same = _interface(py_fmu) == _interface(c_fmu)
+    diffs = sorted(set(_interface(py_fmu).items()) ^ set(_interface(c_fmu).items()))
+    rows.append(status_row(CHECK, "modelDescription", "C and Python vehicle: same variables, causality, "
+                           "variability, type, unit, start", same, "; ".join(map(str, diffs[:4]))))
+    python_runs, c_runs = {}, {}
+    for algorithm in algorithms:
+        label = ALGORITHM_LABEL[algorithm]
+        python_runs[label] = run_ours(base, algorithm=algorithm, stop_time_s=stop_time_s, record=COMPARED)
+        c_runs[label] = run_ours(swapped, algorithm=algorithm, stop_time_s=stop_time_s, record=COMPARED)
+        _compare(rows, f"run_ssp {label}", {n: python_runs[label].column(n) for n in COMPARED},
+                 {n: c_runs[label].column(n) for n in COMPARED}, COMPARED)
+    if third_party:
+        from ..ssp import unpack_ssp
+
+        folder = unpack_ssp(Path(archive))
+        h = base.default_experiment.step_size
+        try:
+            runs = {}
+            for which, ssd in (("python", folder / "SystemStructure.ssd"), ("c", folder / f"{VARIANT}.ssd")):
+                # libcosim loads a bare .ssd file (resolving sources beside it); that is how a variant is chosen.
+                request = HostRequest(ssp_path=ssd, step_size_s=h, stop_time_s=stop_time_s, variables=COMPARED)
+                runs[which] = run_isolated("libcosim", request)
+            _compare(rows, "libcosim", runs["python"].series, runs["c"].series, COMPARED)
+            ours_j = python_runs.get("Jacobi")
+            if ours_j is not None:
+                # And libcosim's C-vehicle run against our Jacobi C-vehicle run: the swap in a third-party master.
+                k = np.arange(ours_j.time_s.size)
+                for name in COMPARED:
+                    mine = c_runs["Jacobi"].column(name)
+                    diff = float(np.max(np.abs(runs["c"].series[name] - mine[k])))
+                    rows.append(range_row(CHECK, "libcosim vs ours Jacobi (C vehicle)", name, diff,
+                                          signal_range(mine), RANGE_TOL, "", "same files, same step"))
+        except (HostError, HostUnavailable) as exc:
+            rows.append(failure_row(CHECK, "libcosim", "ran the C-vehicle variant", str(exc)))
+    return SwapOutcome(rows=rows, python=python_runs, c=c_runs)
+
+
+def build_c_vehicle(out_dir: Optional[Path] = None) -> Path:
+    """Build the C FMU into ``out_dir`` (default a temporary folder) and return it named VehicleSuspensionC.fmu."""
+    from ..fmi.c_fmu import build_c_fmu
+
+    folder = Path(out_dir) if out_dir is not None else Path(tempfile.mkdtemp(prefix="cargo-cosim-cfmu-"))
+    with tempfile.TemporaryDirectory(prefix="cfmu-build-") as tmp:
+        built = build_c_fmu(Path(tmp))
+        target = folder / C_FMU_NAME
+        folder.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(built, target)
+    return target
+
+
+def content_digest(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
