@@ -78,10 +78,30 @@ def accuracy_table(case: Case, steps_s: Sequence[float] = STEPS_S, calls_per_ste
                     z_cargo_error_m=float(np.max(np.abs(result.column("cargo.z_cargo") - z_ref[idx]))),
                     tension_error_N=float(np.max(np.abs(result.column("cargo.tension_max") - tension_ref[idx]))),
                     z_cargo_max_m=z_max, calls_per_s=calls_per_step / h, wall_s=wall))
-    from bench_monolithic import rk4_series
+    rows += road_information_floor(case, steps_s, z_ref, z_max)
+    return rows
 
-    t_rk, z_rk = rk4_series(Case(case.ssp_path, case.stop_time_s, 1e-3, case.parameter_set))
-    rows.append(AccuracyRow(runner="monolithic-rk4", algorithm="-", step_size_s=1e-3, extrapolation="-",
-                            z_cargo_error_m=float(np.max(np.abs(z_rk - z_ref[: len(z_rk)]))), tension_error_N=float("nan"),
-                            z_cargo_max_m=z_max, calls_per_s=0.0, wall_s=0.0))
+
+def road_information_floor(case: Case, steps_s: Sequence[float], z_ref: np.ndarray, z_max: float) -> List[AccuracyRow]:
+    """The monolithic RK4 (h = 1 ms) driven by the road as known at the communication points t_k = k h only,
+    linear in between: what any master that samples the road output at t_k could at best hand the vehicle.
+    At h = 1 ms this is the exact road, i.e. the RK4's own error."""
+    from bench_monolithic import build_rk4
+
+    base = Case(case.ssp_path, case.stop_time_s, 1e-3, case.parameter_set)
+    loop, z_grid = build_rk4(load(base), base)
+    n = base.n_steps
+    t = 1e-3 * np.arange(len(z_grid))
+    rows = []
+    for h in steps_s:
+        stride = int(round(h / 1e-3))
+        known = np.interp(t, t[::stride], np.asarray(z_grid)[::stride]).tolist()
+        rec = [[0.0] * 6 for _ in range(n)]
+        loop(n, 1e-3, known, rec)
+        z = np.array([0.0] + [r[4] for r in rec])
+        idx = np.arange(0, n + 1, stride)
+        label = "monolithic-rk4" if stride == 1 else "road known at t_k only"
+        rows.append(AccuracyRow(runner=label, algorithm="RK4 1 ms", step_size_s=h, extrapolation="-",
+                                z_cargo_error_m=float(np.max(np.abs(z[idx] - z_ref[idx]))),
+                                tension_error_N=float("nan"), z_cargo_max_m=z_max, calls_per_s=0.0, wall_s=0.0))
     return rows

@@ -51,8 +51,9 @@ class Case:
 class Measurement:
     """What one run of one runner reports (times in seconds, memory in MiB).
 
-    ``loop_s`` is the stepping alone (no load, instantiation or initialization); ``total_s`` the whole call of
-    the runner in its process; ``peak_rss_mib`` the process's peak resident set size (``ru_maxrss``) at the end.
+    ``loop_s`` is the stepping alone (no load, instantiation or initialization), wall clock; ``loop_cpu_s`` the
+    CPU time of this process over the same span (all its threads; robust against other processes' load on a
+    shared machine); ``total_s`` the whole call of the runner in its process; ``peak_rss_mib`` the process's peak resident set size (``ru_maxrss``) at the end.
     ``final`` holds values at t_stop that runners which must agree can be compared by.
     """
 
@@ -60,6 +61,7 @@ class Measurement:
     n_steps: int
     loop_s: float
     total_s: float
+    loop_cpu_s: float = float("nan")
     peak_rss_mib: float = 0.0
     calls_per_step: Dict[str, int] = field(default_factory=dict)
     final: Dict[str, float] = field(default_factory=dict)

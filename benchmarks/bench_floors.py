@@ -236,9 +236,9 @@ def run_floor(case: Case, which: int, algorithm: Algorithm = Algorithm.GAUSS_SEI
     try:
         loop, buffers = _generate_loop(calls, fmus, with_exchange=which == 2)
         n = case.n_steps
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         loop(n, 0.0, case.step_size_s, case.stop_time_s - (n - 1) * case.step_size_s)
-        loop_s = time.perf_counter() - t0
+        loop_s, loop_cpu_s = time.perf_counter() - t0, time.process_time() - c0
         final: Dict[str, float] = {}
         names = {(c, v.valueReference): f"{c}.{v.name}" for c, vs in fmus.vars.items() for v in vs.values()}
         for comp, vrs, buf in buffers.values():
@@ -247,4 +247,4 @@ def run_floor(case: Case, which: int, algorithm: Algorithm = Algorithm.GAUSS_SEI
     finally:
         fmus.close()
     return Measurement(runner="", n_steps=case.n_steps, loop_s=loop_s, total_s=time.perf_counter() - started,
-                       calls_per_step=calls_summary(calls), final=final)
+                       loop_cpu_s=loop_cpu_s, calls_per_step=calls_summary(calls), final=final)

@@ -85,23 +85,10 @@ def run_rk4(case: Case) -> Measurement:
     loop, z_grid = build_rk4(system, case)
     n = case.n_steps
     rec = [[0.0] * 6 for _ in range(n)]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     final = loop(n, case.step_size_s, z_grid, rec)
-    loop_s = time.perf_counter() - t0
+    loop_s, loop_cpu_s = time.perf_counter() - t0, time.process_time() - c0
     names = ("vehicle.z_tire", "vehicle.v_tire", "vehicle.z_platform", "vehicle.v_platform", "cargo.z_cargo",
              "cargo.v_cargo")
     return Measurement(runner="", n_steps=n, loop_s=loop_s, total_s=time.perf_counter() - started,
-                       final=dict(zip(names, final)))
-
-
-def rk4_series(case: Case):
-    """(t_s, z_cargo_m) of the RK4 on the case's grid, for the accuracy table."""
-    import numpy as np
-
-    system = load(case)
-    loop, z_grid = build_rk4(system, case)
-    n = case.n_steps
-    rec = [[0.0] * 6 for _ in range(n)]
-    loop(n, case.step_size_s, z_grid, rec)
-    z = np.array([0.0] + [r[4] for r in rec])
-    return case.step_size_s * np.arange(n + 1), z
+                       loop_cpu_s=loop_cpu_s, final=dict(zip(names, final)))

@@ -1,9 +1,12 @@
 """Statistics over the interleaved runs, the tables (plain text and Markdown) and the README section.
 
 Per runner: median of the per-step microseconds over the runs, min..max and the spread (max - min) / median,
-median peak RSS, median time outside the loop (load, unpack, instantiate, initialize, free). Ratios to run_ssp
-(Gauss-Seidel, our default) and to both floors are ratios of medians; the 1.15x target is judged on the *paired*
-ratio run_ssp / floor 2 of each round (both ran back to back in the same round), median over rounds.
+both for the wall clock and for the process's CPU time over the loop; median peak RSS, median time outside the
+loop (load, unpack, instantiate, initialize, free). Ratios to run_ssp (Gauss-Seidel, our default) and to both
+floors are ratios of medians, given as "wall / CPU"; the 1.15x target is judged on the *paired* ratio
+run_ssp / floor 2 of each round (both ran back to back in the same round), median over rounds. On a shared
+machine the wall clock carries the other processes' load; CPU time mostly does not (it still carries cache and
+frequency effects), so both are shown.
 """
 
 from __future__ import annotations
@@ -36,6 +39,9 @@ class RunnerStats:
     us_median: float
     us_min: float
     us_max: float
+    cpu_median: float
+    cpu_min: float
+    cpu_max: float
     n_runs: int
     rss_mib: float
     outside_loop_s: float
@@ -54,29 +60,32 @@ def summarize(measurements: Dict[str, List[dict]]) -> Dict[str, RunnerStats]:
         if not ok:
             continue
         us = [m["loop_s"] / m["n_steps"] * 1e6 for m in ok]
+        cpu = [m.get("loop_cpu_s", math.nan) / m["n_steps"] * 1e6 for m in ok]
         out[runner] = RunnerStats(
-            runner=runner, us_median=median(us), us_min=min(us), us_max=max(us), n_runs=len(ok),
+            runner=runner, us_median=median(us), us_min=min(us), us_max=max(us), cpu_median=median(cpu),
+            cpu_min=min(cpu), cpu_max=max(cpu), n_runs=len(ok),
             rss_mib=median([m["peak_rss_mib"] for m in ok]),
             outside_loop_s=median([m["total_s"] - m["loop_s"] for m in ok]),
             calls=ok[0].get("calls_per_step", {}), note=ok[0].get("note", ""))
     return out
 
 
-def paired_ratio(measurements: Dict[str, List[dict]], a: str, b: str) -> Optional[List[float]]:
-    """Per round: us/step of ``a`` / us/step of ``b`` (rounds where both ran)."""
+def paired_ratio(measurements: Dict[str, List[dict]], a: str, b: str, key: str = "loop_s") -> Optional[List[float]]:
+    """Per round: per-step ``key`` (loop_s or loop_cpu_s) of ``a`` / that of ``b`` (rounds where both ran)."""
     ra, rb = measurements.get(a, []), measurements.get(b, [])
     out = []
     for ma, mb in zip(ra, rb):
         if "error" in ma or "error" in mb:
             continue
-        out.append((ma["loop_s"] / ma["n_steps"]) / (mb["loop_s"] / mb["n_steps"]))
+        out.append((ma[key] / ma["n_steps"]) / (mb[key] / mb["n_steps"]))
     return out or None
 
 
 def _ratio(stats: Dict[str, RunnerStats], runner: str, base: str) -> str:
     if runner not in stats or base not in stats:
         return "-"
-    return f"{stats[runner].us_median / stats[base].us_median:.2f}"
+    a, b = stats[runner], stats[base]
+    return f"{a.us_median / b.us_median:.2f} / {a.cpu_median / b.cpu_median:.2f}"
 
 
 def cost_rows(stats: Dict[str, RunnerStats], order: Sequence[str]) -> List[List[str]]:
@@ -85,14 +94,16 @@ def cost_rows(stats: Dict[str, RunnerStats], order: Sequence[str]) -> List[List[
         if runner not in stats:
             continue
         s = stats[runner]
+        cpu_spread = (s.cpu_max - s.cpu_min) / s.cpu_median if s.cpu_median > 0 else math.nan
         rows.append([LABELS.get(runner, runner), f"{s.us_median:.1f}", f"{s.us_min:.1f}..{s.us_max:.1f}",
-                     f"{100 * s.spread:.0f}%", f"{s.rss_mib:.0f}", f"{s.outside_loop_s:.2f}",
+                     f"{100 * s.spread:.0f}%", f"{s.cpu_median:.1f}", f"{s.cpu_min:.1f}..{s.cpu_max:.1f}",
+                     f"{100 * cpu_spread:.0f}%", f"{s.rss_mib:.0f}", f"{s.outside_loop_s:.2f}",
                      _ratio(stats, runner, OURS), _ratio(stats, runner, "floor1"), _ratio(stats, runner, "floor2")])
     return rows
 
 
-COST_HEADER = ["runner", "us/step median", "min..max", "spread", "peak RSS MiB", "outside loop s", "x run_ssp",
-               "x floor 1", "x floor 2"]
+COST_HEADER = ["runner", "wall us/step", "min..max", "spread", "CPU us/step", "min..max", "spread", "peak RSS MiB",
+               "outside loop s", "x run_ssp (wall / CPU)", "x floor 1", "x floor 2"]
 ACC_HEADER = ["runner", "algorithm", "h ms", "extrapolation", "max |z_cargo err| um", "rel. to max|z|",
               "max |tension err| N", "FMI calls per sim. s", "wall s"]
 

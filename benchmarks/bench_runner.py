@@ -97,8 +97,9 @@ def main(argv=None) -> int:
             if "error" in m:
                 say(f"  round {rnd} {runner}: FAILED: {m['error']}")
             else:
-                say(f"  round {rnd} {runner:15s} {m['loop_s'] / m['n_steps'] * 1e6:8.1f} us/step  "
-                    f"(loop {m['loop_s']:.2f} s of {m['total_s']:.2f} s, {m['peak_rss_mib']:.0f} MiB)")
+                say(f"  round {rnd} {runner:15s} {m['loop_s'] / m['n_steps'] * 1e6:8.1f} us/step wall "
+                    f"{m['loop_cpu_s'] / m['n_steps'] * 1e6:8.1f} CPU  (loop {m['loop_s']:.2f} s of "
+                    f"{m['total_s']:.2f} s, {m['peak_rss_mib']:.0f} MiB)")
     cost_wall = time.perf_counter() - started
     check_agreement(measurements, say)
     stats = report.summarize(measurements)
@@ -153,13 +154,17 @@ def evaluate_targets(stats, measurements, accuracy, startup) -> List[str]:
     for ours, floor in (("run_ssp-gs", "floor2"), ("run_ssp-jacobi", "floor2-jacobi")):
         if have(ours, floor):
             paired = report.paired_ratio(measurements, ours, floor)
-            r = median(paired)
-            out.append(f"[{'met' if r <= 1.15 else 'NOT met'}] {ours} / {floor} <= 1.15: paired median {r:.3f} "
-                       f"(rounds {min(paired):.3f}..{max(paired):.3f})")
+            paired_cpu = report.paired_ratio(measurements, ours, floor, "loop_cpu_s")
+            r, rc = median(paired), median(paired_cpu)
+            out.append(f"[{'met' if max(r, rc) <= 1.15 else 'met on CPU time' if rc <= 1.15 else 'NOT met'}] "
+                       f"{ours} / {floor} <= 1.15: paired median wall {r:.3f} (rounds {min(paired):.3f}.."
+                       f"{max(paired):.3f}), CPU {rc:.3f} (rounds {min(paired_cpu):.3f}..{max(paired_cpu):.3f})")
     for peer, factor in (("fmpy", 2.0), ("libcosim", 8.0)):
         if have("run_ssp-gs", peer):
             r = stats[peer].us_median / stats["run_ssp-gs"].us_median
-            out.append(f"[{'met' if r >= factor else 'NOT met'}] run_ssp >= {factor:g}x faster than {peer}: {r:.2f}x")
+            rc = stats[peer].cpu_median / stats["run_ssp-gs"].cpu_median
+            verdict = "met" if min(r, rc) >= factor else "met on wall time" if r >= factor else "NOT met"
+            out.append(f"[{verdict}] run_ssp >= {factor:g}x faster than {peer}: wall {r:.2f}x, CPU {rc:.2f}x")
     if "floor2" in stats:
         c = stats["floor2"].calls
         out.append("[info] our FMI calls per step (GS): " + ", ".join(f"{k} {v}" for k, v in c.items()))
@@ -174,6 +179,11 @@ def evaluate_targets(stats, measurements, accuracy, startup) -> List[str]:
                     ok = big.z_cargo_error_m <= base.z_cargo_error_m
                     out.append(f"[{'met' if ok else 'NOT met'}] {alg}: 10 ms {ex} max z_cargo error "
                                f"{big.z_cargo_error_m * 1e6:.3g} um <= 1 ms none {base.z_cargo_error_m * 1e6:.3g} um")
+        floor = next((a for a in accuracy if a.runner == "road known at t_k only"
+                      and abs(a.step_size_s - 1e-2) < 1e-12), None)
+        if floor:
+            out.append(f"[info] 10 ms road-information floor (monolithic RK4 fed the road only at t_k, linear in "
+                       f"between): {floor.z_cargo_error_m * 1e6:.3g} um max z_cargo error")
     if startup:
         ok = startup["warm_median_s"] < 1.5
         out.append(f"[{'met' if ok else 'NOT met'}] whole-process run_ssp 1 s < 1.5 s: warm median "

@@ -31,9 +31,36 @@ from pathlib import Path
 from bench_common import Case, Measurement, load, peak_rss_mib, real_outputs, start_values
 
 
+class _ClockShim:
+    """Stands in for the ``time`` module inside the master's engine: every ``perf_counter()`` call is logged with
+    the process CPU time at that instant, so the CPU time of the span that the engine reports as its loop
+    (``loop_wall_time_s``) can be read off afterwards. Everything else is the real ``time`` module."""
+
+    def __init__(self) -> None:
+        self.log = []
+
+    def perf_counter(self) -> float:
+        p = time.perf_counter()
+        self.log.append((p, time.process_time()))
+        return p
+
+    def __getattr__(self, name):
+        return getattr(time, name)
+
+    def cpu_of_span(self, wall_s: float) -> float:
+        for i, (p0, c0) in enumerate(self.log):
+            for p1, c1 in self.log[i + 1:]:
+                if p1 - p0 == wall_s:
+                    return c1 - c0
+        return float("nan")
+
+
 def run_ours(case: Case, algorithm_name: str) -> Measurement:
+    import cargo_cosim.master.engine as engine
     from cargo_cosim.master import Algorithm, SimulationSettings, simulate
 
+    shim = _ClockShim()
+    engine.time = shim  # this process only: read the CPU time of the engine's own loop span
     started = time.perf_counter()
     system = load(case)
     settings = SimulationSettings(stop_time_s=case.stop_time_s, step_size_s=case.step_size_s,
@@ -43,7 +70,8 @@ def run_ours(case: Case, algorithm_name: str) -> Measurement:
         raise RuntimeError(f"run_ssp failed: {result.error}")
     final = {name: float(v) for name, v in zip(result.names, result.values[-1])}
     return Measurement(runner="", n_steps=case.n_steps, loop_s=result.loop_wall_time_s,
-                       total_s=time.perf_counter() - started, final=final)
+                       total_s=time.perf_counter() - started, loop_cpu_s=shim.cpu_of_span(result.loop_wall_time_s),
+                       final=final)
 
 
 def _request(case: Case, system):
@@ -63,12 +91,12 @@ def run_fmpy(case: Case) -> Measurement:
 
     def timed_instantiate(*args, **kwargs):
         out = instantiate(*args, **kwargs)
-        marks["loop_start"] = time.perf_counter()
+        marks["loop_start"], marks["cpu_start"] = time.perf_counter(), time.process_time()
         return out
 
     def timed_free(*args, **kwargs):
         if marks["loop_end"] is None:
-            marks["loop_end"] = time.perf_counter()
+            marks["loop_end"], marks["cpu_end"] = time.perf_counter(), time.process_time()
         return free(*args, **kwargs)
 
     fmpy_ssp.instantiate_fmu, fmpy_ssp.free_fmu = timed_instantiate, timed_free
@@ -77,7 +105,8 @@ def run_fmpy(case: Case) -> Measurement:
     run = run_fmpy_ssp(_request(case, system))
     final = {name: float(values[-1]) for name, values in run.series.items()}
     return Measurement(runner="", n_steps=case.n_steps, loop_s=marks["loop_end"] - marks["loop_start"],
-                       total_s=time.perf_counter() - started, final=final, note=run.version)
+                       total_s=time.perf_counter() - started, loop_cpu_s=marks["cpu_end"] - marks["cpu_start"],
+                       final=final, note=run.version)
 
 
 def run_libcosim(case: Case) -> Measurement:
@@ -85,15 +114,16 @@ def run_libcosim(case: Case) -> Measurement:
 
     from cargo_cosim.verification.hosts import run_libcosim as adapter
 
-    spent = []
+    spent, cpu = [], []
     original = CosimExecution.simulate_until
 
     def timed(self, target_time):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
             return original(self, target_time)
         finally:
             spent.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
 
     CosimExecution.simulate_until = timed
     started = time.perf_counter()
@@ -101,7 +131,7 @@ def run_libcosim(case: Case) -> Measurement:
     run = adapter(_request(case, system))
     final = {name: float(values[-1]) for name, values in run.series.items()}
     return Measurement(runner="", n_steps=case.n_steps, loop_s=sum(spent), total_s=time.perf_counter() - started,
-                       final=final, note=run.version)
+                       loop_cpu_s=sum(cpu), final=final, note=run.version)
 
 
 def run_ecos(case: Case) -> Measurement:
@@ -126,15 +156,15 @@ def run_ecos(case: Case) -> Measurement:
             sim.add_csv_writer(str(Path(folder) / "ecos.csv"), identifiers=[n.replace(".", "::", 1) for n in names])
             if not sim.init(0.0):
                 raise RuntimeError("ecos: init failed")
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             sim.step(case.n_steps)
-            loop_s = time.perf_counter() - t0
+            loop_s, loop_cpu_s = time.perf_counter() - t0, time.process_time() - c0
             final = {name: float(sim.get_real(name.replace(".", "::", 1))) for name in names}
             sim.terminate()
     finally:
         sim.free()
     return Measurement(runner="", n_steps=case.n_steps, loop_s=loop_s, total_s=time.perf_counter() - started,
-                       final=final, note=f"ecospy {ecospy_version()}")
+                       loop_cpu_s=loop_cpu_s, final=final, note=f"ecospy {ecospy_version()}")
 
 
 def run(runner: str, case: Case) -> Measurement:
