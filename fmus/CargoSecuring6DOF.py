@@ -22,6 +22,10 @@ pitch_platform, roll_platform; the pose x, y, z, roll, pitch, yaw of the cargo f
 relative to its nominal place on the platform; corner normal forces, lifts, sliding distance and slip path; the
 Booleans sliding, tipping, lift_off; and the calculated onsets of sliding and tipping (EN 12195-1 balances with the
 model's own rope forces, ``cargo6dof_analysis``).
+
+In place of the 3-DOF FMU, connect ``a_platform`` too (the vehicle's output of that name): the cargo rests on the
+deck, so its dynamics are driven by the platform's acceleration (platform_vertical 0, the default; an unconnected
+a_platform = 0 would leave the cargo still while the platform moves). ``ssp/*-6dof.ssd`` do that.
 """
 
 import numpy as np
@@ -134,8 +138,9 @@ class CargoSecuring6DOF(CargoSlave):
           min=0.0, max=1.0, nominal=1e-5)
         p("max_substep", "s", "Largest internal integration step (the result does not depend on the "
           "communication step).", min=1e-7, max=1e-2, nominal=1e-4)
-        self.integer_parameter("platform_vertical", "Platform vertical acceleration from: 0 the a_platform input, "
-                               "1 the change of v_platform over each step.", min=0, max=1)
+        self.integer_parameter("platform_vertical", "Platform vertical acceleration from: 0 the a_platform input "
+                               "(connect it), 1 the change of v_platform over each step (prescribed platform "
+                               "motion only: unstable in an explicit two-way coupling).", min=0, max=1)
         self.z_platform = 0.0
         self.v_platform = 0.0
         self.a_platform = 0.0
