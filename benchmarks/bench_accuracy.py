@@ -1,11 +1,13 @@
 """Accuracy per cost: run_ssp against the monolithic solution for steps 1, 2, 5, 10 ms, with and without input
 extrapolation.
 
-Reference: :func:`cargo_cosim.verification.monolithic.monolithic_reference`, i.e.
-``physics.reference.simulate_monolithic`` (vehicle + cargo in one LSODA solve, rtol 1e-10, largest step the
-road's 1 ms grid) on the road component's own filtered-white-noise realization, with the rope tensions from the
-same securing law as the cargo FMU. It is computed once on the 1 ms grid; every step size here is a whole
-multiple of it, so each co-simulation row has a reference row at the same time.
+Reference: ``physics.reference.simulate_monolithic`` (vehicle + cargo in one LSODA solve, rtol 1e-10) with the
+rope tensions from the same securing law as the cargo FMU. For the class-E set (noise road) it is
+:func:`cargo_cosim.verification.monolithic.monolithic_reference`: the road component's own filtered-white-noise
+realization, linear between its 1 ms grid points, largest integrator step 1 ms. For the paper-sine set (an extra
+table: a smooth road, where the coupling error and not the road sampling dominates) the road is Eq. 15's sine.
+It is computed once on the 1 ms grid; every step size here is a whole multiple of it, so each co-simulation row
+has a reference row at the same time.
 
 Errors over the whole record (every communication point): ``max_k |z_cargo(t_k) - z_ref(t_k)|`` (m) and
 ``max_k |tension_max(t_k) - tension_max_ref(t_k)|`` (N). The monolithic RK4 runner's error is listed too.
@@ -23,10 +25,12 @@ from bench_common import Case, load
 
 STEPS_S = (1e-3, 2e-3, 5e-3, 10e-3)
 EXTRAPOLATIONS = ("none", "linear", "quadratic")
+RECORD = ("cargo.z_cargo", "cargo.tension_max")
 
 
 @dataclass(frozen=True)
 class AccuracyRow:
+    parameter_set: str
     runner: str
     algorithm: str
     step_size_s: float
@@ -38,33 +42,65 @@ class AccuracyRow:
     wall_s: float
 
 
+def is_noise_road(system) -> bool:
+    from cargo_cosim.verification.common import component_values
+
+    return int(component_values(system, "road")["profile"]) == 2
+
+
 def reference(case: Case):
     """(t_s on the 1 ms grid, z_cargo_m, tension_max_N, seconds it took)."""
+    from cargo_cosim.physics.cargo_vertical import CargoVertical
+    from cargo_cosim.physics.reference import Coupling, simulate_monolithic
+    from cargo_cosim.physics.road import SineRoad
+    from cargo_cosim.verification.common import cargo_setup, component_values, vehicle_params
     from cargo_cosim.verification.monolithic import monolithic_reference
 
     system = load(case)
     t = 1e-3 * np.arange(int(round(case.stop_time_s / 1e-3)) + 1)
     started = time.perf_counter()
-    ref = monolithic_reference(system, t)
+    if is_noise_road(system):
+        ref = monolithic_reference(system, t)
+    else:
+        road_values = component_values(system, "road")
+        if int(road_values["profile"]) != 0:
+            raise ValueError(f"accuracy: road.profile {road_values['profile']} has no reference here (0 or 2)")
+        road = SineRoad(float(road_values["amplitude"]), float(road_values["wavelength"]),
+                        float(road_values["speed"]))
+        setup = cargo_setup(system)
+        cargo = CargoVertical(setup.params)
+        ref = simulate_monolithic(vehicle_params(system), setup.params, road.z_m, road.dz_m_per_s, t,
+                                  Coupling.RECIPROCAL,
+                                  rope_tensions=lambda z, v: cargo.outputs(np.array([z, v]), 0.0, 0.0).tensions_N)
     return t, ref.z_cargo_m, np.max(ref.rope_tensions_N, axis=1), time.perf_counter() - started
 
 
-def accuracy_table(case: Case, steps_s: Sequence[float] = STEPS_S, calls_per_step: int = 8,
-                   progress=print) -> List[AccuracyRow]:
+def accuracy_table(case: Case, steps_s: Sequence[float] = STEPS_S, progress=print) -> List[AccuracyRow]:
+    """Rows per algorithm, step and extrapolation; ``calls_per_s`` counts the master's FMI calls per step (traced,
+    see :func:`bench_floors.master_step_calls`, with this table's record) over the step size."""
+    from bench_floors import master_step_calls
+
     from cargo_cosim.master import Algorithm, Extrapolation, SimulationSettings, simulate
 
     system = load(case)
     t_ref, z_ref, tension_ref, ref_wall = reference(case)
-    progress(f"  monolithic reference (LSODA rtol 1e-10) over {case.stop_time_s:g} s: {ref_wall:.1f} s")
+    progress(f"  {case.parameter_set}: monolithic reference (LSODA rtol 1e-10) over {case.stop_time_s:g} s: "
+             f"{ref_wall:.1f} s")
     rows: List[AccuracyRow] = []
     z_max = float(np.max(np.abs(z_ref)))
+    calls_per_step = {}
     for algorithm in (Algorithm.GAUSS_SEIDEL, Algorithm.JACOBI):
         for h in steps_s:
             stride = int(round(h / 1e-3))
             for extrapolation in EXTRAPOLATIONS:
+                key = (algorithm, extrapolation)
+                if key not in calls_per_step:
+                    traced = master_step_calls(system, case, algorithm, record=RECORD,
+                                               extrapolation=Extrapolation(extrapolation))
+                    calls_per_step[key] = len(traced)
                 settings = SimulationSettings(stop_time_s=case.stop_time_s, step_size_s=h, algorithm=algorithm,
                                               extrapolation=Extrapolation(extrapolation),
-                                              record=("cargo.z_cargo", "cargo.tension_max"))
+                                              record=RECORD)
                 started = time.perf_counter()
                 result = simulate(system, settings)
                 wall = time.perf_counter() - started
@@ -74,11 +110,12 @@ def accuracy_table(case: Case, steps_s: Sequence[float] = STEPS_S, calls_per_ste
                 if not np.allclose(t_ref[idx], result.time_s, atol=1e-9) or stride * (len(idx) - 1) != idx[-1]:
                     raise RuntimeError(f"accuracy run h={h}: rows are not on the reference grid")
                 rows.append(AccuracyRow(
-                    runner="run_ssp", algorithm=algorithm.value, step_size_s=h, extrapolation=extrapolation,
+                    parameter_set=case.parameter_set, runner="run_ssp", algorithm=algorithm.value, step_size_s=h, extrapolation=extrapolation,
                     z_cargo_error_m=float(np.max(np.abs(result.column("cargo.z_cargo") - z_ref[idx]))),
                     tension_error_N=float(np.max(np.abs(result.column("cargo.tension_max") - tension_ref[idx]))),
-                    z_cargo_max_m=z_max, calls_per_s=calls_per_step / h, wall_s=wall))
-    rows += road_information_floor(case, steps_s, z_ref, z_max)
+                    z_cargo_max_m=z_max, calls_per_s=calls_per_step[key] / h, wall_s=wall))
+    if is_noise_road(system):
+        rows += road_information_floor(case, steps_s, z_ref, z_max)
     return rows
 
 
@@ -101,7 +138,7 @@ def road_information_floor(case: Case, steps_s: Sequence[float], z_ref: np.ndarr
         z = np.array([0.0] + [r[4] for r in rec])
         idx = np.arange(0, n + 1, stride)
         label = "monolithic-rk4" if stride == 1 else "road known at t_k only"
-        rows.append(AccuracyRow(runner=label, algorithm="RK4 1 ms", step_size_s=h, extrapolation="-",
+        rows.append(AccuracyRow(parameter_set=case.parameter_set, runner=label, algorithm="RK4 1 ms", step_size_s=h, extrapolation="-",
                                 z_cargo_error_m=float(np.max(np.abs(z[idx] - z_ref[idx]))),
                                 tension_error_N=float("nan"), z_cargo_max_m=z_max, calls_per_s=0.0, wall_s=0.0))
     return rows

@@ -68,25 +68,27 @@ class _TracedFmu(Fmu2Component):
         return self._traced((self.name, "step", VariableType.REAL, ()), super().bind_do_step())
 
 
-def _traced_run(system, case: Case, algorithm: Algorithm, n_steps: int) -> List[Call]:
+def _traced_run(system, case: Case, algorithm: Algorithm, n_steps: int, **settings_kw) -> List[Call]:
     trace: List[Call] = []
     memo: Dict = {}
     comps = [_TracedFmu(fc.name, fc.fmu_path, memo, trace) for fc in system.components]
     settings = SimulationSettings(stop_time_s=n_steps * case.step_size_s, step_size_s=case.step_size_s,
-                                  algorithm=algorithm)
+                                  algorithm=algorithm, **settings_kw)
     result = simulate(system, settings, components=comps)
     if result.error:
         raise RuntimeError(f"traced run failed: {result.error}")
     return trace
 
 
-def master_step_calls(system, case: Case, algorithm: Algorithm) -> List[Call]:
-    """The FMI calls of one macro step of our master (every step a record step, the benchmark's setting).
+def master_step_calls(system, case: Case, algorithm: Algorithm, **settings_kw) -> List[Call]:
+    """The FMI calls of one macro step of our master (every step a record step, the benchmark's setting;
+    ``settings_kw`` go to SimulationSettings, e.g. ``extrapolation`` or ``record``).
 
     Two traced runs of 3 and 5 steps: the difference is two steps' worth of calls, P per step; the loop's last P
     calls are one step (nothing is called after the loop). Steps 4 and 5 must agree call for call.
     """
-    short, long = _traced_run(system, case, algorithm, 3), _traced_run(system, case, algorithm, 5)
+    short = _traced_run(system, case, algorithm, 3, **settings_kw)
+    long = _traced_run(system, case, algorithm, 5, **settings_kw)
     per_step = (len(long) - len(short)) // 2
     if per_step <= 0 or len(long) - len(short) != 2 * per_step:
         raise RuntimeError(f"cannot find the per-step calls ({len(short)} vs {len(long)} calls)")

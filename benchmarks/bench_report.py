@@ -104,7 +104,7 @@ def cost_rows(stats: Dict[str, RunnerStats], order: Sequence[str]) -> List[List[
 
 COST_HEADER = ["runner", "wall us/step", "min..max", "spread", "CPU us/step", "min..max", "spread", "peak RSS MiB",
                "outside loop s", "x run_ssp (wall / CPU)", "x floor 1", "x floor 2"]
-ACC_HEADER = ["runner", "algorithm", "h ms", "extrapolation", "max |z_cargo err| um", "rel. to max|z|",
+ACC_HEADER = ["set", "runner", "algorithm", "h ms", "extrapolation", "max |z_cargo err| um", "rel. to max|z|",
               "max |tension err| N", "FMI calls per sim. s", "wall s"]
 
 
@@ -112,7 +112,7 @@ def accuracy_rows(rows) -> List[List[str]]:
     out = []
     for r in rows:
         tension = "-" if math.isnan(r.tension_error_N) else f"{r.tension_error_N:.3g}"
-        out.append([r.runner, r.algorithm, f"{r.step_size_s * 1e3:g}", r.extrapolation, f"{r.z_cargo_error_m * 1e6:.3g}",
+        out.append([r.parameter_set, r.runner, r.algorithm, f"{r.step_size_s * 1e3:g}", r.extrapolation, f"{r.z_cargo_error_m * 1e6:.3g}",
                     f"{r.z_cargo_error_m / r.z_cargo_max_m:.1e}", tension,
                     f"{r.calls_per_s:.0f}" if r.calls_per_s else "-", f"{r.wall_s:.2f}" if r.wall_s else "-"])
     return out

@@ -67,6 +67,9 @@ def main(argv=None) -> int:
     parser.add_argument("--runners", default=",".join(RUNNERS), help=f"comma separated subset of {','.join(RUNNERS)}")
     parser.add_argument("--accuracy-stop-time", type=float,
                         help="simulated seconds of the accuracy runs (default 20, --quick 10)")
+    parser.add_argument("--accuracy-sets", default="class-E-60kmh,paper-sine",
+                        help="parameter sets of the accuracy tables (default class-E-60kmh,paper-sine; the targets "
+                             "are judged on class-E-60kmh)")
     parser.add_argument("--no-accuracy", action="store_true")
     parser.add_argument("--no-startup", action="store_true")
     parser.add_argument("--ssp", type=Path, help="system archive (default ssp/build/system.ssp, else packed)")
@@ -116,8 +119,8 @@ def main(argv=None) -> int:
         from bench_accuracy import accuracy_table
 
         say(f"\naccuracy over {acc_stop:g} s against the monolithic solution:")
-        n_calls = sum(v for k, v in stats["floor2"].calls.items() if k.startswith("fmi2")) if "floor2" in stats else 8
-        accuracy = accuracy_table(Case(str(ssp), acc_stop, 1e-3), calls_per_step=n_calls, progress=say)
+        for pset in [p.strip() for p in args.accuracy_sets.split(",") if p.strip()]:
+            accuracy += accuracy_table(Case(str(ssp), acc_stop, 1e-3, pset), progress=say)
         say(report.text_table(report.ACC_HEADER, report.accuracy_rows(accuracy)))
 
     startup = None
@@ -169,21 +172,25 @@ def evaluate_targets(stats, measurements, accuracy, startup) -> List[str]:
         c = stats["floor2"].calls
         out.append("[info] our FMI calls per step (GS): " + ", ".join(f"{k} {v}" for k, v in c.items()))
     if accuracy:
-        for alg in ("gauss-seidel", "jacobi"):
-            base = next((a for a in accuracy if a.algorithm == alg and a.step_size_s == 1e-3
-                         and a.extrapolation == "none"), None)
-            for ex in ("linear", "quadratic"):
-                big = next((a for a in accuracy if a.algorithm == alg and abs(a.step_size_s - 1e-2) < 1e-12
-                            and a.extrapolation == ex), None)
-                if base and big:
-                    ok = big.z_cargo_error_m <= base.z_cargo_error_m
-                    out.append(f"[{'met' if ok else 'NOT met'}] {alg}: 10 ms {ex} max z_cargo error "
-                               f"{big.z_cargo_error_m * 1e6:.3g} um <= 1 ms none {base.z_cargo_error_m * 1e6:.3g} um")
-        floor = next((a for a in accuracy if a.runner == "road known at t_k only"
-                      and abs(a.step_size_s - 1e-2) < 1e-12), None)
-        if floor:
-            out.append(f"[info] 10 ms road-information floor (monolithic RK4 fed the road only at t_k, linear in "
-                       f"between): {floor.z_cargo_error_m * 1e6:.3g} um max z_cargo error")
+        for pset in dict.fromkeys(a.parameter_set for a in accuracy):
+            rows = [a for a in accuracy if a.parameter_set == pset]
+            tag = "" if pset == "class-E-60kmh" else f" (extra, {pset})"
+            for alg in ("gauss-seidel", "jacobi"):
+                base = next((a for a in rows if a.runner == "run_ssp" and a.algorithm == alg
+                             and abs(a.step_size_s - 1e-3) < 1e-12 and a.extrapolation == "none"), None)
+                for ex in ("linear", "quadratic"):
+                    big = next((a for a in rows if a.runner == "run_ssp" and a.algorithm == alg
+                                and abs(a.step_size_s - 1e-2) < 1e-12 and a.extrapolation == ex), None)
+                    if base and big:
+                        ok = big.z_cargo_error_m <= base.z_cargo_error_m
+                        out.append(f"[{'met' if ok else 'NOT met'}]{tag} {alg}: 10 ms {ex} max z_cargo error "
+                                   f"{big.z_cargo_error_m * 1e6:.3g} um <= 1 ms none "
+                                   f"{base.z_cargo_error_m * 1e6:.3g} um")
+            floor = next((a for a in rows if a.runner == "road known at t_k only"
+                          and abs(a.step_size_s - 1e-2) < 1e-12), None)
+            if floor:
+                out.append(f"[info]{tag} 10 ms road-information floor (monolithic RK4 fed the road only at t_k, "
+                           f"linear in between): {floor.z_cargo_error_m * 1e6:.3g} um max z_cargo error")
     if startup:
         ok = startup["warm_median_s"] < 1.5
         out.append(f"[{'met' if ok else 'NOT met'}] whole-process run_ssp 1 s < 1.5 s: warm median "
