@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from cargo_cosim.physics.cargo_vertical import (
+    PlatformMotion,
     CargoVertical,
     CargoVerticalParams,
     StiffnessModel,
@@ -37,7 +38,7 @@ def _damped_free_response(m, k, c, y0, v0, t):
 
 def test_equivalent_step_is_exact_with_held_inputs():
     # Held z_p, v_p: m z'' = -k (z - z_p) - c (v - v_p) has rest point z* = z_p + c v_p / k; closed form about it.
-    cargo = CargoVertical(EQUIVALENT)
+    cargo = CargoVertical(CargoVerticalParams(platform_motion=PlatformMotion.HELD))
     m, k, c = 3000.0, 8e4, 1.2e3
     zp, vp = 2e-3, 0.05
     z_star = zp + c * vp / k
@@ -50,6 +51,32 @@ def test_equivalent_step_is_exact_with_held_inputs():
     for _ in range(300):
         x = cargo.step(x, zp, vp, 1e-3)
     np.testing.assert_allclose(x, one_step, rtol=1e-10, atol=1e-15)
+
+
+@pytest.mark.parametrize("stiffness", [StiffnessModel.EQUIVALENT, StiffnessModel.ROPES], ids=["k3", "ropes"])
+def test_extrapolated_platform_motion_is_exact_and_step_independent(stiffness):
+    # EXTRAPOLATED: z_p(t) = z_p0 + v_p t. In y = z - z_p(t) the equation is m y'' = F(y, y') (z_p'' = 0), so for
+    # the linear securing y is the free damped response (closed form) and z = z_p(t) + y. One 0.3 s step must equal
+    # 300 steps of 1 ms fed with the platform's own z_p(t_k) (EQUIVALENT: exact, 1e-10; ROPES: RK4, 1e-9).
+    assert CargoVerticalParams().platform_motion is PlatformMotion.HELD  # the default: FMI input semantics
+    params = CargoVerticalParams(stiffness_model=stiffness, platform_motion=PlatformMotion.EXTRAPOLATED)
+    cargo = CargoVertical(params)
+    zp0, vp = 2e-3, 0.05
+    x0 = np.array([1e-3, -0.01])
+    t = 0.3
+    one_step = cargo.step(x0, zp0, vp, t)
+    x = x0
+    for k in range(300):
+        x = cargo.step(x, zp0 + vp * k * 1e-3, vp, 1e-3)
+    np.testing.assert_allclose(x, one_step, rtol=1e-9, atol=1e-14)
+    if stiffness is StiffnessModel.EQUIVALENT:
+        y, v = _damped_free_response(3000.0, 8e4, 1.2e3, x0[0] - zp0, x0[1] - vp, t)
+        np.testing.assert_allclose(one_step, [zp0 + vp * t + y, vp + v], rtol=1e-10, atol=1e-15)
+
+
+def test_platform_motion_is_validated():
+    with pytest.raises(ParameterError, match="platform_motion"):
+        CargoVerticalParams(platform_motion=7)
 
 
 def test_ropes_small_signal_equals_linear_model_with_k_zz():

@@ -17,11 +17,24 @@ The force on the platform is the reaction ``-F`` (+ up). Per-step outputs (:clas
 rope tensions and lengths (for both models from the rope kinematics at the displaced pose), that force, the cargo's
 kinetic energy ``m_3 v^2 / 2`` (its term of Eq. 27), and slack (any tension = 0) / overload (any tension > S_p).
 
-Time stepping (:meth:`CargoVertical.step`) holds the platform inputs (z_platform, v_platform) constant over the step
-(zero-order hold, as the co-simulation master delivers them). EQUIVALENT is integrated exactly (matrix exponential
-of the augmented system, cached per step size). ROPES uses classical RK4 on ``ceil(dt / max_substep_s)`` equal
-substeps (<= 0.1 ms by default): at the rope model's 6.3 Hz (omega h = 0.004) the truncation error is ~1e-12
-relative, so the result does not depend on the caller's step beyond the input hold.
+Time stepping (:meth:`CargoVertical.step`): the master delivers the platform's displacement and velocity at the
+start of the step. How the platform moves inside the step is :class:`PlatformMotion`:
+
+* ``HELD`` (default): ``z_p(tau) = z_p`` and ``v_p(tau) = v_p`` -- zero-order hold of both, the FMI 2.0 meaning
+  of an input between communication points. A master that extrapolates its coupling signals (``run_ssp
+  --extrapolation linear``) then composes correctly. Without that, the hold lags the platform by half a step,
+  which on the stiff rope securing (K_zz = 4.69e6 N/m) acts as a spurious damper of about K_zz h / 2 = 2.3 kN s/m
+  at h = 1 ms, against the suspension's c_2 = 4.2 kN s/m (a coupled loop with the quarter vehicle at 1 ms under
+  the paper's sine road: platform amplitude 4.7 % off the analytic one).
+* ``EXTRAPOLATED``: ``z_p(tau) = z_p + v_p tau``, ``v_p(tau) = v_p`` -- the displacement follows the velocity it
+  comes with (first-order hold), for masters that do not extrapolate (e.g. a plain fixed-step host). Do not combine
+  it with a master that already extrapolates z_platform: the lead would be counted twice (measured: the 10 ms
+  linear-extrapolation error of run_ssp grows from 0.45 um to 64 um on the class-E system).
+
+EQUIVALENT is integrated exactly for either motion (matrix exponential of the system augmented with the platform
+state, cached per step size). ROPES uses classical RK4 on ``ceil(dt / max_substep_s)`` equal substeps (<= 0.1 ms
+by default): at the rope model's 6.3 Hz (omega h = 0.004) the truncation error is ~1e-12 relative, so the result
+does not depend on the caller's step beyond the platform motion assumed inside it.
 """
 
 from __future__ import annotations
@@ -46,13 +59,20 @@ class StiffnessModel(enum.IntEnum):
     ROPES = 1  # the six tension-only ropes of the 6-SPS geometry
 
 
+class PlatformMotion(enum.IntEnum):
+    """How the platform moves inside a step, given its displacement and velocity at the step's start."""
+
+    HELD = 0  # zero-order hold of z_p and v_p (default, FMI 2.0 input semantics)
+    EXTRAPOLATED = 1  # z_p + v_p tau: displacement consistent with the velocity
+
+
 @dataclass(frozen=True)
 class CargoVerticalParams:
     """Parameters of the cargo's vertical model.
 
     m_cargo_kg: m_3 (Table 3: 3 t); k_securing_N_per_m, c_securing_Ns_per_m: k_3, c_3 (Table 3; c_3 is also the
     lumped damping of the ROPES model); rope_strength_N: overload threshold S_p (Eq. 11: 24.5 kN);
-    max_substep_s: largest internal RK4 substep of the ROPES model.
+    max_substep_s: largest internal RK4 substep of the ROPES model; platform_motion: :class:`PlatformMotion`.
     """
 
     m_cargo_kg: float = 3000.0
@@ -63,6 +83,7 @@ class CargoVerticalParams:
     rope: RopeParams = field(default_factory=RopeParams)
     rope_strength_N: float = field(default_factory=strength_N)
     max_substep_s: float = 1e-4
+    platform_motion: PlatformMotion = PlatformMotion.HELD
 
     def __post_init__(self) -> None:
         require_positive("m_cargo_kg", self.m_cargo_kg, "kg")
@@ -80,6 +101,10 @@ class CargoVerticalParams:
             raise ParameterError("rope", self.rope, "a RopeParams")
         require_positive("rope_strength_N", self.rope_strength_N, "N")
         require_positive("max_substep_s", self.max_substep_s, "s")
+        try:
+            object.__setattr__(self, "platform_motion", PlatformMotion(self.platform_motion))
+        except ValueError:
+            raise ParameterError("platform_motion", self.platform_motion, "0 (HELD) or 1 (EXTRAPOLATED)") from None
 
 
 @dataclass(frozen=True)
@@ -178,7 +203,7 @@ class CargoVertical:
         return force / self.params.m_cargo_kg
 
     def step(self, x: np.ndarray, z_platform_m: float, v_platform_m_per_s: float, dt_s: float) -> np.ndarray:
-        """Advance ``x`` by ``dt_s`` with the platform inputs held; returns the new state (2,)."""
+        """Advance ``x`` by ``dt_s`` with the platform moving as ``params.platform_motion``; returns the state (2,)."""
         z, v = _check_state(x)
         dt = require_positive("dt_s", dt_s, "s")
         zp = _finite("z_platform_m", z_platform_m, "m")
@@ -186,7 +211,7 @@ class CargoVertical:
         if self.params.stiffness_model is StiffnessModel.EQUIVALENT:
             ad, bd = self._discretization(dt)
             return ad @ np.array([z, v]) + bd @ np.array([zp, vp])
-        return self._rk4(z, v, zp, vp, dt)
+        return self._rk4(z, v, zp, vp, dt, self.params.platform_motion is PlatformMotion.EXTRAPOLATED)
 
     def outputs(self, x: np.ndarray, z_platform_m: float, v_platform_m_per_s: float) -> CargoVerticalOutputs:
         """Tensions, lengths, force on the platform, kinetic energy and flags at state ``x``."""
@@ -215,9 +240,12 @@ class CargoVertical:
         cached = self._discrete_cache.get(dt)
         if cached is None:
             m, k, c = self.params.m_cargo_kg, self.params.k_securing_N_per_m, self.params.c_securing_Ns_per_m
+            # state [z, v, z_p, v_p]; v_p held, z_p' = v_p when EXTRAPOLATED (else held too)
             aug = np.zeros((4, 4))
             aug[:2, :2] = [[0.0, 1.0], [-k / m, -c / m]]
             aug[:2, 2:] = [[0.0, 0.0], [k / m, c / m]]
+            if self.params.platform_motion is PlatformMotion.EXTRAPOLATED:
+                aug[2, 3] = 1.0
             phi = scipy.linalg.expm(aug * dt)
             cached = (phi[:2, :2].copy(), phi[:2, 2:].copy())
             if len(self._discrete_cache) >= 16:
@@ -225,23 +253,25 @@ class CargoVertical:
             self._discrete_cache[dt] = cached
         return cached
 
-    def _rk4(self, z: float, v: float, zp: float, vp: float, dt: float) -> np.ndarray:
+    def _rk4(self, z: float, v: float, zp: float, vp: float, dt: float, extrapolate: bool) -> np.ndarray:
         n = self.substeps(dt)
         h = dt / n
         inv_m = 1.0 / self.params.m_cargo_kg
         ropes, params = self._ropes, self.params
+        slope = vp if extrapolate else 0.0  # dz_p/dtau inside the step
 
-        def accel(zc: float, vc: float) -> float:
-            return _ropes_force_on_cargo_N(ropes, params, zc - zp, vc - vp) * inv_m
+        def accel(zc: float, vc: float, tau: float) -> float:
+            return _ropes_force_on_cargo_N(ropes, params, zc - (zp + slope * tau), vc - vp) * inv_m
 
-        for _ in range(n):
-            a1 = accel(z, v)
+        for j in range(n):
+            tau = j * h
+            a1 = accel(z, v, tau)
             z2, v2 = z + 0.5 * h * v, v + 0.5 * h * a1
-            a2 = accel(z2, v2)
+            a2 = accel(z2, v2, tau + 0.5 * h)
             z3, v3 = z + 0.5 * h * v2, v + 0.5 * h * a2
-            a3 = accel(z3, v3)
+            a3 = accel(z3, v3, tau + 0.5 * h)
             z4, v4 = z + h * v3, v + h * a3
-            a4 = accel(z4, v4)
+            a4 = accel(z4, v4, tau + h)
             z, v = z + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         return np.array([z, v])
 
@@ -262,6 +292,7 @@ def _check_state(x: np.ndarray) -> tuple[float, float]:
 
 __all__ = [
     "StiffnessModel",
+    "PlatformMotion",
     "CargoVerticalParams",
     "CargoVerticalOutputs",
     "CargoVertical",
