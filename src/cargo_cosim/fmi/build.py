@@ -65,6 +65,7 @@ _ALLOWED_IMPORTS = ("cargo_cosim.physics", "cargo_cosim.fmi.runtime")
 _BUILD_LOCK = threading.Lock()
 
 
+
 def model_scripts(fmus_dir: Path = FMUS_DIR) -> Dict[str, Path]:
     """``{model identifier: fmus/<id>.py}`` for the three models; raises FmuBuildError if one is missing."""
     scripts = {name: Path(fmus_dir) / f"{name}.py" for name in MODELS}

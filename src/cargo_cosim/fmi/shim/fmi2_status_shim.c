@@ -13,6 +13,14 @@
  *     only when the host asked for debug logging (of that category). The message is the format argument of
  *     the FMI logger (hosts that do not format, such as FMPy, print it as is) with every '%' doubled, so that
  *     hosts that do format print the text unchanged and never read a Python '%' as a directive.
+ *  3. Exit in non-Python hosts. pythonfmu initializes Python in a thread of its own and finalizes it from its
+ *     library destructor at process exit; with scipy's extension modules loaded (the road physics imports
+ *     scipy.signal) that finalization intermittently corrupted the heap of ecos (abort/segfault after the
+ *     run, results already written). Finalizing an interpreter that loaded scipy is unsupported territory
+ *     (scipy/uarray shutdown issues), so the shim initializes the interpreter itself, once, before pythonfmu
+ *     does (Py_InitializeEx(0): no signal handlers in the host) and never finalizes it: pythonfmu then finds
+ *     Python initialized and leaves finalization alone, and the process exit reclaims the memory. In a Python
+ *     host (FMPy, libcosimpy) the interpreter is already running and nothing changes.
  * After an fmi2Fatal the instance is marked dead: every later call returns fmi2Error without touching the freed
  * Python objects, and fmi2FreeInstance does not call into the inner library (a leak instead of a crash).
  */
@@ -22,6 +30,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <wchar.h>
 
 #include "fmi2Functions.h"
 
@@ -76,6 +85,23 @@ static int inner_loaded = 0;
 static pthread_mutex_t inner_mutex = PTHREAD_MUTEX_INITIALIZER;
 static char inner_error[4608];
 
+/* Start the embedded interpreter if the host has none (see 3. above); libpython must be loaded globally
+ * (LD_PRELOAD), as pythonfmu's library needs it too. Called with inner_mutex held. */
+static void ensure_python(void) {
+    typedef int IsInitializedFn(void);
+    typedef void InitializeExFn(int);
+    typedef void *SaveThreadFn(void);
+    typedef void SetProgramNameFn(const wchar_t *);
+    IsInitializedFn *is_initialized = (IsInitializedFn *)dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    InitializeExFn *initialize = (InitializeExFn *)dlsym(RTLD_DEFAULT, "Py_InitializeEx");
+    SaveThreadFn *save_thread = (SaveThreadFn *)dlsym(RTLD_DEFAULT, "PyEval_SaveThread");
+    SetProgramNameFn *set_program_name = (SetProgramNameFn *)dlsym(RTLD_DEFAULT, "Py_SetProgramName");
+    if (!is_initialized || !initialize || !save_thread || is_initialized()) return;
+    if (set_program_name) set_program_name(L"./PythonFMU"); /* as pythonfmu: prefix from libpython's build */
+    initialize(0);
+    save_thread(); /* release the GIL; pythonfmu takes it with PyGILState_Ensure on every call */
+}
+
 static void *symbol(void *handle, const char *name, int *missing) {
     void *p = dlsym(handle, name);
     if (!p) *missing = 1;
@@ -84,6 +110,7 @@ static void *symbol(void *handle, const char *name, int *missing) {
 
 static int load_inner(void) {
     pthread_mutex_lock(&inner_mutex);
+    ensure_python();
     if (!inner_loaded) {
         Dl_info info;
         char path[4096];
@@ -107,8 +134,11 @@ static int load_inner(void) {
                 LOAD(SerializedFMUstateSize); LOAD(SerializeFMUstate); LOAD(DeSerializeFMUstate); LOAD(DoStep);
                 LOAD(GetRealStatus);
 #undef LOAD
-                if (missing) snprintf(inner_error, sizeof inner_error, "%s lacks an fmi2 function", path);
-                else inner_loaded = 1;
+                if (missing) {
+                    snprintf(inner_error, sizeof inner_error, "%s lacks an fmi2 function", path);
+                } else {
+                    inner_loaded = 1;
+                }
             }
         }
     }
