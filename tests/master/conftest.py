@@ -31,5 +31,5 @@ def _fmu_cache(tmp_path_factory, monkeypatch):
 
 @pytest.fixture(scope="session")
 def cargo_ssp(system_ssp) -> Path:
-    """``ssp/`` (SystemStructure.ssd, variants, parameter sets) packed with freshly built FMUs into a .ssp."""
+    """The repository's ``ssp/`` packed with freshly built FMUs (the project-wide ``system_ssp`` fixture)."""
     return system_ssp

@@ -2,7 +2,11 @@
 
 Reference: the monolithic solution of the same linear 3-DOF equations (``simulate_monolithic``, LSODA at
 rtol 1e-10), paper-sine set (Table 3, 0.5 mm at 0.33 Hz), 10 s. Issue 5: with extrapolation at a 10 ms step the
-max z_cargo error must be at most the 1 ms error without it (measured: 0.45-0.51 um vs 4.3 um).
+max z_cargo error must be at most the 1 ms error without it. With the CargoSecuring FMU holding its inputs over
+the step (physics PlatformMotion.HELD, the default) every input takes LINEAR (measured: 1 ms plain 4.3 um, 10 ms
+linear 0.45-0.51 um). When the FMU moves z_platform inside the step itself (EXTRAPOLATED: z_p + v_p tau from the
+step-start values) that input takes START instead (measured: 1 ms plain 1.68 / 10.1 um, 10 ms 1.35 / 0.49 um
+for Jacobi / Gauss-Seidel); LINEAR there would extrapolate it twice.
 """
 
 from __future__ import annotations
@@ -27,12 +31,33 @@ def monolithic():
                                lambda s: B0_M * W_RAD_S * np.cos(W_RAD_S * s), t)
 
 
-def max_error(cargo_ssp, monolithic, algorithm, step_s, extrapolation):
-    system = load_system(cargo_ssp, parameter_set="paper-sine")
+def max_error(cargo_ssp, monolithic, algorithm, step_s, extrapolation, overrides=(), per_input=()):
+    system = load_system(cargo_ssp, parameter_set="paper-sine", overrides=overrides)
+    if extrapolation is Extrapolation.NONE:
+        per_input = ()
     r = simulate(system, SimulationSettings(stop_time_s=10.0, step_size_s=step_s, algorithm=algorithm,
-                                            extrapolation=extrapolation, output_interval_s=0.01,
+                                            extrapolation=extrapolation, extrapolation_per_input=per_input,
+                                            output_interval_s=0.01,
                                             record=("cargo.z_cargo",))).raise_if_failed()
     return float(np.max(np.abs(r.column("cargo.z_cargo") - monolithic.z_cargo_m)))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algorithm", list(Algorithm), ids=lambda a: a.value)
+def test_start_on_an_input_the_fmu_extrapolates_itself(cargo_ssp, monolithic, algorithm):
+    if "platform_motion" not in _cargo_parameters(load_system(cargo_ssp)):
+        pytest.skip("this CargoSecuring FMU has no platform_motion parameter")
+    kw = dict(overrides=("cargo.platform_motion=1",), per_input=(("cargo.z_platform", Extrapolation.START),))
+    plain_1ms = max_error(cargo_ssp, monolithic, algorithm, 1e-3, Extrapolation.NONE, **kw)
+    linear_10ms = max_error(cargo_ssp, monolithic, algorithm, 1e-2, Extrapolation.LINEAR, **kw)
+    assert linear_10ms <= plain_1ms
+
+
+def _cargo_parameters(system):
+    from cargo_cosim.master import build_components
+
+    cargo = next(c for c in build_components(system) if c.name == "cargo")
+    return {name for name, info in cargo.variables.items() if info.causality.value == "parameter"}
 
 
 @pytest.mark.slow
@@ -41,6 +66,6 @@ def test_linear_extrapolation_at_10ms_beats_plain_1ms(cargo_ssp, monolithic, alg
     plain_1ms = max_error(cargo_ssp, monolithic, algorithm, 1e-3, Extrapolation.NONE)
     linear_10ms = max_error(cargo_ssp, monolithic, algorithm, 1e-2, Extrapolation.LINEAR)
     assert linear_10ms <= plain_1ms
-    # and second order: a 5x smaller step cuts it by more than 10x (O(h^2): 25x; measured 0.51 -> 0.020 um)
+    # and second order: a 5x smaller step cuts it by more than 10x (O(h^2): 25x; measured 1.35 -> 0.054 um)
     linear_2ms = max_error(cargo_ssp, monolithic, algorithm, 2e-3, Extrapolation.LINEAR)
     assert linear_2ms < linear_10ms / 10

@@ -316,3 +316,10 @@ def test_csv_round_trips(tmp_path):
     parsed = np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
     np.testing.assert_array_equal(parsed[:, 0], r.time_s)  # repr: shortest text that parses back exactly
     np.testing.assert_array_equal(parsed[:, 1], r.column("clock.y"))
+
+
+def test_start_extrapolation_gives_the_step_start_value_also_under_gauss_seidel():
+    # START: u over [t_k, t_k+1] is the source at t_k (= t_k for the clock), although GS has t_k+1 available
+    a, b = clock("a"), follower("b")
+    r = run([a, b], [("a.y", "b.u")], algorithm=GS, extrapolation_per_input=(("b.u", Extrapolation.START),))
+    np.testing.assert_allclose(r.column("b.y")[1:], r.time_s[:-1], atol=1e-15)

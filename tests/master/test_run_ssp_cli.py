@@ -129,3 +129,13 @@ def test_failure_midway_exit_1_and_partial_csv(mini_fmus, tmp_path, capsys):
     lines = csv_path.read_text().splitlines()
     assert lines[0] == '"time","road.z","road.dz","gain.y","gain.n_out","gain.b_out"'  # every FMU output
     assert [float(line.split(",")[0]) for line in lines[1:]] == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4, 0.5])
+
+
+def test_extrapolate_input_option(cargo_ssp, capsys):
+    code, out, err = run_cli(capsys, cargo_ssp, "--stop-time", "0.05", "--step-size", "0.01", "--extrapolation",
+                             "linear", "--extrapolate-input", "cargo.z_platform=start", "--quiet")
+    assert code == 0, err
+    code, out, err = run_cli(capsys, cargo_ssp, "--stop-time", "0.05", "--extrapolate-input", "cargo.z_platform=fast")
+    assert code == 2 and "MODE one of" in err
+    code, out, err = run_cli(capsys, cargo_ssp, "--stop-time", "0.05", "--extrapolate-input", "road.z=linear")
+    assert code == 2 and "not a Real input" in err

@@ -17,7 +17,7 @@ from typing import List, Optional
 from ..errors import OptionError, SimulationError, SspError
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
-EXTRAPOLATIONS = ("none", "linear", "quadratic")
+EXTRAPOLATIONS = ("none", "linear", "quadratic")  # global; "start" only per input
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,6 +30,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="coupling: jacobi (all from t_k) or gauss-seidel (connection-graph order; default)")
     parser.add_argument("--extrapolation", choices=EXTRAPOLATIONS, default="none",
                         help="set continuous Real coupling inputs to their estimated step-midpoint value")
+    parser.add_argument("--extrapolate-input", action="append", default=[], metavar="COMPONENT.VARIABLE=MODE",
+                        help="per-input extrapolation (MODE: " + ", ".join(EXTRAPOLATIONS + ("start",)) + "; start = "
+                        "the step-start value, for an FMU that moves the input inside the step itself; repeatable)")
     parser.add_argument("--parameter-set", metavar="NAME|FILE.ssv", help="parameter set: resources/NAME.ssv or a file")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="COMPONENT.VARIABLE=VALUE", help="override a start value or parameter (repeatable)")
@@ -89,10 +92,12 @@ def run(args: argparse.Namespace) -> int:
         needed = summary.securing_record(name, platforms[name])
         record += [n for n in needed if n not in record]
         snapshot += [f"{name}.{p}" for p in summary.SECURING_PARAMETERS if p in comp.variables]
+    per_input = tuple(_per_input(item) for item in args.extrapolate_input)
     show_progress = not args.quiet and sys.stderr.isatty()
     settings = SimulationSettings(
         stop_time_s=args.stop_time, step_size_s=args.step_size, output_interval_s=args.output_interval,
         algorithm=Algorithm(args.algorithm), extrapolation=Extrapolation(args.extrapolation),
+        extrapolation_per_input=per_input,
         record=tuple(record) if record is not None else None, snapshot=tuple(snapshot), progress=show_progress,
     )
     result = simulate(system, settings, components=components)
@@ -129,6 +134,17 @@ def run(args: argparse.Namespace) -> int:
         kept = f"; rows up to t = {result.time_s[-1]:g} s kept" if len(result.time_s) else ""
         raise SimulationError(result.error + kept)
     return 0
+
+
+def _per_input(item: str):
+    from ..master import Extrapolation
+
+    name, sep, mode = item.partition("=")
+    modes = {m.value: m for m in Extrapolation}
+    if not sep or not name.strip() or mode.strip() not in modes:
+        raise OptionError(f"--extrapolate-input {item!r}: expected COMPONENT.VARIABLE=MODE with MODE one of "
+                          f"{', '.join(modes)}")
+    return name.strip(), modes[mode.strip()]
 
 
 def _platform_column(system, components, securing: str) -> Optional[str]:

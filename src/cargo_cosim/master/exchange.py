@@ -61,10 +61,11 @@ class ExtrapolatedCopy:
     :class:`cargo_cosim.master.settings.Extrapolation` for the formulas.
     """
 
-    __slots__ = ("dst", "di", "src", "si", "factor", "offset", "forward", "quadratic", "history", "target")
+    __slots__ = ("dst", "di", "src", "si", "factor", "offset", "forward", "quadratic", "start", "history", "target")
 
-    def __init__(self, dst, di, src, si, factor, offset, forward: bool, quadratic: bool, target: str = "") -> None:
-        self.dst, self.di, self.src, self.si, self.target = dst, di, src, si, target
+    def __init__(self, dst, di, src, si, factor, offset, forward: bool, quadratic: bool, target: str = "",
+                 start: bool = False) -> None:
+        self.dst, self.di, self.src, self.si, self.target, self.start = dst, di, src, si, target, start
         self.factor, self.offset = factor, offset
         self.forward, self.quadratic = forward, quadratic
         self.history: List[float] = []  # the last three source samples on the grid, newest last
@@ -82,7 +83,9 @@ class ExtrapolatedCopy:
     def run(self) -> None:
         u = self.src[self.si]
         h = self.history
-        if self.forward:
+        if self.start:  # the value at the step's start t_k (the FMU moves the input inside the step itself)
+            est = h[-1] if (self.forward and h) else u
+        elif self.forward:
             if not h:
                 est = u
             elif self.quadratic and len(h) >= 2:
@@ -217,7 +220,8 @@ def build_exchange(
                 plans[rc.target.component].extrapolated.append(
                     ExtrapolatedCopy(ws.buffer, di, src_buf, si, float(conn.factor), float(conn.offset),
                                      forward=bool((forward or {}).get(target, False)),
-                                     quadratic=mode is Extrapolation.QUADRATIC, target=rc.target.info.name)
+                                     quadratic=mode is Extrapolation.QUADRATIC, target=rc.target.info.name,
+                                     start=mode is Extrapolation.START)
                 )
             else:
                 plans[rc.target.component].real_copies.append(

@@ -40,18 +40,26 @@ class Extrapolation(enum.Enum):
     - ``QUADRATIC``: delayed ``(15 u_k - 10 u_k-1 + 3 u_k-2)/8`` (Lagrange through three points evaluated at
       +h/2); forward ``(3 u_k+1 + 6 u_k - u_k-1)/8``.
 
+    - ``START``: the value at the step's start, u_k, also for Gauss-Seidel forward connections -- for an FMU that
+      moves the input inside the step itself from its start value (CargoSecuring extrapolates
+      ``z_platform + v_platform tau`` over the step, physics.cargo_vertical.PlatformMotion.EXTRAPOLATED).
+
     The first step(s) fall back to the orders that the available history allows. After doStep, before the
     consumer's outputs are read, its extrapolated inputs are set once more, to their estimate at t_k+1 (forward:
     u_k+1; delayed: ``2 u_k - u_k-1``, quadratic ``3 u_k - 3 u_k-1 + u_k-2``), but only when a read output
     depends on them (ModelStructure): otherwise a direct-feedthrough output (the cargo's F_platform depends on
     z_platform) would be evaluated with the midpoint value and carry an O(h) error back into the loop. That costs
     one more set call per step for such a consumer. Measured on the paper-sine system against the monolithic
-    solution (10 s): max |z_cargo error| 4.3 um at 1 ms without extrapolation, 0.45-0.51 um at 10 ms linear.
+    solution (10 s), with the CargoSecuring FMU that extrapolates z_platform itself, LINEAR everywhere but
+    ``cargo.z_platform`` = START: max |z_cargo error| at 1 ms without extrapolation 1.68 um (Jacobi) / 10.1 um
+    (Gauss-Seidel), at 10 ms with it 1.35 um / 0.49 um, second order (2 ms: 0.054 / 0.019 um). LINEAR on
+    z_platform too would extrapolate it twice (64 um at 10 ms).
     """
 
     NONE = "none"
     LINEAR = "linear"
     QUADRATIC = "quadratic"
+    START = "start"
 
 
 @dataclass(frozen=True)
