@@ -50,10 +50,11 @@ class Extrapolation(enum.Enum):
     depends on them (ModelStructure): otherwise a direct-feedthrough output (the cargo's F_platform depends on
     z_platform) would be evaluated with the midpoint value and carry an O(h) error back into the loop. That costs
     one more set call per step for such a consumer. Measured on the paper-sine system against the monolithic
-    solution (10 s), with the CargoSecuring FMU that extrapolates z_platform itself, LINEAR everywhere but
-    ``cargo.z_platform`` = START: max |z_cargo error| at 1 ms without extrapolation 1.68 um (Jacobi) / 10.1 um
-    (Gauss-Seidel), at 10 ms with it 1.35 um / 0.49 um, second order (2 ms: 0.054 / 0.019 um). LINEAR on
-    z_platform too would extrapolate it twice (64 um at 10 ms).
+    solution (10 s), max |z_cargo error|: CargoSecuring holding its inputs (PlatformMotion.HELD, the default):
+    1 ms without extrapolation 4.3 um, 10 ms LINEAR 0.45-0.51 um. CargoSecuring moving z_platform itself
+    (EXTRAPOLATED), LINEAR everywhere but ``cargo.z_platform`` = START: 1 ms plain 1.68 um (Jacobi) / 10.1 um
+    (Gauss-Seidel), 10 ms 1.35 / 0.49 um, second order (2 ms: 0.054 / 0.019 um); LINEAR on z_platform as well
+    would extrapolate it twice (64 um at 10 ms).
     """
 
     NONE = "none"
