@@ -16,13 +16,19 @@ substeps <= 0.1 ms, both independent of the communication step beyond the input 
 import numpy as np
 
 from cargo_cosim.fmi.runtime import CargoSlave
-from cargo_cosim.physics.cargo_vertical import CargoVertical, CargoVerticalParams, StiffnessModel
+from cargo_cosim.physics.cargo_vertical import (
+    CargoVertical,
+    CargoVerticalParams,
+    StiffnessModel,
+    securing_force_on_cargo_N,
+)
 from cargo_cosim.physics.en12195 import en12195_required_tension_N
 from cargo_cosim.physics.ropes import RopeParams, strength_N, vertical_stiffness_N_per_m
 from cargo_cosim.physics.securing_geometry import SecuringGeometry, default_geometry, rope_angles_to_platform_rad
 from pythonfmu import DefaultExperiment
 
 N_ROPES = 6
+ROPES = "ropes"  # output group: tensions, lengths, tension_max, utilization, slack, overload
 
 
 class CargoSecuring(CargoSlave):
@@ -98,18 +104,22 @@ class CargoSecuring(CargoSlave):
         o("v_cargo", "m/s", "Cargo vertical velocity, positive up.", depends_on=(), nominal=1e-2)
         o("F_platform", "N", "Force of the securing system on the platform, positive up.", depends_on=both,
           nominal=1e3)
+        # the rope outputs are computed together, and only when one of them is read (6 ropes in Python)
         for i in range(1, N_ROPES + 1):
             setattr(self, f"tension_{i}", 0.0)
-            o(f"tension_{i}", "N", f"Tension of rope {i}.", depends_on=both, nominal=2e4, min=0.0)
+            o(f"tension_{i}", "N", f"Tension of rope {i}.", depends_on=both, nominal=2e4, min=0.0, group=ROPES)
         for i in range(1, N_ROPES + 1):
             setattr(self, f"length_{i}", 0.0)
-            o(f"length_{i}", "m", f"Length of rope {i}.", depends_on=position, nominal=1.0, min=0.0)
-        o("tension_max", "N", "Largest of the six rope tensions.", depends_on=both, nominal=2e4, min=0.0)
-        o("utilization", "1", "Largest rope tension divided by the rope strength.", depends_on=both, min=0.0)
+            o(f"length_{i}", "m", f"Length of rope {i}.", depends_on=position, nominal=1.0, min=0.0, group=ROPES)
+        o("tension_max", "N", "Largest of the six rope tensions.", depends_on=both, nominal=2e4, min=0.0,
+          group=ROPES)
+        o("utilization", "1", "Largest rope tension divided by the rope strength.", depends_on=both, min=0.0,
+          group=ROPES)
         o("kinetic_energy", "J", "Kinetic energy of the cargo's vertical motion (Eq. 27).", depends_on=(), min=0.0)
-        self.boolean_output("slack", "True while at least one rope carries no tension.", depends_on=both)
+        self.boolean_output("slack", "True while at least one rope carries no tension.", depends_on=both,
+                            group=ROPES)
         self.boolean_output("overload", "True while at least one rope tension exceeds the strength.",
-                            depends_on=both)
+                            depends_on=both, group=ROPES)
         c = self.real_calculated_parameter
         c("pretension", "N", "Rope pretension T0 = E A eps0 (Eq. 10).")
         c("strength", "N", "Rope strength S_p = S g / (k_p k_r) (Eq. 11).")
@@ -120,11 +130,14 @@ class CargoSecuring(CargoSlave):
         self._x = np.zeros(2)
 
     def setup(self):
-        geometry = SecuringGeometry(self.cargo_length, self.cargo_width, self.cargo_height, self.gap_x, self.gap_y)
-        rope = RopeParams(self.E_rope, self.A_rope, self.pretension_strain)
-        strength = strength_N(self.nominal_load, self.k_p, self.k_r, self.g)
-        params = CargoVerticalParams(self.m_cargo, StiffnessModel(int(self.stiffness_model)), self.k_securing,
-                                     self.c_securing, geometry, rope, strength)
+        geometry = SecuringGeometry(cargo_length_m=self.cargo_length, cargo_width_m=self.cargo_width,
+                                    cargo_height_m=self.cargo_height, gap_x_m=self.gap_x, gap_y_m=self.gap_y)
+        rope = RopeParams(E_Pa=self.E_rope, A_m2=self.A_rope, pretension_strain=self.pretension_strain)
+        strength = strength_N(nominal_load_kg=self.nominal_load, k_p=self.k_p, k_r=self.k_r, g=self.g)
+        params = CargoVerticalParams(m_cargo_kg=self.m_cargo, stiffness_model=StiffnessModel(int(self.stiffness_model)),
+                                     k_securing_N_per_m=self.k_securing, c_securing_Ns_per_m=self.c_securing,
+                                     geometry=geometry, rope=rope, rope_strength_N=strength)
+        self._params = params
         self._cargo = CargoVertical(params)
         gamma_1 = float(rope_angles_to_platform_rad(geometry, geometry.nominal_transform)[0])
         self.pretension = rope.pretension_N
@@ -137,16 +150,20 @@ class CargoSecuring(CargoSlave):
     def step(self, t_s, dt_s):
         self._x = self._cargo.step(self._x, self.z_platform, self.v_platform, dt_s)
 
-    def update_outputs(self):
+    def update_outputs(self, group=""):
+        z, v = self._x.tolist()
+        if group != ROPES:
+            self.z_cargo, self.v_cargo = z, v
+            # reaction of the securing force on the platform (+ up), Eq. 13 row 3
+            self.F_platform = -securing_force_on_cargo_N(self._params, z - self.z_platform, v - self.v_platform)
+            self.kinetic_energy = 0.5 * self.m_cargo * v * v  # Eq. 27, cargo term
+            return
         out = self._cargo.outputs(self._x, self.z_platform, self.v_platform)
-        self.z_cargo, self.v_cargo = self._x.tolist()
-        self.F_platform = out.force_on_platform_N
         for i, (tension, length) in enumerate(zip(out.tensions_N.tolist(), out.lengths_m.tolist()), start=1):
             setattr(self, f"tension_{i}", tension)
             setattr(self, f"length_{i}", length)
         self.tension_max = out.max_tension_N
         self.utilization = out.max_tension_ratio
-        self.kinetic_energy = out.kinetic_energy_J
         self.slack, self.overload = out.slack, out.overload
 
     def model_state(self):

@@ -9,6 +9,8 @@ simulation time; all three are functions of time alone (the noise road on its in
 so the outputs do not depend on the communication step. Physics: ``cargo_cosim.physics.road``.
 """
 
+import math
+
 from cargo_cosim.fmi.runtime import CargoSlave
 from cargo_cosim.physics.errors import ParameterError
 from cargo_cosim.physics.road import (
@@ -76,17 +78,19 @@ class RoadProfile(CargoSlave):
 
     def setup(self):
         if self.profile == PROFILE_SINE:
-            self._road = SineRoad(self.amplitude, self.wavelength, self.speed)
+            self._road = SineRoad(amplitude_m=self.amplitude, wavelength_m=self.wavelength, speed_m_per_s=self.speed)
         else:
-            spectrum = (Iso8608Spectrum(self.roughness) if self.roughness > 0.0
+            spectrum = (Iso8608Spectrum(gd_n0_m3=self.roughness) if self.roughness > 0.0
                         else Iso8608Spectrum.from_class(int(self.road_class)))
             if self.profile == PROFILE_HARMONIC:
                 if not self.n_min < self.n_max:
                     raise ParameterError("n_min", self.n_min, f"< n_max = {self.n_max!r} (a band n_min < n_max)",
                                          "1/m")
-                self._road = HarmonicRoad(spectrum, self.n_min, self.n_max, int(self.harmonics), int(self.seed))
+                self._road = HarmonicRoad(spectrum, n_min_cycles_per_m=self.n_min, n_max_cycles_per_m=self.n_max,
+                                          harmonics=int(self.harmonics), seed=int(self.seed))
             else:
-                self._road = FilteredWhiteNoiseRoad(spectrum, self.speed, self.n_min, int(self.seed))
+                self._road = FilteredWhiteNoiseRoad(spectrum, speed_m_per_s=self.speed,
+                                                    n00_cycles_per_m=self.n_min, seed=int(self.seed))
         if self.start_time_s < 0.0:
             raise ParameterError("startTime", self.start_time_s, ">= 0 (the road starts at t = 0)", "s")
         self._t_s = self.start_time_s
@@ -94,10 +98,14 @@ class RoadProfile(CargoSlave):
     def step(self, t_s, dt_s):
         self._t_s = t_s + dt_s
 
-    def update_outputs(self):
+    def update_outputs(self, group=""):
         t = self._t_s
         if self.profile == PROFILE_SINE:
-            self.z, self.dz = self._road.z_m(t), self._road.dz_m_per_s(t)
+            # Eq. 15 with the physics' B0 and omega, in scalar math (SineRoad.z_m works on arrays: 4x slower)
+            road = self._road
+            phase = road.omega_rad_per_s * t
+            self.z = road.amplitude_m * math.sin(phase)
+            self.dz = road.amplitude_m * road.omega_rad_per_s * math.cos(phase)
         elif self.profile == PROFILE_HARMONIC:
             z, slope = self._road.evaluate(self.speed * t)
             self.z, self.dz = float(z), float(slope) * self.speed

@@ -68,25 +68,35 @@ class VehicleSuspension(CargoSlave):
                          depends_on=("z_road", "dz_road", "F_cargo"), nominal=1e-1)
         self._vehicle = None
         self._x = np.zeros(4)
-        self._u = np.zeros(3)
+        self._xu = np.zeros(7)  # [x; u]
+        self._phi = None
+        self._dt = None
 
     def setup(self):
-        params = QuarterVehicleParams(self.m_tire, self.k_tire, self.c_tire, self.m_platform, self.k_suspension,
-                                      self.c_suspension, self.k_ground, self.c_ground)
+        params = QuarterVehicleParams(
+            m_tire_kg=self.m_tire, k_tire_N_per_m=self.k_tire, c_tire_Ns_per_m=self.c_tire,
+            m_platform_kg=self.m_platform, k_suspension_N_per_m=self.k_suspension,
+            c_suspension_Ns_per_m=self.c_suspension, k_ground_N_per_m=self.k_ground, c_ground_Ns_per_m=self.c_ground)
         self._vehicle = QuarterVehicle(params)
         _, _, c, d = self._vehicle.state_space()
         self._c_accel = [float(v) for v in c[5]]  # output row 5: a_platform
         self._d_accel = [float(v) for v in d[5]]
         self._x = np.zeros(4)  # static equilibrium (perturbation variables)
+        self._xu = np.zeros(7)
+        self._dt = None
 
     def step(self, t_s, dt_s):
-        # cached per step size by the physics (a master's t_(k+1) - t_k takes a few float values, all cached)
-        ad, bd = self._vehicle.discrete_matrices(dt_s)
-        u = self._u
-        u[0], u[1], u[2] = self.z_road, self.dz_road, self.F_cargo
-        self._x = ad @ self._x + bd @ u
+        if dt_s != self._dt:
+            # physics caches (Ad, Bd) per step size, so a master whose t_(k+1) - t_k jitters by an ulp costs no
+            # new matrix exponential; [Ad Bd] @ [x; u] is one small matrix product per step
+            ad, bd = self._vehicle.discrete_matrices(dt_s)
+            self._phi, self._dt = np.hstack([ad, bd]), dt_s
+        xu = self._xu
+        xu[4], xu[5], xu[6] = self.z_road, self.dz_road, self.F_cargo
+        np.dot(self._phi, xu, out=self._x)
+        xu[:4] = self._x
 
-    def update_outputs(self):
+    def update_outputs(self, group=""):
         x1, v1, x2, v2 = self._x.tolist()
         self.z_tire, self.z_platform, self.v_platform = x1, x2, v2
         c, d = self._c_accel, self._d_accel
@@ -98,3 +108,4 @@ class VehicleSuspension(CargoSlave):
 
     def restore_model_state(self, state):
         self._x = np.array(state, dtype=float)
+        self._xu[:4] = self._x

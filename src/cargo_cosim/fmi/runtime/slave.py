@@ -59,7 +59,7 @@ class CargoSlave(Fmi2Slave):
         self._finite_inputs: List[str] = []
         self._ready = False
         self._failure: Optional[str] = None
-        self._outputs_stale = True
+        self._stale_groups: dict = {}
         self.start_time_s = 0.0
 
     # ---------------------------------------------------------------- variable registration helpers
@@ -85,17 +85,20 @@ class CargoSlave(Fmi2Slave):
         self._finite_inputs.append(name)
 
     def real_output(self, name: str, unit: str, description: str, *, depends_on: Optional[Sequence[str]] = None,
-                    nominal: Optional[float] = None, min: Optional[float] = None) -> None:
-        """Register attribute ``name`` as a continuous Real output (``depends_on``: direct input dependencies)."""
+                    nominal: Optional[float] = None, min: Optional[float] = None, group: str = "") -> None:
+        """Register attribute ``name`` as a continuous Real output (``depends_on``: direct input dependencies;
+        ``group``: outputs computed together by ``update_outputs(group)``, only when one of them is read)."""
         self.register_variable(RealVariable(name, unit=unit, description=description, nominal=nominal, min=min,
                                             depends_on=depends_on, causality=Fmi2Causality.output,
-                                            variability=Fmi2Variability.continuous, getter=self._output_getter(name)))
+                                            variability=Fmi2Variability.continuous,
+                                            getter=self._output_getter(name, group)))
 
-    def boolean_output(self, name: str, description: str, *, depends_on: Optional[Sequence[str]] = None) -> None:
-        """Register attribute ``name`` as a discrete Boolean output."""
+    def boolean_output(self, name: str, description: str, *, depends_on: Optional[Sequence[str]] = None,
+                       group: str = "") -> None:
+        """Register attribute ``name`` as a discrete Boolean output (``group`` as in :meth:`real_output`)."""
         self.register_variable(BooleanVariable(name, description=description, depends_on=depends_on,
                                                causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
-                                               getter=self._output_getter(name)))
+                                               getter=self._output_getter(name, group)))
 
     def real_calculated_parameter(self, name: str, unit: str, description: str) -> None:
         """Register attribute ``name`` as a calculated parameter (computed by ``setup`` from the parameters)."""
@@ -106,17 +109,26 @@ class CargoSlave(Fmi2Slave):
     def _input_setter(self, name: str):
         def set_input(value) -> None:
             setattr(self, name, value)
-            self._outputs_stale = True
+            self._invalidate_outputs()
         return set_input
 
-    def _output_getter(self, name: str):
-        """Outputs are computed on first read after a step or an input change (``update_outputs``), so an output
-        with direct feedthrough (``depends_on`` inputs) reflects the inputs just set, and is computed once."""
+    def _invalidate_outputs(self) -> None:
+        stale = self._stale_groups
+        for group in stale:
+            stale[group] = True
+
+    def _output_getter(self, name: str, group: str):
+        """Outputs are computed on first read after a step or an input change (``update_outputs(group)``), so
+        an output with direct feedthrough (``depends_on`` inputs) reflects the inputs just set, is computed
+        once per change, and a group nobody reads is never computed."""
+        stale = self._stale_groups
+        stale[group] = True
+
         def get_output():
-            if self._outputs_stale and self._ready:
-                self._outputs_stale = False
+            if stale[group] and self._ready:
+                stale[group] = False
                 try:
-                    self.update_outputs()
+                    self.update_outputs(group)
                 except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
                     self.log(f"{self.instance_name}: computing the outputs failed: {type(exc).__name__}: {exc}",
                              Fmi2Status.error)
@@ -131,8 +143,8 @@ class CargoSlave(Fmi2Slave):
         """Advance the internal state from ``t_s`` by ``dt_s`` (outputs follow in ``update_outputs``)."""
         raise NotImplementedError
 
-    def update_outputs(self) -> None:
-        """Set the output attributes from the internal state and the current inputs (called lazily)."""
+    def update_outputs(self, group: str = "") -> None:
+        """Set the output attributes of ``group`` from the internal state and the current inputs (lazily)."""
 
     # physics parameter name -> FMU variable name, so a physics ParameterError names the FMU variable
     physics_names: dict = {}
@@ -163,7 +175,7 @@ class CargoSlave(Fmi2Slave):
             return
         self._failure = None
         self._ready = True
-        self._outputs_stale = True
+        self._invalidate_outputs()
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         if not self._ready:
@@ -182,7 +194,7 @@ class CargoSlave(Fmi2Slave):
             return False
         try:
             self.step(current_time, step_size)
-            self._outputs_stale = True
+            self._invalidate_outputs()
         except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
             self.log(f"{self.instance_name}: doStep at t = {current_time!r} s failed: {type(exc).__name__}: {exc}",
                      Fmi2Status.error)
@@ -237,7 +249,7 @@ class CargoSlave(Fmi2Slave):
         self._ready = snapshot.flags["ready"]
         self._failure = snapshot.flags["failure"]
         self.restore_model_state(_state.restore_copy(snapshot))
-        self._outputs_stale = True
+        self._invalidate_outputs()
 
     @staticmethod
     def _fmu_state_to_bytes(snapshot: _state.Snapshot) -> bytes:
