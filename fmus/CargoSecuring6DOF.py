@@ -272,7 +272,7 @@ class CargoSecuring6DOF(CargoSlave):
     def step(self, t_s, dt_s):
         self._x = self._cargo.step(self._x, self._inputs(), dt_s)
 
-    def update_outputs(self):
+    def update_outputs(self, group=""):
         out = self._cargo.outputs(self._x, self._inputs())
         self.z_cargo, self.v_cargo = out.z_cargo_m, out.v_cargo_m_per_s
         self.F_platform = out.force_on_platform_dynamic_N

@@ -83,7 +83,7 @@ class DrivingManoeuvre(CargoSlave):
     def step(self, t_s, dt_s):
         self._t_s = t_s + dt_s
 
-    def update_outputs(self):
+    def update_outputs(self, group=""):
         s = sample(self._params, self._t_s)
         self.a_longitudinal, self.a_lateral = s.a_longitudinal_m_per_s2, s.a_lateral_m_per_s2
         self.speed, self.distance, self.lateral_offset = s.speed_m_per_s, s.distance_m, s.lateral_offset_m

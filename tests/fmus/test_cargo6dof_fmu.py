@@ -164,6 +164,25 @@ def test_state_round_trip(unpacked):
     free(inst)
 
 
+def test_two_instances_in_one_process_are_independent(unpacked):
+    """pythonfmu runs every instance in one interpreter: interleaved instances with different loads each give
+    exactly what a lone instance gives."""
+    loads = ({"a_longitudinal": -5.0}, {"a_lateral": 3.0, "a_platform": 0.5})
+    alone = []
+    for k, load in enumerate(loads):
+        inst = unpacked.instantiate(f"alone{k}")
+        alone.append(run_steps(inst, 0.0, 1e-3, 15, [load] * 15, OUT))
+        free(inst)
+    a, b = unpacked.instantiate("a"), unpacked.instantiate("b")
+    rows = ([], [])
+    for k in range(15):
+        for i, inst in enumerate((a, b)):
+            rows[i].append(run_steps(inst, k * 1e-3, 1e-3, 1, [loads[i]], OUT)[0])
+    assert list(rows) == alone
+    free(a)
+    free(b)
+
+
 BAD = [
     ({"m_cargo": -1.0}, "m_cargo = -1.0 kg is not allowed: must be in [0.001, 1000000.0]"),
     ({"contact_points_x": 1}, "contact_points_x = 1 is not allowed: must be in [2, 50]"),
