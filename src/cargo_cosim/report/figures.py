@@ -34,6 +34,11 @@ ISO8608_CLASSES = {c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")}
 N0_CYCLES_PER_M = 0.1
 
 
+def _title(ax, title: str, source: str = "") -> None:
+    """Figure title on the first line, where the data came from on a smaller second line."""
+    ax.set_title(title + (f"\n{source}" if source else ""), fontsize=11 if not source else 10)
+
+
 def _figure() -> Tuple[Figure, object]:
     fig = Figure(figsize=SIZE_IN, dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
@@ -58,7 +63,7 @@ def _check_series(t_s: np.ndarray, **series: np.ndarray) -> np.ndarray:
 
 
 def displacement_figure(path: Path, t_s: np.ndarray, curves: Mapping[str, np.ndarray], title: str,
-                        styles: Optional[Mapping[str, dict]] = None) -> Path:
+                        styles: Optional[Mapping[str, dict]] = None, source: str = "") -> Path:
     """One plot of displacement curves (m, drawn in mm) against time (s); ``curves`` label -> series."""
     t = _check_series(t_s, **{f"curve {k!r}": v for k, v in curves.items()})
     fig, ax = _figure()
@@ -66,7 +71,7 @@ def displacement_figure(path: Path, t_s: np.ndarray, curves: Mapping[str, np.nda
         ax.plot(t, np.asarray(z_m) * MM_PER_M, label=label, **(styles or {}).get(label, {"linewidth": 1.0}))
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("displacement z (mm)")
-    ax.set_title(title)
+    _title(ax, title, source)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right")
     ax.set_xlim(t[0], t[-1])
@@ -82,25 +87,25 @@ def sine_response_figures(out_dir: Path, t_s: np.ndarray, z_road_m: np.ndarray, 
     _check_series(t_s, z_road_m=z_road_m, z_tire_m=z_tire_m, z_platform_m=z_platform_m, z_cargo_m=z_cargo_m)
     paths = {
         "fig07": displacement_figure(out / f"{prefix}fig07_tire.png", t_s, {"tire z1": z_tire_m},
-                                     f"Fig. 7 equivalent: tire displacement, sine road ({source})",
-                                     {"tire z1": {"color": "tab:green", "linewidth": 1.0}}),
+                                     "Fig. 7 equivalent: tire displacement, sine road (Eq. 15)",
+                                     {"tire z1": {"color": "tab:green", "linewidth": 1.0}}, source),
         "fig08": displacement_figure(out / f"{prefix}fig08_platform.png", t_s, {"platform z2": z_platform_m},
-                                     f"Fig. 8 equivalent: platform displacement, sine road ({source})",
-                                     {"platform z2": {"color": "tab:blue", "linewidth": 1.0}}),
+                                     "Fig. 8 equivalent: platform displacement, sine road (Eq. 15)",
+                                     {"platform z2": {"color": "tab:blue", "linewidth": 1.0}}, source),
         "fig09": displacement_figure(out / f"{prefix}fig09_cargo.png", t_s, {"cargo z3": z_cargo_m},
-                                     f"Fig. 9 equivalent: cargo displacement, sine road ({source})",
-                                     {"cargo z3": {"color": "tab:red", "linewidth": 1.0}}),
+                                     "Fig. 9 equivalent: cargo displacement, sine road (Eq. 15)",
+                                     {"cargo z3": {"color": "tab:red", "linewidth": 1.0}}, source),
         "fig10": displacement_figure(
             out / f"{prefix}fig10_all.png", t_s,
             {"road z": z_road_m, "tire z1": z_tire_m, "platform z2": z_platform_m, "cargo z3": z_cargo_m},
-            f"Fig. 10 equivalent: vehicle-cargo displacements ({source})",
+            "Fig. 10 equivalent: vehicle-cargo displacements, sine road (Eq. 15)",
             {"road z": {"color": "0.5", "linestyle": ":", "linewidth": 1.0},
              "tire z1": {"color": "tab:green", "linewidth": 1.0},
              "platform z2": {"color": "tab:blue", "linestyle": "--", "linewidth": 1.0},
-             "cargo z3": {"color": "tab:red", "linewidth": 1.4}}),
+             "cargo z3": {"color": "tab:red", "linewidth": 1.4}}, source),
         "fig12": displacement_figure(out / f"{prefix}fig12_sine_road.png", t_s, {"road z (Eq. 15)": z_road_m},
-                                     f"Fig. 12 equivalent: sinusoidal road excitation ({source})",
-                                     {"road z (Eq. 15)": {"color": "k", "linewidth": 1.0}}),
+                                     "Fig. 12 equivalent: sinusoidal road excitation",
+                                     {"road z (Eq. 15)": {"color": "k", "linewidth": 1.0}}, source),
     }
     return paths
 
@@ -117,9 +122,9 @@ def class_e_figures(out_dir: Path, t_s: np.ndarray, z_platform_m: np.ndarray, z_
     paths["fig14"] = displacement_figure(
         out / f"fig14_class_e_displacement_{model}.png", t,
         {"cargo z3": z_cargo_m, "platform z2": z_platform_m},
-        f"Fig. 14 equivalent: class E road, 60 km/h, {model} securing ({source})",
+        f"Fig. 14 equivalent: cargo and platform, class E road, 60 km/h, {model} securing",
         {"cargo z3": {"color": "tab:red", "linewidth": 0.9},
-         "platform z2": {"color": "tab:blue", "linewidth": 0.9, "alpha": 0.8}})
+         "platform z2": {"color": "tab:blue", "linewidth": 0.9, "alpha": 0.8}}, source)
 
     fig, ax = _figure()
     ax.plot(t, np.asarray(tension_2_N) * KN_PER_N, color="tab:purple", linewidth=0.9, label="rope 2 tension")
@@ -134,10 +139,9 @@ def class_e_figures(out_dir: Path, t_s: np.ndarray, z_platform_m: np.ndarray, z_
                    label=f"pretension (Eq. 10) = {pretension_N * KN_PER_N:.2f} kN")
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("rope tension T (kN)")
-    ax.set_title(f"Fig. 15 equivalent: tension of ropes 2/5, class E, 60 km/h, {model} securing ({source})",
-                 fontsize=10)
+    _title(ax, f"Fig. 15 equivalent: tension of ropes 2/5, class E road, 60 km/h, {model} securing", source)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
+    fig.legend(loc="outside lower center", ncol=3, fontsize=8)
     ax.set_xlim(t[0], t[-1])
     paths["fig15"] = _save(fig, out / f"fig15_class_e_tension_{model}.png")
 
@@ -145,8 +149,7 @@ def class_e_figures(out_dir: Path, t_s: np.ndarray, z_platform_m: np.ndarray, z_
     ax.plot(t, np.asarray(kinetic_energy_J), color="tab:brown", linewidth=0.9, label="cargo 1/2 m3 v3^2")
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("cargo kinetic energy E_k (J)")
-    ax.set_title(f"Fig. 16 equivalent: cargo kinetic energy, class E, 60 km/h, {model} securing ({source})",
-                 fontsize=10)
+    _title(ax, f"Fig. 16 equivalent: cargo kinetic energy, class E road, 60 km/h, {model} securing", source)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right")
     ax.set_xlim(t[0], t[-1])
@@ -168,23 +171,23 @@ def road_psd_figure(path: Path, n_cycles_per_m: np.ndarray, gd_m3: np.ndarray, r
         bold = cls == road_class.upper()
         ax.loglog(band, gd0 * (band / N0_CYCLES_PER_M) ** -2.0, color="k" if bold else "0.7",
                   linewidth=1.4 if bold else 0.8, linestyle="-" if bold else "--")
-        ax.text(band[-1] * 1.05, gd0 * (band[-1] / N0_CYCLES_PER_M) ** -2.0, cls, fontsize=8,
-                va="center", fontweight="bold" if bold else "normal")
-    ax.loglog(n[keep], g[keep], color="tab:red", linewidth=1.0, label=f"estimated (Welch){' ' + source if source else ''}")
+        ax.text(band[0] * 1.08, gd0 * (band[0] * 1.08 / N0_CYCLES_PER_M) ** -2.0 * 1.6, cls, fontsize=8,
+                va="bottom", fontweight="bold" if bold else "normal")
+    ax.loglog(n[keep], g[keep], color="tab:red", linewidth=1.0, label="estimated (Welch)")
     if model_psd_m3 is not None:
         ax.loglog(n[keep], np.asarray(model_psd_m3, dtype=float)[keep], color="tab:blue", linewidth=1.0,
                   linestyle="-.", label="generator's own PSD")
     ax.plot([], [], color="k", linewidth=1.4, label=f"ISO 8608 class {road_class.upper()} (Gd(n0) n^-2)")
     ax.plot([], [], color="0.7", linewidth=0.8, linestyle="--", label="ISO 8608 classes A..H")
     ax.set_xlabel("spatial frequency n (cycles/m)")
-    ax.set_ylabel("displacement PSD Gd(n) (m^3)")
-    ax.set_title(f"Road PSD against ISO 8608 classes (class {road_class.upper()} road)")
-    ax.set_xlim(0.005, 14.0)
+    ax.set_ylabel("displacement PSD Gd(n) (m$^3$)")
+    _title(ax, f"Road displacement PSD against the ISO 8608 classes A-H (class {road_class.upper()} road)", source)
+    ax.set_xlim(0.005, 10.0)
     finite = g[keep][g[keep] > 0]
     low = min(ISO8608_CLASSES["A"] * (10.0 / N0_CYCLES_PER_M) ** -2.0, float(finite.min()) if finite.size else 1.0)
     ax.set_ylim(low / 3.0, ISO8608_CLASSES["H"] * (0.005 / N0_CYCLES_PER_M) ** -2.0)
     ax.grid(True, which="both", alpha=0.25)
-    ax.legend(loc="lower left", fontsize=8)
+    ax.legend(loc="upper right", fontsize=8)
     return _save(fig, path)
 
 

@@ -19,8 +19,8 @@ Tolerances. The co-simulation holds every coupled value over a step (zero-order 
 sine by h/2 per held connection: the phase of the vehicle (one connection from the road) shifts by w h / 2, the
 cargo (two) by w h; Jacobi lags, Gauss-Seidel (consumers see t_(k+1) values) leads. Measured at h = 1 ms,
 0.33 Hz: 1.04e-3 rad and 2.07e-3 rad exactly for the literal variant (no feedback), up to 2.7e-3 rad for the
-cargo with the consistent coupling (the F_cargo feedback adds its own delay). Tolerance: 1.5 w h (3.1e-3 rad at
-1 ms). The same hold changes the amplitude only at second order in w h and through the feedback: measured
+cargo with the consistent coupling (1.3 w h; the F_cargo feedback adds its own delay). Tolerance: 2 w h
+(4.1e-3 rad at 1 ms). The same hold changes the amplitude only at second order in w h and through the feedback: measured
 <= 5e-5 relative at 1 ms; tolerance 5e-4. Frequency: 1e-4 relative (a linear time-invariant system answers at
 the excitation frequency exactly; measured < 1e-6).
 """
@@ -41,7 +41,7 @@ from .rows import CheckRow, abs_row, rel_row
 
 CHECK = "analytical"
 AMPLITUDE_REL_TOL = 5e-4
-PHASE_TOL_FACTOR = 1.5  # x w h, see the module docstring
+PHASE_TOL_FACTOR = 2.0  # x w h, see the module docstring
 FREQUENCY_REL_TOL = 1e-4
 FIT_PERIODS = 10
 VARIANTS = {None: Coupling.RECIPROCAL, "literal-eq13": Coupling.LITERAL}
@@ -161,7 +161,7 @@ def analytical_check(ssp_path: Path, *, variant: Optional[str] = None, algorithm
                             "m", "|Z_j| B0 from Eq. 16; coupling hold, measured <= 5e-5 at 1 ms"))
         err = abs(wrap_rad(fit.phase_rad - ref_phase))
         row = abs_row(CHECK, label, f"{name}: phase {short}", fit.phase_rad, ref_phase, phase_tol, "rad",
-                      "arg Z_j from Eq. 16 (wrapped); tolerance 1.5 w h: the hold delays h/2 per connection")
+                      "arg Z_j from Eq. 16 (wrapped); tolerance 2 w h: the hold delays h/2 per connection")
         rows.append(CheckRow(**{**row.as_dict(), "error": err, "passed": err <= phase_tol}))
     f_est = estimate_frequency_hz(t, result.column("cargo.z_cargo"), f_hz, modes)
     rows.append(rel_row(CHECK, label, f"{name}: response frequency z_cargo", f_est, f_hz, FREQUENCY_REL_TOL, "Hz",

@@ -121,7 +121,7 @@ def _monolithic(settings: SuiteSettings, section: Section) -> None:
                 road = noise_road(system)
                 z = r.column("road.z")
                 dx = road.speed_m_per_s * r.step_size_s
-                n, gd = estimate_psd_m3(z, dx, nperseg=min(z.size, 1 << 13))
+                n, gd = estimate_psd_m3(z, dx)
                 section.figures["road_psd"] = figures.road_psd_figure(
                     fig_dir / "road_psd_class_e.png", n, gd, "E", road.psd_m3(n),
                     source=f"of run_ssp road.z, {r.time_s[-1]:g} s at {road.speed_m_per_s:g} m/s")
@@ -171,13 +171,21 @@ def _fmu_alone(settings: SuiteSettings, section: Section) -> None:
 
 
 def _swap(settings: SuiteSettings, section: Section) -> None:
-    from .swap import build_c_vehicle, pack_with_c_vehicle, swap_check
+    import zipfile
 
-    work = settings.out_dir / "work"
-    c_fmu = build_c_vehicle(work)
-    archive = pack_with_c_vehicle(settings.ssp_path, c_fmu, work / "system-with-c-vehicle.ssp")
-    section.details.append(f"C FMU built with `cargo_cosim.fmi.c_fmu.build_c_fmu` -> {c_fmu}; archive "
-                           f"{archive} = {settings.ssp_path} + SystemStructure-c-vehicle.ssd + that FMU.")
+    from .swap import C_FMU_NAME, VARIANT, build_c_vehicle, pack_with_c_vehicle, swap_check
+
+    with zipfile.ZipFile(settings.ssp_path) as z:
+        names = set(z.namelist())
+    if {f"{VARIANT}.ssd", f"resources/{C_FMU_NAME}"} <= names:
+        archive = settings.ssp_path
+        section.details.append(f"{archive} holds {VARIANT}.ssd and resources/{C_FMU_NAME} (cargo-cosim build).")
+    else:
+        work = settings.out_dir / "work"
+        c_fmu = build_c_vehicle(work)
+        archive = pack_with_c_vehicle(settings.ssp_path, c_fmu, work / "system-with-c-vehicle.ssp")
+        section.details.append(f"{settings.ssp_path} lacks the C vehicle: built {c_fmu} with "
+                               f"cargo_cosim.fmi.c_fmu.build_c_fmu and packed {archive}.")
     outcome = swap_check(archive, stop_time_s=settings.duration(10.0, 2.0))
     section.rows += outcome.rows
 
@@ -206,7 +214,7 @@ SECTIONS = (
      "fmpy.simulate_fmu of RoadProfile, VehicleSuspension, CargoSecuring with held inputs, against the physics "
      "functions they bundle."),
     ("swap", "6. Swapping a model: the C VehicleSuspension via a variant .ssd", _swap,
-     "SystemStructure-c-vehicle.ssd changes only the vehicle's source; run_ssp (Jacobi, Gauss-Seidel) and "
+     "c-vehicle.ssd changes only the vehicle's source; run_ssp (Jacobi, Gauss-Seidel) and "
      "libcosim, C vehicle vs Python vehicle."),
     ("paper", "7. The paper: cargo-cosim paper-check rows", _paper,
      "Every number of Zhang et al. 2023 that the models compute, within its documented tolerance or documented "

@@ -1,9 +1,10 @@
 """Check 6, swapping a model: the C VehicleSuspension swapped in through a variant .ssd.
 
-``ssp/SystemStructure-c-vehicle.ssd`` is ``SystemStructure.ssd`` with one attribute changed: the ``vehicle``
-component's ``source`` points to ``resources/VehicleSuspensionC.fmu`` (the C implementation of the same
-contract, :mod:`cargo_cosim.fmi.c_fmu`). :func:`c_vehicle_variant_text` derives it, and a test checks the
-committed file equals the derivation, so the two cannot drift apart.
+``ssp/c-vehicle.ssd`` (packed by ``cargo-cosim build``) must be ``SystemStructure.ssd`` with one attribute
+changed: the ``vehicle`` component's ``source`` points to ``resources/VehicleSuspensionC.fmu`` (the C
+implementation of the same contract, :mod:`cargo_cosim.fmi.c_fmu`). :func:`c_vehicle_variant_text` derives it
+from the base file and the check (and a test) asserts that the variant in the archive equals the derivation
+byte for byte, so "only the source changes" is checked, not assumed.
 
 Comparison: the run with the C vehicle equals the run with the Python vehicle to within the integration
 tolerance, in run_ssp (Jacobi and Gauss-Seidel) and in libcosim. Both vehicles integrate the same linear model
@@ -31,7 +32,7 @@ from .hosts import HostError, HostRequest, HostUnavailable, run_isolated
 from .rows import CheckRow, failure_row, range_row, status_row
 
 CHECK = "swap C vehicle"
-VARIANT = "SystemStructure-c-vehicle"
+VARIANT = "c-vehicle"
 PYTHON_SOURCE = 'source="resources/VehicleSuspension.fmu"'
 C_FMU_NAME = "VehicleSuspensionC.fmu"
 C_SOURCE = f'source="resources/{C_FMU_NAME}"'
@@ -49,7 +50,7 @@ def c_vehicle_variant_text(base_ssd_text: str) -> str:
 
 
 def write_c_vehicle_variant(ssp_dir: Path) -> Path:
-    """(Re)write ``ssp_dir/SystemStructure-c-vehicle.ssd`` from ``ssp_dir/SystemStructure.ssd``."""
+    """(Re)write ``ssp_dir/c-vehicle.ssd`` from ``ssp_dir/SystemStructure.ssd``."""
     base = Path(ssp_dir) / "SystemStructure.ssd"
     target = Path(ssp_dir) / f"{VARIANT}.ssd"
     target.write_text(c_vehicle_variant_text(base.read_text(encoding="utf-8")), encoding="utf-8")
@@ -103,6 +104,12 @@ def swap_check(archive: Path, *, stop_time_s: float = 10.0,
                third_party: bool = True) -> SwapOutcome:
     """``archive`` must hold both SystemStructure.ssd and the C variant (see :func:`pack_with_c_vehicle`)."""
     rows: List[CheckRow] = []
+    with zipfile.ZipFile(archive) as z:
+        base_text = z.read("SystemStructure.ssd").decode("utf-8")
+        variant_text = z.read(f"{VARIANT}.ssd").decode("utf-8")
+    rows.append(status_row(CHECK, "SSP files", f"{VARIANT}.ssd = SystemStructure.ssd with only the vehicle's "
+                           "source changed", variant_text == c_vehicle_variant_text(base_text),
+                           f"{C_SOURCE} instead of {PYTHON_SOURCE}, all other bytes equal"))
     base = load(archive)
     swapped = load(archive, variant=VARIANT)
     py_fmu, c_fmu = base.component("vehicle").fmu_path, swapped.component("vehicle").fmu_path

@@ -1,0 +1,39 @@
+"""Checks 5-7: each FMU alone in FMPy, the C vehicle swapped in through c-vehicle.ssd, the paper's rows."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from cargo_cosim.verification.fmu_alone import fmu_alone_check
+from cargo_cosim.verification.paper import paper_check_rows
+from cargo_cosim.verification.rows import format_rows
+from cargo_cosim.verification.swap import VARIANT, c_vehicle_variant_text, swap_check
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_committed_variant_changes_only_the_vehicle_source():
+    base = (REPO / "ssp" / "SystemStructure.ssd").read_text(encoding="utf-8")
+    variant = (REPO / "ssp" / f"{VARIANT}.ssd").read_text(encoding="utf-8")
+    assert variant == c_vehicle_variant_text(base)
+
+
+def test_c_vehicle_run_equals_python_vehicle_run(system_ssp):
+    outcome = swap_check(system_ssp, stop_time_s=2.0)
+    print(format_rows(outcome.rows))
+    failed = [r for r in outcome.rows if not r.passed]
+    assert not failed, format_rows(failed)
+    tools = {r.tool for r in outcome.rows}
+    assert {"run_ssp Jacobi", "run_ssp Gauss-Seidel", "libcosim"} <= tools
+
+
+def test_each_fmu_alone_matches_its_physics(system_ssp):
+    rows = fmu_alone_check(system_ssp)
+    print(format_rows(rows))
+    assert len(rows) == 7 and all(r.passed for r in rows), format_rows(rows)
+
+
+def test_every_paper_row_is_reproduced_or_documented():
+    rows = paper_check_rows()
+    print(format_rows(rows))
+    assert rows and all(r.passed for r in rows), format_rows([r for r in rows if not r.passed])
