@@ -1,7 +1,8 @@
 """``cargo-cosim build``: build the FMUs into fmus/build and pack ssp/build/system.ssp.
 
 Steps, in order; each prints what it wrote:
-1. the Python FMUs, one per model script in fmus/ (``cargo_cosim.fmi.build``);
+1. the Python FMUs, one per model script in fmus/ (``cargo_cosim.fmi.build``); with ``--update-readme`` also
+   README.md's section "Using the FMUs in another simulator" (``cargo_cosim.fmi.usage_doc``);
 2. the C implementation of VehicleSuspension, ``VehicleSuspensionC.fmu`` (``cargo_cosim.fmi.c_fmu``, the system's
    C compiler; skipped with a message by ``--no-c``);
 3. ``ssp/build/system.ssp`` from ssp/ (SystemStructure.ssd, the variants, resources/*.ssv) and every FMU built
@@ -24,6 +25,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--only", action="append", choices=MODELS, metavar="MODEL",
                         help=f"build only this FMU (repeatable; one of {', '.join(MODELS)}); no SSP is packed")
     parser.add_argument("--no-c", action="store_true", help="do not compile the C VehicleSuspension FMU")
+    parser.add_argument("--update-readme", action="store_true",
+                        help="rewrite README.md's section 'Using the FMUs in another simulator' from the built FMUs")
     parser.add_argument("--ssp-source", type=Path, default=None,
                         help="folder with SystemStructure.ssd, variants and resources/ (default: the repository's ssp/)")
     parser.add_argument("--ssp-out", type=Path, default=None,
@@ -43,6 +46,14 @@ def run(args: argparse.Namespace) -> int:
     for name in chosen:
         built[name] = build_fmu(scripts[name], out_dir)
         print(f"built {built[name]}")
+    if args.update_readme:  # the variable tables come from these modelDescriptions (cargo_cosim.fmi.usage_doc)
+        from ..fmi.build import REPO_DIR  # noqa: PLC0415
+        from ..fmi.usage_doc import update_readme  # noqa: PLC0415
+
+        if args.only:
+            raise OptionError("--update-readme needs all three Python FMUs: do not combine it with --only")
+        changed = update_readme(REPO_DIR / "README.md", built)
+        print(f"{'updated' if changed else 'unchanged'} {REPO_DIR / 'README.md'} (Using the FMUs in another simulator)")
     # -- step 2: the C FMU (no Python inside: the one FMU a non-Python host loads without preloading libpython)
     if not args.no_c and not args.only:
         from ..fmi.c_fmu import build_c_fmu  # noqa: PLC0415

@@ -1,0 +1,121 @@
+"""The README section "Using the FMUs in another simulator", rendered from the built FMUs' modelDescriptions.
+
+``render_usage_section(fmus)`` returns the Markdown (host requirements, the commands that ran here, and the
+variable tables read from each modelDescription.xml, so units and descriptions are never typed twice);
+``update_readme(readme, fmus)`` replaces the text between ``<!-- fmu-usage:start -->`` and
+``<!-- fmu-usage:end -->``. ``cargo-cosim build --update-readme`` calls it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping
+
+from ..errors import UserInputError
+
+START, END = "<!-- fmu-usage:start -->", "<!-- fmu-usage:end -->"
+
+_HOSTS = """\
+The three FMUs (`cargo-cosim build` writes them to `fmus/build/`) are FMI 2.0 co-simulation FMUs made with
+[pythonfmu](https://github.com/NTNU-IHB/PythonFMU): their binary runs the model's Python code in the host
+process. Each FMU carries its own copy of the physics layer and of pythonfmu under a unique package name
+(`cargo_cosim_<Model>_<digest>_lib`), so `cargo_cosim` need not be installed and two FMUs (or two versions of one)
+never share modules. (`VehicleSuspensionC.fmu`, the C implementation of the vehicle, contains no Python and
+needs none of the following.) What a host needs:
+
+- **Python 3 with numpy and scipy** importable (tested: CPython 3.11, numpy 2, scipy 1.17). Binaries: linux64
+  (status shim + pythonfmu) and win64 (pythonfmu only; there errors are reported as fmi2Discard, see below).
+- **Python hosts** (FMPy, libcosimpy, PyFMI): nothing else; the FMU uses the host's interpreter.
+- **Non-Python hosts** (ecos, the cosim CLI, OMSimulator, ...): pythonfmu's library does not link libpython, so
+  preload it (`LD_PRELOAD=.../libpython3.11.so`, the shared library of the Python whose numpy you want) and make
+  numpy/scipy importable (`PYTHONPATH=.../site-packages`). The FMU starts the interpreter once per process and
+  never finalizes it (finalizing an interpreter that loaded scipy crashed ecos intermittently at exit).
+
+ecos (the native executable in the `ecospy` wheel), exactly as run by `tests/fmus/test_fmus_thirdparty.py`:
+
+```bash
+apt-get update && apt-get install -y libtbb12          # Debian: ecos links libtbb.so.12
+ECOS=$(python3 -c "import ecospy, pathlib; print(pathlib.Path(ecospy.__file__).parent / 'binaries' / 'ecos')")
+cp "$ECOS" /tmp/ecos && chmod +x /tmp/ecos             # the wheel installs it without the executable bit
+LIBPY=$(python3 -c "import sysconfig as s; print(s.get_config_var('LIBDIR') + '/' + s.get_config_var('LDLIBRARY'))")
+SITE=$(python3 -c "import sysconfig as s; print(s.get_paths()['purelib'])")
+LD_PRELOAD=$LIBPY PYTHONPATH=$SITE /tmp/ecos simulate --path fmus/build/RoadProfile.fmu \\
+    --stopTime 10 --stepSize 0.001 --noParallel -l warn  # writes RoadProfile.csv into the current folder
+```
+
+(here: `LD_PRELOAD=/root/.pyenv/versions/3.11.7/lib/libpython3.11.so
+PYTHONPATH=/root/.pyenv/versions/3.11.7/lib/python3.11/site-packages`). libcosim through libcosimpy:
+
+```python
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimSlave import CosimLocalSlave
+ex = CosimExecution.from_step_size(step_size=1_000_000)                 # ns
+road = ex.add_local_slave(CosimLocalSlave(fmu_path="fmus/build/RoadProfile.fmu", instance_name="road"))
+ex.simulate_until(target_time=10_000_000_000)
+```
+
+Behaviour a host can rely on:
+
+- **Errors**: a parameter outside its declared `[min, max]` (or rejected by the physics, e.g. `n_min >= n_max`)
+  makes `fmi2ExitInitializationMode` return fmi2Error with a log message naming the variable, its value and the
+  allowed range; a NaN/inf input makes `fmi2DoStep` return fmi2Error. The instance and the process survive (free
+  it or try again). Errors and warnings are always passed to the host's logger; OK messages only with debug
+  logging on.
+- **State**: `canGetAndSetFMUstate` and `canSerializeFMUstate` are true; a state holds the complete internal
+  state (integrator state, RNG state and grid position of the noise road), so a master can roll back a step.
+- **Outputs with direct feedthrough** are declared in `ModelStructure/Outputs` (`a_platform` on the vehicle's
+  inputs, `F_platform` and the rope outputs on the cargo's) and are recomputed when an input is set; all other
+  outputs depend on the internal state only. Road and cargo physics do not depend on the communication step
+  beyond the zero-order hold of the inputs (exact or fixed internal fine-grid integration).
+- **Reproducible**: the same sources give a byte-identical FMU, and the GUID is derived from its content.
+"""
+
+
+def _variables_table(fmu: Path) -> str:
+    from fmpy import read_model_description  # noqa: PLC0415 - FMPy only needed to render the docs
+
+    md = read_model_description(str(fmu))
+    lines = [f"**{md.modelName}** ({md.description})", "",
+             "| variable | causality | variability | type | unit | start | range | description |",
+             "|---|---|---|---|---|---|---|---|"]
+    for v in md.modelVariables:
+        low = "" if v.min is None else v.min
+        high = "" if v.max is None else v.max
+        bounds = f"[{low}, {high}]" if (low != "" or high != "") else ""
+        lines.append(f"| `{v.name}` | {v.causality} | {v.variability} | {v.type} | {v.unit or ''} | "
+                     f"{'' if v.start is None else v.start} | {bounds} | {v.description} |")
+    return "\n".join(lines)
+
+
+def render_usage_section(fmus: Mapping[str, Path]) -> str:
+    """Markdown of the section (without the markers), variable tables from ``fmus`` (name -> .fmu path)."""
+    parts = [_HOSTS, "Variables (generated from the modelDescriptions by `cargo-cosim build --update-readme`):"]
+    parts += [_variables_table(Path(path)) for _, path in sorted(fmus.items(), key=lambda item: _ORDER(item[0]))]
+    return "\n\n".join(parts) + "\n"
+
+
+def _ORDER(name: str) -> int:  # noqa: N802 - a sort key, road -> vehicle -> cargo
+    order = ("RoadProfile", "VehicleSuspension", "CargoSecuring")
+    return order.index(name) if name in order else len(order)
+
+
+def current_section(readme: Path) -> str:
+    """The text between the markers of ``readme`` (raises UserInputError if a marker is missing)."""
+    text = Path(readme).read_text(encoding="utf-8")
+    if START not in text or END not in text:
+        raise UserInputError(f"{readme}: markers {START} / {END} not found")
+    return text.split(START, 1)[1].split(END, 1)[0].strip("\n") + "\n"
+
+
+def update_readme(readme: Path, fmus: Mapping[str, Path]) -> bool:
+    """Replace the section between the markers; returns True if the file changed."""
+    readme = Path(readme)
+    text = readme.read_text(encoding="utf-8")
+    current_section(readme)
+    head, rest = text.split(START, 1)
+    _, tail = rest.split(END, 1)
+    new = f"{head}{START}\n{render_usage_section(fmus)}{END}{tail}"
+    if new == text:
+        return False
+    readme.write_text(new, encoding="utf-8")
+    return True
