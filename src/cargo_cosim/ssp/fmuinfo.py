@@ -26,6 +26,19 @@ class FmuVariable:
     initial: Optional[str]
     unit: Optional[str]
     enum_items: Tuple[Tuple[str, int], ...] = ()
+    min: Optional[float] = None  # declared range (Real/Integer/Enumeration), inclusive; None = unbounded
+    max: Optional[float] = None
+
+    def out_of_range(self, value: object) -> Optional[str]:
+        """A phrase like ``"below the minimum 0.001"`` if ``value`` is outside [min, max], else None."""
+        if self.type not in (VariableType.REAL, VariableType.INTEGER) or isinstance(value, (bool, str)):
+            return None
+        allowed = f"allowed [{_fmt(self.min, '-inf')}, {_fmt(self.max, 'inf')}]"
+        if self.min is not None and value < self.min:
+            return f"below the FMU's minimum ({allowed})"
+        if self.max is not None and value > self.max:
+            return f"above the FMU's maximum ({allowed})"
+        return None
 
     @property
     def settable_before_init(self) -> bool:
@@ -45,6 +58,17 @@ class FmuInfo:
     co_simulation: bool
     variables: Dict[str, FmuVariable]
     units: Dict[str, Unit]
+
+
+def _fmt(bound: Optional[float], unbounded: str) -> str:
+    return unbounded if bound is None else f"{bound:g}"
+
+
+def _number(text: object) -> Optional[float]:
+    try:
+        return None if text is None else float(text)
+    except (TypeError, ValueError):
+        return None
 
 
 @functools.lru_cache(maxsize=64)
@@ -71,8 +95,10 @@ def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
         items: Tuple[Tuple[str, int], ...] = ()
         if vtype is VariableType.ENUMERATION and declared is not None:
             items = tuple((i.name, int(i.value)) for i in declared.items)
+        low = v.min if v.min is not None else (declared.min if declared is not None else None)
+        high = v.max if v.max is not None else (declared.max if declared is not None else None)
         variables[v.name] = FmuVariable(v.name, vtype, v.causality or "local", v.variability or "continuous",
-                                        v.initial, unit, items)
+                                        v.initial, unit, items, _number(low), _number(high))
     return FmuInfo(path, md.modelName, md.fmiVersion, md.coSimulation is not None, variables, units)
 
 

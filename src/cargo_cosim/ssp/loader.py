@@ -102,6 +102,9 @@ def parse_override(tree: Tree, text: str) -> Tuple[str, str, ScalarValue]:
             value = raw
     except ValueError:
         raise bad from None
+    problem = var.out_of_range(value)
+    if problem:
+        raise OptionError(f"--set {text!r}: {name} = {value!r} is {problem}")
     return comp, var_name, value
 
 
@@ -113,12 +116,27 @@ def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_
     for text in overrides:
         comp, var, value = parse_override(tree, text)
         values[comp][var] = value
+    _check_ranges(tree, values, ssd.source_file)
     components = tuple(
         FlatComponent(node.path, node.fmu.path, dict(values[node.path])) for node in tree.components
     )
     return FlatSystem(name=ssd.name, components=components, connections=flat.connections,
                       default_experiment=ssd.default_experiment or DefaultExperiment(),
                       source_file=ssd.source_file, warnings=tuple(warnings))
+
+
+def _check_ranges(tree: Tree, values: Dict[str, Dict[str, ScalarValue]], source: Optional[Path]) -> None:
+    """Every bound start value inside the FMU's declared [min, max]: a bad value is bad input, caught before any
+    FMU is instantiated (FMI 2.0 leaves a start value out of range undefined; ours refuse it at initialization)."""
+    problems = []
+    for comp, bound in values.items():
+        for var_name, value in bound.items():
+            var = tree.fmu_variable(comp, var_name)
+            problem = var.out_of_range(value) if var is not None else None
+            if problem:
+                problems.append(f"{comp}.{var_name} = {value!r} is {problem}")
+    if problems:
+        raise SspError(f"{source or 'system'}: parameter binding out of range: " + "; ".join(problems))
 
 
 def load_system(path: Union[str, Path], *, variant: Optional[str] = None, parameter_set: Optional[str] = None,
