@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from cargo_cosim.cli import run_ssp_main
-from cargo_cosim.fmi.build import FMUS_DIR, build_fmu
+from cargo_cosim.fmi.build import FMUS_DIR, MODELS, build_fmu
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
 from cargo_cosim.report.figures_6dof import braking_figure_from_columns
 from cargo_cosim.ssp import load_system, pack_system, read_ssd
@@ -27,9 +27,14 @@ CORNERING_M_PER_S2 = 0.5 * 9.81  # EN 12195-1 c_y = 0.5
 
 
 def test_committed_files_equal_generated():
-    # regenerate with: python -m cargo_cosim.ssp.variants_6dof ssp
+    # regenerate with: python -m cargo_cosim.ssp.variants_6dof ssp. They go into ssp/ together with
+    # CargoSecuring6DOF and DrivingManoeuvre in cargo_cosim.fmi.build.MODELS: pack_system (cargo-cosim build, the
+    # system_ssp fixture) refuses a variant whose FMUs it is not given.
+    missing = [rel for rel in generated_files() if not (SSP_DIR / rel).is_file()]
+    assert not missing, (f"ssp/{missing} missing: add CargoSecuring6DOF, DrivingManoeuvre to "
+                         f"cargo_cosim.fmi.build.MODELS (now {MODELS}), then python -m cargo_cosim.ssp.variants_6dof ssp")
+    assert {"CargoSecuring6DOF", "DrivingManoeuvre"} <= set(MODELS), "ssp/*-6dof.ssd need their FMUs in MODELS"
     for rel, data in generated_files().items():
-        assert (SSP_DIR / rel).is_file(), f"ssp/{rel} is not committed"
         assert (SSP_DIR / rel).read_bytes() == data, f"ssp/{rel} is stale"
 
 
