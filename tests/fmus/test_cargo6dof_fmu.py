@@ -137,6 +137,30 @@ def test_outputs_equal_the_physics(unpacked):
     free(inst)
 
 
+def test_corner_outputs_pick_the_corners_of_a_finer_contact_grid(unpacked):
+    """With a 3 x 4 grid of contact points, normal_force_1..4 are the points at the corners (front left, rear left,
+    rear right, front right = (+x,+y), (-x,+y), (-x,-y), (+x,-y)), located by their coordinates in the physics."""
+    grid = {"contact_points_x": 3, "contact_points_y": 4}
+    cargo = Cargo6Dof(Cargo6DofParams(g_m_per_s2=G_PAPER, contact_points_x=3, contact_points_y=4))
+    inst = unpacked.instantiate("grid", parameters=grid)
+    load = {"a_longitudinal": -4.0, "a_lateral": 1.5}
+    fmu = run_steps(inst, 0.0, 1e-3, 5, [load] * 5, ("normal_force_1", "normal_force_2", "normal_force_3",
+                                                     "normal_force_4", "normal_force_total"))[-1]
+    x = cargo.initial_state()
+    u = make_inputs(a_longitudinal_m_per_s2=-4.0, a_lateral_m_per_s2=1.5)
+    for _ in range(5):
+        x = cargo.step(x, u, 1e-3)
+    normal = cargo.outputs(x, u).contact_normal_N
+    points = cargo.model.contact_points_m
+    corners = [int(np.flatnonzero((np.sign(points[:, 0]) == sx) & (np.sign(points[:, 1]) == sy)
+                                  & (np.abs(points[:, 0]) == points[:, 0].max())
+                                  & (np.abs(points[:, 1]) == points[:, 1].max()))[0])
+               for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))]
+    assert fmu[:4] == pytest.approx([normal[j] for j in corners], rel=1e-12)
+    assert fmu[4] == pytest.approx(normal.sum(), rel=1e-12) and fmu[4] > sum(fmu[:4])  # inner points bear load
+    free(inst)
+
+
 def test_result_does_not_depend_on_the_communication_step(unpacked):
     """Inputs held constant: 1 ms and 4 ms steps run the same 0.1 ms substeps, so the outputs agree to round-off."""
     held = {"a_longitudinal": -7.848, "a_lateral": 2.0, "a_platform": 0.3}
