@@ -15,7 +15,7 @@ import pytest
 from cargo_cosim.cli import run_ssp_main
 from cargo_cosim.fmi.build import FMUS_DIR, MODELS, build_fmu
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
-from cargo_cosim.report.figures_6dof import braking_figure_from_columns
+from cargo_cosim.report.figures_6dof import braking_figure, braking_figure_from_columns
 from cargo_cosim.ssp import load_system, pack_system, read_ssd
 from cargo_cosim.ssp.variants_6dof import VARIANTS, generated_files, write_variant_files
 
@@ -164,3 +164,15 @@ def test_class_e_variant_carries_the_cargo_on_the_platform(variants_ssp, tmp_pat
             z_rigid.append(x[2])
         error = np.max(np.abs(np.array(z_rigid) - z_p)) / np.max(np.abs(z_p))
         assert (error < 0.005) if expect_close else (error > 0.2), (m_platform, error)
+
+
+def test_braking_figure_refuses_mismatched_arrays(tmp_path):
+    t = np.linspace(0.0, 1.0, 11)
+    good = dict(a_longitudinal_m_per_s2=np.zeros(11), displacement_m=np.zeros((11, 3)), pitch_rad=np.zeros(11),
+                sliding_distance_m=np.zeros(11), tensions_N=np.full((11, 6), 22e3), corner_normal_N=np.ones((11, 4)),
+                strength_N=24.5e3)
+    assert braking_figure(tmp_path / "ok.png", t, **good).stat().st_size > 10_000
+    with pytest.raises(ValueError, match=r"tensions_N has shape \(11, 5\), expected \(11, 6\)"):
+        braking_figure(tmp_path / "bad.png", t, **{**good, "tensions_N": np.zeros((11, 5))})
+    with pytest.raises(ValueError, match=r"strength_N = 0.0 must be > 0"):
+        braking_figure(tmp_path / "bad.png", t, **{**good, "strength_N": 0.0})
