@@ -145,3 +145,12 @@ def test_cargo_calculated_parameters(built_fmus):
     assert required == pytest.approx(en12195_required_tension_N(3000.0, gamma_1), rel=1e-12)
     assert required == pytest.approx(15.39e3, rel=1e-3)
     assert k_zz == pytest.approx(4.687e6, rel=1e-3)  # ropes.vertical_stiffness_N_per_m docstring
+
+
+def test_road_honours_the_start_time(built_fmus):
+    # The road is a function of the absolute simulation time (fmi2SetupExperiment's startTime included).
+    r = simulate_fmu(str(built_fmus["RoadProfile"]), start_time=1.0, stop_time=1.5, output_interval=1e-3)
+    road = SineRoad.from_frequency(0.5e-3, 0.33, V)
+    assert r["time"][0] == 1.0
+    close(r["z"], road.z_m(r["time"]), 0.5e-3)
+    close(r["distance"], V * r["time"])

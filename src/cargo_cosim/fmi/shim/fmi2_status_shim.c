@@ -122,7 +122,11 @@ static int load_inner(void) {
             snprintf(path, sizeof path, "%.*s%s", (int)dir, info.dli_fname, INNER_LIBRARY_NAME);
             void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
             if (!h) {
-                snprintf(inner_error, sizeof inner_error, "cannot load %s: %s", path, dlerror());
+                const char *why = dlerror();
+                const char *hint = (why && strstr(why, "undefined symbol: Py"))
+                                       ? " (a non-Python host must preload libpython: LD_PRELOAD=.../libpython3.X.so)"
+                                       : "";
+                snprintf(inner_error, sizeof inner_error, "cannot load %s: %s%s", path, why ? why : "", hint);
             } else {
                 int missing = 0;
 #define LOAD(name) inner.name = (fmi2##name##TYPE *)symbol(h, "fmi2" #name, &missing)
