@@ -18,13 +18,15 @@ def test_committed_variant_changes_only_the_vehicle_source():
     assert variant == c_vehicle_variant_text(base)
 
 
-def test_c_vehicle_run_equals_python_vehicle_run(system_ssp):
-    outcome = swap_check(system_ssp, stop_time_s=2.0)
+def test_c_vehicle_run_equals_python_vehicle_run(system_ssp, tmp_path):
+    # workdir: also run the C FMU alone in the native ecos with no libpython preloaded
+    outcome = swap_check(system_ssp, stop_time_s=2.0, workdir=tmp_path)
     print(format_rows(outcome.rows))
     failed = [r for r in outcome.rows if not r.passed]
     assert not failed, format_rows(failed)
     tools = {r.tool for r in outcome.rows}
-    assert {"run_ssp Jacobi", "run_ssp Gauss-Seidel", "libcosim"} <= tools
+    assert {"run_ssp Jacobi", "run_ssp Gauss-Seidel", "libcosim", "ecos (native CLI), no LD_PRELOAD"} <= tools
+    print("\n".join(outcome.details))
 
 
 def test_each_fmu_alone_matches_its_physics(system_ssp):

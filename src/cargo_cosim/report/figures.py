@@ -158,8 +158,12 @@ def class_e_figures(out_dir: Path, t_s: np.ndarray, z_platform_m: np.ndarray, z_
 
 
 def road_psd_figure(path: Path, n_cycles_per_m: np.ndarray, gd_m3: np.ndarray, road_class: str,
-                    model_psd_m3: Optional[np.ndarray] = None, source: str = "") -> Path:
-    """Estimated road PSD (m^3) vs spatial frequency (cycles/m), with the ISO 8608 A..H class lines."""
+                    model_psd_m3: Optional[np.ndarray] = None, source: str = "",
+                    long_record: Optional[Tuple[np.ndarray, np.ndarray, str]] = None) -> Path:
+    """Estimated road PSD (m^3) vs spatial frequency (cycles/m), with the ISO 8608 A..H class lines.
+
+    ``long_record`` = (n, Gd, label) adds the estimate of a longer realization of the same generator, which
+    resolves the low spatial frequencies that a short run cannot."""
     n = np.asarray(n_cycles_per_m, dtype=float)
     g = np.asarray(gd_m3, dtype=float)
     if n.shape != g.shape or n.ndim != 1:
@@ -173,7 +177,12 @@ def road_psd_figure(path: Path, n_cycles_per_m: np.ndarray, gd_m3: np.ndarray, r
                   linewidth=1.4 if bold else 0.8, linestyle="-" if bold else "--")
         ax.text(band[0] * 1.08, gd0 * (band[0] * 1.08 / N0_CYCLES_PER_M) ** -2.0 * 1.6, cls, fontsize=8,
                 va="bottom", fontweight="bold" if bold else "normal")
-    ax.loglog(n[keep], g[keep], color="tab:red", linewidth=1.0, label="estimated (Welch)")
+    if long_record is not None:
+        n_long, g_long, label_long = long_record
+        ok = np.asarray(n_long) > 0
+        ax.loglog(np.asarray(n_long)[ok], np.asarray(g_long)[ok], color="tab:orange", linewidth=0.9, alpha=0.9,
+                  label=label_long)
+    ax.loglog(n[keep], g[keep], color="tab:red", linewidth=1.0, label="estimated (Welch), the run's road")
     if model_psd_m3 is not None:
         ax.loglog(n[keep], np.asarray(model_psd_m3, dtype=float)[keep], color="tab:blue", linewidth=1.0,
                   linestyle="-.", label="generator's own PSD")

@@ -122,9 +122,14 @@ def _monolithic(settings: SuiteSettings, section: Section) -> None:
                 z = r.column("road.z")
                 dx = road.speed_m_per_s * r.step_size_s
                 n, gd = estimate_psd_m3(z, dx)
+                long_s = 600.0
+                _, z_long = road.sample_profile(long_s)
+                n_long, gd_long = estimate_psd_m3(z_long, road.dx_internal_m, nperseg=1 << 16)
                 section.figures["road_psd"] = figures.road_psd_figure(
                     fig_dir / "road_psd_class_e.png", n, gd, "E", road.psd_m3(n),
-                    source=f"of run_ssp road.z, {r.time_s[-1]:g} s at {road.speed_m_per_s:g} m/s")
+                    source=f"run_ssp road.z, {r.time_s[-1]:g} s at {road.speed_m_per_s:g} m/s; same generator "
+                           f"and seed over {long_s:g} s",
+                    long_record=(n_long, gd_long, f"estimated (Welch), {long_s:g} s of the same generator"))
                 section.details.append(
                     f"Class E road: {r.time_s[-1]:g} s at {road.speed_m_per_s:g} m/s = "
                     f"{r.time_s[-1] * road.speed_m_per_s:.0f} m, sigma of the generator {road.sigma_m * 1e3:.1f} mm, "
@@ -186,8 +191,9 @@ def _swap(settings: SuiteSettings, section: Section) -> None:
         archive = pack_with_c_vehicle(settings.ssp_path, c_fmu, work / "system-with-c-vehicle.ssp")
         section.details.append(f"{settings.ssp_path} lacks the C vehicle: built {c_fmu} with "
                                f"cargo_cosim.fmi.c_fmu.build_c_fmu and packed {archive}.")
-    outcome = swap_check(archive, stop_time_s=settings.duration(10.0, 2.0))
+    outcome = swap_check(archive, stop_time_s=settings.duration(10.0, 2.0), workdir=settings.out_dir / "work" / "ecos")
     section.rows += outcome.rows
+    section.details += outcome.details
 
 
 def _paper(settings: SuiteSettings, section: Section) -> None:

@@ -15,7 +15,6 @@ Tolerance: 1e-9 of each signal's range, the issue's cross-tool tolerance; measur
 
 from __future__ import annotations
 
-import hashlib
 import shutil
 import tempfile
 import zipfile
@@ -47,14 +46,6 @@ def c_vehicle_variant_text(base_ssd_text: str) -> str:
         raise SspError(f"SystemStructure.ssd must contain {PYTHON_SOURCE} exactly once to derive {VARIANT}.ssd "
                        f"(found {base_ssd_text.count(PYTHON_SOURCE)})")
     return base_ssd_text.replace(PYTHON_SOURCE, C_SOURCE)
-
-
-def write_c_vehicle_variant(ssp_dir: Path) -> Path:
-    """(Re)write ``ssp_dir/c-vehicle.ssd`` from ``ssp_dir/SystemStructure.ssd``."""
-    base = Path(ssp_dir) / "SystemStructure.ssd"
-    target = Path(ssp_dir) / f"{VARIANT}.ssd"
-    target.write_text(c_vehicle_variant_text(base.read_text(encoding="utf-8")), encoding="utf-8")
-    return target
 
 
 def pack_with_c_vehicle(system_ssp: Path, c_fmu: Path, out: Path) -> Path:
@@ -89,6 +80,7 @@ class SwapOutcome:
     rows: List[CheckRow]
     python: Dict[str, SimulationResult]
     c: Dict[str, SimulationResult]
+    details: List[str]
 
 
 def _compare(rows: List[CheckRow], tool: str, ref: Dict[str, np.ndarray], other: Dict[str, np.ndarray],
@@ -101,7 +93,7 @@ def _compare(rows: List[CheckRow], tool: str, ref: Dict[str, np.ndarray], other:
 
 def swap_check(archive: Path, *, stop_time_s: float = 10.0,
                algorithms: Sequence[Algorithm] = (Algorithm.JACOBI, Algorithm.GAUSS_SEIDEL),
-               third_party: bool = True) -> SwapOutcome:
+               third_party: bool = True, workdir: Optional[Path] = None) -> SwapOutcome:
     """``archive`` must hold both SystemStructure.ssd and the C variant (see :func:`pack_with_c_vehicle`)."""
     rows: List[CheckRow] = []
     with zipfile.ZipFile(archive) as z:
@@ -147,7 +139,58 @@ def swap_check(archive: Path, *, stop_time_s: float = 10.0,
                                           signal_range(mine), RANGE_TOL, "", "same files, same step"))
         except (HostError, HostUnavailable) as exc:
             rows.append(failure_row(CHECK, "libcosim", "ran the C-vehicle variant", str(exc)))
-    return SwapOutcome(rows=rows, python=python_runs, c=c_runs)
+    details: List[str] = []
+    if workdir is not None:
+        more, details = no_preload_rows(Path(c_fmu), Path(py_fmu), Path(workdir))
+        rows += more
+    return SwapOutcome(rows=rows, python=python_runs, c=c_runs, details=details)
+
+
+def run_without_python(fmu: Path, workdir: Path, stop_time_s: float = 0.1, step_size_s: float = 1e-3):
+    """Run ``fmu`` alone in the native ecos executable with LD_PRELOAD and PYTHONPATH removed from the
+    environment; returns (invocation, {variable: values}) from ecos' CSV (instance name ``instance``)."""
+    import os
+    import subprocess
+
+    from .hosts.ecos_host import ecos_executable, parse_ecos_csv
+
+    workdir.mkdir(parents=True, exist_ok=True)
+    env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONPATH", "PYTHONHOME")}
+    command = [str(ecos_executable()), "simulate", "--path", str(Path(fmu).resolve()), "--stepSize",
+               repr(step_size_s), "--stopTime", repr(stop_time_s + 0.5 * step_size_s), "-l", "warn"]
+    proc = subprocess.run(command, cwd=workdir, env=env, capture_output=True, text=True, timeout=300)
+    result_csv = workdir / f"{Path(fmu).stem}.csv"
+    if proc.returncode != 0 or not result_csv.is_file():
+        raise HostError(f"ecos (no preload): exit {proc.returncode}: {(proc.stdout + proc.stderr).strip()[-300:]}")
+    request = HostRequest(ssp_path=Path(fmu), step_size_s=step_size_s, stop_time_s=stop_time_s,
+                          variables=("instance.k_tire",))
+    _, series = parse_ecos_csv(result_csv, request, "ecos (no preload)")
+    return "env -u LD_PRELOAD -u PYTHONPATH " + " ".join(command), series
+
+
+def no_preload_rows(c_fmu: Path, python_fmu: Path, workdir: Path) -> tuple:
+    """Row: the C vehicle runs in ecos with no libpython preloaded (its k_tire start value is read back);
+    detail text: what the pythonfmu vehicle does in the same place."""
+    rows: List[CheckRow] = []
+    details: List[str] = []
+    start = _interface(c_fmu)["k_tire"][4]
+    try:
+        invocation, series = run_without_python(c_fmu, workdir / "c")
+        value = float(series["instance.k_tire"][-1])
+        rows.append(status_row(CHECK, "ecos (native CLI), no LD_PRELOAD", "C vehicle loads and runs: k_tire read "
+                               f"back = {value:g} N/m (start {start})", value == float(start), invocation))
+    except (HostError, HostUnavailable) as exc:
+        rows.append(failure_row(CHECK, "ecos (native CLI), no LD_PRELOAD", "C vehicle runs", str(exc)))
+    try:
+        invocation, series = run_without_python(python_fmu, workdir / "python")
+        value = float(series["instance.k_tire"][-1])
+        details.append(f"For contrast, the pythonfmu VehicleSuspension.fmu in the same call (`{invocation}`) "
+                       f"reports k_tire = {value:g} N/m (start {start}): "
+                       + ("it ran." if value == float(start) else
+                          "without libpython preloaded it silently returns zeros while ecos exits 0."))
+    except (HostError, HostUnavailable) as exc:
+        details.append(f"pythonfmu VehicleSuspension.fmu without preload: {exc}")
+    return rows, details
 
 
 def build_c_vehicle(out_dir: Optional[Path] = None) -> Path:
@@ -161,7 +204,3 @@ def build_c_vehicle(out_dir: Optional[Path] = None) -> Path:
         folder.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(built, target)
     return target
-
-
-def content_digest(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]

@@ -105,15 +105,13 @@ def ecos_executable() -> Path:
 
 def libpython_path() -> Path:
     """The shared libpython of this interpreter (what a non-Python host must preload for pythonfmu FMUs)."""
-    libdir = sysconfig.get_config_var("LIBDIR") or ""
-    name = sysconfig.get_config_var("LDLIBRARY") or ""
-    candidates = [Path(libdir) / name] if libdir and name else []
+    libdir = Path(sysconfig.get_config_var("LIBDIR") or sys.base_prefix + "/lib")
     version = f"{sys.version_info.major}.{sys.version_info.minor}"
-    candidates += [Path(libdir) / f"libpython{version}.so", Path(sys.base_prefix) / "lib" / f"libpython{version}.so"]
+    names = [sysconfig.get_config_var("LDLIBRARY") or "", f"libpython{version}.so", f"libpython{version}.so.1.0"]
+    candidates = [libdir / name for name in names if name.endswith((".so", ".so.1.0"))]
     for candidate in candidates:
-        if candidate.suffix.startswith(".so") or ".so" in candidate.name:
-            if candidate.is_file():
-                return candidate
+        if candidate.is_file():
+            return candidate
     raise HostUnavailable(
         f"ecos: no shared libpython{version}.so found (looked at {', '.join(map(str, candidates))}); "
         "pythonfmu FMUs in a non-Python host need a Python built with --enable-shared"
