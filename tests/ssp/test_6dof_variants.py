@@ -32,7 +32,8 @@ def test_committed_files_equal_generated():
     # system_ssp fixture) refuses a variant whose FMUs it is not given.
     missing = [rel for rel in generated_files() if not (SSP_DIR / rel).is_file()]
     assert not missing, (f"ssp/{missing} missing: add CargoSecuring6DOF, DrivingManoeuvre to "
-                         f"cargo_cosim.fmi.build.MODELS (now {MODELS}), then python -m cargo_cosim.ssp.variants_6dof ssp")
+                         f"cargo_cosim.fmi.build.MODELS (now {MODELS}), then run "
+                         f"python -m cargo_cosim.ssp.variants_6dof ssp")
     assert {"CargoSecuring6DOF", "DrivingManoeuvre"} <= set(MODELS), "ssp/*-6dof.ssd need their FMUs in MODELS"
     for rel, data in generated_files().items():
         assert (SSP_DIR / rel).read_bytes() == data, f"ssp/{rel} is stale"
