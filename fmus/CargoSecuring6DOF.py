@@ -38,7 +38,6 @@ from cargo_cosim.physics.cargo6dof_analysis import (
 from cargo_cosim.physics.cargo6dof_model import Cargo6Dof
 from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, PlatformVertical, make_inputs
 from cargo_cosim.physics.en12195 import en12195_required_tension_N
-from cargo_cosim.physics.errors import ParameterError
 from cargo_cosim.physics.ropes import RopeParams, strength_N, vertical_stiffness_N_per_m
 from cargo_cosim.physics.securing_geometry import SecuringGeometry, default_geometry, rope_angles_to_platform_rad
 from pythonfmu import DefaultExperiment
@@ -121,7 +120,7 @@ class CargoSecuring6DOF(CargoSlave):
           min=1e-3, max=10.0)
         p("c_x", "1", "EN 12195-1 horizontal acceleration coefficient (Eq. 12).", min=0.0, max=10.0)
         p("c_z", "1", "EN 12195-1 vertical acceleration coefficient (Eq. 12).", min=0.0, max=10.0)
-        p("g", "m/s2", "Gravitational acceleration (the cargo's weight and Eq. 11 and 12).", min=0.0, max=100.0)
+        p("g", "m/s2", "Gravitational acceleration (the cargo's weight and Eq. 11 and 12).", min=1e-3, max=100.0)
         p("contact_stiffness", "N/m", "Total normal penalty stiffness of the bottom face on the deck.", min=1.0,
           max=1e13, nominal=4e9)
         p("contact_damping", "1", "Damping ratio of the cargo's bounce mode on the deck contact.", min=0.0,
@@ -239,9 +238,7 @@ class CargoSecuring6DOF(CargoSlave):
     def setup(self):
         geometry = SecuringGeometry(self.cargo_length, self.cargo_width, self.cargo_height, self.gap_x, self.gap_y)
         rope = RopeParams(self.E_rope, self.A_rope, self.pretension_strain, self.c_rope)
-        strength = strength_N(self.nominal_load, self.k_p, self.k_r, self.g) if self.g > 0.0 else 0.0
-        if strength <= 0.0:
-            raise ParameterError("g", self.g, "> 0 (the rope strength S_p = S g / (k_p k_r) of Eq. 11)", "m/s2")
+        strength = strength_N(self.nominal_load, self.k_p, self.k_r, self.g)
         params = Cargo6DofParams(
             m_cargo_kg=self.m_cargo, geometry=geometry, rope=rope, g_m_per_s2=self.g,
             contact_stiffness_N_per_m=self.contact_stiffness, contact_damping_ratio=self.contact_damping,

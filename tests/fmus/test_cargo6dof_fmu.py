@@ -212,7 +212,7 @@ BAD = [
     ({"contact_points_x": 1}, "contact_points_x = 1 is not allowed: must be in [2, 50]"),
     ({"mu": math.nan}, "mu = nan 1 is not allowed: must be finite"),
     ({"platform_vertical": 2}, "platform_vertical = 2 is not allowed: must be in [0, 1]"),
-    ({"g": 0.0}, "g = 0.0 m/s2 is not allowed: must be > 0 (the rope strength"),
+    ({"g": 0.0}, "g = 0.0 m/s2 is not allowed: must be in [0.001, 100.0]"),
     # only the physics knows: vertical ropes (no gaps) give no horizontal lashing force without friction (Eq. 12)
     ({"gap_x": 0.0, "gap_y": 0.0, "mu": 0.0},
      "gamma_1 (from the geometry) = 1.5707963267948966 is not allowed: must be < pi/2 when mu = 0"),
