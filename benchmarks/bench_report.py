@@ -77,7 +77,7 @@ def paired_ratio(measurements: Dict[str, List[dict]], a: str, b: str, key: str =
     for ma, mb in zip(ra, rb):
         if "error" in ma or "error" in mb:
             continue
-        out.append((ma[key] / ma["n_steps"]) / (mb[key] / mb["n_steps"]))
+        out.append((ma.get(key, math.nan) / ma["n_steps"]) / (mb.get(key, math.nan) / mb["n_steps"]))
     return out or None
 
 

@@ -76,7 +76,12 @@ def main(argv=None) -> int:
     parser.add_argument("--json", type=Path, help="write every measurement as JSON here")
     parser.add_argument("--write-readme", action="store_true",
                         help="write the tables into README.md between the bench markers (else docs/benchmarks.md)")
+    parser.add_argument("--from-json", type=Path, metavar="RUN.json",
+                        help="measure nothing: print (and with --write-readme write) the tables of a --json file")
     args = parser.parse_args(argv)
+    if args.from_json is not None:
+        saved = json.loads(args.from_json.read_text(encoding="utf-8"))
+        return render(saved, args.write_readme)
     stop = args.stop_time or (10.0 if args.quick else 100.0)
     acc_stop = args.accuracy_stop_time or (10.0 if args.quick else 20.0)
     runners = [r.strip() for r in args.runners.split(",") if r.strip()]
@@ -104,15 +109,7 @@ def main(argv=None) -> int:
                     f"{m['loop_cpu_s'] / m['n_steps'] * 1e6:8.1f} CPU  (loop {m['loop_s']:.2f} s of "
                     f"{m['total_s']:.2f} s, {m['peak_rss_mib']:.0f} MiB)")
     cost_wall = time.perf_counter() - started
-    check_agreement(measurements, say)
-    stats = report.summarize(measurements)
-    rows = report.cost_rows(stats, runners)
     load1 = os.getloadavg()
-    say("")
-    say(report.text_table(report.COST_HEADER, rows))
-    calls = {r: stats[r].calls for r in ("floor1", "floor2", "floor2-jacobi") if r in stats}
-    for r, c in calls.items():
-        say(f"  FMI calls per step, {r}: {', '.join(f'{k} {v}' for k, v in c.items())}")
 
     accuracy = []
     if not args.no_accuracy:
@@ -121,28 +118,57 @@ def main(argv=None) -> int:
         say(f"\naccuracy over {acc_stop:g} s against the monolithic solution:")
         for pset in [p.strip() for p in args.accuracy_sets.split(",") if p.strip()]:
             accuracy += accuracy_table(Case(str(ssp), acc_stop, 1e-3, pset), progress=say)
-        say(report.text_table(report.ACC_HEADER, report.accuracy_rows(accuracy)))
 
     startup = None
     if not args.no_startup:
         from bench_startup import whole_process
 
+        say("\nwhole-process run_ssp, 1 s simulated ...")
         startup = whole_process(ssp, runs=args.runs)
+
+    saved = {"case": asdict(case), "runners": runners, "runs": args.runs, "command": command,
+             "load_before": load0[0], "load_after": load1[0], "cost_wall_s": cost_wall, "accuracy_stop_s": acc_stop,
+             "date_utc": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "cpus": os.cpu_count(),
+             "python": f"{platform.python_implementation()} {platform.python_version()}",
+             "measurements": measurements, "accuracy": [asdict(a) for a in accuracy], "startup": startup}
+    if args.json:
+        args.json.write_text(json.dumps(saved, indent=1), encoding="utf-8")
+    return render(saved, args.write_readme)
+
+
+def render(saved: dict, write_readme: bool, say=print) -> int:
+    """Print the tables and targets of one collected run (and write them into the README section)."""
+    from bench_accuracy import AccuracyRow
+
+    measurements = saved["measurements"]
+    runners = saved.get("runners", list(measurements))
+    accuracy = [AccuracyRow(**a) for a in saved.get("accuracy", [])]
+    startup = saved.get("startup")
+    case = Case(**saved["case"])
+    say("")
+    check_agreement(measurements, say)
+    stats = report.summarize(measurements)
+    rows = report.cost_rows(stats, runners)
+    say("")
+    say(report.text_table(report.COST_HEADER, rows))
+    for r in ("floor1", "floor2", "floor2-jacobi"):
+        if r in stats:
+            say(f"  FMI calls per step, {r}: {', '.join(f'{k} {v}' for k, v in stats[r].calls.items())}")
+    if accuracy:
+        say(f"\naccuracy over {saved.get('accuracy_stop_s', 0):g} s against the monolithic solution:")
+        say(report.text_table(report.ACC_HEADER, report.accuracy_rows(accuracy)))
+    if startup:
         say(f"\nwhole-process run_ssp, 1 s simulated: warm cache median {startup['warm_median_s']:.2f} s "
             f"({startup['warm_min_s']:.2f}..{startup['warm_max_s']:.2f}), cold cache {startup['cold_s']:.2f} s"
             f"\n  {startup['command']}")
-
     targets = evaluate_targets(stats, measurements, accuracy, startup)
     say("\ntargets:")
     for line in targets:
         say("  " + line)
-    say(f"\ncost rounds took {cost_wall:.0f} s; load average {load0[0]:.2f} at start, {load1[0]:.2f} after the rounds")
-
-    if args.json:
-        args.json.write_text(json.dumps({"case": asdict(case), "measurements": measurements,
-                                         "accuracy": [asdict(a) for a in accuracy], "startup": startup}, indent=1))
-    if args.write_readme:
-        md = markdown(case, args.runs, command, stats, rows, accuracy, startup, targets, load0, load1, acc_stop)
+    say(f"\ncost rounds took {saved.get('cost_wall_s', 0):.0f} s; load average {saved.get('load_before', 0):.2f} "
+        f"at start, {saved.get('load_after', 0):.2f} after the rounds")
+    if write_readme:
+        md = markdown(saved, case, stats, rows, accuracy, startup, targets)
         where = report.write_section(md, REPO / "README.md", REPO / "docs" / "benchmarks.md")
         say(f"wrote the tables into {where}")
     return 0
@@ -198,12 +224,14 @@ def evaluate_targets(stats, measurements, accuracy, startup) -> List[str]:
     return out
 
 
-def markdown(case, runs, command, stats, rows, accuracy, startup, targets, load0, load1, acc_stop) -> str:
-    lines = [f"Made by `{command.strip()}` on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} "
-             f"({platform.python_implementation()} {platform.python_version()}, {os.cpu_count()} CPUs, load "
-             f"average {load0[0]:.1f} before / {load1[0]:.1f} after, shared machine): class-E-60kmh, "
-             f"{case.stop_time_s:g} s at h = 1 ms ({case.n_steps} macro steps), {runs} interleaved rounds, "
-             "each run in a fresh process; time of the stepping loop only (see benchmarks/bench_worker.py).", "",
+def markdown(saved, case, stats, rows, accuracy, startup, targets) -> str:
+    acc_stop = saved.get("accuracy_stop_s", 0.0)
+    lines = [f"Made by `{saved.get('command', '').strip()}` on {saved.get('date_utc', '?')} ({saved.get('python', '?')}, "
+             f"{saved.get('cpus', '?')} CPUs, load average {saved.get('load_before', 0):.1f} before / "
+             f"{saved.get('load_after', 0):.1f} after: a shared machine, so wall times carry other processes' load "
+             f"and CPU times are shown too): class-E-60kmh, {case.stop_time_s:g} s at h = 1 ms ({case.n_steps} "
+             f"macro steps), {saved.get('runs', '?')} interleaved rounds, each run in a fresh process; time of the "
+             "stepping loop only (see benchmarks/bench_worker.py). Ratios are \"wall / CPU\".", "",
              report.markdown_table(report.COST_HEADER, rows), ""]
     if "floor2" in stats:
         lines.append("FMI calls per macro step of run_ssp (= floor 2): "
