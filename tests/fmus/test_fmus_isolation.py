@@ -52,14 +52,17 @@ def _paths(built_fmus) -> list:
 def test_fmu_first_then_import_cargo_cosim_master(built_fmus):
     out = _run('''
         dirs = [run(p, f"i{i}")[0] for i, p in enumerate(sys.argv[1:])]
+        dirs += [run(sys.argv[1], "again")[0]]
         import cargo_cosim.master, cargo_cosim.physics.road, pythonfmu
-        print(json.dumps({"dirs": dirs, "cargo_cosim": origin("cargo_cosim"),
+        print(json.dumps({"dirs": dirs, "cargo_cosim": origin("cargo_cosim"), "path": sys.path,
                           "road": origin("cargo_cosim.physics.road"), "pythonfmu": origin("pythonfmu"),
                           "modules": sorted(m for m in sys.modules if m.startswith("cargo_cosim_"))}))
     ''', *_paths(built_fmus))
     installed = str(Path(cargo_cosim.__file__).parent)
     assert out["cargo_cosim"].startswith(installed) and out["road"].startswith(installed)
     assert not any(out["pythonfmu"].startswith(d) for d in out["dirs"])  # the FMUs' private copy is elsewhere
+    # pythonfmu puts each instance's resources folder on sys.path; the FMU takes it out again
+    assert not any(entry.startswith(d) for entry in out["path"] for d in out["dirs"])
     tops = {m.split(".")[0] for m in out["modules"]}
     assert len([t for t in tops if t.endswith("_lib")]) == 3  # one private bundle per FMU, none shared
 

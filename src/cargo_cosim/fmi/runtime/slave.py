@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import sys
 from typing import Any, List, Optional, Sequence
 
 from pythonfmu import Fmi2Slave
@@ -55,6 +56,12 @@ class CargoSlave(Fmi2Slave):
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
+        # pythonfmu inserts the resources folder at sys.path[0] on every instantiation, before importing the
+        # model module; once imported, everything resolves through the bundle's package __path__, so take the
+        # entries out again: the host's sys.path does not grow with each instance or keep extracted folders.
+        resources = kwargs.get("resources")
+        while resources and resources in sys.path:
+            sys.path.remove(resources)
         self.version = _root_attribute("__version__", "0")
         self._finite_inputs: List[str] = []
         self._ready = False
