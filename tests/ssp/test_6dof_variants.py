@@ -15,7 +15,7 @@ import pytest
 from cargo_cosim.cli import run_ssp_main
 from cargo_cosim.fmi.build import FMUS_DIR, MODELS, build_fmu
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
-from cargo_cosim.report.figures_6dof import braking_figure, braking_figure_from_columns
+from cargo_cosim.report.figures_6dof import braking_figure, braking_figure_from_columns, six_dof_figures
 from cargo_cosim.ssp import load_system, pack_system, read_ssd
 from cargo_cosim.ssp.variants_6dof import VARIANTS, generated_files, write_variant_files
 
@@ -177,3 +177,10 @@ def test_braking_figure_refuses_mismatched_arrays(tmp_path):
         braking_figure(tmp_path / "bad.png", t, **{**good, "tensions_N": np.zeros((11, 5))})
     with pytest.raises(ValueError, match=r"strength_N = 0.0 must be > 0"):
         braking_figure(tmp_path / "bad.png", t, **{**good, "strength_N": 0.0})
+
+
+def test_six_dof_figures_runs_both_variants(variants_ssp, tmp_path):
+    """The verify report's 6-DOF figures: Figs. 14-16 equivalents (class E) and the braking figure (short runs)."""
+    paths = six_dof_figures(variants_ssp, tmp_path, class_e_stop_time_s=0.05, braking_stop_time_s=0.05)
+    assert sorted(paths) == ["braking", "fig14", "fig15", "fig16"]
+    assert all(p.parent == tmp_path and p.stat().st_size > 10_000 for p in paths.values())

@@ -18,13 +18,15 @@ variant's ``vehicle.z_platform``, ``cargo.z_cargo``, ``cargo.tension_2``/``tensi
    at 0 has lifted off.
 
 :func:`braking_figure_from_columns` picks those arrays out of a run's columns (``"cargo.tension_1"`` ...), as
-``run_ssp`` records them. Matplotlib through ``Figure`` + the Agg canvas (no pyplot state).
+``run_ssp`` records them. :func:`six_dof_figures` runs the two variants of a packed system with the master and
+writes all four figures (what ``cargo-cosim verify`` needs from this model). Matplotlib through ``Figure`` + the Agg
+canvas (no pyplot state).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Mapping, Optional
+from typing import Dict, Mapping, Optional, Union
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -171,4 +173,51 @@ def braking_figure_from_columns(
         snapshot.get(f"{c}.a_sliding_longitudinal"), source)
 
 
-__all__ = ["braking_figure", "braking_figure_from_columns"]
+CLASS_E_VARIANT = "class-E-60kmh-6dof"
+BRAKING_VARIANT = "braking-0.8g-6dof"
+_CARGO_RECORD = ("z_cargo", "tension_2", "tension_5", "kinetic_energy", "x", "y", "z", "pitch", "sliding_distance") \
+    + tuple(f"tension_{i}" for i in (1, 3, 4, 6)) + tuple(f"normal_force_{j}" for j in range(1, 5))
+_CARGO_SNAPSHOT = ("strength", "required_tension", "pretension", "a_sliding_longitudinal")
+
+
+def _run_variant(system: Union[str, Path], variant: str, stop_time_s: Optional[float], output_interval_s: float,
+                 record: tuple):
+    from ..errors import SimulationError
+    from ..master import SimulationSettings, simulate
+    from ..ssp import load_system
+
+    flat = load_system(system, variant=variant)
+    settings = SimulationSettings(stop_time_s=stop_time_s, output_interval_s=output_interval_s, record=record,
+                                  snapshot=tuple(f"cargo.{p}" for p in _CARGO_SNAPSHOT))
+    result = simulate(flat, settings)
+    if result.error is not None:
+        raise SimulationError(f"variant {variant}: {result.error}")
+    return result, {n: result.values[:, j] for j, n in enumerate(result.names)}
+
+
+def six_dof_figures(system: Union[str, Path], out_dir: Path, class_e_stop_time_s: Optional[float] = None,
+                    braking_stop_time_s: Optional[float] = None, output_interval_s: float = 0.005) -> Dict[str, Path]:
+    """Run the ``class-E-60kmh-6dof`` and ``braking-0.8g-6dof`` variants of ``system`` (a packed .ssp or folder)
+    and write the paper's Figs. 14-16 equivalents of the 6-DOF model (``fig14``..``fig16``, by
+    :func:`cargo_cosim.report.figures.class_e_figures` with ``model="6-DOF"``) and the braking figure
+    (``braking``) into ``out_dir``. Stop times default to the variants' (10 s and 4.5 s; the 6-DOF FMU needs
+    ~5-10 s of wall time per simulated second). Raises SimulationError if a run fails."""
+    from .figures import class_e_figures
+
+    out = Path(out_dir)
+    cargo = tuple(f"cargo.{n}" for n in _CARGO_RECORD)
+    result, col = _run_variant(system, CLASS_E_VARIANT, class_e_stop_time_s, output_interval_s,
+                               ("vehicle.z_platform",) + cargo)
+    snap = result.snapshot
+    paths = dict(class_e_figures(out, result.time_s, col["vehicle.z_platform"], col["cargo.z_cargo"],
+                                 col["cargo.tension_2"], col["cargo.tension_5"], col["cargo.kinetic_energy"],
+                                 snap["cargo.strength"], snap["cargo.required_tension"], snap.get("cargo.pretension"),
+                                 "6-DOF", CLASS_E_VARIANT))
+    result, col = _run_variant(system, BRAKING_VARIANT, braking_stop_time_s, output_interval_s,
+                               ("manoeuvre.a_longitudinal",) + cargo)
+    paths["braking"] = braking_figure_from_columns(out / "braking_6dof_pose_tensions.png", result.time_s, col,
+                                                   result.snapshot, source=BRAKING_VARIANT)
+    return paths
+
+
+__all__ = ["braking_figure", "braking_figure_from_columns", "six_dof_figures"]
