@@ -201,7 +201,7 @@ def road_psd_figure(path: Path, n_cycles_per_m: np.ndarray, gd_m3: np.ndarray, r
 
 
 def convergence_figure(path: Path, steps_s: Sequence[float], errors: Mapping[str, Sequence[float]],
-                       orders: Mapping[str, float], quantity: str) -> Path:
+                       orders: Mapping[str, float], quantity: str, case: str = "") -> Path:
     """Log-log error vs communication step per algorithm, labelled with its fitted order; order-1 guide."""
     h = np.asarray(steps_s, dtype=float)
     fig, ax = _figure()
@@ -219,7 +219,7 @@ def convergence_figure(path: Path, steps_s: Sequence[float], errors: Mapping[str
         ax.loglog(h * 1e3, guide, color="0.5", linestyle=":", label="order 1 guide (error ~ h)")
     ax.set_xlabel("communication step h (ms)")
     ax.set_ylabel(f"max |error| of {quantity}")
-    ax.set_title("Convergence against the monolithic solution (no extrapolation)")
+    _title(ax, "Convergence against the monolithic solution (no extrapolation)", case)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="upper left", fontsize=9)
     return _save(fig, path)

@@ -124,7 +124,7 @@ def _monolithic(settings: SuiteSettings, section: Section) -> None:
                 n, gd = estimate_psd_m3(z, dx)
                 long_s = 600.0
                 _, z_long = road.sample_profile(long_s)
-                n_long, gd_long = estimate_psd_m3(z_long, road.dx_internal_m, nperseg=1 << 16)
+                n_long, gd_long = estimate_psd_m3(z_long, road.dx_internal_m, nperseg=1 << 15)
                 section.figures["road_psd"] = figures.road_psd_figure(
                     fig_dir / "road_psd_class_e.png", n, gd, "E", road.psd_m3(n),
                     source=f"run_ssp road.z, {r.time_s[-1]:g} s at {road.speed_m_per_s:g} m/s; same generator "
@@ -150,8 +150,8 @@ def _convergence(settings: SuiteSettings, section: Section) -> None:
                                     stop_time_s=settings.duration(5.0, 2.0))
         section.rows += outcome.rows
         section.figures[key] = figures.convergence_figure(
-            fig_dir / f"{key}.png", outcome.steps_s, outcome.errors, outcome.orders,
-            f"z_cargo (m), {parameter_set}")
+            fig_dir / f"{key}.png", outcome.steps_s, outcome.errors, outcome.orders, "z_cargo (m)",
+            f"parameter set {parameter_set}, {settings.duration(5.0, 2.0):g} s from rest")
         for label, errs in outcome.errors.items():
             section.details.append(f"{parameter_set} {label}: fitted order {outcome.orders[label]:.3f}; " + ", ".join(
                 f"h = {h * 1e3:g} ms -> {e:.3e} m" for h, e in zip(outcome.steps_s, errs)))
@@ -167,6 +167,21 @@ def _third_party(settings: SuiteSettings, section: Section) -> None:
                                + (f" Quirks worked around: {'; '.join(run.notes)}." if run.notes else ""))
     for host, why in outcome.unavailable.items():
         section.details.append(f"**{host}** not available: {why}")
+    from .feedthrough import feedthrough_outputs
+
+    ecos = outcome.runs.get("ecos-lib")
+    if ecos is not None:
+        from ..ssp import load_system
+
+        names = sorted(feedthrough_outputs(load_system(settings.ssp_path)) & set(ecos.series))
+        worst = max(((float(np.max(np.abs(ecos.series[n] - outcome.ours.column(n)))) /
+                      max(float(np.ptp(outcome.ours.column(n))), 1e-300), n) for n in names), default=(0.0, "-"))
+        section.details.append(
+            "Sampling of direct-feedthrough outputs (" + ", ".join(names) + "): ecos records them after the "
+            "connection transfer (with the inputs of t_k), our master, libcosim and FMPy right after doStep (with "
+            f"the inputs of t_(k-1)). Against our recorded values ecos differs by up to {worst[0]:.3g} of the "
+            f"range ({worst[1]}); its rows compare with the after-input values rebuilt from our states "
+            "(`verification.feedthrough`). The states (no feedthrough) agree directly.")
 
 
 def _fmu_alone(settings: SuiteSettings, section: Section) -> None:

@@ -18,6 +18,8 @@ What ``simulate_ssp`` does, read from its source, and what the adapter does abou
   drift; the adapter uses the row index instead).
 * No unit conversion, no LinearTransformation on connections, no nested-system parameter bindings; parameter
   connectors are recorded as 0.0 (not read back from the FMUs).
+* It reads only ``SystemStructure.ssd`` of an archive: a variant .ssd (``literal-eq13``, ``c-vehicle``) cannot
+  be chosen (it would have to be unpacked and the variant renamed).
 * It unpacks every FMU into a temporary folder per run and removes it afterwards.
 """
 
