@@ -19,6 +19,7 @@ from cargo_cosim.fmi.runtime import CargoSlave
 from cargo_cosim.physics.cargo_vertical import (
     CargoVertical,
     CargoVerticalParams,
+    PlatformMotion,
     StiffnessModel,
     securing_force_on_cargo_N,
 )
@@ -48,6 +49,7 @@ class CargoSecuring(CargoSlave):
         defaults, geometry, rope = CargoVerticalParams(), default_geometry(), RopeParams()
         self.m_cargo = defaults.m_cargo_kg
         self.stiffness_model = int(defaults.stiffness_model)
+        self.platform_motion = int(defaults.platform_motion)
         self.k_securing = defaults.k_securing_N_per_m
         self.c_securing = defaults.c_securing_Ns_per_m
         self.cargo_length = geometry.cargo_length_m
@@ -76,6 +78,9 @@ class CargoSecuring(CargoSlave):
         p("m_cargo", "kg", "Cargo mass m3.", min=1e-3, max=1e6, nominal=3e3)
         self.integer_parameter("stiffness_model", "Securing stiffness: 0 the equivalent k3/c3 of Table 3, 1 the six "
                                "tension-only ropes of the geometry (with c3 as damping).", min=0, max=1)
+        self.integer_parameter("platform_motion", "Platform motion inside a communication step: 0 held at the "
+                               "step-start inputs (FMI input semantics; use with a master that extrapolates), 1 "
+                               "z_platform + v_platform * tau (for a master that does not).", min=0, max=1)
         p("k_securing", "N/m", "Equivalent securing stiffness k3 (stiffness_model 0).", min=1e-3, max=1e10,
           nominal=8e4)
         p("c_securing", "N.s/m", "Securing damping c3 (both stiffness models).", min=0.0, max=1e8, nominal=1.2e3)
@@ -136,7 +141,8 @@ class CargoSecuring(CargoSlave):
         strength = strength_N(nominal_load_kg=self.nominal_load, k_p=self.k_p, k_r=self.k_r, g=self.g)
         params = CargoVerticalParams(m_cargo_kg=self.m_cargo, stiffness_model=StiffnessModel(int(self.stiffness_model)),
                                      k_securing_N_per_m=self.k_securing, c_securing_Ns_per_m=self.c_securing,
-                                     geometry=geometry, rope=rope, rope_strength_N=strength)
+                                     geometry=geometry, rope=rope, rope_strength_N=strength,
+                                     platform_motion=PlatformMotion(int(self.platform_motion)))
         self._params = params
         self._cargo = CargoVertical(params)
         gamma_1 = float(rope_angles_to_platform_rad(geometry, geometry.nominal_transform)[0])

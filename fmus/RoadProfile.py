@@ -6,7 +6,9 @@
 
 with Gd(n0) = ``roughness`` or, if 0, the geometric mean of ``road_class`` (1..8 = A..H). Time is the absolute
 simulation time; all three are functions of time alone (the noise road on its internal grid, linear in between),
-so the outputs do not depend on the communication step. Physics: ``cargo_cosim.physics.road``.
+so the outputs do not depend on the communication step. The harmonic road's z(0) is not 0 (about 5 cm for class E):
+``fade_in`` (default 20 m, 1.2 s at 60 km/h) ramps it in with a raised cosine so the vehicle, at rest on z = 0 at
+t = 0, is not hit by a step; the filtered noise starts at z = 0 by itself. Physics: ``cargo_cosim.physics.road``.
 """
 
 import math
@@ -48,6 +50,7 @@ class RoadProfile(CargoSlave):
         self.n_min = 0.011
         self.n_max = 2.83
         self.harmonics = 200
+        self.fade_in = 20.0
         self.z = 0.0
         self.dz = 0.0
         self.distance = 0.0
@@ -69,6 +72,9 @@ class RoadProfile(CargoSlave):
                             min=1e-4, max=100.0)
         self.integer_parameter("harmonics", "Number of harmonics of the superposition (profile 1).",
                                min=1, max=100000)
+        self.real_parameter("fade_in", "m", "Length of the raised-cosine fade-in of the harmonic road (profile 1) "
+                            "from x = 0, so that a vehicle at rest on z = 0 does not start with a step; 0 = none.",
+                            min=0.0, max=1e5, nominal=10.0)
         self.real_output("z", "m", "Road elevation under the tire, positive up.", depends_on=(), nominal=1e-3)
         self.real_output("dz", "m/s", "Rate of change of the road elevation under the tire.", depends_on=(),
                          nominal=1e-2)
@@ -87,7 +93,8 @@ class RoadProfile(CargoSlave):
                     raise ParameterError("n_min", self.n_min, f"< n_max = {self.n_max!r} (a band n_min < n_max)",
                                          "1/m")
                 self._road = HarmonicRoad(spectrum, n_min_cycles_per_m=self.n_min, n_max_cycles_per_m=self.n_max,
-                                          harmonics=int(self.harmonics), seed=int(self.seed))
+                                          harmonics=int(self.harmonics), seed=int(self.seed),
+                                          fade_in_m=self.fade_in)
             else:
                 self._road = FilteredWhiteNoiseRoad(spectrum, speed_m_per_s=self.speed,
                                                     n00_cycles_per_m=self.n_min, seed=int(self.seed))

@@ -17,6 +17,7 @@ ROAD = {
     "road_class": ("parameter", "Integer", None, 5), "roughness": ("parameter", "Real", "m3", 0.0),
     "seed": ("parameter", "Integer", None, 0), "n_min": ("parameter", "Real", "1/m", 0.011),
     "n_max": ("parameter", "Real", "1/m", 2.83), "harmonics": ("parameter", "Integer", None, 200),
+    "fade_in": ("parameter", "Real", "m", 20.0),
     "z": ("output", "Real", "m", None), "dz": ("output", "Real", "m/s", None),
     "distance": ("output", "Real", "m", None),
 }
@@ -32,6 +33,7 @@ VEHICLE = {
 }
 CARGO = {
     "m_cargo": ("parameter", "Real", "kg", 3000.0), "stiffness_model": ("parameter", "Integer", None, 0),
+    "platform_motion": ("parameter", "Integer", None, 0),
     "k_securing": ("parameter", "Real", "N/m", 8e4), "c_securing": ("parameter", "Real", "N.s/m", 1.2e3),
     "cargo_length": ("parameter", "Real", "m", 3.4), "cargo_width": ("parameter", "Real", "m", 0.95),
     "cargo_height": ("parameter", "Real", "m", 0.595), "gap_x": ("parameter", "Real", "m", 0.3955404),

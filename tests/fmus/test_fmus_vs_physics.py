@@ -41,10 +41,13 @@ def test_sine_road(built_fmus):
     close(r["distance"], V * r["time"])
 
 
-def test_harmonic_road(built_fmus):
+@pytest.mark.parametrize("fade_in_m", [20.0, 0.0], ids=["default-fade-in", "no-fade-in"])
+def test_harmonic_road(built_fmus, fade_in_m):
     params = {"profile": 1, "road_class": 3, "seed": 11, "harmonics": 50}
+    if fade_in_m != 20.0:
+        params["fade_in"] = fade_in_m
     r = simulate_fmu(str(built_fmus["RoadProfile"]), stop_time=2.0, output_interval=1e-3, start_values=params)
-    road = HarmonicRoad(Iso8608Spectrum.from_class(3), 0.011, 2.83, 50, 11)
+    road = HarmonicRoad(Iso8608Spectrum.from_class(3), 0.011, 2.83, 50, 11, fade_in_m=fade_in_m)
     z, slope = road.evaluate(V * r["time"])
     close(r["z"], z)
     close(r["dz"], V * slope)
