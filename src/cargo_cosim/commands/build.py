@@ -61,7 +61,9 @@ def run(args: argparse.Namespace) -> int:
         built["VehicleSuspensionC"] = build_c_fmu(out_dir)
         print(f"built {built['VehicleSuspensionC']}")
     # -- step 3: the SSP archive
-    if args.only:
+    if args.only or args.no_c:
+        # the c-vehicle variant needs VehicleSuspensionC.fmu: an archive without it would not be self-contained
+        print("ssp/build/system.ssp not packed (it needs every FMU: run without --only/--no-c)")
         return 0
     from ..fmi.build import REPO_DIR  # noqa: PLC0415
     from ..ssp import pack_system  # noqa: PLC0415
