@@ -7,7 +7,6 @@ import socket
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
@@ -102,16 +101,26 @@ def _free_port():
         return s.getsockname()[1]
 
 
+def _wait_for_port(port, proc, timeout_s=60.0):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, "dask scheduler exited"
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.2)
+    raise AssertionError(f"dask scheduler did not listen on port {port} within {timeout_s} s")
+
+
 def test_external_scheduler(system_ssp, tmp_path):
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    bindir = Path(sys.executable).parent
-    dask = [str(bindir / "dask")] if (bindir / "dask").exists() else [sys.executable, "-m", "distributed.cli.dask_spec"]
+    dask = [sys.executable, "-m", "dask"]  # the `dask` CLI of this interpreter, whether or not it is on PATH
     env = dict(os.environ)
     procs = [subprocess.Popen(dask + ["scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)]
     try:
-        time.sleep(2.0)
+        _wait_for_port(port, procs[0])
         procs.append(subprocess.Popen(dask + ["worker", address, "--nworkers", "1", "--nthreads", "1",
                                               "--no-dashboard"],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env))
