@@ -63,7 +63,13 @@ LIBCOSIM_SCRIPT = textwrap.dedent('''
     ex.add_observer(observer)
     out["coupled"] = {"ok": ex.simulate_until(target_time=1_000_000_000),
                       "values": observer.last_real_values(idx["cargo"], [refs["cargo"]["z_cargo"]])}
-    print(json.dumps(out))
+    print(json.dumps(out), flush=True)
+    # libcosim's executions are torn down at interpreter exit while the pythonfmu instances they own still hold the
+    # embedded interpreter state; that teardown has aborted ("corrupted double-linked list", SIGABRT) in ~1 of 5
+    # CI runs, after every result above was complete. Skip the teardown (the quirk is the host's, not the FMUs':
+    # the same FMUs free cleanly under FMPy and ecos); verification/hosts/isolated.py does the same.
+    import os
+    os._exit(0)
 ''')
 
 
