@@ -130,14 +130,15 @@ def monolithic_check(ssp_path: Path, *, model: StiffnessModel = StiffnessModel.E
     z_ref = reference.z_cargo_m
     tension = result.column("cargo.tension_max")
     tension_ref = np.max(reference.rope_tensions_N, axis=1)
-    note_z = "O(h) hold of road and coupling; measured <= 4.3e-3 at 1 ms (EQUIVALENT)"
+    note_z = ("O(h) hold of road and coupling; measured <= 4.3e-3 at 1 ms" if model is StiffnessModel.EQUIVALENT
+              else "linear extrapolation (stiff ropes); measured <= 5.1e-4 at 1 ms")
     rows = [
         rel_row(CHECK, label, f"{m}: max |z_cargo|", float(np.max(np.abs(z))), float(np.max(np.abs(z_ref))),
                 DISPLACEMENT_REL_TOL, "m", note_z),
         rel_row(CHECK, label, f"{m}: RMS z_cargo", float(np.sqrt(np.mean(z**2))), float(np.sqrt(np.mean(z_ref**2))),
                 DISPLACEMENT_REL_TOL, "m", note_z),
         rel_row(CHECK, label, f"{m}: max rope tension", float(np.max(tension)), float(np.max(tension_ref)),
-                TENSION_REL_TOL, "N", "O(h) hold on z_rel; measured <= 1.07e-2 at 1 ms (EQUIVALENT)"),
+                TENSION_REL_TOL, "N", "O(h) hold on z_rel; measured <= 1.07e-2 (EQUIVALENT), 2.6e-3 (ROPES) at 1 ms"),
         abs_row(CHECK, label, f"{m}: time of max rope tension", time_of_max(result.time_s, tension),
                 time_of_max(reference.t_s, tension_ref), TIME_OF_MAX_STEPS * result.step_size_s, "s",
                 f"same peak within {TIME_OF_MAX_STEPS} steps"),
