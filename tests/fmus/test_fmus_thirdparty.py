@@ -65,8 +65,8 @@ LIBCOSIM_SCRIPT = textwrap.dedent('''
                       "values": observer.last_real_values(idx["cargo"], [refs["cargo"]["z_cargo"]])}
     print(json.dumps(out), flush=True)
     # libcosim's executions are torn down at interpreter exit while the pythonfmu instances they own still hold the
-    # embedded interpreter state; that teardown has aborted ("corrupted double-linked list", SIGABRT) in ~1 of 5
-    # CI runs, after every result above was complete. Skip the teardown (the quirk is the host's, not the FMUs':
+    # embedded interpreter state; that teardown aborted ("corrupted double-linked list", SIGABRT) in a clean-clone
+    # CI run, after every result above was printed. Skip the teardown (the quirk is in the host's teardown:
     # the same FMUs free cleanly under FMPy and ecos); verification/hosts/isolated.py does the same.
     import os
     os._exit(0)
