@@ -14,9 +14,15 @@ values still changing), exit initialization mode, then step on the grid ``t_k = 
 With extrapolation (:class:`~cargo_cosim.master.settings.Extrapolation`) a continuous Real input is set to its
 estimated step-midpoint value before doStep and, if a read output depends on it, to its t_k+1 estimate after.
 
-At an output point the coupling get of each FMU also reads its recorded variables (same call). Outputs are
-recorded as at that time; a recorded *input* holds the value its FMU used over the step that ends there (with
-extrapolation: its end-of-step estimate).
+At an output point t_k the coupling get of each FMU also reads its recorded variables (same call), except for an
+FMU whose recorded variables depend (ModelStructure, direct feedthrough) on inputs that do not hold their t_k
+values yet at that moment (Jacobi: all its dynamic inputs; Gauss-Seidel: inputs from later components; with
+extrapolation: estimates): its inputs are set to the sources' values at t_k and its recorded variables read by one
+more get (:mod:`~cargo_cosim.master.exchange`, "late record reads"). So every recorded value, inputs included, is
+as at t_k: an output is consistent with the inputs set at t_k, which are the connected sources' coupling values at
+t_k (after unit conversion / transformation). Limit: a source that itself has direct feedthrough feeds its
+*coupling* value (read before its own inputs of t_k were set, as the algorithm's coupling uses it), which may
+differ from its recorded, after-input value in the same row.
 Any status above warning stops the loop; the rows recorded so far are returned with ``error`` set. Whatever
 happens, every instantiated FMU is terminated (unless it failed) and freed (unless it reported fatal).
 """
@@ -254,7 +260,7 @@ class _Run:
                     self._block_components.append(ci)
         # row 0: values after initialization; then give every consumer its inputs from them
         for ci, plan in enumerate(self.plans):
-            for get in plan.gets(True):
+            for get in plan.gets(True) + plan.late_gets():  # (the inputs hold their settled values here)
                 self._check(ci, "fmi2Get", get(), t0)
         self._store_row(0)
         gauss_seidel = self.settings.algorithm is Algorithm.GAUSS_SEIDEL

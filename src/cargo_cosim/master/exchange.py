@@ -9,6 +9,16 @@ A connection copies ``target = factor * source + offset`` (Real) or ``mapping.ge
 Read buffer layout per component and type: ``[coupling-only | coupling-and-recorded | recorded-only]``, so the
 coupling part (read every step) and the recorded part (copied into the result at output points) are each one
 contiguous slice of the same ctypes array.
+
+Late record reads (DESIGN.md "Master semantics": a row holds the values *as at that time*). A recorded output
+with direct feedthrough (ModelStructure: it depends on an input; no dependency list = depends on everything) is
+only "as at t_k" once the inputs of t_k are set. The coupling read of an output point happens before that (after
+doStep, with the inputs of the step just done still set), so for a component whose recorded variables depend on
+an input that is *stale* at that moment -- every dynamic input under Jacobi, the delayed ones (source later in the
+order) under Gauss-Seidel -- the recorded slice is read by a second call ``get_late`` into its own buffer
+``late_buffer`` after the inputs of t_k have been set (their exact values, no extrapolation estimate; see
+:mod:`cargo_cosim.master.loops`). Its coupling buffer is left alone, so the coupling (and thus the dynamics) does
+not depend on the output interval.
 """
 
 from __future__ import annotations
@@ -37,6 +47,8 @@ class ReadSet:
     buffer: object = None
     get_coupling: Optional[BoundCall] = None  # None when no coupling values
     get_all: Optional[BoundCall] = None  # coupling + recorded, None when nothing at all
+    late_buffer: object = None  # the recorded values read after the inputs of t_k are set (see module doc)
+    get_late: Optional[BoundCall] = None  # None unless the recorded part is read late
 
     def slot(self, name: str) -> int:
         for i, info in enumerate(self.infos):
@@ -104,6 +116,10 @@ class ExtrapolatedCopy:
             del h[0]
         self.dst[self.di] = est * self.factor + self.offset
 
+    def run_exact(self) -> None:
+        """Set the input to the source's current value itself (for a late record read; the history is untouched)."""
+        self.dst[self.di] = self.src[self.si] * self.factor + self.offset
+
     def run_end(self) -> None:
         """Set the input to its estimate at the step's end t_k+1 (after doStep, before the outputs are read).
 
@@ -128,12 +144,27 @@ class ComponentExchange:
     extrapolated: List[ExtrapolatedCopy] = field(default_factory=list)
 
     def gets(self, with_record: bool) -> Tuple[BoundCall, ...]:
+        """The coupling reads; ``with_record``: also the recorded values that are read together with them."""
         calls = []
         for rs in self.reads.values():
-            call = rs.get_all if with_record else rs.get_coupling
+            call = rs.get_all if with_record and rs.get_late is None else rs.get_coupling
             if call is not None:
                 calls.append(call)
         return tuple(calls)
+
+    def late_gets(self) -> Tuple[BoundCall, ...]:
+        """The reads of recorded values that must wait until the inputs of the output point are set."""
+        return tuple(rs.get_late for rs in self.reads.values() if rs.get_late is not None)
+
+    def run_exact_copies(self) -> None:
+        """Fill the write buffers with the sources' current values (extrapolated inputs too, no estimate)."""
+        for dst, di, src, si, factor, offset in self.real_copies:
+            dst[di] = src[si] * factor + offset
+        for dst, di, src, si, mapping in self.other_copies:
+            value = src[si]
+            dst[di] = value if mapping is None else mapping.get(value, value)
+        for op in self.extrapolated:
+            op.run_exact()
 
     def sets(self) -> Tuple[BoundCall, ...]:
         return tuple(ws.set_call for ws in self.writes.values() if ws.set_call is not None)
@@ -205,6 +236,18 @@ def build_exchange(
                 writes[t] = ws
         plans.append(ComponentExchange(reads, writes))
 
+    stale: List[set] = [set() for _ in range(n)]  # per component: inputs not yet at t_k when the coupling is read
+    if record:
+        for rc in connections:
+            if not (forward or {}).get(rc.target_name, False):
+                stale[rc.target.component].add(rc.target.info.name)
+    for ci, comp in enumerate(components):
+        for t, rs in plans[ci].reads.items():
+            rec = rs.infos[rs.record_start:]
+            if rec and any(_reads_stale(info, stale[ci]) for info in rec):
+                rs.late_buffer = (buffer_type(t) * len(rec))()
+                rs.get_late = comp.bind_get(t, [v.value_reference for v in rec], rs.late_buffer)
+
     for rc in connections:
         t = fmi_type(rc.target.info.type)
         rs = plans[rc.source.component].reads[t]
@@ -234,6 +277,17 @@ def build_exchange(
     return plans
 
 
+def _reads_stale(info: VariableInfo, stale: set) -> bool:
+    """Whether the value of ``info`` depends on one of the ``stale`` inputs (ModelStructure; unknown = yes)."""
+    if not stale:
+        return False
+    if info.name in stale:  # a recorded input itself
+        return True
+    if info.causality.value == "input":
+        return False
+    return info.depends_on is None or not stale.isdisjoint(info.depends_on)
+
+
 def run_copies(plan: ComponentExchange) -> None:
     """Fill ``plan``'s write buffers from its producers' read buffers (the slow, general path)."""
     for dst, di, src, si, factor, offset in plan.real_copies:
@@ -253,6 +307,9 @@ def record_views(plans: Sequence[ComponentExchange]) -> List[Tuple[ReadSet, np.n
             n_rec = len(rs.infos) - rs.record_start
             if n_rec:
                 dtype = np.float64 if rs.var_type is VariableType.REAL else np.intc
+                if rs.get_late is not None:
+                    out.append((rs, np.frombuffer(rs.late_buffer, dtype=dtype), n_rec))
+                    continue
                 full = np.frombuffer(rs.buffer, dtype=dtype)
                 out.append((rs, full[rs.record_start:], n_rec))
     return out

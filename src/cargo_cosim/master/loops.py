@@ -10,6 +10,14 @@ names and numeric literals made here (``repr`` of floats, indices), never text f
 Per step and component the plan is reduced beforehand to at most one set call, one doStep, one get call (several
 FMI types are folded into one callable only when a component has them) and an optional ``special`` callable for
 Integer/Boolean/String and extrapolated copies. A status above warning raises :class:`CallFailed`.
+
+Late record reads (:mod:`cargo_cosim.master.exchange`): at an output point a component whose recorded outputs
+depend on inputs that are stale at its coupling read gets those inputs set to the sources' values of that time
+(exactly, no extrapolation estimate) and then one more get of its recorded variables. Jacobi: right after its
+regular set (which already holds those values), or, when it has extrapolated inputs, an extra exact set before
+the late get and the regular (estimated) set. Gauss-Seidel: after every component has stepped, an exact set of
+the component's inputs and the late get (its regular set of the next step overwrites them before it steps).
+Extra FMI calls therefore happen at output points only, and only for such components.
 """
 
 from __future__ import annotations
@@ -119,6 +127,18 @@ class _Emitter:
             self.emit(indent, f"{self.name(fix, 'special')}()")
             self.call(indent, put, ci, "fmi2Set", when)
 
+    def late(self, indent: int, plan: ComponentExchange, ci: int, exact_set: bool) -> None:
+        """``if record:`` [exact copies and set], the late get(s) of the recorded values (nothing if none)."""
+        late = _fold(plan.late_gets())
+        if late is None:
+            return
+        self.emit(indent, "if record:")
+        put = _fold(plan.sets())
+        if exact_set and put is not None:
+            self.emit(indent + 1, f"{self.name(plan.run_exact_copies, 'special')}()")
+            self.call(indent + 1, put, ci, "fmi2Set", "t + hk")
+        self.call(indent + 1, late, ci, "fmi2Get", "t + hk")
+
     def get(self, indent: int, plan: ComponentExchange, ci: int) -> None:
         plain, rec = _fold(plan.gets(False)), _fold(plan.gets(True))
         if plain is rec and plain is not None:
@@ -168,6 +188,7 @@ def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentEx
     producer values, doStep, get. ``record`` (the last step before an output row) selects the gets that also read
     the recorded variables; after it, ``block[row] = view`` for every (result block, numpy view of the recorded
     part of a read buffer) in ``record_pairs`` stores the row, and ``rows_done[0]`` counts the stored rows.
+    Components whose recorded outputs depend on stale inputs read them late (module doc), before the row is stored.
     """
     em = _Emitter()
     if jacobi:
@@ -179,9 +200,13 @@ def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentEx
             em.get(0, plan, ci)
         for ci, plan in enumerate(plans):
             put = _fold(plan.sets())
+            if plan.extrapolated:  # the regular set holds estimates: read late after an exact set, then set those
+                em.late(0, plan, ci, exact_set=True)
             if put is not None:
                 em.copies(0, plan)
                 em.call(0, put, ci, "fmi2Set", "t + hk")
+            if not plan.extrapolated:
+                em.late(0, plan, ci, exact_set=False)
     else:
         for ci in order:
             plan = plans[ci]
@@ -192,6 +217,8 @@ def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentEx
             em.call(0, do_steps[ci], ci, "fmi2DoStep", "t", "t, hk, 1")
             em.end_correction(0, plan, ci, "t + hk")
             em.get(0, plan, ci)
+        for ci in order:
+            em.late(0, plans[ci], ci, exact_set=True)
     if not em.lines:
         em.emit(0, "pass")
     return em.build(em.lines, record_pairs)
