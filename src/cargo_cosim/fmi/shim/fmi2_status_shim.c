@@ -21,6 +21,17 @@
  *     does (Py_InitializeEx(0): no signal handlers in the host) and never finalizes it: pythonfmu then finds
  *     Python initialized and leaves finalization alone, and the process exit reclaims the memory. In a Python
  *     host (FMPy, libcosimpy) the interpreter is already running and nothing changes.
+ *  4. libpython in non-Python hosts. pythonfmu's library calls the Python C API but does not link libpython: in
+ *     a host without Python symbols (ecos, the cosim CLI) its dlopen fails ("undefined symbol: _Py_NoneStruct").
+ *     If no Py_IsInitialized is visible, the shim loads libpython itself, RTLD_GLOBAL, from the first of:
+ *     $CARGO_COSIM_LIBPYTHON (an explicit path, no fallback); <prefix>/lib/libpython3.Y.so[.1.0] for every
+ *     PYTHONPATH entry <prefix>/lib/python3.Y/...; the libpython of the `python3` on PATH; libpython3.Y.so.1.0
+ *     on the loader's search path. LD_PRELOAD of libpython still works (then nothing is loaded).
+ *  5. Failures nobody can miss. A failed fmi2Instantiate returns NULL and logs the cause and the fix (fmi2Fatal),
+ *     and also writes them to stderr: ecos 0.7.2 shows FMU messages only at debug level, wraps the NULL in a
+ *     non-NULL handle of its own and ignores every status. Such a host then calls the FMU with a NULL instance
+ *     (undefined in FMI 2.0) and would write the zeros of its buffers as results, exit status 0; the shim ends
+ *     that process instead (message on stderr, _exit(1)). Hosts that honour the NULL never get that far.
  * After an fmi2Fatal the instance is marked dead: every later call returns fmi2Error without touching the freed
  * Python objects, and fmi2FreeInstance does not call into the inner library (a leak instead of a crash).
  */
@@ -30,6 +41,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <wchar.h>
 
 #include "fmi2Functions.h"
@@ -78,15 +90,79 @@ typedef struct {
     size_t n_categories;
     char *categories[MAX_CATEGORIES];
     char *instance_name;
+    char failure[2048]; /* the first error pythonfmu logged while instantiating (why it returned NULL) */
 } Shim;
 
 static Inner inner;
 static int inner_loaded = 0;
 static pthread_mutex_t inner_mutex = PTHREAD_MUTEX_INITIALIZER;
 static char inner_error[4608];
+static int instantiate_failed = 0; /* a fmi2Instantiate of this process returned NULL (see 5. above) */
+static const char FIX[] = "preload libpython3.X.so (LD_PRELOAD) or set CARGO_COSIM_LIBPYTHON to it, and put numpy "
+                          "and scipy on PYTHONPATH (README: \"Using the FMUs in another simulator\")";
 
-/* Start the embedded interpreter if the host has none (see 3. above); libpython must be loaded globally
- * (LD_PRELOAD), as pythonfmu's library needs it too. Called with inner_mutex held. */
+static void *open_global(const char *path, char *tried, size_t size) {
+    void *h = dlopen(path, RTLD_NOW | RTLD_GLOBAL);
+    size_t used = strlen(tried);
+    if (!h && used + 1 < size) snprintf(tried + used, size - used, "%s%s", used ? ", " : "", path);
+    return h;
+}
+
+/* Make libpython's symbols global if the host has none (see 4. above). Called with inner_mutex held; on
+ * failure inner_error names what was tried. */
+static int load_libpython(void) {
+    char tried[2048] = "", path[2048], versions[256] = "";
+    const char *env;
+    if (dlsym(RTLD_DEFAULT, "Py_IsInitialized")) return 1;
+    if ((env = getenv("CARGO_COSIM_LIBPYTHON")) && *env) {
+        if (open_global(env, tried, sizeof tried)) return 1;
+        snprintf(inner_error, sizeof inner_error, "cannot load CARGO_COSIM_LIBPYTHON=%s: %s", env, dlerror());
+        return 0;
+    }
+    if ((env = getenv("PYTHONPATH"))) { /* <prefix>/lib/python3.Y/site-packages -> <prefix>/lib/libpython3.Y.so */
+        const char *entry = env;
+        while (*entry) {
+            size_t n = strcspn(entry, ":");
+            char item[1024], *py, *version;
+            snprintf(item, sizeof item, "%.*s", (int)(n < sizeof item ? n : sizeof item - 1), entry);
+            entry += n + (entry[n] == ':');
+            if (!(py = strstr(item, "/python3."))) continue;
+            version = py + strlen("/python");                        /* "3.Y/site-packages" */
+            size_t minor = strspn(version + 2, "0123456789");
+            if (minor == 0 || (version[2 + minor] != '/' && version[2 + minor] != '\0')) continue;
+            version[2 + minor] = '\0';                                 /* "3.Y" */
+            *py = '\0';                                                /* item = "<prefix>/lib" */
+            snprintf(path, sizeof path, "%s/libpython%s.so.1.0", item, version);
+            if (open_global(path, tried, sizeof tried)) return 1;
+            snprintf(path, sizeof path, "%s/libpython%s.so", item, version);
+            if (open_global(path, tried, sizeof tried)) return 1;
+            if (strlen(versions) + strlen(version) + 2 < sizeof versions) {
+                strcat(versions, version);
+                strcat(versions, " ");
+            }
+        }
+    }
+    FILE *p = popen("python3 -c \"import sysconfig as s; print((s.get_config_var('LIBDIR') or '') + '/' + "
+                    "(s.get_config_var('INSTSONAME') or ''))\" 2>/dev/null", "r");
+    if (p) {
+        int got = fgets(path, sizeof path, p) != NULL;
+        pclose(p);
+        path[strcspn(path, "\n")] = '\0';
+        if (got && strstr(path, "/libpython") && open_global(path, tried, sizeof tried)) return 1;
+    }
+    char *save = NULL;
+    for (char *v = strtok_r(versions, " ", &save); v; v = strtok_r(NULL, " ", &save)) { /* the loader's search path */
+        snprintf(path, sizeof path, "libpython%s.so.1.0", v);
+        if (open_global(path, tried, sizeof tried)) return 1;
+    }
+    snprintf(inner_error, sizeof inner_error, "this host has no Python and no libpython was found (tried: %s)",
+             tried[0] ? tried : "nothing: no PYTHONPATH entry <prefix>/lib/python3.Y/..., no python3 on PATH");
+    return 0;
+}
+
+
+/* Start the embedded interpreter if the host has none (see 3. above); libpython is global by now (see 4.), as
+ * pythonfmu's library needs it too. Called with inner_mutex held. */
 static void ensure_python(void) {
     typedef int IsInitializedFn(void);
     typedef void InitializeExFn(int);
@@ -110,6 +186,10 @@ static void *symbol(void *handle, const char *name, int *missing) {
 
 static int load_inner(void) {
     pthread_mutex_lock(&inner_mutex);
+    if (!inner_loaded && !load_libpython()) {
+        pthread_mutex_unlock(&inner_mutex);
+        return 0;
+    }
     ensure_python();
     if (!inner_loaded) {
         Dl_info info;
@@ -123,10 +203,7 @@ static int load_inner(void) {
             void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
             if (!h) {
                 const char *why = dlerror();
-                const char *hint = (why && strstr(why, "undefined symbol: Py"))
-                                       ? " (a non-Python host must preload libpython: LD_PRELOAD=.../libpython3.X.so)"
-                                       : "";
-                snprintf(inner_error, sizeof inner_error, "cannot load %s: %s%s", path, why ? why : "", hint);
+                snprintf(inner_error, sizeof inner_error, "cannot load %s: %s", path, why ? why : "");
             } else {
                 int missing = 0;
 #define LOAD(name) inner.name = (fmi2##name##TYPE *)symbol(h, "fmi2" #name, &missing)
@@ -184,6 +261,8 @@ static void shim_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Statu
     (void)name;
     if (!s) return;
     if (status > s->worst) s->worst = status;
+    if (!s->inner && status >= fmi2Error && !s->failure[0])
+        snprintf(s->failure, sizeof s->failure, "%s", message ? message : "");
     host_log(s, status, category, message);
 }
 
@@ -198,10 +277,36 @@ static fmi2Status finish(Shim *s, fmi2Status status) {
     return status;
 }
 
+/* fmi2Instantiate failed: tell the host's logger and stderr, with the fix (see 5. above). */
+static fmi2Component instantiate_failure(Shim *s, const char *cause) {
+    char text[8192];
+    snprintf(text, sizeof text, "fmi2Instantiate failed: %s. Fix: %s", cause, FIX);
+    host_log(s, fmi2Fatal, "logStatusFatal", text);
+    fprintf(stderr, "[cargo-cosim FMU %s] %s\n", s->instance_name, text);
+    fflush(stderr);
+    instantiate_failed = 1;
+    free(s->instance_name);
+    free(s);
+    return NULL;
+}
+
+/* A call with a NULL instance: fmi2Error, but after a failed fmi2Instantiate the host ignored the NULL and would
+ * produce results from nothing (ecos 0.7.2 writes zeros and exits 0): end the process instead (see 5. above). */
+static fmi2Status null_instance(const char *function) {
+    if (instantiate_failed) {
+        fprintf(stderr, "[cargo-cosim FMU] %s called with a NULL instance after fmi2Instantiate failed (the host "
+                "ignored the failure; its results would be meaningless): exiting with status 1. Fix: %s\n",
+                function, FIX);
+        fflush(stderr);
+        _exit(1);
+    }
+    return fmi2Error;
+}
+
 #define SHIM(c) ((Shim *)(c))
 #define GUARD(c)                                                                              \
     do {                                                                                      \
-        if (!(c)) return fmi2Error;                                                           \
+        if (!(c)) return null_instance(__func__);                                             \
         if (SHIM(c)->dead) {                                                                  \
             host_log(SHIM(c), fmi2Error, "logStatusError",                                    \
                      "the instance had a fatal error before: only fmi2FreeInstance is allowed"); \
@@ -223,20 +328,20 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     s->host = *functions;
     s->instance_name = strdup(instanceName ? instanceName : "");
     s->host_logging = loggingOn;
-    if (!load_inner()) {
-        host_log(s, fmi2Fatal, "logStatusFatal", inner_error);
-        free(s->instance_name);
-        free(s);
-        return NULL;
-    }
+    if (!load_inner()) return instantiate_failure(s, inner_error);
     s->mine = *functions;
     s->mine.logger = shim_logger;
     s->mine.componentEnvironment = s;
     s->inner = inner.Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, &s->mine, visible, fmi2True);
     if (!s->inner) {
-        free(s->instance_name);
-        free(s);
-        return NULL;
+        Dl_info python;
+        char cause[4096];
+        void *symbol_in_python = dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+        const char *library = symbol_in_python && dladdr(symbol_in_python, &python) && python.dli_fname
+                                  ? python.dli_fname : "?";
+        snprintf(cause, sizeof cause, "the model's Python code did not load in the Python of %s: %s", library,
+                 s->failure[0] ? s->failure : "(pythonfmu logged no reason)");
+        return instantiate_failure(s, cause);
     }
     return s;
 }
