@@ -2,7 +2,8 @@
 
 A fake holds its values by name. ``feedthrough(values, t)`` (optional) recomputes outputs from inputs whenever the
 master reads (so algebraic loops can be built); ``step(values, t, h)`` advances the model over [t, t+h] with the
-inputs held constant. Every call is appended to a shared ``log`` as (component, call, detail) so that tests can
+inputs held constant. ``depends`` gives an output's ModelStructure dependencies (names; absent = None,
+"depends on everything"). Every call is appended to a shared ``log`` as (component, call, detail) so that tests can
 assert the order of calls and that no call is made that the master should have saved.
 """
 
@@ -30,6 +31,7 @@ class FakeComponent:
         fail_do_step_at: Optional[float] = None,
         fail_status: int = 3,
         fail_instantiate: bool = False,
+        depends: Mapping[str, Sequence[str]] = {},
     ) -> None:
         self.name = name
         self.log = log if log is not None else []
@@ -43,7 +45,8 @@ class FakeComponent:
         ):
             for var in names:
                 vtype = types.get(var, VariableType.REAL)
-                variables[var] = VariableInfo(var, vr, vtype, causality, variability, unit="m")
+                deps = tuple(depends[var]) if var in depends else None
+                variables[var] = VariableInfo(var, vr, vtype, causality, variability, unit="m", depends_on=deps)
                 self.values[var] = parameters.get(var, 0.0) if vtype is VariableType.REAL else 0
                 vr += 1
         self.variables = variables

@@ -22,7 +22,7 @@ Extra FMI calls therefore happen at output points only, and only for such compon
 
 from __future__ import annotations
 
-from typing import Callable, Dict, List, Optional, Sequence
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from .exchange import ComponentExchange
 from .settings import TimeGrid
@@ -71,20 +71,36 @@ def _special(plan: ComponentExchange) -> Optional[Callable[[], None]]:
     return run
 
 
-def _end_correction(plan: ComponentExchange) -> Optional[Callable[[], None]]:
-    """For a consumer with extrapolated inputs whose outputs are read: set those inputs to their t_k+1 estimate."""
+def _end_correction(plan: ComponentExchange) -> Tuple[Optional[Callable[[], None]], bool]:
+    """For a consumer with extrapolated inputs whose outputs are read after doStep: set those inputs to their
+    t_k+1 estimate. Returns (the callable or None, whether only the output points need it).
+
+    Needed when a value read by the regular get depends (ModelStructure) on an extrapolated input: every step if
+    it is a coupling value, only at output points if it is recorded only. Recorded values read late (after the
+    exact inputs of the output point are set) never need it.
+    """
     ops = plan.extrapolated
+    if not ops:
+        return None, False
     extrapolated_inputs = {op.target for op in ops}
-    read_now = [info for rs in plan.reads.values() for info in rs.infos]
-    if not ops or not any(info.depends_on is None or extrapolated_inputs & set(info.depends_on)
-                          for info in read_now):
-        return None  # no output that is read depends on an extrapolated input (ModelStructure): nothing to fix
+
+    def depends(infos) -> bool:
+        return any(info.depends_on is None or extrapolated_inputs & set(info.depends_on) for info in infos)
+
+    coupling = [info for rs in plan.reads.values() for info in rs.infos[:rs.n_coupling]]
+    recorded = [info for rs in plan.reads.values() if rs.get_late is None for info in rs.infos[rs.record_start:]]
+    if depends(coupling):
+        at_record_only = False
+    elif depends(recorded):
+        at_record_only = True
+    else:
+        return None, False  # no output read after doStep depends on an extrapolated input: nothing to fix
 
     def run() -> None:
         for op in ops:
             op.run_end()
 
-    return run
+    return run, at_record_only
 
 
 class _Emitter:
@@ -122,8 +138,11 @@ class _Emitter:
         self.emit(indent, f"if st > 1: raise CallFailed({ci}, {what!r}, st, {when})")
 
     def end_correction(self, indent: int, plan: ComponentExchange, ci: int, when: str) -> None:
-        fix, put = _end_correction(plan), _fold(plan.sets())
+        (fix, at_record_only), put = _end_correction(plan), _fold(plan.sets())
         if fix is not None and put is not None:
+            if at_record_only:
+                self.emit(indent, "if record:")
+                indent += 1
             self.emit(indent, f"{self.name(fix, 'special')}()")
             self.call(indent, put, ci, "fmi2Set", when)
 
