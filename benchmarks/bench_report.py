@@ -145,3 +145,27 @@ def write_section(markdown: str, readme: Path, fallback: Path) -> Path:
     fallback.parent.mkdir(parents=True, exist_ok=True)
     fallback.write_text("# Benchmarks\n\n" + markdown + "\n", encoding="utf-8")
     return fallback
+
+
+PIVOT_HEADER = ["set", "algorithm", "h ms", "z_cargo err um: none", "linear", "quadratic", "tension err N: none",
+                "linear", "quadratic", "FMI calls per sim. s", "road known at t_k only: z err um"]
+
+
+def accuracy_pivot_rows(rows) -> List[List[str]]:
+    """One row per (set, algorithm, h): the three extrapolations side by side (for the README)."""
+    def cell(x: float, scale: float = 1.0) -> str:
+        return "-" if x is None or math.isnan(x) else f"{x * scale:.3g}"
+
+    out = []
+    keyed = {(r.parameter_set, r.algorithm, round(r.step_size_s * 1e3, 6), r.extrapolation): r
+             for r in rows if r.runner == "run_ssp"}
+    floors = {(r.parameter_set, round(r.step_size_s * 1e3, 6)): r for r in rows if r.runner != "run_ssp"}
+    for (pset, alg, h_ms) in dict.fromkeys((k[0], k[1], k[2]) for k in keyed):
+        got = [keyed.get((pset, alg, h_ms, ex)) for ex in ("none", "linear", "quadratic")]
+        floor = floors.get((pset, h_ms))
+        calls = sorted({int(round(g.calls_per_s)) for g in got if g is not None})
+        out.append([pset, alg, f"{h_ms:g}"]
+                   + [cell(g.z_cargo_error_m if g else None, 1e6) for g in got]
+                   + [cell(g.tension_error_N if g else None) for g in got]
+                   + [" / ".join(str(c) for c in calls), cell(floor.z_cargo_error_m if floor else None, 1e6)])
+    return out

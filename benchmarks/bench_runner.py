@@ -238,8 +238,12 @@ def markdown(saved, case, stats, rows, accuracy, startup, targets) -> str:
                      + ", ".join(f"{k} {v}" for k, v in stats["floor2"].calls.items()) + ".")
         lines.append("")
     if accuracy:
-        lines += [f"Accuracy against the monolithic solution (LSODA, rtol 1e-10) over {acc_stop:g} s:", "",
-                  report.markdown_table(report.ACC_HEADER, report.accuracy_rows(accuracy)), ""]
+        lines += [f"Accuracy against the monolithic solution (LSODA, rtol 1e-10) over {acc_stop:g} s: max over every "
+                  "communication point of |z_cargo - z_ref| and |tension_max - tension_ref|, per input extrapolation; "
+                  "the last column is the monolithic RK4 (1 ms) fed the road only at the communication points, "
+                  "linear in between: the best any master that samples the road output can do (at 1 ms: the RK4's "
+                  "own error). paper-sine is an extra set with a smooth road.", "",
+                  report.markdown_table(report.PIVOT_HEADER, report.accuracy_pivot_rows(accuracy)), ""]
     if startup:
         lines += [f"Whole-process `{startup['command']}`: warm cache median {startup['warm_median_s']:.2f} s "
                   f"({startup['warm_min_s']:.2f}..{startup['warm_max_s']:.2f}), cold cache {startup['cold_s']:.2f} s.", ""]
