@@ -1,0 +1,214 @@
+"""The Python FMUs in hosts with and without Python: they work where they can, and fail loudly where they cannot.
+
+pythonfmu's binary calls the Python C API without linking libpython, so in a host with no Python symbols (the
+native ``ecos`` executable) its library does not load ("undefined symbol: _Py_NoneStruct"). The status shim
+(src/cargo_cosim/fmi/shim/fmi2_status_shim.c, points 4 and 5 of its header) therefore loads libpython itself
+(RTLD_GLOBAL), and when it cannot, or when the model's Python code does not import, fmi2Instantiate returns NULL
+(FMI 2.0 section 2.1.5: "If a null pointer is returned, then instantiation failed") and says why, on the host's
+logger and on stderr. ecos 0.7.2 ignores that NULL and every later status and used to write all-zero results with
+exit status 0; the shim ends such a process with status 1 at the first call on the NULL instance.
+
+Each host runs in a subprocess with an environment built here (``env -i`` style), so the tests see exactly the
+variables they name. The ecos binary ships in the ecospy wheel without the exec bit: a copy is made executable.
+"""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import os
+import shutil
+import stat
+import subprocess
+import sys
+import sysconfig
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+
+from cargo_cosim.physics.road import SineRoad
+
+pytestmark = pytest.mark.thirdparty
+FIX = "preload libpython3.X.so (LD_PRELOAD) or set CARGO_COSIM_LIBPYTHON to it, and put numpy and scipy on PYTHONPATH"
+
+
+def _site_packages() -> str:
+    return os.pathsep.join(dict.fromkeys([sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]))
+
+
+def _broken_package(folder: Path, name: str) -> Path:
+    """A folder holding a package ``name`` whose import raises ImportError (put first on PYTHONPATH to hide the real one)."""
+    package = folder / name
+    package.mkdir(parents=True)
+    (package / "__init__.py").write_text(f'raise ImportError("{name} deliberately broken for a test")\n')
+    return folder
+
+
+@pytest.fixture(scope="module")
+def ecos(tmp_path_factory) -> Path:
+    spec = importlib.util.find_spec("ecospy")
+    if spec is None:
+        pytest.skip("ecospy is not installed (pip install ecospy)")
+    shipped = Path(spec.origin).parent / "binaries" / "ecos"
+    if not shipped.is_file():
+        pytest.skip(f"ecospy ships no native ecos executable for this platform ({shipped} missing)")
+    binary = tmp_path_factory.mktemp("ecos_env") / "ecos"
+    shutil.copyfile(shipped, binary)
+    binary.chmod(binary.stat().st_mode | stat.S_IXUSR)
+    ldd = subprocess.run(["ldd", str(binary)], capture_output=True, text=True)
+    if "not found" in ldd.stdout:
+        pytest.skip("ecos needs libtbb.so.12: apt-get update && apt-get install -y libtbb12")
+    return binary
+
+
+def _run_ecos(ecos: Path, fmu: Path, cwd: Path, env: dict) -> subprocess.CompletedProcess:
+    # 0.1 s in 1 ms steps: ecos 0.7.2 divides by (steps / 10) for its progress output, fewer than 10 steps SIGFPE
+    cmd = [str(ecos), "simulate", "--path", str(fmu), "--stopTime", "0.1", "--stepSize", "0.001", "--noParallel",
+           "-l", "warn"]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=180, cwd=cwd, env=env)
+
+
+def _csv_rows(path: Path) -> list:
+    if not path.is_file():
+        return []
+    with path.open() as handle:
+        return list(csv.reader(handle))
+
+
+def _columns(rows: list) -> dict:
+    header = [h.strip().split("::")[-1].split("[")[0] for h in rows[0]]
+    return {name: np.array([float(r[i]) for r in rows[1:]]) for i, name in enumerate(header)}
+
+
+# ------------------------------------------------------------------------------------- ecos without LD_PRELOAD
+def test_ecos_runs_the_fmus_with_only_pythonpath_set(built_fmus, ecos, tmp_path):
+    """No LD_PRELOAD, no PATH, no HOME: the shim finds <prefix>/lib/libpython3.Y.so from PYTHONPATH."""
+    env = {"PYTHONPATH": _site_packages()}
+    results = {}
+    for model in ("RoadProfile", "VehicleSuspension", "CargoSecuring"):
+        cwd = tmp_path / model
+        cwd.mkdir()
+        done = _run_ecos(ecos, built_fmus[model], cwd, env)
+        assert done.returncode == 0, f"{model}: env {env}\n{done.stdout[-2000:]}\n{done.stderr[-2000:]}"
+        results[model] = _columns(_csv_rows(cwd / f"{model}.csv"))
+    # ecos writes %f (6 decimals, so compare to 1e-6 absolute) and logs the state before each step: row k is t_k
+    road = results["RoadProfile"]
+    assert road["time"][-1] == pytest.approx(0.099, abs=1e-9)
+    sine = SineRoad.from_frequency(0.5e-3, 0.33, 60 / 3.6)  # the RoadProfile defaults (its modelDescription)
+    assert np.max(np.abs(road["z"][1:] - sine.z_m(road["time"][1:]))) < 1e-6
+    assert road["z"][-1] > 1e-4  # really moving: 0.5 mm sin(2 pi 0.33 Hz 0.099 s) = 0.1 mm
+    # the symptom of the bug: every parameter read 0; now each reads its declared start value
+    starts = {v.name: float(v.start) for v in read_model_description(str(built_fmus["VehicleSuspension"])).modelVariables
+              if v.causality == "parameter"}
+    assert starts["k_tire"] > 0.0
+    for name, start in starts.items():
+        assert np.all(results["VehicleSuspension"][name] == pytest.approx(start, rel=1e-6, abs=1e-6)), name
+    assert np.all(np.abs(results["CargoSecuring"]["tension_1"] - 22314.6) < 1e-6)  # at rest: T0 (paper Eq. 10)
+
+
+def test_ecos_finds_the_libpython_of_python3_on_path(built_fmus, ecos, tmp_path):
+    """Only PATH (this interpreter's folder first): the shim asks that python3 for its libpython; numpy is in its
+    own site-packages."""
+    python3 = Path(sys.executable).parent / "python3"
+    if not python3.is_file():
+        pytest.skip(f"no python3 next to {sys.executable}")
+    env = {"PATH": os.pathsep.join([str(python3.parent), "/usr/bin", "/bin"])}
+    done = _run_ecos(ecos, built_fmus["VehicleSuspension"], tmp_path, env)
+    assert done.returncode == 0, done.stderr[-2000:]
+    data = _columns(_csv_rows(tmp_path / "VehicleSuspension.csv"))
+    assert np.all(data["k_tire"] > 0.0)
+
+
+def test_ecos_uses_an_explicit_libpython(built_fmus, ecos, tmp_path):
+    """CARGO_COSIM_LIBPYTHON names the library; numpy comes from that Python's own site-packages (no PYTHONPATH)."""
+    libdir, name = sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME")
+    library = Path(libdir or "") / (name or "")
+    if not library.is_file() or ".so" not in library.name:
+        pytest.skip(f"this Python has no shared libpython ({library}); build it with --enable-shared")
+    done = _run_ecos(ecos, built_fmus["VehicleSuspension"], tmp_path, {"CARGO_COSIM_LIBPYTHON": str(library)})
+    assert done.returncode == 0, done.stderr[-2000:]
+    data = _columns(_csv_rows(tmp_path / "VehicleSuspension.csv"))
+    assert np.all(data["k_tire"] > 0.0)
+
+
+def test_ecos_fails_loudly_when_libpython_cannot_be_loaded(built_fmus, ecos, tmp_path):
+    missing = tmp_path / "no_such_dir" / "libpython3.11.so"
+    done = _run_ecos(ecos, built_fmus["VehicleSuspension"], tmp_path, {"CARGO_COSIM_LIBPYTHON": str(missing)})
+    assert done.returncode == 1, done.stderr[-2000:]
+    assert "fmi2Instantiate failed" in done.stderr and f"CARGO_COSIM_LIBPYTHON={missing}" in done.stderr
+    assert FIX in done.stderr
+    assert "called with a NULL instance after fmi2Instantiate failed" in done.stderr
+    assert len(_csv_rows(tmp_path / "VehicleSuspension.csv")) <= 1  # a header at most: not one row of results
+
+
+def test_ecos_fails_loudly_when_the_model_cannot_import_numpy(built_fmus, ecos, tmp_path):
+    """libpython loads, but numpy does not import: pythonfmu's instantiate fails, the reason reaches stderr."""
+    fake = _broken_package(tmp_path / "fake", "numpy")
+    env = {"PYTHONPATH": os.pathsep.join([str(fake), _site_packages()])}
+    done = _run_ecos(ecos, built_fmus["CargoSecuring"], tmp_path, env)
+    assert done.returncode == 1, done.stderr[-2000:]
+    assert "numpy deliberately broken for a test" in done.stderr
+    assert "the model's Python code did not load in the Python of" in done.stderr and FIX in done.stderr
+    assert len(_csv_rows(tmp_path / "CargoSecuring.csv")) <= 1
+
+
+# ------------------------------------------------------------------------------------------ Python hosts
+FMPY_SCRIPT = textwrap.dedent('''
+    import sys
+    from fmpy import simulate_fmu
+    try:
+        result = simulate_fmu(sys.argv[1], stop_time=0.1, output_interval=1e-3, output=["z"])
+    except Exception as exc:
+        print("REFUSED", exc, flush=True)
+        sys.exit(3)
+    print("Z", repr(float(result["z"][-1])), flush=True)
+''')
+
+
+def test_fmpy_ignores_the_libpython_search(built_fmus, tmp_path):
+    """In a Python host libpython is already global: CARGO_COSIM_LIBPYTHON (here bogus) is never looked at."""
+    env = dict(os.environ, CARGO_COSIM_LIBPYTHON=str(tmp_path / "bogus.so"))
+    done = subprocess.run([sys.executable, "-c", FMPY_SCRIPT, str(built_fmus["RoadProfile"])], capture_output=True,
+                          text=True, timeout=180, env=env)
+    assert done.returncode == 0, done.stderr[-2000:]
+    z = float(done.stdout.split("Z", 1)[1])
+    assert z == pytest.approx(SineRoad.from_frequency(0.5e-3, 0.33, 60 / 3.6).z_m(0.1), abs=1e-12)
+
+
+def test_fmpy_reports_a_model_that_cannot_import(built_fmus, tmp_path):
+    """FMPy honours the NULL: it raises, and the shim's message (cause and fix) is on stderr."""
+    fake = _broken_package(tmp_path / "fake", "scipy")  # the physics imports scipy, FMPy does not
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(fake), os.environ.get("PYTHONPATH", "")]))
+    done = subprocess.run([sys.executable, "-c", FMPY_SCRIPT, str(built_fmus["RoadProfile"])], capture_output=True,
+                          text=True, timeout=180, env=env)
+    assert done.returncode == 3, f"{done.stdout}\n{done.stderr[-2000:]}"
+    assert "REFUSED" in done.stdout
+    assert "scipy deliberately broken for a test" in done.stderr and FIX in done.stderr
+
+
+LIBCOSIM_SCRIPT = textwrap.dedent('''
+    import os, sys
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimSlave import CosimLocalSlave
+    log_output_level(CosimLogLevel.ERROR)
+    slave = CosimLocalSlave(fmu_path=sys.argv[1], instance_name="road")
+    # libcosimpy does not check for a failed creation (adding the NULL slave segfaults in libcosimc): check here
+    print("CREATED" if slave.ptr() else "REFUSED", flush=True)
+    os._exit(0)
+''')
+
+
+def test_libcosim_reports_a_model_that_cannot_import(built_fmus, tmp_path):
+    if importlib.util.find_spec("libcosimpy") is None:
+        pytest.skip("libcosimpy is not installed (pip install libcosimpy)")
+    fake = _broken_package(tmp_path / "fake", "scipy")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(fake), os.environ.get("PYTHONPATH", "")]))
+    done = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, str(built_fmus["RoadProfile"])],
+                          capture_output=True, text=True, timeout=180, env=env)
+    assert done.returncode == 0, done.stderr[-2000:]
+    # libcosim saw the NULL from fmi2Instantiate and refused the slave (its logger also writes to stdout)
+    assert done.stdout.strip().splitlines()[-1] == "REFUSED"
+    assert "scipy deliberately broken for a test" in done.stderr and FIX in done.stderr
