@@ -27,24 +27,37 @@ needs none of the following.) What a host needs:
   (status shim + pythonfmu) and win64 (pythonfmu only; there errors are reported as fmi2Discard, see below).
 - **Python hosts** (FMPy, libcosimpy, PyFMI): nothing else; the FMU uses the host's interpreter.
 - **Non-Python hosts** (ecos, the cosim CLI, OMSimulator, ...): pythonfmu's library does not link libpython, so
-  preload it (`LD_PRELOAD=.../libpython3.11.so`, the shared library of the Python whose numpy you want) and make
-  numpy/scipy importable (`PYTHONPATH=.../site-packages`). The FMU starts the interpreter once per process and
-  never finalizes it (finalizing an interpreter that loaded scipy crashed ecos intermittently at exit).
+  the FMU loads it (globally) itself, from the first of: `$CARGO_COSIM_LIBPYTHON` (a path; nothing else is tried);
+  `<prefix>/lib/libpython3.Y.so[.1.0]` for each `PYTHONPATH` entry `<prefix>/lib/python3.Y/...`; the libpython of
+  the `python3` on `PATH`; `libpython3.Y.so.1.0` on the loader's path. So `PYTHONPATH=.../site-packages` (where
+  numpy and scipy are) is all a host needs; preloading libpython (`LD_PRELOAD=.../libpython3.11.so`) still works
+  and then nothing is searched. The FMU starts the interpreter once per process and never finalizes it
+  (finalizing an interpreter that loaded scipy crashed ecos intermittently at exit).
+- **If Python or numpy cannot be found**, `fmi2Instantiate` returns NULL and logs the cause and the fix
+  ("preload libpython3.X.so (LD_PRELOAD) or set CARGO_COSIM_LIBPYTHON to it, and put numpy and scipy on
+  PYTHONPATH"), also on stderr. FMPy and libcosim then refuse the FMU. ecos 0.7.2 ignores the NULL and every
+  status (it used to write all-zero results and exit 0); the FMU ends such a host at its first call on the NULL
+  instance, exit status 1.
 
-ecos (the native executable in the `ecospy` wheel), exactly as run by `tests/fmus/test_fmus_thirdparty.py`:
+ecos (the native executable in the `ecospy` wheel), exactly as run by `tests/fmus/test_fmus_host_environment.py`
+and (with libpython preloaded) `tests/fmus/test_fmus_thirdparty.py`:
 
 ```bash
 apt-get update && apt-get install -y libtbb12          # Debian: ecos links libtbb.so.12
 ECOS=$(python3 -c "import ecospy, pathlib; print(pathlib.Path(ecospy.__file__).parent / 'binaries' / 'ecos')")
 cp "$ECOS" /tmp/ecos && chmod +x /tmp/ecos             # the wheel installs it without the executable bit
-LIBPY=$(python3 -c "import sysconfig as s; print(s.get_config_var('LIBDIR') + '/' + s.get_config_var('LDLIBRARY'))")
 SITE=$(python3 -c "import sysconfig as s; print(s.get_paths()['purelib'])")
-LD_PRELOAD=$LIBPY PYTHONPATH=$SITE /tmp/ecos simulate --path fmus/build/RoadProfile.fmu \\
+PYTHONPATH=$SITE /tmp/ecos simulate --path fmus/build/RoadProfile.fmu \\
     --stopTime 10 --stepSize 0.001 --noParallel -l warn  # writes RoadProfile.csv into the current folder
+# the same with libpython preloaded (then the FMU searches nothing):
+LIBPY=$(python3 -c "import sysconfig as s; print(s.get_config_var('LIBDIR') + '/' + s.get_config_var('LDLIBRARY'))")
+LD_PRELOAD=$LIBPY PYTHONPATH=$SITE /tmp/ecos simulate --path fmus/build/RoadProfile.fmu \\
+    --stopTime 10 --stepSize 0.001 --noParallel -l warn
 ```
 
-(here: `LD_PRELOAD=/root/.pyenv/versions/3.11.7/lib/libpython3.11.so
-PYTHONPATH=/root/.pyenv/versions/3.11.7/lib/python3.11/site-packages`). libcosim through libcosimpy:
+Here `PYTHONPATH=/root/.pyenv/versions/3.11.7/lib/python3.11/site-packages` leads the FMU to
+`/root/.pyenv/versions/3.11.7/lib/libpython3.11.so.1.0`. (ecos 0.7.2 dies of SIGFPE when a run has fewer than
+10 steps: its progress output divides by steps / 10.) libcosim through libcosimpy:
 
 ```python
 from libcosimpy.CosimExecution import CosimExecution
