@@ -161,6 +161,8 @@ def render(saved: dict, write_readme: bool, say=print) -> int:
         say(f"\nwhole-process run_ssp, 1 s simulated: warm cache median {startup['warm_median_s']:.2f} s "
             f"({startup['warm_min_s']:.2f}..{startup['warm_max_s']:.2f}), cold cache {startup['cold_s']:.2f} s"
             f"\n  {startup['command']}")
+        for failure in startup.get("failures", []):
+            say(f"  FAILED run: {failure}")
     targets = evaluate_targets(stats, measurements, accuracy, startup)
     say("\ntargets:")
     for line in targets:
@@ -246,7 +248,8 @@ def markdown(saved, case, stats, rows, accuracy, startup, targets) -> str:
                   report.markdown_table(report.PIVOT_HEADER, report.accuracy_pivot_rows(accuracy)), ""]
     if startup:
         lines += [f"Whole-process `{startup['command']}`: warm cache median {startup['warm_median_s']:.2f} s "
-                  f"({startup['warm_min_s']:.2f}..{startup['warm_max_s']:.2f}), cold cache {startup['cold_s']:.2f} s.", ""]
+                  f"({startup['warm_min_s']:.2f}..{startup['warm_max_s']:.2f}), cold cache {startup['cold_s']:.2f} s."
+                  + "".join(f" FAILED run: {f}." for f in startup.get("failures", [])), ""]
     lines += ["Targets (issue 5):", ""] + [f"- {t}" for t in targets]
     return "\n".join(lines)
 

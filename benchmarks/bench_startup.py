@@ -32,6 +32,10 @@ def run_ssp_command() -> List[str]:
                                                          "sys.exit(run_ssp_main())"]
 
 
+class RunFailed(RuntimeError):
+    pass
+
+
 def _once(ssp: Path, out: Path, env: Dict[str, str]) -> float:
     command = run_ssp_command() + [str(ssp), "--parameter-set", PARAMETER_SET, "--stop-time", "1", "--output",
                                    str(out), "--force", "--quiet"]
@@ -39,7 +43,7 @@ def _once(ssp: Path, out: Path, env: Dict[str, str]) -> float:
     proc = subprocess.run(command, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - started
     if proc.returncode != 0:
-        raise RuntimeError(f"run_ssp exit {proc.returncode}: {proc.stderr.strip()[-300:]}")
+        raise RunFailed(f"run_ssp exit {proc.returncode}: {proc.stderr.strip()[-200:]}")
     return wall
 
 
@@ -47,10 +51,23 @@ def whole_process(ssp: Path, runs: int = 5) -> Dict[str, object]:
     with tempfile.TemporaryDirectory(prefix="cargo-cosim-bench-startup-") as folder:
         out = Path(folder) / "out.csv"
         env = dict(os.environ)
-        _once(ssp, out, env)  # fill the caches
-        warm = [_once(ssp, out, env) for _ in range(runs)]
+        failures: List[str] = []
+
+        def attempt(e: Dict[str, str]):
+            try:
+                return _once(ssp, out, e)
+            except RunFailed as exc:  # a crash is reported, not hidden, and does not end the benchmark
+                failures.append(str(exc))
+                return None
+
+        attempt(env)  # fill the caches
+        warm = [w for w in (attempt(env) for _ in range(runs)) if w is not None]
         cold_env = dict(env, XDG_CACHE_HOME=str(Path(folder) / "xdg"), CARGO_COSIM_CACHE_DIR=str(Path(folder) / "cc"))
-        cold = _once(ssp, out, cold_env)
-    return {"warm_median_s": median(warm), "warm_min_s": min(warm), "warm_max_s": max(warm), "cold_s": cold,
+        cold = attempt(cold_env)
+    if not warm:
+        raise RuntimeError("every whole-process run_ssp failed: " + "; ".join(failures))
+    nan = float("nan")
+    return {"warm_median_s": median(warm), "warm_min_s": min(warm), "warm_max_s": max(warm),
+            "cold_s": nan if cold is None else cold, "failures": failures,
             "command": " ".join(Path(c).name if i == 0 else c for i, c in enumerate(run_ssp_command()))
             + f" SYSTEM.ssp --parameter-set {PARAMETER_SET} --stop-time 1 --output OUT.csv --force --quiet"}
