@@ -435,6 +435,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
 }
 
 static fmi2Status unsupported(fmi2Component c, const char *what) {
+    if (!c) return null_instance(what);
     GUARD(c);
     host_log(SHIM(c), fmi2Error, "logStatusError", what);
     return fmi2Error;
