@@ -81,33 +81,48 @@ def _traced_run(system, case: Case, algorithm: Algorithm, n_steps: int, **settin
 
 
 def master_step_calls(system, case: Case, algorithm: Algorithm, **settings_kw) -> List[Call]:
-    """The FMI calls of one macro step of our master (every step a record step, the benchmark's setting;
-    ``settings_kw`` go to SimulationSettings, e.g. ``extrapolation`` or ``record``).
+    """The FMI calls of one output period of our master: ``stride = output interval / h`` macro steps (1 when
+    every step is a record step, the benchmark's default); ``settings_kw`` go to SimulationSettings, e.g.
+    ``extrapolation``, ``record`` or ``output_interval_s``.
 
-    Two traced runs of 3 and 5 steps: the difference is two steps' worth of calls, P per step; the loop's last P
-    calls are one step (nothing is called after the loop). Steps 4 and 5 must agree call for call.
+    Two traced runs of 3 and 5 periods: the difference is two periods' worth of calls, P per period; the loop's
+    last P calls are one period (nothing is called after the loop). The last two periods must agree call for call.
     """
-    short = _traced_run(system, case, algorithm, 3, **settings_kw)
-    long = _traced_run(system, case, algorithm, 5, **settings_kw)
-    per_step = (len(long) - len(short)) // 2
-    if per_step <= 0 or len(long) - len(short) != 2 * per_step:
-        raise RuntimeError(f"cannot find the per-step calls ({len(short)} vs {len(long)} calls)")
-    last, before = long[-per_step:], long[-2 * per_step:-per_step]
+    stride = stride_of(case, settings_kw.get("output_interval_s"))
+    short = _traced_run(system, case, algorithm, 3 * stride, **settings_kw)
+    long = _traced_run(system, case, algorithm, 5 * stride, **settings_kw)
+    per_period = (len(long) - len(short)) // 2
+    if per_period <= 0 or len(long) - len(short) != 2 * per_period:
+        raise RuntimeError(f"cannot find the per-period calls ({len(short)} vs {len(long)} calls)")
+    last, before = long[-per_period:], long[-2 * per_period:-per_period]
     if last != before:
-        raise RuntimeError("the master's calls differ between two steps; floor 2 assumes a periodic loop")
+        raise RuntimeError("the master's calls differ between two output periods; floor 2 assumes a periodic loop")
+    if sum(1 for c in last if c[1] == "step") != stride * len(system.components):
+        raise RuntimeError(f"one output period should hold {stride} doStep calls per component")
     return last
 
 
-def calls_summary(calls: Sequence[Call]) -> Dict[str, int]:
-    """``{"fmi2DoStep": 3, "fmi2GetReal": 3, "fmi2SetReal": 2, "values got": 30, "values set": 5}``."""
-    out: Dict[str, int] = {}
+def stride_of(case: Case, output_interval_s=None) -> int:
+    """Macro steps per output row."""
+    if output_interval_s is None:
+        return 1
+    stride = int(round(output_interval_s / case.step_size_s))
+    if stride < 1 or case.n_steps % stride:
+        raise ValueError(f"output interval {output_interval_s} s: not a divisor of the run in steps of {case.step_size_s}")
+    return stride
+
+
+def calls_summary(calls: Sequence[Call], stride: int = 1) -> Dict[str, float]:
+    """Per macro step (``calls`` cover ``stride`` steps):
+    ``{"fmi2DoStep": 3, "fmi2GetReal": 3, "fmi2SetReal": 2, "values got": 30, "values set": 5}``."""
+    out: Dict[str, float] = {}
     for _, kind, t, vrs in calls:
         name = "fmi2DoStep" if kind == "step" else (_GET if kind == "get" else _SET)[t]
         out[name] = out.get(name, 0) + 1
         if kind != "step":
             key = "values got" if kind == "get" else "values set"
             out[key] = out.get(key, 0) + len(vrs)
-    return out
+    return {k: (v // stride if v % stride == 0 else round(v / stride, 2)) for k, v in out.items()}
 
 
 class _Fmus:
@@ -177,47 +192,61 @@ class _Fmus:
 
 
 def _generate_loop(calls: Sequence[Call], fmus: _Fmus, with_exchange: bool):
-    """Straight-line Python for one step of ``calls`` in a ``for k in range(n)`` loop; returns (function, buffers)."""
+    """Straight-line Python for one output period of ``calls`` (``stride`` macro steps) in a
+    ``for _ in range(n // stride)`` loop; returns (function, buffers). t_k = t0 + k h is computed at every step's
+    first doStep (the master's grid); a set copies from the latest get of its source, cyclically (delayed
+    connections read the previous step's get)."""
     ns: Dict[str, object] = {}
-    lines = ["def loop(n, t0, h, h_last):", "    for k in range(n):", "        t = t0 + k * h",
-             "        hk = h if k != n - 1 else h_last"]
-    read_slot: Dict[Tuple[str, int], Tuple[str, int]] = {}
-    buffers: Dict[str, Tuple[str, Tuple[int, ...], object]] = {}
-    for i, (comp, kind, vtype, vrs) in enumerate(calls):  # a set may read a get later in the step (delayed)
-        if kind == "get":
-            for j, vr in enumerate(vrs):
-                read_slot[(comp, vr)] = (f"b{i}", j)
+    lines = ["def loop(n, t0, h, h_last, stride):", "    k = 0", "    for _ in range(n // stride):"]
+    buffers: Dict[str, Tuple[str, str, Tuple[int, ...], object]] = {}
+    first_comp = next(c for c, kind, _, _ in calls if kind == "step")
+    steps_seen = 0
+
+    def latest_read(i: int, comp: str, vr: int) -> Tuple[str, int]:
+        for back in range(1, len(calls) + 1):
+            j = (i - back) % len(calls)
+            c, kind, _, vrs = calls[j]
+            if kind == "get" and c == comp and vr in vrs:
+                return f"b{j}", vrs.index(vr)
+        raise RuntimeError(f"floor 2: no read of the period feeds {comp} vr {vr}")
+
     for i, (comp, kind, vtype, vrs) in enumerate(calls):
         slave = fmus.slaves[comp]
         inst = f"c{i}"
         ns[inst] = slave.component
         if kind == "step":
             ns[f"f{i}"] = slave._functions["fmi2DoStep"]  # noqa: SLF001 - FMPy's raw ctypes layer
+            if comp == first_comp:  # the step's first doStep: a new grid point (Jacobi and GS alike)
+                if steps_seen:
+                    lines.append("        k += 1")
+                lines += ["        t = t0 + k * h", "        hk = h if k != n - 1 else h_last"]
+                steps_seen += 1
             lines.append(f"        st = f{i}({inst}, t, hk, 1)")
         else:
             ns[f"f{i}"] = slave._functions[(_GET if kind == "get" else _SET)[vtype]]  # noqa: SLF001
             ns[f"vr{i}"] = (ctypes.c_uint * len(vrs))(*vrs)
             ns[f"b{i}"] = buf = (_CTYPE[vtype] * len(vrs))()
-            buffers[f"b{i}"] = (comp, vrs, buf)
+            buffers[f"b{i}"] = (comp, kind, vrs, buf)
             if kind == "set" and with_exchange:
                 for j, vr in enumerate(vrs):
                     src = next(((sc, svr, f, o) for sc, svr, dc, dvr, f, o in fmus.connections
                                 if dc == comp and dvr == vr), None)
-                    if src is None or (src[0], src[1]) not in read_slot:
-                        raise RuntimeError(f"floor 2: no read of the step feeds {comp} vr {vr}")
-                    sb, sj = read_slot[(src[0], src[1])]
+                    if src is None:
+                        raise RuntimeError(f"floor 2: no connection feeds {comp} vr {vr}")
+                    sb, sj = latest_read(i, src[0], src[1])
                     expr = f"{sb}[{sj}]" + ("" if src[2] == 1.0 else f" * {src[2]!r}") + (
                         "" if src[3] == 0.0 else f" + {src[3]!r}")
                     lines.append(f"        b{i}[{j}] = {expr}")
             lines.append(f"        st = f{i}({inst}, vr{i}, {len(vrs)}, b{i})")
         lines.append(f"        if st > 1: raise RuntimeError('floor: call {i} ({comp} {kind}) status %d' % st)")
+    lines.append("        k += 1")
     if with_exchange:  # the reads of the step before the first set: fill the read slots with the t_start values
-        _prime(calls, fmus, ns, read_slot)
+        _prime(calls, fmus, ns)
     exec(compile("\n".join(lines), "<floor loop>", "exec"), ns)  # noqa: S102 - generated from the trace above
     return ns["loop"], buffers
 
 
-def _prime(calls, fmus: _Fmus, ns, read_slot) -> None:
+def _prime(calls, fmus: _Fmus, ns) -> None:
     for i, (comp, kind, vtype, vrs) in enumerate(calls):
         if kind == "get":
             status = fmus.slaves[comp]._functions[_GET[vtype]](  # noqa: SLF001
@@ -226,12 +255,16 @@ def _prime(calls, fmus: _Fmus, ns, read_slot) -> None:
                 raise RuntimeError(f"floor: priming get of {comp} failed (status {status})")
 
 
-def run_floor(case: Case, which: int, algorithm: Algorithm = Algorithm.GAUSS_SEIDEL) -> Measurement:
-    """Floor 1 (``which=1``) or floor 2 (``which=2``) of ``algorithm``'s call sequence, timed over the case."""
+def run_floor(case: Case, which: int, algorithm: Algorithm = Algorithm.GAUSS_SEIDEL,
+              output_interval_s=None) -> Measurement:
+    """Floor 1 (``which=1``) or floor 2 (``which=2``) of ``algorithm``'s call sequence, timed over the case
+    (``output_interval_s``: the master's recording interval whose calls floor 2 replays; None = every step)."""
     started = time.perf_counter()
     system = load(case)
-    calls = master_step_calls(system, case, algorithm)
-    order = [comp for comp, kind, _, _ in calls if kind == "step"]
+    stride = stride_of(case, output_interval_s)
+    kw = {} if output_interval_s is None else {"output_interval_s": output_interval_s}
+    calls = master_step_calls(system, case, algorithm, **kw)
+    order = [comp for comp, kind, _, _ in calls if kind == "step"][: len(system.components)]
     if which == 1:
         calls = [c for c in calls if c[1] == "step"]
     fmus = _Fmus(system, case, order)
@@ -239,14 +272,15 @@ def run_floor(case: Case, which: int, algorithm: Algorithm = Algorithm.GAUSS_SEI
         loop, buffers = _generate_loop(calls, fmus, with_exchange=which == 2)
         n = case.n_steps
         t0, c0 = time.perf_counter(), time.process_time()
-        loop(n, 0.0, case.step_size_s, case.stop_time_s - (n - 1) * case.step_size_s)
+        loop(n, 0.0, case.step_size_s, case.stop_time_s - (n - 1) * case.step_size_s, stride)
         loop_s, loop_cpu_s = time.perf_counter() - t0, time.process_time() - c0
         final: Dict[str, float] = {}
         names = {(c, v.valueReference): f"{c}.{v.name}" for c, vs in fmus.vars.items() for v in vs.values()}
-        for comp, vrs, buf in buffers.values():
-            for vr, value in zip(vrs, buf):
-                final.setdefault(names[(comp, vr)], float(value))
+        for comp, kind, vrs, buf in buffers.values():  # in call order: a later read (e.g. a late record read of a
+            if kind == "get":                           # feedthrough output) holds the newer value
+                for vr, value in zip(vrs, buf):
+                    final[names[(comp, vr)]] = float(value)
     finally:
         fmus.close()
     return Measurement(runner="", n_steps=case.n_steps, loop_s=loop_s, total_s=time.perf_counter() - started,
-                       loop_cpu_s=loop_cpu_s, calls_per_step=calls_summary(calls), final=final)
+                       loop_cpu_s=loop_cpu_s, calls_per_step=calls_summary(calls, stride), final=final)

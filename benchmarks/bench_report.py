@@ -25,6 +25,8 @@ LABELS = {
     "floor2-jacobi": "floor 2: master's Jacobi calls, raw ctypes",
     "run_ssp-gs": "run_ssp Gauss-Seidel",
     "run_ssp-jacobi": "run_ssp Jacobi",
+    "floor2-out10ms": "floor 2: GS calls, output every 10 ms",
+    "run_ssp-gs-out10ms": "run_ssp GS, output every 10 ms",
     "fmpy": "FMPy simulate_ssp",
     "libcosim": "libcosim (libcosimpy)",
     "ecos": "ecos (libecosc via ecospy)",

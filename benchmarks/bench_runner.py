@@ -32,8 +32,8 @@ from typing import Dict, List
 import bench_report as report
 from bench_common import REPO, Case, ensure_ssp, median
 
-RUNNERS = ("floor1", "floor2", "floor2-jacobi", "run_ssp-gs", "run_ssp-jacobi", "fmpy", "libcosim", "ecos",
-           "monolithic-rk4")
+RUNNERS = ("floor1", "floor2", "floor2-jacobi", "run_ssp-gs", "run_ssp-jacobi", "floor2-out10ms", "run_ssp-gs-out10ms",
+           "fmpy", "libcosim", "ecos", "monolithic-rk4")
 WORKER = Path(__file__).resolve().parent / "bench_worker.py"
 
 
@@ -48,7 +48,8 @@ def run_one(runner: str, case: Case) -> dict:
 
 def check_agreement(measurements: Dict[str, List[dict]], say) -> None:
     """Floor 2 must end where run_ssp ends (same calls, same values): compare the final values."""
-    for floor, ours in (("floor2", "run_ssp-gs"), ("floor2-jacobi", "run_ssp-jacobi")):
+    for floor, ours in (("floor2", "run_ssp-gs"), ("floor2-jacobi", "run_ssp-jacobi"),
+                        ("floor2-out10ms", "run_ssp-gs-out10ms")):
         a = next((m for m in measurements.get(floor, []) if "error" not in m), None)
         b = next((m for m in measurements.get(ours, []) if "error" not in m), None)
         if a is None or b is None:
@@ -151,7 +152,7 @@ def render(saved: dict, write_readme: bool, say=print) -> int:
     rows = report.cost_rows(stats, runners)
     say("")
     say(report.text_table(report.COST_HEADER, rows))
-    for r in ("floor1", "floor2", "floor2-jacobi"):
+    for r in ("floor1", "floor2", "floor2-jacobi", "floor2-out10ms"):
         if r in stats:
             say(f"  FMI calls per step, {r}: {', '.join(f'{k} {v}' for k, v in stats[r].calls.items())}")
     if accuracy:
@@ -182,7 +183,8 @@ def evaluate_targets(stats, measurements, accuracy, startup) -> List[str]:
     def have(*names):
         return all(n in stats for n in names)
 
-    for ours, floor in (("run_ssp-gs", "floor2"), ("run_ssp-jacobi", "floor2-jacobi")):
+    for ours, floor in (("run_ssp-gs", "floor2"), ("run_ssp-jacobi", "floor2-jacobi"),
+                        ("run_ssp-gs-out10ms", "floor2-out10ms")):
         if have(ours, floor):
             paired = report.paired_ratio(measurements, ours, floor)
             paired_cpu = report.paired_ratio(measurements, ours, floor, "loop_cpu_s")

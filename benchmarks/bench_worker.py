@@ -9,6 +9,8 @@ What is timed (``loop_s``) is the stepping alone, per runner:
 * ``floor1``/``floor2``/``floor2-jacobi``: the generated loop (:mod:`bench_floors`).
 * ``run_ssp-gs``/``run_ssp-jacobi``: :func:`cargo_cosim.master.simulate`'s own loop timer
   (``SimulationResult.loop_wall_time_s``: the stepping loop including recording at every step).
+  ``run_ssp-gs-out10ms`` / ``floor2-out10ms``: the same with an output interval of 10 ms, where between output
+  points only the coupling values are read (what "no getReal of values nobody reads" is worth).
 * ``fmpy``: ``fmpy.ssp.simulation.simulate_ssp`` through our adapter; the loop is the time between the last
   ``instantiate_fmu`` returning and the first ``free_fmu`` (both wrapped with a timer in this process only).
 * ``libcosim``: our adapter; the loop is ``CosimExecution.simulate_until`` (wrapped with a timer here), which also
@@ -29,6 +31,8 @@ from dataclasses import asdict
 from pathlib import Path
 
 from bench_common import Case, Measurement, load, peak_rss_mib, real_outputs, start_values
+
+OUTPUT_10MS = 0.01  # the "-out10ms" runners record every 10th step (coupling-only reads in between)
 
 
 class _ClockShim:
@@ -55,7 +59,7 @@ class _ClockShim:
         return float("nan")
 
 
-def run_ours(case: Case, algorithm_name: str) -> Measurement:
+def run_ours(case: Case, algorithm_name: str, output_interval_s=None) -> Measurement:
     import cargo_cosim.master.engine as engine
     from cargo_cosim.master import Algorithm, SimulationSettings, simulate
 
@@ -64,7 +68,7 @@ def run_ours(case: Case, algorithm_name: str) -> Measurement:
     started = time.perf_counter()
     system = load(case)
     settings = SimulationSettings(stop_time_s=case.stop_time_s, step_size_s=case.step_size_s,
-                                  algorithm=Algorithm(algorithm_name))
+                                  algorithm=Algorithm(algorithm_name), output_interval_s=output_interval_s)
     result = simulate(system, settings)
     if result.error:
         raise RuntimeError(f"run_ssp failed: {result.error}")
@@ -168,15 +172,18 @@ def run_ecos(case: Case) -> Measurement:
 
 
 def run(runner: str, case: Case) -> Measurement:
-    if runner in ("floor1", "floor2", "floor2-jacobi"):
+    if runner in ("floor1", "floor2", "floor2-jacobi", "floor2-out10ms"):
         from bench_floors import run_floor
 
         from cargo_cosim.master import Algorithm
 
         algorithm = Algorithm.JACOBI if runner.endswith("jacobi") else Algorithm.GAUSS_SEIDEL
-        m = run_floor(case, 1 if runner == "floor1" else 2, algorithm)
+        m = run_floor(case, 1 if runner == "floor1" else 2, algorithm,
+                      output_interval_s=OUTPUT_10MS if runner.endswith("out10ms") else None)
     elif runner == "run_ssp-gs":
         m = run_ours(case, "gauss-seidel")
+    elif runner == "run_ssp-gs-out10ms":
+        m = run_ours(case, "gauss-seidel", OUTPUT_10MS)
     elif runner == "run_ssp-jacobi":
         m = run_ours(case, "jacobi")
     elif runner == "fmpy":
