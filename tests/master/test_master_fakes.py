@@ -17,7 +17,14 @@ JAC, GS = Algorithm.JACOBI, Algorithm.GAUSS_SEIDEL
 def run(components, connections=(), **settings):
     kw = {k: settings.pop(k) for k in ("start", "stop", "step", "start_values") if k in settings}
     system = flat_system(components, connections, **kw)
+    # These tests pin the plain coupling (inputs held at their source's value); extrapolation is tested explicitly.
+    settings.setdefault("extrapolation", Extrapolation.NONE)
     return simulate(system, SimulationSettings(**settings), components=components)
+
+
+def test_default_extrapolation_is_linear():
+    # The default couples to second order (settings.py: the held input's h/2 lag costs more than it saves here).
+    assert SimulationSettings().extrapolation is Extrapolation.LINEAR
 
 
 # -- Jacobi delay and Gauss-Seidel order --------------------------------------------------------------------------

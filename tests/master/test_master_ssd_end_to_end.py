@@ -8,7 +8,7 @@ import shutil
 import numpy as np
 import pytest
 
-from cargo_cosim.master import Algorithm, SimulationSettings, simulate
+from cargo_cosim.master import Algorithm, Extrapolation, SimulationSettings, simulate
 from cargo_cosim.ssp import load_system
 
 SSD = """<?xml version="1.0" encoding="UTF-8"?>
@@ -62,7 +62,7 @@ def test_binding_units_and_linear_transformation_reach_the_fmus(mini_fmus, tmp_p
     for name in ("MiniRoad", "MiniGain"):
         shutil.copy(mini_fmus[name], folder / "resources" / f"{name}.fmu")
     system = load_system(folder)
-    r = simulate(system, SimulationSettings(step_size_s=0.1, algorithm=Algorithm.GAUSS_SEIDEL)).raise_if_failed()
+    r = simulate(system, SimulationSettings(step_size_s=0.1, algorithm=Algorithm.GAUSS_SEIDEL, extrapolation=Extrapolation.NONE)).raise_if_failed()
     z = 0.002 * np.sin(2 * np.pi * 0.5 * r.time_s)  # bindings amplitude 2 mm, 0.5 Hz reached MiniRoad
     np.testing.assert_allclose(r.column("road.z"), z, atol=1e-15)
     # gain bound to 3; u = factor z + offset over [t_k, t_k+1] is z(t_k+1) under Gauss-Seidel

@@ -28,7 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="time between recorded rows [s], a whole multiple of the step (default: every step)")
     parser.add_argument("--algorithm", choices=ALGORITHMS, default="gauss-seidel",
                         help="coupling: jacobi (all from t_k) or gauss-seidel (connection-graph order; default)")
-    parser.add_argument("--extrapolation", choices=EXTRAPOLATIONS, default="none",
+    parser.add_argument("--extrapolation", choices=EXTRAPOLATIONS, default="linear",
                         help="set continuous Real coupling inputs to their estimated step-midpoint value")
     parser.add_argument("--extrapolate-input", action="append", default=[], metavar="COMPONENT.VARIABLE=MODE",
                         help="per-input extrapolation (MODE: " + ", ".join(EXTRAPOLATIONS + ("start",)) + "; start = "

@@ -73,7 +73,11 @@ class SimulationSettings:
     - ``output_interval_s``: a whole multiple of h; default h (every step is a row).
     - ``record``: ``component.variable`` names to record; default every output of every component.
     - ``extrapolation``: for every continuous Real coupling input, overridden per input ``component.variable`` by
-      ``extrapolation_per_input``.
+      ``extrapolation_per_input``. Default LINEAR: second-order coupling. Without it a held input lags by h/2,
+      which on this system costs more than it saves: class-E at 1 ms, max |z_cargo error| 2.9 mm with NONE vs
+      4 um with LINEAR (the road's rate is rough), and on the stiff rope securing the lag acts as negative
+      damping that makes the run drift from the monolithic answer (benchmarks/, verification/monolithic.py).
+      NONE is the plain fixed-step Jacobi of libcosim/ecos/FMPy, which the cross-tool checks choose explicitly.
     - ``init_max_iterations``, ``init_rtol``, ``init_atol``: initialization propagates connected values until no
       value changes by more than ``atol + rtol |value|`` over one sweep.
     - ``snapshot``: ``component.variable`` names read once after initialization (e.g. calculated parameters).
@@ -85,7 +89,7 @@ class SimulationSettings:
     algorithm: Algorithm = Algorithm.GAUSS_SEIDEL
     output_interval_s: Optional[float] = None
     record: Optional[Tuple[str, ...]] = None
-    extrapolation: Extrapolation = Extrapolation.NONE
+    extrapolation: Extrapolation = Extrapolation.LINEAR
     extrapolation_per_input: Tuple[Tuple[str, Extrapolation], ...] = ()
     progress: bool = False
     init_max_iterations: int = 100
