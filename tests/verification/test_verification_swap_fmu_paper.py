@@ -22,17 +22,14 @@ def test_c_vehicle_run_equals_python_vehicle_run(system_ssp, tmp_path):
     # workdir: also run the C FMU alone in the native ecos with no libpython preloaded
     outcome = swap_check(system_ssp, stop_time_s=2.0, workdir=tmp_path)
     print(format_rows(outcome.rows))
-    # "libcosim vs ours Jacobi (C vehicle)" on a direct-feedthrough output compares libcosim's stale value
-    # (read before the inputs of t_k are set) with our row, which holds it after those inputs (DESIGN.md "values
-    # as at that time"): those rows differ by design and are not asserted here. The swap itself is still checked
-    # on every compared output (C vs Python vehicle in run_ssp and in libcosim), libcosim vs ours on the states,
-    # and libcosim's feedthrough values against our rows made stale in test_verification_third_party.py.
-    feedthrough = {"vehicle.a_platform", "cargo.F_platform", "cargo.tension_2", "cargo.tension_max"}
-    failed = [r for r in outcome.rows if not r.passed
-              and not (r.tool == "libcosim vs ours Jacobi (C vehicle)" and r.quantity in feedthrough)]
+    # 1e-9 of the range everywhere; libcosim's feedthrough outputs vs our rows made stale (note says so)
+    failed = [r for r in outcome.rows if not r.passed]
     assert not failed, format_rows(failed)
     tools = {r.tool for r in outcome.rows}
     assert {"run_ssp Jacobi", "run_ssp Gauss-Seidel", "libcosim", "ecos (native CLI), no LD_PRELOAD"} <= tools
+    stale = [r for r in outcome.rows if r.tool == "libcosim vs ours Jacobi (C vehicle)" and "stale" in r.note]
+    assert {r.quantity for r in stale} == {"vehicle.a_platform", "cargo.F_platform", "cargo.tension_2",
+                                           "cargo.tension_max"}
     print("\n".join(outcome.details))
 
 

@@ -10,79 +10,60 @@ import pytest
 from cargo_cosim.verification.hosts import HostRequest, HostUnavailable, run_isolated
 from cargo_cosim.verification.hosts.ecos_host import parse_ecos_csv
 from cargo_cosim.verification.rows import format_rows
-from cargo_cosim.verification.third_party import HOSTS, compare_run, third_party_check
+from cargo_cosim.verification.common import load
+from cargo_cosim.verification.feedthrough import STALE_REBUILD_NEEDS, feedthrough_outputs, stale_feedthrough
+from cargo_cosim.verification.third_party import HOSTS, RECORDS_AFTER_INPUTS, compare_run, third_party_check
 
 pytestmark = pytest.mark.thirdparty
 
 
-def stale_feedthrough(system, ours):
-    """Our Jacobi rows' feedthrough outputs as a master records them *before* the inputs of t_k are set.
-
-    Our master records a direct-feedthrough output after the inputs of the same output point are set (DESIGN.md
-    "Master semantics": values as at that time); libcosim and FMPy read it right after doStep, with the inputs
-    of t_(k-1) still set. Rebuilt from our recorded states with the physics the FMUs bundle: the cargo outputs
-    at (z_cargo, v_cargo)(t_k) with (z_platform, v_platform)(t_(k-1)); the platform acceleration
-    ``a(t_k) - D_a (u(t_k) - u(t_(k-1)))`` (output equation y = C x + D u of the quarter vehicle) with
-    u = [z_road, dz_road, F_cargo] as transferred, F_cargo(t_k) being the stale cargo force of t_k (the coupling
-    reads it before the cargo's inputs of t_k are set). Row 0 is as recorded (after initialization all agree).
-    """
-    from cargo_cosim.physics.cargo_vertical import CargoVertical
-    from cargo_cosim.physics.suspension import QuarterVehicle
-    from cargo_cosim.verification.common import cargo_setup, vehicle_params
-    from cargo_cosim.verification.feedthrough import A_PLATFORM_ROW
-
-    cargo = CargoVertical(cargo_setup(system).params)
-    zc, vc = ours.column("cargo.z_cargo"), ours.column("cargo.v_cargo")
-    zp, vp = ours.column("vehicle.z_platform"), ours.column("vehicle.v_platform")
-    out = {name: ours.column(name).copy() for name in ours.names if name.startswith("cargo.")}
-    for k in range(1, zc.size):
-        o = cargo.outputs(np.array([zc[k], vc[k]]), zp[k - 1], vp[k - 1])
-        out["cargo.F_platform"][k] = o.force_on_platform_N
-        out["cargo.tension_max"][k] = o.max_tension_N
-        out["cargo.utilization"][k] = o.max_tension_ratio
-        for i in range(6):
-            out[f"cargo.tension_{i + 1}"][k] = o.tensions_N[i]
-            out[f"cargo.length_{i + 1}"][k] = o.lengths_m[i]
-    _, _, _, d = QuarterVehicle(vehicle_params(system)).state_space()
-    u = np.column_stack([ours.column("road.z"), ours.column("road.dz"), out["cargo.F_platform"]])
-    a = ours.column("vehicle.a_platform").copy()
-    a[1:] -= (u[1:] - u[:-1]) @ d[A_PLATFORM_ROW]
-    out["vehicle.a_platform"] = a
-    return out
-
-
 @pytest.mark.parametrize("host", HOSTS)
 def test_host_series_equal_our_jacobi_series(system_ssp, host):
-    from cargo_cosim.verification.common import load
-    from cargo_cosim.verification.feedthrough import feedthrough_outputs
-    from cargo_cosim.verification.hosts import CSV_RESOLUTION
-
     outcome = third_party_check(system_ssp, stop_time_s=2.0, hosts=(host,))
     if host in outcome.unavailable:
         pytest.skip(outcome.unavailable[host])
     print(format_rows(outcome.rows))
     print(outcome.runs[host].invocation)
     assert len(outcome.rows) >= 20  # every Real output of road, vehicle and cargo
-    # third_party_check's rows of feedthrough outputs assume our rows are stale (it compares libcosim/FMPy with
-    # our raw rows, ecos with after-input values it rebuilds); since the master records feedthrough outputs
-    # after the inputs of t_k (see stale_feedthrough), those rows are checked here against the right reference,
-    # at the same 1e-9 of the range: ecos (records after the transfer) with our raw rows, libcosim and FMPy
-    # (record before it) with our rows made stale. All other rows stay as third_party_check made them.
-    system = load(system_ssp)
-    feedthrough = sorted(feedthrough_outputs(system) & set(outcome.ours.names))
-    assert {"cargo.F_platform", "vehicle.a_platform"} <= set(feedthrough)
-    failed = [r for r in outcome.rows if not r.passed and r.quantity not in feedthrough]
+    # issue 6: 1e-9 of the range (ecos CLI: + the 0.5e-6 rounding of its CSV text), feedthrough outputs included
+    failed = [r for r in outcome.rows if not r.passed]
     assert not failed, format_rows(failed)
-    run = outcome.runs[host]
-    if host.startswith("ecos"):
-        rows = compare_run(run, outcome.ours, feedthrough,
-                           abs_allowance=0.5 * CSV_RESOLUTION if host == "ecos-cli" else 0.0,
-                           note="feedthrough output vs our raw (after-input) row")
-    else:
-        rows = compare_run(run, outcome.ours, feedthrough, replaced=stale_feedthrough(system, outcome.ours),
-                           note="feedthrough output vs our row made stale (inputs of t_(k-1))")
-    print(format_rows(rows))
-    assert len(rows) == len(feedthrough) and all(r.passed for r in rows), format_rows([r for r in rows if not r.passed])
+    # Feedthrough outputs: ecos is compared with our raw rows, libcosim and FMPy with our rows made stale
+    # (verification.feedthrough); each such row says which in its note.
+    system = load(system_ssp)
+    rows = {r.quantity: r for r in outcome.rows}
+    feedthrough = feedthrough_outputs(system) & set(rows)  # the compared (Real) ones; cargo.overload is Boolean
+    assert {"cargo.F_platform", "cargo.tension_max", "vehicle.a_platform"} <= feedthrough
+    marker = "raw row" if RECORDS_AFTER_INPUTS[host] else "rebuilt as stale"
+    assert all(marker in rows[name].note for name in feedthrough), [rows[n].note for n in feedthrough]
+    assert not any("feedthrough" in r.note for name, r in rows.items() if name not in feedthrough)
+
+
+def test_stale_hosts_differ_from_our_raw_feedthrough_rows(system_ssp):
+    # Why libcosim needs the stale rebuild: its feedthrough values are those of the inputs of t_(k-1), which
+    # differ from our rows (inputs of t_k) by far more than the 1e-9 tolerance (~1e-3 of the range at 1 ms:
+    # one step of platform motion in the rope elongation), while its states equal ours.
+    outcome = third_party_check(system_ssp, stop_time_s=1.0, hosts=("libcosim",))
+    if "libcosim" in outcome.unavailable:
+        pytest.skip(outcome.unavailable["libcosim"])
+    raw = {r.quantity: r for r in compare_run(outcome.runs["libcosim"], outcome.ours,
+                                              ("cargo.F_platform", "vehicle.a_platform", "cargo.z_cargo"))}
+    assert raw["cargo.F_platform"].error > 1e-5 and raw["vehicle.a_platform"].error > 1e-5
+    assert raw["cargo.z_cargo"].passed
+
+
+def test_stale_rebuild_refuses_what_it_cannot_rebuild(system_ssp):
+    from cargo_cosim.errors import UserInputError
+    from cargo_cosim.master import Algorithm
+    from cargo_cosim.verification.common import run_ours
+
+    system = load(system_ssp)
+    gauss_seidel = run_ours(system, algorithm=Algorithm.GAUSS_SEIDEL, stop_time_s=0.01, record=STALE_REBUILD_NEEDS)
+    with pytest.raises(UserInputError, match="Jacobi"):
+        stale_feedthrough(system, gauss_seidel)
+    partial = run_ours(system, algorithm=Algorithm.JACOBI, stop_time_s=0.01, record=("cargo.z_cargo",))
+    with pytest.raises(UserInputError, match="road.z"):
+        stale_feedthrough(system, partial)
 
 
 def test_libcosim_runs_an_ssd_without_step_annotation(system_ssp, tmp_path):

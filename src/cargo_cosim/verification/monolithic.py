@@ -15,7 +15,7 @@ for the EQUIVALENT securing at h = 1 ms over 20 s: max |z_cargo| 2.1e-3 (Jacobi)
 relative, RMS 4.3e-3 / 3.2e-3, max tension 2.4e-3 / 3.7e-3, time of the maximum 2 ms / 1 ms; over 10 s
 (another peak) the max tension differs by 1.07e-2. The tension follows z_rel = z_cargo - z_platform, the
 difference of two nearly equal displacements, whose O(h) error relative to its own peak is larger than that of
-z_cargo (and the recorded tension uses the z_platform of the previous step, see :mod:`.feedthrough`). Rows:
+z_cargo. Rows:
 1e-2 relative for the displacements, 2e-2 for the max tension, 10 steps for the time of the maximum.
 
 The ROPES securing (vertical stiffness 4.34e6 N/m, coupled mode ~8 Hz, damping ratio 0.7 %) is a stiff

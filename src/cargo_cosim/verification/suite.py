@@ -167,21 +167,31 @@ def _third_party(settings: SuiteSettings, section: Section) -> None:
                                + (f" Quirks worked around: {'; '.join(run.notes)}." if run.notes else ""))
     for host, why in outcome.unavailable.items():
         section.details.append(f"**{host}** not available: {why}")
+    from ..ssp import load_system
     from .feedthrough import feedthrough_outputs
+    from .third_party import RECORDS_AFTER_INPUTS
 
-    ecos = outcome.runs.get("ecos-lib")
-    if ecos is not None:
-        from ..ssp import load_system
-
-        names = sorted(feedthrough_outputs(load_system(settings.ssp_path)) & set(ecos.series))
-        worst = max(((float(np.max(np.abs(ecos.series[n] - outcome.ours.column(n)))) /
-                      max(float(np.ptp(outcome.ours.column(n))), 1e-300), n) for n in names), default=(0.0, "-"))
-        section.details.append(
-            "Sampling of direct-feedthrough outputs (" + ", ".join(names) + "): ecos records them after the "
-            "connection transfer (with the inputs of t_k), our master, libcosim and FMPy right after doStep (with "
-            f"the inputs of t_(k-1)). Against our recorded values ecos differs by up to {worst[0]:.3g} of the "
-            f"range ({worst[1]}); its rows compare with the after-input values rebuilt from our states "
-            "(`verification.feedthrough`). The states (no feedthrough) agree directly.")
+    names = sorted(feedthrough_outputs(load_system(settings.ssp_path)) & set(outcome.ours.names))
+    raw_gap = []
+    for host, run in outcome.runs.items():
+        if RECORDS_AFTER_INPUTS[host] or not names:
+            continue
+        k = np.rint((run.time_s - outcome.ours.time_s[0]) / outcome.ours.step_size_s).astype(int)
+        gaps = [(float(np.max(np.abs(run.series[n] - outcome.ours.column(n)[k])))
+                 / max(float(np.ptp(outcome.ours.column(n))), 1e-300), n) for n in names if n in run.series]
+        worst = max(gaps, default=(0.0, "-"))
+        raw_gap.append(f"{run.tool} up to {worst[0]:.3g} of the range ({worst[1]})")
+    after = sorted(h for h in outcome.runs if RECORDS_AFTER_INPUTS[h])
+    stale = sorted(h for h in outcome.runs if not RECORDS_AFTER_INPUTS[h])
+    section.details.append(
+        "Sampling of direct-feedthrough outputs (" + ", ".join(names) + "): our master records them at t_k after "
+        "the inputs of t_k are set (values as at that time), as ecos does (its recorder runs after the connection "
+        "transfer); libcosim and FMPy record them right after doStep, with the inputs of t_(k-1) still set. "
+        f"Hosts compared with our raw rows: {', '.join(after) or '-'}; with our rows rebuilt as stale from our "
+        f"states (`verification.feedthrough.stale_feedthrough`, same 1e-9 tolerance): {', '.join(stale) or '-'}"
+        + (f". Against our raw rows the stale hosts differ by {'; '.join(raw_gap)} (the two readings of the same "
+           "output, not an error)" if raw_gap else "")
+        + ". The states (no feedthrough) are compared directly for every host.")
 
 
 def _fmu_alone(settings: SuiteSettings, section: Section) -> None:
@@ -230,13 +240,16 @@ SECTIONS = (
      "no extrapolation; fitted order p (expected 1 +- 0.25)."),
     ("third-party", "4. Third-party masters on ssp/build/system.ssp", _third_party,
      "libcosim, ecos (libecosc and the native CLI) and FMPy's simulate_ssp on the same archive at the same step, "
-     "every Real output against our Jacobi run; tolerance 1e-9 of the signal range."),
+     "every Real output against our Jacobi run; tolerance 1e-9 of the signal range. Direct-feedthrough outputs: "
+     "ecos records them as we do (after the inputs of t_k are set), libcosim and FMPy before (inputs of t_(k-1)), "
+     "so those hosts' rows compare with our rows rebuilt as stale (each row's note says which)."),
     ("fmu-alone", "5. Each FMU alone in FMPy vs the physics layer", _fmu_alone,
      "fmpy.simulate_fmu of RoadProfile, VehicleSuspension, CargoSecuring with held inputs, against the physics "
      "functions they bundle."),
     ("swap", "6. Swapping a model: the C VehicleSuspension via a variant .ssd", _swap,
      "c-vehicle.ssd changes only the vehicle's source; run_ssp (Jacobi, Gauss-Seidel) and "
-     "libcosim, C vehicle vs Python vehicle."),
+     "libcosim, C vehicle vs Python vehicle; libcosim's C-vehicle run vs ours (feedthrough outputs vs our rows "
+     "rebuilt as stale, as in section 4)."),
     ("paper", "7. The paper: cargo-cosim paper-check rows", _paper,
      "Every number of Zhang et al. 2023 that the models compute, within its documented tolerance or documented "
      "as not reproducible."),

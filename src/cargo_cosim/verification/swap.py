@@ -11,6 +11,9 @@ tolerance, in run_ssp (Jacobi and Gauss-Seidel) and in libcosim. Both vehicles i
 exactly over a step (zero-order hold, matrix exponential: scipy's ``expm`` in Python, a Pade-13 scaling and
 squaring in C), so they differ by floating-point rounding of the exponential only (~1e-13 relative per step).
 Tolerance: 1e-9 of each signal's range, the issue's cross-tool tolerance; measured values are in the rows.
+libcosim's C-vehicle run is also compared with our Jacobi C-vehicle run; there libcosim's feedthrough outputs
+(recorded before the inputs of t_k are set, ours after) are compared with our rows made stale
+(:mod:`.feedthrough`), as in check 4.
 """
 
 from __future__ import annotations
@@ -27,8 +30,10 @@ import numpy as np
 from ..errors import SspError
 from ..master import Algorithm, SimulationResult
 from .common import ALGORITHM_LABEL, load, run_ours, signal_range
+from .feedthrough import STALE_REBUILD_NEEDS
 from .hosts import HostError, HostRequest, HostUnavailable, run_isolated
 from .rows import CheckRow, failure_row, range_row, status_row
+from .third_party import RECORDS_AFTER_INPUTS, compare_run, feedthrough_references
 
 CHECK = "swap C vehicle"
 VARIANT = "c-vehicle"
@@ -38,6 +43,8 @@ C_SOURCE = f'source="resources/{C_FMU_NAME}"'
 RANGE_TOL = 1e-9
 COMPARED = ("vehicle.z_tire", "vehicle.z_platform", "vehicle.v_platform", "vehicle.a_platform", "cargo.z_cargo",
             "cargo.v_cargo", "cargo.F_platform", "cargo.tension_2", "cargo.tension_max")
+#: What our runs record: the compared outputs and what rebuilding their stale feedthrough values needs.
+RECORDED = COMPARED + tuple(n for n in STALE_REBUILD_NEEDS if n not in COMPARED)
 
 
 def c_vehicle_variant_text(base_ssd_text: str) -> str:
@@ -112,8 +119,8 @@ def swap_check(archive: Path, *, stop_time_s: float = 10.0,
     python_runs, c_runs = {}, {}
     for algorithm in algorithms:
         label = ALGORITHM_LABEL[algorithm]
-        python_runs[label] = run_ours(base, algorithm=algorithm, stop_time_s=stop_time_s, record=COMPARED)
-        c_runs[label] = run_ours(swapped, algorithm=algorithm, stop_time_s=stop_time_s, record=COMPARED)
+        python_runs[label] = run_ours(base, algorithm=algorithm, stop_time_s=stop_time_s, record=RECORDED)
+        c_runs[label] = run_ours(swapped, algorithm=algorithm, stop_time_s=stop_time_s, record=RECORDED)
         _compare(rows, f"run_ssp {label}", {n: python_runs[label].column(n) for n in COMPARED},
                  {n: c_runs[label].column(n) for n in COMPARED}, COMPARED)
     if third_party:
@@ -128,15 +135,16 @@ def swap_check(archive: Path, *, stop_time_s: float = 10.0,
                 request = HostRequest(ssp_path=ssd, step_size_s=h, stop_time_s=stop_time_s, variables=COMPARED)
                 runs[which] = run_isolated("libcosim", request)
             _compare(rows, "libcosim", runs["python"].series, runs["c"].series, COMPARED)
-            ours_j = python_runs.get("Jacobi")
+            ours_j = c_runs.get("Jacobi")
             if ours_j is not None:
                 # And libcosim's C-vehicle run against our Jacobi C-vehicle run: the swap in a third-party master.
-                k = np.arange(ours_j.time_s.size)
-                for name in COMPARED:
-                    mine = c_runs["Jacobi"].column(name)
-                    diff = float(np.max(np.abs(runs["c"].series[name] - mine[k])))
-                    rows.append(range_row(CHECK, "libcosim vs ours Jacobi (C vehicle)", name, diff,
-                                          signal_range(mine), RANGE_TOL, "", "same files, same step"))
+                # libcosim records feedthrough outputs before the inputs of t_k are set, our rows after them:
+                # those rows compare with our rows made stale (verification.feedthrough), still at 1e-9.
+                replaced, notes = feedthrough_references(swapped, ours_j, COMPARED, "libcosim",
+                                                         RECORDS_AFTER_INPUTS["libcosim"])
+                rows += compare_run(runs["c"], ours_j, COMPARED, check=CHECK, tol=RANGE_TOL, replaced=replaced,
+                                    notes=notes, note="same files, same step",
+                                    tool="libcosim vs ours Jacobi (C vehicle)")
         except (HostError, HostUnavailable) as exc:
             rows.append(failure_row(CHECK, "libcosim", "ran the C-vehicle variant", str(exc)))
     details: List[str] = []

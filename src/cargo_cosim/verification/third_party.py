@@ -6,12 +6,16 @@ compare every recorded output of every component as ``max_k |theirs - ours| / (m
 tolerance 1e-9 (issue 6): rounding differences only (the masters do not compute anything on the values; an
 input transported one step late or a parameter binding missed would show as an O(1) error).
 
+Outputs with direct feedthrough (``cargo.F_platform``, ``tension_*``, ``length_*``, ``tension_max``,
+``utilization``, ``vehicle.a_platform``) are recorded at t_k with the inputs of t_k by our master and ecos, with
+the inputs of t_(k-1) by libcosim and FMPy (:data:`RECORDS_AFTER_INPUTS`, :mod:`.feedthrough`). ecos is compared
+with our raw rows; libcosim and FMPy with our rows rebuilt as stale from our own states
+(:func:`~.feedthrough.stale_feedthrough`), each such row saying so in its note; same 1e-9 of the range.
+
 Per host (see :mod:`.hosts` for invocations and quirks):
 
 * libcosim (libcosimpy) in a child process, SSD bindings applied by libcosim itself;
-* ecos through libecosc (ecospy) in a child process, full precision, ``init(.., "paper-sine")``. ecos records
-  direct-feedthrough outputs after the connection transfer, our master before it (:mod:`.feedthrough`): for
-  those outputs ecos is compared with the after-input values rebuilt from our own states, still at 1e-9;
+* ecos through libecosc (ecospy) in a child process, full precision, ``init(.., "paper-sine")``;
 * the native ``ecos`` executable (CSV): the text has six decimals, so the tolerance there is the rounding
   0.5e-6 (absolute, in the variable's unit) plus 1e-9 of the range;
 * FMPy ``simulate_ssp``: it ignores the SSD's ParameterBindings, so it gets the values our reader resolved from
@@ -24,14 +28,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..master import Algorithm, SimulationResult
 from ..ssp import FlatSystem
 from .common import load, run_ours, signal_range
-from .feedthrough import feedthrough_outputs, fresh_feedthrough
+from .feedthrough import AFTER_INPUT_NOTE, STALE_NOTE, STALE_REBUILD_NEEDS, feedthrough_outputs, stale_feedthrough
 from .hosts import (CSV_RESOLUTION, HostError, HostRequest, HostRun, HostUnavailable, run_fmpy_ssp,
                     run_isolated)
 from .rows import CheckRow, failure_row, range_row
@@ -41,6 +45,9 @@ RANGE_TOL = 1e-9
 HOSTS = ("libcosim", "ecos-lib", "ecos-cli", "fmpy-ssp")
 #: ParameterSet name of the SSD's inline bindings (ecos applies bindings by name only).
 DEFAULT_BINDING_NAME = "paper-sine"
+#: Per host: whether it records a direct-feedthrough output at t_k after the inputs of t_k are set (as our master
+#: does: compared with our raw rows) or right after doStep, with the inputs of t_(k-1) (our rows made stale).
+RECORDS_AFTER_INPUTS = {"libcosim": False, "ecos-lib": True, "ecos-cli": True, "fmpy-ssp": False}
 
 
 def compared_outputs(system: FlatSystem) -> Tuple[str, ...]:
@@ -69,12 +76,14 @@ class ThirdPartyOutcome:
 
 def compare_run(run: HostRun, ours: SimulationResult, variables: Sequence[str], *, check: str = CHECK,
                 abs_allowance: float = 0.0, tol: float = RANGE_TOL, note: str = "",
-                replaced: Optional[Dict[str, np.ndarray]] = None) -> List[CheckRow]:
+                replaced: Optional[Mapping[str, np.ndarray]] = None, notes: Optional[Mapping[str, str]] = None,
+                tool: Optional[str] = None) -> List[CheckRow]:
     """One row per variable: max |theirs - ours| / range(ours) on the host's grid points, tolerance ``tol`` plus
-    ``abs_allowance`` / range (the rounding of a text format). ``replaced`` gives reference series to use
-    instead of our recorded ones (the after-input feedthrough values for ecos)."""
+    ``abs_allowance`` / range (the rounding of a text format). ``replaced`` gives reference series to use instead
+    of our recorded ones (our feedthrough rows made stale, for hosts that record them so); ``notes`` text appended
+    to the note of a variable's row; ``tool`` the row's tool (default "<host tool> vs ours Jacobi")."""
     k = np.rint((run.time_s - ours.time_s[0]) / (ours.time_s[1] - ours.time_s[0])).astype(int)
-    replaced = replaced or {}
+    replaced, notes = replaced or {}, notes or {}
     rows = []
     for name in variables:
         mine = replaced[name] if name in replaced else ours.column(name)
@@ -82,10 +91,30 @@ def compare_run(run: HostRun, ours: SimulationResult, variables: Sequence[str], 
         rng = signal_range(mine)
         tolerance = tol + (abs_allowance / rng if rng > 0 else 0.0)
         text = note or f"max|diff| / range over {len(k)} points"
-        if name in replaced:
-            text += "; feedthrough output vs our after-input value"
-        rows.append(range_row(check, f"{run.tool} vs ours Jacobi", name, diff, rng, tolerance, "", text))
+        if name in notes:
+            text += "; " + notes[name]
+        rows.append(range_row(check, tool or f"{run.tool} vs ours Jacobi", name, diff, rng, tolerance, "", text))
     return rows
+
+
+def feedthrough_references(system: FlatSystem, ours: SimulationResult, variables: Sequence[str], tool: str,
+                           records_after_inputs: bool,
+                           stale: Optional[Mapping[str, np.ndarray]] = None) -> Tuple[Dict[str, np.ndarray],
+                                                                                     Dict[str, str]]:
+    """(replaced series, notes) for :func:`compare_run` of a host ``tool`` on the feedthrough outputs among
+    ``variables``: none replaced for a host that records after the inputs (ecos), our rows made stale for one
+    that records before (libcosim, FMPy). ``stale``: :func:`stale_feedthrough` of ``ours`` if already computed.
+    A feedthrough output that :func:`stale_feedthrough` cannot rebuild stays compared with our raw row, and
+    its note says so (it will fail for a stale-recording host: a new feedthrough output needs a rebuild)."""
+    names = sorted(feedthrough_outputs(system) & set(variables))
+    if records_after_inputs:
+        return {}, {n: AFTER_INPUT_NOTE.format(tool=tool) for n in names}
+    stale = stale if stale is not None else stale_feedthrough(system, ours)
+    replaced = {n: np.asarray(stale[n]) for n in names if n in stale}
+    notes = {n: STALE_NOTE.format(tool=tool) if n in replaced else
+             f"feedthrough output that {tool} records stale, no stale rebuild known: compared with our raw row"
+             for n in names}
+    return replaced, notes
 
 
 def third_party_check(ssp_path: Path, *, stop_time_s: float = 10.0, step_size_s: Optional[float] = None,
@@ -95,9 +124,9 @@ def third_party_check(ssp_path: Path, *, stop_time_s: float = 10.0, step_size_s:
     system = load(ssp_path, variant=variant)
     h = step_size_s or system.default_experiment.step_size
     variables = compared_outputs(system)
-    ours = run_ours(system, algorithm=Algorithm.JACOBI, step_size_s=h, stop_time_s=stop_time_s, record=variables)
-    fresh = {name: series for name, series in fresh_feedthrough(system, ours).items()
-             if name in feedthrough_outputs(system) and name in variables}
+    record = tuple(variables) + tuple(n for n in STALE_REBUILD_NEEDS if n not in variables)
+    ours = run_ours(system, algorithm=Algorithm.JACOBI, step_size_s=h, stop_time_s=stop_time_s, record=record)
+    stale: Optional[Dict[str, np.ndarray]] = None
     rows: List[CheckRow] = []
     runs: Dict[str, HostRun] = {}
     unavailable: Dict[str, str] = {}
@@ -117,11 +146,13 @@ def third_party_check(ssp_path: Path, *, stop_time_s: float = 10.0, step_size_s:
             rows.append(failure_row(CHECK, host, "ran the system", str(exc)))
             continue
         runs[host] = run
+        after = RECORDS_AFTER_INPUTS[host]
+        if not after and stale is None:
+            stale = stale_feedthrough(system, ours)
+        replaced, notes = feedthrough_references(system, ours, variables, run.tool, after, stale)
         if host == "ecos-cli":
-            rows += compare_run(run, ours, variables, abs_allowance=0.5 * CSV_RESOLUTION, replaced=fresh,
-                                note="CSV text: 0.5e-6 absolute rounding allowed + 1e-9 of the range")
-        elif host == "ecos-lib":
-            rows += compare_run(run, ours, variables, replaced=fresh)
+            rows += compare_run(run, ours, variables, abs_allowance=0.5 * CSV_RESOLUTION, replaced=replaced,
+                                notes=notes, note="CSV text: 0.5e-6 absolute rounding allowed + 1e-9 of the range")
         else:
-            rows += compare_run(run, ours, variables)
+            rows += compare_run(run, ours, variables, replaced=replaced, notes=notes)
     return ThirdPartyOutcome(rows=rows, ours=ours, runs=runs, unavailable=unavailable)
