@@ -58,6 +58,8 @@ def test_report_has_a_table_per_section_and_links_figures(tmp_path):
     assert "## 1. First" in text and "**FAIL**" in text and "1 of 2 rows FAIL" in text
     assert "](figures/f.png)" in text
     assert "boom \\| pipe" in text  # a pipe in a note must not break the table
+    # the header says how each host records feedthrough outputs (what the third-party rows compare with)
+    assert "ecos records them the same way" in text and "rebuilt as stale" in text
     header = rows_table([])[0]
     for column in ("tool", "quantity", "value", "reference", "error", "tolerance", "pass"):
         assert f" {column} " in header

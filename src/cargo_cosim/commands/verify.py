@@ -3,6 +3,11 @@
 Runs every check of :mod:`cargo_cosim.verification.suite` on ``ssp/build/system.ssp`` (or ``--ssp``), writes
 ``DIR/report.md`` (a table per check: tool, quantity, value, reference, error, tolerance, pass) and the figures
 under ``DIR/figures/``, and exits 0 only when every row passes (1 otherwise, 2 on bad input).
+
+Third-party hosts are compared value for value with our Jacobi run; for outputs with direct feedthrough, ecos
+(which records them after the inputs of t_k are set, as our master does) with our raw rows, libcosim and FMPy
+(which record them right after doStep, inputs of t_(k-1)) with our rows rebuilt as stale
+(:mod:`cargo_cosim.verification.feedthrough`).
 """
 
 from __future__ import annotations

@@ -3,7 +3,8 @@
 Table columns (issue 6): tool, quantity, value, reference, error, tolerance, pass. ``error`` is relative ("rel"),
 absolute in the row's unit ("abs"), relative to the reference signal's range ("range"), a difference of orders
 ("order") or a yes/no ("status"); the kind is printed with the error. Figures are linked by relative path so
-the folder can be moved as a whole.
+the folder can be moved as a whole. The header also says how each host records direct-feedthrough outputs
+(:data:`FEEDTHROUGH_TEXT`), which decides what the third-party rows compare with.
 """
 
 from __future__ import annotations
@@ -18,6 +19,16 @@ from typing import Iterable, List, Sequence
 
 from ..verification.rows import CheckRow
 
+#: How the hosts record an output with direct feedthrough (the header of every report; see
+#: :mod:`cargo_cosim.verification.feedthrough`).
+FEEDTHROUGH_TEXT = (
+    "Outputs with direct feedthrough (`cargo.F_platform`, `tension_*`, `length_*`, `tension_max`, `utilization`, "
+    "`vehicle.a_platform`): a row at t_k of run_ssp holds them as at t_k, read after the inputs of t_k are set; "
+    "ecos records them the same way (after its connection transfer), libcosim and FMPy's simulate_ssp right "
+    "after doStep, with the inputs of t_(k-1) still set. The coupling is the same in all of them. ecos is "
+    "therefore compared with our raw rows, libcosim and FMPy with our rows rebuilt as stale from our own states "
+    "(`verification.feedthrough.stale_feedthrough`), at the same tolerance; each such row's note says which."
+)
 KIND_TEXT = {"rel": "rel", "abs": "abs", "range": "/range", "order": "|dp|", "status": ""}
 
 
@@ -69,6 +80,8 @@ def write_report(out_dir: Path, sections: Iterable, ssp_path: Path, command: str
         "Error kinds: `rel` = |value - reference| / |reference|; `abs` = |value - reference| in the row's unit; "
         "`/range` = max |theirs - ours| / (max - min of the reference series), value = max |diff|, reference = "
         "range; `|dp|` = |fitted order - expected|.",
+        "",
+        FEEDTHROUGH_TEXT,
         "",
         "| section | rows | pass | fail | time |",
         "|---|---:|---:|---:|---:|",
