@@ -12,11 +12,11 @@ Quantities: max |z_cargo|, RMS z_cargo, max rope tension and the time of that ma
 
 Tolerances: the co-simulation holds the road and the coupled values over each step (O(h), check 3). Measured
 for the EQUIVALENT securing at h = 1 ms over 20 s: max |z_cargo| 2.1e-3 (Jacobi) / 2.4e-3 (Gauss-Seidel)
-relative, RMS 4.3e-3 / 3.2e-3, max tension 2.4e-3 / 3.7e-3, time of the maximum 2 ms / 1 ms; over 10 s
-(another peak) the max tension differs by 1.07e-2. The tension follows z_rel = z_cargo - z_platform, the
-difference of two nearly equal displacements, whose O(h) error relative to its own peak is larger than that of
-z_cargo. Rows:
-1e-2 relative for the displacements, 2e-2 for the max tension, 10 steps for the time of the maximum.
+relative, RMS 4.3e-3 / 3.2e-3, max tension 3.2e-3 / 3.7e-3, time of the maximum 2 ms / 1 ms; over 10 s
+(another peak) the max tension differs by 1.34e-2 / 3.9e-3 (tensions recorded as at t_k, after the inputs of t_k
+are set). The tension follows z_rel = z_cargo - z_platform, the difference of two nearly equal displacements,
+whose O(h) error relative to its own peak is larger than that of z_cargo. Rows: 1e-2 relative for the
+displacements, 2e-2 for the max tension, 10 steps for the time of the maximum.
 
 The ROPES securing (vertical stiffness 4.34e6 N/m, coupled mode ~8 Hz, damping ratio 0.7 %) is a stiff
 coupling for a 1 ms Jacobi/Gauss-Seidel exchange: the one-step delay of F_cargo acts as negative damping of
@@ -138,7 +138,7 @@ def monolithic_check(ssp_path: Path, *, model: StiffnessModel = StiffnessModel.E
         rel_row(CHECK, label, f"{m}: RMS z_cargo", float(np.sqrt(np.mean(z**2))), float(np.sqrt(np.mean(z_ref**2))),
                 DISPLACEMENT_REL_TOL, "m", note_z),
         rel_row(CHECK, label, f"{m}: max rope tension", float(np.max(tension)), float(np.max(tension_ref)),
-                TENSION_REL_TOL, "N", "O(h) hold on z_rel; measured <= 1.07e-2 (EQUIVALENT), 2.6e-3 (ROPES) at 1 ms"),
+                TENSION_REL_TOL, "N", "O(h) hold on z_rel; measured <= 1.34e-2 (EQUIVALENT), 2.5e-3 (ROPES) at 1 ms"),
         abs_row(CHECK, label, f"{m}: time of max rope tension", time_of_max(result.time_s, tension),
                 time_of_max(reference.t_s, tension_ref), TIME_OF_MAX_STEPS * result.step_size_s, "s",
                 f"same peak within {TIME_OF_MAX_STEPS} steps"),
