@@ -148,10 +148,13 @@ def test_cornering_variant_runs_and_holds(variants_ssp, tmp_path, capsys):
 def test_class_e_variant_carries_the_cargo_on_the_platform(variants_ssp, tmp_path, capsys):
     """Class E road, explicit two-way coupling at 1 ms: the cargo rides on the deck (z_cargo within 0.1 mm of
     z_platform, the scale of the deck contact's 0.08 mm static sink) and its inertia reaches the vehicle through
-    F_platform -> F_cargo: the platform moves as the rigid-cargo quarter vehicle with sprung mass m2 + m3 = 7 t
-    (physics.suspension driven by the recorded road, same zero-order hold), to 0.5 % of the amplitude (measured
-    0.07 % over 0.5 s; the platform alone, 4 t, is off by 44 %)."""
-    out, col = _run(capsys, tmp_path, "class-E-60kmh-6dof", variants_ssp, "--output-interval", "0.001")
+    F_platform -> F_cargo: with held inputs (--extrapolation none) the platform moves as the rigid-cargo quarter
+    vehicle with sprung mass m2 + m3 = 7 t (physics.suspension driven by the recorded road with the same zero-order
+    hold) to 0.5 % of the amplitude (measured 0.07 % over 0.25 s, 0.05 % over 3 s; the platform alone, 4 t, is
+    off by 44 %). run_ssp's default linear input extrapolation stays within 2 % of that (measured 0.8 % over 0.25 s,
+    0.15 % over 3 s): stable too."""
+    out, col = _run(capsys, tmp_path, "class-E-60kmh-6dof", variants_ssp, "--output-interval", "0.001",
+                    "--extrapolation", "none")
     assert "cargo securing (cargo):" in out
     z_p = col["vehicle.z_platform"]
     assert np.max(np.abs(col["cargo.z_cargo"] - z_p)) < 1e-4
@@ -165,6 +168,9 @@ def test_class_e_variant_carries_the_cargo_on_the_platform(variants_ssp, tmp_pat
             z_rigid.append(x[2])
         error = np.max(np.abs(np.array(z_rigid) - z_p)) / np.max(np.abs(z_p))
         assert (error < 0.005) if expect_close else (error > 0.2), (m_platform, error)
+    _, default = _run(capsys, tmp_path, "class-E-60kmh-6dof", variants_ssp, "--output-interval", "0.001",
+                      "--force")
+    assert np.max(np.abs(default["vehicle.z_platform"] - z_p)) < 0.02 * np.max(np.abs(z_p))
 
 
 def test_braking_figure_refuses_mismatched_arrays(tmp_path):
