@@ -51,7 +51,7 @@ PACKAGE_DIR = Path(__file__).resolve().parents[1]  # src/cargo_cosim
 REPO_DIR = PACKAGE_DIR.parents[1]
 FMUS_DIR = REPO_DIR / "fmus"
 DEFAULT_OUT_DIR = FMUS_DIR / "build"
-MODELS: Tuple[str, ...] = ("RoadProfile", "VehicleSuspension", "CargoSecuring")
+MODELS: Tuple[str, ...] = ("RoadProfile", "VehicleSuspension", "CargoSecuring", "CargoSecuring6DOF", "DrivingManoeuvre")
 
 PHYSICS_DIR = PACKAGE_DIR / "physics"
 RUNTIME_DIR = PACKAGE_DIR / "fmi" / "runtime"
