@@ -7,8 +7,10 @@
   replayed through the raw ctypes function pointers with preallocated arrays, plus the element copies that move
   each consumed output into its input buffer and the status checks; i.e. the minimal hand-written master for
   exactly our calls. Its loop is generated as straight-line Python (no dispatch, no per-call tuples) so nothing
-  but those calls, copies and checks runs per step. Its end state must equal our master's bit for bit: the
-  benchmark checks it (``final``), which proves the replay is the master's call sequence.
+  but those calls, copies and checks runs per step. The copies are plain (``dst = factor * src + offset``): the
+  master's input extrapolation (its arithmetic, not its calls) is master overhead by this definition. Without
+  extrapolation the floor's end state must equal our master's bit for bit: the benchmark checks it (``final``),
+  which proves the replay is the master's call sequence.
 
 Both floors instantiate and initialize the FMUs the way the master does (start values, setupExperiment,
 enterInitializationMode, connected values propagated until they settle, exitInitializationMode, outputs read and

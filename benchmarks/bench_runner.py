@@ -56,8 +56,11 @@ def check_agreement(measurements: Dict[str, List[dict]], say) -> None:
             continue
         common = sorted(set(a["final"]) & set(b["final"]))
         worst = max((abs(a["final"][k] - b["final"][k]) for k in common), default=float("nan"))
-        say(f"  {floor} vs {ours}: {len(common)} final values compared, largest difference {worst:.3g} "
-            f"({'identical: floor 2 replays the master exactly' if worst == 0.0 else 'NOT identical'})")
+        extrapolating = b.get("note", "").startswith("extrapolation=") and b["note"] != "extrapolation=none"
+        verdict = ("identical: floor 2 replays the master exactly" if worst == 0.0 else
+                   f"the calls are the master's; the values differ because floor 2 copies without the master's "
+                   f"input extrapolation ({b['note']})" if extrapolating else "NOT identical")
+        say(f"  {floor} vs {ours}: {len(common)} final values compared, largest difference {worst:.3g} ({verdict})")
 
 
 def main(argv=None) -> int:
@@ -235,7 +238,11 @@ def markdown(saved, case, stats, rows, accuracy, startup, targets) -> str:
              f"{saved.get('load_after', 0):.1f} after: a shared machine, so wall times carry other processes' load "
              f"and CPU times are shown too): class-E-60kmh, {case.stop_time_s:g} s at h = 1 ms ({case.n_steps} "
              f"macro steps), {saved.get('runs', '?')} interleaved rounds, each run in a fresh process; time of the "
-             "stepping loop only (see benchmarks/bench_worker.py). Ratios are \"wall / CPU\".", "",
+             "stepping loop only (see benchmarks/bench_worker.py). Ratios are \"wall / CPU\". Floor 1: the three "
+             "doStep calls in a bare loop. Floor 2: the exact FMI calls run_ssp issues per step (traced from the "
+             "master, same value references and order), replayed through the raw ctypes function pointers with "
+             "preallocated arrays and the minimal copies; it ends bit for bit where run_ssp ends. Every runner "
+             "records every output at every step unless its name says otherwise.", "",
              report.markdown_table(report.COST_HEADER, rows), ""]
     if "floor2" in stats:
         lines.append("FMI calls per macro step of run_ssp (= floor 2): "

@@ -75,7 +75,7 @@ def run_ours(case: Case, algorithm_name: str, output_interval_s=None) -> Measure
     final = {name: float(v) for name, v in zip(result.names, result.values[-1])}
     return Measurement(runner="", n_steps=case.n_steps, loop_s=result.loop_wall_time_s,
                        total_s=time.perf_counter() - started, loop_cpu_s=shim.cpu_of_span(result.loop_wall_time_s),
-                       final=final)
+                       final=final, note=f"extrapolation={settings.extrapolation.value}")
 
 
 def _request(case: Case, system):
