@@ -36,7 +36,13 @@ FIX = "preload libpython3.X.so (LD_PRELOAD) or set CARGO_COSIM_LIBPYTHON to it, 
 
 
 def _site_packages() -> str:
-    return os.pathsep.join(dict.fromkeys([sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]))
+    # where numpy and scipy really are (in a virtual environment with --system-site-packages that is the base
+    # interpreter's site-packages, not sysconfig's purelib of the venv)
+    import numpy
+    import scipy
+
+    folders = [str(Path(m.__file__).resolve().parents[1]) for m in (numpy, scipy)]
+    return os.pathsep.join(dict.fromkeys(folders + [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]))
 
 
 def _broken_package(folder: Path, name: str) -> Path:
