@@ -15,7 +15,6 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 from fmu_test_harness import Unpacked, free, run_steps
 
-from cargo_cosim.fmi.build import FMUS_DIR, build_fmu
 from cargo_cosim.physics import cargo6dof_analysis as an
 from cargo_cosim.physics.cargo6dof_model import Cargo6Dof
 from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, make_inputs
@@ -30,8 +29,8 @@ NEW_OUTPUTS = {"x": "m", "y": "m", "z": "m", "roll": "rad", "pitch": "rad", "yaw
 
 
 @pytest.fixture(scope="module")
-def cargo6_fmu(tmp_path_factory) -> Path:
-    return build_fmu(FMUS_DIR / "CargoSecuring6DOF.py", tmp_path_factory.mktemp("cargo6dof_fmu"))
+def cargo6_fmu(built_fmus) -> Path:
+    return built_fmus["CargoSecuring6DOF"]  # tests/conftest.py: built once per session
 
 
 @pytest.fixture(scope="module")

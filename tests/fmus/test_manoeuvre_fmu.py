@@ -12,7 +12,6 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 from fmu_test_harness import Unpacked, free, run_steps
 
-from cargo_cosim.fmi.build import FMUS_DIR, build_fmu
 from cargo_cosim.physics.manoeuvre import ManoeuvreKind, ManoeuvreParams, sample
 
 FMI2_ERROR = 3
@@ -21,8 +20,8 @@ FIELDS = ("a_longitudinal_m_per_s2", "a_lateral_m_per_s2", "speed_m_per_s", "dis
 
 
 @pytest.fixture(scope="module")
-def manoeuvre_fmu(tmp_path_factory) -> Path:
-    return build_fmu(FMUS_DIR / "DrivingManoeuvre.py", tmp_path_factory.mktemp("manoeuvre_fmu"))
+def manoeuvre_fmu(built_fmus) -> Path:
+    return built_fmus["DrivingManoeuvre"]  # tests/conftest.py: built once per session
 
 
 @pytest.fixture()

@@ -6,18 +6,17 @@ braking figure of report/figures_6dof.py drawn from a run."""
 from __future__ import annotations
 
 import csv
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from cargo_cosim.cli import run_ssp_main
-from cargo_cosim.fmi.build import FMUS_DIR, MODELS, build_fmu
+from cargo_cosim.fmi.build import MODELS
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
 from cargo_cosim.report.figures_6dof import braking_figure, braking_figure_from_columns, six_dof_figures
-from cargo_cosim.ssp import load_system, pack_system, read_ssd
-from cargo_cosim.ssp.variants_6dof import VARIANTS, generated_files, write_variant_files
+from cargo_cosim.ssp import load_system, read_ssd
+from cargo_cosim.ssp.variants_6dof import VARIANTS, generated_files
 
 REPO = Path(__file__).resolve().parents[2]
 SSP_DIR = REPO / "ssp"
@@ -39,22 +38,10 @@ def test_committed_files_equal_generated():
         assert (SSP_DIR / rel).read_bytes() == data, f"ssp/{rel} is stale"
 
 
-@pytest.fixture(scope="module")
-def variants_dir(tmp_path_factory) -> Path:
-    """ssp/ with the generated 6-DOF variants (independent of whether they are committed yet)."""
-    folder = tmp_path_factory.mktemp("ssp6")
-    for item in SSP_DIR.iterdir():
-        if item.suffix == ".ssd":
-            shutil.copy(item, folder / item.name)
-    shutil.copytree(SSP_DIR / "resources", folder / "resources", ignore=shutil.ignore_patterns("*.fmu"))
-    write_variant_files(folder)
-    return folder
-
-
-def test_files_validate_and_connect_as_specified(variants_dir):
+def test_files_validate_and_connect_as_specified():
     base = {c.describe() for c in read_ssd(SSP_DIR / "SystemStructure.ssd").system.connections}
     for name, (_, _, _, stop_time) in VARIANTS.items():
-        ssd = read_ssd(variants_dir / f"{name}.ssd")  # validated against the SSP 1.0 XSD
+        ssd = read_ssd(SSP_DIR / f"{name}.ssd")  # validated against the SSP 1.0 XSD
         assert [e.name for e in ssd.system.elements] == ["road", "vehicle", "manoeuvre", "cargo"]
         assert ssd.system.element("cargo").source == "resources/CargoSecuring6DOF.fmu"
         conns = {c.describe() for c in ssd.system.connections}
@@ -65,12 +52,9 @@ def test_files_validate_and_connect_as_specified(variants_dir):
 
 
 @pytest.fixture(scope="module")
-def variants_ssp(variants_dir, built_fmus, built_c_vehicle, tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("ssp6_fmus")
-    fmus = {p.name: p for p in list(built_fmus.values()) + [built_c_vehicle]}
-    for model in ("CargoSecuring6DOF", "DrivingManoeuvre"):
-        fmus.setdefault(f"{model}.fmu", build_fmu(FMUS_DIR / f"{model}.py", out))
-    return pack_system(variants_dir, fmus, out / "system.ssp")
+def variants_ssp(system_ssp) -> Path:
+    """ssp/ packed with every FMU (tests/conftest.py), as cargo-cosim build packs it."""
+    return system_ssp
 
 
 @pytest.mark.parametrize("variant, manoeuvre, road_profile", [
