@@ -221,6 +221,18 @@ def _swap(settings: SuiteSettings, section: Section) -> None:
     section.details += outcome.details
 
 
+def _six_dof(settings: SuiteSettings, section: Section) -> None:
+    from ..report.figures_6dof import six_dof_figures
+    from .six_dof import manoeuvre_rows
+
+    section.rows += manoeuvre_rows(settings.ssp_path, stop_time_s=settings.duration(None, 2.5))
+    fig_dir = settings.out_dir / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    section.figures.update({f"six_dof_{k}": v for k, v in six_dof_figures(
+        settings.ssp_path, fig_dir, class_e_stop_time_s=settings.duration(10.0, 2.0),
+        braking_stop_time_s=settings.duration(None, 2.5)).items()})
+
+
 def _paper(settings: SuiteSettings, section: Section) -> None:
     from .paper import paper_check_rows
 
@@ -253,6 +265,11 @@ SECTIONS = (
     ("paper", "7. The paper: cargo-cosim paper-check rows", _paper,
      "Every number of Zhang et al. 2023 that the models compute, within its documented tolerance or documented "
      "as not reproducible."),
+    ("six-dof", "8. The 6-DOF cargo: braking and cornering vs the EN 12195-1 balances", _six_dof,
+     "The braking-0.8g-6dof and cornering-0.5g-6dof variants (CargoSecuring6DOF + DrivingManoeuvre): the run's "
+     "sliding/tipping flags against the friction + lashing balance and the tipping moment balance that the FMU "
+     "computes from the same ropes and friction; Figs. 14-16 equivalents of the 6-DOF model under class E and the "
+     "cargo pose and rope tensions during braking (module `cargo_cosim.verification.six_dof`)."),
 )
 
 
