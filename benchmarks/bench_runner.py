@@ -241,8 +241,10 @@ def markdown(saved, case, stats, rows, accuracy, startup, targets) -> str:
              "stepping loop only (see benchmarks/bench_worker.py). Ratios are \"wall / CPU\". Floor 1: the three "
              "doStep calls in a bare loop. Floor 2: the exact FMI calls run_ssp issues per step (traced from the "
              "master, same value references and order), replayed through the raw ctypes function pointers with "
-             "preallocated arrays and the minimal copies; it ends bit for bit where run_ssp ends. Every runner "
-             "records every output at every step unless its name says otherwise.", "",
+             "preallocated arrays and plain copies (run_ssp's default linear input extrapolation is arithmetic on "
+             "top of the same calls, counted as master overhead; without extrapolation floor 2 ends bit for bit "
+             "where run_ssp ends, which the benchmark checks). Every runner records every output at every step "
+             "unless its name says otherwise; run_ssp runs with its defaults (linear extrapolation).", "",
              report.markdown_table(report.COST_HEADER, rows), ""]
     if "floor2" in stats:
         lines.append("FMI calls per macro step of run_ssp (= floor 2): "
