@@ -219,17 +219,17 @@ class CargoVertical:
         z_rel = z - _finite("z_platform_m", z_platform_m, "m")
         v_rel = v - _finite("v_platform_m_per_s", v_platform_m_per_s, "m/s")
         lengths, _, tension_list = _rope_state(self._ropes, self.params.rope, z_rel, v_rel)
-        tensions = np.array(tension_list)
-        max_tension = float(np.max(tensions))
+        # flags and extremes on the 6-element list in plain Python: numpy's reductions cost more than the ropes here
+        max_tension = max(tension_list)
         return CargoVerticalOutputs(
-            tensions_N=tensions,
+            tensions_N=np.array(tension_list),
             lengths_m=np.array(lengths),
             force_on_platform_N=-securing_force_on_cargo_N(self.params, z_rel, v_rel),
             kinetic_energy_J=0.5 * self.params.m_cargo_kg * v * v,
             max_tension_N=max_tension,
             max_tension_ratio=max_tension / self.params.rope_strength_N,
-            slack=bool(np.any(tensions <= 0.0)),
-            overload=bool(np.any(tensions > self.params.rope_strength_N)),
+            slack=min(tension_list) <= 0.0,
+            overload=max_tension > self.params.rope_strength_N,
         )
 
     def substeps(self, dt_s: float) -> int:

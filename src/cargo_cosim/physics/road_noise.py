@@ -28,7 +28,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy import signal
 
 from .errors import ParameterError, require_positive
 from .road_harmonic import require_seed
@@ -129,7 +128,7 @@ class FilteredWhiteNoiseRoad:
         z0 = self.sigma_m * float(self._rng.standard_normal()) if self.initial is InitialElevation.STATIONARY else 0.0
         self._j = 0
         self._z = z0
-        self._z_next = float(self._advance(z0, 1)[-1])
+        self._z_next = self._advance_one(z0)
         self._last_t = 0.0
 
     def value_at(self, t_s: float) -> tuple[float, float]:
@@ -168,7 +167,7 @@ class FilteredWhiteNoiseRoad:
         """Advance the current segment to [t_j, t_(j+1)], drawing one normal per grid step."""
         steps = j - self._j
         if steps == 1:
-            self._z, self._z_next = self._z_next, float(self._advance(self._z_next, 1)[-1])
+            self._z, self._z_next = self._z_next, self._advance_one(self._z_next)
             self._j = j
             return
         while steps > 0:  # in chunks, so that a long jump in time does not allocate one array per grid step
@@ -179,12 +178,24 @@ class FilteredWhiteNoiseRoad:
             self._j += chunk
             steps -= chunk
 
+    def _advance_one(self, z_m: float) -> float:
+        """The next grid value after ``z_m`` (one normal): the co-simulation's every-step case in scalar arithmetic.
+
+        ``beta xi + alpha z`` is exactly what ``lfilter`` computes per element (direct form II transposed:
+        ``y = b0 x + state``), so the grid values are bit-identical to the chunked path of :meth:`_advance`, and
+        an FMU that steps grid point by grid point never imports scipy.signal (~2 s).
+        """
+        xi = float(self._rng.standard_normal(1)[0])
+        return self._beta_m * xi + self._alpha * z_m
+
     def _advance(self, z_start_m: float, steps: int) -> np.ndarray:
         """The next ``steps`` grid values after ``z_start_m`` by the exact update (consumes ``steps`` normals).
 
         ``lfilter([beta], [1, -alpha])`` computes ``y_i = alpha y_(i-1) + beta xi_i`` element by element in the
         same arithmetic for any chunking, so the grid values do not depend on how the stepping is split up.
         """
+        from scipy import signal  # here, not at import: an FMU that steps every grid point never needs it
+
         xi = self._rng.standard_normal(steps)
         y, _ = signal.lfilter([self._beta_m], [1.0, -self._alpha], xi, zi=[self._alpha * z_start_m])
         return y

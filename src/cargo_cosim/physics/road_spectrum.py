@@ -14,7 +14,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 
 from .errors import ParameterError, require_positive
 
@@ -130,6 +129,8 @@ def estimate_psd_m3(
     Returns:
         ``(n_cycles_per_m, gd_m3)``: spatial frequencies 0 .. 1/(2 dx) (cycles/m) and ``Gd(n)`` (m^3).
     """
+    from scipy import signal  # imported here: ~2 s, and only the PSD estimate needs it
+
     z = np.asarray(z_m, dtype=float)
     if z.ndim != 1 or z.size < 2:
         raise ParameterError("z_m", f"array of shape {z.shape}", "a 1-D array of at least 2 samples")
