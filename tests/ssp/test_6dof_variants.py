@@ -97,7 +97,11 @@ def test_braking_variant_runs_and_holds(variants_ssp, tmp_path, capsys):
     F_platform_x = m a = 23.5 kN (2 %), and the deck load moves to the front corners."""
     out, col = _run(capsys, tmp_path, "braking-0.8g-6dof", variants_ssp, "--set", "manoeuvre.manoeuvre_start=0",
                     "--set", "manoeuvre.ramp_time=0")
-    assert "cargo securing (cargo):" in out and "verdict: SECURE" in out
+    assert "cargo securing (cargo):" in out
+    # the verdict reports the 6-DOF flags and the calculated onsets (report/summary.py)
+    assert "sliding: none; largest sliding distance" in out and "onset at 11.91 m/s^2 braking" in out
+    assert "tipping: none; largest corner lift 0 mm; onset at 63.4 m/s^2 lateral" in out and "lift-off: none" in out
+    assert "verdict: SECURE (no overload, no slack, tension >= required, no sliding, no tipping, no lift-off)" in out
     assert col["manoeuvre.a_longitudinal"][-1] == pytest.approx(-BRAKING_M_PER_S2, rel=1e-12)
     assert col["cargo.F_platform_x"][-1] == pytest.approx(M_CARGO_KG * BRAKING_M_PER_S2, rel=0.02)
     assert not col["cargo.sliding"].any() and not col["cargo.tipping"].any() and not col["cargo.lift_off"].any()
@@ -114,6 +118,17 @@ def test_braking_variant_runs_and_holds(variants_ssp, tmp_path, capsys):
     with pytest.raises(KeyError, match="cargo.pitch"):
         braking_figure_from_columns(tmp_path / "x.png", col["time"], {k: v for k, v in col.items()
                                                                       if k != "cargo.pitch"}, snapshot)
+
+
+def test_braking_on_low_friction_slides_and_the_verdict_says_so(variants_ssp, tmp_path, capsys):
+    """mu = 0.1: the sliding onset mu (g + sum T u_z / m) = 3.97 m/s^2 is below 0.8 g, so the cargo slides forward
+    into its rear ropes; the verdict is NOT SECURE and names the sliding."""
+    out, col = _run(capsys, tmp_path, "braking-0.8g-6dof", variants_ssp, "--set", "manoeuvre.manoeuvre_start=0",
+                    "--set", "manoeuvre.ramp_time=0", "--set", "cargo.mu=0.1")
+    assert "onset at 3.971 m/s^2 braking" in out
+    assert "sliding: 1 episode(s)" in out and "verdict: NOT SECURE" in out and "cargo slides on the deck" in out
+    assert col["cargo.sliding"].any() and col["cargo.x"][-1] > 5e-3  # forward by more than 5 mm within 0.25 s
+    assert col["cargo.tension_3"][-1] > col["cargo.tension_1"][-1]  # the rear ropes take the load
 
 
 def test_cornering_variant_runs_and_holds(variants_ssp, tmp_path, capsys):

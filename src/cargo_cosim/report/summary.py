@@ -6,6 +6,11 @@ the rope tensions, the slack/overload flags, ``z_cargo`` and the ``z_platform`` 
 the calculated parameters ``strength`` (S_p, paper Eq. 11) and ``required_tension`` (EN 12195-1, paper Eq. 12)
 read after initialization.
 
+A 6-DOF cargo (the CargoSecuring6DOF FMU, rigid cargo on the deck) also has the flags ``sliding``, ``tipping`` and
+``lift_off``, the extents ``sliding_distance`` and ``lift_max`` and the calculated onsets ``a_sliding_longitudinal``,
+``a_sliding_lateral``, ``a_tipping_lateral``; when they are recorded the verdict reports them and any sliding,
+tipping or lift-off makes it NOT SECURE (EN 12195-1: the cargo must neither slide nor tip).
+
 Episodes of a flag are runs of consecutive rows where it is true; with the recorded rows taken as sample-and-hold,
 an episode starting at row i and ending at row j lasts ``t[j+1] - t[i]`` (``t[j] - t[i]`` at the end of the run),
 so the durations are resolved to the output interval.
@@ -21,7 +26,12 @@ import numpy as np
 N_ROPES = 6
 SECURING_VARIABLES = tuple(f"tension_{i}" for i in range(1, N_ROPES + 1)) + (
     "utilization", "slack", "overload", "z_cargo")
-SECURING_PARAMETERS = ("strength", "required_tension")
+#: outputs of a 6-DOF cargo that the verdict uses when they were recorded
+SECURING_6DOF_FLAGS = ("sliding", "tipping", "lift_off")
+SECURING_6DOF_EXTENTS = ("sliding_distance", "lift_max")
+#: calculated parameters read after initialization (those a component does not have are skipped)
+SECURING_PARAMETERS = ("strength", "required_tension", "a_sliding_longitudinal", "a_sliding_lateral",
+                       "a_tipping_lateral")
 
 
 def is_securing_component(variable_names: Iterable[str]) -> bool:
@@ -96,6 +106,15 @@ class SecuringVerdict:
     overload: Episodes
     max_relative_displacement_m: Optional[float]
     max_relative_displacement_time_s: Optional[float]
+    # 6-DOF cargo only (None when the component has no such output or it was not recorded)
+    sliding: Optional[Episodes] = None
+    tipping: Optional[Episodes] = None
+    lift_off: Optional[Episodes] = None
+    max_sliding_distance_m: Optional[float] = None
+    max_lift_m: Optional[float] = None
+    a_sliding_longitudinal_m_per_s2: Optional[float] = None
+    a_sliding_lateral_m_per_s2: Optional[float] = None
+    a_tipping_lateral_m_per_s2: Optional[float] = None
 
     @property
     def max_to_strength(self) -> Optional[float]:
@@ -110,7 +129,8 @@ class SecuringVerdict:
         return self.min_tension_N / self.required_tension_N if self.required_tension_N else None
 
     def problems(self) -> List[str]:
-        """Why the securing is not adequate: overload (T > S_p), slack (T = 0), T below the EN 12195-1 tension."""
+        """Why the securing is not adequate: overload (T > S_p), slack (T = 0), T below the EN 12195-1 tension;
+        for a 6-DOF cargo also sliding, tipping and lift-off."""
         out = []
         if self.overload.count or (self.strength_N and self.max_tension_N > self.strength_N):
             out.append("rope tension above the strength")
@@ -118,6 +138,12 @@ class SecuringVerdict:
             out.append("slack rope")
         if self.required_tension_N and self.min_tension_N < self.required_tension_N:
             out.append("rope tension below the EN 12195-1 required tension")
+        if self.sliding is not None and self.sliding.count:
+            out.append("cargo slides on the deck")
+        if self.tipping is not None and self.tipping.count:
+            out.append("cargo tips (a corner lifts while another bears load)")
+        elif self.lift_off is not None and self.lift_off.count:
+            out.append("cargo lifts off the deck")
         return out
 
 
@@ -138,6 +164,14 @@ def securing_verdict(component: str, time_s: np.ndarray, columns: Mapping[str, n
         d = np.abs(columns[f"{component}.z_cargo"] - zp)
         k = int(np.nanargmax(d))
         rel, rel_t = float(d[k]), float(time_s[k])
+    def episodes(name: str) -> Optional[Episodes]:
+        col = columns.get(f"{component}.{name}")
+        return None if col is None else flag_episodes(time_s, col)
+
+    def largest(name: str) -> Optional[float]:
+        col = columns.get(f"{component}.{name}")
+        return None if col is None else float(np.nanmax(col))
+
     return SecuringVerdict(
         component=component,
         max_tension_N=float(tensions[i_max, rope_max]), max_tension_rope=int(rope_max) + 1,
@@ -149,6 +183,11 @@ def securing_verdict(component: str, time_s: np.ndarray, columns: Mapping[str, n
         slack=flag_episodes(time_s, columns[f"{component}.slack"]),
         overload=flag_episodes(time_s, columns[f"{component}.overload"]),
         max_relative_displacement_m=rel, max_relative_displacement_time_s=rel_t,
+        sliding=episodes("sliding"), tipping=episodes("tipping"), lift_off=episodes("lift_off"),
+        max_sliding_distance_m=largest("sliding_distance"), max_lift_m=largest("lift_max"),
+        a_sliding_longitudinal_m_per_s2=snapshot.get(f"{component}.a_sliding_longitudinal"),
+        a_sliding_lateral_m_per_s2=snapshot.get(f"{component}.a_sliding_lateral"),
+        a_tipping_lateral_m_per_s2=snapshot.get(f"{component}.a_tipping_lateral"),
     )
 
 
@@ -170,6 +209,29 @@ def _episodes_text(name: str, e: Episodes) -> str:
     return f"{name}: {e.count} episode(s), {e.total_duration_s:.4g} s in total, first at t = {e.first_time_s:.6g} s"
 
 
+def _motion_lines(v: SecuringVerdict) -> List[str]:
+    """The 6-DOF cargo's sliding, tipping and lift-off lines (none for a 3-DOF cargo)."""
+    lines = []
+    if v.sliding is not None:
+        extra = []
+        if v.max_sliding_distance_m is not None:
+            extra.append(f"largest sliding distance {v.max_sliding_distance_m * 1e3:.4g} mm")
+        if v.a_sliding_longitudinal_m_per_s2 is not None:
+            extra.append(f"onset at {v.a_sliding_longitudinal_m_per_s2:.4g} m/s^2 braking, "
+                         f"{_g(v.a_sliding_lateral_m_per_s2)} m/s^2 lateral")
+        lines.append("  " + "; ".join([_episodes_text("sliding", v.sliding)] + extra))
+    if v.tipping is not None:
+        extra = []
+        if v.max_lift_m is not None:
+            extra.append(f"largest corner lift {v.max_lift_m * 1e3:.4g} mm")
+        if v.a_tipping_lateral_m_per_s2 is not None:
+            extra.append(f"onset at {v.a_tipping_lateral_m_per_s2:.4g} m/s^2 lateral")
+        lines.append("  " + "; ".join([_episodes_text("tipping", v.tipping)] + extra))
+    if v.lift_off is not None:
+        lines.append("  " + _episodes_text("lift-off", v.lift_off))
+    return lines
+
+
 def format_verdict(v: SecuringVerdict) -> str:
     lines = [f"cargo securing ({v.component}):"]
     lines.append(
@@ -189,7 +251,9 @@ def format_verdict(v: SecuringVerdict) -> str:
             f"  largest cargo-platform displacement {v.max_relative_displacement_m * 1e3:.4g} mm "
             f"(t = {v.max_relative_displacement_time_s:.6g} s)"
         )
+    lines += _motion_lines(v)
     problems = v.problems()
-    lines.append("  verdict: " + ("SECURE (no overload, no slack, tension >= required)" if not problems
+    six_dof = ", no sliding, no tipping, no lift-off" if v.sliding is not None else ""
+    lines.append("  verdict: " + (f"SECURE (no overload, no slack, tension >= required{six_dof})" if not problems
                                    else "NOT SECURE: " + "; ".join(problems)))
     return "\n".join(lines)
