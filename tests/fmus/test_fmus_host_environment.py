@@ -186,10 +186,11 @@ def test_fmpy_ignores_the_libpython_search(built_fmus, tmp_path):
 
 def test_fmpy_reports_a_model_that_cannot_import(built_fmus, tmp_path):
     """FMPy honours the NULL: it raises, and the shim's message (cause and fix) is on stderr."""
-    fake = _broken_package(tmp_path / "fake", "scipy")  # the physics imports scipy, FMPy does not
+    # the vehicle's physics imports scipy (scipy.linalg.expm), FMPy does not; the road no longer needs scipy at all
+    fake = _broken_package(tmp_path / "fake", "scipy")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(fake), os.environ.get("PYTHONPATH", "")]))
-    done = subprocess.run([sys.executable, "-c", FMPY_SCRIPT, str(built_fmus["RoadProfile"])], capture_output=True,
-                          text=True, timeout=180, env=env)
+    done = subprocess.run([sys.executable, "-c", FMPY_SCRIPT.replace('"z"', '"z_platform"'),
+                           str(built_fmus["VehicleSuspension"])], capture_output=True, text=True, timeout=180, env=env)
     assert done.returncode == 3, f"{done.stdout}\n{done.stderr[-2000:]}"
     assert "REFUSED" in done.stdout
     assert "scipy deliberately broken for a test" in done.stderr and FIX in done.stderr
@@ -212,7 +213,7 @@ def test_libcosim_reports_a_model_that_cannot_import(built_fmus, tmp_path):
         pytest.skip("libcosimpy is not installed (pip install libcosimpy)")
     fake = _broken_package(tmp_path / "fake", "scipy")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(fake), os.environ.get("PYTHONPATH", "")]))
-    done = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, str(built_fmus["RoadProfile"])],
+    done = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, str(built_fmus["VehicleSuspension"])],
                           capture_output=True, text=True, timeout=180, env=env)
     assert done.returncode == 0, done.stderr[-2000:]
     # libcosim saw the NULL from fmi2Instantiate and refused the slave (its logger also writes to stdout)
