@@ -1,6 +1,6 @@
 """Parallel efficiency of the safe-speed envelope on dask.distributed: the same sweep with 1 and 2 workers.
 
-    python benchmarks/bench_envelope.py [--system ssp/build/system.ssp] [--cases 16] [--stop-time 5] [--repeat 2]
+    python benchmarks/bench_envelope.py [--system ssp/build/system.ssp] [--cases 16] [--stop-time 10] [--repeat 2]
 
 Prints the wall time of each sweep (cluster start-up included, as a user sees it), the per-case cost, and the
 parallel efficiency ``T1 / (2 T2)`` (issue 8 target: >= 85 % on a 2-core machine). Runs are interleaved
@@ -40,7 +40,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--system", type=Path, default=REPO / "ssp" / "build" / "system.ssp")
     parser.add_argument("--cases", type=int, default=16, help="number of cases (speeds x 2 classes), default 16")
-    parser.add_argument("--stop-time", type=float, default=5.0, help="simulated seconds per case (default 5)")
+    parser.add_argument("--stop-time", type=float, default=10.0, help="simulated seconds per case (default 10)")
     parser.add_argument("--repeat", type=int, default=2, help="sweeps per worker count (default 2)")
     args = parser.parse_args()
     if not args.system.exists():
