@@ -118,7 +118,7 @@ def real_outputs(system) -> Tuple[str, ...]:
 
     names: List[str] = []
     for comp in system.components:
-        md = read_model_description(str(unpacked_fmu(Path(comp.fmu_path))), validate=False)
+        md = read_model_description(str(unpacked_fmu(Path(comp.fmu_path))))
         names += [f"{comp.name}.{v.name}" for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
     return tuple(names)
 

@@ -140,7 +140,7 @@ class _Fmus:
         self.order = list(order)
         for fc in system.components:
             folder = unpacked_fmu(Path(fc.fmu_path))
-            md = read_model_description(str(folder), validate=False)
+            md = read_model_description(str(folder))
             self.vars[fc.name] = {v.name: v for v in md.modelVariables}
             slave = FMU2Slave(guid=md.guid, unzipDirectory=str(folder),
                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=fc.name)

@@ -35,7 +35,7 @@ SYSTEM_OUTPUTS: Tuple[str, ...] = (
 def _fmu_start_values(fmu_path: str, mtime_ns: int) -> Dict[str, object]:
     from fmpy import read_model_description
 
-    md = read_model_description(fmu_path, validate=False)
+    md = read_model_description(fmu_path)
     out: Dict[str, object] = {}
     for v in md.modelVariables:
         if v.start is None:

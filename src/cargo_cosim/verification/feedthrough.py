@@ -59,7 +59,7 @@ def feedthrough_outputs(system: FlatSystem) -> Set[str]:
 
     names = set()
     for comp in system.components:
-        md = read_model_description(str(comp.fmu_path), validate=False)
+        md = read_model_description(str(comp.fmu_path))
         for unknown in md.outputs:
             deps = unknown.dependencies
             if deps is None or any(d.causality == "input" for d in deps):

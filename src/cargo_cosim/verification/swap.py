@@ -77,7 +77,7 @@ def pack_with_c_vehicle(system_ssp: Path, c_fmu: Path, out: Path) -> Path:
 def _interface(fmu_path: Path) -> Dict[str, tuple]:
     from fmpy import read_model_description
 
-    md = read_model_description(str(fmu_path), validate=False)
+    md = read_model_description(str(fmu_path))
     return {v.name: (v.causality, v.variability, v.type, v.unit or (v.declaredType.unit if v.declaredType else None),
                      v.start) for v in md.modelVariables}
 

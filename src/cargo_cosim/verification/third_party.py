@@ -56,7 +56,7 @@ def compared_outputs(system: FlatSystem) -> Tuple[str, ...]:
 
     names = []
     for comp in system.components:
-        md = read_model_description(str(comp.fmu_path), validate=False)
+        md = read_model_description(str(comp.fmu_path))
         names += [f"{comp.name}.{v.name}" for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
     return tuple(names)
 
