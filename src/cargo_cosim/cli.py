@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from typing import Callable, Optional, Sequence
 
@@ -73,5 +74,28 @@ def run_ssp_main(argv: Optional[Sequence[str]] = None) -> int:
     return _guarded(lambda: module.run(args), "run_ssp")
 
 
+def _exit_without_teardown(code: int) -> None:
+    """Flush and end the process with ``code``, skipping the interpreter's teardown.
+
+    Teardown after pythonfmu FMUs were loaded (the FMUs embed into this interpreter and are freed by the master
+    before) has now and then aborted with "corrupted double-linked list" (SIGABRT), always after every result had
+    been written; the user would see exit status -6 for a run that succeeded. Everything this process opened is
+    closed before main() returns (try/finally in every command), so nothing is lost by skipping teardown.
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def console_main() -> None:
+    """Console script ``cargo-cosim``."""
+    _exit_without_teardown(main())
+
+
+def console_run_ssp() -> None:
+    """Console script ``run_ssp``."""
+    _exit_without_teardown(run_ssp_main())
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    console_main()

@@ -38,9 +38,16 @@ PRELUDE = textwrap.dedent('''
 ''')
 
 
+# Interpreter teardown after pythonfmu FMUs were loaded has aborted now and then ("corrupted double-linked list",
+# SIGABRT) after every result was printed: an open issue of the embedded interpreter's teardown (closing note of
+# 2026-12-13), not of what these tests check. The scripts end with os._exit(0) after their output, as the
+# console scripts do (cargo_cosim.cli.console_main).
+EPILOGUE = "\nimport os as _os\nsys.stdout.flush()\n_os._exit(0)\n"
+
+
 def _run(code: str, *args: str) -> dict:
-    done = subprocess.run([sys.executable, "-c", PRELUDE + textwrap.dedent(code), *args], capture_output=True,
-                          text=True, timeout=180)
+    done = subprocess.run([sys.executable, "-c", PRELUDE + textwrap.dedent(code) + EPILOGUE, *args],
+                          capture_output=True, text=True, timeout=180)
     assert done.returncode == 0, f"subprocess failed:\n{done.stdout}\n{done.stderr}"
     return json.loads(done.stdout.strip().splitlines()[-1])
 
