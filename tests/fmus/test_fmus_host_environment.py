@@ -171,6 +171,8 @@ FMPY_SCRIPT = textwrap.dedent('''
         print("REFUSED", exc, flush=True)
         sys.exit(3)
     print("Z", repr(float(result["z"][-1])), flush=True)
+    import os
+    os._exit(0)  # skip interpreter teardown: see tests/fmus/test_fmus_isolation.py (EPILOGUE)
 ''')
 
 
