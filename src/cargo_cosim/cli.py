@@ -14,6 +14,7 @@ import sys
 from typing import Callable, Optional, Sequence
 
 from .errors import ParameterError, SimulationError, UserInputError
+from .physics.errors import MonolithicSolveError
 
 # subcommand -> (module under cargo_cosim.commands, one-line help)
 SUBCOMMANDS = {
@@ -40,7 +41,7 @@ def _guarded(func: Callable[[], int], prog: str) -> int:
     except (UserInputError, ParameterError) as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except SimulationError as exc:
+    except (SimulationError, MonolithicSolveError) as exc:  # a run (co-simulation or the reference ODE) failed
         print(f"{prog}: simulation failed: {exc}", file=sys.stderr)
         return EXIT_FAILED
     except KeyboardInterrupt:

@@ -23,6 +23,11 @@ class ParameterError(ValueError):
         super().__init__(f"{name} = {value!r}{unit_text} is not allowed: must be {allowed}")
 
 
+class MonolithicSolveError(RuntimeError):
+    """The monolithic reference solve failed: ``solve_ivp`` failed (message from scipy) or the force law returned a
+    non-finite value. A failed run, not bad input: the CLI exits with 1."""
+
+
 def require_positive(name: str, value: float, unit: str = "") -> float:
     """Return ``value`` as float if it is finite and > 0, else raise :class:`ParameterError`."""
     v = float(value)

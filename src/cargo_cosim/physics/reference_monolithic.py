@@ -23,16 +23,12 @@ from typing import Callable, Protocol
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .errors import ParameterError, require_non_negative, require_positive
+from .errors import MonolithicSolveError, ParameterError, require_non_negative, require_positive
 from .reference_model import Coupling, coupling_from
 from .suspension import QuarterVehicle, QuarterVehicleParams
 
 ForceLaw = Callable[[float, float], float]
 """``force_on_cargo(z_rel_m, v_rel_m_per_s) -> N``: the securing's force on the cargo, + up."""
-
-
-class MonolithicSolveError(RuntimeError):
-    """``solve_ivp`` failed (message from scipy) or the force law returned a non-finite value."""
 
 
 class CargoLike(Protocol):
