@@ -8,6 +8,7 @@ the first worker builds, the others wait and reuse. Without xdist the folder is 
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import os
 from pathlib import Path
 from typing import Dict, Iterator
@@ -75,3 +76,27 @@ def system_ssp(built_fmus, built_c_vehicle, tmp_path_factory) -> Path:
     fmus = {path.name: path for path in list(built_fmus.values()) + [built_c_vehicle]}
     out = tmp_path_factory.mktemp("system_ssp") / "system.ssp"
     return pack_system(repo / "ssp", fmus, out)
+
+
+@pytest.fixture(scope="session")
+def ecos_executable() -> Path:
+    """An executable copy of ecospy's native ``ecos`` (the wheel ships it without the exec bit), via the
+    verification layer's :func:`~cargo_cosim.verification.hosts.ecos_host.ecos_executable`; skips, with the reason
+    printed, where ecospy is missing or the binary cannot run here (Debian's libtbb12 missing)."""
+    import subprocess
+
+    from cargo_cosim.verification.hosts import HostUnavailable
+    from cargo_cosim.verification.hosts.ecos_host import ecos_executable as locate
+
+    if importlib.util.find_spec("ecospy") is None:
+        pytest.skip("ecospy is not installed (pip install ecospy)")
+    try:
+        binary = locate()
+    except HostUnavailable as exc:
+        pytest.skip(str(exc))
+    ldd = subprocess.run(["ldd", str(binary)], capture_output=True, text=True)
+    missing = [line.split()[0] for line in ldd.stdout.splitlines() if "not found" in line]
+    if missing:
+        print(f"ecos cannot run here: it needs {missing}: apt-get update && apt-get install -y libtbb12")
+        pytest.skip(f"ecos needs {missing}: apt-get update && apt-get install -y libtbb12")
+    return binary

@@ -14,7 +14,6 @@ import ctypes
 import math
 import os
 import shutil
-import stat
 import subprocess
 from pathlib import Path
 
@@ -590,27 +589,8 @@ def test_libcosim_loads_and_steps_two_instances(fmu_path: Path, md) -> None:
             assert np.all(np.abs(got - ref[-1]) <= 1e-10 * (ref.max(axis=0) - ref.min(axis=0))), (index, got)
 
 
-def _ecos_executable(tmp_path: Path) -> Path:
-    try:
-        import ecospy.lib  # noqa: F401  (only to locate the package; fails if libtbb12 is missing)
-    except ModuleNotFoundError:
-        pytest.skip("ecospy is not installed")
-    except OSError as exc:
-        print(f"ecos cannot run here: {exc}; install Debian's libtbb12 (apt-get install -y libtbb12)")
-        pytest.skip(f"ecos cannot run here: {exc} (apt-get install -y libtbb12)")
-    import ecospy
-
-    source = Path(ecospy.__file__).parent / "binaries"
-    folder = tmp_path / "ecos"
-    folder.mkdir()
-    for name in ("ecos", "libecosc.so", "proxyfmu"):  # the wheel ships them without the executable bit
-        shutil.copy2(source / name, folder / name)
-        (folder / name).chmod((folder / name).stat().st_mode | stat.S_IXUSR)
-    return folder / "ecos"
-
-
-def test_native_ecos_runs_it_with_no_libpython_preload(fmu_path: Path, tmp_path: Path) -> None:
-    ecos = _ecos_executable(tmp_path)
+def test_native_ecos_runs_it_with_no_libpython_preload(fmu_path: Path, tmp_path: Path, ecos_executable) -> None:
+    ecos = ecos_executable
     scenario = tmp_path / "step.xml"
     # a step on F_cargo and z_road at t = 0; large values because ecos writes its CSV with 6 decimals
     scenario.write_text(

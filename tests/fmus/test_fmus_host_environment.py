@@ -17,8 +17,6 @@ from __future__ import annotations
 import csv
 import importlib.util
 import os
-import shutil
-import stat
 import subprocess
 import sys
 import sysconfig
@@ -54,20 +52,8 @@ def _broken_package(folder: Path, name: str) -> Path:
 
 
 @pytest.fixture(scope="module")
-def ecos(tmp_path_factory) -> Path:
-    spec = importlib.util.find_spec("ecospy")
-    if spec is None:
-        pytest.skip("ecospy is not installed (pip install ecospy)")
-    shipped = Path(spec.origin).parent / "binaries" / "ecos"
-    if not shipped.is_file():
-        pytest.skip(f"ecospy ships no native ecos executable for this platform ({shipped} missing)")
-    binary = tmp_path_factory.mktemp("ecos_env") / "ecos"
-    shutil.copyfile(shipped, binary)
-    binary.chmod(binary.stat().st_mode | stat.S_IXUSR)
-    ldd = subprocess.run(["ldd", str(binary)], capture_output=True, text=True)
-    if "not found" in ldd.stdout:
-        pytest.skip("ecos needs libtbb.so.12: apt-get update && apt-get install -y libtbb12")
-    return binary
+def ecos(ecos_executable) -> Path:
+    return ecos_executable
 
 
 def _run_ecos(ecos: Path, fmu: Path, cwd: Path, env: dict) -> subprocess.CompletedProcess:

@@ -12,8 +12,6 @@ import importlib.util
 import json
 import math
 import os
-import shutil
-import stat
 import subprocess
 import sys
 import sysconfig
@@ -119,23 +117,10 @@ def ecos_command(ecos: Path, fmu: Path, stop_s: float, step_s: float) -> tuple[l
 
 
 @pytest.fixture(scope="module")
-def ecos(tmp_path_factory) -> Path:
-    spec = importlib.util.find_spec("ecospy")
-    if spec is None:
-        pytest.skip("ecospy is not installed (pip install ecospy)")
-    shipped = Path(spec.origin).parent / "binaries" / "ecos"
-    if not shipped.is_file():
-        pytest.skip(f"ecospy ships no native ecos executable for this platform ({shipped} missing)")
+def ecos(ecos_executable) -> Path:
     if _libpython() is None or not _libpython().is_file():
         pytest.skip("this Python has no shared libpython to preload into ecos (build it with --enable-shared)")
-    binary = tmp_path_factory.mktemp("ecos") / "ecos"  # the wheel installs it without the executable bit
-    shutil.copyfile(shipped, binary)
-    binary.chmod(binary.stat().st_mode | stat.S_IXUSR)
-    ldd = subprocess.run(["ldd", str(binary)], capture_output=True, text=True)
-    if "not found" in ldd.stdout:
-        missing = [line.split()[0] for line in ldd.stdout.splitlines() if "not found" in line]
-        pytest.skip(f"ecos needs {missing}: apt-get update && apt-get install -y libtbb12")
-    return binary
+    return ecos_executable
 
 
 def _read_csv(path: Path) -> dict:

@@ -121,34 +121,13 @@ def test_libcosim_runs_our_ssd(system_ssp, which, tmp_path):
     assert out["SLAVES"] == "cargo,road,vehicle"
 
 
-def _ecos(tmp_path: Path) -> Path:
-    try:
-        import ecospy.lib  # noqa: F401  (fails with OSError when Debian's libtbb12 is missing)
-    except ModuleNotFoundError:
-        pytest.skip("ecospy is not installed")
-    except OSError as exc:
-        print(f"ecos cannot run here: {exc}; apt-get install -y libtbb12")
-        pytest.skip(f"ecos cannot run here: {exc} (apt-get install -y libtbb12)")
-    import shutil
-    import stat
-
-    import ecospy
-
-    folder = tmp_path / "ecos"
-    folder.mkdir()
-    for name in ("ecos", "libecosc.so", "proxyfmu"):  # the wheel ships them without the executable bit
-        shutil.copy2(Path(ecospy.__file__).parent / "binaries" / name, folder / name)
-        (folder / name).chmod((folder / name).stat().st_mode | stat.S_IXUSR)
-    return folder / "ecos"
-
-
 @pytest.mark.thirdparty
-def test_native_ecos_runs_our_ssd_with_its_bindings(system_ssp, tmp_path):
+def test_native_ecos_runs_our_ssd_with_its_bindings(system_ssp, tmp_path, ecos_executable):
     import os
     import shutil
     import sysconfig
 
-    ecos = _ecos(tmp_path)
+    ecos = ecos_executable
     # ecos reads SystemStructure.ssd only: put the literal-eq13 variant in its place in a copy of the archive
     folder = tmp_path / "variant"
     shutil.copytree(unpack_ssp(system_ssp), folder)
