@@ -158,11 +158,7 @@ class ComponentExchange:
 
     def run_exact_copies(self) -> None:
         """Fill the write buffers with the sources' current values (extrapolated inputs too, no estimate)."""
-        for dst, di, src, si, factor, offset in self.real_copies:
-            dst[di] = src[si] * factor + offset
-        for dst, di, src, si, mapping in self.other_copies:
-            value = src[si]
-            dst[di] = value if mapping is None else mapping.get(value, value)
+        _plain_copies(self)
         for op in self.extrapolated:
             op.run_exact()
 
@@ -290,13 +286,18 @@ def _reads_stale(info: VariableInfo, stale: set) -> bool:
 
 def run_copies(plan: ComponentExchange) -> None:
     """Fill ``plan``'s write buffers from its producers' read buffers (the slow, general path)."""
+    _plain_copies(plan)
+    for op in plan.extrapolated:
+        op.run()
+
+
+def _plain_copies(plan: ComponentExchange) -> None:
+    """The copies without extrapolation: Real with factor/offset, others through their mapping."""
     for dst, di, src, si, factor, offset in plan.real_copies:
         dst[di] = src[si] * factor + offset
     for dst, di, src, si, mapping in plan.other_copies:
         value = src[si]
         dst[di] = value if mapping is None else mapping.get(value, value)
-    for op in plan.extrapolated:
-        op.run()
 
 
 def record_views(plans: Sequence[ComponentExchange]) -> List[Tuple[ReadSet, np.ndarray, int]]:
