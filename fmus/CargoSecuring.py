@@ -13,7 +13,7 @@ stiffness K_zz. Physics: ``cargo_cosim.physics.cargo_vertical`` (EQUIVALENT exac
 substeps <= 0.1 ms, both independent of the communication step beyond the input hold).
 """
 
-import numpy as np
+import math
 
 from cargo_cosim.fmi.runtime import CargoSlave
 from cargo_cosim.physics.cargo_vertical import (
@@ -21,7 +21,6 @@ from cargo_cosim.physics.cargo_vertical import (
     CargoVerticalParams,
     PlatformMotion,
     StiffnessModel,
-    securing_force_on_cargo_N,
 )
 from cargo_cosim.physics.en12195 import en12195_required_tension_N
 from cargo_cosim.physics.ropes import RopeParams, strength_N, vertical_stiffness_N_per_m
@@ -30,6 +29,8 @@ from pythonfmu import DefaultExperiment
 
 N_ROPES = 6
 ROPES = "ropes"  # output group: tensions, lengths, tension_max, utilization, slack, overload
+TENSIONS = tuple(f"tension_{i}" for i in range(1, N_ROPES + 1))
+LENGTHS = tuple(f"length_{i}" for i in range(1, N_ROPES + 1))
 
 
 class CargoSecuring(CargoSlave):
@@ -132,7 +133,7 @@ class CargoSecuring(CargoSlave):
         c("k_ropes_vertical", "N/m", "Vertical stiffness of the six ropes at the nominal pose (elastic plus "
           "geometric).")
         self._cargo = None
-        self._x = np.zeros(2)
+        self._z, self._v = 0.0, 0.0  # cargo state [m, m/s] (floats: the step is scalar arithmetic)
 
     def setup(self):
         geometry = SecuringGeometry(cargo_length_m=self.cargo_length, cargo_width_m=self.cargo_width,
@@ -151,29 +152,36 @@ class CargoSecuring(CargoSlave):
         self.required_tension = en12195_required_tension_N(self.m_cargo, gamma_1, self.mu, self.f_mu, self.c_x,
                                                            self.c_z, self.g)
         self.k_ropes_vertical = vertical_stiffness_N_per_m(geometry, rope)
-        self._x = np.zeros(2)  # static equilibrium
+        self._z, self._v = 0.0, 0.0  # static equilibrium
 
     def step(self, t_s, dt_s):
-        self._x = self._cargo.step(self._x, self.z_platform, self.v_platform, dt_s)
+        # the inputs and dt_s were checked finite by do_step: the physics' unchecked float path
+        z, v = self._cargo.advance(self._z, self._v, self.z_platform, self.v_platform, dt_s)
+        if not math.isfinite(z + v):
+            raise FloatingPointError(f"the cargo state diverged to z_cargo = {z!r} m, v_cargo = {v!r} m/s")
+        self._z, self._v = z, v
 
     def update_outputs(self, group=""):
-        z, v = self._x.tolist()
+        z, v = self._z, self._v
+        z_rel, v_rel = z - self.z_platform, v - self.v_platform
         if group != ROPES:
             self.z_cargo, self.v_cargo = z, v
             # reaction of the securing force on the platform (+ up), Eq. 13 row 3
-            self.F_platform = -securing_force_on_cargo_N(self._params, z - self.z_platform, v - self.v_platform)
+            self.F_platform = -self._cargo.force_on_cargo_N(z_rel, v_rel)
             self.kinetic_energy = 0.5 * self.m_cargo * v * v  # Eq. 27, cargo term
             return
-        out = self._cargo.outputs(self._x, self.z_platform, self.v_platform)
-        for i, (tension, length) in enumerate(zip(out.tensions_N.tolist(), out.lengths_m.tolist()), start=1):
-            setattr(self, f"tension_{i}", tension)
-            setattr(self, f"length_{i}", length)
-        self.tension_max = out.max_tension_N
-        self.utilization = out.max_tension_ratio
-        self.slack, self.overload = out.slack, out.overload
+        # CargoVertical.outputs without its arrays and checks (the same rope kinematics and flags)
+        lengths, tensions = self._cargo.ropes_at(z_rel, v_rel)
+        attributes = self.__dict__
+        attributes.update(zip(TENSIONS, tensions))
+        attributes.update(zip(LENGTHS, lengths))
+        strength = self._params.rope_strength_N
+        self.tension_max = tension_max = max(tensions)
+        self.utilization = tension_max / strength
+        self.slack, self.overload = min(tensions) <= 0.0, tension_max > strength
 
     def model_state(self):
-        return self._x
+        return (self._z, self._v)
 
     def restore_model_state(self, state):
-        self._x = np.array(state, dtype=float)
+        self._z, self._v = (float(value) for value in state)

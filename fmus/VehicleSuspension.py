@@ -9,6 +9,8 @@ once per step size by ``physics.suspension.QuarterVehicle``), so the result does
 communication step beyond the input hold. ``a_platform = C_a x + D_a u`` (direct feedthrough of the inputs).
 """
 
+import math
+
 import numpy as np
 
 from cargo_cosim.fmi.runtime import CargoSlave
@@ -67,9 +69,8 @@ class VehicleSuspension(CargoSlave):
         self.real_output("a_platform", "m/s2", "Platform vertical acceleration, positive up.",
                          depends_on=("z_road", "dz_road", "F_cargo"), nominal=1e-1)
         self._vehicle = None
-        self._x = np.zeros(4)
-        self._xu = np.zeros(7)  # [x; u]
-        self._phi = None
+        self._x = (0.0, 0.0, 0.0, 0.0)  # [z1, z1', z2, z2'] (floats: the step is scalar arithmetic)
+        self._phi = None  # [Ad Bd] row by row, 28 floats
         self._dt = None
 
     def setup(self):
@@ -81,23 +82,28 @@ class VehicleSuspension(CargoSlave):
         _, _, c, d = self._vehicle.state_space()
         self._c_accel = [float(v) for v in c[5]]  # output row 5: a_platform
         self._d_accel = [float(v) for v in d[5]]
-        self._x = np.zeros(4)  # static equilibrium (perturbation variables)
-        self._xu = np.zeros(7)
+        self._x = (0.0, 0.0, 0.0, 0.0)  # static equilibrium (perturbation variables)
         self._dt = None
 
     def step(self, t_s, dt_s):
         if dt_s != self._dt:
             # physics caches (Ad, Bd) per step size, so a master whose t_(k+1) - t_k jitters by an ulp costs no
-            # new matrix exponential; [Ad Bd] @ [x; u] is one small matrix product per step
+            # new matrix exponential
             ad, bd = self._vehicle.discrete_matrices(dt_s)
-            self._phi, self._dt = np.hstack([ad, bd]), dt_s
-        xu = self._xu
-        xu[4], xu[5], xu[6] = self.z_road, self.dz_road, self.F_cargo
-        np.dot(self._phi, xu, out=self._x)
-        xu[:4] = self._x
+            self._phi, self._dt = tuple(float(v) for v in np.hstack([ad, bd]).ravel()), dt_s
+        # x(t+h) = [Ad Bd] [x; u] written out: 28 products in floats cost half of numpy's 4x7 dot and its copies
+        p = self._phi
+        a, b, c, d = self._x
+        e, f, g = self.z_road, self.dz_road, self.F_cargo
+        self._x = (p[0] * a + p[1] * b + p[2] * c + p[3] * d + p[4] * e + p[5] * f + p[6] * g,
+                   p[7] * a + p[8] * b + p[9] * c + p[10] * d + p[11] * e + p[12] * f + p[13] * g,
+                   p[14] * a + p[15] * b + p[16] * c + p[17] * d + p[18] * e + p[19] * f + p[20] * g,
+                   p[21] * a + p[22] * b + p[23] * c + p[24] * d + p[25] * e + p[26] * f + p[27] * g)
+        if not math.isfinite(sum(self._x)):
+            raise FloatingPointError(f"the vehicle state diverged to {self._x!r}")
 
     def update_outputs(self, group=""):
-        x1, v1, x2, v2 = self._x.tolist()
+        x1, v1, x2, v2 = self._x
         self.z_tire, self.z_platform, self.v_platform = x1, x2, v2
         c, d = self._c_accel, self._d_accel
         self.a_platform = (c[0] * x1 + c[1] * v1 + c[2] * x2 + c[3] * v2
@@ -107,5 +113,4 @@ class VehicleSuspension(CargoSlave):
         return self._x
 
     def restore_model_state(self, state):
-        self._x = np.array(state, dtype=float)
-        self._xu[:4] = self._x
+        self._x = tuple(float(value) for value in state)

@@ -61,3 +61,54 @@ def test_non_finite_input(built_fmus, model, name, value):
         free(inst)
     finally:
         unpacked.close()
+
+
+BAD_ACCESS = [
+    ("set an output", lambda inst, vr: inst.slave.setReal([vr["F_platform"][0]], [1.0]),
+     "fmi2SetReal of F_platform (value reference {F_platform}) is not allowed: it is a output variable"),
+    ("set a calculated parameter", lambda inst, vr: inst.slave.setReal([vr["strength"][0]], [1.0]),
+     "fmi2SetReal of strength (value reference {strength}) is not allowed: it is a calculatedParameter variable"),
+    ("set a fixed parameter after initialization", lambda inst, vr: inst.slave.setReal([vr["m_cargo"][0]], [2e3]),
+     "fmi2SetReal of m_cargo = 2000.0 is not allowed after initialization: it is a fixed parameter"),
+    ("get an unknown value reference", lambda inst, vr: inst.slave.getReal([9999]),
+     "fmi2GetReal: value reference 9999 is no variable of CargoSecuring"),
+    ("get a Boolean as Real", lambda inst, vr: inst.slave.getReal([vr["slack"][0]]),
+     "fmi2GetReal: value reference {slack} is slack, not a Real variable of CargoSecuring"),
+    ("set a Real as Integer", lambda inst, vr: inst.slave.setInteger([vr["m_cargo"][0]], [1]),
+     "fmi2SetInteger: value reference {m_cargo} is m_cargo, not a Integer variable of CargoSecuring"),
+]
+
+
+@pytest.mark.parametrize("what, call, message", BAD_ACCESS, ids=[w for w, _, _ in BAD_ACCESS])
+def test_bad_get_or_set_is_an_error_not_a_fatal(built_fmus, what, call, message):
+    """FMI 2.0 allows fmi2Set only on inputs and parameters (fixed ones before initialization ends) and fmi2Get/
+    fmi2Set only with value references of the call's type: fmi2Error with the variable named (pythonfmu 0.7
+    raised, i.e. fmi2Fatal and a freed instance, or silently set an output). The instance stays usable."""
+    unpacked = Unpacked(built_fmus["CargoSecuring"])
+    try:
+        inst = unpacked.instantiate()
+        run_steps(inst, 0.0, 1e-3, 2)
+        before = inst.get("z_cargo", "F_platform", "strength", "m_cargo")
+        with pytest.raises(FMICallException) as info:
+            call(inst, unpacked.variables)
+        assert info.value.status == FMI2_ERROR
+        assert message.format(**{n: vr for n, (vr, _) in unpacked.variables.items()}) in inst.log_text()
+        assert inst.get("z_cargo", "F_platform", "strength", "m_cargo") == before  # nothing changed
+        run_steps(inst, 2e-3, 1e-3, 2)  # and it goes on stepping
+        free(inst)
+    finally:
+        unpacked.close()
+
+
+def test_parameters_and_inputs_can_be_set_in_initialization(built_fmus):
+    unpacked = Unpacked(built_fmus["CargoSecuring"])
+    try:
+        inst = unpacked.instantiate(parameters={"m_cargo": 2500.0, "stiffness_model": 1}, initialize=False)
+        inst.set(z_platform=1e-3, v_platform=0.0)
+        inst.slave.exitInitializationMode()
+        assert inst.get("m_cargo", "stiffness_model", "z_platform") == [2500.0, 1, 1e-3]
+        # with the cargo at rest 1 mm below the platform the ropes push it up: F_platform = -K_zz * 1 mm < 0
+        assert inst.get("F_platform")[0] < -4e3
+        free(inst)
+    finally:
+        unpacked.close()

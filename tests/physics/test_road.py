@@ -321,6 +321,21 @@ def test_noise_state_round_trip_is_bit_exact():
     assert np.array_equal(_query(fresh, 3.0 + np.arange(1, 2001) * 3.3e-3), continuation)
 
 
+def test_noise_buffered_normals_are_the_generators_sequence():
+    """The step-by-step path draws its normals in blocks; mixed with jumps (drawn directly) and with a snapshot
+    taken inside a block, every grid value and the snapshot's generator state are those of one draw per step."""
+    spectrum = Iso8608Spectrum.from_class("E")
+    _, z_grid = FilteredWhiteNoiseRoad(spectrum, V, seed=21).sample_profile(2.0)
+    road = FilteredWhiteNoiseRoad(spectrum, V, seed=21)
+    ticks = list(range(0, 301)) + list(range(700, 1001)) + [1500] + list(range(1501, 1700))
+    values = [road.value_at(k * 1e-3)[0] for k in ticks]
+    assert values == [float(z_grid[k]) for k in ticks]
+    reference = np.random.default_rng(21)
+    reference.standard_normal(1700)  # one normal per grid step up to z_1700, the segment [t_1699, t_1700]
+    assert road.get_state().rng_state == reference.bit_generator.state
+    assert road.value_at(1.7)[0] == z_grid[1700] and road.value_at(1.701)[0] == z_grid[1701]
+
+
 def test_noise_state_of_another_road_is_refused():
     state = FilteredWhiteNoiseRoad(Iso8608Spectrum.from_class("E"), V, seed=8).get_state()
     with pytest.raises(ParameterError, match="state"):

@@ -118,6 +118,15 @@ class _VerticalRopes:
     nominal_vertical_force_N: float  # sum T_0 u_iz0
     height_m: float
 
+    @property
+    def rows(self) -> tuple[tuple[float, float, float, float], ...]:
+        """Per rope ``(l_ix^2 + l_iy^2, l_iz, L_i0, EA / L_i0)``, the loop order of :func:`_rope_state`."""
+        return self._rows  # type: ignore[attr-defined]
+
+    def __post_init__(self) -> None:
+        rows = tuple(zip(self.horizontal_sq_m2, self.vertical_m, self.rest_lengths_m, self.axial_stiffness_N_per_m))
+        object.__setattr__(self, "_rows", rows)
+
 
 @functools.lru_cache(maxsize=32)
 def _vertical_ropes(geometry: SecuringGeometry, rope: RopeParams) -> _VerticalRopes:
@@ -139,12 +148,10 @@ def _rope_state(
 ) -> tuple[list[float], list[float], list[float]]:
     """Lengths L_i, vertical unit components u_iz and tensions T_i (6 each) with the cargo raised by z_rel."""
     lengths, uz, tensions = [], [], []
-    t0, c_rope = rope.pretension_N, rope.damping_Ns_per_m
-    for i, (hsq, lz0, rest, k_axial) in enumerate(
-        zip(ropes.horizontal_sq_m2, ropes.vertical_m, ropes.rest_lengths_m, ropes.axial_stiffness_N_per_m)
-    ):
+    t0, c_rope, sqrt = rope.pretension_N, rope.damping_Ns_per_m, math.sqrt
+    for i, (hsq, lz0, rest, k_axial) in enumerate(ropes.rows):
         lz = lz0 + z_rel_m
-        length = math.sqrt(hsq + lz * lz)
+        length = sqrt(hsq + lz * lz)
         if length <= MIN_ROPE_LENGTH_M:
             raise DegenerateRopeError(i, length, (0.0, 0.0, ropes.height_m + z_rel_m, 0.0, 0.0, 0.0))
         u = lz / length
@@ -167,8 +174,18 @@ def securing_force_on_cargo_N(params: CargoVerticalParams, z_rel_m: float, v_rel
 
 
 def _ropes_force_on_cargo_N(ropes: _VerticalRopes, params: CargoVerticalParams, z_rel: float, v_rel: float) -> float:
-    _, uz, tensions = _rope_state(ropes, params.rope, z_rel, v_rel)
-    vertical = sum(t * u for t, u in zip(tensions, uz))
+    # _rope_state summed in place (the RK4 calls this 4 times per substep): same terms, same order, no lists
+    t0, c_rope, sqrt = params.rope.pretension_N, params.rope.damping_Ns_per_m, math.sqrt
+    vertical = 0.0
+    for i, (hsq, lz0, rest, k_axial) in enumerate(ropes.rows):
+        lz = lz0 + z_rel
+        length = sqrt(hsq + lz * lz)
+        if length <= MIN_ROPE_LENGTH_M:
+            raise DegenerateRopeError(i, length, (0.0, 0.0, ropes.height_m + z_rel, 0.0, 0.0, 0.0))
+        u = lz / length
+        tension = t0 + k_axial * (length - rest) + c_rope * u * v_rel
+        if tension > 0.0:
+            vertical += tension * u
     return -(vertical - ropes.nominal_vertical_force_N) - params.c_securing_Ns_per_m * v_rel
 
 
@@ -196,6 +213,20 @@ class CargoVertical:
         self._ropes = _vertical_ropes(params.geometry, params.rope)
         self._discrete_cache: dict[float, tuple[np.ndarray, np.ndarray]] = {}
 
+    def force_on_cargo_N(self, z_rel_m: float, v_rel_m_per_s: float) -> float:
+        """:func:`securing_force_on_cargo_N` of this model for floats the caller has checked to be finite (hot path)."""
+        params = self.params
+        if params.stiffness_model is StiffnessModel.EQUIVALENT:
+            return -(params.k_securing_N_per_m * z_rel_m + params.c_securing_Ns_per_m * v_rel_m_per_s)
+        return _ropes_force_on_cargo_N(self._ropes, params, z_rel_m, v_rel_m_per_s)
+
+    def ropes_at(self, z_rel_m: float, v_rel_m_per_s: float) -> tuple[list[float], list[float]]:
+        """Rope lengths L_i (m) and tensions T_i (N), 6 each, with the cargo raised by ``z_rel_m`` relative to the
+        platform and moving at ``v_rel_m_per_s``, for floats the caller has checked to be finite (hot path of
+        :meth:`outputs`: no arrays, no validation)."""
+        lengths, _, tensions = _rope_state(self._ropes, self.params.rope, z_rel_m, v_rel_m_per_s)
+        return lengths, tensions
+
     def acceleration_m_per_s2(self, x: np.ndarray, z_platform_m: float, v_platform_m_per_s: float) -> float:
         """``z_cargo'' = F_securing / m_3`` (m/s^2)."""
         z, v = _check_state(x)
@@ -208,10 +239,18 @@ class CargoVertical:
         dt = require_positive("dt_s", dt_s, "s")
         zp = _finite("z_platform_m", z_platform_m, "m")
         vp = _finite("v_platform_m_per_s", v_platform_m_per_s, "m/s")
+        return np.array(self.advance(z, v, zp, vp, dt))
+
+    def advance(self, z_m: float, v_m_per_s: float, z_platform_m: float, v_platform_m_per_s: float,
+                dt_s: float) -> tuple[float, float]:
+        """:meth:`step` on floats: ``(z_cargo, v_cargo)`` after ``dt_s``, for a caller that has checked its
+        arguments (finite, ``dt_s > 0``); the FMU's hot path (no arrays, no validation; same arithmetic)."""
         if self.params.stiffness_model is StiffnessModel.EQUIVALENT:
-            ad, bd = self._discretization(dt)
-            return ad @ np.array([z, v]) + bd @ np.array([zp, vp])
-        return self._rk4(z, v, zp, vp, dt, self.params.platform_motion is PlatformMotion.EXTRAPOLATED)
+            a11, a12, a21, a22, b11, b12, b21, b22 = self._discretization(dt_s)
+            return (a11 * z_m + a12 * v_m_per_s + b11 * z_platform_m + b12 * v_platform_m_per_s,
+                    a21 * z_m + a22 * v_m_per_s + b21 * z_platform_m + b22 * v_platform_m_per_s)
+        return self._rk4(z_m, v_m_per_s, z_platform_m, v_platform_m_per_s, dt_s,
+                         self.params.platform_motion is PlatformMotion.EXTRAPOLATED)
 
     def outputs(self, x: np.ndarray, z_platform_m: float, v_platform_m_per_s: float) -> CargoVerticalOutputs:
         """Tensions, lengths, force on the platform, kinetic energy and flags at state ``x``."""
@@ -224,7 +263,7 @@ class CargoVertical:
         return CargoVerticalOutputs(
             tensions_N=np.array(tension_list),
             lengths_m=np.array(lengths),
-            force_on_platform_N=-securing_force_on_cargo_N(self.params, z_rel, v_rel),
+            force_on_platform_N=-self.force_on_cargo_N(z_rel, v_rel),
             kinetic_energy_J=0.5 * self.params.m_cargo_kg * v * v,
             max_tension_N=max_tension,
             max_tension_ratio=max_tension / self.params.rope_strength_N,
@@ -236,7 +275,8 @@ class CargoVertical:
         """Number of equal RK4 substeps the ROPES model takes for a step of ``dt_s``."""
         return max(1, math.ceil(dt_s / self.params.max_substep_s * (1.0 - 1e-12)))
 
-    def _discretization(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    def _discretization(self, dt: float) -> tuple[float, ...]:
+        """``(Ad11, Ad12, Ad21, Ad22, Bd11, Bd12, Bd21, Bd22)`` of the exact step of length ``dt`` (cached)."""
         cached = self._discrete_cache.get(dt)
         if cached is None:
             m, k, c = self.params.m_cargo_kg, self.params.k_securing_N_per_m, self.params.c_securing_Ns_per_m
@@ -247,13 +287,13 @@ class CargoVertical:
             if self.params.platform_motion is PlatformMotion.EXTRAPOLATED:
                 aug[2, 3] = 1.0
             phi = scipy.linalg.expm(aug * dt)
-            cached = (phi[:2, :2].copy(), phi[:2, 2:].copy())
+            cached = tuple(float(c) for c in phi[:2, :4].ravel()[[0, 1, 4, 5, 2, 3, 6, 7]])
             if len(self._discrete_cache) >= 16:
                 self._discrete_cache.clear()
             self._discrete_cache[dt] = cached
         return cached
 
-    def _rk4(self, z: float, v: float, zp: float, vp: float, dt: float, extrapolate: bool) -> np.ndarray:
+    def _rk4(self, z: float, v: float, zp: float, vp: float, dt: float, extrapolate: bool) -> tuple[float, float]:
         n = self.substeps(dt)
         h = dt / n
         inv_m = 1.0 / self.params.m_cargo_kg
@@ -273,7 +313,7 @@ class CargoVertical:
             z4, v4 = z + h * v3, v + h * a3
             a4 = accel(z4, v4, tau + h)
             z, v = z + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4), v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        return np.array([z, v])
+        return z, v
 
 
 def _finite(name: str, value: float, unit: str) -> float:

@@ -37,6 +37,10 @@ DEFAULT_N00_CYCLES_PER_M = 0.011
 DEFAULT_DT_INTERNAL_S = 1e-3
 _GRID_SNAP = 1e-9  # |t/dt - j| below this (in grid steps) counts as the grid point j itself
 _MAX_CHUNK_STEPS = 1 << 18  # grid steps generated per array when the road jumps far ahead (2 MB of normals)
+# normals drawn ahead for the step-by-step path: numpy's Generator draws a block of n normals exactly as n single
+# draws (the same ziggurat on the same bit stream), so buffering changes no value, and one draw costs ~1 us of
+# call overhead against ~0.01 us per element of a block
+_NORMALS_BLOCK = 256
 
 
 class InitialElevation(enum.Enum):
@@ -125,6 +129,7 @@ class FilteredWhiteNoiseRoad:
     def reset(self) -> None:
         """Back to t = 0 with a fresh generator from the seed (the road is then replayed identically)."""
         self._rng = np.random.default_rng(self.seed)
+        self._drop_buffer()
         z0 = self.sigma_m * float(self._rng.standard_normal()) if self.initial is InitialElevation.STATIONARY else 0.0
         self._j = 0
         self._z = z0
@@ -185,8 +190,27 @@ class FilteredWhiteNoiseRoad:
         ``y = b0 x + state``), so the grid values are bit-identical to the chunked path of :meth:`_advance`, and
         an FMU that steps grid point by grid point never imports scipy.signal (~2 s).
         """
-        xi = float(self._rng.standard_normal(1)[0])
+        if self._buffer_pos == len(self._buffer):
+            self._buffer_rng_state = copy.deepcopy(self._rng.bit_generator.state)
+            self._buffer = self._rng.standard_normal(_NORMALS_BLOCK).tolist()
+            self._buffer_pos = 0
+        xi = self._buffer[self._buffer_pos]
+        self._buffer_pos += 1
         return self._beta_m * xi + self._alpha * z_m
+
+    def _drop_buffer(self) -> None:
+        self._buffer: list[float] = []
+        self._buffer_pos = 0
+        self._buffer_rng_state: Any = None
+
+    def _synced_rng(self) -> np.random.Generator:
+        """The generator in the state of one that drew exactly the normals consumed so far (the buffer dropped):
+        for the chunked path and for :meth:`get_state`, so neither depends on the buffering."""
+        if self._buffer_rng_state is not None:
+            self._rng.bit_generator.state = self._buffer_rng_state
+            self._rng.standard_normal(self._buffer_pos)  # replay the consumed part of the block
+            self._drop_buffer()
+        return self._rng
 
     def _advance(self, z_start_m: float, steps: int) -> np.ndarray:
         """The next ``steps`` grid values after ``z_start_m`` by the exact update (consumes ``steps`` normals).
@@ -196,7 +220,7 @@ class FilteredWhiteNoiseRoad:
         """
         from scipy import signal  # here, not at import: an FMU that steps every grid point never needs it
 
-        xi = self._rng.standard_normal(steps)
+        xi = self._synced_rng().standard_normal(steps)
         y, _ = signal.lfilter([self._beta_m], [1.0, -self._alpha], xi, zi=[self._alpha * z_start_m])
         return y
 
@@ -211,7 +235,8 @@ class FilteredWhiteNoiseRoad:
         """A snapshot (independent of later stepping) from which :meth:`set_state` continues bit for bit."""
         return FilteredWhiteNoiseState(
             grid_index=self._j, z_m=self._z, z_next_m=float(self._z_next),
-            rng_state=copy.deepcopy(self._rng.bit_generator.state), last_time_s=self._last_t, road_key=self._key(),
+            rng_state=copy.deepcopy(self._synced_rng().bit_generator.state), last_time_s=self._last_t,
+            road_key=self._key(),
         )
 
     def set_state(self, state: FilteredWhiteNoiseState) -> None:
@@ -224,6 +249,7 @@ class FilteredWhiteNoiseRoad:
             )
         self._rng = np.random.default_rng(self.seed)
         self._rng.bit_generator.state = copy.deepcopy(state.rng_state)
+        self._drop_buffer()
         self._j, self._z, self._z_next = state.grid_index, state.z_m, state.z_next_m
         self._last_t = state.last_time_s
 
