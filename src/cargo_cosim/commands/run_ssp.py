@@ -18,6 +18,7 @@ from ..errors import OptionError, SimulationError, SspError
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
 EXTRAPOLATIONS = ("none", "linear", "quadratic")  # global; "start" only per input
+LOOPS = ("auto", "native", "python")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -33,6 +34,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--extrapolate-input", action="append", default=[], metavar="COMPONENT.VARIABLE=MODE",
                         help="per-input extrapolation (MODE: " + ", ".join(EXTRAPOLATIONS + ("start",)) + "; start = "
                         "the step-start value, for an FMU that moves the input inside the step itself; repeatable)")
+    parser.add_argument("--loop", choices=LOOPS, default="auto",
+                        help="stepping loop: native (C, calls the FMUs directly), python, or auto (native when "
+                        "possible; results are identical)")
     parser.add_argument("--parameter-set", metavar="NAME|FILE.ssv", help="parameter set: resources/NAME.ssv or a file")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="COMPONENT.VARIABLE=VALUE", help="override a start value or parameter (repeatable)")
@@ -65,7 +69,7 @@ def _record_names(raw: List[str]) -> Optional[List[str]]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..master import Algorithm, Extrapolation, SimulationSettings, build_components, simulate
+    from ..master import Algorithm, Extrapolation, LoopBackend, SimulationSettings, build_components, simulate
     from ..report import summary
     from ..ssp import load_system
 
@@ -97,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
     settings = SimulationSettings(
         stop_time_s=args.stop_time, step_size_s=args.step_size, output_interval_s=args.output_interval,
         algorithm=Algorithm(args.algorithm), extrapolation=Extrapolation(args.extrapolation),
-        extrapolation_per_input=per_input,
+        extrapolation_per_input=per_input, loop=LoopBackend(args.loop),
         record=tuple(record) if record is not None else None, snapshot=tuple(snapshot), progress=show_progress,
     )
     result = simulate(system, settings, components=components)

@@ -40,6 +40,7 @@ from ..ssp.flat import FlatSystem, VariableType
 from .component import Component, Status
 from .exchange import ComponentExchange, build_exchange, record_views, run_copies
 from .loops import CallFailed, compile_loop, run_loop
+from .native import NativeUnavailable
 from .order import step_order
 from .result import SimulationResult
 from .settings import Algorithm, Extrapolation, SimulationSettings, TimeGrid, resolve_grid
@@ -131,6 +132,7 @@ class _Run:
         self.failed: Dict[int, int] = {}
         self.loop_wall_time_s = 0.0
         self.loop_source = ""
+        self.loop_backend = ""
 
     # -- life cycle ------------------------------------------------------------------------------------------
     def execute(self) -> SimulationResult:
@@ -299,8 +301,13 @@ class _Run:
 
         do_steps = [comp.bind_do_step() for comp in self.components]
         jacobi = self.settings.algorithm is Algorithm.JACOBI
-        loop = compile_loop(jacobi, self.order, self.plans, do_steps, list(zip(self.blocks, self._views)))
+        try:
+            loop = compile_loop(jacobi, self.order, self.plans, do_steps, list(zip(self.blocks, self._views)),
+                                backend=self.settings.loop.value)
+        except NativeUnavailable as exc:  # only when asked for the native loop explicitly
+            raise OptionError(f"--loop native is not possible for this system: {exc}") from None
         self.loop_source = loop.source
+        self.loop_backend = loop.backend
         rows_done = [self.n_rows_done]
         try:
             run_loop(loop, grid, self.row_steps, rows_done, on_row if bar is not None else None)
@@ -327,7 +334,7 @@ class _Run:
             stop_time_s=self.grid.stop_time_s, step_size_s=self.grid.step_size_s,
             algorithm=self.settings.algorithm.value, step_order=tuple(self.components[ci].name for ci in self.order),
             n_steps_done=self.row_steps[n_rows - 1] if n_rows else 0, wall_time_s=wall_time_s, loop_wall_time_s=self.loop_wall_time_s,
-            loop_source=self.loop_source,
+            loop_source=self.loop_source, loop_backend=self.loop_backend,
         )
 
 

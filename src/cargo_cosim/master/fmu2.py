@@ -205,8 +205,12 @@ class Fmu2Component:
     def _bind(self, raw_name: str, value_references: Sequence[int], buffer) -> BoundCall:
         n = len(value_references)
         vr_array = (ctypes.c_uint * n)(*value_references)
-        call = functools.partial(self._raw[raw_name], self._instance, vr_array, n, buffer)
+        raw = self._raw[raw_name]
+        call = functools.partial(raw, self._instance, vr_array, n, buffer)
         call.keepalive = vr_array  # type: ignore[attr-defined]  # partial binds it; stated for the reader
+        # what the native loop calls instead (cargo_cosim.master.native): function, instance, vr, n, buffer
+        call.native = (_address(raw), _address(self._instance), ctypes.addressof(vr_array), n,  # type: ignore[attr-defined]
+                       ctypes.addressof(buffer))
         return call
 
     def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
@@ -216,7 +220,17 @@ class Fmu2Component:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][1], value_references, buffer)
 
     def bind_do_step(self) -> DoStep:
-        return functools.partial(self._raw["fmi2DoStep"], self._instance)
+        raw = self._raw["fmi2DoStep"]
+        call = functools.partial(raw, self._instance)
+        call.native = (_address(raw), _address(self._instance))  # type: ignore[attr-defined]
+        return call
+
+
+def _address(pointer) -> int:
+    """The C address of a ctypes function pointer, of a c_void_p, or an int address itself (FMPy's instance)."""
+    if isinstance(pointer, int):
+        return pointer
+    return ctypes.cast(pointer, ctypes.c_void_p).value
 
 
 def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str):

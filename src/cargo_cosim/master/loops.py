@@ -1,15 +1,25 @@
-"""The stepping loops (Jacobi, Gauss-Seidel), compiled once per run from the exchange plan.
+"""The stepping loops (Jacobi, Gauss-Seidel), built once per run from the exchange plan.
 
-The per-step cost of the loop is benchmarked against a bare loop of the same FMI calls (issue 5: at most 1.15x),
-so the loop is generated as straight-line Python for the plan at hand -- every bound call, every copy
-``in_c[i] = out_p[j] * factor + offset`` and every status check written out, with the buffers and calls bound as
-closure variables -- instead of interpreting lists of tuples per step (which costs ~2 us per step on a
-3-FMU system). The generated source is kept on the function (``loop.source``) for inspection; it contains only
-names and numeric literals made here (``repr`` of floats, indices), never text from the system or the user.
+The per-step work is first written down as a *program*, a flat list of operations for the plan at hand (FMI calls
+with their status checks, element copies ``in_c[i] = out_p[j] * factor + offset``, the input extrapolation, and
+blocks that run only at output points), and then run by one of two backends:
 
-Per step and component the plan is reduced beforehand to at most one set call, one doStep, one get call (several
-FMI types are folded into one callable only when a component has them) and an optional ``special`` callable for
-Integer/Boolean/String and extrapolated copies. A status above warning raises :class:`CallFailed`.
+- ``native`` (:mod:`cargo_cosim.master.native`): a small C interpreter of the program that calls the FMUs'
+  function pointers directly: no ctypes call and no Python per step (~1 us per FMI call and ~9 us per step less
+  on the cargo system). Used when every call is a raw FMI function pointer (``.native`` on the bound call, see
+  :mod:`cargo_cosim.master.fmu2`), every copy is between double/int buffers without a value mapping, and a C
+  compiler is available (the library is compiled once and cached).
+- ``python``: the program written out as straight-line Python -- every bound call, every copy and every status
+  check, with the buffers and calls bound as closure variables -- instead of interpreting lists of tuples per
+  step (which costs ~2 us per step on a 3-FMU system). The generated source is kept (``loop.source``); it
+  contains only names and numeric literals made here (``repr`` of floats, indices), never text from the system
+  or the user.
+
+Both run the same operations in the same order with the same arithmetic, so their results are bit-identical
+(tested). A status above warning raises :class:`CallFailed`.
+
+Per step and component the plan is reduced beforehand to at most one set call per FMI type, one doStep, one get
+call per FMI type, the Integer/Boolean copies and the extrapolated copies.
 
 Late record reads (:mod:`cargo_cosim.master.exchange`): at an output point a component whose recorded outputs
 depend on inputs that are stale at its coupling read gets those inputs set to the sources' values of that time
@@ -22,9 +32,10 @@ Extra FMI calls therefore happen at output points only, and only for such compon
 
 from __future__ import annotations
 
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from dataclasses import dataclass
+from typing import Callable, Dict, List, Optional, Sequence, Tuple, Union
 
-from .exchange import ComponentExchange
+from .exchange import ComponentExchange, ExtrapolatedCopy
 from .settings import TimeGrid
 
 
@@ -36,52 +47,90 @@ class CallFailed(Exception):
         self.component, self.call, self.status, self.time_s = component, call, status, time_s
 
 
-def _fold(calls: Sequence[Callable[[], int]]) -> Optional[Callable[[], int]]:
-    """None for no call, the call itself for one, else one callable running all and returning the worst status."""
-    if not calls:
-        return None
-    if len(calls) == 1:
-        return calls[0]
+# ---------------------------------------------------------------------------------------------------- program
+@dataclass(frozen=True)
+class Call:
+    """An FMI call: ``kind`` "step" (``bound(t, hk, 1)``) or "io" (``bound()``, a get or set). A status above
+    warning fails the run at ``t`` (``at_end`` False) or ``t + hk``."""
 
-    def all_calls() -> int:
-        worst = 0
-        for call in calls:
-            status = call()
-            worst = max(worst, status)
-            if status > 1:
-                break
-        return worst
-
-    return all_calls
+    kind: str
+    bound: Callable
+    component: int
+    what: str
+    at_end: bool
 
 
-def _special(plan: ComponentExchange) -> Optional[Callable[[], None]]:
-    """The non-Real and extrapolated copies of one consumer as one callable (None when there are none)."""
-    others, extrapolated = plan.other_copies, plan.extrapolated
-    if not others and not extrapolated:
-        return None
-
-    def run() -> None:
-        for dst, di, src, si, mapping in others:
-            value = src[si]
-            dst[di] = value if mapping is None else mapping.get(value, value)
-        for op in extrapolated:
-            op.run()
-
-    return run
+@dataclass(frozen=True)
+class CopyReal:
+    dst: object
+    di: int
+    src: object
+    si: int
+    factor: float
+    offset: float
 
 
-def _end_correction(plan: ComponentExchange) -> Tuple[Optional[Callable[[], None]], bool]:
+@dataclass(frozen=True)
+class CopyOther:
+    """An Integer/Boolean/String copy, through ``mapping`` when the connection has one."""
+
+    dst: object
+    di: int
+    src: object
+    si: int
+    mapping: Optional[dict]
+
+
+@dataclass(frozen=True)
+class Extrapolate:
+    """``op.run()`` ("run": the step's estimate), ``op.run_end()`` ("end") or ``op.run_exact()`` ("exact")."""
+
+    op: ExtrapolatedCopy
+    mode: str
+
+
+@dataclass(frozen=True)
+class IfRecord:
+    """``body`` runs on the last macro step before an output row, ``orelse`` on every other step."""
+
+    body: Tuple
+    orelse: Tuple = ()
+
+
+Operation = Union[Call, CopyReal, CopyOther, Extrapolate, IfRecord]
+
+
+def _copies(plan: ComponentExchange) -> List[Operation]:
+    """The copies that fill a consumer's write buffers for its next step (extrapolated ones estimate)."""
+    ops: List[Operation] = [CopyReal(*c) for c in plan.real_copies]
+    ops += [CopyOther(*c) for c in plan.other_copies]
+    ops += [Extrapolate(op, "run") for op in plan.extrapolated]
+    return ops
+
+
+def _exact_copies(plan: ComponentExchange) -> List[Operation]:
+    """The copies with the sources' current values, extrapolated inputs too (for a late record read)."""
+    ops: List[Operation] = [CopyReal(*c) for c in plan.real_copies]
+    ops += [CopyOther(*c) for c in plan.other_copies]
+    ops += [Extrapolate(op, "exact") for op in plan.extrapolated]
+    return ops
+
+
+def _io(calls: Sequence[Callable], ci: int, what: str, at_end: bool) -> List[Operation]:
+    return [Call("io", call, ci, what, at_end) for call in calls]
+
+
+def _end_correction(plan: ComponentExchange, ci: int) -> List[Operation]:
     """For a consumer with extrapolated inputs whose outputs are read after doStep: set those inputs to their
-    t_k+1 estimate. Returns (the callable or None, whether only the output points need it).
+    t_k+1 estimate (the operations, in an :class:`IfRecord` when only the output points need them).
 
     Needed when a value read by the regular get depends (ModelStructure) on an extrapolated input: every step if
     it is a coupling value, only at output points if it is recorded only. Recorded values read late (after the
     exact inputs of the output point are set) never need it.
     """
     ops = plan.extrapolated
-    if not ops:
-        return None, False
+    if not ops or not plan.sets():
+        return []
     extrapolated_inputs = {op.target for op in ops}
 
     def depends(infos) -> bool:
@@ -94,14 +143,68 @@ def _end_correction(plan: ComponentExchange) -> Tuple[Optional[Callable[[], None
     elif depends(recorded):
         at_record_only = True
     else:
-        return None, False  # no output read after doStep depends on an extrapolated input: nothing to fix
+        return []  # no output read after doStep depends on an extrapolated input: nothing to fix
+    fix = [Extrapolate(op, "end") for op in ops] + _io(plan.sets(), ci, "fmi2Set", True)
+    return [IfRecord(tuple(fix))] if at_record_only else fix
 
-    def run() -> None:
-        for op in ops:
-            op.run_end()
 
-    return run, at_record_only
+def _get(plan: ComponentExchange, ci: int) -> List[Operation]:
+    """The coupling reads after doStep; at output points the reads that take the recorded values along."""
+    plain, rec = plan.gets(False), plan.gets(True)
+    if plain == rec:
+        return _io(plain, ci, "fmi2Get", True)
+    return [IfRecord(tuple(_io(rec, ci, "fmi2Get", True)), tuple(_io(plain, ci, "fmi2Get", True)))]
 
+
+def _late(plan: ComponentExchange, ci: int, exact_set: bool) -> List[Operation]:
+    """``if record:`` [exact copies and set], the late get(s) of the recorded values (nothing if none)."""
+    late = plan.late_gets()
+    if not late:
+        return []
+    body: List[Operation] = []
+    if exact_set and plan.sets():
+        body += _exact_copies(plan) + _io(plan.sets(), ci, "fmi2Set", True)
+    body += _io(late, ci, "fmi2Get", True)
+    return [IfRecord(tuple(body))]
+
+
+def build_program(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentExchange],
+                  do_steps: Sequence[Callable]) -> List[Operation]:
+    """The operations of one macro step.
+
+    Jacobi, per step: every doStep(t_k, h) (system order); every get; every consumer's copies and set (the inputs
+    for t_k+1). Gauss-Seidel, per step, component by component in ``order``: copies and set from the latest
+    producer values, doStep, get. Components whose recorded outputs depend on stale inputs read them late (module
+    doc), before the row is stored.
+    """
+    ops: List[Operation] = []
+    if jacobi:
+        ops += [Call("step", do_steps[ci], ci, "fmi2DoStep", False) for ci in range(len(plans))]
+        for ci, plan in enumerate(plans):
+            ops += _end_correction(plan, ci)
+        for ci, plan in enumerate(plans):
+            ops += _get(plan, ci)
+        for ci, plan in enumerate(plans):
+            if plan.extrapolated:  # the regular set holds estimates: read late after an exact set, then set those
+                ops += _late(plan, ci, exact_set=True)
+            if plan.sets():
+                ops += _copies(plan) + _io(plan.sets(), ci, "fmi2Set", True)
+            if not plan.extrapolated:
+                ops += _late(plan, ci, exact_set=False)
+    else:
+        for ci in order:
+            plan = plans[ci]
+            if plan.sets():
+                ops += _copies(plan) + _io(plan.sets(), ci, "fmi2Set", False)
+            ops.append(Call("step", do_steps[ci], ci, "fmi2DoStep", False))
+            ops += _end_correction(plan, ci) + _get(plan, ci)
+        for ci in order:
+            ops += _late(plans[ci], ci, exact_set=True)
+    return ops
+
+
+# ------------------------------------------------------------------------------------------ python backend
+_PASS = object()  # an empty block's "pass"
 
 class _Emitter:
     """Collects closure variables and source lines of the generated loop."""
@@ -121,55 +224,39 @@ class _Emitter:
     def emit(self, indent: int, text: str) -> None:
         self.lines.append("    " * indent + text)
 
-    def copies(self, indent: int, plan: ComponentExchange) -> None:
-        for dst, di, src, si, factor, offset in plan.real_copies:
-            expr = f"{self.name(src, 'buf')}[{int(si)}]"
-            if factor != 1.0:
-                expr += f" * {float(factor)!r}"
-            if offset != 0.0:
-                expr += f" + {float(offset)!r}"
-            self.emit(indent, f"{self.name(dst, 'buf')}[{int(di)}] = {expr}")
-        special = _special(plan)
-        if special is not None:
-            self.emit(indent, f"{self.name(special, 'special')}()")
-
-    def call(self, indent: int, call: Callable, ci: int, what: str, when: str, args: str = "") -> None:
-        self.emit(indent, f"st = {self.name(call, 'call')}({args})")
-        self.emit(indent, f"if st > 1: raise CallFailed({ci}, {what!r}, st, {when})")
-
-    def end_correction(self, indent: int, plan: ComponentExchange, ci: int, when: str) -> None:
-        (fix, at_record_only), put = _end_correction(plan), _fold(plan.sets())
-        if fix is not None and put is not None:
-            if at_record_only:
+    def operations(self, indent: int, ops: Sequence[Operation]) -> None:
+        for op in ops:
+            if op is _PASS:
+                self.emit(indent, "pass")
+            elif isinstance(op, Call):
+                args = "t, hk, 1" if op.kind == "step" else ""
+                when = "t + hk" if op.at_end else "t"
+                self.emit(indent, f"st = {self.name(op.bound, 'call')}({args})")
+                self.emit(indent, f"if st > 1: raise CallFailed({op.component}, {op.what!r}, st, {when})")
+            elif isinstance(op, CopyReal):
+                expr = f"{self.name(op.src, 'buf')}[{int(op.si)}]"
+                if op.factor != 1.0:
+                    expr += f" * {float(op.factor)!r}"
+                if op.offset != 0.0:
+                    expr += f" + {float(op.offset)!r}"
+                self.emit(indent, f"{self.name(op.dst, 'buf')}[{int(op.di)}] = {expr}")
+            elif isinstance(op, CopyOther):
+                value = f"{self.name(op.src, 'buf')}[{int(op.si)}]"
+                if op.mapping is not None:
+                    mapping = self.name(op.mapping, "mapping")
+                    value = f"{mapping}.get({value}, {value})"
+                self.emit(indent, f"{self.name(op.dst, 'buf')}[{int(op.di)}] = {value}")
+            elif isinstance(op, Extrapolate):
+                method = {"run": op.op.run, "end": op.op.run_end, "exact": op.op.run_exact}[op.mode]
+                self.emit(indent, f"{self.name(method, 'extrap')}()")
+            else:
                 self.emit(indent, "if record:")
-                indent += 1
-            self.emit(indent, f"{self.name(fix, 'special')}()")
-            self.call(indent, put, ci, "fmi2Set", when)
+                self.operations(indent + 1, op.body or (_PASS,))
+                if op.orelse:
+                    self.emit(indent, "else:")
+                    self.operations(indent + 1, op.orelse)
 
-    def late(self, indent: int, plan: ComponentExchange, ci: int, exact_set: bool) -> None:
-        """``if record:`` [exact copies and set], the late get(s) of the recorded values (nothing if none)."""
-        late = _fold(plan.late_gets())
-        if late is None:
-            return
-        self.emit(indent, "if record:")
-        put = _fold(plan.sets())
-        if exact_set and put is not None:
-            self.emit(indent + 1, f"{self.name(plan.run_exact_copies, 'special')}()")
-            self.call(indent + 1, put, ci, "fmi2Set", "t + hk")
-        self.call(indent + 1, late, ci, "fmi2Get", "t + hk")
-
-    def get(self, indent: int, plan: ComponentExchange, ci: int) -> None:
-        plain, rec = _fold(plan.gets(False)), _fold(plan.gets(True))
-        if plain is rec and plain is not None:
-            self.call(indent, plain, ci, "fmi2Get", "t + hk")
-        elif rec is not None:
-            self.emit(indent, "if record:")
-            self.call(indent + 1, rec, ci, "fmi2Get", "t + hk")
-            if plain is not None:
-                self.emit(indent, "else:")
-                self.call(indent + 1, plain, ci, "fmi2Get", "t + hk")
-
-    def build(self, body_indent_lines: List[str], record_pairs: Sequence) -> Callable:
+    def build(self, record_pairs: Sequence) -> Callable:
         stores = [f"            {self.name(block, 'block')}[row] = {self.name(view, 'view')}"
                   for block, view in record_pairs]
         header = [
@@ -195,52 +282,39 @@ class _Emitter:
         exec(compile(source, "<cargo_cosim.master generated loop>", "exec"), scope)  # noqa: S102 -- see module doc
         loop = scope["make"](**self.ns)
         loop.source = source  # type: ignore[attr-defined]
+        loop.backend = "python"  # type: ignore[attr-defined]
         return loop
 
 
-def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentExchange],
-                 do_steps: Sequence[Callable], record_pairs: Sequence = ()) -> Callable:
-    """The loop ``loop(t0, h, n, h_last, row_steps, rows_done, on_row)`` for this plan.
-
-    Jacobi, per step: every doStep(t_k, h) (system order); every get; every consumer's copies and set (the inputs
-    for t_k+1). Gauss-Seidel, per step, component by component in ``order``: copies and set from the latest
-    producer values, doStep, get. ``record`` (the last step before an output row) selects the gets that also read
-    the recorded variables; after it, ``block[row] = view`` for every (result block, numpy view of the recorded
-    part of a read buffer) in ``record_pairs`` stores the row, and ``rows_done[0]`` counts the stored rows.
-    Components whose recorded outputs depend on stale inputs read them late (module doc), before the row is stored.
-    """
+def python_loop(program: Sequence[Operation], record_pairs: Sequence = ()) -> Callable:
+    """The program as generated straight-line Python (module doc)."""
     em = _Emitter()
-    if jacobi:
-        for ci in range(len(plans)):
-            em.call(0, do_steps[ci], ci, "fmi2DoStep", "t", "t, hk, 1")
-        for ci, plan in enumerate(plans):
-            em.end_correction(0, plan, ci, "t + hk")
-        for ci, plan in enumerate(plans):
-            em.get(0, plan, ci)
-        for ci, plan in enumerate(plans):
-            put = _fold(plan.sets())
-            if plan.extrapolated:  # the regular set holds estimates: read late after an exact set, then set those
-                em.late(0, plan, ci, exact_set=True)
-            if put is not None:
-                em.copies(0, plan)
-                em.call(0, put, ci, "fmi2Set", "t + hk")
-            if not plan.extrapolated:
-                em.late(0, plan, ci, exact_set=False)
-    else:
-        for ci in order:
-            plan = plans[ci]
-            put = _fold(plan.sets())
-            if put is not None:
-                em.copies(0, plan)
-                em.call(0, put, ci, "fmi2Set", "t")
-            em.call(0, do_steps[ci], ci, "fmi2DoStep", "t", "t, hk, 1")
-            em.end_correction(0, plan, ci, "t + hk")
-            em.get(0, plan, ci)
-        for ci in order:
-            em.late(0, plans[ci], ci, exact_set=True)
+    em.operations(0, program)
     if not em.lines:
         em.emit(0, "pass")
-    return em.build(em.lines, record_pairs)
+    return em.build(record_pairs)
+
+
+def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentExchange],
+                 do_steps: Sequence[Callable], record_pairs: Sequence = (), backend: str = "auto") -> Callable:
+    """The loop ``loop(t0, h, n, h_last, row_steps, rows_done, on_row)`` for this plan.
+
+    ``record`` (the last step before an output row) selects the operations that read the recorded variables;
+    after it, ``block[row] = view`` for every (result block, numpy view of the recorded part of a read buffer) in
+    ``record_pairs`` stores the row, and ``rows_done[0]`` counts the stored rows. ``backend``: "auto" (native
+    when possible, module doc), "native" (raise :class:`NativeUnavailable` with the reason if not possible) or
+    "python". The loop says which it is in ``loop.backend`` and shows its program in ``loop.source``.
+    """
+    program = build_program(jacobi, order, plans, do_steps)
+    if backend != "python":
+        from . import native
+
+        try:
+            return native.native_loop(program, record_pairs)
+        except native.NativeUnavailable:
+            if backend == "native":
+                raise
+    return python_loop(program, record_pairs)
 
 
 def run_loop(loop: Callable, grid: TimeGrid, row_steps: Sequence[int], rows_done: List[int],

@@ -21,7 +21,8 @@ class SimulationResult:
     ``SimulationSettings.snapshot`` as read right after initialization. ``algorithm`` and ``step_size_s`` are the
     resolved settings; ``step_order`` the component names in stepping order; ``wall_time_s`` the whole run,
     ``loop_wall_time_s`` the stepping loop alone (what a per-step cost is computed from); ``loop_source`` the
-    generated loop (the exact per-step FMI call sequence, for benchmarks that replicate it).
+    generated loop (the exact per-step FMI call sequence, for benchmarks that replicate it), ``loop_backend``
+    "native" or "python" (:class:`~cargo_cosim.master.settings.LoopBackend`).
     """
 
     time_s: np.ndarray
@@ -39,6 +40,7 @@ class SimulationResult:
     wall_time_s: float = 0.0
     loop_wall_time_s: float = 0.0
     loop_source: str = ""
+    loop_backend: str = ""
 
     def column(self, name: str) -> np.ndarray:
         """The time series of ``name`` (``component.variable``); KeyError naming the known columns."""
@@ -64,6 +66,7 @@ class SimulationResult:
             start_time_s=self.start_time_s, stop_time_s=self.stop_time_s, step_size_s=self.step_size_s,
             algorithm=self.algorithm, step_order=self.step_order, n_steps_done=self.n_steps_done,
             wall_time_s=self.wall_time_s, loop_wall_time_s=self.loop_wall_time_s, loop_source=self.loop_source,
+            loop_backend=self.loop_backend,
         )
 
     def write_csv(self, path: Path) -> None:

@@ -28,6 +28,16 @@ class Algorithm(enum.Enum):
     GAUSS_SEIDEL = "gauss-seidel"
 
 
+class LoopBackend(enum.Enum):
+    """Who runs the stepping loop (:mod:`cargo_cosim.master.loops`): ``AUTO`` the native C loop when it can
+    (every FMU called through raw FMI function pointers, a C compiler available), else Python; ``NATIVE`` the C
+    loop or an error saying why not; ``PYTHON`` the generated Python loop. Results are bit-identical."""
+
+    AUTO = "auto"
+    NATIVE = "native"
+    PYTHON = "python"
+
+
 class Extrapolation(enum.Enum):
     """How a continuous Real coupling input is set for the step [t_k, t_k+1].
 
@@ -81,6 +91,7 @@ class SimulationSettings:
     - ``init_max_iterations``, ``init_rtol``, ``init_atol``: initialization propagates connected values until no
       value changes by more than ``atol + rtol |value|`` over one sweep.
     - ``snapshot``: ``component.variable`` names read once after initialization (e.g. calculated parameters).
+    - ``loop``: :class:`LoopBackend` of the stepping loop (default AUTO).
     """
 
     start_time_s: Optional[float] = None
@@ -96,6 +107,7 @@ class SimulationSettings:
     init_rtol: float = 1e-12
     init_atol: float = 1e-15
     snapshot: Tuple[str, ...] = ()
+    loop: LoopBackend = LoopBackend.AUTO
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,107 @@
+"""The native (C) stepping loop against the generated Python loop: the same program, bit-identical results.
+
+The two backends of :mod:`cargo_cosim.master.loops` run one program; these tests hold them to the same rows (every
+value, ``np.array_equal``) on the cargo system for both algorithms, every extrapolation and two output
+intervals, on the mini FMUs with Integer/Boolean and value-mapped connections, and to the same failure (message,
+rows kept). Also: which backend ``auto`` picks and when it must fall back.
+"""
+
+from __future__ import annotations
+
+import itertools
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from test_master_mini_fmus import gain_system
+
+from cargo_cosim.errors import OptionError
+from cargo_cosim.master import Algorithm, Extrapolation, LoopBackend, SimulationSettings, simulate
+from cargo_cosim.master import native
+from cargo_cosim.ssp import load_system
+
+
+
+@pytest.fixture(autouse=True)
+def _native_available():
+    """The C compiler that builds the FMUs' shim builds the loop too: no compiler is a failure, not a skip.
+    (A fixture, so that the library is compiled into the per-session cache folder set up before it.)"""
+    assert native.available() == ""
+
+CASES = list(itertools.product(Algorithm, (Extrapolation.NONE, Extrapolation.LINEAR, Extrapolation.QUADRATIC),
+                               (None, 0.01)))
+
+
+@pytest.fixture(scope="module")
+def class_e(cargo_ssp):
+    return load_system(cargo_ssp, parameter_set="class-E-60kmh")
+
+
+def _both(system, **settings):
+    runs = {b: simulate(system, SimulationSettings(loop=b, **settings)) for b in (LoopBackend.PYTHON, LoopBackend.NATIVE)}
+    assert runs[LoopBackend.PYTHON].loop_backend == "python" and runs[LoopBackend.NATIVE].loop_backend == "native"
+    return runs[LoopBackend.PYTHON], runs[LoopBackend.NATIVE]
+
+
+@pytest.mark.parametrize("algorithm, extrapolation, interval", CASES,
+                         ids=[f"{a.value}-{e.value}-{'every-step' if i is None else '10ms'}" for a, e, i in CASES])
+def test_cargo_system_rows_are_bit_identical(class_e, algorithm, extrapolation, interval):
+    py, c = _both(class_e, stop_time_s=1.0, step_size_s=1e-3, algorithm=algorithm, extrapolation=extrapolation,
+                  output_interval_s=interval)
+    assert py.error is None and c.error is None
+    assert py.names == c.names and len(py.time_s) == (1001 if interval is None else 101)
+    assert np.array_equal(py.time_s, c.time_s)
+    assert np.array_equal(py.values, c.values, equal_nan=True)
+
+
+def test_start_extrapolation_and_a_short_last_step_are_bit_identical(class_e):
+    # 0.1005 s at 1 ms: the last step is 0.5 ms (h_last); START on the cargo's z_platform, LINEAR elsewhere
+    py, c = _both(class_e, stop_time_s=0.1005, step_size_s=1e-3,
+                  extrapolation_per_input=(("cargo.z_platform", Extrapolation.START),))
+    assert py.error is None and c.error is None and py.time_s[-1] == c.time_s[-1] == 0.1005
+    assert np.array_equal(py.values, c.values, equal_nan=True)
+
+
+@pytest.mark.parametrize("algorithm", list(Algorithm))
+def test_integer_boolean_and_mapped_connections(mini_fmus, algorithm):
+    py, c = _both(gain_system(mini_fmus, gain=3.0, factor=1000.0, offset=1.0), algorithm=algorithm,
+                  extrapolation=Extrapolation.NONE)
+    assert np.array_equal(py.values, c.values, equal_nan=True)
+    assert c.column("g2.n_out")[-1] == 8  # g1.n_out = 1, mapped to 7, plus one
+
+
+def test_failure_midway_is_reported_alike_and_keeps_the_rows(mini_fmus):
+    py, c = _both(gain_system(mini_fmus, fail_at=0.5), extrapolation=Extrapolation.NONE)
+    assert py.error is not None and c.error == py.error
+    assert "'g1'" in c.error and "fmi2DoStep" in c.error and "t = 0.5" in c.error
+    assert np.array_equal(py.time_s, c.time_s) and len(c.time_s) == 6
+    assert np.array_equal(py.values, c.values, equal_nan=True)
+
+
+def test_auto_picks_native_and_falls_back_for_python_components(class_e, mini_fmus):
+    assert simulate(class_e, SimulationSettings(stop_time_s=0.01, step_size_s=1e-3)).loop_backend == "native"
+    from fake_components import clock, flat_system, follower  # components in Python: no raw FMI calls
+
+    components = [clock(), follower()]
+    system = flat_system(components, [("clock.y", "follower.u")])
+    result = simulate(system, SimulationSettings(), components=components)
+    assert result.error is None and result.loop_backend == "python"
+    components = [clock(), follower()]
+    with pytest.raises(OptionError, match="--loop native is not possible for this system: .* not a raw FMI call"):
+        simulate(system, SimulationSettings(loop=LoopBackend.NATIVE), components=components)
+
+
+def test_switched_off_by_the_environment(cargo_ssp, tmp_path):
+    script = (
+        "import os, sys\n"
+        "from cargo_cosim.master import SimulationSettings, simulate, native\n"
+        "from cargo_cosim.ssp import load_system\n"
+        f"r = simulate(load_system({str(cargo_ssp)!r}), SimulationSettings(stop_time_s=0.01, step_size_s=1e-3))\n"
+        "print(native.available(), '|', r.loop_backend, '|', r.error)\n"
+        "sys.stdout.flush(); os._exit(0)\n"
+    )
+    env_off = {"CARGO_COSIM_NATIVE_LOOP": "0", "CARGO_COSIM_CACHE_DIR": str(tmp_path)}
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
+                         env={**__import__("os").environ, **env_off})
+    assert out.stdout.strip() == "switched off by CARGO_COSIM_NATIVE_LOOP=0 | python | None", out.stderr[-2000:]
