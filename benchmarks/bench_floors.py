@@ -257,10 +257,68 @@ def _prime(calls, fmus: _Fmus, ns) -> None:
                 raise RuntimeError(f"floor: priming get of {comp} failed (status {status})")
 
 
+def _generate_native(calls: Sequence[Call], fmus: _Fmus):
+    """Floor 2 from C: the same calls and plain copies as :func:`_generate_loop` (one macro step per period,
+    i.e. every step recorded), as a program of :mod:`cargo_cosim.master.loops` run by run_ssp's own C
+    interpreter (:mod:`cargo_cosim.master.native`) -- no ctypes call and no Python per step. Returns (loop,
+    buffers) with ``loop(n, t0, h, h_last, stride)`` as the Python floor's."""
+    from cargo_cosim.master import loops, native
+
+    def address(pointer) -> int:
+        return pointer if isinstance(pointer, int) else ctypes.cast(pointer, ctypes.c_void_p).value
+
+    def bound(native_tuple):
+        def call():  # pragma: no cover - the C loop calls native_tuple, never this
+            raise AssertionError("floor 2 native: a bound call ran in Python")
+        call.native = native_tuple
+        return call
+
+    def latest_read(i: int, comp: str, vr: int) -> Tuple[int, int]:
+        for back in range(1, len(calls) + 1):  # cyclically: a delayed connection reads the previous step's get
+            k = (i - back) % len(calls)
+            if calls[k][1] == "get" and calls[k][0] == comp and vr in calls[k][3]:
+                return k, calls[k][3].index(vr)
+        raise RuntimeError(f"floor 2: no read of the period feeds {comp} vr {vr}")
+
+    ns: Dict[str, object] = {}  # vr{i}, b{i} as _generate_loop names them (for _prime)
+    buffers: Dict[str, Tuple[str, str, Tuple[int, ...], object]] = {}
+    for i, (comp, kind, vtype, vrs) in enumerate(calls):
+        if kind != "step":
+            ns[f"vr{i}"] = (ctypes.c_uint * len(vrs))(*vrs)
+            ns[f"b{i}"] = buf = (_CTYPE[vtype] * len(vrs))()
+            buffers[f"b{i}"] = (comp, kind, vrs, buf)
+    program: List = []
+    for i, (comp, kind, vtype, vrs) in enumerate(calls):
+        slave = fmus.slaves[comp]
+        if kind == "step":
+            fn = slave._functions["fmi2DoStep"]  # noqa: SLF001 - FMPy's raw ctypes layer
+            program.append(loops.Call("step", bound((address(fn), address(slave.component))), i, "fmi2DoStep",
+                                      False))
+            continue
+        if kind == "set":
+            for j, vr in enumerate(vrs):
+                sc, svr, f, o = next((sc, svr, f, o) for sc, svr, dc, dvr, f, o in fmus.connections
+                                     if dc == comp and dvr == vr)
+                k, sj = latest_read(i, sc, svr)
+                program.append(loops.CopyReal(ns[f"b{i}"], j, ns[f"b{k}"], sj, f, o))
+        fn = slave._functions[(_GET if kind == "get" else _SET)[vtype]]  # noqa: SLF001
+        program.append(loops.Call("io", bound((address(fn), address(slave.component), ctypes.addressof(ns[f"vr{i}"]),
+                                                len(vrs), ctypes.addressof(ns[f"b{i}"]))), i, kind, True))
+    inner = native.native_loop(program)
+    _prime(calls, fmus, ns)
+
+    def loop(n, t0, h, h_last, stride):
+        inner(t0, h, n, h_last, list(range(n + 1)), [0], None)
+
+    loop.keepalive = (ns, inner)
+    return loop, buffers
+
+
 def run_floor(case: Case, which: int, algorithm: Algorithm = Algorithm.GAUSS_SEIDEL,
-              output_interval_s=None) -> Measurement:
+              output_interval_s=None, native: bool = False) -> Measurement:
     """Floor 1 (``which=1``) or floor 2 (``which=2``) of ``algorithm``'s call sequence, timed over the case
-    (``output_interval_s``: the master's recording interval whose calls floor 2 replays; None = every step)."""
+    (``output_interval_s``: the master's recording interval whose calls floor 2 replays; None = every step;
+    ``native``: floor 2 from C, :func:`_generate_native`)."""
     started = time.perf_counter()
     system = load(case)
     stride = stride_of(case, output_interval_s)
@@ -271,7 +329,12 @@ def run_floor(case: Case, which: int, algorithm: Algorithm = Algorithm.GAUSS_SEI
         calls = [c for c in calls if c[1] == "step"]
     fmus = _Fmus(system, case, order)
     try:
-        loop, buffers = _generate_loop(calls, fmus, with_exchange=which == 2)
+        if native:
+            if which != 2 or stride != 1:
+                raise ValueError("the native floor is floor 2 with every step recorded")
+            loop, buffers = _generate_native(calls, fmus)
+        else:
+            loop, buffers = _generate_loop(calls, fmus, with_exchange=which == 2)
         n = case.n_steps
         t0, c0 = time.perf_counter(), time.process_time()
         loop(n, 0.0, case.step_size_s, case.stop_time_s - (n - 1) * case.step_size_s, stride)

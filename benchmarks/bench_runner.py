@@ -8,7 +8,9 @@ Runners (each run in a fresh process, :mod:`bench_worker`), interleaved: round 1
 A B C ..., so slow drifts of the machine's load hit every runner alike:
 
 floor 1 (the three doStep calls in a bare loop), floor 2 (the exact FMI calls of our master per step through raw
-ctypes pointers: Gauss-Seidel and Jacobi), run_ssp Gauss-Seidel and Jacobi, FMPy simulate_ssp, libcosim, ecos,
+ctypes pointers: Gauss-Seidel and Jacobi), floor 2 from C (the same calls and copies run by run_ssp's C
+interpreter: what the FMUs themselves cost), run_ssp Gauss-Seidel and Jacobi (default native loop) and
+Gauss-Seidel with --loop python, FMPy simulate_ssp, libcosim, ecos,
 and the monolithic solution (pure-Python RK4 of the same equations). Prints per-step microseconds (median,
 min..max, spread over the rounds), peak RSS, every runner's ratio to run_ssp and to both floors; then the
 accuracy table (max z_cargo and max tension error against the monolithic solution for h = 1, 2, 5, 10 ms, with
@@ -32,8 +34,8 @@ from typing import Dict, List
 import bench_report as report
 from bench_common import REPO, Case, ensure_ssp, median
 
-RUNNERS = ("floor1", "floor2", "floor2-jacobi", "run_ssp-gs", "run_ssp-jacobi", "floor2-out10ms", "run_ssp-gs-out10ms",
-           "fmpy", "libcosim", "ecos", "monolithic-rk4")
+RUNNERS = ("floor1", "floor2", "floor2-jacobi", "floor2-native", "floor2-native-jacobi", "run_ssp-gs", "run_ssp-jacobi",
+           "run_ssp-gs-python", "floor2-out10ms", "run_ssp-gs-out10ms", "fmpy", "libcosim", "ecos", "monolithic-rk4")
 WORKER = Path(__file__).resolve().parent / "bench_worker.py"
 
 
@@ -49,14 +51,16 @@ def run_one(runner: str, case: Case) -> dict:
 def check_agreement(measurements: Dict[str, List[dict]], say) -> None:
     """Floor 2 must end where run_ssp ends (same calls, same values): compare the final values."""
     for floor, ours in (("floor2", "run_ssp-gs"), ("floor2-jacobi", "run_ssp-jacobi"),
-                        ("floor2-out10ms", "run_ssp-gs-out10ms")):
+                        ("floor2-native", "run_ssp-gs"), ("floor2-native-jacobi", "run_ssp-jacobi"),
+                        ("floor2", "run_ssp-gs-python"), ("floor2-out10ms", "run_ssp-gs-out10ms")):
         a = next((m for m in measurements.get(floor, []) if "error" not in m), None)
         b = next((m for m in measurements.get(ours, []) if "error" not in m), None)
         if a is None or b is None:
             continue
         common = sorted(set(a["final"]) & set(b["final"]))
         worst = max((abs(a["final"][k] - b["final"][k]) for k in common), default=float("nan"))
-        extrapolating = b.get("note", "").startswith("extrapolation=") and b["note"] != "extrapolation=none"
+        note = b.get("note", "")
+        extrapolating = note.startswith("extrapolation=") and not note.startswith("extrapolation=none")
         verdict = ("identical: floor 2 replays the master exactly" if worst == 0.0 else
                    f"the calls are the master's; the values differ because floor 2 copies without the master's "
                    f"input extrapolation ({b['note']})" if extrapolating else "NOT identical")
@@ -186,14 +190,19 @@ def evaluate_targets(stats, measurements, accuracy, startup) -> List[str]:
     def have(*names):
         return all(n in stats for n in names)
 
+    # the issue's floor 2 (the calls from Python through ctypes), the same calls from C (the strict floor: what
+    # the FMUs cost), and the Python backend against the Python floor
     for ours, floor in (("run_ssp-gs", "floor2"), ("run_ssp-jacobi", "floor2-jacobi"),
-                        ("run_ssp-gs-out10ms", "floor2-out10ms")):
+                        ("run_ssp-gs", "floor2-native"), ("run_ssp-jacobi", "floor2-native-jacobi"),
+                        ("run_ssp-gs-python", "floor2"), ("run_ssp-gs-out10ms", "floor2-out10ms")):
         if have(ours, floor):
             paired = report.paired_ratio(measurements, ours, floor)
             paired_cpu = report.paired_ratio(measurements, ours, floor, "loop_cpu_s")
             r, rc = median(paired), median(paired_cpu)
-            out.append(f"[{'met' if max(r, rc) <= 1.15 else 'met on CPU time' if rc <= 1.15 else 'NOT met'}] "
-                       f"{ours} / {floor} <= 1.15: paired median wall {r:.3f} (rounds {min(paired):.3f}.."
+            verdict = "met" if max(r, rc) <= 1.15 else "met on CPU time" if rc <= 1.15 else "NOT met"
+            if ours == "run_ssp-gs-python":  # the fallback backend, not run_ssp's default: shown, not judged
+                verdict = "info"
+            out.append(f"[{verdict}] {ours} / {floor} <= 1.15: paired median wall {r:.3f} (rounds {min(paired):.3f}.."
                        f"{max(paired):.3f}), CPU {rc:.3f} (rounds {min(paired_cpu):.3f}..{max(paired_cpu):.3f})")
     for peer, factor in (("fmpy", 2.0), ("libcosim", 8.0)):
         if have("run_ssp-gs", peer):

@@ -6,9 +6,11 @@ peak RSS of the process the runner's peak memory.
 
 What is timed (``loop_s``) is the stepping alone, per runner:
 
-* ``floor1``/``floor2``/``floor2-jacobi``: the generated loop (:mod:`bench_floors`).
+* ``floor1``/``floor2``/``floor2-jacobi``: the generated loop (:mod:`bench_floors`); ``floor2-native``/
+  ``floor2-native-jacobi``: the same calls and copies run from C by run_ssp's own interpreter.
 * ``run_ssp-gs``/``run_ssp-jacobi``: :func:`cargo_cosim.master.simulate`'s own loop timer
-  (``SimulationResult.loop_wall_time_s``: the stepping loop including recording at every step).
+  (``SimulationResult.loop_wall_time_s``: the stepping loop including recording at every step), with its default
+  (native) loop; ``run_ssp-gs-python``: the same with the generated Python loop (``--loop python``).
   ``run_ssp-gs-out10ms`` / ``floor2-out10ms``: the same with an output interval of 10 ms, where between output
   points only the coupling values are read (what "no getReal of values nobody reads" is worth).
 * ``fmpy``: ``fmpy.ssp.simulation.simulate_ssp`` through our adapter; the loop is the time between the last
@@ -59,23 +61,24 @@ class _ClockShim:
         return float("nan")
 
 
-def run_ours(case: Case, algorithm_name: str, output_interval_s=None) -> Measurement:
+def run_ours(case: Case, algorithm_name: str, output_interval_s=None, loop: str = "auto") -> Measurement:
     import cargo_cosim.master.engine as engine
-    from cargo_cosim.master import Algorithm, SimulationSettings, simulate
+    from cargo_cosim.master import Algorithm, LoopBackend, SimulationSettings, simulate
 
     shim = _ClockShim()
     engine.time = shim  # this process only: read the CPU time of the engine's own loop span
     started = time.perf_counter()
     system = load(case)
     settings = SimulationSettings(stop_time_s=case.stop_time_s, step_size_s=case.step_size_s,
-                                  algorithm=Algorithm(algorithm_name), output_interval_s=output_interval_s)
+                                  algorithm=Algorithm(algorithm_name), output_interval_s=output_interval_s,
+                                  loop=LoopBackend(loop))
     result = simulate(system, settings)
     if result.error:
         raise RuntimeError(f"run_ssp failed: {result.error}")
     final = {name: float(v) for name, v in zip(result.names, result.values[-1])}
     return Measurement(runner="", n_steps=case.n_steps, loop_s=result.loop_wall_time_s,
                        total_s=time.perf_counter() - started, loop_cpu_s=shim.cpu_of_span(result.loop_wall_time_s),
-                       final=final, note=f"extrapolation={settings.extrapolation.value}")
+                       final=final, note=f"extrapolation={settings.extrapolation.value}, loop={result.loop_backend}")
 
 
 def _request(case: Case, system):
@@ -172,16 +175,19 @@ def run_ecos(case: Case) -> Measurement:
 
 
 def run(runner: str, case: Case) -> Measurement:
-    if runner in ("floor1", "floor2", "floor2-jacobi", "floor2-out10ms"):
+    if runner in ("floor1", "floor2", "floor2-jacobi", "floor2-out10ms", "floor2-native", "floor2-native-jacobi"):
         from bench_floors import run_floor
 
         from cargo_cosim.master import Algorithm
 
         algorithm = Algorithm.JACOBI if runner.endswith("jacobi") else Algorithm.GAUSS_SEIDEL
         m = run_floor(case, 1 if runner == "floor1" else 2, algorithm,
-                      output_interval_s=OUTPUT_10MS if runner.endswith("out10ms") else None)
+                      output_interval_s=OUTPUT_10MS if runner.endswith("out10ms") else None,
+                      native="native" in runner)
     elif runner == "run_ssp-gs":
         m = run_ours(case, "gauss-seidel")
+    elif runner == "run_ssp-gs-python":
+        m = run_ours(case, "gauss-seidel", loop="python")
     elif runner == "run_ssp-gs-out10ms":
         m = run_ours(case, "gauss-seidel", OUTPUT_10MS)
     elif runner == "run_ssp-jacobi":
