@@ -4,8 +4,9 @@ interpreter (``native/step_loop.c``) that calls the FMUs' FMI functions directly
 The library is compiled on first use with ``$CC`` (default ``cc``; ``-O2 -ffp-contract=off``: no fused
 multiply-add, so the arithmetic is that of the Python backend bit for bit) into
 ``<cache>/native/<sha256 of source and flags>/`` (the cache of :mod:`cargo_cosim.master.fmu_cache`; atomic
-rename, so concurrent runs are safe) and loaded with ``ctypes.CDLL``: the GIL is released during the loop and a
-Python-implemented FMU takes it inside its own FMI functions, as it does for any host.
+rename, so concurrent runs are safe) and loaded with ``ctypes.PyDLL``: the loop holds the GIL, so the
+``PyGILState_Ensure`` that a Python-implemented FMU (pythonfmu) does in every FMI function is cheap; C FMUs do not
+care. Other Python threads wait for the end of a chunk of rows (``_ROWS_PER_CALL``).
 
 :class:`NativeUnavailable` (with the reason) when the program cannot run natively: a call that is not a raw FMI
 function pointer (``.native`` on the bound call, see :mod:`cargo_cosim.master.fmu2`), a String copy (the C loop
@@ -67,7 +68,7 @@ class _Failure(ctypes.Structure):
 
 @functools.lru_cache(maxsize=1)
 def _library():
-    """The compiled interpreter (``ctypes.CDLL``), or the reason why there is none (str)."""
+    """The compiled interpreter (``ctypes.PyDLL``), or the reason why there is none (str)."""
     if os.environ.get("CARGO_COSIM_NATIVE_LOOP", "1") == "0":
         return "switched off by CARGO_COSIM_NATIVE_LOOP=0"
     cc = os.environ.get("CC", "cc")
@@ -88,7 +89,9 @@ def _library():
             os.unlink(staging)
             return f"compiling {SOURCE.name} with {cc!r} failed: {done.stderr.strip()[-500:]}"
         os.replace(staging, library)
-    lib = ctypes.CDLL(str(library))
+    # PyDLL: the loop runs holding the GIL, so a Python-implemented FMU's PyGILState_Ensure/Release in every FMI
+    # call is a counter update instead of a lock handoff (measured: ~12 % of the loop on the cargo system)
+    lib = ctypes.PyDLL(str(library))
     fn = lib.cc_run_rows
     fn.restype = ctypes.c_int
     fn.argtypes = [ctypes.POINTER(_Op), ctypes.c_int64, ctypes.POINTER(_Extrap), ctypes.POINTER(_Store),

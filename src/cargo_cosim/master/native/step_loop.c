@@ -11,8 +11,9 @@
  * Arithmetic is that of the Python backend operation for operation (compiled with -ffp-contract=off: no fused
  * multiply-add), so both backends produce bit-identical results (tested).
  *
- * No Python API here: the caller (ctypes.CDLL, which releases the GIL) owns every buffer for the duration of
- * the call; an FMU implemented in Python takes the GIL itself inside its FMI functions.
+ * No Python API here: the caller (ctypes.PyDLL: the GIL stays held, so a Python-implemented FMU's
+ * PyGILState_Ensure in each FMI function costs a counter update, not a lock handoff) owns every buffer for the
+ * duration of the call.
  */
 #include <stdint.h>
 #include <string.h>
