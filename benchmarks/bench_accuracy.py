@@ -4,8 +4,10 @@ extrapolation.
 Reference: ``physics.reference.simulate_monolithic`` (vehicle + cargo in one LSODA solve, rtol 1e-10) with the
 rope tensions from the same securing law as the cargo FMU. For the class-E set (noise road) it is
 :func:`cargo_cosim.verification.monolithic.monolithic_reference`: the road component's own filtered-white-noise
-realization, linear between its 1 ms grid points, largest integrator step 1 ms. For the paper-sine set (an extra
-table: a smooth road, where the coupling error and not the road sampling dominates) the road is Eq. 15's sine.
+realization, linear between its 1 ms grid points, largest integrator step 1 ms. For the harmonic-class-E-60kmh set
+(the same class E spectrum by harmonic superposition over ISO 8608's band 0.011..2.83 cycles/m, band-limited to
+47 Hz at 60 km/h) it is the road component's own harmonic road evaluated continuously; for the paper-sine set (a
+smooth road, where the coupling error and not the road sampling dominates) Eq. 15's sine.
 It is computed once on the 1 ms grid; every step size here is a whole multiple of it, so each co-simulation row
 has a reference row at the same time.
 
@@ -52,7 +54,6 @@ def reference(case: Case):
     """(t_s on the 1 ms grid, z_cargo_m, tension_max_N, seconds it took)."""
     from cargo_cosim.physics.cargo_vertical import CargoVertical
     from cargo_cosim.physics.reference import Coupling, simulate_monolithic
-    from cargo_cosim.physics.road import SineRoad
     from cargo_cosim.verification.common import cargo_setup, component_values, vehicle_params
     from cargo_cosim.verification.monolithic import monolithic_reference
 
@@ -62,17 +63,31 @@ def reference(case: Case):
     if is_noise_road(system):
         ref = monolithic_reference(system, t)
     else:
-        road_values = component_values(system, "road")
-        if int(road_values["profile"]) != 0:
-            raise ValueError(f"accuracy: road.profile {road_values['profile']} has no reference here (0 or 2)")
-        road = SineRoad(float(road_values["amplitude"]), float(road_values["wavelength"]),
-                        float(road_values["speed"]))
+        z_of, dz_of = _smooth_road(component_values(system, "road"))
         setup = cargo_setup(system)
         cargo = CargoVertical(setup.params)
-        ref = simulate_monolithic(vehicle_params(system), setup.params, road.z_m, road.dz_m_per_s, t,
-                                  Coupling.RECIPROCAL,
+        ref = simulate_monolithic(vehicle_params(system), setup.params, z_of, dz_of, t, Coupling.RECIPROCAL,
                                   rope_tensions=lambda z, v: cargo.outputs(np.array([z, v]), 0.0, 0.0).tensions_N)
     return t, ref.z_cargo_m, np.max(ref.rope_tensions_N, axis=1), time.perf_counter() - started
+
+
+def _smooth_road(road_values):
+    """(z(t), dz/dt(t)) of a sine (profile 0) or harmonic (profile 1) road component, as its FMU computes them."""
+    from cargo_cosim.physics.road import HarmonicRoad, Iso8608Spectrum, SineRoad
+
+    profile, speed = int(road_values["profile"]), float(road_values["speed"])
+    if profile == 0:
+        road = SineRoad(float(road_values["amplitude"]), float(road_values["wavelength"]), speed)
+        return road.z_m, road.dz_m_per_s
+    if profile != 1:
+        raise ValueError(f"accuracy: road.profile {profile} has no reference here (0, 1 or 2)")
+    roughness = float(road_values["roughness"])
+    spectrum = (Iso8608Spectrum(gd_n0_m3=roughness) if roughness > 0.0
+                else Iso8608Spectrum.from_class(int(road_values["road_class"])))
+    road = HarmonicRoad(spectrum, n_min_cycles_per_m=float(road_values["n_min"]),
+                        n_max_cycles_per_m=float(road_values["n_max"]), harmonics=int(road_values["harmonics"]),
+                        seed=int(road_values["seed"]), fade_in_m=float(road_values["fade_in"]))
+    return (lambda t: float(road.evaluate(speed * t)[0])), (lambda t: float(road.evaluate(speed * t)[1]) * speed)
 
 
 def accuracy_table(case: Case, steps_s: Sequence[float] = STEPS_S, progress=print) -> List[AccuracyRow]:

@@ -75,9 +75,9 @@ def main(argv=None) -> int:
     parser.add_argument("--runners", default=",".join(RUNNERS), help=f"comma separated subset of {','.join(RUNNERS)}")
     parser.add_argument("--accuracy-stop-time", type=float,
                         help="simulated seconds of the accuracy runs (default 20, --quick 10)")
-    parser.add_argument("--accuracy-sets", default="class-E-60kmh,paper-sine",
-                        help="parameter sets of the accuracy tables (default class-E-60kmh,paper-sine; the targets "
-                             "are judged on class-E-60kmh)")
+    parser.add_argument("--accuracy-sets", default="class-E-60kmh,harmonic-class-E-60kmh,paper-sine",
+                        help="parameter sets of the accuracy tables (default class-E-60kmh,harmonic-class-E-60kmh,"
+                             "paper-sine; the targets are judged on the two class E sets)")
     parser.add_argument("--no-accuracy", action="store_true")
     parser.add_argument("--no-startup", action="store_true")
     parser.add_argument("--ssp", type=Path, help="system archive (default ssp/build/system.ssp, else packed)")
@@ -216,7 +216,7 @@ def evaluate_targets(stats, measurements, accuracy, startup) -> List[str]:
     if accuracy:
         for pset in dict.fromkeys(a.parameter_set for a in accuracy):
             rows = [a for a in accuracy if a.parameter_set == pset]
-            tag = "" if pset == "class-E-60kmh" else f" (extra, {pset})"
+            tag = f" ({pset})" if "class-E" in pset else f" (extra, {pset})"
             for alg in ("gauss-seidel", "jacobi"):
                 base = next((a for a in rows if a.runner == "run_ssp" and a.algorithm == alg
                              and abs(a.step_size_s - 1e-3) < 1e-12 and a.extrapolation == "none"), None)
@@ -264,7 +264,10 @@ def markdown(saved, case, stats, rows, accuracy, startup, targets) -> str:
                   "communication point of |z_cargo - z_ref| and |tension_max - tension_ref|, per input extrapolation; "
                   "the last column is the monolithic RK4 (1 ms) fed the road only at the communication points, "
                   "linear in between: the best any master that samples the road output can do (at 1 ms: the RK4's "
-                  "own error). paper-sine is an extra set with a smooth road.", "",
+                  "own error). harmonic-class-E-60kmh is the same class E spectrum by harmonic superposition over "
+                  "ISO 8608's band (0.011..2.83 cycles/m: content up to 47 Hz at 60 km/h); the filtered white noise of "
+                  "class-E-60kmh keeps its n^-2 spectrum up to its 1 ms grid (30 cycles/m), which a 10 ms step "
+                  "aliases. paper-sine is an extra set with a smooth road.", "",
                   report.markdown_table(report.PIVOT_HEADER, report.accuracy_pivot_rows(accuracy)), ""]
     if startup:
         lines += [f"Whole-process `{startup['command']}`: warm cache median {startup['warm_median_s']:.2f} s "

@@ -66,14 +66,17 @@ def test_loads_with_real_fmus(system_ssp):
 
 
 @pytest.mark.parametrize("pset, profile, stiffness_model", [
-    ("paper-sine", 0, 0), ("class-E-60kmh", 2, 0), ("ropes-class-E-60kmh", 2, 1)])
+    ("paper-sine", 0, 0), ("class-E-60kmh", 2, 0), ("ropes-class-E-60kmh", 2, 1), ("harmonic-class-E-60kmh", 1, 0)])
 def test_parameter_sets_with_real_fmus(system_ssp, pset, profile, stiffness_model):
     flat = load_system(system_ssp, parameter_set=pset)
     assert flat.warnings == ()
     assert flat.component("road").start_values["profile"] == profile
     assert flat.component("cargo").start_values["stiffness_model"] == stiffness_model
-    if profile == 2:
+    if profile != 0:
         assert flat.component("road").start_values["road_class"] == 5  # ISO 8608 class E
+    if profile == 1:  # harmonic superposition over the standard's band 0.011..2.83 cycles/m
+        road = flat.component("road").start_values
+        assert (road["n_min"], road["n_max"], road["harmonics"]) == (0.011, 2.83, 200)
 
 
 def test_literal_eq13_variant_with_real_fmus(system_ssp):

@@ -16,7 +16,11 @@ to check every host against (|z3| = 0.749 mm with the consistent coupling, DESIG
 
 Parameter sets: ``paper-sine``; ``class-E-60kmh`` (Sect. 4: ISO 8608 class E = road_class 5, the paper's filtered
 white-noise generator = profile 2, 60 km/h, seed 745, roughness 0 = the class's geometric mean Gd(n0));
-``ropes-class-E-60kmh`` (the same with cargo.stiffness_model = 1: stiffness from the rope geometry and EA).
+``ropes-class-E-60kmh`` (the same with cargo.stiffness_model = 1: stiffness from the rope geometry and EA);
+``harmonic-class-E-60kmh`` (the class E road by harmonic superposition = profile 1: 200 harmonics over ISO 8608's
+band 0.011..2.83 cycles/m, seed 745, 20 m fade-in). The filtered white noise keeps its n^-2 spectrum up to its
+1 ms grid (30 cycles/m at 60 km/h, beyond the standard's band), which a coarse communication step aliases; the
+harmonic road is band-limited to 47 Hz at 60 km/h, below the 50 Hz Nyquist frequency of a 10 ms step.
 None of them sets vehicle.k_ground/c_ground, so they combine with the ``literal-eq13`` variant, which drops
 cargo.F_platform -> vehicle.F_cargo and grounds the platform through k_ground = k3 = 8e4 N/m,
 c_ground = c3 = 1.2e3 N.s/m (the paper's literal Eq. 13 row 2).
@@ -62,6 +66,7 @@ UNITS: Tuple[Unit, ...] = (
     Unit("kg", BaseUnit(kg=1)),
     Unit("J", BaseUnit(kg=1, m=2, s=-2)),
     Unit("1", BaseUnit()),
+    Unit("1/m", BaseUnit(m=-1)),
 )
 
 SPEED_M_PER_S = 16.6667  # 60 km/h
@@ -77,6 +82,8 @@ _SINE_ROAD = [("profile", I, 0, None), ("amplitude", R, 0.5e-3, "m"), ("speed", 
               ("wavelength", R, SPEED_M_PER_S / SINE_FREQUENCY_HZ, "m")]
 _CLASS_E_ROAD = [("profile", I, 2, None), ("road_class", I, 5, None), ("roughness", R, 0.0, None),
                  ("speed", R, SPEED_M_PER_S, "m/s"), ("seed", I, 745, None)]
+_CLASS_E_HARMONIC_ROAD = [("profile", I, 1, None)] + _CLASS_E_ROAD[1:] + [
+    ("n_min", R, 0.011, "1/m"), ("n_max", R, 2.83, "1/m"), ("harmonics", I, 200, None), ("fade_in", R, 20.0, "m")]
 
 
 def _params(per_component: Dict[str, list], prefixed: bool) -> Tuple[Parameter, ...]:
@@ -92,7 +99,8 @@ def _set_values(name: str) -> Dict[str, list]:
         return {"road": _SINE_ROAD, **_TABLE3}
     cargo = [e for e in _TABLE3["cargo"] if e[0] != "stiffness_model"]
     model = 1 if name == "ropes-class-E-60kmh" else 0
-    return {"road": _CLASS_E_ROAD, "vehicle": _TABLE3["vehicle"],
+    road = _CLASS_E_HARMONIC_ROAD if name == "harmonic-class-E-60kmh" else _CLASS_E_ROAD
+    return {"road": road, "vehicle": _TABLE3["vehicle"],
             "cargo": cargo + [("stiffness_model", I, model, None)]}
 
 
@@ -100,12 +108,15 @@ _DESCRIPTIONS = {
     "paper-sine": "Zhang et al. 2023 Table 3 with the Eq. 15 sine road, 0.5 mm at 0.33 Hz, 60 km/h",
     "class-E-60kmh": "ISO 8608 class E road (filtered white noise, seed 745) at 60 km/h, Table 3 securing k3/c3",
     "ropes-class-E-60kmh": "ISO 8608 class E road at 60 km/h, securing stiffness from the rope geometry and EA",
+    "harmonic-class-E-60kmh": "ISO 8608 class E road by harmonic superposition over 0.011..2.83 cycles/m "
+                              "(seed 745) at 60 km/h, Table 3 securing k3/c3",
 }
 PARAMETER_SETS = tuple(_DESCRIPTIONS)
 
 
 def parameter_set(name: str) -> ParameterSet:
-    units = tuple(u for u in UNITS if u.name in {"m", "m/s", "kg", "N/m", "N.s/m"})
+    used = {unit for entries in _set_values(name).values() for _, _, _, unit in entries if unit}
+    units = tuple(u for u in UNITS if u.name in used | {"m", "m/s", "kg", "N/m", "N.s/m"})
     return ParameterSet(name, _params(_set_values(name), True), units=units, description=_DESCRIPTIONS[name])
 
 
