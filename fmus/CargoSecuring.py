@@ -10,7 +10,7 @@ pose, tension_max, utilization = tension_max / S_p (Eq. 11), kinetic energy m3 v
 T_i = 0) and overload (some T_i > S_p). Calculated parameters: pretension T0 = E A eps0 (Eq. 10), strength S_p
 (Eq. 11), EN 12195-1 required tension (Eq. 12 at the corner-rope angle gamma_1) and the ropes' vertical
 stiffness K_zz. Physics: ``cargo_cosim.physics.cargo_vertical`` (EQUIVALENT exact, ROPES on fixed RK4
-substeps <= 0.1 ms, both independent of the communication step beyond the input hold).
+substeps <= 0.5 ms, both independent of the communication step beyond the input hold).
 """
 
 import math

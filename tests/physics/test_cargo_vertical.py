@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 
 import numpy as np
@@ -90,18 +92,27 @@ def test_ropes_small_signal_equals_linear_model_with_k_zz():
     np.testing.assert_allclose(x_rope, x_lin, rtol=0, atol=1e-4 * np.abs(x_lin).max())
 
 
-def test_ropes_step_does_not_depend_on_callers_step():
-    # Fixed internal RK4 substeps <= 0.1 ms: 0.2 s in steps of 0.1 ms, 1 ms or 2.5 ms agree to ~1e-10 (RK4 error).
-    ropes = CargoVertical(ROPES)
+@pytest.mark.parametrize("max_substep_s, atol_m", [(1e-4, 1e-12), (5e-4, 1e-10)], ids=["0.1ms", "0.5ms-default"])
+def test_ropes_step_does_not_depend_on_callers_step(max_substep_s, atol_m):
+    # Fixed internal RK4 substeps <= max_substep_s: 0.2 s in steps of 0.1 ms, 1 ms or 2.5 ms agree to the RK4 error.
+    # Its bound: local error ~ (omega h)^5 / 120 relative at omega = 39.5 rad/s (6.3 Hz), i.e. 1.6e-14 for h = 0.1 ms
+    # and 2.7e-11 for h = 0.5 ms, times 2000 / 400 substeps and the 5 mm amplitude: ~2e-13 m and ~5e-11 m.
+    ropes = CargoVertical(dataclasses.replace(ROPES, max_substep_s=max_substep_s))
     results = []
     for dt, n in [(1e-4, 2000), (1e-3, 200), (2.5e-3, 80)]:
         x = np.array([5e-3, 0.0])  # 5 mm: well into the nonlinear range (tensions change by ~5 kN)
         for _ in range(n):
             x = ropes.step(x, 1e-3, 0.0, dt)
         results.append(x)
-    assert ropes.substeps(2.5e-3) == 25 and ropes.substeps(1e-3) == 10 and ropes.substeps(5e-5) == 1
+    per_step = round(1e-3 / max_substep_s)
+    assert ropes.substeps(2.5e-3) == 2.5 * per_step and ropes.substeps(1e-3) == per_step
+    assert ropes.substeps(5e-5) == 1
     for x in results[1:]:
-        np.testing.assert_allclose(x, results[0], rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(x, results[0], rtol=1e-9, atol=atol_m)
+
+
+def test_ropes_default_substep_is_0_5_ms():
+    assert CargoVerticalParams().max_substep_s == 5e-4
 
 
 def test_ropes_force_slope_is_minus_k_zz():

@@ -32,9 +32,13 @@ start of the step. How the platform moves inside the step is :class:`PlatformMot
   linear-extrapolation error of run_ssp grows from 0.45 um to 64 um on the class-E system).
 
 EQUIVALENT is integrated exactly for either motion (matrix exponential of the system augmented with the platform
-state, cached per step size). ROPES uses classical RK4 on ``ceil(dt / max_substep_s)`` equal substeps (<= 0.1 ms
-by default): at the rope model's 6.3 Hz (omega h = 0.004) the truncation error is ~1e-12 relative, so the result
-does not depend on the caller's step beyond the platform motion assumed inside it.
+state, cached per step size). ROPES uses classical RK4 on ``ceil(dt / max_substep_s)`` equal substeps (<= 0.5 ms
+by default): at the rope model's 6.3 Hz (omega h = 0.02) the local truncation error is ~(omega h)^5 / 120 = 3e-11
+relative, so the result does not depend on the caller's step beyond the platform motion assumed inside it.
+Measured on ropes-class-E-60kmh (20 s of a run_ssp platform motion, overloaded and slack ropes included), max
+|z_cargo| 453 mm, against 0.01 ms substeps: 8e-14 m at 0.1 ms, 3.1e-12 m at 0.25 ms, 4.9e-11 m at 0.5 ms,
+7.8e-10 m at 1 ms, at 198 / 89 / 43 / 23 us per 1 ms step; 0.5 ms (was 0.1 ms) costs nothing that any coupling
+error (4 um at 1 ms) could show.
 """
 
 from __future__ import annotations
@@ -82,7 +86,7 @@ class CargoVerticalParams:
     geometry: SecuringGeometry = field(default_factory=default_geometry)
     rope: RopeParams = field(default_factory=RopeParams)
     rope_strength_N: float = field(default_factory=strength_N)
-    max_substep_s: float = 1e-4
+    max_substep_s: float = 5e-4
     platform_motion: PlatformMotion = PlatformMotion.HELD
 
     def __post_init__(self) -> None:
@@ -123,9 +127,19 @@ class _VerticalRopes:
         """Per rope ``(l_ix^2 + l_iy^2, l_iz, L_i0, EA / L_i0)``, the loop order of :func:`_rope_state`."""
         return self._rows  # type: ignore[attr-defined]
 
+    @property
+    def distinct(self) -> tuple[tuple[float, float, float, float, int], ...]:
+        """The distinct rows with how many ropes share each (under a vertical translation, ropes with equal rows
+        carry equal tensions: the symmetric 6-SPS layout has two, four corner ropes and two middle ones)."""
+        return self._distinct  # type: ignore[attr-defined]
+
     def __post_init__(self) -> None:
         rows = tuple(zip(self.horizontal_sq_m2, self.vertical_m, self.rest_lengths_m, self.axial_stiffness_N_per_m))
+        counts: dict = {}
+        for row in rows:
+            counts[row] = counts.get(row, 0) + 1
         object.__setattr__(self, "_rows", rows)
+        object.__setattr__(self, "_distinct", tuple(row + (n,) for row, n in counts.items()))
 
 
 @functools.lru_cache(maxsize=32)
@@ -174,18 +188,20 @@ def securing_force_on_cargo_N(params: CargoVerticalParams, z_rel_m: float, v_rel
 
 
 def _ropes_force_on_cargo_N(ropes: _VerticalRopes, params: CargoVerticalParams, z_rel: float, v_rel: float) -> float:
-    # _rope_state summed in place (the RK4 calls this 4 times per substep): same terms, same order, no lists
+    # _rope_state summed in place over the distinct ropes, each times its count (the RK4 calls this 4 times per
+    # substep): the terms of sum T_i u_iz, no lists; equal to the rope-by-rope sum up to rounding (~1e-16)
     t0, c_rope, sqrt = params.rope.pretension_N, params.rope.damping_Ns_per_m, math.sqrt
     vertical = 0.0
-    for i, (hsq, lz0, rest, k_axial) in enumerate(ropes.rows):
+    for hsq, lz0, rest, k_axial, count in ropes.distinct:
         lz = lz0 + z_rel
         length = sqrt(hsq + lz * lz)
         if length <= MIN_ROPE_LENGTH_M:
+            i = ropes.rows.index((hsq, lz0, rest, k_axial))
             raise DegenerateRopeError(i, length, (0.0, 0.0, ropes.height_m + z_rel, 0.0, 0.0, 0.0))
         u = lz / length
         tension = t0 + k_axial * (length - rest) + c_rope * u * v_rel
         if tension > 0.0:
-            vertical += tension * u
+            vertical += count * tension * u
     return -(vertical - ropes.nominal_vertical_force_N) - params.c_securing_Ns_per_m * v_rel
 
 
