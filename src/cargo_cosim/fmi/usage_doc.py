@@ -96,8 +96,20 @@ def _variables_table(fmu: Path) -> str:
         high = "" if v.max is None else v.max
         bounds = f"[{low}, {high}]" if (low != "" or high != "") else ""
         lines.append(f"| `{v.name}` | {v.causality} | {v.variability} | {v.type} | {v.unit or ''} | "
-                     f"{'' if v.start is None else v.start} | {bounds} | {v.description} |")
+                     f"{_start_text(v)} | {bounds} | {v.description} |")
     return "\n".join(lines)
+
+
+def _start_text(variable) -> str:
+    """The start value as a reader wants it: a Real that needs more than 12 significant digits is shown to 12
+    (0.8 g as 7.848, not as the exact double 7.848000000000001 that the modelDescription holds), others as is."""
+    if variable.start is None:
+        return ""
+    if variable.type == "Real":
+        value = float(variable.start)
+        short = format(value, ".12g")
+        return repr(value) if float(short) == value else short
+    return str(variable.start)
 
 
 def render_usage_section(fmus: Mapping[str, Path]) -> str:
