@@ -32,6 +32,23 @@
  *     non-NULL handle of its own and ignores every status. Such a host then calls the FMU with a NULL instance
  *     (undefined in FMI 2.0) and would write the zeros of its buffers as results, exit status 0; the shim ends
  *     that process instead (message on stderr, _exit(1)). Hosts that honour the NULL never get that far.
+ *  6. A clean process exit. pythonfmu's library keeps its interpreter guard in a namespace-scope
+ *     std::shared_ptr<PyState> (PySlaveInstance.cpp) and also clears that pointer from an
+ *     __attribute__((destructor)) function (onLibraryUnload -> finalizePythonInterpreter: pyState = nullptr).
+ *     On dlclose the two run in a safe order (.fini_array first, then the C++ static destructors), but the
+ *     library is never dlclosed (this shim keeps it loaded) and at exit() the order is reversed: the static
+ *     destructors run from the atexit list first (~shared_ptr drops the last reference and deletes the
+ *     128-byte control block, leaving the stale pointer in place), then _dl_fini runs onLibraryUnload, whose
+ *     assignment decrements the use count inside the freed block, and frees it a second time if that word
+ *     reads 1. Valgrind: "Invalid read of size 4 at finalizePythonInterpreter (_dl_fini) ... 8 bytes inside a
+ *     block of size 128 free'd by operator delete (__run_exit_handlers)". Depending on what the freed chunk
+ *     is by then, the decrement hits a malloc bin pointer (the intermittent "corrupted double-linked list"
+ *     abort at teardown, after all results were written), the tcache key (silent), or a live object.
+ *     The shim therefore calls finalizePythonInterpreter itself from an atexit handler registered right after
+ *     it loaded the library: the atexit list runs last-registered first, so the pointer is already empty when
+ *     the static destructor and onLibraryUnload run, and both are no-ops. In a shared object atexit binds to
+ *     the shim's own image, so the handler also runs when the host unloads the shim (dlclose), which is just
+ *     as safe: live instances hold their own reference to the PyState, only the library's own is dropped.
  * After an fmi2Fatal the instance is marked dead: every later call returns fmi2Error without touching the freed
  * Python objects, and fmi2FreeInstance does not call into the inner library (a leak instead of a crash).
  */
@@ -78,6 +95,7 @@ typedef struct {
     fmi2DeSerializeFMUstateTYPE *DeSerializeFMUstate;
     fmi2DoStepTYPE *DoStep;
     fmi2GetRealStatusTYPE *GetRealStatus;
+    void (*FinalizePythonInterpreter)(void); /* pythonfmu's own, optional (see 6. above) */
 } Inner;
 
 typedef struct {
@@ -178,6 +196,12 @@ static void ensure_python(void) {
     save_thread(); /* release the GIL; pythonfmu takes it with PyGILState_Ensure on every call */
 }
 
+/* atexit handler (see 6. above): drop the pythonfmu library's own reference to its PyState before that
+ * library's static destructors and its onLibraryUnload run. */
+static void release_pythonfmu_state(void) {
+    if (inner.FinalizePythonInterpreter) inner.FinalizePythonInterpreter();
+}
+
 static void *symbol(void *handle, const char *name, int *missing) {
     void *p = dlsym(handle, name);
     if (!p) *missing = 1;
@@ -215,6 +239,10 @@ static int load_inner(void) {
                 LOAD(SerializedFMUstateSize); LOAD(SerializeFMUstate); LOAD(DeSerializeFMUstate); LOAD(DoStep);
                 LOAD(GetRealStatus);
 #undef LOAD
+                /* registered after the dlopen above ran the library's constructors, so it runs before the
+                 * static destructors those registered (see 6. above) */
+                inner.FinalizePythonInterpreter = (void (*)(void))dlsym(h, "finalizePythonInterpreter");
+                if (inner.FinalizePythonInterpreter) atexit(release_pythonfmu_state);
                 if (missing) {
                     snprintf(inner_error, sizeof inner_error, "%s lacks an fmi2 function", path);
                 } else {
