@@ -55,7 +55,8 @@ MODELS: Tuple[str, ...] = ("RoadProfile", "VehicleSuspension", "CargoSecuring", 
 
 PHYSICS_DIR = PACKAGE_DIR / "physics"
 RUNTIME_DIR = PACKAGE_DIR / "fmi" / "runtime"
-SHIM_SOURCE = PACKAGE_DIR / "fmi" / "shim" / "fmi2_status_shim.c"
+SHIM_DIR = PACKAGE_DIR / "fmi" / "shim"
+SHIM_SOURCE = SHIM_DIR / "fmi2_status_shim.c"  # plus fast_calls.c/.h beside it
 PYTHONFMU_DIR = Path(pythonfmu.__file__).resolve().parent
 PYTHONFMU_BINARIES = PYTHONFMU_DIR / "resources" / "binaries"
 INNER_LIBRARY = "libpythonfmu-export.so"
@@ -102,7 +103,8 @@ def source_digest(model_script: Path) -> str:
     add(f"script:{Path(model_script).name}", Path(model_script).read_bytes())
     for arcname, path in _bundle_files():
         add(arcname, path.read_bytes())
-    add("shim", SHIM_SOURCE.read_bytes())
+    for source in sorted(SHIM_DIR.glob("*.[ch]")):
+        add(f"shim:{source.name}", source.read_bytes())
     for lib in sorted(PYTHONFMU_BINARIES.rglob("*")):
         if lib.is_file():
             add(f"binary:{lib.relative_to(PYTHONFMU_BINARIES).as_posix()}", lib.read_bytes())
@@ -215,8 +217,8 @@ def _model_description(stage: Path, module: str, bundle: str, model_identifier: 
 def _compile_shim(out_file: Path) -> None:
     include = Path(importlib.import_module("fmpy").__file__).resolve().parent / "c-code"
     cc = os.environ.get("CC", "cc")
-    cmd = [cc, "-O2", "-shared", "-fPIC", f"-I{include}", "-o", str(out_file), str(SHIM_SOURCE), "-ldl",
-           "-lpthread"]
+    cmd = [cc, "-O2", "-shared", "-fPIC", f"-I{include}", "-o", str(out_file),
+           *(str(p) for p in sorted(SHIM_DIR.glob("*.c"))), "-ldl", "-lpthread"]
     try:
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     except FileNotFoundError:

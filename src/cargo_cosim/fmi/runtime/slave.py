@@ -44,6 +44,10 @@ from .variables import BooleanVariable, IntegerVariable, RealVariable
 # value-reference tuples whose access plan is cached per instance and FMI type (a host uses a handful)
 _MAX_PLANS = 64
 
+# The instance built last in this bundle: the FMU's binary takes it (and sets this back to None) right after
+# pythonfmu created it, to call get_*/set_* directly (cargo_cosim/fmi/shim/fast_calls.c).
+_LAST_CREATED: Optional["CargoSlave"] = None
+
 _ROOT_PACKAGE = __name__.split(".")[0]  # "cargo_cosim", or the FMU's unique bundle package
 
 
@@ -87,6 +91,8 @@ class CargoSlave(Fmi2Slave):
         self._settable_attributes: set = set()  # variables set by assigning that attribute (see _write)
         self._input_names: set = set()
         self.start_time_s = 0.0
+        global _LAST_CREATED
+        _LAST_CREATED = self
 
     # ---------------------------------------------------------------- variable registration helpers
     def real_parameter(self, name: str, unit: str, description: str, *, min: Optional[float] = None,
@@ -239,11 +245,14 @@ class CargoSlave(Fmi2Slave):
                      Fmi2Status.error)
             return
         try:
-            for target, value in zip(targets, values):
-                if target.__class__ is str:
-                    setattr(self, target, value)
-                else:
-                    target(value)
+            if targets.__class__ is tuple:  # every target a plain instance attribute: one dict update
+                self.__dict__.update(zip(targets, values))
+            else:
+                for target, value in zip(targets, values):
+                    if target.__class__ is str:
+                        setattr(self, target, value)
+                    else:
+                        target(value)
         except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
             self.log(f"{self.instance_name}: fmi2Set{kind.__name__} failed: {type(exc).__name__}: {exc}",
                      Fmi2Status.error)
@@ -276,8 +285,8 @@ class CargoSlave(Fmi2Slave):
         return (), (lambda _self: [getter() for getter in getters]), False
 
     def _write_plan(self, kind: type, vrs: tuple) -> Any:
-        """(per value: the attribute name or the setter, whether an input is set, the fixed parameters among
-        them), or the error message."""
+        """(per value: the attribute name or the setter -- a tuple when all are plain attributes, else a list --,
+        whether an input is set, the fixed parameters among them), or the error message."""
         targets, touches_input, fixed = [], False, set()
         for vr in vrs:
             var = self._variable_of(kind, vr, f"fmi2Set{kind.__name__}")
@@ -291,7 +300,10 @@ class CargoSlave(Fmi2Slave):
             if var.causality is Fmi2Causality.parameter and var.variability is Fmi2Variability.fixed:
                 fixed.add(var.name)
             targets.append(var.name if var.name in self._settable_attributes else var.setter)
-        return tuple(targets), touches_input, frozenset(fixed)
+        # a tuple of names when each is an attribute in the instance dict that no class attribute (property,
+        # descriptor) shadows: _write then assigns them all with one dict update; else a list, assigned one by one
+        plain = all(t.__class__ is str and t in self.__dict__ and not hasattr(type(self), t) for t in targets)
+        return (tuple(targets) if plain else list(targets)), touches_input, frozenset(fixed)
 
     # ---------------------------------------------------------------- hooks for the model classes
     def setup(self) -> None:  # pragma: no cover - every model overrides it

@@ -49,6 +49,11 @@
  *     the static destructor and onLibraryUnload run, and both are no-ops. In a shared object atexit binds to
  *     the shim's own image, so the handler also runs when the host unloads the shim (dlclose), which is just
  *     as safe: live instances hold their own reference to the PyState, only the library's own is dropped.
+ *  7. Fast value access. fmi2Get/fmi2Set of Real, Integer and Boolean call the model's Python methods directly
+ *     (fast_calls.c: ~0.7 us less per call than pythonfmu's path) when the model registered itself
+ *     (CargoSlave's _LAST_CREATED) and the Python C API is reachable; otherwise, and for every other call,
+ *     pythonfmu's library is used. The instance is taken right after pythonfmu created it, under
+ *     fast_mutex, and again after fmi2Reset (pythonfmu builds a new Python instance there).
  * After an fmi2Fatal the instance is marked dead: every later call returns fmi2Error without touching the freed
  * Python objects, and fmi2FreeInstance does not call into the inner library (a leak instead of a crash).
  */
@@ -61,6 +66,7 @@
 #include <unistd.h>
 #include <wchar.h>
 
+#include "fast_calls.h"
 #include "fmi2Functions.h"
 
 #ifndef INNER_LIBRARY_NAME
@@ -108,12 +114,15 @@ typedef struct {
     size_t n_categories;
     char *categories[MAX_CATEGORIES];
     char *instance_name;
+    char *resource_location;
+    FastCalls *fast;    /* the model's Python methods for fmi2Get/fmi2Set, NULL = pythonfmu's path (see 7.) */
     char failure[2048]; /* the first error pythonfmu logged while instantiating (why it returned NULL) */
 } Shim;
 
 static Inner inner;
 static int inner_loaded = 0;
 static pthread_mutex_t inner_mutex = PTHREAD_MUTEX_INITIALIZER;
+static pthread_mutex_t fast_mutex = PTHREAD_MUTEX_INITIALIZER; /* instance creation + taking it (see 7.) */
 static char inner_error[4608];
 static int instantiate_failed = 0; /* a fmi2Instantiate of this process returned NULL (see 5. above) */
 static const char FIX[] = "preload libpython3.X.so (LD_PRELOAD) or set CARGO_COSIM_LIBPYTHON to it, and put numpy "
@@ -294,6 +303,10 @@ static void shim_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Statu
     host_log(s, status, category, message);
 }
 
+static void fast_log(void *env, int status, const char *category, const char *message) {
+    shim_logger((fmi2ComponentEnvironment)env, NULL, (fmi2Status)status, category, message);
+}
+
 static fmi2Status finish(Shim *s, fmi2Status status) {
     if (status == fmi2Fatal || s->worst == fmi2Fatal) {
         s->dead = 1;
@@ -314,6 +327,7 @@ static fmi2Component instantiate_failure(Shim *s, const char *cause) {
     fflush(stderr);
     instantiate_failed = 1;
     free(s->instance_name);
+    free(s->resource_location);
     free(s);
     return NULL;
 }
@@ -360,7 +374,11 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     s->mine = *functions;
     s->mine.logger = shim_logger;
     s->mine.componentEnvironment = s;
+    s->resource_location = strdup(fmuResourceLocation ? fmuResourceLocation : "");
+    pthread_mutex_lock(&fast_mutex);
     s->inner = inner.Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, &s->mine, visible, fmi2True);
+    if (s->inner) s->fast = fast_attach(s->resource_location, fast_log, s);
+    pthread_mutex_unlock(&fast_mutex);
     if (!s->inner) {
         Dl_info python;
         char cause[4096];
@@ -378,9 +396,11 @@ void fmi2FreeInstance(fmi2Component c) {
     Shim *s = SHIM(c);
     size_t i;
     if (!s) return;
+    fast_detach(s->fast);
     if (!s->dead) inner.FreeInstance(s->inner);
     for (i = 0; i < s->n_categories; i++) free(s->categories[i]);
     free(s->instance_name);
+    free(s->resource_location);
     free(s);
 }
 
@@ -403,28 +423,53 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) { FORWARD(c, EnterInitializationMode(SHIM(c)->inner)); }
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) { FORWARD(c, ExitInitializationMode(SHIM(c)->inner)); }
 fmi2Status fmi2Terminate(fmi2Component c) { FORWARD(c, Terminate(SHIM(c)->inner)); }
-fmi2Status fmi2Reset(fmi2Component c) { FORWARD(c, Reset(SHIM(c)->inner)); }
+fmi2Status fmi2Reset(fmi2Component c) {
+    Shim *s = SHIM(c);
+    fmi2Status status;
+    GUARD(c);
+    pthread_mutex_lock(&fast_mutex);  /* pythonfmu builds a new Python instance: take that one (see 7.) */
+    fast_detach(s->fast);
+    s->fast = NULL;
+    status = inner.Reset(s->inner);
+    if (status <= fmi2Warning) s->fast = fast_attach(s->resource_location, fast_log, s);
+    pthread_mutex_unlock(&fast_mutex);
+    return finish(s, status);
+}
+
+/* fmi2Get/fmi2Set of a fast kind: the model's methods (see 7.), else pythonfmu's */
+#define FAST_GET(c, kind, inner_call)                                                          \
+    do {                                                                                       \
+        GUARD(c);                                                                              \
+        if (SHIM(c)->fast) return finish(SHIM(c), (fmi2Status)fast_get(SHIM(c)->fast, kind, vr, nvr, value)); \
+        return finish(SHIM(c), inner.inner_call);                                              \
+    } while (0)
+#define FAST_SET(c, kind, inner_call)                                                          \
+    do {                                                                                       \
+        GUARD(c);                                                                              \
+        if (SHIM(c)->fast) return finish(SHIM(c), (fmi2Status)fast_set(SHIM(c)->fast, kind, vr, nvr, value)); \
+        return finish(SHIM(c), inner.inner_call);                                              \
+    } while (0)
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    FORWARD(c, GetReal(SHIM(c)->inner, vr, nvr, value));
+    FAST_GET(c, FAST_REAL, GetReal(SHIM(c)->inner, vr, nvr, value));
 }
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
-    FORWARD(c, GetInteger(SHIM(c)->inner, vr, nvr, value));
+    FAST_GET(c, FAST_INTEGER, GetInteger(SHIM(c)->inner, vr, nvr, value));
 }
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
-    FORWARD(c, GetBoolean(SHIM(c)->inner, vr, nvr, value));
+    FAST_GET(c, FAST_BOOLEAN, GetBoolean(SHIM(c)->inner, vr, nvr, value));
 }
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
     FORWARD(c, GetString(SHIM(c)->inner, vr, nvr, value));
 }
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    FORWARD(c, SetReal(SHIM(c)->inner, vr, nvr, value));
+    FAST_SET(c, FAST_REAL, SetReal(SHIM(c)->inner, vr, nvr, value));
 }
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
-    FORWARD(c, SetInteger(SHIM(c)->inner, vr, nvr, value));
+    FAST_SET(c, FAST_INTEGER, SetInteger(SHIM(c)->inner, vr, nvr, value));
 }
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
-    FORWARD(c, SetBoolean(SHIM(c)->inner, vr, nvr, value));
+    FAST_SET(c, FAST_BOOLEAN, SetBoolean(SHIM(c)->inner, vr, nvr, value));
 }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
     FORWARD(c, SetString(SHIM(c)->inner, vr, nvr, value));
