@@ -80,8 +80,11 @@ def _exit_without_teardown(code: int) -> None:
 
     Teardown after pythonfmu FMUs were loaded (the FMUs embed into this interpreter and are freed by the master
     before) has now and then aborted with "corrupted double-linked list" (SIGABRT), always after every result had
-    been written; the user would see exit status -6 for a run that succeeded. Everything this process opened is
-    closed before main() returns (try/finally in every command), so nothing is lost by skipping teardown.
+    been written; the user would see exit status -6 for a run that succeeded. The cause, a use after free in
+    pythonfmu's library at exit(), is worked around in the FMU's status shim (6. in its header comment; test:
+    tests/fmus/test_fmus_process_exit.py), so a normal exit is clean; skipping teardown stays as a guard for
+    FMUs built before that fix. Everything this process opened is closed before main() returns (try/finally in
+    every command), so nothing is lost by skipping teardown.
     """
     sys.stdout.flush()
     sys.stderr.flush()

@@ -39,9 +39,9 @@ PRELUDE = textwrap.dedent('''
 
 
 # Interpreter teardown after pythonfmu FMUs were loaded has aborted now and then ("corrupted double-linked list",
-# SIGABRT) after every result was printed: an open issue of the embedded interpreter's teardown (closing note of
-# 2026-12-13), not of what these tests check. The scripts end with os._exit(0) after their output, as the
-# console scripts do (cargo_cosim.cli.console_main).
+# SIGABRT) after every result was printed: a use after free in pythonfmu's library at exit(), worked around in
+# the status shim (6. in its header comment) and tested in test_fmus_process_exit.py, not what these tests check.
+# The scripts end with os._exit(0) after their output, as the console scripts do (cargo_cosim.cli.console_main).
 EPILOGUE = "\nimport os as _os\nsys.stdout.flush()\n_os._exit(0)\n"
 
 
