@@ -18,7 +18,7 @@ import pytest
 HERE = Path(__file__).resolve().parent
 
 SCRIPT = r'''
-import json, os, sys
+import ctypes, json, os, sys
 sys.path.insert(0, sys.argv[2])
 from fmpy.fmi1 import FMICallException
 from fmu_test_harness import Unpacked, run_steps
@@ -32,6 +32,17 @@ out["taken"] = len(registry) == 1 and registry[0]._LAST_CREATED is None  # the s
 rows = run_steps(inst, 0.0, 1e-3, 5, inputs=[{"z_platform": 1e-3 * k, "v_platform": 0.01} for k in range(5)],
                  outputs=("z_cargo", "F_platform", "tension_1", "tension_max", "slack", "overload", "stiffness_model"))
 out["rows"] = rows
+status = (ctypes.c_double * 1)()
+out["last_successful_time"] = [inst.slave.fmi2GetRealStatus(inst.slave.component, 2, status), status[0]]
+inst.set(z_platform=float("nan"))
+try:
+    inst.slave.doStep(5e-3, 1e-3)
+    out["nan_step"] = "accepted"
+except FMICallException as exc:
+    out["nan_step"] = exc.status
+inst.slave.fmi2GetRealStatus(inst.slave.component, 2, status)
+out["last_successful_time_after_refusal"] = status[0]
+inst.set(z_platform=0.0)
 try:
     inst.slave.setReal([u.variables["F_platform"][0]], [1.0])
     out["set_output"] = "accepted"
@@ -74,6 +85,10 @@ def test_values_statuses_and_messages_are_the_same(both):
     assert fast["set_output"] == slow["set_output"] == 3  # fmi2Error, not fatal
     assert "fmi2SetReal of F_platform" in fast["log"] and fast["log"] == slow["log"]
     assert fast["rows"][0][-1] == 1  # the Integer parameter set before initialization, read back
+    # fmi2GetRealStatus(fmi2LastSuccessfulTime) after 5 steps of 1 ms, and after a doStep refused (NaN input)
+    assert fast["last_successful_time"] == slow["last_successful_time"] == [0, 5e-3]
+    assert fast["nan_step"] == slow["nan_step"] == 3
+    assert fast["last_successful_time_after_refusal"] == slow["last_successful_time_after_refusal"] == 5e-3
 
 
 def test_reset_takes_the_new_instance(both):

@@ -1,5 +1,5 @@
 /*
- * cargo-cosim FMU shim, fast value access (see fast_calls.h).
+ * cargo-cosim FMU shim, fast calls (see fast_calls.h).
  *
  * Why: pythonfmu 0.7's fmi2GetReal/fmi2SetReal build a Python list of Py_BuildValue("i") items, call the method
  * by name with a format string, and afterwards build four attribute-name strings to drain the log queue: ~0.7 us
@@ -12,7 +12,8 @@
  * The Python C API is resolved with dlsym at run time (the shim does not link libpython: in a Python host the
  * symbols are the process's own, elsewhere the shim has loaded libpython RTLD_GLOBAL), using only functions of
  * the stable ABI. If any is missing, or CARGO_COSIM_FAST_CALLS=0, fast_attach returns NULL and every call goes
- * through pythonfmu as before.
+ * through pythonfmu as before. fmi2DoStep the same way (pythonfmu's path: a call by name with "(dd)"); the
+ * status shim keeps the last successful time that pythonfmu's cppfmu layer would keep for fmi2GetRealStatus.
  */
 #define _GNU_SOURCE
 #include "fast_calls.h"
@@ -89,6 +90,7 @@ static const char *METHODS[2][3] = {{"get_real", "get_integer", "get_boolean"},
 struct FastCalls {
     PyObject *self;
     PyObject *method[2][3]; /* [get/set][kind], bound */
+    PyObject *do_step;      /* bound */
     PyObject *log_queue;    /* the model's pythonfmu log queue (a list) */
     FastLog *log;
     void *env;
@@ -178,6 +180,7 @@ static void release(FastCalls *f) {
     int k;
     for (k = 0; k < 6; k++)
         if (f->method[k / 3][k % 3]) py.DecRef(f->method[k / 3][k % 3]);
+    if (f->do_step) py.DecRef(f->do_step);
     if (f->log_queue) py.DecRef(f->log_queue);
     if (f->self) py.DecRef(f->self);
     free(f);
@@ -200,6 +203,7 @@ FastCalls *fast_attach(const char *resource_location, FastLog *log, void *env) {
     if (ok) py.Object_SetAttrString(mod, "_LAST_CREATED", py.None); /* taken: it must not outlive its instance */
     for (k = 0; ok && k < 6; k++)
         ok = (f->method[k / 3][k % 3] = py.Object_GetAttrString(f->self, METHODS[k / 3][k % 3])) != NULL;
+    ok = ok && (f->do_step = py.Object_GetAttrString(f->self, "do_step")) != NULL;
     ok = ok && (f->log_queue = py.Object_GetAttrString(f->self, "log_queue")) != NULL;
     if (!ok && f) {
         release(f);
@@ -272,6 +276,26 @@ int fast_set(FastCalls *f, int kind, const unsigned int vr[], size_t nvr, const 
     }
     if (put) py.DecRef(put);
     if (key) py.DecRef(key);
+    forward_log(f);
+    py.GILState_Release(gil);
+    return status;
+}
+
+int fast_do_step(FastCalls *f, double current_time, double step_size) {
+    int status, gil = py.GILState_Ensure();
+    PyObject *t = py.Float_FromDouble(current_time), *h = py.Float_FromDouble(step_size);
+    PyObject *done = (t && h) ? py.Object_CallFunctionObjArgs(f->do_step, t, h, NULL) : NULL;
+    if (!done) {
+        log_exception(f, "do_step");
+        status = 3;
+    } else {
+        int ok = py.Object_IsTrue(done);
+        if (ok < 0) py.Err_Clear();
+        status = ok > 0 ? 0 : 2; /* fmi2OK, or fmi2Discard as pythonfmu returns for False */
+        py.DecRef(done);
+    }
+    if (t) py.DecRef(t);
+    if (h) py.DecRef(h);
     forward_log(f);
     py.GILState_Release(gil);
     return status;

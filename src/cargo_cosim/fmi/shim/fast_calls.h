@@ -1,6 +1,6 @@
 /*
- * cargo-cosim FMU shim, fast value access: fmi2Get/fmi2Set of Real, Integer and Boolean straight into the model's
- * Python methods (fast_calls.c). The status shim (fmi2_status_shim.c) uses it when fast_attach succeeds and
+ * cargo-cosim FMU shim, fast calls: fmi2Get/fmi2Set of Real, Integer and Boolean and fmi2DoStep straight into
+ * the model's Python methods (fast_calls.c). The status shim (fmi2_status_shim.c) uses it when fast_attach succeeds and
  * forwards to pythonfmu's library otherwise.
  */
 #ifndef CARGO_COSIM_FAST_CALLS_H
@@ -27,5 +27,9 @@ void fast_detach(FastCalls *f);
  * model logged goes to the FastLog first. Values: double, int (fmi2Integer / fmi2Boolean). */
 int fast_get(FastCalls *f, int kind, const unsigned int vr[], size_t nvr, void *values);
 int fast_set(FastCalls *f, int kind, const unsigned int vr[], size_t nvr, const void *values);
+
+/* fmi2DoStep: fmi2OK, fmi2Discard when the model's do_step returned False (it logged why), fmi2Error if
+ * Python raised. */
+int fast_do_step(FastCalls *f, double current_time, double step_size);
 
 #endif

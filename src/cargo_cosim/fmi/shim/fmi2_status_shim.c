@@ -49,11 +49,13 @@
  *     the static destructor and onLibraryUnload run, and both are no-ops. In a shared object atexit binds to
  *     the shim's own image, so the handler also runs when the host unloads the shim (dlclose), which is just
  *     as safe: live instances hold their own reference to the PyState, only the library's own is dropped.
- *  7. Fast value access. fmi2Get/fmi2Set of Real, Integer and Boolean call the model's Python methods directly
- *     (fast_calls.c: ~0.7 us less per call than pythonfmu's path) when the model registered itself
+ *  7. Fast calls. fmi2Get/fmi2Set of Real, Integer and Boolean and fmi2DoStep call the model's Python methods
+ *     directly (fast_calls.c: ~0.7 us less per call than pythonfmu's path) when the model registered itself
  *     (CargoSlave's _LAST_CREATED) and the Python C API is reachable; otherwise, and for every other call,
  *     pythonfmu's library is used. The instance is taken right after pythonfmu created it, under
- *     fast_mutex, and again after fmi2Reset (pythonfmu builds a new Python instance there).
+ *     fast_mutex, and again after fmi2Reset (pythonfmu builds a new Python instance there). With fast doStep
+ *     the shim answers fmi2GetRealStatus(fmi2LastSuccessfulTime) itself, as cppfmu would: t + h after a
+ *     successful step, t after a refused one.
  * After an fmi2Fatal the instance is marked dead: every later call returns fmi2Error without touching the freed
  * Python objects, and fmi2FreeInstance does not call into the inner library (a leak instead of a crash).
  */
@@ -116,6 +118,8 @@ typedef struct {
     char *instance_name;
     char *resource_location;
     FastCalls *fast;    /* the model's Python methods for fmi2Get/fmi2Set, NULL = pythonfmu's path (see 7.) */
+    int stepped;        /* a fast doStep happened: last_successful_time is the answer (see 7.) */
+    fmi2Real last_successful_time;
     char failure[2048]; /* the first error pythonfmu logged while instantiating (why it returned NULL) */
 } Shim;
 
@@ -430,6 +434,7 @@ fmi2Status fmi2Reset(fmi2Component c) {
     pthread_mutex_lock(&fast_mutex);  /* pythonfmu builds a new Python instance: take that one (see 7.) */
     fast_detach(s->fast);
     s->fast = NULL;
+    s->stepped = 0;
     status = inner.Reset(s->inner);
     if (status <= fmi2Warning) s->fast = fast_attach(s->resource_location, fast_log, s);
     pthread_mutex_unlock(&fast_mutex);
@@ -503,8 +508,17 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    FORWARD(c, DoStep(SHIM(c)->inner, currentCommunicationPoint, communicationStepSize,
-                      noSetFMUStatePriorToCurrentPoint));
+    Shim *s = SHIM(c);
+    GUARD(c);
+    if (s->fast) {
+        fmi2Status status = (fmi2Status)fast_do_step(s->fast, currentCommunicationPoint, communicationStepSize);
+        s->stepped = 1;
+        s->last_successful_time = status == fmi2OK ? currentCommunicationPoint + communicationStepSize
+                                                   : currentCommunicationPoint;
+        return finish(s, status);
+    }
+    return finish(s, inner.DoStep(s->inner, currentCommunicationPoint, communicationStepSize,
+                                  noSetFMUStatePriorToCurrentPoint));
 }
 
 static fmi2Status unsupported(fmi2Component c, const char *what) {
@@ -537,6 +551,10 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
     return unsupported(c, "fmi2GetStatus is not supported");
 }
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    if (c && !SHIM(c)->dead && SHIM(c)->stepped && s == fmi2LastSuccessfulTime && value) {
+        *value = SHIM(c)->last_successful_time; /* the fast doStep's (see 7.) */
+        return fmi2OK;
+    }
     FORWARD(c, GetRealStatus(SHIM(c)->inner, s, value));
 }
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
