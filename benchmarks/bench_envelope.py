@@ -1,10 +1,13 @@
 """Parallel efficiency of the safe-speed envelope on dask.distributed: the same sweep with 1 and 2 workers.
 
-    python benchmarks/bench_envelope.py [--system ssp/build/system.ssp] [--cases 16] [--stop-time 10] [--repeat 2]
+    python benchmarks/bench_envelope.py [--system ssp/build/system.ssp] [--cases 16] [--stop-time 60] [--repeat 2]
 
-Prints the wall time of each sweep (cluster start-up included, as a user sees it), the per-case cost, and the
-parallel efficiency ``T1 / (2 T2)`` (issue 8 target: >= 85 % on a 2-core machine). Runs are interleaved
-(1, 2, 1, 2, ...) so that background load hits both alike; the median of the repeats is reported.
+Prints the wall time of each sweep (cluster start-up included, as a user sees it), the per-case cost, the fixed
+cost of the sweep (T1 minus the cases' own time: cluster start-up, scheduling, the store), and the parallel
+efficiency ``T1 / (2 T2)`` (issue 8 target: >= 85 % on a 2-core machine). Runs are interleaved (1, 2, 1, 2, ...)
+so that background load hits both alike; the median of the repeats is reported. The default case length is the
+system's DefaultExperiment (60 s, what `cargo-cosim envelope` runs without --stop-time); the efficiency falls
+with shorter cases, as the fixed cost (~1.2 s) weighs more.
 """
 
 from __future__ import annotations
@@ -40,7 +43,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--system", type=Path, default=REPO / "ssp" / "build" / "system.ssp")
     parser.add_argument("--cases", type=int, default=16, help="number of cases (speeds x 2 classes), default 16")
-    parser.add_argument("--stop-time", type=float, default=10.0, help="simulated seconds per case (default 10)")
+    parser.add_argument("--stop-time", type=float, default=60.0,
+                        help="simulated seconds per case (default 60, the system's DefaultExperiment)")
     parser.add_argument("--repeat", type=int, default=2, help="sweeps per worker count (default 2)")
     args = parser.parse_args()
     if not args.system.exists():
@@ -61,6 +65,7 @@ def main() -> int:
     print(f"{'workers':>8s} {'wall [s]':>9s} {'per case [s]':>13s} {'speed-up':>9s} {'efficiency':>11s}")
     print(f"{1:>8d} {t1:9.2f} {statistics.median(per_case[1]):13.3f} {1.0:9.2f} {100.0:10.1f}%")
     print(f"{2:>8d} {t2:9.2f} {statistics.median(per_case[2]):13.3f} {t1 / t2:9.2f} {100 * t1 / (2 * t2):10.1f}%")
+    print(f"fixed cost of a sweep (T1 - cases x per-case time): {t1 - len(cases) * statistics.median(per_case[1]):.2f} s")
     print(f"parallel efficiency T1 / (2 T2) = {100 * t1 / (2 * t2):.1f} % (target >= 85 %)")
     return 0
 
