@@ -1,13 +1,12 @@
 """Parallel efficiency of the safe-speed envelope on dask.distributed: the same sweep with 1 and 2 workers.
 
-    python benchmarks/bench_envelope.py [--system ssp/build/system.ssp] [--cases 16] [--stop-time 60] [--repeat 2]
+    python benchmarks/bench_envelope.py [--system ssp/build/system.ssp] [--cases 16] [--stop-time 20] [--repeat 2]
 
 Prints the wall time of each sweep (cluster start-up included, as a user sees it), the per-case cost, the fixed
 cost of the sweep (T1 minus the cases' own time: cluster start-up, scheduling, the store), and the parallel
 efficiency ``T1 / (2 T2)`` (issue 8 target: >= 85 % on a 2-core machine). Runs are interleaved (1, 2, 1, 2, ...)
-so that background load hits both alike; the median of the repeats is reported. The default case length is the
-system's DefaultExperiment (60 s, what `cargo-cosim envelope` runs without --stop-time); the efficiency falls
-with shorter cases, as the fixed cost (~1.2 s) weighs more.
+so that background load hits both alike; the median of the repeats is reported. The default case length is that
+of `cargo-cosim envelope` (20 s); the efficiency falls with shorter cases, as the fixed cost (~1.2 s) weighs more.
 """
 
 from __future__ import annotations
@@ -43,8 +42,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--system", type=Path, default=REPO / "ssp" / "build" / "system.ssp")
     parser.add_argument("--cases", type=int, default=16, help="number of cases (speeds x 2 classes), default 16")
-    parser.add_argument("--stop-time", type=float, default=60.0,
-                        help="simulated seconds per case (default 60, the system's DefaultExperiment)")
+    parser.add_argument("--stop-time", type=float, default=20.0,
+                        help="simulated seconds per case (default 20, as cargo-cosim envelope)")
     parser.add_argument("--repeat", type=int, default=2, help="sweeps per worker count (default 2)")
     args = parser.parse_args()
     if not args.system.exists():
