@@ -252,8 +252,12 @@ def markdown(saved, case, stats, rows, accuracy, startup, targets) -> str:
              "master, same value references and order), replayed through the raw ctypes function pointers with "
              "preallocated arrays and plain copies (run_ssp's default linear input extrapolation is arithmetic on "
              "top of the same calls, counted as master overhead; without extrapolation floor 2 ends bit for bit "
-             "where run_ssp ends, which the benchmark checks). Every runner records every output at every step "
-             "unless its name says otherwise; run_ssp runs with its defaults (linear extrapolation).", "",
+             "where run_ssp ends, which the benchmark checks). Floor 2 from C: the same calls and copies run by "
+             "run_ssp's own C interpreter, i.e. what the FMUs themselves cost; run_ssp's default loop is that "
+             "interpreter (`--loop native`), so floor 2 from C is its true floor and the ctypes floor 2 the floor of "
+             "any master that steps from Python (`--loop python` is measured against it). Every runner records "
+             "every output at every step unless its name says otherwise; run_ssp runs with its defaults (linear "
+             "extrapolation, native loop).", "",
              report.markdown_table(report.COST_HEADER, rows), ""]
     if "floor2" in stats:
         lines.append("FMI calls per macro step of run_ssp (= floor 2): "
