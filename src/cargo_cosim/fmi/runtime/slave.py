@@ -27,22 +27,18 @@ from __future__ import annotations
 
 import importlib
 import math
-import operator
 import sys
 from typing import Any, List, Optional, Sequence
 
 from pythonfmu import Fmi2Slave
 from pythonfmu._version import __version__ as PYTHONFMU_VERSION
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
-from pythonfmu.variables import Boolean, Integer, Real
 
 from ...physics.errors import ParameterError
 from . import state as _state
+from .access import ValueAccess
 from .description import complete_model_description
 from .variables import BooleanVariable, IntegerVariable, RealVariable
-
-# value-reference tuples whose access plan is cached per instance and FMI type (a host uses a handful)
-_MAX_PLANS = 64
 
 # The instance built last in this bundle: the FMU's binary takes it (and sets this back to None) right after
 # pythonfmu created it, to call get_*/set_* directly (cargo_cosim/fmi/shim/fast_calls.c).
@@ -55,14 +51,7 @@ def _root_attribute(name: str, default: str) -> str:
     return str(getattr(importlib.import_module(_ROOT_PACKAGE), name, default))
 
 
-def _remember(plans: dict, key: tuple, plan: Any) -> Any:
-    if len(plans) >= _MAX_PLANS:
-        plans.clear()
-    plans[key] = plan
-    return plan
-
-
-class CargoSlave(Fmi2Slave):
+class CargoSlave(ValueAccess, Fmi2Slave):
     """Base of the cargo-cosim FMUs: described variables, complete modelDescription, full state, no exceptions."""
 
     author = "cargo-cosim"
@@ -84,12 +73,9 @@ class CargoSlave(Fmi2Slave):
         self._failure: Optional[str] = None
         self._stale_groups: dict = {}
         self._output_groups: dict = {}  # lazy output name -> its group (see _output_getter)
-        self._read_plans: dict = {}  # (FMI type, value references) -> access plan (see _read)
-        self._write_plans: dict = {}  # the same for _write
         self._initialized = False  # fmi2ExitInitializationMode has been called
-        self._attribute_names: set = set()  # variables whose value is the attribute of the same name
-        self._settable_attributes: set = set()  # variables set by assigning that attribute (see _write)
         self._input_names: set = set()
+        self._init_access()
         self.start_time_s = 0.0
         global _LAST_CREATED
         _LAST_CREATED = self
@@ -168,142 +154,6 @@ class CargoSlave(Fmi2Slave):
                              Fmi2Status.error)
             return getattr(self, name)
         return get_output
-
-    def register_variable(self, var, nested: bool = True) -> None:
-        # a variable without a getter of its own (pythonfmu reads the attribute) or with the lazy output getter
-        # (refresh, then read the attribute) is the attribute of its name: _read/_write access it directly
-        if "." not in var.name and (var.getter is None or var.name in self._output_groups):
-            self._attribute_names.add(var.name)
-        if "." not in var.name and (var.setter is None or var.name in self._input_names):
-            self._settable_attributes.add(var.name)  # pythonfmu's setter or _input_setter: assign (+ invalidate)
-        super().register_variable(var, nested)
-
-    # ---------------------------------------------------------------- fmi2Get*/fmi2Set* (called by pythonfmu)
-    # pythonfmu's own get_real/set_real look each variable up, check its type and call one closure per value
-    # (~0.35 us per value, 6 us for the 18 cargo outputs). Here each value-reference tuple is compiled once into
-    # an ``operator.attrgetter`` of the attributes plus the lazy output groups to refresh, so a get is one C call
-    # after the refresh. Nothing raises (pythonfmu turns an exception into fmi2Fatal): an unknown value reference,
-    # a variable of another type, or one that may not be set is logged with fmi2Error (the shim then returns
-    # fmi2Error), and the call changes nothing.
-    def get_real(self, vrs: List[int]) -> List[float]:
-        return self._read(Real, vrs, 0.0)
-
-    def get_integer(self, vrs: List[int]) -> List[int]:
-        return self._read(Integer, vrs, 0)
-
-    def get_boolean(self, vrs: List[int]) -> List[bool]:
-        return self._read(Boolean, vrs, False)
-
-    def set_real(self, vrs: List[int], values: List[float]) -> None:
-        self._write(Real, vrs, values)
-
-    def set_integer(self, vrs: List[int], values: List[int]) -> None:
-        self._write(Integer, vrs, values)
-
-    def set_boolean(self, vrs: List[int], values: List[bool]) -> None:
-        self._write(Boolean, vrs, values)
-
-    def _read(self, kind: type, vrs: List[int], filler: Any) -> list:
-        key = (kind, tuple(vrs))
-        plan = self._read_plans.get(key)
-        if plan is None:
-            plan = _remember(self._read_plans, key, self._read_plan(kind, key[1]))
-        if plan.__class__ is str:
-            self.log(plan, Fmi2Status.error)
-            return [filler] * len(vrs)
-        groups, read, single = plan
-        if groups and self._ready:
-            stale = self._stale_groups
-            for group in groups:
-                if stale[group]:
-                    stale[group] = False
-                    try:
-                        self.update_outputs(group)
-                    except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
-                        self.log(f"{self.instance_name}: computing the outputs failed: {type(exc).__name__}: "
-                                 f"{exc}", Fmi2Status.error)
-        try:
-            return [read(self)] if single else list(read(self))
-        except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
-            self.log(f"{self.instance_name}: fmi2Get{kind.__name__} failed: {type(exc).__name__}: {exc}",
-                     Fmi2Status.error)
-            return [filler] * len(vrs)
-
-    def _write(self, kind: type, vrs: List[int], values: list) -> None:
-        key = (kind, tuple(vrs))
-        plan = self._write_plans.get(key)
-        if plan is None:
-            plan = _remember(self._write_plans, key, self._write_plan(kind, key[1]))
-        if plan.__class__ is str:
-            self.log(plan, Fmi2Status.error)
-            return
-        targets, touches_input, fixed = plan
-        if fixed and self._initialized:
-            name, value = next((n, v) for n, v in zip(targets, values) if n in fixed)
-            self.log(f"{self.instance_name}: fmi2Set{kind.__name__} of {name} = {value!r} is not allowed after "
-                     f"initialization: it is a fixed parameter (set it before fmi2ExitInitializationMode)",
-                     Fmi2Status.error)
-            return
-        try:
-            if targets.__class__ is tuple:  # every target a plain instance attribute: one dict update
-                self.__dict__.update(zip(targets, values))
-            else:
-                for target, value in zip(targets, values):
-                    if target.__class__ is str:
-                        setattr(self, target, value)
-                    else:
-                        target(value)
-        except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
-            self.log(f"{self.instance_name}: fmi2Set{kind.__name__} failed: {type(exc).__name__}: {exc}",
-                     Fmi2Status.error)
-        if touches_input:
-            self._invalidate_outputs()
-
-    def _variable_of(self, kind: type, vr: int, call: str) -> Any:
-        """The variable of value reference ``vr`` if it is of FMI type ``kind``, else the error message (str)."""
-        var = self.vars.get(vr)
-        if var is None or not isinstance(var, kind):
-            what = "no variable" if var is None else f"{var.name}, not a {kind.__name__} variable"
-            return f"{self.instance_name}: {call}: value reference {vr!r} is {what} of {self.modelName}"
-        return var
-
-    def _read_plan(self, kind: type, vrs: tuple) -> Any:
-        """(lazy output groups to refresh, callable returning the values, whether it returns one value), or the
-        error message."""
-        names, groups, getters = [], [], []
-        for vr in vrs:
-            var = self._variable_of(kind, vr, f"fmi2Get{kind.__name__}")
-            if isinstance(var, str):
-                return var
-            names.append(var.name)
-            getters.append(var.getter)
-            group = self._output_groups.get(var.name)
-            if group is not None and group not in groups:
-                groups.append(group)
-        if all(name in self._attribute_names for name in names) and names:
-            return tuple(groups), operator.attrgetter(*names), len(names) == 1
-        return (), (lambda _self: [getter() for getter in getters]), False
-
-    def _write_plan(self, kind: type, vrs: tuple) -> Any:
-        """(per value: the attribute name or the setter -- a tuple when all are plain attributes, else a list --,
-        whether an input is set, the fixed parameters among them), or the error message."""
-        targets, touches_input, fixed = [], False, set()
-        for vr in vrs:
-            var = self._variable_of(kind, vr, f"fmi2Set{kind.__name__}")
-            if isinstance(var, str):
-                return var
-            if var.causality not in (Fmi2Causality.parameter, Fmi2Causality.input) or var.setter is None:
-                causality = var.causality.name if var.causality is not None else "local"
-                return (f"{self.instance_name}: fmi2Set{kind.__name__} of {var.name} (value reference {vr}) is not "
-                        f"allowed: it is a {causality} variable (only inputs and parameters can be set)")
-            touches_input = touches_input or var.causality is Fmi2Causality.input
-            if var.causality is Fmi2Causality.parameter and var.variability is Fmi2Variability.fixed:
-                fixed.add(var.name)
-            targets.append(var.name if var.name in self._settable_attributes else var.setter)
-        # a tuple of names when each is an attribute in the instance dict that no class attribute (property,
-        # descriptor) shadows: _write then assigns them all with one dict update; else a list, assigned one by one
-        plain = all(t.__class__ is str and t in self.__dict__ and not hasattr(type(self), t) for t in targets)
-        return (tuple(targets) if plain else list(targets)), touches_input, frozenset(fixed)
 
     # ---------------------------------------------------------------- hooks for the model classes
     def setup(self) -> None:  # pragma: no cover - every model overrides it
