@@ -49,6 +49,9 @@ try:
 except FMICallException as exc:
     out["set_output"] = exc.status
 out["log"] = inst.log_text()
+# more distinct value-reference arrays than the shim's table holds (32): the rest go through the methods
+reals = [vr for name, (vr, kind) in u.variables.items() if kind == "Real"]
+out["many_arrays"] = [inst.slave.getReal(reals[i:] + reals[:i]) for i in range(40)]
 inst.slave.reset()  # back to the start values: a new Python instance inside pythonfmu
 out["taken_after_reset"] = registry[0]._LAST_CREATED is None
 inst.set(m_cargo=2000.0)
@@ -82,6 +85,9 @@ def test_values_statuses_and_messages_are_the_same(both):
     fast, slow = both
     assert fast["taken"] and not slow["taken"]  # the fast path was on, and off
     assert fast["rows"] == slow["rows"]  # bit for bit (JSON of the doubles)
+    assert fast["many_arrays"] == slow["many_arrays"] and len(fast["many_arrays"]) == 40
+    first = fast["many_arrays"][0]
+    assert all(got == first[i:] + first[:i] for i, got in enumerate(fast["many_arrays"]))  # the same values, rotated
     assert fast["set_output"] == slow["set_output"] == 3  # fmi2Error, not fatal
     assert "fmi2SetReal of F_platform" in fast["log"] and fast["log"] == slow["log"]
     assert fast["rows"][0][-1] == 1  # the Integer parameter set before initialization, read back

@@ -13,6 +13,7 @@ The methods here are what pythonfmu's library and the shim's fast path (``shim/f
 
 from __future__ import annotations
 
+import functools
 import operator
 from typing import Any, List
 
@@ -21,6 +22,7 @@ from pythonfmu.variables import Boolean, Integer, Real
 
 # value-reference tuples whose access plan is cached per instance and FMI type (a host uses a handful)
 _MAX_PLANS = 64
+_KINDS = ((Real, 0.0), (Integer, 0), (Boolean, False))  # the shim's kind index -> (FMI type, filler value)
 
 
 def _remember(plans: dict, key: tuple, plan: Any) -> Any:
@@ -69,14 +71,34 @@ class ValueAccess:
     def set_boolean(self, vrs: List[int], values: List[bool]) -> None:
         self._write(Boolean, vrs, values)
 
-    def _read(self, kind: type, vrs: List[int], filler: Any) -> list:
+    # The FMU shim's fast path (shim/fast_calls.c) asks once per value-reference array for a callable bound to its
+    # plan, so that a call skips the key and the lookup: ``_fmi_reader(kind, vrs)()`` returns the values,
+    # ``_fmi_writer(kind, vrs)(values)`` sets them. None for a plan that is an error (the shim then calls
+    # get_*/set_*, which log it on every call). kind: 0 Real, 1 Integer, 2 Boolean.
+    def _fmi_reader(self, kind_index: int, vrs: tuple):
+        kind, filler = _KINDS[kind_index]
+        plan = self._plan(self._read_plans, self._read_plan, kind, vrs)
+        return None if plan.__class__ is str else functools.partial(self._run_read, plan, kind, len(vrs), filler)
+
+    def _fmi_writer(self, kind_index: int, vrs: tuple):
+        kind, _ = _KINDS[kind_index]
+        plan = self._plan(self._write_plans, self._write_plan, kind, vrs)
+        return None if plan.__class__ is str else functools.partial(self._run_write, plan, kind)
+
+    @staticmethod
+    def _plan(plans: dict, compile_plan, kind: type, vrs) -> Any:
         key = (kind, tuple(vrs))
-        plan = self._read_plans.get(key)
-        if plan is None:
-            plan = _remember(self._read_plans, key, self._read_plan(kind, key[1]))
+        plan = plans.get(key)
+        return _remember(plans, key, compile_plan(kind, key[1])) if plan is None else plan
+
+    def _read(self, kind: type, vrs: List[int], filler: Any) -> list:
+        plan = self._plan(self._read_plans, self._read_plan, kind, vrs)
         if plan.__class__ is str:
             self.log(plan, Fmi2Status.error)
             return [filler] * len(vrs)
+        return self._run_read(plan, kind, len(vrs), filler)
+
+    def _run_read(self, plan: tuple, kind: type, n: int, filler: Any) -> list:
         groups, read, single = plan
         if groups and self._ready:
             stale = self._stale_groups
@@ -93,16 +115,16 @@ class ValueAccess:
         except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
             self.log(f"{self.instance_name}: fmi2Get{kind.__name__} failed: {type(exc).__name__}: {exc}",
                      Fmi2Status.error)
-            return [filler] * len(vrs)
+            return [filler] * n
 
     def _write(self, kind: type, vrs: List[int], values: list) -> None:
-        key = (kind, tuple(vrs))
-        plan = self._write_plans.get(key)
-        if plan is None:
-            plan = _remember(self._write_plans, key, self._write_plan(kind, key[1]))
+        plan = self._plan(self._write_plans, self._write_plan, kind, vrs)
         if plan.__class__ is str:
             self.log(plan, Fmi2Status.error)
             return
+        self._run_write(plan, kind, values)
+
+    def _run_write(self, plan: tuple, kind: type, values) -> None:
         targets, touches_input, fixed = plan
         if fixed and self._initialized:
             name, value = next((n, v) for n, v in zip(targets, values) if n in fixed)

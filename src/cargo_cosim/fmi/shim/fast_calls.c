@@ -4,10 +4,11 @@
  * Why: pythonfmu 0.7's fmi2GetReal/fmi2SetReal build a Python list of Py_BuildValue("i") items, call the method
  * by name with a format string, and afterwards build four attribute-name strings to drain the log queue: ~0.7 us
  * per call on top of the model's own Python (measured: getReal of one value 1.3 us from C, of which the model's
- * get_real is 0.6 us). Here the bound methods are looked up once and called with a tuple of the value
- * references; the log queue is read only when it is not empty. The model's methods are CargoSlave's
- * (cargo_cosim.fmi.runtime.slave): they never raise, and log a bad value reference or a refused set with
- * fmi2Error, which reaches the status shim through FastLog exactly as pythonfmu's own logging would.
+ * get_real is 0.6 us). Here, per value-reference array seen, the model hands out once a callable bound to that
+ * array's access plan (CargoSlave's _fmi_reader/_fmi_writer, fmi/runtime/access.py), kept in a small table;
+ * arrays beyond it go to the bound get_real, set_real (and so on) methods. The log queue is read only when not
+ * empty. The model's methods never raise, and log a bad value reference or a refused set with fmi2Error, which
+ * reaches the status shim through FastLog exactly as pythonfmu's own logging would.
  *
  * The Python C API is resolved with dlsym at run time (the shim does not link libpython: in a Python host the
  * symbols are the process's own, elsewhere the shim has loaded libpython RTLD_GLOBAL), using only functions of
@@ -87,10 +88,22 @@ static int load_api(void) {
 static const char *METHODS[2][3] = {{"get_real", "get_integer", "get_boolean"},
                                     {"set_real", "set_integer", "set_boolean"}};
 
+/* A value-reference array seen before, with the model's callable bound to its plan (NULL: use the method). */
+typedef struct {
+    int dir, kind; /* dir 0 get, 1 set */
+    size_t nvr;
+    unsigned int *vr;
+    PyObject *fn;
+} Bound;
+#define MAX_BOUND 32 /* a host reads and writes a handful of arrays per instance; beyond that: the methods */
+
 struct FastCalls {
     PyObject *self;
     PyObject *method[2][3]; /* [get/set][kind], bound */
+    PyObject *factory[2];   /* _fmi_reader, _fmi_writer */
     PyObject *do_step;      /* bound */
+    Bound bound[MAX_BOUND];
+    int n_bound;
     PyObject *log_queue;    /* the model's pythonfmu log queue (a list) */
     FastLog *log;
     void *env;
@@ -178,6 +191,12 @@ static void log_exception(FastCalls *f, const char *what) {
 /* Drop the references of f and free it; the GIL is held. */
 static void release(FastCalls *f) {
     int k;
+    for (k = 0; k < f->n_bound; k++) {
+        if (f->bound[k].fn) py.DecRef(f->bound[k].fn);
+        free(f->bound[k].vr);
+    }
+    for (k = 0; k < 2; k++)
+        if (f->factory[k]) py.DecRef(f->factory[k]);
     for (k = 0; k < 6; k++)
         if (f->method[k / 3][k % 3]) py.DecRef(f->method[k / 3][k % 3]);
     if (f->do_step) py.DecRef(f->do_step);
@@ -204,6 +223,8 @@ FastCalls *fast_attach(const char *resource_location, FastLog *log, void *env) {
     for (k = 0; ok && k < 6; k++)
         ok = (f->method[k / 3][k % 3] = py.Object_GetAttrString(f->self, METHODS[k / 3][k % 3])) != NULL;
     ok = ok && (f->do_step = py.Object_GetAttrString(f->self, "do_step")) != NULL;
+    ok = ok && (f->factory[0] = py.Object_GetAttrString(f->self, "_fmi_reader")) != NULL;
+    ok = ok && (f->factory[1] = py.Object_GetAttrString(f->self, "_fmi_writer")) != NULL;
     ok = ok && (f->log_queue = py.Object_GetAttrString(f->self, "log_queue")) != NULL;
     if (!ok && f) {
         release(f);
@@ -229,10 +250,48 @@ static PyObject *references(const unsigned int vr[], size_t nvr) {
     return t;
 }
 
+/* The callable bound to this array's plan (borrowed), asking the model once per new array; NULL: use the
+ * method (the plan is an error, which the method logs on every call, or the table is full). GIL held. */
+static PyObject *bound_for(FastCalls *f, int dir, int kind, const unsigned int vr[], size_t nvr) {
+    int i;
+    for (i = 0; i < f->n_bound; i++) {
+        Bound *b = &f->bound[i];
+        if (b->dir == dir && b->kind == kind && b->nvr == nvr && memcmp(b->vr, vr, nvr * sizeof *vr) == 0)
+            return b->fn;
+    }
+    if (f->n_bound == MAX_BOUND) return NULL;
+    Bound *b = &f->bound[f->n_bound];
+    PyObject *key = references(vr, nvr), *index = py.Long_FromLong(kind);
+    b->vr = (unsigned int *)malloc((nvr ? nvr : 1) * sizeof *vr);
+    b->fn = (key && index && b->vr) ? py.Object_CallFunctionObjArgs(f->factory[dir], index, key, NULL) : NULL;
+    if (key) py.DecRef(key);
+    if (index) py.DecRef(index);
+    if (py.Err_Occurred()) py.Err_Clear();
+    if (!b->vr) {
+        if (b->fn) py.DecRef(b->fn);
+        return NULL;
+    }
+    if (b->fn == py.None) {
+        py.DecRef(b->fn);
+        b->fn = NULL;
+    }
+    memcpy(b->vr, vr, nvr * sizeof *vr);
+    b->dir = dir;
+    b->kind = kind;
+    b->nvr = nvr;
+    f->n_bound++;
+    return b->fn;
+}
+
 int fast_get(FastCalls *f, int kind, const unsigned int vr[], size_t nvr, void *values) {
     int status = 0, gil = py.GILState_Ensure();
-    PyObject *key = references(vr, nvr);
-    PyObject *got = key ? py.Object_CallFunctionObjArgs(f->method[0][kind], key, NULL) : NULL;
+    PyObject *fn = bound_for(f, 0, kind, vr, nvr), *key = NULL, *got;
+    if (fn) {
+        got = py.Object_CallFunctionObjArgs(fn, NULL);
+    } else {
+        key = references(vr, nvr);
+        got = key ? py.Object_CallFunctionObjArgs(f->method[0][kind], key, NULL) : NULL;
+    }
     if (!got || py.List_Size(got) != (ssize_t)nvr) {
         if (py.Err_Occurred()) log_exception(f, METHODS[0][kind]);
         else f->log(f->env, 3, "logStatusError", "fmi2Get: the model returned a wrong number of values");
@@ -259,7 +318,7 @@ int fast_get(FastCalls *f, int kind, const unsigned int vr[], size_t nvr, void *
 
 int fast_set(FastCalls *f, int kind, const unsigned int vr[], size_t nvr, const void *values) {
     int status = 0, gil = py.GILState_Ensure();
-    PyObject *key = references(vr, nvr), *put = py.Tuple_New((ssize_t)nvr), *done = NULL;
+    PyObject *fn = bound_for(f, 1, kind, vr, nvr), *key = NULL, *put = py.Tuple_New((ssize_t)nvr), *done = NULL;
     size_t i;
     for (i = 0; put && i < nvr; i++) {
         PyObject *item = kind == FAST_REAL ? py.Float_FromDouble(((const double *)values)[i])
@@ -267,7 +326,11 @@ int fast_set(FastCalls *f, int kind, const unsigned int vr[], size_t nvr, const 
                                                 : py.Bool_FromLong(((const int *)values)[i]);
         py.Tuple_SetItem(put, (ssize_t)i, item);
     }
-    if (key && put) done = py.Object_CallFunctionObjArgs(f->method[1][kind], key, put, NULL);
+    if (put && fn) {
+        done = py.Object_CallFunctionObjArgs(fn, put, NULL);
+    } else if (put && (key = references(vr, nvr))) {
+        done = py.Object_CallFunctionObjArgs(f->method[1][kind], key, put, NULL);
+    }
     if (!done) {
         log_exception(f, METHODS[1][kind]);
         status = 3;
