@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cargo_cosim.master import Algorithm, Extrapolation, SimulationSettings, simulate
+from cargo_cosim.master import Algorithm, Extrapolation, FeedthroughRows, SimulationSettings, simulate
 
 from fake_components import FakeComponent, clock, flat_system
 
@@ -146,3 +146,50 @@ def test_cargo_force_in_a_row_is_the_securing_reaction_of_that_row(cargo_ssp, pa
     scale = float(np.max(np.abs(expected)))
     assert scale > 0.0
     np.testing.assert_allclose(f, expected, rtol=1e-12, atol=1e-12 * scale)
+
+
+# -- FeedthroughRows.STALE: the libcosim/FMPy convention, one get per FMU per output point -------------------------
+@pytest.mark.parametrize("extrapolation", [Extrapolation.NONE, Extrapolation.LINEAR])
+def test_stale_rows_read_each_component_once_per_output_point(extrapolation):
+    # The Jacobi case above with late reads (2 late gets, and 2 late sets with LINEAR) now has no late get: ft.y is
+    # taken from the coupling read, i.e. computed with the input of the step just done, 2 (1000 t_(k-1) + 5). With
+    # LINEAR the end-of-step correction (the t_k estimate set before the read, at output points) stays.
+    log: list = []
+    src, ft = clock("src", log), gain("ft", log)
+    fol = FakeComponent("fol", inputs=["u"], outputs=["y"], step=lambda v, t, h: v.__setitem__("y", v["u"]),
+                        depends={"y": ()}, log=log)
+    r = run([src, ft, fol], [("src.y", "ft.u", FACTOR, OFFSET), ("src.y", "fol.u")], algorithm=JAC,
+            extrapolation=extrapolation, stop=0.4, step=0.1, output_interval_s=0.2, record=("src.y", "ft.y", "fol.y"),
+            feedthrough_rows=FeedthroughRows.STALE)
+    assert r.error is None
+    calls = _stepping(log)
+    assert calls.count(("ft", "get")) == 2  # one get per output point
+    assert calls.count(("ft", "set")) == 4 + (2 if extrapolation is Extrapolation.LINEAR else 0)
+    if extrapolation is Extrapolation.NONE:  # the input of the step just done: the source one step back
+        np.testing.assert_allclose(r.column("ft.y")[1:], 2.0 * (FACTOR * (r.column("src.y")[1:] - 0.1) + OFFSET),
+                                   rtol=1e-12)
+
+
+def test_stale_rows_on_the_cargo_system_are_our_rows_rebuilt_stale(cargo_ssp):
+    # Jacobi without extrapolation (as the cross-tool checks): the stale rows equal our exact rows rebuilt as
+    # libcosim records them (verification.feedthrough.stale_feedthrough), all other columns unchanged.
+    from cargo_cosim.ssp import load_system
+    from cargo_cosim.verification.feedthrough import stale_feedthrough
+
+    system = load_system(cargo_ssp, parameter_set="ropes-class-E-60kmh")
+    common = dict(stop_time_s=0.5, step_size_s=1e-3, algorithm=JAC, extrapolation=Extrapolation.NONE,
+                  snapshot=("cargo.strength",))
+    exact = simulate(system, SimulationSettings(**common))
+    stale = simulate(system, SimulationSettings(feedthrough_rows=FeedthroughRows.STALE, **common))
+    assert exact.error is None and stale.error is None and exact.names == stale.names
+    rebuilt = stale_feedthrough(system, exact)
+    strength = exact.snapshot["cargo.strength"]
+    tensions = np.column_stack([rebuilt[f"cargo.tension_{i}"] for i in range(1, 7)])
+    rebuilt["cargo.slack"] = (tensions.min(axis=1) <= 0.0).astype(float)  # the flags follow the stale tensions
+    rebuilt["cargo.overload"] = (rebuilt["cargo.tension_max"] > strength).astype(float)
+    for name in exact.names:
+        if name in rebuilt:
+            np.testing.assert_allclose(stale.column(name), rebuilt[name], rtol=1e-9, atol=1e-9, err_msg=name)
+        else:
+            np.testing.assert_array_equal(stale.column(name), exact.column(name), err_msg=name)
+    assert np.max(np.abs(stale.column("cargo.F_platform") - exact.column("cargo.F_platform"))) > 1.0  # it differs

@@ -19,6 +19,7 @@ from ..errors import OptionError, SimulationError, SspError
 ALGORITHMS = ("jacobi", "gauss-seidel")
 EXTRAPOLATIONS = ("none", "linear", "quadratic")  # global; "start" only per input
 LOOPS = ("auto", "native", "python")
+FEEDTHROUGH_ROWS = ("exact", "stale")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,6 +38,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--loop", choices=LOOPS, default="auto",
                         help="stepping loop: native (C, calls the FMUs directly), python, or auto (native when "
                         "possible; results are identical)")
+    parser.add_argument("--feedthrough-rows", choices=FEEDTHROUGH_ROWS, default="exact",
+                        help="direct-feedthrough outputs in a row: exact (as at the row's time; default) or stale "
+                        "(as libcosim and FMPy record them: one get per FMU per output point)")
     parser.add_argument("--parameter-set", metavar="NAME|FILE.ssv", help="parameter set: resources/NAME.ssv or a file")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="COMPONENT.VARIABLE=VALUE", help="override a start value or parameter (repeatable)")
@@ -69,7 +73,7 @@ def _record_names(raw: List[str]) -> Optional[List[str]]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..master import Algorithm, Extrapolation, LoopBackend, SimulationSettings, build_components, simulate
+    from ..master import Algorithm, Extrapolation, FeedthroughRows, LoopBackend, SimulationSettings, build_components, simulate
     from ..report import summary
     from ..ssp import load_system
 
@@ -102,6 +106,7 @@ def run(args: argparse.Namespace) -> int:
         stop_time_s=args.stop_time, step_size_s=args.step_size, output_interval_s=args.output_interval,
         algorithm=Algorithm(args.algorithm), extrapolation=Extrapolation(args.extrapolation),
         extrapolation_per_input=per_input, loop=LoopBackend(args.loop),
+        feedthrough_rows=FeedthroughRows(args.feedthrough_rows),
         record=tuple(record) if record is not None else None, snapshot=tuple(snapshot), progress=show_progress,
     )
     result = simulate(system, settings, components=components)

@@ -5,9 +5,10 @@ Public API::
     simulate(system, settings=SimulationSettings(), *, components=None) -> SimulationResult
     SimulationSettings(start_time_s, stop_time_s, step_size_s, algorithm, output_interval_s, record,
                        extrapolation, extrapolation_per_input, progress, init_max_iterations, init_rtol,
-                       init_atol, snapshot, loop)
+                       init_atol, snapshot, loop, feedthrough_rows)
     Algorithm.JACOBI | Algorithm.GAUSS_SEIDEL;  Extrapolation.NONE | LINEAR | QUADRATIC | START
     LoopBackend.AUTO | NATIVE | PYTHON (who runs the stepping loop; bit-identical results)
+    FeedthroughRows.EXACT | STALE (feedthrough outputs in a row: as at its time, or as libcosim/FMPy record)
     SimulationResult(time_s, names, values, units, error, snapshot, ...).column(name) / write_csv(path)
     Component (protocol), Fmu2Component (FMPy), step_order(n, edges)
 """
@@ -17,12 +18,13 @@ from .engine import build_components, simulate
 from .fmu2 import Fmu2Component
 from .order import step_order
 from .result import SimulationResult
-from .settings import Algorithm, Extrapolation, LoopBackend, SimulationSettings, TimeGrid, resolve_grid
+from .settings import Algorithm, Extrapolation, FeedthroughRows, LoopBackend, SimulationSettings, TimeGrid, resolve_grid
 
 __all__ = [
     "Algorithm",
     "Component",
     "Extrapolation",
+    "FeedthroughRows",
     "Fmu2Component",
     "LoopBackend",
     "SimulationResult",

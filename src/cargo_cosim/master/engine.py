@@ -43,7 +43,7 @@ from .loops import CallFailed, compile_loop, run_loop
 from .native import NativeUnavailable
 from .order import step_order
 from .result import SimulationResult
-from .settings import Algorithm, Extrapolation, SimulationSettings, TimeGrid, resolve_grid
+from .settings import Algorithm, Extrapolation, FeedthroughRows, SimulationSettings, TimeGrid, resolve_grid
 from .validate import Endpoint, ResolvedConnection, check_recordable, default_record, resolve_connections, resolve_names
 
 
@@ -248,7 +248,8 @@ class _Run:
     def _prepare_stepping(self) -> None:
         t0 = self.grid.start_time_s
         self.plans: List[ComponentExchange] = build_exchange(
-            self.components, self.dynamic, self.record, self.extrapolation, self.forward
+            self.components, self.dynamic, self.record, self.extrapolation, self.forward,
+            late_reads=self.settings.feedthrough_rows is FeedthroughRows.EXACT,
         )
         n_rows = len(self.row_steps)
         for rs, view, n_rec in record_views(self.plans):

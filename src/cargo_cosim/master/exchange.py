@@ -180,11 +180,13 @@ def build_exchange(
     record: Sequence[Endpoint] = (),
     extrapolation: Optional[Dict[str, Extrapolation]] = None,
     forward: Optional[Dict[str, bool]] = None,
+    late_reads: bool = True,
 ) -> List[ComponentExchange]:
     """Allocate buffers and bind calls for ``connections`` (and ``record`` reads) once; see the module docstring.
 
     ``extrapolation`` maps target ``component.variable`` -> mode for continuous Real connections; ``forward``
     says per target whether its source steps before it (Gauss-Seidel) -- both only for the stepping exchange.
+    ``late_reads`` False: recorded feedthrough outputs are taken from the coupling read (FeedthroughRows.STALE).
     """
     n = len(components)
     coupling: List[Dict[VariableType, List[VariableInfo]]] = [{} for _ in range(n)]
@@ -233,7 +235,7 @@ def build_exchange(
         plans.append(ComponentExchange(reads, writes))
 
     stale: List[set] = [set() for _ in range(n)]  # per component: inputs not yet at t_k when the coupling is read
-    if record:
+    if record and late_reads:
         for rc in connections:
             if not (forward or {}).get(rc.target_name, False):
                 stale[rc.target.component].add(rc.target.info.name)

@@ -38,6 +38,19 @@ class LoopBackend(enum.Enum):
     PYTHON = "python"
 
 
+class FeedthroughRows(enum.Enum):
+    """What a row holds for an output with direct feedthrough (one that depends on an input, ModelStructure).
+
+    ``EXACT`` (default): its value as at the row's time, read after the inputs of that time are set (DESIGN.md
+    "Master semantics"); a component whose recorded outputs depend on inputs that are stale at its coupling read
+    costs one more get (and, with extrapolated inputs, one more set) at each output point. ``STALE``: the value of
+    the coupling read, computed with the inputs of the step just done -- what libcosim and FMPy record -- so that
+    every FMU is read once per output point."""
+
+    EXACT = "exact"
+    STALE = "stale"
+
+
 class Extrapolation(enum.Enum):
     """How a continuous Real coupling input is set for the step [t_k, t_k+1].
 
@@ -92,6 +105,7 @@ class SimulationSettings:
       value changes by more than ``atol + rtol |value|`` over one sweep.
     - ``snapshot``: ``component.variable`` names read once after initialization (e.g. calculated parameters).
     - ``loop``: :class:`LoopBackend` of the stepping loop (default AUTO).
+    - ``feedthrough_rows``: :class:`FeedthroughRows` (default EXACT).
     """
 
     start_time_s: Optional[float] = None
@@ -108,6 +122,7 @@ class SimulationSettings:
     init_atol: float = 1e-15
     snapshot: Tuple[str, ...] = ()
     loop: LoopBackend = LoopBackend.AUTO
+    feedthrough_rows: FeedthroughRows = FeedthroughRows.EXACT
 
 
 @dataclass(frozen=True)
