@@ -31,8 +31,12 @@ needs none of the following.) What a host needs:
   `<prefix>/lib/libpython3.Y.so[.1.0]` for each `PYTHONPATH` entry `<prefix>/lib/python3.Y/...`; the libpython of
   the `python3` on `PATH`; `libpython3.Y.so.1.0` on the loader's path. So `PYTHONPATH=.../site-packages` (where
   numpy and scipy are) is all a host needs; preloading libpython (`LD_PRELOAD=.../libpython3.11.so`) still works
-  and then nothing is searched. The FMU starts the interpreter once per process and never finalizes it
-  (finalizing an interpreter that loaded scipy crashed ecos intermittently at exit).
+  and then nothing is searched. The FMU starts the interpreter once per process and never finalizes it, and it
+  releases pythonfmu 0.7's interpreter guard itself at exit (pythonfmu's library otherwise uses it after freeing
+  it, which aborted hosts at exit now and then: "corrupted double-linked list").
+- **Speed**: fmi2Get/fmi2Set and fmi2DoStep go from the FMU's binary straight into the model's Python methods
+  (about 0.7 us less per call than pythonfmu's own path); `CARGO_COSIM_FAST_CALLS=0` in the host's environment
+  switches back to pythonfmu's path (same values, statuses and messages, tested).
 - **If Python or numpy cannot be found**, `fmi2Instantiate` returns NULL and logs the cause and the fix
   ("preload libpython3.X.so (LD_PRELOAD) or set CARGO_COSIM_LIBPYTHON to it, and put numpy and scipy on
   PYTHONPATH"), also on stderr. FMPy and libcosim then refuse the FMU. ecos 0.7.2 ignores the NULL and every
