@@ -109,7 +109,8 @@ def available() -> str:
 
 def _element(buffer, index: int, ctype) -> int:
     if not isinstance(buffer, ctypes.Array) or buffer._type_ is not ctype:
-        raise NativeUnavailable(f"a copy between buffers of {getattr(buffer, '_type_', type(buffer)).__name__} (String)")
+        kind = getattr(getattr(buffer, "_type_", None), "__name__", type(buffer).__name__)
+        raise NativeUnavailable(f"a copy between {kind} buffers (the C loop copies doubles and ints, not Strings)")
     return ctypes.addressof(buffer) + int(index) * ctypes.sizeof(ctype)
 
 
