@@ -193,6 +193,17 @@ class _Fmus:
             slave.freeLibrary()
 
 
+def _latest_read(calls: Sequence[Call], i: int, comp: str, vr: int) -> Tuple[int, int]:
+    """(index of the call, position in its value references) of the latest get of ``comp``'s ``vr`` before call
+    ``i``, cyclically over the period: a delayed connection reads the previous step's get."""
+    for back in range(1, len(calls) + 1):
+        k = (i - back) % len(calls)
+        c, kind, _, vrs = calls[k]
+        if kind == "get" and c == comp and vr in vrs:
+            return k, vrs.index(vr)
+    raise RuntimeError(f"floor 2: no read of the period feeds {comp} vr {vr}")
+
+
 def _generate_loop(calls: Sequence[Call], fmus: _Fmus, with_exchange: bool):
     """Straight-line Python for one output period of ``calls`` (``stride`` macro steps) in a
     ``for _ in range(n // stride)`` loop; returns (function, buffers). t_k = t0 + k h is computed at every step's
@@ -203,14 +214,6 @@ def _generate_loop(calls: Sequence[Call], fmus: _Fmus, with_exchange: bool):
     buffers: Dict[str, Tuple[str, str, Tuple[int, ...], object]] = {}
     first_comp = next(c for c, kind, _, _ in calls if kind == "step")
     steps_seen = 0
-
-    def latest_read(i: int, comp: str, vr: int) -> Tuple[str, int]:
-        for back in range(1, len(calls) + 1):
-            j = (i - back) % len(calls)
-            c, kind, _, vrs = calls[j]
-            if kind == "get" and c == comp and vr in vrs:
-                return f"b{j}", vrs.index(vr)
-        raise RuntimeError(f"floor 2: no read of the period feeds {comp} vr {vr}")
 
     for i, (comp, kind, vtype, vrs) in enumerate(calls):
         slave = fmus.slaves[comp]
@@ -235,8 +238,8 @@ def _generate_loop(calls: Sequence[Call], fmus: _Fmus, with_exchange: bool):
                                 if dc == comp and dvr == vr), None)
                     if src is None:
                         raise RuntimeError(f"floor 2: no connection feeds {comp} vr {vr}")
-                    sb, sj = latest_read(i, src[0], src[1])
-                    expr = f"{sb}[{sj}]" + ("" if src[2] == 1.0 else f" * {src[2]!r}") + (
+                    k, sj = _latest_read(calls, i, src[0], src[1])
+                    expr = f"b{k}[{sj}]" + ("" if src[2] == 1.0 else f" * {src[2]!r}") + (
                         "" if src[3] == 0.0 else f" + {src[3]!r}")
                     lines.append(f"        b{i}[{j}] = {expr}")
             lines.append(f"        st = f{i}({inst}, vr{i}, {len(vrs)}, b{i})")
@@ -273,13 +276,6 @@ def _generate_native(calls: Sequence[Call], fmus: _Fmus):
         call.native = native_tuple
         return call
 
-    def latest_read(i: int, comp: str, vr: int) -> Tuple[int, int]:
-        for back in range(1, len(calls) + 1):  # cyclically: a delayed connection reads the previous step's get
-            k = (i - back) % len(calls)
-            if calls[k][1] == "get" and calls[k][0] == comp and vr in calls[k][3]:
-                return k, calls[k][3].index(vr)
-        raise RuntimeError(f"floor 2: no read of the period feeds {comp} vr {vr}")
-
     ns: Dict[str, object] = {}  # vr{i}, b{i} as _generate_loop names them (for _prime)
     buffers: Dict[str, Tuple[str, str, Tuple[int, ...], object]] = {}
     for i, (comp, kind, vtype, vrs) in enumerate(calls):
@@ -299,7 +295,7 @@ def _generate_native(calls: Sequence[Call], fmus: _Fmus):
             for j, vr in enumerate(vrs):
                 sc, svr, f, o = next((sc, svr, f, o) for sc, svr, dc, dvr, f, o in fmus.connections
                                      if dc == comp and dvr == vr)
-                k, sj = latest_read(i, sc, svr)
+                k, sj = _latest_read(calls, i, sc, svr)
                 program.append(loops.CopyReal(ns[f"b{i}"], j, ns[f"b{k}"], sj, f, o))
         fn = slave._functions[(_GET if kind == "get" else _SET)[vtype]]  # noqa: SLF001
         program.append(loops.Call("io", bound((address(fn), address(slave.component), ctypes.addressof(ns[f"vr{i}"]),

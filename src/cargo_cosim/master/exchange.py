@@ -156,12 +156,6 @@ class ComponentExchange:
         """The reads of recorded values that must wait until the inputs of the output point are set."""
         return tuple(rs.get_late for rs in self.reads.values() if rs.get_late is not None)
 
-    def run_exact_copies(self) -> None:
-        """Fill the write buffers with the sources' current values (extrapolated inputs too, no estimate)."""
-        _plain_copies(self)
-        for op in self.extrapolated:
-            op.run_exact()
-
     def sets(self) -> Tuple[BoundCall, ...]:
         return tuple(ws.set_call for ws in self.writes.values() if ws.set_call is not None)
 
