@@ -21,6 +21,7 @@ from cargo_cosim.physics.cargo_vertical import (
     CargoVerticalParams,
     PlatformMotion,
     StiffnessModel,
+    rope_extremes,
 )
 from cargo_cosim.physics.en12195 import en12195_required_tension_N
 from cargo_cosim.physics.ropes import RopeParams, strength_N, vertical_stiffness_N_per_m
@@ -175,10 +176,8 @@ class CargoSecuring(CargoSlave):
         attributes = self.__dict__
         attributes.update(zip(TENSIONS, tensions))
         attributes.update(zip(LENGTHS, lengths))
-        strength = self._params.rope_strength_N
-        self.tension_max = tension_max = max(tensions)
-        self.utilization = tension_max / strength
-        self.slack, self.overload = min(tensions) <= 0.0, tension_max > strength
+        self.tension_max, self.utilization, self.slack, self.overload = rope_extremes(
+            tensions, self._params.rope_strength_N)
 
     def model_state(self):
         return (self._z, self._v)

@@ -183,8 +183,20 @@ def securing_force_on_cargo_N(params: CargoVerticalParams, z_rel_m: float, v_rel
     """
     z_rel, v_rel = float(z_rel_m), float(v_rel_m_per_s)
     if params.stiffness_model is StiffnessModel.EQUIVALENT:
-        return -(params.k_securing_N_per_m * z_rel + params.c_securing_Ns_per_m * v_rel)
+        return _equivalent_force_on_cargo_N(params, z_rel, v_rel)
     return _ropes_force_on_cargo_N(_vertical_ropes(params.geometry, params.rope), params, z_rel, v_rel)
+
+
+def _equivalent_force_on_cargo_N(params: CargoVerticalParams, z_rel: float, v_rel: float) -> float:
+    return -(params.k_securing_N_per_m * z_rel + params.c_securing_Ns_per_m * v_rel)
+
+
+def rope_extremes(tensions_N: list[float], strength_N: float) -> tuple[float, float, bool, bool]:
+    """``(max tension N, max tension / strength, slack, overload)`` of the rope tensions: slack when a tension is 0,
+    overload when one exceeds the strength. On the 6-element list in plain Python (numpy's reductions cost more
+    than the ropes here)."""
+    max_tension = max(tensions_N)
+    return max_tension, max_tension / strength_N, min(tensions_N) <= 0.0, max_tension > strength_N
 
 
 def _ropes_force_on_cargo_N(ropes: _VerticalRopes, params: CargoVerticalParams, z_rel: float, v_rel: float) -> float:
@@ -233,7 +245,7 @@ class CargoVertical:
         """:func:`securing_force_on_cargo_N` of this model for floats the caller has checked to be finite (hot path)."""
         params = self.params
         if params.stiffness_model is StiffnessModel.EQUIVALENT:
-            return -(params.k_securing_N_per_m * z_rel_m + params.c_securing_Ns_per_m * v_rel_m_per_s)
+            return _equivalent_force_on_cargo_N(params, z_rel_m, v_rel_m_per_s)
         return _ropes_force_on_cargo_N(self._ropes, params, z_rel_m, v_rel_m_per_s)
 
     def ropes_at(self, z_rel_m: float, v_rel_m_per_s: float) -> tuple[list[float], list[float]]:
@@ -274,17 +286,16 @@ class CargoVertical:
         z_rel = z - _finite("z_platform_m", z_platform_m, "m")
         v_rel = v - _finite("v_platform_m_per_s", v_platform_m_per_s, "m/s")
         lengths, _, tension_list = _rope_state(self._ropes, self.params.rope, z_rel, v_rel)
-        # flags and extremes on the 6-element list in plain Python: numpy's reductions cost more than the ropes here
-        max_tension = max(tension_list)
+        max_tension, ratio, slack, overload = rope_extremes(tension_list, self.params.rope_strength_N)
         return CargoVerticalOutputs(
             tensions_N=np.array(tension_list),
             lengths_m=np.array(lengths),
             force_on_platform_N=-self.force_on_cargo_N(z_rel, v_rel),
             kinetic_energy_J=0.5 * self.params.m_cargo_kg * v * v,
             max_tension_N=max_tension,
-            max_tension_ratio=max_tension / self.params.rope_strength_N,
-            slack=min(tension_list) <= 0.0,
-            overload=max_tension > self.params.rope_strength_N,
+            max_tension_ratio=ratio,
+            slack=slack,
+            overload=overload,
         )
 
     def substeps(self, dt_s: float) -> int:
@@ -353,4 +364,5 @@ __all__ = [
     "CargoVerticalOutputs",
     "CargoVertical",
     "securing_force_on_cargo_N",
+    "rope_extremes",
 ]
