@@ -54,17 +54,33 @@ def built_fmus(tmp_path_factory) -> Dict[str, Path]:
 
 
 @pytest.fixture(scope="session")
-def built_c_vehicle(built_fmus) -> Path:
-    """``VehicleSuspensionC.fmu`` (the C implementation), built once beside the Python FMUs, under the same lock."""
-    from cargo_cosim.fmi.c_fmu import build_c_fmu, content_guid
+def built_native_fmus(built_fmus) -> Dict[str, Path]:
+    """``{"VehicleSuspensionC": Path, "VehicleSuspensionC3": Path, ...}``: every native FMU (FMI 2.0 and 3.0),
+    built once per test run beside the Python FMUs, under the same kind of lock, keyed by a digest of all
+    their sources. Skips where there is no C compiler (the reason printed)."""
+    from cargo_cosim.fmi.native.build import (FMI_VERSIONS, NATIVE_MODELS, build_native_fmus, find_compiler,
+                                              native_file_name, native_sources_digest)
 
+    if find_compiler("linux") is None:
+        pytest.skip("no C compiler (cc/gcc or $CC): the native FMUs cannot be built")
     folder = next(iter(built_fmus.values())).parent
-    with _file_lock(folder.parent / f"{folder.name}.c.lock"):
-        marker = folder / f"BUILT_C_{content_guid()[:16]}"
+    with _file_lock(folder.parent / f"{folder.name}.native.lock"):
+        marker = folder / f"BUILT_NATIVE_{native_sources_digest()[:16]}"
         if not marker.is_file():
-            build_c_fmu(folder)
+            for note in build_native_fmus(folder).notes:
+                print(note)
             marker.write_text("complete\n")
-    return folder / "VehicleSuspensionC.fmu"
+    paths = {Path(native_file_name(m, v)).stem: folder / native_file_name(m, v)
+             for m in NATIVE_MODELS for v in FMI_VERSIONS}
+    missing = [str(p) for p in paths.values() if not p.is_file()]
+    assert not missing, f"built_native_fmus: missing {missing}"
+    return paths
+
+
+@pytest.fixture(scope="session")
+def built_c_vehicle(built_native_fmus) -> Path:
+    """``VehicleSuspensionC.fmu``: the native FMI 2.0 VehicleSuspension (the ``c-vehicle`` variant's)."""
+    return built_native_fmus["VehicleSuspensionC"]
 
 
 @pytest.fixture(scope="session")

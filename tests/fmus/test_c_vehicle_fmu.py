@@ -132,7 +132,7 @@ def logging_callbacks():
 
 
 class ModelLibrary:
-    """model.c + expm.c compiled alone (no FMI glue), to test the matrix exponential directly."""
+    """quarter_vehicle.c + expm.c compiled alone (no FMI glue), to test the matrix exponential directly."""
 
     def __init__(self, path: Path) -> None:
         self._lib = ctypes.CDLL(str(path))
@@ -157,9 +157,9 @@ class ModelLibrary:
 
 def build_model_library(folder: Path) -> ModelLibrary:
     target = folder / "libvsmodel.so"
-    src = c_fmu.SOURCE_DIR
+    src = c_fmu.SOURCE_DIR  # the physics alone (quarter_vehicle.c, expm.c): no FMI glue, no variable table
     subprocess.run([c_fmu.find_c_compiler(), "-shared", "-fPIC", "-O2", "-std=c99", f"-I{src}",
-                    str(src / "model.c"), str(src / "expm.c"), "-o", str(target), "-lm"], check=True)
+                    str(src / "quarter_vehicle.c"), str(src / "expm.c"), "-o", str(target), "-lm"], check=True)
     return ModelLibrary(target)
 
 
@@ -266,13 +266,15 @@ def test_run_equals_the_python_fmu_run(unzipped: Path, md, python_fmu: Path, tmp
     assert np.all(np.abs(got - ref) <= 1e-10 * (ref.max(axis=0) - ref.min(axis=0)))
 
 
-def test_guid_is_derived_from_the_sources(md, tmp_path: Path) -> None:
-    assert md.guid == c_fmu.content_guid()
-    changed = tmp_path / "src"
-    shutil.copytree(c_fmu.SOURCE_DIR, changed)
-    with open(changed / "model.c", "a", encoding="utf-8") as f:
+def test_guid_is_derived_from_the_sources(md, fmu_path: Path, tmp_path: Path) -> None:
+    """The GUID is a function of the content: the same tree gives the same GUID, any source change another."""
+    same = tmp_path / "c"
+    shutil.copytree(c_fmu.SOURCE_DIR.parent, same)
+    assert read_model_description(str(c_fmu.build_c_fmu(tmp_path / "same", c_root=same))).guid == md.guid
+    with open(same / "VehicleSuspension" / "model.c", "a", encoding="utf-8") as f:
         f.write("/* any change */\n")
-    assert c_fmu.content_guid(changed) != md.guid
+    changed = read_model_description(str(c_fmu.build_c_fmu(tmp_path / "changed", c_root=same)))
+    assert changed.guid != md.guid
 
 
 def test_same_sources_build_a_byte_identical_fmu(fmu_path: Path, tmp_path: Path) -> None:
@@ -302,9 +304,11 @@ def test_binary_needs_only_libc_and_libm_and_exports_only_fmi2(unzipped: Path) -
 def test_declared_source_files_compile_into_a_working_binary(unzipped: Path, md, tmp_path: Path) -> None:
     """<SourceFiles> promises a host on another platform can build the FMU from sources/ and the FMI headers."""
     files = md.buildConfigurations[0].sourceFileSets[0].sourceFiles
-    assert sorted(files) == sorted(c_fmu.C_SOURCES)
+    assert sorted(files) == sorted(p.name for p in (unzipped / "sources").glob("*.c"))
+    assert {"fmi2.c", "cosim.c", "model.c"} <= set(files)
     library = tmp_path / f"{c_fmu.MODEL_IDENTIFIER}.so"
-    subprocess.run([c_fmu.find_c_compiler(), "-shared", "-fPIC", "-O2", f"-I{c_fmu.fmi2_header_dir()}",
+    # sources/ holds the FMI headers too: nothing else is needed to compile it
+    subprocess.run([c_fmu.find_c_compiler(), "-shared", "-fPIC", "-O2", "-I.",
                     *files, "-o", str(library), "-lm"], cwd=unzipped / "sources", check=True)
     rebuilt = tmp_path / "fmu"
     shutil.copytree(unzipped, rebuilt)
@@ -447,9 +451,10 @@ def test_a_platform_has_direct_feedthrough_of_f_cargo(unzipped: Path, md) -> Non
     fmu.doStep(0.0, H_S)
     a_held = fmu.getReal([vr["a_platform"]])[0]
     fmu.setReal([vr["F_cargo"]], [-1500.0])
-    # m2 a2 = ... + F_cargo: a jump of dF / m2 = -2000 N / 4000 kg, declared as dependency on F_cargo only
+    # m2 a2 = ... + F_cargo: a jump of dF / m2 = -2000 N / 4000 kg; the declared dependencies are the pythonfmu
+    # FMU's (the contract), which include F_cargo
     assert fmu.getReal([vr["a_platform"]])[0] - a_held == pytest.approx(-0.5, rel=1e-12)
-    assert [d.name for d in md.outputs[3].dependencies] == ["F_cargo"]
+    assert "F_cargo" in [d.name for d in md.outputs[3].dependencies]
     fmu.terminate()
     fmu.freeInstance()
 

@@ -1,83 +1,83 @@
-/* Quarter vehicle physics; see model.h. */
-#include "model.h"
+/* The native VehicleSuspension FMU's model (FMI-version independent, see ../common/cosim.h): parameters and inputs
+ * from the generated variable table (model_variables.h, from the pythonfmu FMU fmus/VehicleSuspension.py), the
+ * exact zero-order-hold step of quarter_vehicle.c, the outputs. The same algorithm as the pythonfmu FMU:
+ * x(t+h) = Ad x(t) + Bd u with (Ad, Bd) from the matrix exponential once per step size, and
+ * a_platform = the platform equation at the current state with the current inputs (direct feedthrough). */
+#include "cosim.h"
 
 #include <math.h>
+#include <string.h>
 
-#include "expm.h"
-
-/* Start values are the paper's Table 3 (c_tire = 0: the paper gives no tire damping); ranges as declared by the
- * pythonfmu VehicleSuspension FMU (fmus/VehicleSuspension.py), so both implementations accept the same set. */
-const vs_param_info VS_PARAM_INFO[VS_N_PARAMS] = {
-    {"m_tire", "kg", 30.0, 1e-3, 1e5},
-    {"k_tire", "N/m", 400e3, 1e-3, 1e10},
-    {"c_tire", "N.s/m", 0.0, 0.0, 1e8},
-    {"m_platform", "kg", 4000.0, 1e-3, 1e6},
-    {"k_suspension", "N/m", 265e3, 1e-3, 1e10},
-    {"c_suspension", "N.s/m", 4.2e3, 0.0, 1e8},
-    {"k_ground", "N/m", 0.0, 0.0, 1e10},
-    {"c_ground", "N.s/m", 0.0, 0.0, 1e8},
-};
-
-int vs_check_params(const double p[VS_N_PARAMS]) {
-    for (int i = 0; i < VS_N_PARAMS; ++i) {
-        const double v = p[i];
-        if (!isfinite(v) || !(v >= VS_PARAM_INFO[i].min && v <= VS_PARAM_INFO[i].max)) return i;
-    }
-    return -1;
+static void parameters(const cv_instance *inst, double p[VS_N_PARAMS]) {
+    const double *r = inst->d.v.r;
+    p[VS_M_TIRE] = r[R_m_tire];
+    p[VS_K_TIRE] = r[R_k_tire];
+    p[VS_C_TIRE] = r[R_c_tire];
+    p[VS_M_PLATFORM] = r[R_m_platform];
+    p[VS_K_SUSPENSION] = r[R_k_suspension];
+    p[VS_C_SUSPENSION] = r[R_c_suspension];
+    p[VS_K_GROUND] = r[R_k_ground];
+    p[VS_C_GROUND] = r[R_c_ground];
 }
 
-void vs_continuous(const double p[VS_N_PARAMS], double A[VS_NX * VS_NX], double B[VS_NX * VS_NU]) {
-    const double m1 = p[VS_M_TIRE], k1 = p[VS_K_TIRE], c1 = p[VS_C_TIRE];
-    const double m2 = p[VS_M_PLATFORM], k2 = p[VS_K_SUSPENSION], c2 = p[VS_C_SUSPENSION];
-    const double kg = p[VS_K_GROUND], cg = p[VS_C_GROUND];
-    const double a[VS_NX * VS_NX] = {
-        0.0,           1.0,            0.0,             0.0,
-        -(k1 + k2) / m1, -(c1 + c2) / m1, k2 / m1,         c2 / m1,
-        0.0,           0.0,            0.0,             1.0,
-        k2 / m2,       c2 / m2,        -(k2 + kg) / m2, -(c2 + cg) / m2,
-    };
-    const double b[VS_NX * VS_NU] = {
-        0.0,     0.0,     0.0,
-        k1 / m1, c1 / m1, 0.0,
-        0.0,     0.0,     0.0,
-        0.0,     0.0,     1.0 / m2,
-    };
-    for (int i = 0; i < VS_NX * VS_NX; ++i) A[i] = a[i];
-    for (int i = 0; i < VS_NX * VS_NU; ++i) B[i] = b[i];
+static void inputs(const cv_instance *inst, double u[VS_NU]) {
+    u[0] = inst->d.v.r[R_z_road];
+    u[1] = inst->d.v.r[R_dz_road];
+    u[2] = inst->d.v.r[R_F_cargo];
 }
 
-int vs_discretize(const double p[VS_N_PARAMS], double h_s, double Ad[VS_NX * VS_NX], double Bd[VS_NX * VS_NU]) {
-    enum { N = VS_NX + VS_NU };
-    double A[VS_NX * VS_NX], B[VS_NX * VS_NU];
-    double M[N * N] = {0.0}, E[N * N];
-    if (!(h_s > 0.0) || !isfinite(h_s)) return -1;
-    vs_continuous(p, A, B);
-    for (int i = 0; i < VS_NX; ++i) {
-        for (int j = 0; j < VS_NX; ++j) M[i * N + j] = A[i * VS_NX + j] * h_s;
-        for (int j = 0; j < VS_NU; ++j) M[i * N + VS_NX + j] = B[i * VS_NU + j] * h_s;
-    }
-    const int rc = vs_expm(N, M, E);
-    if (rc != 0) return rc;
-    for (int i = 0; i < VS_NX; ++i) {
-        for (int j = 0; j < VS_NX; ++j) Ad[i * VS_NX + j] = E[i * N + j];
-        for (int j = 0; j < VS_NU; ++j) Bd[i * VS_NU + j] = E[i * N + VS_NX + j];
-    }
+void model_defaults(cv_model *m) { memset(m, 0, sizeof *m); }
+
+int model_setup(cv_instance *inst) {
+    model_defaults(&inst->d.m); /* static equilibrium (perturbation variables); matrices of these parameters */
     return 0;
 }
 
-void vs_step(const double Ad[VS_NX * VS_NX], const double Bd[VS_NX * VS_NU], const double x[VS_NX],
-             const double u[VS_NU], double x_next[VS_NX]) {
-    for (int i = 0; i < VS_NX; ++i) {
-        double sum = 0.0;
-        for (int j = 0; j < VS_NX; ++j) sum += Ad[i * VS_NX + j] * x[j];
-        for (int j = 0; j < VS_NU; ++j) sum += Bd[i * VS_NU + j] * u[j];
-        x_next[i] = sum;
-    }
+/* (Ad, Bd) for step h, from the cache or computed (the parameters are fixed after initialization). */
+static const vs_cache_entry *discrete_matrices(cv_instance *inst, double h) {
+    cv_model *m = &inst->d.m;
+    for (int i = 0; i < m->n_cache; ++i)
+        if (m->cache[i].h == h) return &m->cache[i];
+    double p[VS_N_PARAMS];
+    parameters(inst, p);
+    vs_cache_entry *entry = &m->cache[m->next_cache];
+    if (vs_discretize(p, h, entry->Ad, entry->Bd) != 0) return NULL;
+    entry->h = h;
+    m->next_cache = (m->next_cache + 1) % VS_CACHE_SIZE;
+    if (m->n_cache < VS_CACHE_SIZE) m->n_cache++;
+    return entry;
 }
 
-double vs_a_platform(const double p[VS_N_PARAMS], const double x[VS_NX], const double u[VS_NU]) {
-    const double k2 = p[VS_K_SUSPENSION], c2 = p[VS_C_SUSPENSION];
-    const double force = k2 * (x[0] - x[2]) + c2 * (x[1] - x[3]) - p[VS_K_GROUND] * x[2] - p[VS_C_GROUND] * x[3]
-                         + u[2];
-    return force / p[VS_M_PLATFORM];
+int model_step(cv_instance *inst, double t, double h) {
+    char text[40];
+    const vs_cache_entry *e = discrete_matrices(inst, h);
+    if (e == NULL) {
+        cv_log(inst, CV_ERROR_STATUS, CV_LOG_ERROR, "%s: doStep at t = %s s failed: the matrix exponential failed",
+               inst->name, cv_repr(t, text, sizeof text));
+        return -1;
+    }
+    double u[VS_NU], x_next[VS_NX];
+    inputs(inst, u);
+    vs_step(e->Ad, e->Bd, inst->d.m.x, u, x_next);
+    for (int i = 0; i < VS_NX; ++i) {
+        if (!isfinite(x_next[i])) {
+            cv_log(inst, CV_ERROR_STATUS, CV_LOG_ERROR, "%s: doStep at t = %s s failed: the vehicle state diverged",
+                   inst->name, cv_repr(t, text, sizeof text));
+            return -1;
+        }
+    }
+    memcpy(inst->d.m.x, x_next, sizeof x_next);
+    return 0;
+}
+
+void model_outputs(cv_instance *inst) {
+    double p[VS_N_PARAMS], u[VS_NU];
+    const double *x = inst->d.m.x;
+    double *r = inst->d.v.r;
+    parameters(inst, p);
+    inputs(inst, u);
+    r[R_z_tire] = x[0];
+    r[R_z_platform] = x[2];
+    r[R_v_platform] = x[3];
+    r[R_a_platform] = vs_a_platform(p, x, u);
 }

@@ -3,8 +3,9 @@
 Steps, in order; each prints what it wrote:
 1. the Python FMUs, one per model script in fmus/ (``cargo_cosim.fmi.build``); with ``--update-readme`` also
    README.md's section "Using the FMUs in another simulator" (``cargo_cosim.fmi.usage_doc``);
-2. the C implementation of VehicleSuspension, ``VehicleSuspensionC.fmu`` (``cargo_cosim.fmi.c_fmu``, the system's
-   C compiler; skipped with a message by ``--no-c``);
+2. the native C FMUs (``cargo_cosim.fmi.native``): each model of ``fmus/c`` as ``<Model>C.fmu`` (FMI 2.0) and
+   ``<Model>C3.fmu`` (FMI 3.0), linux64 and win64 (MinGW-w64); a missing compiler is one line and the rest is
+   built; skipped by ``--no-c``;
 3. ``ssp/build/system.ssp`` from ssp/ (SystemStructure.ssd, the variants, resources/*.ssv) and every FMU built
    (skipped when ``--only`` builds a subset: the archive must hold every component source of every variant).
 """
@@ -24,7 +25,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"folder for the .fmu files (default: {DEFAULT_OUT_DIR})")
     parser.add_argument("--only", action="append", choices=MODELS, metavar="MODEL",
                         help=f"build only this FMU (repeatable; one of {', '.join(MODELS)}); no SSP is packed")
-    parser.add_argument("--no-c", action="store_true", help="do not compile the C VehicleSuspension FMU")
+    parser.add_argument("--no-c", action="store_true",
+                        help="do not compile the native C FMUs (<Model>C.fmu, FMI 2.0; <Model>C3.fmu, FMI 3.0)")
     parser.add_argument("--update-readme", action="store_true",
                         help="rewrite README.md's section 'Using the FMUs in another simulator' from the built FMUs")
     parser.add_argument("--ssp-source", type=Path, default=None,
@@ -54,12 +56,16 @@ def run(args: argparse.Namespace) -> int:
             raise OptionError("--update-readme needs all three Python FMUs: do not combine it with --only")
         changed = update_readme(REPO_DIR / "README.md", built)
         print(f"{'updated' if changed else 'unchanged'} {REPO_DIR / 'README.md'} (Using the FMUs in another simulator)")
-    # -- step 2: the C FMU (no Python inside: the one FMU a non-Python host loads without preloading libpython)
+    # -- step 2: the native FMUs (no Python inside: any FMI host on Linux or Windows loads them as they are)
     if not args.no_c and not args.only:
-        from ..fmi.c_fmu import build_c_fmu  # noqa: PLC0415
+        from ..fmi.native import build_native_fmus  # noqa: PLC0415
 
-        built["VehicleSuspensionC"] = build_c_fmu(out_dir)
-        print(f"built {built['VehicleSuspensionC']}")
+        native = build_native_fmus(out_dir)
+        for note in native.notes:
+            print(note)
+        for stem, path in native.fmus.items():
+            built[stem] = path
+            print(f"built {path}")
     # -- step 3: the SSP archive
     if args.only or args.no_c:
         # the c-vehicle variant needs VehicleSuspensionC.fmu: an archive without it would not be self-contained

@@ -1,0 +1,258 @@
+"""Issue 12: the native C FMUs (fmus/c/common + fmus/c/<Model>, built by cargo_cosim.fmi.native).
+
+Held to the pythonfmu FMU of the same model: the same contract (generated from it, checked here against the
+pythonfmu FMU's modelDescription for FMI 2.0 and FMI 3.0), the same numbers on the same inputs, the same
+refusals on the same bad calls; plus packaging (validate_fmu, platforms, reproducible, no Python inside).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+
+from cargo_cosim.fmi.native.build import (FMI_VERSIONS, NATIVE_MODELS, build_native_fmu, find_compiler,
+                                          model_identifier)
+
+from native_harness import Unpacked, run
+
+NATIVE = [(m, v) for m in NATIVE_MODELS for v in FMI_VERSIONS]
+IDS = [f"{m}-fmi{v[0]}" for m, v in NATIVE]
+_FMI3_TO_FMI2 = {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean"}
+PLATFORMS = {"2.0": ("linux64", "win64"), "3.0": ("x86_64-linux", "x86_64-windows")}
+
+
+def native_path(built_native_fmus, model: str, version: str) -> Path:
+    return built_native_fmus[model_identifier(model, version)]
+
+
+def interface(md) -> list:
+    """(name, vr, type, causality, variability, unit, description, start, min, max, nominal) per variable."""
+    rows = []
+    for v in md.modelVariables:
+        if v.causality == "independent":
+            continue
+        number = (lambda x: None if x is None else float(x == "true") if x in ("true", "false") else float(x))
+        rows.append((v.name, v.valueReference, _FMI3_TO_FMI2.get(v.type, v.type), v.causality, v.variability,
+                     v.unit, v.description, *(number(x) for x in (v.start, v.min, v.max, v.nominal))))
+    return rows
+
+
+def structure(unknowns) -> list:
+    return [(u.variable.name, None if u.dependencies is None else [d.name for d in u.dependencies])
+            for u in unknowns]
+
+
+@pytest.mark.parametrize(("model", "version"), NATIVE, ids=IDS)
+def test_validate_fmu_reports_no_problem(built_native_fmus, model: str, version: str) -> None:
+    assert validate_fmu(str(native_path(built_native_fmus, model, version))) == []
+
+
+@pytest.mark.parametrize(("model", "version"), NATIVE, ids=IDS)
+def test_contract_equals_the_pythonfmu_fmu(built_fmus, built_native_fmus, model: str, version: str) -> None:
+    native = read_model_description(str(native_path(built_native_fmus, model, version)))
+    python = read_model_description(str(built_fmus[model]))
+    assert native.fmiVersion == version and native.modelName == python.modelName
+    assert interface(native) == interface(python)
+    assert structure(native.outputs) == structure(python.outputs)
+    assert structure(native.initialUnknowns) == structure(python.initialUnknowns)
+    units = lambda md: {u.name: (u.baseUnit.kg, u.baseUnit.m, u.baseUnit.s) for u in md.unitDefinitions}  # noqa: E731
+    assert {k: v for k, v in units(native).items() if k in units(python)} == units(python)
+    assert (native.defaultExperiment.startTime, native.defaultExperiment.stopTime,
+            native.defaultExperiment.stepSize) == (python.defaultExperiment.startTime,
+                                                   python.defaultExperiment.stopTime,
+                                                   python.defaultExperiment.stepSize)
+    assert native.coSimulation.modelIdentifier == model_identifier(model, version)
+
+
+@pytest.mark.parametrize(("model", "version"), NATIVE, ids=IDS)
+def test_binaries_for_linux_and_windows_and_no_python_inside(built_native_fmus, tmp_path: Path, model: str,
+                                                             version: str) -> None:
+    import zipfile
+
+    path = native_path(built_native_fmus, model, version)
+    identifier = model_identifier(model, version)
+    with zipfile.ZipFile(path) as archive:
+        names = set(archive.namelist())
+        archive.extractall(tmp_path)
+    linux, windows = PLATFORMS[version]
+    assert f"binaries/{linux}/{identifier}.so" in names
+    assert "sources/model.c" in names and "sources/cosim.c" in names
+    if version == "3.0":
+        assert "sources/buildDescription.xml" in names
+    if shutil.which("nm") is None:
+        pytest.skip("binutils (nm) not installed")
+    undefined = subprocess.run(["nm", "-D", "--undefined-only", str(tmp_path / "binaries" / linux / f"{identifier}.so")],
+                               capture_output=True, text=True, check=True).stdout.split()
+    assert not [s for s in undefined if s.startswith("Py")], undefined
+    if find_compiler("windows") is None:
+        pytest.skip("no MinGW-w64 here (apt-get install gcc-mingw-w64-x86-64): the win64 binary was not built")
+    dll = tmp_path / "binaries" / windows / f"{identifier}.dll"
+    assert dll.is_file()
+    objdump = shutil.which("x86_64-w64-mingw32-objdump") or shutil.which("objdump")
+    dump = subprocess.run([objdump, "-p", str(dll)], capture_output=True, text=True, check=True).stdout
+    imported = sorted(line.split(":")[1].strip() for line in dump.splitlines() if "DLL Name:" in line)
+    assert imported == ["KERNEL32.dll", "msvcrt.dll"]  # no pythonXY.dll, no libgcc DLL to ship
+    prefix = "fmi2" if version == "2.0" else "fmi3"
+    assert f"{prefix}DoStep" in dump and "Py" not in " ".join(imported)
+
+
+@pytest.mark.parametrize("version", FMI_VERSIONS)
+def test_same_sources_build_a_byte_identical_fmu(built_native_fmus, tmp_path: Path, version: str) -> None:
+    model = NATIVE_MODELS[0]
+    again, _ = build_native_fmu(model, version, tmp_path)
+    assert again.read_bytes() == native_path(built_native_fmus, model, version).read_bytes()
+
+
+def test_token_comes_from_the_content_and_differs_between_versions(built_native_fmus) -> None:
+    model = NATIVE_MODELS[0]
+    two = read_model_description(str(native_path(built_native_fmus, model, "2.0")))
+    three = read_model_description(str(native_path(built_native_fmus, model, "3.0")))
+    assert two.guid != three.guid and two.guid.startswith("{") and three.guid.startswith("{")
+
+
+# --- the same numbers ------------------------------------------------------------------------------------------
+
+H_S = 1e-3
+
+
+def vehicle_inputs(t: float) -> dict:
+    w = 2 * math.pi * 1.3
+    return {"z_road": 1e-3 * math.sin(w * t), "dz_road": 1e-3 * w * math.cos(w * t),
+            "F_cargo": 300.0 + 800.0 * math.sin(2 * math.pi * 0.7 * t)}
+
+
+AGREEMENT = {
+    # model: (parameters, inputs(t), outputs, steps)
+    "VehicleSuspension": ({"c_tire": 50.0, "k_ground": 8e4, "c_ground": 1.2e3}, vehicle_inputs,
+                          ("z_tire", "z_platform", "v_platform", "a_platform"), 2000),
+}
+
+
+@pytest.mark.parametrize(("model", "version"), NATIVE, ids=IDS)
+def test_native_equals_the_pythonfmu_fmu_to_round_off(built_fmus, built_native_fmus, model: str,
+                                                      version: str) -> None:
+    parameters, inputs, outputs, n = AGREEMENT[model]
+    native = Unpacked(native_path(built_native_fmus, model, version))
+    python = Unpacked(built_fmus[model])
+    try:
+        got = run(native, parameters, inputs, outputs, H_S, n)
+        ref = run(python, parameters, inputs, outputs, H_S, n)
+    finally:
+        native.close()
+        python.close()
+    span = ref.max(axis=0) - ref.min(axis=0)
+    assert np.all(span > 0)
+    # issue 12: the same algorithm, so agreement to round-off: <= 1e-12 of each output's range
+    assert np.all(np.abs(got - ref) <= 1e-12 * span), np.max(np.abs(got - ref) / span, axis=0)
+
+
+# --- the same refusals -----------------------------------------------------------------------------------------
+
+BAD_CALLS = {
+    # id: (model, what to do, words the error message must contain)
+    "parameter-below-min": ("VehicleSuspension", ("parameter", "m_tire", -1.0), ("m_tire = -1.0 kg", "[0.001, 100000.0]")),
+    "parameter-above-max": ("VehicleSuspension", ("parameter", "k_tire", 1e11), ("k_tire = 100000000000.0 N/m",)),
+    "parameter-nan": ("VehicleSuspension", ("parameter", "c_suspension", math.nan), ("c_suspension = nan", "finite")),
+    "input-nan": ("VehicleSuspension", ("input", "F_cargo", math.nan), ("input F_cargo = nan at t = 0.001 s",)),
+    "input-inf": ("VehicleSuspension", ("input", "z_road", math.inf), ("input z_road = inf", "finite")),
+    "input-minus-inf": ("VehicleSuspension", ("input", "dz_road", -math.inf), ("input dz_road = -inf",)),
+    "step-before-initialization": ("VehicleSuspension", ("early_step", None, None), ("oStep",)),
+    "zero-step-size": ("VehicleSuspension", ("step_size", None, 0.0), ("step size = 0.0 s", "> 0")),
+}
+IMPLEMENTATIONS = ["pythonfmu", "fmi2", "fmi3"]
+
+
+def implementation_path(built_fmus, built_native_fmus, model: str, implementation: str) -> Path:
+    if implementation == "pythonfmu":
+        return built_fmus[model]
+    return native_path(built_native_fmus, model, "2.0" if implementation == "fmi2" else "3.0")
+
+
+@pytest.mark.parametrize("implementation", IMPLEMENTATIONS)
+@pytest.mark.parametrize("case", list(BAD_CALLS))
+def test_bad_call_is_an_error_naming_variable_and_value(built_fmus, built_native_fmus, case: str,
+                                                        implementation: str) -> None:
+    model, (kind, name, value), words = BAD_CALLS[case]
+    unpacked = Unpacked(implementation_path(built_fmus, built_native_fmus, model, implementation))
+    driver = unpacked.instance("bad")
+    try:
+        driver.instantiate()
+        with pytest.raises(FMICallException) as info:
+            if kind == "early_step":
+                driver.step(0.0, H_S)
+            driver.enter_initialization(0.0)
+            if kind == "parameter":
+                driver.set(**{name: value})
+            driver.exit_initialization()
+            if kind == "input":
+                driver.step(0.0, H_S)
+                driver.set(**{name: value})
+                driver.step(H_S, H_S)
+            if kind == "step_size":
+                driver.step(0.0, value)
+        assert info.value.status == 3  # fmi2Error / fmi3Error, not fatal
+        text = driver.error_text()
+        assert all(word in text for word in words), text
+    finally:
+        driver.slave.freeInstance()
+        unpacked.close()
+
+
+@pytest.mark.parametrize("version", FMI_VERSIONS)
+def test_wrong_token_is_refused_with_a_message(built_native_fmus, version: str) -> None:
+    unpacked = Unpacked(native_path(built_native_fmus, NATIVE_MODELS[0], version))
+    driver = unpacked.instance("bad", token="{00000000-1111-2222-3333-444444444444}")
+    try:
+        with pytest.raises(Exception, match="nstantiate"):
+            driver.instantiate()
+        assert "{00000000-1111-2222-3333-444444444444}" in driver.error_text()
+        assert "does not match" in driver.error_text()
+    finally:
+        unpacked.close()
+
+
+def test_fmi2_null_callbacks_give_null_not_a_crash(built_native_fmus) -> None:
+    unpacked = Unpacked(native_path(built_native_fmus, NATIVE_MODELS[0], "2.0"))
+    try:
+        library = ctypes.CDLL(str(Path(unpacked.unzip_dir) / "binaries" / "linux64" /
+                                  f"{model_identifier(NATIVE_MODELS[0], '2.0')}.so"))
+        library.fmi2Instantiate.restype = ctypes.c_void_p
+        library.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p,
+                                            ctypes.c_void_p, ctypes.c_int, ctypes.c_int]
+        assert library.fmi2Instantiate(b"x", 1, unpacked.md.guid.encode(), b"", None, 0, 0) is None
+        # a NULL instance is refused by every function
+        library.fmi2DoStep.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+        assert library.fmi2DoStep(None, 0.0, 1e-3, 1) == 3
+    finally:
+        unpacked.close()
+
+
+def test_fmi3_null_logger_is_allowed_and_errors_still_return_error(built_native_fmus) -> None:
+    unpacked = Unpacked(native_path(built_native_fmus, NATIVE_MODELS[0], "3.0"))
+    try:
+        library = ctypes.CDLL(str(Path(unpacked.unzip_dir) / "binaries" / "x86_64-linux" /
+                                  f"{model_identifier(NATIVE_MODELS[0], '3.0')}.so"))
+        f = library.fmi3InstantiateCoSimulation
+        f.restype = ctypes.c_void_p
+        f.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_bool, ctypes.c_bool,
+                      ctypes.c_bool, ctypes.c_bool, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p,
+                      ctypes.c_void_p, ctypes.c_void_p]
+        assert f(b"x", b"{wrong}", b"", False, False, False, False, None, 0, None, None, None) is None
+        instance = f(b"x", unpacked.md.guid.encode(), b"", False, False, False, False, None, 0, None, None, None)
+        assert instance
+        library.fmi3DoStep.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_bool,
+                                       ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+        assert library.fmi3DoStep(instance, 0.0, 1e-3, True, None, None, None, None) == 3  # not initialized
+        library.fmi3FreeInstance.argtypes = [ctypes.c_void_p]
+        library.fmi3FreeInstance(instance)
+    finally:
+        unpacked.close()
