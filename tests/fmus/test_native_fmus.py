@@ -112,6 +112,18 @@ def test_same_sources_build_a_byte_identical_fmu(built_native_fmus, tmp_path: Pa
     assert again.read_bytes() == native_path(built_native_fmus, model, version).read_bytes()
 
 
+def test_without_mingw_one_line_says_so_and_linux_is_still_built(tmp_path: Path) -> None:
+    from cargo_cosim.fmi.native.build import build_native_fmus
+    import zipfile
+
+    result = build_native_fmus(tmp_path, versions=("2.0",), compilers={"linux": find_compiler("linux"),
+                                                                        "windows": None})
+    assert len(result.notes) == 1 and "gcc-mingw-w64-x86-64" in result.notes[0] and "\n" not in result.notes[0]
+    names = zipfile.ZipFile(result.fmus[model_identifier(NATIVE_MODELS[0], "2.0")]).namelist()
+    assert any(n.startswith("binaries/linux64/") for n in names)
+    assert not any(n.startswith("binaries/win64/") for n in names)
+
+
 def test_token_comes_from_the_content_and_differs_between_versions(built_native_fmus) -> None:
     model = NATIVE_MODELS[0]
     two = read_model_description(str(native_path(built_native_fmus, model, "2.0")))
