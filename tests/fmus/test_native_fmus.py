@@ -142,17 +142,32 @@ def vehicle_inputs(t: float) -> dict:
             "F_cargo": 300.0 + 800.0 * math.sin(2 * math.pi * 0.7 * t)}
 
 
-AGREEMENT = {
-    # model: (parameters, inputs(t), outputs, steps)
-    "VehicleSuspension": ({"c_tire": 50.0, "k_ground": 8e4, "c_ground": 1.2e3}, vehicle_inputs,
-                          ("z_tire", "z_platform", "v_platform", "a_platform"), 2000),
-}
+def no_inputs(t: float) -> dict:
+    return {}
 
 
-@pytest.mark.parametrize(("model", "version"), NATIVE, ids=IDS)
-def test_native_equals_the_pythonfmu_fmu_to_round_off(built_fmus, built_native_fmus, model: str,
-                                                      version: str) -> None:
-    parameters, inputs, outputs, n = AGREEMENT[model]
+MANOEUVRE_OUTPUTS = ("a_longitudinal", "a_lateral", "speed", "distance", "lateral_offset")
+AGREEMENT = [
+    # (id, model, parameters, inputs(t), outputs, steps of H_S)
+    ("vehicle-literal-eq13", "VehicleSuspension", {"c_tire": 50.0, "k_ground": 8e4, "c_ground": 1.2e3},
+     vehicle_inputs, ("z_tire", "z_platform", "v_platform", "a_platform"), 2000),
+    ("manoeuvre-constant-speed", "DrivingManoeuvre", {"manoeuvre": 0}, no_inputs, MANOEUVRE_OUTPUTS, 500),
+    ("manoeuvre-braking", "DrivingManoeuvre", {"manoeuvre": 1}, no_inputs, MANOEUVRE_OUTPUTS, 5000),
+    ("manoeuvre-braking-step", "DrivingManoeuvre", {"manoeuvre": 1, "ramp_time": 0.0, "initial_speed": 0.5},
+     no_inputs, MANOEUVRE_OUTPUTS, 2000),
+    ("manoeuvre-cornering", "DrivingManoeuvre", {"manoeuvre": 2, "lateral_acceleration": -3.0}, no_inputs,
+     MANOEUVRE_OUTPUTS, 2000),
+    ("manoeuvre-lane-change", "DrivingManoeuvre", {"manoeuvre": 3}, no_inputs, MANOEUVRE_OUTPUTS, 4000),
+    ("manoeuvre-double-lane-change", "DrivingManoeuvre", {"manoeuvre": 4, "hold_time": 0.5}, no_inputs,
+     MANOEUVRE_OUTPUTS, 7000),
+]
+AGREEMENT_CASES = [(case, version) for case in AGREEMENT if case[1] in NATIVE_MODELS for version in FMI_VERSIONS]
+
+
+@pytest.mark.parametrize(("case", "version"), AGREEMENT_CASES,
+                         ids=[f"{c[0]}-fmi{v[0]}" for c, v in AGREEMENT_CASES])
+def test_native_equals_the_pythonfmu_fmu_to_round_off(built_fmus, built_native_fmus, case, version: str) -> None:
+    _, model, parameters, inputs, outputs, n = case
     native = Unpacked(native_path(built_native_fmus, model, version))
     python = Unpacked(built_fmus[model])
     try:
@@ -162,9 +177,10 @@ def test_native_equals_the_pythonfmu_fmu_to_round_off(built_fmus, built_native_f
         native.close()
         python.close()
     span = ref.max(axis=0) - ref.min(axis=0)
-    assert np.all(span > 0)
-    # issue 12: the same algorithm, so agreement to round-off: <= 1e-12 of each output's range
-    assert np.all(np.abs(got - ref) <= 1e-12 * span), np.max(np.abs(got - ref) / span, axis=0)
+    assert np.any(span > 0)  # the case exercises the model
+    # issue 12: the same algorithm, so agreement to round-off: <= 1e-12 of each output's range (an output that
+    # does not move at all must be equal)
+    assert np.all(np.abs(got - ref) <= 1e-12 * span), np.max(np.abs(got - ref) / np.where(span > 0, span, 1), axis=0)
 
 
 # --- the same refusals -----------------------------------------------------------------------------------------
@@ -179,6 +195,12 @@ BAD_CALLS = {
     "input-minus-inf": ("VehicleSuspension", ("input", "dz_road", -math.inf), ("input dz_road = -inf",)),
     "step-before-initialization": ("VehicleSuspension", ("early_step", None, None), ("oStep",)),
     "zero-step-size": ("VehicleSuspension", ("step_size", None, 0.0), ("step size = 0.0 s", "> 0")),
+    "integer-parameter-above-max": ("DrivingManoeuvre", ("parameter", "manoeuvre", 7), ("manoeuvre = 7", "[0, 4]")),
+    "cornering-without-acceleration": ("DrivingManoeuvre", ("parameters", {"manoeuvre": 2, "lateral_acceleration": 0.0},
+                                       None), ("lateral_acceleration = 0.0 m/s^2", "nonzero for CORNERING")),
+    "lane-offset-against-acceleration": ("DrivingManoeuvre", ("parameters", {"manoeuvre": 3, "lane_offset": -3.5},
+                                         None), ("lane_offset = -3.5 m", "with the sign of the lateral acceleration")),
+    "manoeuvre-negative-start-time": ("DrivingManoeuvre", ("start_time", None, -1.0), ("startTime = -1.0 s",)),
 }
 IMPLEMENTATIONS = ["pythonfmu", "fmi2", "fmi3"]
 
@@ -194,6 +216,8 @@ def implementation_path(built_fmus, built_native_fmus, model: str, implementatio
 def test_bad_call_is_an_error_naming_variable_and_value(built_fmus, built_native_fmus, case: str,
                                                         implementation: str) -> None:
     model, (kind, name, value), words = BAD_CALLS[case]
+    if model not in NATIVE_MODELS:
+        pytest.skip(f"{model} has no native implementation yet")
     unpacked = Unpacked(implementation_path(built_fmus, built_native_fmus, model, implementation))
     driver = unpacked.instance("bad")
     try:
@@ -201,9 +225,11 @@ def test_bad_call_is_an_error_naming_variable_and_value(built_fmus, built_native
         with pytest.raises(FMICallException) as info:
             if kind == "early_step":
                 driver.step(0.0, H_S)
-            driver.enter_initialization(0.0)
+            driver.enter_initialization(value if kind == "start_time" else 0.0)
             if kind == "parameter":
                 driver.set(**{name: value})
+            if kind == "parameters":
+                driver.set(**name)
             driver.exit_initialization()
             if kind == "input":
                 driver.step(0.0, H_S)
