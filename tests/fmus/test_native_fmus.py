@@ -147,8 +147,17 @@ def no_inputs(t: float) -> dict:
 
 
 MANOEUVRE_OUTPUTS = ("a_longitudinal", "a_lateral", "speed", "distance", "lateral_offset")
+ROAD_OUTPUTS = ("z", "dz", "distance")
 AGREEMENT = [
     # (id, model, parameters, inputs(t), outputs, steps of H_S)
+    ("road-sine", "RoadProfile", {"profile": 0}, no_inputs, ROAD_OUTPUTS, 3000),
+    ("road-harmonic-class-E", "RoadProfile", {"profile": 1}, no_inputs, ROAD_OUTPUTS, 3000),
+    ("road-harmonic-roughness-no-fade", "RoadProfile", {"profile": 1, "roughness": 3e-4, "fade_in": 0.0,
+                                                         "seed": 77, "harmonics": 500, "speed": 30.0},
+     no_inputs, ROAD_OUTPUTS, 3000),
+    ("road-noise-class-E", "RoadProfile", {"profile": 2, "seed": 3}, no_inputs, ROAD_OUTPUTS, 3000),
+    ("road-noise-class-B-slow", "RoadProfile", {"profile": 2, "road_class": 2, "speed": 5.0, "seed": 2**31 - 1},
+     no_inputs, ROAD_OUTPUTS, 3000),
     ("vehicle-literal-eq13", "VehicleSuspension", {"c_tire": 50.0, "k_ground": 8e4, "c_ground": 1.2e3},
      vehicle_inputs, ("z_tire", "z_platform", "v_platform", "a_platform"), 2000),
     ("manoeuvre-constant-speed", "DrivingManoeuvre", {"manoeuvre": 0}, no_inputs, MANOEUVRE_OUTPUTS, 500),
@@ -201,6 +210,10 @@ BAD_CALLS = {
     "lane-offset-against-acceleration": ("DrivingManoeuvre", ("parameters", {"manoeuvre": 3, "lane_offset": -3.5},
                                          None), ("lane_offset = -3.5 m", "with the sign of the lateral acceleration")),
     "manoeuvre-negative-start-time": ("DrivingManoeuvre", ("start_time", None, -1.0), ("startTime = -1.0 s",)),
+    "road-empty-band": ("RoadProfile", ("parameters", {"profile": 1, "n_min": 3.0, "n_max": 2.0}, None),
+                        ("n_min = 3.0 1/m", "< n_max = 2.0")),
+    "road-class-out-of-range": ("RoadProfile", ("parameter", "road_class", 9), ("road_class = 9", "[1, 8]")),
+    "road-negative-start-time": ("RoadProfile", ("start_time", None, -1.0), ("startTime = -1.0 s",)),
 }
 IMPLEMENTATIONS = ["pythonfmu", "fmi2", "fmi3"]
 

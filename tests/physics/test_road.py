@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
+from cargo_cosim.physics import portable_random
 from cargo_cosim.physics.errors import ParameterError
 from cargo_cosim.physics.road import (
     ISO8608_GD_N0_M3,
@@ -254,7 +255,8 @@ def test_noise_grid_values_are_the_exact_update_of_the_seeded_normals():
     _, z = road.sample_profile(1.0)
     a = 2 * math.pi * 0.011 * 10.0
     sigma = math.sqrt(math.pi * 0.1**2 * 1024e-6 / (2 * 0.011))
-    xi = np.random.default_rng(9).standard_normal(z.size - 1)  # one draw per grid step
+    # one normal per grid step: xi_j = normal(key, j + 1) of the portable generator, stream 2 of the seed
+    xi = portable_random.normals(portable_random.stream_key(9, portable_random.STREAM_NOISE_NORMALS), 1, z.size - 1)
     # z+ = e^{-a dt} z + sigma sqrt(1 - e^{-2 a dt}) xi (issue 2), z_0 = 0
     assert z[0] == 0.0
     np.testing.assert_allclose(
@@ -322,17 +324,19 @@ def test_noise_state_round_trip_is_bit_exact():
 
 
 def test_noise_buffered_normals_are_the_generators_sequence():
-    """The step-by-step path draws its normals in blocks; mixed with jumps (drawn directly) and with a snapshot
-    taken inside a block, every grid value and the snapshot's generator state are those of one draw per step."""
+    """The step-by-step path computes its normals in blocks; mixed with jumps (computed directly) and with a
+    snapshot taken inside a block, every grid value and the snapshot are those of one normal per step."""
     spectrum = Iso8608Spectrum.from_class("E")
     _, z_grid = FilteredWhiteNoiseRoad(spectrum, V, seed=21).sample_profile(2.0)
     road = FilteredWhiteNoiseRoad(spectrum, V, seed=21)
     ticks = list(range(0, 301)) + list(range(700, 1001)) + [1500] + list(range(1501, 1700))
     values = [road.value_at(k * 1e-3)[0] for k in ticks]
     assert values == [float(z_grid[k]) for k in ticks]
-    reference = np.random.default_rng(21)
-    reference.standard_normal(1700)  # one normal per grid step up to z_1700, the segment [t_1699, t_1700]
-    assert road.get_state().rng_state == reference.bit_generator.state
+    # the segment [t_1699, t_1700]: z_1700 used normal 1700, the next one is normal 1701 (counter-based: the index
+    # is the generator's whole state)
+    assert road.get_state().grid_index == 1699
+    key = portable_random.stream_key(21, portable_random.STREAM_NOISE_NORMALS)
+    assert road.get_state().z_next_m == road._beta_m * portable_random.normal(key, 1700) + road._alpha * z_grid[1699]
     assert road.value_at(1.7)[0] == z_grid[1700] and road.value_at(1.701)[0] == z_grid[1701]
 
 
@@ -360,7 +364,8 @@ def test_noise_time_must_not_decrease_and_sample_profile_is_pure():
 def test_noise_stationary_start():
     road = FilteredWhiteNoiseRoad(Iso8608Spectrum.from_class("E"), V, seed=3, initial=InitialElevation.STATIONARY)
     z0 = road.value_at(0.0)[0]
-    assert z0 == pytest.approx(road.sigma_m * np.random.default_rng(3).standard_normal(), rel=1e-15)
+    key = portable_random.stream_key(3, portable_random.STREAM_NOISE_NORMALS)
+    assert z0 == pytest.approx(road.sigma_m * portable_random.normal(key, 0), rel=1e-15)
     assert FilteredWhiteNoiseRoad(Iso8608Spectrum.from_class("E"), V, seed=3).value_at(0.0)[0] == 0.0
 
 

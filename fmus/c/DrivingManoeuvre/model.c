@@ -60,3 +60,5 @@ void model_outputs(cv_instance *inst) {
     r[R_distance] = s.distance_m;
     r[R_lateral_offset] = s.lateral_offset_m;
 }
+
+void model_free(cv_instance *inst) { (void)inst; /* nothing allocated */ }

@@ -81,3 +81,5 @@ void model_outputs(cv_instance *inst) {
     r[R_v_platform] = x[3];
     r[R_a_platform] = vs_a_platform(p, x, u);
 }
+
+void model_free(cv_instance *inst) { (void)inst; /* nothing allocated */ }

@@ -68,13 +68,21 @@ struct cv_instance;
 typedef void (*cv_emit_fn)(const struct cv_instance *inst, cv_status status, const char *category,
                            const char *message);
 
+/* The wrapper's memory functions (FMI 2.0: the host's callbacks; FMI 3.0: malloc/free). */
+typedef void *(*cv_alloc_fn)(const struct cv_instance *inst, size_t size);
+typedef void (*cv_free_fn)(const struct cv_instance *inst, void *ptr);
+
 typedef struct cv_instance {
     cv_data d;
     char *name;
     int logging_on;
     unsigned log_mask;
     cv_emit_fn emit;
+    cv_alloc_fn alloc; /* zeroed memory, or NULL */
+    cv_free_fn dealloc;
     void *host;     /* the wrapper's: FMI 2.0 callbacks or FMI 3.0 environment and logger */
+    void *derived;  /* the model's: tables that are a function of the parameters (not part of an FMU state: the
+                       model rebuilds them when the parameters they were made from differ), freed by model_free */
 } cv_instance;
 
 /* ---- shared helpers (cosim.c) ---------------------------------------------------------------------------- */
@@ -128,5 +136,7 @@ int model_setup(cv_instance *inst);
 int model_step(cv_instance *inst, double t, double h);
 /* Set every output from the internal state and the current inputs. */
 void model_outputs(cv_instance *inst);
+/* Release inst->derived (at fmi*FreeInstance); nothing to do for a model that allocates nothing. */
+void model_free(cv_instance *inst);
 
 #endif

@@ -39,6 +39,9 @@ static void free2(const fmi2CallbackFunctions *cb, void *ptr) {
     if (ptr != NULL && cb->freeMemory != NULL) cb->freeMemory(ptr);
 }
 
+static void *model_alloc2(const cv_instance *inst, size_t size);
+static void model_free2(const cv_instance *inst, void *ptr);
+
 /* the instance and its host data in one allocation */
 typedef struct {
     cv_instance inst;
@@ -47,6 +50,9 @@ typedef struct {
 
 #define INST(c) ((cv_instance *)(c))
 #define CB(inst) (&((host2 *)(inst)->host)->cb)
+
+static void *model_alloc2(const cv_instance *inst, size_t size) { return alloc2(CB(inst), 1, size); }
+static void model_free2(const cv_instance *inst, void *ptr) { free2(CB(inst), ptr); }
 
 /* ---------------------------------------------------------------------------------------------------------- */
 /* Common functions                                                                                            */
@@ -125,6 +131,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     self->host.cb = *functions;
     self->inst.host = &self->host;
     self->inst.emit = emit2;
+    self->inst.alloc = model_alloc2;
+    self->inst.dealloc = model_free2;
     const size_t len = strlen(instanceName);
     self->inst.name = (char *)alloc2(functions, len + 1, 1);
     if (self->inst.name == NULL) {
@@ -143,6 +151,7 @@ void fmi2FreeInstance(fmi2Component c) {
     cv_instance *inst = INST(c);
     if (inst == NULL) return;
     fmi2CallbackFunctions cb = *CB(inst);
+    model_free(inst);
     free2(&cb, inst->name);
     free2(&cb, inst);
 }

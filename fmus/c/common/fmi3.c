@@ -33,6 +33,15 @@ static void emit3(const cv_instance *inst, cv_status status, const char *categor
 }
 
 #define INST(c) ((cv_instance *)(c))
+
+static void *model_alloc3(const cv_instance *inst, size_t size) {
+    (void)inst;
+    return calloc(1, size);
+}
+static void model_free3(const cv_instance *inst, void *ptr) {
+    (void)inst;
+    free(ptr);
+}
 #define TIME_VR CV_N_VARIABLES /* the independent variable "time" (FMI 3.0 2.4.7), after the contract's */
 
 static fmi3Status unsupported(fmi3Instance c, const char *func, const char *why) {
@@ -149,6 +158,8 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     self->host = probe.host;
     self->inst.host = &self->host;
     self->inst.emit = emit3;
+    self->inst.alloc = model_alloc3;
+    self->inst.dealloc = model_free3;
     const size_t len = strlen(instanceName);
     self->inst.name = (char *)malloc(len + 1);
     if (self->inst.name == NULL) {
@@ -166,6 +177,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
 void fmi3FreeInstance(fmi3Instance c) {
     cv_instance *inst = INST(c);
     if (inst == NULL) return;
+    model_free(inst);
     free(inst->name);
     free(inst);
 }

@@ -1,7 +1,8 @@
 """Road profile as a superposition of harmonics with seeded random phases: a pure function of distance.
 
 ``z(x) = w(x) * sum_k A_k cos(2 pi n_k x + phi_k)``  (m), x the distance travelled (m), n_k in cycles/m,
-phi_k uniform in [0, 2 pi) from ``numpy.random.default_rng(seed)``, ``w(x)`` an optional fade-in (1 by default).
+phi_k = 2 pi u_k with u_k uniform in [0, 1) from the portable generator (:mod:`.portable_random`, stream 1 of
+the seed: the same phases in Python and in the native C road), ``w(x)`` an optional fade-in (1 by default).
 
 Discretisation of the band [n_min, n_max] into ``harmonics`` bins (edges e_0 < ... < e_N):
 
@@ -29,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import portable_random
 from .errors import ParameterError, require_non_negative, require_positive
 from .road_spectrum import Iso8608Spectrum
 
@@ -47,10 +49,34 @@ class HarmonicSpacing(enum.Enum):
 
 
 def require_seed(seed: object) -> int:
-    """Return ``seed`` if it is an int >= 0 (numpy SeedSequence entropy), else raise :class:`ParameterError`."""
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or int(seed) < 0:
-        raise ParameterError("seed", seed, "an integer >= 0")
+    """Return ``seed`` if it is an int in [0, 2^32) (a :mod:`.portable_random` seed), else raise
+    :class:`ParameterError`."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 1 << 32:
+        raise ParameterError("seed", seed, "an integer in [0, 2^32)")
     return int(seed)
+
+
+def band_edges(n_min: float, n_max: float, harmonics: int, spacing: HarmonicSpacing) -> list[float]:
+    """Bin edges e_0 = n_min < ... < e_N = n_max: LOG ``e_k = n_min (n_max / n_min)^(k/N)``, LINEAR
+    ``e_k = n_min + (n_max - n_min) (k/N)``; written out (not numpy's geomspace) so that C computes the same."""
+    n = int(harmonics)
+    if spacing is HarmonicSpacing.LOG:
+        ratio = n_max / n_min
+        inner = [n_min * math.pow(ratio, k / n) for k in range(1, n)]
+    else:
+        inner = [n_min + (n_max - n_min) * (k / n) for k in range(1, n)]
+    return [n_min, *inner, n_max]
+
+
+def bin_variances_m2(spectrum: Iso8608Spectrum, edges: list[float]) -> list[float]:
+    """``integral Gd dn`` over each bin (m^2), as :meth:`Iso8608Spectrum.bin_variances_m2`, in scalar ``math``:
+    antiderivative ``Gd(n0) n0 (n/n0)^(1-w) / (1-w)`` (``Gd(n0) n0 ln n`` for w = 1)."""
+    w, n0, gd = spectrum.waviness, spectrum.n0_cycles_per_m, spectrum.gd_n0_m3
+    if abs(w - 1.0) < 1e-12:
+        logs = [math.log(e) for e in edges]
+        return [gd * n0 * (logs[k + 1] - logs[k]) for k in range(len(edges) - 1)]
+    f = [gd * n0 * math.pow(e / n0, 1.0 - w) / (1.0 - w) for e in edges]
+    return [f[k + 1] - f[k] for k in range(len(edges) - 1)]
 
 
 @dataclass(frozen=True)
@@ -61,7 +87,7 @@ class HarmonicRoad:
         spectrum: target displacement PSD (e.g. ``Iso8608Spectrum.from_class("E")``).
         n_min_cycles_per_m, n_max_cycles_per_m: band (cycles/m), 0 < n_min < n_max; default 0.011..2.83.
         harmonics: number of harmonics N >= 1 (default 200).
-        seed: seed of the random phases, int >= 0.
+        seed: seed of the random phases, int in [0, 2^32).
         spacing: :class:`HarmonicSpacing` of the band (default LOG; see the module docstring for why).
         fade_in_m: length (m) >= 0 of a raised-cosine fade-in ``w(x) = (1 - cos(pi x / L)) / 2`` on [0, L)
             (w = 0 for x < 0, 1 for x >= L), so that a vehicle at rest on z = 0 starts without a step;
@@ -101,14 +127,15 @@ class HarmonicRoad:
         set_(self, "seed", require_seed(self.seed))
         set_(self, "fade_in_m", require_non_negative("fade_in_m", self.fade_in_m, "m"))
 
+        # the tables in scalar libm arithmetic, element by element: the native C road computes the same doubles
+        edges = band_edges(n1, n2, int(h), self.spacing)
         if self.spacing is HarmonicSpacing.LOG:
-            edges = np.geomspace(n1, n2, int(h) + 1)
-            centres = np.sqrt(edges[:-1] * edges[1:])
+            centres = np.array([math.sqrt(edges[k] * edges[k + 1]) for k in range(int(h))])
         else:
-            edges = np.linspace(n1, n2, int(h) + 1)
-            centres = 0.5 * (edges[:-1] + edges[1:])
-        amplitudes = np.sqrt(2.0 * self.spectrum.bin_variances_m2(edges))
-        phases = 2.0 * np.pi * np.random.default_rng(self.seed).random(int(h))
+            centres = np.array([0.5 * (edges[k] + edges[k + 1]) for k in range(int(h))])
+        amplitudes = np.array([math.sqrt(2.0 * v) for v in bin_variances_m2(self.spectrum, edges)])
+        key = portable_random.stream_key(self.seed, portable_random.STREAM_HARMONIC_PHASES)
+        phases = 2.0 * np.pi * portable_random.uniforms(key, 0, int(h))
         for name, value in (
             ("_n_cycles_per_m", centres),
             ("_amplitude_m", amplitudes),

@@ -12,23 +12,22 @@ Discretisation: the exact update of the process over one internal step dt (no Eu
 
     z_(j+1) = e^(-a dt) z_j + sigma sqrt(1 - e^(-2 a dt)) xi_j,   xi_j ~ N(0, 1) iid,
 
-on the grid ``t_j = j dt_internal_s`` that is fixed by the road, not by the caller, and one ``xi`` drawn per grid
-step from ``numpy.random.default_rng(seed)``: the grid values depend only on the seed, never on how often or at
-which times the road is queried. Between grid points the road is linear: ``value_at(t)`` returns the interpolated
+on the grid ``t_j = j dt_internal_s`` that is fixed by the road, not by the caller, with ``xi_j = normal(key, j + 1)``
+of the portable generator (:mod:`.portable_random`, stream 2 of the seed; ``normal(key, 0)`` is the stationary
+start): the grid values depend only on the seed, never on how often or at which times the road is queried, and
+the native C road computes the same numbers. Between grid points the road is linear: ``value_at(t)`` returns the interpolated
 elevation and the slope of the current segment, so dz/dt is consistent with z.
 """
 
 from __future__ import annotations
 
-import copy
 import enum
 import math
 import sys
 from dataclasses import dataclass
-from typing import Any
-
 import numpy as np
 
+from . import portable_random
 from .errors import ParameterError, require_positive
 from .road_harmonic import require_seed
 from .road_spectrum import Iso8608Spectrum
@@ -37,9 +36,8 @@ DEFAULT_N00_CYCLES_PER_M = 0.011
 DEFAULT_DT_INTERNAL_S = 1e-3
 _GRID_SNAP = 1e-9  # |t/dt - j| below this (in grid steps) counts as the grid point j itself
 _MAX_CHUNK_STEPS = 1 << 18  # grid steps generated per array when the road jumps far ahead (2 MB of normals)
-# normals drawn ahead for the step-by-step path: numpy's Generator draws a block of n normals exactly as n single
-# draws (the same ziggurat on the same bit stream), so buffering changes no value, and one draw costs ~1 us of
-# call overhead against ~0.01 us per element of a block
+# normals computed ahead for the step-by-step path, as one block: a normal is a function of its index alone
+# (counter-based), so the block is a cache and changes no value; it vectorizes the bit mixing
 _NORMALS_BLOCK = 256
 
 
@@ -56,14 +54,14 @@ class FilteredWhiteNoiseState:
     """Everything that determines the continuation of a :class:`FilteredWhiteNoiseRoad` (picklable).
 
     ``grid_index`` j of the current segment [t_j, t_(j+1)], its end values ``z_m`` = z_j and ``z_next_m`` = z_(j+1)
-    (m), ``rng_state`` the bit generator's state after drawing xi_j, ``last_time_s`` the latest time queried, and
-    ``road_key`` the parameters of the road it belongs to (checked on :meth:`FilteredWhiteNoiseRoad.set_state`).
+    (m), ``last_time_s`` the latest time queried, and ``road_key`` the parameters of the road it belongs to
+    (checked on :meth:`FilteredWhiteNoiseRoad.set_state`). The generator has no state of its own: the next
+    normal is ``normal(key, grid_index + 2)``.
     """
 
     grid_index: int
     z_m: float
     z_next_m: float
-    rng_state: dict[str, Any]
     last_time_s: float
     road_key: tuple
 
@@ -76,7 +74,7 @@ class FilteredWhiteNoiseRoad:
             waviness must be 2: the first-order filter rolls off as n^-2 by construction.
         speed_m_per_s: vehicle speed v (m/s), > 0 (the paper: 60 km/h = 16.67 m/s).
         n00_cycles_per_m: lower cut-off n00 (cycles/m), > 0; the paper: 0.011.
-        seed: seed (int >= 0) of ``numpy.random.default_rng``.
+        seed: seed (int in [0, 2^32)) of the portable generator's stream 2 (:mod:`.portable_random`).
         dt_internal_s: internal grid step (s), > 0. The grid resolves spatial frequencies up to
             ``1 / (2 v dt)`` cycles/m (500 Hz, 30 cycles/m at 60 km/h for the default 1 ms).
         initial: :class:`InitialElevation` of z_0 (default ZERO).
@@ -105,6 +103,7 @@ class FilteredWhiteNoiseRoad:
         self.seed = require_seed(seed)
         self.dt_internal_s = require_positive("dt_internal_s", dt_internal_s, "s")
         self.initial = initial
+        self._key_noise = portable_random.stream_key(self.seed, portable_random.STREAM_NOISE_NORMALS)
         n0, gd = spectrum.n0_cycles_per_m, spectrum.gd_n0_m3
         self.a_per_s = 2.0 * math.pi * self.n00_cycles_per_m * self.speed_m_per_s
         self.sigma_m = math.sqrt(math.pi * n0**2 * gd / (2.0 * self.n00_cycles_per_m))
@@ -127,13 +126,12 @@ class FilteredWhiteNoiseRoad:
 
     # --- stepping ------------------------------------------------------------------------------------------------
     def reset(self) -> None:
-        """Back to t = 0 with a fresh generator from the seed (the road is then replayed identically)."""
-        self._rng = np.random.default_rng(self.seed)
+        """Back to t = 0 (the road is then replayed identically: its normals are functions of their index)."""
         self._drop_buffer()
-        z0 = self.sigma_m * float(self._rng.standard_normal()) if self.initial is InitialElevation.STATIONARY else 0.0
+        z0 = self.sigma_m * self._normal(0) if self.initial is InitialElevation.STATIONARY else 0.0
         self._j = 0
         self._z = z0
-        self._z_next = self._advance_one(z0)
+        self._z_next = self._beta_m * self._normal(1) + self._alpha * z0
         self._last_t = 0.0
 
     def value_at(self, t_s: float) -> tuple[float, float]:
@@ -169,58 +167,43 @@ class FilteredWhiteNoiseRoad:
         return j, q - j
 
     def _move_to(self, j: int) -> None:
-        """Advance the current segment to [t_j, t_(j+1)], drawing one normal per grid step."""
+        """Advance the current segment to [t_j, t_(j+1)]: z_(j+1) = alpha z_j + beta normal(key, j + 1)."""
         steps = j - self._j
         if steps == 1:
-            self._z, self._z_next = self._z_next, self._advance_one(self._z_next)
+            self._z, self._z_next = self._z_next, self._beta_m * self._normal(j + 1) + self._alpha * self._z_next
             self._j = j
             return
         while steps > 0:  # in chunks, so that a long jump in time does not allocate one array per grid step
             chunk = min(steps, _MAX_CHUNK_STEPS)
-            values = self._advance(self._z_next, chunk)  # z_(j0+2) .. z_(j0+1+chunk), j0 the current index
+            # z_(j0+2) .. z_(j0+1+chunk), j0 the current index: normals j0+2 .. j0+1+chunk
+            values = self._advance(self._z_next, self._j + 2, chunk)
             self._z = float(values[-2]) if chunk >= 2 else self._z_next
             self._z_next = float(values[-1])
             self._j += chunk
             steps -= chunk
 
-    def _advance_one(self, z_m: float) -> float:
-        """The next grid value after ``z_m`` (one normal): the co-simulation's every-step case in scalar arithmetic.
-
-        ``beta xi + alpha z`` is exactly what ``lfilter`` computes per element (direct form II transposed:
-        ``y = b0 x + state``), so the grid values are bit-identical to the chunked path of :meth:`_advance`, and
-        an FMU that steps grid point by grid point never imports scipy.signal (~2 s).
-        """
-        if self._buffer_pos == len(self._buffer):
-            self._buffer_rng_state = copy.deepcopy(self._rng.bit_generator.state)
-            self._buffer = self._rng.standard_normal(_NORMALS_BLOCK).tolist()
-            self._buffer_pos = 0
-        xi = self._buffer[self._buffer_pos]
-        self._buffer_pos += 1
-        return self._beta_m * xi + self._alpha * z_m
+    def _normal(self, index: int) -> float:
+        """``normal(key, index)``, from a block computed ahead (the co-simulation's every-step case)."""
+        offset = index - self._buffer_start
+        if not 0 <= offset < len(self._buffer):
+            self._buffer_start = index
+            self._buffer = portable_random.normals(self._key_noise, index, _NORMALS_BLOCK).tolist()
+            offset = 0
+        return self._buffer[offset]
 
     def _drop_buffer(self) -> None:
         self._buffer: list[float] = []
-        self._buffer_pos = 0
-        self._buffer_rng_state: Any = None
+        self._buffer_start = 0
 
-    def _synced_rng(self) -> np.random.Generator:
-        """The generator in the state of one that drew exactly the normals consumed so far (the buffer dropped):
-        for the chunked path and for :meth:`get_state`, so neither depends on the buffering."""
-        if self._buffer_rng_state is not None:
-            self._rng.bit_generator.state = self._buffer_rng_state
-            self._rng.standard_normal(self._buffer_pos)  # replay the consumed part of the block
-            self._drop_buffer()
-        return self._rng
-
-    def _advance(self, z_start_m: float, steps: int) -> np.ndarray:
-        """The next ``steps`` grid values after ``z_start_m`` by the exact update (consumes ``steps`` normals).
-
-        ``lfilter([beta], [1, -alpha])`` computes ``y_i = alpha y_(i-1) + beta xi_i`` element by element in the
-        same arithmetic for any chunking, so the grid values do not depend on how the stepping is split up.
+    def _advance(self, z_start_m: float, first_normal: int, steps: int) -> np.ndarray:
+        """The next ``steps`` grid values after ``z_start_m`` by the exact update, with the normals
+        ``first_normal ..``. ``lfilter([beta], [1, -alpha])`` computes ``y_i = beta xi_i + alpha y_(i-1)`` element
+        by element (direct form II transposed: ``y = b0 x + state``), the arithmetic of the step-by-step path,
+        so the grid values do not depend on how the stepping is split up.
         """
         from scipy import signal  # here, not at import: an FMU that steps every grid point never needs it
 
-        xi = self._synced_rng().standard_normal(steps)
+        xi = portable_random.normals(self._key_noise, first_normal, steps)
         y, _ = signal.lfilter([self._beta_m], [1.0, -self._alpha], xi, zi=[self._alpha * z_start_m])
         return y
 
@@ -234,8 +217,7 @@ class FilteredWhiteNoiseRoad:
     def get_state(self) -> FilteredWhiteNoiseState:
         """A snapshot (independent of later stepping) from which :meth:`set_state` continues bit for bit."""
         return FilteredWhiteNoiseState(
-            grid_index=self._j, z_m=self._z, z_next_m=float(self._z_next),
-            rng_state=copy.deepcopy(self._synced_rng().bit_generator.state), last_time_s=self._last_t,
+            grid_index=self._j, z_m=self._z, z_next_m=float(self._z_next), last_time_s=self._last_t,
             road_key=self._key(),
         )
 
@@ -247,8 +229,6 @@ class FilteredWhiteNoiseRoad:
             raise ParameterError(
                 "state.road_key", state.road_key, f"the parameters of this road {self._key()} (a state of another road)"
             )
-        self._rng = np.random.default_rng(self.seed)
-        self._rng.bit_generator.state = copy.deepcopy(state.rng_state)
         self._drop_buffer()
         self._j, self._z, self._z_next = state.grid_index, state.z_m, state.z_next_m
         self._last_t = state.last_time_s
@@ -272,5 +252,5 @@ class FilteredWhiteNoiseRoad:
         if last >= 1:
             z[1] = replay._z_next
         if last >= 2:
-            z[2:] = replay._advance(replay._z_next, last - 1)
+            z[2:] = replay._advance(replay._z_next, 2, last - 1)
         return np.arange(last + 1) * self.dt_internal_s, z
