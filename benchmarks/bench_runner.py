@@ -86,9 +86,28 @@ def main(argv=None) -> int:
                         help="write the tables into README.md between the bench markers (else docs/benchmarks.md)")
     parser.add_argument("--from-json", type=Path, metavar="RUN.json",
                         help="measure nothing: print (and with --write-readme write) the tables of a --json file")
+    parser.add_argument("--rerun-accuracy", action="store_true",
+                        help="with --from-json: measure the accuracy rows again (same sets and length; they depend on "
+                             "the road realizations, the speed tables do not), keep the rest, save with --json")
     args = parser.parse_args(argv)
     if args.from_json is not None:
         saved = json.loads(args.from_json.read_text(encoding="utf-8"))
+        if args.rerun_accuracy:
+            from bench_accuracy import accuracy_table
+
+            ssp = ensure_ssp(args.ssp)
+            sets = list(dict.fromkeys(a["parameter_set"] for a in saved.get("accuracy", [])))
+            acc_stop = saved.get("accuracy_stop_s", 20.0)
+            print(f"accuracy over {acc_stop:g} s against the monolithic solution, sets {', '.join(sets)}:")
+            accuracy = []
+            for pset in sets:
+                accuracy += accuracy_table(Case(str(ssp), acc_stop, 1e-3, pset), progress=print)
+            saved["accuracy"] = [asdict(a) for a in accuracy]
+            saved["accuracy_rerun"] = {
+                "command": "python benchmarks/bench_runner.py " + " ".join(argv if argv is not None else sys.argv[1:]),
+                "date_utc": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+            if args.json:
+                args.json.write_text(json.dumps(saved, indent=1), encoding="utf-8")
         return render(saved, args.write_readme)
     stop = args.stop_time or (10.0 if args.quick else 100.0)
     acc_stop = args.accuracy_stop_time or (10.0 if args.quick else 20.0)
@@ -263,6 +282,11 @@ def markdown(saved, case, stats, rows, accuracy, startup, targets) -> str:
         lines.append("FMI calls per macro step of run_ssp (= floor 2): "
                      + ", ".join(f"{k} {v}" for k, v in stats["floor2"].calls.items()) + ".")
         lines.append("")
+    if accuracy and saved.get("accuracy_rerun"):
+        rerun = saved["accuracy_rerun"]
+        lines += [f"The accuracy rows below were measured again by `{rerun['command'].strip()}` on "
+                  f"{rerun['date_utc']} (the road realizations changed: portable random generator); the speed "
+                  "tables above are those of the run named first.", ""]
     if accuracy:
         lines += [f"Accuracy against the monolithic solution (LSODA, rtol 1e-10) over {acc_stop:g} s: max over every "
                   "communication point of |z_cargo - z_ref| and |tension_max - tension_ref|, per input extrapolation; "

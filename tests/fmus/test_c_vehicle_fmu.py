@@ -157,9 +157,9 @@ class ModelLibrary:
 
 def build_model_library(folder: Path) -> ModelLibrary:
     target = folder / "libvsmodel.so"
-    src = c_fmu.SOURCE_DIR  # the physics alone (quarter_vehicle.c, expm.c): no FMI glue, no variable table
-    subprocess.run([c_fmu.find_c_compiler(), "-shared", "-fPIC", "-O2", "-std=c99", f"-I{src}",
-                    str(src / "quarter_vehicle.c"), str(src / "expm.c"), "-o", str(target), "-lm"], check=True)
+    src, common = c_fmu.SOURCE_DIR, c_fmu.SOURCE_DIR.parent / "common"  # the physics alone: no FMI glue, no table
+    subprocess.run([c_fmu.find_c_compiler(), "-shared", "-fPIC", "-O2", "-std=c99", f"-I{src}", f"-I{common}",
+                    str(src / "quarter_vehicle.c"), str(common / "expm.c"), "-o", str(target), "-lm"], check=True)
     return ModelLibrary(target)
 
 

@@ -148,6 +148,18 @@ def no_inputs(t: float) -> dict:
 
 MANOEUVRE_OUTPUTS = ("a_longitudinal", "a_lateral", "speed", "distance", "lateral_offset")
 ROAD_OUTPUTS = ("z", "dz", "distance")
+CARGO_OUTPUTS = ("z_cargo", "v_cargo", "F_platform", *(f"tension_{i}" for i in range(1, 7)),
+                 *(f"length_{i}" for i in range(1, 7)), "tension_max", "utilization", "kinetic_energy", "slack",
+                 "overload")
+
+
+def platform_inputs(amplitude_m: float, frequency_hz: float):
+    """Platform displacement and velocity: a sine (with its exact rate) on a 0.3 mm offset."""
+    w = 2 * math.pi * frequency_hz
+
+    def inputs(t: float) -> dict:
+        return {"z_platform": 3e-4 + amplitude_m * math.sin(w * t), "v_platform": amplitude_m * w * math.cos(w * t)}
+    return inputs
 AGREEMENT = [
     # (id, model, parameters, inputs(t), outputs, steps of H_S)
     ("road-sine", "RoadProfile", {"profile": 0}, no_inputs, ROAD_OUTPUTS, 3000),
@@ -160,6 +172,15 @@ AGREEMENT = [
      no_inputs, ROAD_OUTPUTS, 3000),
     ("vehicle-literal-eq13", "VehicleSuspension", {"c_tire": 50.0, "k_ground": 8e4, "c_ground": 1.2e3},
      vehicle_inputs, ("z_tire", "z_platform", "v_platform", "a_platform"), 2000),
+    ("cargo-equivalent-held", "CargoSecuring", {"stiffness_model": 0}, platform_inputs(2e-3, 1.3), CARGO_OUTPUTS,
+     3000),
+    ("cargo-equivalent-extrapolated", "CargoSecuring", {"stiffness_model": 0, "platform_motion": 1},
+     platform_inputs(2e-3, 2.1), CARGO_OUTPUTS, 3000),
+    # near the ropes' 6.3 Hz: slack and overload episodes (asserted below)
+    ("cargo-ropes-slack", "CargoSecuring", {"stiffness_model": 1}, platform_inputs(3e-3, 6.0), CARGO_OUTPUTS, 3000),
+    ("cargo-ropes-slack-extrapolated", "CargoSecuring", {"stiffness_model": 1, "platform_motion": 1,
+                                                          "c_securing": 300.0},
+     platform_inputs(3e-3, 6.0), CARGO_OUTPUTS, 3000),
     ("manoeuvre-constant-speed", "DrivingManoeuvre", {"manoeuvre": 0}, no_inputs, MANOEUVRE_OUTPUTS, 500),
     ("manoeuvre-braking", "DrivingManoeuvre", {"manoeuvre": 1}, no_inputs, MANOEUVRE_OUTPUTS, 5000),
     ("manoeuvre-braking-step", "DrivingManoeuvre", {"manoeuvre": 1, "ramp_time": 0.0, "initial_speed": 0.5},
@@ -187,9 +208,36 @@ def test_native_equals_the_pythonfmu_fmu_to_round_off(built_fmus, built_native_f
         python.close()
     span = ref.max(axis=0) - ref.min(axis=0)
     assert np.any(span > 0)  # the case exercises the model
+    if "slack" in case[0]:  # the ropes really go slack and come back, and overload, in this case
+        slack, overload = ref[:, outputs.index("slack")], ref[:, outputs.index("overload")]
+        assert 0 < slack.sum() < len(slack) and overload.any()
     # issue 12: the same algorithm, so agreement to round-off: <= 1e-12 of each output's range (an output that
     # does not move at all must be equal)
     assert np.all(np.abs(got - ref) <= 1e-12 * span), np.max(np.abs(got - ref) / np.where(span > 0, span, 1), axis=0)
+
+
+CALCULATED = {"CargoSecuring": ("pretension", "strength", "required_tension", "k_ropes_vertical")}
+
+
+@pytest.mark.parametrize(("model", "version"), [(m, v) for m, v in NATIVE if m in CALCULATED],
+                         ids=[f"{m}-fmi{v[0]}" for m, v in NATIVE if m in CALCULATED])
+@pytest.mark.parametrize("parameters", [{}, {"cargo_height": 0.8, "gap_x": 0.1, "mu": 0.5, "f_mu": 0.75}],
+                         ids=["defaults", "other-geometry"])
+def test_calculated_parameters_equal_the_pythonfmu_fmu(built_fmus, built_native_fmus, model: str, version: str,
+                                                       parameters: dict) -> None:
+    native = Unpacked(native_path(built_native_fmus, model, version))
+    python = Unpacked(built_fmus[model])
+    try:
+        values = []
+        for unpacked in (native, python):
+            driver = unpacked.instance("calculated").start(parameters)
+            values.append(driver.get(CALCULATED[model]))
+            driver.close()
+    finally:
+        native.close()
+        python.close()
+    # numpy's arcsin/einsum against libm's asin and a loop: equal to a few ulps
+    np.testing.assert_allclose(values[0], values[1], rtol=1e-13, atol=0.0)
 
 
 # --- the same refusals -----------------------------------------------------------------------------------------
@@ -210,6 +258,10 @@ BAD_CALLS = {
     "lane-offset-against-acceleration": ("DrivingManoeuvre", ("parameters", {"manoeuvre": 3, "lane_offset": -3.5},
                                          None), ("lane_offset = -3.5 m", "with the sign of the lateral acceleration")),
     "manoeuvre-negative-start-time": ("DrivingManoeuvre", ("start_time", None, -1.0), ("startTime = -1.0 s",)),
+    "cargo-stiffness-model-out-of-range": ("CargoSecuring", ("parameter", "stiffness_model", 2),
+                                           ("stiffness_model = 2", "[0, 1]")),
+    "cargo-rope-modulus-below-min": ("CargoSecuring", ("parameter", "E_rope", 10.0), ("E_rope = 10.0 Pa",)),
+    "cargo-input-nan": ("CargoSecuring", ("input", "v_platform", math.nan), ("input v_platform = nan",)),
     "road-empty-band": ("RoadProfile", ("parameters", {"profile": 1, "n_min": 3.0, "n_max": 2.0}, None),
                         ("n_min = 3.0 1/m", "< n_max = 2.0")),
     "road-class-out-of-range": ("RoadProfile", ("parameter", "road_class", 9), ("road_class = 9", "[1, 8]")),

@@ -42,7 +42,7 @@ FMUS_DIR = REPO_DIR / "fmus"
 C_ROOT = FMUS_DIR / "c"
 COMMON = "common"
 FMI_VERSIONS = ("2.0", "3.0")
-NATIVE_MODELS: Tuple[str, ...] = ("RoadProfile", "VehicleSuspension", "DrivingManoeuvre")
+NATIVE_MODELS: Tuple[str, ...] = ("RoadProfile", "VehicleSuspension", "CargoSecuring", "DrivingManoeuvre")
 """Models with a native C implementation (``fmus/c/<Model>/model.c``), in build order."""
 
 _FMI_HEADERS = {"2.0": ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
@@ -119,7 +119,7 @@ def _model_files(model: str, c_root: Path) -> List[Path]:
     if not (folder / "model.c").is_file() or not (folder / "model.h").is_file():
         raise FmuBuildError(f"native FMU {model}: {folder} has no model.c/model.h (build from a source checkout)")
     files = sorted(p for p in folder.iterdir() if p.is_file() and p.suffix in (".c", ".h"))
-    clash = [p.name for p in files if p.name in _GENERATED or p.name.startswith(("fmi2", "fmi3", "cosim."))]
+    clash = [p.name for p in files if p.name in _GENERATED or p.name.startswith(("fmi2", "fmi3", "cosim.", "expm."))]
     if clash:
         raise FmuBuildError(f"native FMU {model}: {', '.join(clash)} in {folder} clash with the shared or "
                             f"generated sources")
@@ -128,7 +128,7 @@ def _model_files(model: str, c_root: Path) -> List[Path]:
 
 def _common_files(fmi_version: str, c_root: Path) -> List[Path]:
     folder = c_root / COMMON
-    names = ("cosim.c", "cosim.h", _WRAPPER[fmi_version])
+    names = ("cosim.c", "cosim.h", "expm.c", "expm.h", _WRAPPER[fmi_version])
     missing = [n for n in names if not (folder / n).is_file()]
     if missing:
         raise FmuBuildError(f"native FMUs: {', '.join(missing)} missing in {folder}")

@@ -1,6 +1,7 @@
 /* Matrix exponential of a small dense matrix (scaling and squaring with the [13/13] Pade approximant).
  *
- * Part of the C implementation of the VehicleSuspension FMU (cargo-cosim). No dependency beyond libc/libm.
+ * Shared by the native cargo-cosim FMUs with exact linear steps (VehicleSuspension, CargoSecuring's equivalent
+ * stiffness). No dependency beyond libc/libm.
  */
 #ifndef VS_EXPM_H
 #define VS_EXPM_H
