@@ -84,12 +84,12 @@ def built_c_vehicle(built_native_fmus) -> Path:
 
 
 @pytest.fixture(scope="session")
-def system_ssp(built_fmus, built_c_vehicle, tmp_path_factory) -> Path:
+def system_ssp(built_fmus, built_native_fmus, tmp_path_factory) -> Path:
     """The repository's ``ssp/`` packed with every FMU its variants use, as ``cargo-cosim build`` packs it."""
     from cargo_cosim.ssp import pack_system
 
     repo = Path(__file__).resolve().parents[1]
-    fmus = {path.name: path for path in list(built_fmus.values()) + [built_c_vehicle]}
+    fmus = {path.name: path for path in list(built_fmus.values()) + list(built_native_fmus.values())}
     out = tmp_path_factory.mktemp("system_ssp") / "system.ssp"
     return pack_system(repo / "ssp", fmus, out)
 

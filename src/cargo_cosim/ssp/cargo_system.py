@@ -138,8 +138,16 @@ PYTHON_VEHICLE_SOURCE = "resources/VehicleSuspension.fmu"
 C_VEHICLE_SOURCE = "resources/VehicleSuspensionC.fmu"
 
 
-def system_structure(literal_eq13: bool = False, vehicle_source: str = PYTHON_VEHICLE_SOURCE) -> SystemStructure:
-    road = Component("road", "resources/RoadProfile.fmu",
+# The native C FMUs (FMI 2.0, fmus/c/<Model>, no Python inside) of the same contracts: the ``native`` variant is
+# SystemStructure.ssd with every component source pointing at them, nothing else changed (issue 12).
+NATIVE_SOURCES = {"road": "resources/RoadProfileC.fmu", "vehicle": "resources/VehicleSuspensionC.fmu",
+                  "cargo": "resources/CargoSecuringC.fmu"}
+
+
+def system_structure(literal_eq13: bool = False, vehicle_source: str = PYTHON_VEHICLE_SOURCE,
+                     road_source: str = "resources/RoadProfile.fmu",
+                     cargo_source: str = "resources/CargoSecuring.fmu") -> SystemStructure:
+    road = Component("road", road_source,
                      (_c("z", OUT, R, "m"), _c("dz", OUT, R, "m/s"), _c("distance", OUT, R, "m")), _inline("road"))
     ground = [("k_ground", R, 8e4, "N/m"), ("c_ground", R, 1.2e3, "N.s/m")] if literal_eq13 else []
     vehicle = Component("vehicle", vehicle_source, (
@@ -154,7 +162,7 @@ def system_structure(literal_eq13: bool = False, vehicle_source: str = PYTHON_VE
                          _c("kinetic_energy", OUT, R, "J"), _c("slack", OUT, B), _c("overload", OUT, B),
                          _c("pretension", CALC, R, "N"), _c("strength", CALC, R, "N"),
                          _c("required_tension", CALC, R, "N"), _c("k_ropes_vertical", CALC, R, "N/m")]
-    cargo = Component("cargo", "resources/CargoSecuring.fmu", tuple(cargo_connectors), _inline("cargo"))
+    cargo = Component("cargo", cargo_source, tuple(cargo_connectors), _inline("cargo"))
     connections = [Connection("road", "z", "vehicle", "z_road"), Connection("road", "dz", "vehicle", "dz_road"),
                    Connection("vehicle", "z_platform", "cargo", "z_platform"),
                    Connection("vehicle", "v_platform", "cargo", "v_platform")]
@@ -173,7 +181,10 @@ def system_structure(literal_eq13: bool = False, vehicle_source: str = PYTHON_VE
 def generated_files() -> Dict[str, bytes]:
     files = {"SystemStructure.ssd": ssd_to_xml(system_structure()),
              "literal-eq13.ssd": ssd_to_xml(system_structure(literal_eq13=True)),
-             "c-vehicle.ssd": ssd_to_xml(system_structure(vehicle_source=C_VEHICLE_SOURCE))}
+             "c-vehicle.ssd": ssd_to_xml(system_structure(vehicle_source=C_VEHICLE_SOURCE)),
+             "native.ssd": ssd_to_xml(system_structure(vehicle_source=NATIVE_SOURCES["vehicle"],
+                                                       road_source=NATIVE_SOURCES["road"],
+                                                       cargo_source=NATIVE_SOURCES["cargo"]))}
     for name in PARAMETER_SETS:
         files[f"resources/{name}.ssv"] = ssv_to_xml(parameter_set(name))
     return files

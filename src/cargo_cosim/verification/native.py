@@ -1,0 +1,67 @@
+"""Check: the ``native`` variant (every component on its native C FMU, ``ssp/native.ssd``) against the default
+system (the pythonfmu FMUs), in run_ssp's master with its defaults (Gauss-Seidel, linear extrapolation, native
+loop), on several parameter sets: every recorded output within 1e-12 of its range (issue 12).
+
+The variant must be ``SystemStructure.ssd`` with only the three ``source`` attributes changed
+(:func:`native_variant_text`); a row says whether the packed file is.
+"""
+
+from __future__ import annotations
+
+import zipfile
+from pathlib import Path
+from typing import List, Sequence
+
+import numpy as np
+
+from ..master import SimulationSettings, simulate
+from ..ssp.cargo_system import NATIVE_SOURCES
+from .common import load, signal_range
+from .rows import CheckRow, range_row, status_row
+
+CHECK = "native FMUs"
+VARIANT = "native"
+RANGE_TOL = 1e-12
+PARAMETER_SETS = ("paper-sine", "class-E-60kmh", "ropes-class-E-60kmh", "harmonic-class-E-60kmh")
+PYTHON_SOURCES = {"road": "resources/RoadProfile.fmu", "vehicle": "resources/VehicleSuspension.fmu",
+                  "cargo": "resources/CargoSecuring.fmu"}
+
+
+def native_variant_text(base_ssd_text: str) -> str:
+    """``SystemStructure.ssd`` with each component's pythonfmu source replaced by its native FMU."""
+    text = base_ssd_text
+    for component, source in PYTHON_SOURCES.items():
+        old = f'<ssd:Component name="{component}" source="{source}">'
+        if text.count(old) != 1:
+            raise ValueError(f"SystemStructure.ssd: expected one {old}")
+        text = text.replace(old, f'<ssd:Component name="{component}" source="{NATIVE_SOURCES[component]}">')
+    return text
+
+
+def native_variant_check(archive: Path, *, parameter_sets: Sequence[str] = PARAMETER_SETS,
+                         stop_time_s: float = 5.0) -> List[CheckRow]:
+    """Rows: the variant file, then per parameter set and recorded output max|native - pythonfmu| / range."""
+    rows: List[CheckRow] = []
+    with zipfile.ZipFile(archive) as z:
+        base_text = z.read("SystemStructure.ssd").decode("utf-8")
+        variant_text = z.read(f"{VARIANT}.ssd").decode("utf-8")
+    rows.append(status_row(CHECK, "SSP files", f"{VARIANT}.ssd = SystemStructure.ssd with only the three sources "
+                           "changed", variant_text == native_variant_text(base_text),
+                           ", ".join(NATIVE_SOURCES.values())))
+    for pset in parameter_sets:
+        settings = SimulationSettings(stop_time_s=stop_time_s)
+        default = simulate(load(archive, parameter_set=pset), settings)
+        native = simulate(load(archive, variant=VARIANT, parameter_set=pset), settings)
+        if default.names != native.names or not np.array_equal(default.time_s, native.time_s):
+            rows.append(status_row(CHECK, f"run_ssp {pset}", "same recorded outputs and times", False,
+                                   f"{len(default.names)} vs {len(native.names)} outputs"))
+            continue
+        for name in default.names:
+            ref, got = default.column(name), native.column(name)
+            rows.append(range_row(CHECK, f"run_ssp {pset}", name, float(np.max(np.abs(got - ref))),
+                                  signal_range(ref), RANGE_TOL, "",
+                                  f"native vs pythonfmu FMUs, {stop_time_s:g} s, run_ssp defaults"))
+    return rows
+
+
+__all__ = ["CHECK", "PARAMETER_SETS", "VARIANT", "native_variant_check", "native_variant_text"]
