@@ -22,7 +22,7 @@ from fmpy.validation import validate_fmu
 from cargo_cosim.fmi.native.build import (FMI_VERSIONS, NATIVE_MODELS, build_native_fmu, find_compiler,
                                           model_identifier)
 
-from native_harness import Unpacked, run
+from cargo_cosim.verification.native_alone import CASES, H_S, Unpacked, run
 
 NATIVE = [(m, v) for m in NATIVE_MODELS for v in FMI_VERSIONS]
 IDS = [f"{m}-fmi{v[0]}" for m, v in NATIVE]
@@ -133,64 +133,7 @@ def test_token_comes_from_the_content_and_differs_between_versions(built_native_
 
 # --- the same numbers ------------------------------------------------------------------------------------------
 
-H_S = 1e-3
-
-
-def vehicle_inputs(t: float) -> dict:
-    w = 2 * math.pi * 1.3
-    return {"z_road": 1e-3 * math.sin(w * t), "dz_road": 1e-3 * w * math.cos(w * t),
-            "F_cargo": 300.0 + 800.0 * math.sin(2 * math.pi * 0.7 * t)}
-
-
-def no_inputs(t: float) -> dict:
-    return {}
-
-
-MANOEUVRE_OUTPUTS = ("a_longitudinal", "a_lateral", "speed", "distance", "lateral_offset")
-ROAD_OUTPUTS = ("z", "dz", "distance")
-CARGO_OUTPUTS = ("z_cargo", "v_cargo", "F_platform", *(f"tension_{i}" for i in range(1, 7)),
-                 *(f"length_{i}" for i in range(1, 7)), "tension_max", "utilization", "kinetic_energy", "slack",
-                 "overload")
-
-
-def platform_inputs(amplitude_m: float, frequency_hz: float):
-    """Platform displacement and velocity: a sine (with its exact rate) on a 0.3 mm offset."""
-    w = 2 * math.pi * frequency_hz
-
-    def inputs(t: float) -> dict:
-        return {"z_platform": 3e-4 + amplitude_m * math.sin(w * t), "v_platform": amplitude_m * w * math.cos(w * t)}
-    return inputs
-AGREEMENT = [
-    # (id, model, parameters, inputs(t), outputs, steps of H_S)
-    ("road-sine", "RoadProfile", {"profile": 0}, no_inputs, ROAD_OUTPUTS, 3000),
-    ("road-harmonic-class-E", "RoadProfile", {"profile": 1}, no_inputs, ROAD_OUTPUTS, 3000),
-    ("road-harmonic-roughness-no-fade", "RoadProfile", {"profile": 1, "roughness": 3e-4, "fade_in": 0.0,
-                                                         "seed": 77, "harmonics": 500, "speed": 30.0},
-     no_inputs, ROAD_OUTPUTS, 3000),
-    ("road-noise-class-E", "RoadProfile", {"profile": 2, "seed": 3}, no_inputs, ROAD_OUTPUTS, 3000),
-    ("road-noise-class-B-slow", "RoadProfile", {"profile": 2, "road_class": 2, "speed": 5.0, "seed": 2**31 - 1},
-     no_inputs, ROAD_OUTPUTS, 3000),
-    ("vehicle-literal-eq13", "VehicleSuspension", {"c_tire": 50.0, "k_ground": 8e4, "c_ground": 1.2e3},
-     vehicle_inputs, ("z_tire", "z_platform", "v_platform", "a_platform"), 2000),
-    ("cargo-equivalent-held", "CargoSecuring", {"stiffness_model": 0}, platform_inputs(2e-3, 1.3), CARGO_OUTPUTS,
-     3000),
-    ("cargo-equivalent-extrapolated", "CargoSecuring", {"stiffness_model": 0, "platform_motion": 1},
-     platform_inputs(2e-3, 2.1), CARGO_OUTPUTS, 3000),
-    # near the ropes' 6.3 Hz: slack and overload episodes (asserted below)
-    ("cargo-ropes-slack", "CargoSecuring", {"stiffness_model": 1}, platform_inputs(3e-3, 6.0), CARGO_OUTPUTS, 3000),
-    ("cargo-ropes-slack-extrapolated", "CargoSecuring", {"stiffness_model": 1, "platform_motion": 1,
-                                                          "c_securing": 300.0},
-     platform_inputs(3e-3, 6.0), CARGO_OUTPUTS, 3000),
-    ("manoeuvre-constant-speed", "DrivingManoeuvre", {"manoeuvre": 0}, no_inputs, MANOEUVRE_OUTPUTS, 500),
-    ("manoeuvre-braking", "DrivingManoeuvre", {"manoeuvre": 1}, no_inputs, MANOEUVRE_OUTPUTS, 5000),
-    ("manoeuvre-braking-step", "DrivingManoeuvre", {"manoeuvre": 1, "ramp_time": 0.0, "initial_speed": 0.5},
-     no_inputs, MANOEUVRE_OUTPUTS, 2000),
-    ("manoeuvre-cornering", "DrivingManoeuvre", {"manoeuvre": 2, "lateral_acceleration": -3.0}, no_inputs,
-     MANOEUVRE_OUTPUTS, 2000),
-    ("manoeuvre-lane-change", "DrivingManoeuvre", {"manoeuvre": 3}, no_inputs, MANOEUVRE_OUTPUTS, 4000),
-    ("manoeuvre-double-lane-change", "DrivingManoeuvre", {"manoeuvre": 4, "hold_time": 0.5}, no_inputs,
-     MANOEUVRE_OUTPUTS, 7000),
-]
+AGREEMENT = CASES
 AGREEMENT_CASES = [(case, version) for case in AGREEMENT if case[1] in NATIVE_MODELS for version in FMI_VERSIONS]
 
 

@@ -65,3 +65,40 @@ def native_variant_check(archive: Path, *, parameter_sets: Sequence[str] = PARAM
 
 
 __all__ = ["CHECK", "PARAMETER_SETS", "VARIANT", "native_variant_check", "native_variant_text"]
+
+
+def no_python_rows(native_fmus, workdir: Path) -> List[CheckRow]:
+    """Each native FMI 2.0 FMU in the native ecos executable (no Python anywhere in that process), with
+    LD_PRELOAD, PYTHONPATH and PYTHONHOME removed: it runs and its first output is finite; and its linux64
+    binary needs no libpython (``ldd``)."""
+    import subprocess
+    import zipfile
+
+    from fmpy import read_model_description
+
+    from .hosts import HostError, HostUnavailable
+    from .rows import failure_row
+    from .swap import run_without_python
+
+    rows: List[CheckRow] = []
+    for stem, fmu in sorted(native_fmus.items()):
+        if stem.endswith("C3"):
+            continue  # ecos is an FMI 2.0 host
+        md = read_model_description(str(fmu))
+        first = next(v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real")
+        try:
+            invocation, series = run_without_python(Path(fmu), Path(workdir) / stem, variables=(f"instance.{first}",))
+            ok = bool(np.all(np.isfinite(series[f"instance.{first}"])))
+            rows.append(status_row(CHECK, "ecos (native CLI), no Python", f"{stem} runs; {first} finite", ok,
+                                   invocation))
+        except (HostError, HostUnavailable) as exc:
+            rows.append(failure_row(CHECK, "ecos (native CLI), no Python", f"{stem} runs", str(exc)))
+        folder = Path(workdir) / stem / "unzipped"
+        with zipfile.ZipFile(fmu) as archive:
+            archive.extractall(folder)
+        library = folder / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+        ldd = subprocess.run(["ldd", str(library)], capture_output=True, text=True)
+        needed = [line.split()[0] for line in ldd.stdout.splitlines() if "=>" in line or "ld-linux" in line]
+        rows.append(status_row(CHECK, "ldd", f"{stem}: binaries/linux64 needs no libpython",
+                               ldd.returncode == 0 and not any("python" in n for n in needed), " ".join(needed)))
+    return rows

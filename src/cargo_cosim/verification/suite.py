@@ -233,6 +233,38 @@ def _six_dof(settings: SuiteSettings, section: Section) -> None:
         braking_stop_time_s=settings.duration(None, 2.5)).items()})
 
 
+def _native(settings: SuiteSettings, section: Section) -> None:
+    import zipfile
+
+    from .hosts import HostUnavailable
+    from .native import native_variant_check, no_python_rows
+    from .native_alone import native_alone_rows
+    from .windows import windows_check
+
+    work = settings.out_dir / "work" / "native"
+    fmus = {}
+    with zipfile.ZipFile(settings.ssp_path) as z:
+        for name in z.namelist():
+            if name.startswith("resources/") and name.endswith(".fmu"):
+                target = work / "fmus" / Path(name).name
+                target.parent.mkdir(parents=True, exist_ok=True)
+                target.write_bytes(z.read(name))
+                fmus[target.stem] = target
+    def is_native(stem: str) -> bool:  # <Model>C (FMI 2.0) or <Model>C3 (FMI 3.0) beside <Model>.fmu
+        return (stem.endswith("C") and stem[:-1] in fmus) or (stem.endswith("C3") and stem[:-2] in fmus)
+
+    native = {stem: path for stem, path in fmus.items() if is_native(stem)}
+    python = {stem: path for stem, path in fmus.items() if stem not in native}
+    section.details.append(f"native FMUs in the archive: {', '.join(sorted(native)) or 'none'}.")
+    section.rows += native_alone_rows(native, python)
+    section.rows += native_variant_check(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
+    section.rows += no_python_rows(native, work / "ecos")
+    try:
+        section.rows += windows_check(settings.ssp_path, work / "windows", stop_time_s=settings.duration(5.0, 1.0))
+    except HostUnavailable as exc:
+        section.details.append(f"win64 under Wine not run: {exc}")
+
+
 def _paper(settings: SuiteSettings, section: Section) -> None:
     from .paper import paper_check_rows
 
@@ -270,6 +302,12 @@ SECTIONS = (
      "sliding/tipping flags against the friction + lashing balance and the tipping moment balance that the FMU "
      "computes from the same ropes and friction; Figs. 14-16 equivalents of the 6-DOF model under class E and the "
      "cargo pose and rope tensions during braking (module `cargo_cosim.verification.six_dof`)."),
+    ("native", "9. Native FMUs: the C FMUs (FMI 2.0 and 3.0) against the pythonfmu FMUs", _native,
+     "Each native FMU alone vs the pythonfmu FMU in FMPy on the same inputs (road with every generator, vehicle, "
+     "cargo with both stiffness models and slack episodes, every manoeuvre); `--variant native` vs the default "
+     "system in run_ssp on paper-sine and the class E sets; every native FMI 2.0 FMU in the native ecos with no "
+     "Python in the process; the native variant's win64 binaries under Wine vs linux64 (modules "
+     "`cargo_cosim.verification.native`, `native_alone`, `windows`). Tolerance 1e-12 of each signal's range."),
 )
 
 

@@ -154,7 +154,8 @@ def swap_check(archive: Path, *, stop_time_s: float = 10.0,
     return SwapOutcome(rows=rows, python=python_runs, c=c_runs, details=details)
 
 
-def run_without_python(fmu: Path, workdir: Path, stop_time_s: float = 0.1, step_size_s: float = 1e-3):
+def run_without_python(fmu: Path, workdir: Path, stop_time_s: float = 0.1, step_size_s: float = 1e-3,
+                       variables: Sequence[str] = ("instance.k_tire",)):
     """Run ``fmu`` alone in the native ecos executable with LD_PRELOAD and PYTHONPATH removed from the
     environment; returns (invocation, {variable: values}) from ecos' CSV (instance name ``instance``)."""
     import os
@@ -171,7 +172,7 @@ def run_without_python(fmu: Path, workdir: Path, stop_time_s: float = 0.1, step_
     if proc.returncode != 0 or not result_csv.is_file():
         raise HostError(f"ecos (no preload): exit {proc.returncode}: {(proc.stdout + proc.stderr).strip()[-300:]}")
     request = HostRequest(ssp_path=Path(fmu), step_size_s=step_size_s, stop_time_s=stop_time_s,
-                          variables=("instance.k_tire",))
+                          variables=tuple(variables))
     _, series = parse_ecos_csv(result_csv, request, "ecos (no preload)")
     return "env -u LD_PRELOAD -u PYTHONPATH " + " ".join(command), series
 
