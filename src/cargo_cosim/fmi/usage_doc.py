@@ -20,8 +20,8 @@ The three FMUs (`cargo-cosim build` writes them to `fmus/build/`) are FMI 2.0 co
 [pythonfmu](https://github.com/NTNU-IHB/PythonFMU): their binary runs the model's Python code in the host
 process. Each FMU carries its own copy of the physics layer and of pythonfmu under a unique package name
 (`cargo_cosim_<Model>_<digest>_lib`), so `cargo_cosim` need not be installed and two FMUs (or two versions of one)
-never share modules. (`VehicleSuspensionC.fmu`, the C implementation of the vehicle, contains no Python and
-needs none of the following.) What a host needs:
+never share modules. (The native FMUs, `<Model>C.fmu` and `<Model>C3.fmu`, contain no Python and need none of
+the following: see "Native FMUs for other simulators" above.) What a host needs:
 
 - **Python 3 with numpy and scipy** importable (tested: CPython 3.11, numpy 2, scipy 1.17). Binaries: linux64
   (status shim + pythonfmu) and win64 (pythonfmu only; there errors are reported as fmi2Discard, see below).
