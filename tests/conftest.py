@@ -83,20 +83,14 @@ def ecos_executable() -> Path:
     """An executable copy of ecospy's native ``ecos`` (the wheel ships it without the exec bit), via the
     verification layer's :func:`~cargo_cosim.verification.hosts.ecos_host.ecos_executable`; skips, with the reason
     printed, where ecospy is missing or the binary cannot run here (Debian's libtbb12 missing)."""
-    import subprocess
-
     from cargo_cosim.verification.hosts import HostUnavailable
-    from cargo_cosim.verification.hosts.ecos_host import ecos_executable as locate
+    from cargo_cosim.verification.hosts.ecos_host import runnable_ecos_executable
 
     if importlib.util.find_spec("ecospy") is None:
         pytest.skip("ecospy is not installed (pip install ecospy)")
     try:
-        binary = locate()
+        binary = runnable_ecos_executable()
     except HostUnavailable as exc:
+        print(f"ecos cannot run here: {exc}")
         pytest.skip(str(exc))
-    ldd = subprocess.run(["ldd", str(binary)], capture_output=True, text=True)
-    missing = [line.split()[0] for line in ldd.stdout.splitlines() if "not found" in line]
-    if missing:
-        print(f"ecos cannot run here: it needs {missing}: apt-get update && apt-get install -y libtbb12")
-        pytest.skip(f"ecos needs {missing}: apt-get update && apt-get install -y libtbb12")
     return binary

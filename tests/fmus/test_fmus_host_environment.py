@@ -30,7 +30,8 @@ from fmpy import read_model_description
 from cargo_cosim.physics.road import SineRoad
 
 pytestmark = pytest.mark.thirdparty
-FIX = "preload libpython3.X.so (LD_PRELOAD) or set CARGO_COSIM_LIBPYTHON to it, and put numpy and scipy on PYTHONPATH"
+FIX = ("set CARGO_COSIM_PYTHON to a python3 that has numpy and scipy (a venv's bin/python3 works), or preload "
+       "libpython3.X.so (LD_PRELOAD) and put numpy and scipy on PYTHONPATH")
 
 
 def _site_packages() -> str:
@@ -115,15 +116,37 @@ def test_ecos_finds_the_libpython_of_python3_on_path(built_fmus, ecos, tmp_path)
 
 
 def test_ecos_uses_an_explicit_libpython(built_fmus, ecos, tmp_path):
-    """CARGO_COSIM_LIBPYTHON names the library; numpy comes from that Python's own site-packages (no PYTHONPATH)."""
+    """CARGO_COSIM_LIBPYTHON names the library; numpy comes from that Python's own site-packages, or, when this
+    interpreter is a virtual environment's (whose numpy the base Python does not see), from PYTHONPATH."""
     libdir, name = sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME")
     library = Path(libdir or "") / (name or "")
     if not library.is_file() or ".so" not in library.name:
         pytest.skip(f"this Python has no shared libpython ({library}); build it with --enable-shared")
-    done = _run_ecos(ecos, built_fmus["VehicleSuspension"], tmp_path, {"CARGO_COSIM_LIBPYTHON": str(library)})
+    env = {"CARGO_COSIM_LIBPYTHON": str(library)}
+    if sys.prefix != sys.base_prefix:
+        env["PYTHONPATH"] = _site_packages()
+    done = _run_ecos(ecos, built_fmus["VehicleSuspension"], tmp_path, env)
     assert done.returncode == 0, done.stderr[-2000:]
     data = _columns(_csv_rows(tmp_path / "VehicleSuspension.csv"))
     assert np.all(data["k_tire"] > 0.0)
+
+
+def test_ecos_runs_in_the_environment_of_cargo_cosim_python(built_fmus, ecos, tmp_path):
+    """CARGO_COSIM_PYTHON names a python3 (this one, a venv's in a plain venv): its libpython is loaded and its
+    sys.path used, so numpy comes from where that python3 has it, with no PATH and no PYTHONPATH."""
+    env = {"CARGO_COSIM_PYTHON": sys.executable}
+    done = _run_ecos(ecos, built_fmus["VehicleSuspension"], tmp_path, env)
+    assert done.returncode == 0, done.stderr[-2000:]
+    data = _columns(_csv_rows(tmp_path / "VehicleSuspension.csv"))
+    assert np.all(data["k_tire"] > 0.0)
+
+
+def test_ecos_fails_loudly_when_cargo_cosim_python_is_not_a_python(built_fmus, ecos, tmp_path):
+    bogus = tmp_path / "no_such_python3"
+    done = _run_ecos(ecos, built_fmus["VehicleSuspension"], tmp_path, {"CARGO_COSIM_PYTHON": str(bogus)})
+    assert done.returncode == 1, done.stderr[-2000:]
+    assert f"cannot load the libpython of CARGO_COSIM_PYTHON={bogus}" in done.stderr and FIX in done.stderr
+    assert len(_csv_rows(tmp_path / "VehicleSuspension.csv")) <= 1
 
 
 def test_ecos_fails_loudly_when_libpython_cannot_be_loaded(built_fmus, ecos, tmp_path):

@@ -136,7 +136,9 @@ def test_native_ecos_runs_our_ssd_with_its_bindings(system_ssp, tmp_path, ecos_e
     shutil.copytree(unpack_ssp(system_ssp), folder)
     shutil.copy2(folder / "literal-eq13.ssd", folder / "SystemStructure.ssd")
     libpython = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("LDLIBRARY")
-    env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "HOME": str(tmp_path), "LD_PRELOAD": str(libpython)}
+    # PYTHONPATH: this interpreter's sys.path (in a plain venv the base Python's own site-packages lack numpy)
+    env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "HOME": str(tmp_path), "LD_PRELOAD": str(libpython),
+           "PYTHONPATH": os.pathsep.join(p for p in sys.path if p and os.path.isdir(p))}
     # ecos applies a component-level parameter set only when named (our inline default binding is "paper-sine")
     command = [str(ecos), "simulate", "--path", str(folder), "--stopTime", "0.01", "--stepSize", "0.001",
                "--parameterSet", "paper-sine", "--noParallel", "-l", "warn"]

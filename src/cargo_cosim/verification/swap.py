@@ -160,11 +160,11 @@ def run_without_python(fmu: Path, workdir: Path, stop_time_s: float = 0.1, step_
     import os
     import subprocess
 
-    from .hosts.ecos_host import ecos_executable, parse_ecos_csv
+    from .hosts.ecos_host import parse_ecos_csv, runnable_ecos_executable
 
     workdir.mkdir(parents=True, exist_ok=True)
     env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONPATH", "PYTHONHOME")}
-    command = [str(ecos_executable()), "simulate", "--path", str(Path(fmu).resolve()), "--stepSize",
+    command = [str(runnable_ecos_executable()), "simulate", "--path", str(Path(fmu).resolve()), "--stepSize",
                repr(step_size_s), "--stopTime", repr(stop_time_s + 0.5 * step_size_s), "-l", "warn"]
     proc = subprocess.run(command, cwd=workdir, env=env, capture_output=True, text=True, timeout=300)
     result_csv = workdir / f"{Path(fmu).stem}.csv"

@@ -24,9 +24,13 @@
  *  4. libpython in non-Python hosts. pythonfmu's library calls the Python C API but does not link libpython: in
  *     a host without Python symbols (ecos, the cosim CLI) its dlopen fails ("undefined symbol: _Py_NoneStruct").
  *     If no Py_IsInitialized is visible, the shim loads libpython itself, RTLD_GLOBAL, from the first of:
- *     $CARGO_COSIM_LIBPYTHON (an explicit path, no fallback); <prefix>/lib/libpython3.Y.so[.1.0] for every
- *     PYTHONPATH entry <prefix>/lib/python3.Y/...; the libpython of the `python3` on PATH; libpython3.Y.so.1.0
- *     on the loader's search path. LD_PRELOAD of libpython still works (then nothing is loaded).
+ *     $CARGO_COSIM_LIBPYTHON (an explicit path, no fallback); the libpython of $CARGO_COSIM_PYTHON (a python3
+ *     executable, no fallback); <prefix>/lib/libpython3.Y.so[.1.0] for every PYTHONPATH entry
+ *     <prefix>/lib/python3.Y/...; the libpython of the `python3` on PATH; libpython3.Y.so.1.0 on the loader's
+ *     search path. LD_PRELOAD of libpython still works (then nothing is loaded). When the library came from a
+ *     python3 executable ($CARGO_COSIM_PYTHON or PATH), that executable becomes the embedded interpreter's
+ *     program name, so its sys.path is the executable's own: a virtual environment's python3 (which links the
+ *     base interpreter's libpython) brings the venv's site-packages, where numpy and scipy are.
  *  5. Failures nobody can miss. A failed fmi2Instantiate returns NULL and logs the cause and the fix (fmi2Fatal),
  *     and also writes them to stderr: ecos 0.7.2 shows FMU messages only at debug level, wraps the NULL in a
  *     non-NULL handle of its own and ignores every status. Such a host then calls the FMU with a NULL instance
@@ -129,14 +133,45 @@ static pthread_mutex_t inner_mutex = PTHREAD_MUTEX_INITIALIZER;
 static pthread_mutex_t fast_mutex = PTHREAD_MUTEX_INITIALIZER; /* instance creation + taking it (see 7.) */
 static char inner_error[4608];
 static int instantiate_failed = 0; /* a fmi2Instantiate of this process returned NULL (see 5. above) */
-static const char FIX[] = "preload libpython3.X.so (LD_PRELOAD) or set CARGO_COSIM_LIBPYTHON to it, and put numpy "
-                          "and scipy on PYTHONPATH (README: \"Using the FMUs in another simulator\")";
+static const char FIX[] = "set CARGO_COSIM_PYTHON to a python3 that has numpy and scipy (a venv's bin/python3 "
+                          "works), or preload libpython3.X.so (LD_PRELOAD) and put numpy and scipy on PYTHONPATH "
+                          "(README: \"Using the FMUs in another simulator\")";
 
 static void *open_global(const char *path, char *tried, size_t size) {
     void *h = dlopen(path, RTLD_NOW | RTLD_GLOBAL);
     size_t used = strlen(tried);
     if (!h && used + 1 < size) snprintf(tried + used, size - used, "%s%s", used ? ", " : "", path);
     return h;
+}
+
+/* Make libpython's symbols global if the host has none (see 4. above). Called with inner_mutex held; on
+ * failure inner_error names what was tried. */
+/* Program name for the embedded interpreter (see 4. above): the python3 whose libpython was loaded, or empty. */
+static wchar_t program_name[2048];
+
+/* Ask the python3 executable `exe` for its libpython (LIBDIR/INSTSONAME) and for sys.executable; load the
+ * library and, on success, keep the executable as the program name. 1 loaded, 0 not (tried names it). */
+static int load_from_python(const char *exe, char *tried, size_t size) {
+    char command[2304], path[2048] = "", executable[2048] = "";
+    if (strchr(exe, '\'')) return 0; /* no shell quoting games: such a path is not tried */
+    snprintf(command, sizeof command, "'%s' -c \"import sys, sysconfig as s; print((s.get_config_var('LIBDIR') or "
+             "'') + '/' + (s.get_config_var('INSTSONAME') or '')); print(sys.executable)\" 2>/dev/null", exe);
+    FILE *p = popen(command, "r");
+    if (!p) return 0;
+    int got = fgets(path, sizeof path, p) != NULL && fgets(executable, sizeof executable, p) != NULL;
+    pclose(p);
+    path[strcspn(path, "\n")] = '\0';
+    executable[strcspn(executable, "\n")] = '\0';
+    if (!got || !strstr(path, "/libpython")) {
+        size_t used = strlen(tried);
+        if (used + 1 < size) snprintf(tried + used, size - used, "%s%s (no libpython reported)", used ? ", " : "", exe);
+        return 0;
+    }
+    if (!open_global(path, tried, size)) return 0;
+    if (executable[0] == '/' && mbstowcs(program_name, executable, sizeof program_name / sizeof *program_name - 1)
+                                    == (size_t)-1)
+        program_name[0] = L'\0';
+    return 1;
 }
 
 /* Make libpython's symbols global if the host has none (see 4. above). Called with inner_mutex held; on
@@ -148,6 +183,12 @@ static int load_libpython(void) {
     if ((env = getenv("CARGO_COSIM_LIBPYTHON")) && *env) {
         if (open_global(env, tried, sizeof tried)) return 1;
         snprintf(inner_error, sizeof inner_error, "cannot load CARGO_COSIM_LIBPYTHON=%s: %s", env, dlerror());
+        return 0;
+    }
+    if ((env = getenv("CARGO_COSIM_PYTHON")) && *env) {
+        if (load_from_python(env, tried, sizeof tried)) return 1;
+        snprintf(inner_error, sizeof inner_error, "cannot load the libpython of CARGO_COSIM_PYTHON=%s (tried: %s)",
+                 env, tried[0] ? tried : env);
         return 0;
     }
     if ((env = getenv("PYTHONPATH"))) { /* <prefix>/lib/python3.Y/site-packages -> <prefix>/lib/libpython3.Y.so */
@@ -173,14 +214,7 @@ static int load_libpython(void) {
             }
         }
     }
-    FILE *p = popen("python3 -c \"import sysconfig as s; print((s.get_config_var('LIBDIR') or '') + '/' + "
-                    "(s.get_config_var('INSTSONAME') or ''))\" 2>/dev/null", "r");
-    if (p) {
-        int got = fgets(path, sizeof path, p) != NULL;
-        pclose(p);
-        path[strcspn(path, "\n")] = '\0';
-        if (got && strstr(path, "/libpython") && open_global(path, tried, sizeof tried)) return 1;
-    }
+    if (load_from_python("python3", tried, sizeof tried)) return 1; /* the python3 on PATH (popen's shell) */
     char *save = NULL;
     for (char *v = strtok_r(versions, " ", &save); v; v = strtok_r(NULL, " ", &save)) { /* the loader's search path */
         snprintf(path, sizeof path, "libpython%s.so.1.0", v);
@@ -204,7 +238,8 @@ static void ensure_python(void) {
     SaveThreadFn *save_thread = (SaveThreadFn *)dlsym(RTLD_DEFAULT, "PyEval_SaveThread");
     SetProgramNameFn *set_program_name = (SetProgramNameFn *)dlsym(RTLD_DEFAULT, "Py_SetProgramName");
     if (!is_initialized || !initialize || !save_thread || is_initialized()) return;
-    if (set_program_name) set_program_name(L"./PythonFMU"); /* as pythonfmu: prefix from libpython's build */
+    /* the python3 the library came from (its venv and site-packages), else as pythonfmu: prefix from the build */
+    if (set_program_name) set_program_name(program_name[0] ? program_name : L"./PythonFMU");
     initialize(0);
     save_thread(); /* release the GIL; pythonfmu takes it with PyGILState_Ensure on every call */
 }

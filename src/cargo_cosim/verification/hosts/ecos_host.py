@@ -103,6 +103,30 @@ def ecos_executable() -> Path:
     return target_dir / "ecos"
 
 
+def missing_libraries(binary: Path) -> List[str]:
+    """The shared libraries ``binary`` needs that the loader cannot find (``ldd``'s "not found" lines)."""
+    try:
+        ldd = subprocess.run(["ldd", str(binary)], capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.SubprocessError):
+        return []  # no ldd: let the run itself tell
+    return [line.split()[0] for line in ldd.stdout.splitlines() if "not found" in line]
+
+
+def runnable_ecos_executable() -> Path:
+    """:func:`ecos_executable`, refused with :class:`HostUnavailable` when a library it links is missing."""
+    binary = ecos_executable()
+    missing = missing_libraries(binary)
+    if missing:
+        hint = " (Debian: apt-get install -y libtbb12)" if any("libtbb" in name for name in missing) else ""
+        raise HostUnavailable(f"ecos: {binary} needs {', '.join(missing)}, not found here{hint}")
+    return binary
+
+
+def _library_hint(text: str) -> str:
+    """The install hint for a loader failure: libtbb12 only when libtbb is what is missing."""
+    return " (Debian: apt-get install -y libtbb12)" if "libtbb" in text else ""
+
+
 def libpython_path() -> Path:
     """The shared libpython of this interpreter (what a non-Python host must preload for pythonfmu FMUs)."""
     libdir = Path(sysconfig.get_config_var("LIBDIR") or sys.base_prefix + "/lib")
@@ -202,7 +226,8 @@ def run_ecos_cli(request: HostRequest, workdir: Optional[Path] = None) -> HostRu
         wall = time.perf_counter() - started
         output = (proc.stdout + proc.stderr).strip()
         if "error while loading shared libraries" in output:
-            raise HostUnavailable(f"{TOOL_CLI}: {output.splitlines()[-1]} (Debian: apt-get install -y libtbb12)")
+            last = output.splitlines()[-1]
+            raise HostUnavailable(f"{TOOL_CLI}: {last}{_library_hint(last)}")
         result_csv = folder / f"{Path(request.ssp_path).stem}.csv"
         if proc.returncode != 0 or not result_csv.is_file():
             tail = "\n".join(output.splitlines()[-5:])
@@ -230,8 +255,7 @@ def run_ecos_library(request: HostRequest) -> HostRun:
     try:
         from ecospy import EcosLib, EcosSimulation
     except (ImportError, OSError) as exc:
-        raise HostUnavailable(f"{TOOL_LIB}: ecospy cannot load libecosc here: {exc} "
-                              "(Debian: apt-get install -y libtbb12)") from exc
+        raise HostUnavailable(f"{TOOL_LIB}: ecospy cannot load libecosc here: {exc}{_library_hint(str(exc))}") from exc
     EcosLib.set_log_level("warn")
     identifiers = []
     for name in request.variables:
