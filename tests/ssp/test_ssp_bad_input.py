@@ -152,12 +152,32 @@ def test_unknown_parameter_set_and_variant(toy_dir):
     put(toy_dir, system())
     (toy_dir / "resources" / "known.ssv").write_text(ssv("known", real("sink.p", 1.0)))
     put(toy_dir, system(), name="alt.ssd")
-    with pytest.raises(SspError, match=r"unknown parameter set 'nope' \(available: \['known'\]"):
+    with pytest.raises(SspError, match=r"unknown parameter set 'nope' \(available: known, or a path"):
         load_system(toy_dir, parameter_set="nope")
-    with pytest.raises(SspError, match=r"unknown variant 'nope' \(available: \['alt'\]\)"):
+    with pytest.raises(SspError, match=r"unknown variant 'nope' \(a variant is .* available: alt\)"):
         load_system(toy_dir, variant="nope")
     with pytest.raises(SspError, match="unknown variant"):
         load_system(toy_dir, variant="../SystemStructure")
+    # names as the files are called work for both: with or without the suffix
+    assert load_system(toy_dir, parameter_set="known.ssv") == load_system(toy_dir, parameter_set="known")
+    assert load_system(toy_dir, variant="alt.ssd") == load_system(toy_dir, variant="alt")
+
+
+def test_unknown_names_in_an_archive_name_the_archive_not_the_cache(toy_dir, tmp_path_factory):
+    put(toy_dir, system())
+    archive = tmp_path_factory.mktemp("archive") / "toy.ssp"  # outside toy_dir (= tmp_path), which is zipped
+    import zipfile
+
+    with zipfile.ZipFile(archive, "w") as zf:
+        for path in sorted(toy_dir.rglob("*")):
+            if path.is_file():
+                zf.write(path, path.relative_to(toy_dir).as_posix())
+    for kwargs in ({"variant": "nope"}, {"parameter_set": "nope"}):
+        with pytest.raises(SspError) as info:
+            load_system(archive, **kwargs)
+        assert str(info.value).startswith(f"{archive}: unknown "), str(info.value)
+    with pytest.raises(SspError, match=r"--parameter-set /no/such/set.ssv: no such file"):
+        load_system(archive, parameter_set="/no/such/set.ssv")
 
 
 @pytest.mark.parametrize("override, message", [

@@ -36,29 +36,37 @@ def locate(path: Union[str, Path]) -> Tuple[Path, Path, Optional[Path]]:
     return root, root / SSD_NAME, root
 
 
-def _variant(folder: Path, default: Path, variant: Optional[str]) -> Path:
+def _variant(folder: Path, default: Path, variant: Optional[str], shown: Path) -> Path:
+    """The variant's .ssd beside SystemStructure.ssd: ``variant`` is its stem, with or without ``.ssd``.
+    ``shown`` is the system path the user gave (errors name it, not a cache folder the archive was unpacked to)."""
     if variant is None:
         return default
     stem = variant[:-4] if variant.lower().endswith(".ssd") else variant
     candidate = folder / f"{stem}.ssd"
     if stem in ("", ".", "..") or "/" in stem or "\\" in stem or not candidate.is_file():
         known = sorted(p.stem for p in folder.glob("*.ssd") if p.name != SSD_NAME)
-        raise SspError(f"{folder}: unknown variant {variant!r} (available: {known or 'none'})")
+        raise SspError(f"{shown}: unknown variant {variant!r} (a variant is the name of an .ssd beside "
+                       f"{SSD_NAME} in the system; available: {', '.join(known) or 'none'})")
     return candidate
 
 
-def _parameter_set(folder: Path, name: Optional[str]) -> Optional[ParameterSet]:
+def _parameter_set(folder: Path, name: Optional[str], shown: Path) -> Optional[ParameterSet]:
+    """``name``: a path to an .ssv file, or the name (with or without ``.ssv``) of one in the system's
+    ``resources/``. ``shown``: see :func:`_variant`."""
     if name is None:
         return None
     as_path = Path(name)
     if as_path.suffix.lower() == ".ssv" and as_path.is_file():
         return read_ssv(as_path)
-    candidate = folder / "resources" / f"{name}.ssv"
-    if "/" not in name and "\\" not in name and name not in ("", ".", "..") and candidate.is_file():
+    stem = name[:-4] if name.lower().endswith(".ssv") else name
+    candidate = folder / "resources" / f"{stem}.ssv"
+    if "/" not in stem and "\\" not in stem and stem not in ("", ".", "..") and candidate.is_file():
         return read_ssv(candidate)
     known = sorted(p.stem for p in (folder / "resources").glob("*.ssv"))
-    raise SspError(f"{folder}: unknown parameter set {name!r} (available: {known or 'none'}, or a path to an "
-                   ".ssv file)")
+    if as_path.suffix.lower() == ".ssv" and ("/" in name or "\\" in name):
+        raise SspError(f"--parameter-set {name}: no such file")
+    raise SspError(f"{shown}: unknown parameter set {name!r} (available: {', '.join(known) or 'none'}, or a path "
+                   "to an .ssv file)")
 
 
 _TRUE = {"true", "1", "yes", "on"}
@@ -143,9 +151,9 @@ def load_system(path: Union[str, Path], *, variant: Optional[str] = None, parame
                 overrides: Sequence[str] = ()) -> FlatSystem:
     """Read, check and resolve an SSP system (see :mod:`cargo_cosim.ssp`)."""
     folder, default, root = locate(path)
-    ssd_path = _variant(folder, default, variant)
+    ssd_path = _variant(folder, default, variant, Path(path))
     ssd = read_ssd(ssd_path)
-    pset = _parameter_set(folder, parameter_set)
+    pset = _parameter_set(folder, parameter_set, Path(path))
     return resolve(ssd, folder, root, pset, overrides)
 
 
