@@ -10,10 +10,11 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import re
 import sys
 from typing import Callable, Optional, Sequence
 
-from .errors import ParameterError, SimulationError, UserInputError
+from .errors import FmuBuildError, ParameterError, SimulationError, UserInputError
 from .physics.errors import MonolithicSolveError
 
 # subcommand -> (module under cargo_cosim.commands, one-line help)
@@ -23,6 +24,7 @@ SUBCOMMANDS = {
     "run": ("run_ssp", "run an SSP system (same as the run_ssp command)"),
     "verify": ("verify", "run the cross-tool verification and write a report"),
     "envelope": ("envelope", "sweep speeds x road classes on Dask and map the safe-speed envelope"),
+    "doctor": ("doctor", "check that this machine has what every command needs, and how to get what is missing"),
 }
 
 EXIT_OK = 0
@@ -35,32 +37,92 @@ def _load(module_name: str):
 
 
 def _guarded(func: Callable[[], int], prog: str) -> int:
-    """Run ``func``; map our errors to a one-line message and an exit code (no traceback for user mistakes)."""
+    """Run ``func``; map every failure to one line on stderr and an exit code, never a traceback.
+
+    Our own errors name what went wrong; an OSError (disk full, permission, a file name too long) names the file
+    and the system's reason; a closed stdout (``run_ssp ... | head``) ends quietly. Anything else is a bug: one
+    line asking for a report (``CARGO_COSIM_DEBUG=1`` shows the traceback for the one fixing it).
+    """
     try:
         return int(func())
     except (UserInputError, ParameterError) as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return _fail(prog, f"error: {exc}", EXIT_BAD_INPUT)
     except (SimulationError, MonolithicSolveError) as exc:  # a run (co-simulation or the reference ODE) failed
-        print(f"{prog}: simulation failed: {exc}", file=sys.stderr)
-        return EXIT_FAILED
+        return _fail(prog, f"simulation failed: {exc}", EXIT_FAILED)
+    except FmuBuildError as exc:
+        return _fail(prog, f"build failed: {_one_line(str(exc))}", EXIT_FAILED)
     except KeyboardInterrupt:
-        print(f"{prog}: interrupted", file=sys.stderr)
-        return 130
+        return _fail(prog, "interrupted", 130)
+    except BrokenPipeError:
+        # the reader of stdout went away (e.g. `| head`): files are already written, nothing more to show
+        _silence_stdout()
+        return _fail(prog, "stdout was closed before the summary was printed (broken pipe)", EXIT_FAILED)
+    except OSError as exc:
+        where = f" {exc.filename}" if exc.filename else ""
+        return _fail(prog, f"error:{where}: {exc.strerror or exc}", EXIT_FAILED)
+    except MemoryError:
+        return _fail(prog, "out of memory (shorten the run, record fewer variables or use --output-interval)",
+                     EXIT_FAILED)
+    except Exception as exc:  # noqa: BLE001 - last line of defence: a bug must not look like a crash dump
+        if os.environ.get("CARGO_COSIM_DEBUG") == "1":
+            raise
+        return _fail(prog, f"internal error: {type(exc).__name__}: {_one_line(str(exc))} (a bug in cargo-cosim: "
+                     "please report it with the command line; CARGO_COSIM_DEBUG=1 shows the traceback)", EXIT_FAILED)
+
+
+def _one_line(text: str) -> str:
+    return " | ".join(line.strip() for line in text.strip().splitlines() if line.strip())
+
+
+def _fail(prog: str, message: str, code: int) -> int:
+    try:
+        print(f"{prog}: {message}", file=sys.stderr)
+    except (BrokenPipeError, OSError):  # stderr gone too: the exit code still tells
+        pass
+    return code
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so that the final flush does not raise again on the closed pipe."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+DESCRIPTION = ("Cargo securing on trucks as FMI co-simulation: build the FMUs and the SSP system, run it, verify it "
+               "against analytical, monolithic and third-party results, and map the safe-speed envelope.")
+EPILOG = "exit codes: 0 done, 1 the run or a check failed, 2 bad input, 130 interrupted"
+
+
+def _plain(text: str) -> str:
+    """Docstring text as a terminal shows it: reST ``literals`` and :role:`targets` without their markup."""
+    text = re.sub(r":[a-z]+:`~?([^`]+)`", r"\1", text)
+    return text.replace("``", "`")
+
+
+def _command_description(module) -> str:
+    """The help page's description: the command module's docstring, first paragraph, as plain text."""
+    doc = (module.__doc__ or "").strip()
+    return _plain(doc.split("\n\n", 1)[0].replace("\n", " "))
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """``cargo-cosim``: dispatch to a subcommand."""
-    parser = argparse.ArgumentParser(prog="cargo-cosim", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="cargo-cosim", description=DESCRIPTION, epilog=EPILOG)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     argv = list(sys.argv[1:] if argv is None else argv)
     # Only the chosen subcommand's module is imported: build the parser for it alone.
     chosen = next((a for a in argv if not a.startswith("-")), None)
     for name, (module_name, help_text) in SUBCOMMANDS.items():
-        p = sub.add_parser(name, help=help_text)
         if name == chosen:
-            _load(module_name).add_arguments(p)
+            module = _load(module_name)
+            p = sub.add_parser(name, help=help_text, description=_command_description(module), epilog=EPILOG)
+            module.add_arguments(p)
+        else:
+            sub.add_parser(name, help=help_text)
     args = parser.parse_args(argv)
     module = _load(SUBCOMMANDS[args.command][0])
     return _guarded(lambda: module.run(args), f"cargo-cosim {args.command}")
@@ -69,13 +131,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 def run_ssp_main(argv: Optional[Sequence[str]] = None) -> int:
     """``run_ssp PATH ...``: run an SSP system."""
     module = _load("run_ssp")
-    parser = argparse.ArgumentParser(prog="run_ssp", description="Run an SSP system of FMI 2.0 co-simulation FMUs.")
+    parser = argparse.ArgumentParser(prog="run_ssp", description=_command_description(module), epilog=EPILOG)
     module.add_arguments(parser)
     args = parser.parse_args(argv)
     return _guarded(lambda: module.run(args), "run_ssp")
 
 
-def _exit_without_teardown(code: int) -> None:
+def _exit_without_teardown(code: int, prog: str) -> None:
     """Flush and end the process with ``code``, skipping the interpreter's teardown.
 
     Teardown after pythonfmu FMUs were loaded (the FMUs embed into this interpreter and are freed by the master
@@ -86,19 +148,27 @@ def _exit_without_teardown(code: int) -> None:
     FMUs built before that fix. Everything this process opened is closed before main() returns (try/finally in
     every command), so nothing is lost by skipping teardown.
     """
-    sys.stdout.flush()
-    sys.stderr.flush()
+    try:
+        sys.stdout.flush()
+    except (BrokenPipeError, OSError, ValueError):  # the reader went away with the summary still buffered
+        _silence_stdout()
+        code = _fail(prog, "stdout was closed before the summary was printed (broken pipe)", EXIT_FAILED) \
+            if code == EXIT_OK else code
+    try:
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
     os._exit(code)
 
 
 def console_main() -> None:
     """Console script ``cargo-cosim``."""
-    _exit_without_teardown(main())
+    _exit_without_teardown(main(), "cargo-cosim")
 
 
 def console_run_ssp() -> None:
     """Console script ``run_ssp``."""
-    _exit_without_teardown(run_ssp_main())
+    _exit_without_teardown(run_ssp_main(), "run_ssp")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..errors import OptionError
+from ..errors import FmuBuildError, OptionError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,7 +24,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"folder for the .fmu files (default: {DEFAULT_OUT_DIR})")
     parser.add_argument("--only", action="append", choices=MODELS, metavar="MODEL",
                         help=f"build only this FMU (repeatable; one of {', '.join(MODELS)}); no SSP is packed")
-    parser.add_argument("--no-c", action="store_true", help="do not compile the C VehicleSuspension FMU")
+    parser.add_argument("--no-c", action="store_true",
+                        help="do not compile the C VehicleSuspension FMU (the Python FMUs still need a C compiler "
+                        "for their status shim; `cargo-cosim doctor` checks)")
     parser.add_argument("--update-readme", action="store_true",
                         help="rewrite README.md's section 'Using the FMUs in another simulator' from the built FMUs")
     parser.add_argument("--ssp-source", type=Path, default=None,
@@ -35,7 +37,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..fmi.build import build_fmu, model_scripts  # noqa: PLC0415
+    from .doctor import missing_compiler  # noqa: PLC0415
 
+    problem = missing_compiler()  # every FMU needs one: the pythonfmu FMUs' status shim is C
+    if problem:
+        raise FmuBuildError(problem)
     out_dir = Path(args.out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise OptionError(f"--out-dir {out_dir} exists and is not a folder")

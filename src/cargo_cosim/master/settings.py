@@ -158,6 +158,17 @@ def _finite(name: str, value) -> float:
     return v
 
 
+MAX_STEPS = 2 ** 53
+"""At most this many steps: the step index k, and so t_k = t_start + k h, stays exact in a double."""
+
+
+def _check_step_count(start: float, stop: float, step: float, span_steps: float) -> None:
+    """Refuse a grid whose times cannot be told apart (h below the resolution of t) or counted exactly."""
+    if not span_steps <= MAX_STEPS or start + step == start or stop - step == stop:
+        raise OptionError(f"step size = {step!r} s is not allowed: {span_steps:.3g} steps from {start!r} to "
+                          f"{stop!r} s (at most {MAX_STEPS:.3g}, and t + h must differ from t)")
+
+
 def resolve_grid(settings: SimulationSettings, experiment: DefaultExperiment) -> TimeGrid:
     """Combine settings and the system's DefaultExperiment into a :class:`TimeGrid`; bad values raise OptionError."""
     start = settings.start_time_s if settings.start_time_s is not None else experiment.start_time
@@ -175,6 +186,7 @@ def resolve_grid(settings: SimulationSettings, experiment: DefaultExperiment) ->
     if not step > 0.0:
         raise OptionError(f"step size = {step!r} s is not allowed: must be > 0")
     span_steps = (stop - start) / step
+    _check_step_count(start, stop, step, span_steps)
     n_steps = max(1, int(round(span_steps)) if abs(span_steps - round(span_steps)) <= _GRID_RTOL * max(1.0, span_steps)
                   else int(math.ceil(span_steps)))
     if settings.output_interval_s is None:
