@@ -40,6 +40,8 @@ def run(args: argparse.Namespace) -> int:
 
     if not Path(args.system).exists():
         raise OptionError(f"{args.system}: no such file or folder")
+    if Path(args.out).exists() and not Path(args.out).is_dir():
+        raise OptionError(f"--out {args.out}: exists and is not a folder (the envelope writes a folder)")
     if args.stop_time <= 0:
         raise OptionError(f"--stop-time {args.stop_time}: must be > 0 s")
     speeds = parse_speeds_kmh(args.speeds)

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import List, Optional
 
 from ..errors import OptionError, SimulationError, SspError
+from .paths import output_file
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
 EXTRAPOLATIONS = ("none", "linear", "quadratic")  # global; "start" only per input
@@ -55,16 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _check_writable(option: str, value: Optional[str], force: bool) -> Optional[Path]:
-    if value is None:
-        return None
-    path = Path(value)
-    if path.exists() and not force:
-        raise OptionError(f"{option} {path}: file exists; not overwriting it (use --force)")
-    if path.exists() and path.is_dir():
-        raise OptionError(f"{option} {path}: is a folder, expected a file name")
-    if not path.parent.is_dir():
-        raise OptionError(f"{option} {path}: folder {path.parent} does not exist")
-    return path
+    return output_file(option, value, force)
 
 
 def _record_names(raw: List[str]) -> Optional[List[str]]:
@@ -77,10 +69,10 @@ def run(args: argparse.Namespace) -> int:
     from ..report import summary
     from ..ssp import load_system
 
-    output = _check_writable("--output", args.output, args.force)
-    plot = _check_writable("--plot", args.plot, args.force)
     if args.plot is not None and Path(args.plot).suffix.lower() not in (".png", ".pdf", ".svg"):
         raise OptionError(f"--plot {args.plot}: unknown figure format (expected .png, .pdf or .svg)")
+    output = _check_writable("--output", args.output, args.force)
+    plot = _check_writable("--plot", args.plot, args.force)
     source = Path(args.path)
     if not source.exists():
         raise SspError(f"{source}: no such file or folder")

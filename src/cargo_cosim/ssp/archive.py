@@ -20,6 +20,7 @@ import shutil
 import stat
 import tempfile
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
@@ -144,6 +145,6 @@ def unpack_ssp(path: Path, limits: ArchiveLimits = ArchiveLimits()) -> Path:
             except BaseException:
                 shutil.rmtree(tmp, ignore_errors=True)
                 raise
-    except zipfile.BadZipFile as exc:
+    except (zipfile.BadZipFile, zlib.error, EOFError) as exc:  # bad directory; bad deflate data; truncated entry
         raise SspArchiveError(f"{path}: corrupt zip archive: {exc}") from None
     return final
