@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
         from ..report.plots import plot_result
 
         plot_result(plot, result.time_s, result.names, result.values, result.units,
-                    securing=verdicts[0] if verdicts else None, title=system.name)
+                    securing=verdicts[0] if verdicts else None, title=figure_title(system.name, args))
 
     lines = [f"{system.name}: {result.algorithm}, h = {result.step_size_s:g} s, t = {result.start_time_s:g} .. "
              f"{result.time_s[-1] if len(result.time_s) else result.start_time_s:g} s, {len(result.time_s)} rows, "
@@ -135,6 +135,17 @@ def run(args: argparse.Namespace) -> int:
         kept = f"; rows up to t = {result.time_s[-1]:g} s kept" if len(result.time_s) else ""
         raise SimulationError(result.error + kept)
     return 0
+
+
+def figure_title(system_name: str, args: argparse.Namespace) -> str:
+    """What was run: the system, its parameter set (or the SSD's own bindings), the variant and any --set."""
+    parts = [f"system {system_name}"]
+    parts.append(f"parameter set {Path(args.parameter_set).stem}" if args.parameter_set else "the SSD's own bindings")
+    if args.variant:
+        parts.append(f"variant {args.variant}")
+    if args.overrides:
+        parts.append("--set " + ", ".join(args.overrides))
+    return ", ".join(parts)
 
 
 def _per_input(item: str):

@@ -2,7 +2,7 @@
 
 With a cargo-securing component: (1) displacements in mm (road, platform, cargo: every recorded ``z*`` column),
 (2) the six rope tensions in kN with the strength S_p (Eq. 11) and the EN 12195-1 required tension (Eq. 12) as
-horizontal lines, (3) the slack/overload flags. Without one: up to eight recorded columns, one axis each.
+horizontal lines, slack/overload episodes shaded behind them, (3) the slack/overload episodes as labelled bars. Without one: up to eight recorded columns, one axis each.
 """
 
 from __future__ import annotations
@@ -15,19 +15,39 @@ import numpy as np
 _MAX_GENERIC_AXES = 8
 
 
+def _episodes(time_s: np.ndarray, flag: np.ndarray):
+    """(start, duration) of every run of rows with the flag on: from its first row's time to the next row's."""
+    on = np.asarray(flag) > 0.5
+    if not on.any():
+        return []
+    edges = np.diff(np.concatenate(([0], on.astype(np.int8), [0])))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    t_end = np.append(time_s[1:], time_s[-1])
+    return [(float(time_s[a]), float(t_end[b - 1] - time_s[a])) for a, b in zip(starts, ends)]
+
+
+_LEGEND = dict(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", borderaxespad=0.0)
+_FLAG_COLOURS = {"slack": "tab:blue", "overload": "tab:red"}
+
+
 def plot_result(path: Path, time_s: np.ndarray, names: Sequence[str], values: np.ndarray,
                 units: Sequence[Optional[str]], securing=None, title: str = "") -> Path:
-    """Write the figure to ``path`` (format from the suffix: .png, .pdf, .svg); ``securing`` a SecuringVerdict."""
+    """Write the figure to ``path`` (format from the suffix: .png, .pdf, .svg); ``securing`` a SecuringVerdict.
+
+    Legends sit outside the axes, right of the data, so no curve or limit line hides behind one; slack and
+    overload are drawn as labelled shaded episodes (flag on), also shaded behind the tensions.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
 
     col = {n: values[:, j] for j, n in enumerate(names)}
     unit = {n: u for n, u in zip(names, units)}
     if securing is not None:
         comp = securing.component
-        fig, axes = plt.subplots(3, 1, figsize=(10, 9), sharex=True, height_ratios=(3, 3, 1))
+        fig, axes = plt.subplots(3, 1, figsize=(12, 9), sharex=True, height_ratios=(3, 3, 1.2))
         ax = axes[0]
         for n in names:
             var = n.rsplit(".", 1)[-1]
@@ -36,9 +56,13 @@ def plot_result(path: Path, time_s: np.ndarray, names: Sequence[str], values: np
             if var.startswith("z") and unit.get(n) in ("m", None):
                 ax.plot(time_s, col[n] * 1e3, label=n, lw=1)
         ax.set_ylabel("displacement [mm]")
-        ax.legend(loc="upper right", fontsize="small")
+        ax.legend(**_LEGEND)
         ax.grid(True, alpha=0.3)
         ax = axes[1]
+        for flag in ("overload", "slack"):  # behind the curves
+            n = f"{comp}.{flag}"
+            for start, width in (_episodes(time_s, col[n]) if n in col else []):
+                ax.axvspan(start, start + width, color=_FLAG_COLOURS[flag], alpha=0.12, lw=0)
         for i in range(1, 7):
             n = f"{comp}.tension_{i}"
             if n in col:
@@ -48,17 +72,25 @@ def plot_result(path: Path, time_s: np.ndarray, names: Sequence[str], values: np
         if securing.required_tension_N:
             ax.axhline(securing.required_tension_N / 1e3, color="orange", ls=":", label="EN 12195-1 required (Eq. 12)")
         ax.set_ylabel("rope tension [kN]")
-        ax.legend(loc="upper right", fontsize="small", ncol=2)
+        handles, labels = ax.get_legend_handles_labels()
+        for flag in ("overload", "slack"):
+            if f"{comp}.{flag}" in col:
+                handles.append(Patch(color=_FLAG_COLOURS[flag], alpha=0.25))
+                labels.append(f"{flag} episode")
+        ax.legend(handles, labels, **_LEGEND)
         ax.grid(True, alpha=0.3)
         ax = axes[2]
-        for flag, offset in (("slack", 0.0), ("overload", 1.2)):
-            n = f"{comp}.{flag}"
-            if n in col:
-                ax.step(time_s, col[n] + offset, where="post", label=flag)
-        ax.set_yticks([0.5, 1.7], ["slack", "overload"])
-        ax.set_ylim(-0.2, 2.4)
+        lanes = [flag for flag in ("slack", "overload") if f"{comp}.{flag}" in col]
+        for lane, flag in enumerate(lanes):
+            spans = _episodes(time_s, col[f"{comp}.{flag}"])
+            ax.broken_barh(spans, (lane + 0.1, 0.8), color=_FLAG_COLOURS[flag], alpha=0.8)
+            total = sum(w for _, w in spans)
+            ax.text(1.01, (lane + 0.5) / max(1, len(lanes)), f"{len(spans)} episode(s), {total:.3g} s on",
+                    transform=ax.transAxes, va="center", fontsize="small")
+        ax.set_yticks([lane + 0.5 for lane in range(len(lanes))], [f"{flag} (shaded: on)" for flag in lanes])
+        ax.set_ylim(0, max(1, len(lanes)))
         ax.set_xlabel("time [s]")
-        ax.grid(True, alpha=0.3)
+        ax.grid(True, axis="x", alpha=0.3)
     else:
         shown = list(names)[:_MAX_GENERIC_AXES]
         fig, axes = plt.subplots(max(1, len(shown)), 1, figsize=(10, 1.8 * max(1, len(shown)) + 1), sharex=True,
