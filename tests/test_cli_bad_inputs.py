@@ -104,6 +104,10 @@ CASES = [
     Case("no-ssd-in-archive", "run_ssp", ("{tmp}/empty.ssp",), 2, "SystemStructure.ssd missing",
          setup=_no_ssd),
     Case("disk-full-output", "run_ssp", RUN + ("--output", "full.csv"), 1, "File too large", limit_bytes=2000),
+    # an FMU's own error, in the one line, attributed to the FMU that logged it (FMPy's logger proxy is global)
+    Case("fmu-error-attributed", "run_ssp", RUN + ("--set", "road.profile=1", "--set", "road.n_min=3", "--set",
+                                                   "road.n_max=2"), 1,
+         "component 'road': fmi2ExitInitializationMode failed (error): road: initialization failed: n_min = 3.0"),
     Case("envelope-out-is-a-file", "cargo-cosim", ("envelope", "{ssp}", "--out", KEEP), 2, KEEP),
     Case("verify-ssp-missing", "cargo-cosim", ("verify", "--ssp", "{tmp}/nosuch.ssp", "--out", "rep"), 2,
          "no such file"),

@@ -57,6 +57,35 @@ def read_variables(model_description) -> Dict[str, VariableInfo]:
     return out
 
 
+# FMPy's logger proxy (fmpy.logging.addLoggerProxy, which formats the printf arguments) keeps ONE global
+# pointer to the Python logger: the last one registered receives the messages of every FMU in the process. So
+# all components share one logger, and the componentEnvironment (a key into _LOGGING) tells whose message it is.
+_LOGGING: Dict[int, "Fmu2Component"] = {}
+_NEXT_LOG_KEY = [1]
+
+
+def _dispatch_log(environment, instance_name, status, category, message) -> None:
+    component = _LOGGING.get(int(environment or 0))
+    if component is not None:
+        component._log(environment, instance_name, status, category, message)
+    elif status >= 1:  # a message from an instance already gone (or a foreign environment): do not lose it
+        name = instance_name.decode("utf-8", "replace") if isinstance(instance_name, bytes) else instance_name
+        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        print(f"[{Status.label(status)}] {name}: {text}", file=sys.stderr)
+
+
+_SHARED_LOGGER = None
+
+
+def _shared_logger():
+    global _SHARED_LOGGER
+    if _SHARED_LOGGER is None:
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+
+        _SHARED_LOGGER = fmi2CallbackLoggerTYPE(_dispatch_log)
+    return _SHARED_LOGGER
+
+
 class Fmu2Component:
     """One instance of an FMI 2.0 co-simulation FMU.
 
@@ -88,11 +117,15 @@ class Fmu2Component:
 
     def _make_callbacks(self):
         from fmpy import calloc, free
-        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                               fmi2CallbackLoggerTYPE)
+        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions
 
         callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        callbacks.logger = _shared_logger()
+        key = _NEXT_LOG_KEY[0]
+        _NEXT_LOG_KEY[0] += 1
+        _LOGGING[key] = self
+        self._log_key = key
+        callbacks.componentEnvironment = ctypes.c_void_p(key)
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         try:  # FMPy's proxy formats the printf-style arguments of the message
@@ -112,12 +145,17 @@ class Fmu2Component:
         return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
 
     def _log(self, component, instance_name, status, category, message) -> None:
-        """fmi2CallbackLogger: keep warnings and errors (for the error message) and echo them to stderr."""
+        """fmi2CallbackLogger: keep warnings and errors (the failure's message quotes the last one) and echo
+        warnings and discards to stderr as they come; an error or fatal message reaches the user once, in the
+        one line of the failed call it explains (``_fail``)."""
         if status >= 1:
             text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
             self.messages.append(text)
             del self.messages[:-20]
-            print(f"[{Status.label(status)}] {self.name}: {text}", file=sys.stderr)
+            if status < Status.ERROR:
+                # our FMUs start their messages with the instance name already
+                shown = text if text.startswith(f"{self.name}: ") else f"{self.name}: {text}"
+                print(f"[{Status.label(status)}] {shown}", file=sys.stderr)
 
     def last_message(self) -> Optional[str]:
         """The FMU's last warning/error log message, if any."""
@@ -198,6 +236,7 @@ class Fmu2Component:
         """Unload the shared library; the master calls it only after *every* instance of the run is freed
         (unloading one pythonfmu library while another pythonfmu FMU is still live crashes the process)."""
         slave, self._slave = self._slave, None
+        _LOGGING.pop(getattr(self, "_log_key", 0), None)  # no instance of ours is left to log
         if slave is not None:
             slave.freeLibrary()
 
