@@ -48,11 +48,15 @@ def run(args: argparse.Namespace) -> int:
         raise OptionError(f"--out {out}: exists and is not a folder")
     settings = SuiteSettings(ssp_path=ssp.resolve(), out_dir=out.resolve(), quick=args.quick,
                              c_vehicle=not args.no_c_vehicle)
-    result = run_suite(settings, progress=lambda m: print(m, flush=True), only=args.only)
+    result = run_suite(settings, progress=lambda m: print(m, flush=True), only=args.only,
+                       terminal=sys.stderr.isatty())
     command = "cargo-cosim verify " + " ".join(shlex.quote(a) for a in sys.argv[2:])
     report = write_report(settings.out_dir, result.sections, ssp, command.strip())
     failed = [r for r in result.rows if not r.passed]
     if failed:
         print(format_rows(failed))
+        for r in failed:
+            if r.note:
+                print(f"  {r.tool}: {r.quantity}: {r.note}")
     print(f"wrote {report} ({len(result.rows)} rows, {len(failed)} failing)")
     return 0 if result.passed else 1

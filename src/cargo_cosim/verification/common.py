@@ -22,6 +22,7 @@ from ..physics.en12195 import en12195_required_tension_N
 from ..physics.securing_geometry import SecuringGeometry, rope_angles_to_platform_rad
 from ..physics.suspension import QuarterVehicleParams
 from ..ssp import FlatSystem, load_system
+from . import progress
 
 #: What the figures and the monolithic comparison record from the cargo-securing system.
 SYSTEM_OUTPUTS: Tuple[str, ...] = (
@@ -115,7 +116,10 @@ def run_ours(system: FlatSystem, *, algorithm: Algorithm, step_size_s: Optional[
     settings = SimulationSettings(stop_time_s=stop_time_s, step_size_s=step_size_s, algorithm=algorithm,
                                   record=None if record is None else tuple(record),
                                   output_interval_s=output_interval_s, extrapolation=extrapolation)
-    result = simulate(system, settings)
+    stop = stop_time_s if stop_time_s is not None else system.default_experiment.stop_time
+    with progress.step(f"run_ssp {algorithm.value} {system.name}" + (f", {stop:g} s" if stop else "")
+                       + (f" at h = {step_size_s * 1e3:g} ms" if step_size_s else "")):
+        result = simulate(system, settings)
     if result.error is not None:
         raise SimulationError(f"run_ssp ({algorithm.name}) stopped at t = {result.time_s[-1]:g} s: {result.error}")
     return result

@@ -29,6 +29,7 @@ from .common import ALGORITHM_LABEL, cargo_setup, load, run_ours, vehicle_params
 from .monolithic import monolithic_reference
 from .analytical import sine_road_frequency_hz
 from .rows import CheckRow, order_row
+from . import progress
 
 CHECK = "convergence"
 STEPS_S: Tuple[float, ...] = (0.5e-3, 1e-3, 2e-3, 5e-3, 10e-3)
@@ -63,8 +64,9 @@ def _sine_reference(system, t_eval: np.ndarray):
     road = SineRoad.from_frequency(b0, f_hz, 1.0)
     cargo = LinearCargoParams(setup.params.m_cargo_kg, setup.params.k_securing_N_per_m,
                               setup.params.c_securing_Ns_per_m)
-    return simulate_monolithic(vehicle_params(system), cargo, road.z_m, road.dz_m_per_s, t_eval, Coupling.RECIPROCAL,
-                               settings=MonolithicSettings())
+    with progress.step("monolithic reference (LSODA)"):
+        return simulate_monolithic(vehicle_params(system), cargo, road.z_m, road.dz_m_per_s, t_eval, Coupling.RECIPROCAL,
+                                   settings=MonolithicSettings())
 
 
 def convergence_check(ssp_path: Path, *, parameter_set: str = "paper-sine", stop_time_s: float = 5.0,

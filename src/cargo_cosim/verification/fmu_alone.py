@@ -25,6 +25,7 @@ from ..physics.road import SineRoad
 from ..physics.suspension import QuarterVehicle
 from .common import cargo_setup, component_values, load, signal_range, vehicle_params
 from .rows import CheckRow, range_row
+from . import progress
 
 CHECK = "FMU alone"
 RANGE_TOL = 1e-9
@@ -34,9 +35,10 @@ TOOL = "FMPy simulate_fmu"
 def _simulate(fmu: Path, start_values: dict, stop_s: float, h: float, outputs: Sequence[str], inputs=None):
     from fmpy import simulate_fmu
 
-    return simulate_fmu(str(fmu), start_time=0.0, stop_time=stop_s, step_size=h, output_interval=h,
-                        start_values=dict(start_values), input=inputs, output=list(outputs),
-                        apply_default_start_values=False)
+    with progress.step(f"FMPy simulate_fmu {Path(fmu).name}, {stop_s:g} s"):
+        return simulate_fmu(str(fmu), start_time=0.0, stop_time=stop_s, step_size=h, output_interval=h,
+                            start_values=dict(start_values), input=inputs, output=list(outputs),
+                            apply_default_start_values=False)
 
 
 def _input_table(t: np.ndarray, columns: dict) -> np.ndarray:

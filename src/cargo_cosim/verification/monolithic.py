@@ -41,6 +41,7 @@ from ..physics.reference import Coupling, MonolithicResult, MonolithicSettings, 
 from ..physics.road import FilteredWhiteNoiseRoad, Iso8608Spectrum
 from .common import ALGORITHM_LABEL, CargoSetup, cargo_setup, component_values, load, run_ours, vehicle_params
 from .rows import CheckRow, abs_row, rel_row
+from . import progress
 
 CHECK = "monolithic"
 DISPLACEMENT_REL_TOL = 1e-2
@@ -90,9 +91,10 @@ def monolithic_reference(system, t_eval_s: np.ndarray, setup: Optional[CargoSetu
     def tensions(z_rel: float, v_rel: float) -> np.ndarray:
         return cargo_model.outputs(np.array([z_rel, v_rel]), 0.0, 0.0).tensions_N
 
-    return simulate_monolithic(vehicle_params(system), setup.params, profile.z_m, profile.dz_m_per_s, t_eval_s,
-                               Coupling.RECIPROCAL, rope_tensions=tensions,
-                               settings=MonolithicSettings(max_step_s=road.dt_internal_s))
+    with progress.step(f"monolithic reference (LSODA), {float(t_eval_s[-1]):g} s"):
+        return simulate_monolithic(vehicle_params(system), setup.params, profile.z_m, profile.dz_m_per_s, t_eval_s,
+                                   Coupling.RECIPROCAL, rope_tensions=tensions,
+                                   settings=MonolithicSettings(max_step_s=road.dt_internal_s))
 
 
 @dataclass(frozen=True)

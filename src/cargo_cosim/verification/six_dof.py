@@ -18,6 +18,7 @@ import numpy as np
 
 from ..errors import SimulationError
 from .rows import CheckRow, abs_row
+from . import progress
 
 CHECK = "six-dof"
 # variant -> (manoeuvre output that drives it, onset parameters: (flag, calculated parameter))
@@ -38,7 +39,8 @@ def manoeuvre_rows(ssp_path: Path, stop_time_s: float | None = None) -> List[Che
         flat = load_system(ssp_path, variant=variant)
         settings = SimulationSettings(stop_time_s=stop_time_s, output_interval_s=0.005, record=RECORD + (drive,),
                                       snapshot=tuple(f"cargo.{p}" for _, p in onsets))
-        result = simulate(flat, settings)
+        with progress.step(f"run_ssp variant {variant}"):
+            result = simulate(flat, settings)
         if result.error is not None:
             raise SimulationError(f"variant {variant}: {result.error}")
         a_max = float(np.max(np.abs(result.column(drive))))

@@ -19,6 +19,7 @@ import numpy as np
 from ..master import Algorithm
 from ..physics.cargo_vertical import StiffnessModel
 from ..report import figures
+from . import progress as progress_module
 from .rows import CheckRow, failure_row
 
 Progress = Callable[[str], None]
@@ -63,17 +64,42 @@ class SuiteResult:
         return bool(rows) and all(r.passed for r in rows)
 
 
-def _guard(section: Section, func: Callable[[], None], progress: Progress) -> None:
+def _run_listener(section: Section, progress: Progress, bar) -> progress_module.Listener:
+    """Per run: advance the terminal's progress bar, or print one line (a pipe, a log file, CI)."""
+    def listener(label: str, seconds: float, ok: bool) -> None:
+        if bar is not None:
+            bar.set_postfix_str(label[:60], refresh=False)
+            bar.update(1)
+        else:
+            progress(f"[verify]   {label}: {seconds:.1f} s" + ("" if ok else " (failed)"))
+    return listener
+
+
+def _guard(section: Section, func: Callable[[], None], progress: Progress, terminal: bool = False) -> None:
     started = time.perf_counter()
     progress(f"[verify] {section.title} ...")
+    bar = None
+    if terminal:
+        from tqdm import tqdm
+
+        bar = tqdm(desc=section.title[:40], unit=" run", leave=False, dynamic_ncols=True)
     try:
-        func()
+        with progress_module.listening(_run_listener(section, progress, bar)):
+            func()
     except Exception as exc:  # noqa: BLE001 - a broken check must show up in the report, not abort it
         section.rows.append(failure_row(section.key, "verify", "section ran", f"{type(exc).__name__}: {exc}"))
         section.details.append("```\n" + traceback.format_exc(limit=6) + "```")
+    finally:
+        if bar is not None:
+            bar.close()
     section.wall_time_s = time.perf_counter() - started
     ok = sum(r.passed for r in section.rows)
     progress(f"[verify] {section.title}: {ok}/{len(section.rows)} rows pass ({section.wall_time_s:.0f} s)")
+    for row in section.rows:
+        if not row.passed:
+            progress(f"[verify]   FAILED {row.tool}: {row.quantity}: " + (row.note or
+                     f"value {row.value:.6g}, reference {row.reference:.6g}, error {row.error:.3g} > tolerance "
+                     f"{row.tolerance:.3g}"))
 
 
 def _analytical(settings: SuiteSettings, section: Section) -> None:
@@ -274,8 +300,11 @@ SECTIONS = (
 
 
 def run_suite(settings: SuiteSettings, progress: Optional[Progress] = None,
-              only: Optional[Sequence[str]] = None) -> SuiteResult:
-    """Run the sections (all, or those whose key is in ``only``) and return their rows and figures."""
+              only: Optional[Sequence[str]] = None, terminal: bool = False) -> SuiteResult:
+    """Run the sections (all, or those whose key is in ``only``) and return their rows and figures.
+
+    ``progress`` gets a line per section start and end, per failing row (with its reason) and, unless
+    ``terminal`` (then a progress bar per section counts the runs), per run."""
     progress = progress or (lambda message: None)
     settings.out_dir.mkdir(parents=True, exist_ok=True)
     sections = []
@@ -285,6 +314,6 @@ def run_suite(settings: SuiteSettings, progress: Optional[Progress] = None,
         if key == "swap" and not settings.c_vehicle:
             continue
         section = Section(key=key, title=title, description=description)
-        _guard(section, lambda: func(settings, section), progress)
+        _guard(section, lambda: func(settings, section), progress, terminal)
         sections.append(section)
     return SuiteResult(sections=sections)

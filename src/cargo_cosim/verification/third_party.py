@@ -36,6 +36,7 @@ from ..master import Algorithm, SimulationResult
 from ..ssp import FlatSystem
 from .common import load, run_ours, signal_range
 from .feedthrough import AFTER_INPUT_NOTE, STALE_NOTE, STALE_REBUILD_NEEDS, feedthrough_outputs, stale_feedthrough
+from . import progress
 from .hosts import (CSV_RESOLUTION, HostError, HostRequest, HostRun, HostUnavailable, run_fmpy_ssp,
                     run_isolated)
 from .rows import CheckRow, failure_row, range_row
@@ -137,7 +138,11 @@ def third_party_check(ssp_path: Path, *, stop_time_s: float = 10.0, step_size_s:
             start_values=resolved_start_values(system) if host == "fmpy-ssp" else {},
         )
         try:
-            run = run_fmpy_ssp(request) if host == "fmpy-ssp" else run_isolated(host, request)
+            if host == "fmpy-ssp":
+                with progress.step(f"FMPy simulate_ssp, {stop_time_s:g} s"):
+                    run = run_fmpy_ssp(request)
+            else:
+                run = run_isolated(host, request)
         except HostUnavailable as exc:
             unavailable[host] = str(exc)
             rows.append(failure_row(CHECK, host, "ran the system", f"not available: {exc}"))

@@ -20,6 +20,7 @@ from typing import Callable, Dict
 import numpy as np
 
 from .base import HostError, HostRequest, HostRun, HostUnavailable
+from .. import progress
 
 TIMEOUT_S = 1800.0
 
@@ -53,7 +54,8 @@ def run_isolated(adapter: str, request: HostRequest) -> HostRun:
     """Run adapter ``adapter`` ("libcosim", "ecos-cli", "ecos-lib", "fmpy-ssp") on ``request`` in a child."""
     if adapter not in _adapters():
         raise HostError(f"unknown host adapter {adapter!r} (known: {', '.join(_adapters())})")
-    with tempfile.TemporaryDirectory(prefix="cargo-cosim-host-") as folder:
+    with tempfile.TemporaryDirectory(prefix="cargo-cosim-host-") as folder, \
+            progress.step(f"{adapter}, {request.stop_time_s:g} s"):
         out = Path(folder) / "run.npz"
         command = [sys.executable, "-m", "cargo_cosim.verification.hosts.isolated", adapter, str(out)]
         try:
