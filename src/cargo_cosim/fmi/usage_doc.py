@@ -28,18 +28,23 @@ needs none of the following.) What a host needs:
 - **Python hosts** (FMPy, libcosimpy, PyFMI): nothing else; the FMU uses the host's interpreter.
 - **Non-Python hosts** (ecos, the cosim CLI, OMSimulator, ...): pythonfmu's library does not link libpython, so
   the FMU loads it (globally) itself, from the first of: `$CARGO_COSIM_LIBPYTHON` (a path; nothing else is tried);
+  the libpython of `$CARGO_COSIM_PYTHON` (a `python3` executable; nothing else is tried);
   `<prefix>/lib/libpython3.Y.so[.1.0]` for each `PYTHONPATH` entry `<prefix>/lib/python3.Y/...`; the libpython of
-  the `python3` on `PATH`; `libpython3.Y.so.1.0` on the loader's path. So `PYTHONPATH=.../site-packages` (where
-  numpy and scipy are) is all a host needs; preloading libpython (`LD_PRELOAD=.../libpython3.11.so`) still works
-  and then nothing is searched. The FMU starts the interpreter once per process and never finalizes it, and it
-  releases pythonfmu 0.7's interpreter guard itself at exit (pythonfmu's library otherwise uses it after freeing
-  it, which aborted hosts at exit now and then: "corrupted double-linked list").
+  the `python3` on `PATH`; `libpython3.Y.so.1.0` on the loader's path. When the library comes from a `python3`
+  (`CARGO_COSIM_PYTHON` or `PATH`), the embedded interpreter starts as that `python3` would, with its
+  `sys.path`: a virtual environment's `python3` brings the venv's site-packages. So the simplest instruction for a
+  host is `CARGO_COSIM_PYTHON=<the python3 that has numpy and scipy>` (in a venv: `.venv/bin/python3`), or
+  `PYTHONPATH=.../site-packages` where numpy and scipy are; preloading libpython
+  (`LD_PRELOAD=.../libpython3.11.so`) still works and then nothing is searched. The FMU starts the interpreter
+  once per process and never finalizes it, and it releases pythonfmu 0.7's interpreter guard itself at exit
+  (pythonfmu's library otherwise uses it after freeing it, which aborted hosts at exit now and then: "corrupted
+  double-linked list").
 - **Speed**: fmi2Get/fmi2Set and fmi2DoStep go from the FMU's binary straight into the model's Python methods
   (about 0.7 us less per call than pythonfmu's own path); `CARGO_COSIM_FAST_CALLS=0` in the host's environment
   switches back to pythonfmu's path (same values, statuses and messages, tested).
 - **If Python or numpy cannot be found**, `fmi2Instantiate` returns NULL and logs the cause and the fix
-  ("preload libpython3.X.so (LD_PRELOAD) or set CARGO_COSIM_LIBPYTHON to it, and put numpy and scipy on
-  PYTHONPATH"), also on stderr. FMPy and libcosim then refuse the FMU. ecos 0.7.2 ignores the NULL and every
+  ("set CARGO_COSIM_PYTHON to a python3 that has numpy and scipy (a venv's bin/python3 works), or preload
+  libpython3.X.so (LD_PRELOAD) and put numpy and scipy on PYTHONPATH"), also on stderr. FMPy and libcosim then refuse the FMU. ecos 0.7.2 ignores the NULL and every
   status (it used to write all-zero results and exit 0); the FMU ends such a host at its first call on the NULL
   instance, exit status 1.
 
@@ -50,18 +55,20 @@ and (with libpython preloaded) `tests/fmus/test_fmus_thirdparty.py`:
 apt-get update && apt-get install -y libtbb12          # Debian: ecos links libtbb.so.12
 ECOS=$(python3 -c "import ecospy, pathlib; print(pathlib.Path(ecospy.__file__).parent / 'binaries' / 'ecos')")
 cp "$ECOS" /tmp/ecos && chmod +x /tmp/ecos             # the wheel installs it without the executable bit
+# the python3 with numpy and scipy (in a venv: the venv's; its site-packages come with it)
+CARGO_COSIM_PYTHON=$(python3 -c "import sys; print(sys.executable)") /tmp/ecos simulate \\
+    --path fmus/build/RoadProfile.fmu --stopTime 10 --stepSize 0.001 --noParallel -l warn  # writes RoadProfile.csv
+# or by PYTHONPATH, with libpython preloaded (then the FMU searches nothing):
 SITE=$(python3 -c "import sysconfig as s; print(s.get_paths()['purelib'])")
-PYTHONPATH=$SITE /tmp/ecos simulate --path fmus/build/RoadProfile.fmu \\
-    --stopTime 10 --stepSize 0.001 --noParallel -l warn  # writes RoadProfile.csv into the current folder
-# the same with libpython preloaded (then the FMU searches nothing):
 LIBPY=$(python3 -c "import sysconfig as s; print(s.get_config_var('LIBDIR') + '/' + s.get_config_var('LDLIBRARY'))")
 LD_PRELOAD=$LIBPY PYTHONPATH=$SITE /tmp/ecos simulate --path fmus/build/RoadProfile.fmu \\
     --stopTime 10 --stepSize 0.001 --noParallel -l warn
 ```
 
-Here `PYTHONPATH=/root/.pyenv/versions/3.11.7/lib/python3.11/site-packages` leads the FMU to
-`/root/.pyenv/versions/3.11.7/lib/libpython3.11.so.1.0`. (ecos 0.7.2 dies of SIGFPE when a run has fewer than
-10 steps: its progress output divides by steps / 10.) libcosim through libcosimpy:
+With `PYTHONPATH` alone, an entry `<prefix>/lib/python3.11/site-packages` leads the FMU to
+`<prefix>/lib/libpython3.11.so.1.0`; a venv has no libpython of its own, so there the FMU goes on to the `python3`
+on `PATH`. (ecos 0.7.2 dies of SIGFPE when a run has fewer than 10 steps: its progress output divides by
+steps / 10.) libcosim through libcosimpy:
 
 ```python
 from libcosimpy.CosimExecution import CosimExecution
