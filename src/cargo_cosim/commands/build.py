@@ -39,6 +39,12 @@ def run(args: argparse.Namespace) -> int:
     from ..fmi.build import build_fmu, model_scripts  # noqa: PLC0415
     from .doctor import missing_compiler  # noqa: PLC0415
 
+    from ..fmi.build import FMUS_DIR, PACKAGE_DIR  # noqa: PLC0415
+
+    if not FMUS_DIR.is_dir():  # a non-editable install carries the package, not the checkout's fmus/ and ssp/
+        raise OptionError(f"cargo-cosim build needs the source checkout's fmus/ and ssp/ folders, and this "
+                          f"installation ({PACKAGE_DIR}) has none: in a clone of the repository run "
+                          "`python3 -m pip install -e \".[all]\"` (README Quick start), then `cargo-cosim build`")
     problem = missing_compiler()  # every FMU needs one: the pythonfmu FMUs' status shim is C
     if problem:
         raise FmuBuildError(problem)
