@@ -103,6 +103,8 @@ CASES = [
     Case("corrupt-deflate", "run_ssp", ("{tmp}/corrupt.ssp",), 2, "corrupt zip archive", setup=_corrupt_deflate),
     Case("no-ssd-in-archive", "run_ssp", ("{tmp}/empty.ssp",), 2, "SystemStructure.ssd missing",
          setup=_no_ssd),
+    Case("fmu-cache-not-writable", "run_ssp", RUN, 2, "(set CARGO_COSIM_CACHE_DIR to a writable folder)",
+         env={"CARGO_COSIM_CACHE_DIR": "/proc/no-cache-here"}),
     Case("disk-full-output", "run_ssp", RUN + ("--output", "full.csv"), 1, "File too large", limit_bytes=2000),
     # an FMU's own error, in the one line, attributed to the FMU that logged it (FMPy's logger proxy is global)
     Case("fmu-error-attributed", "run_ssp", RUN + ("--set", "road.profile=1", "--set", "road.n_min=3", "--set",
@@ -155,7 +157,7 @@ def test_bad_input_is_one_line_with_its_exit_code(case, system_ssp, tmp_path, tm
         case.setup(folder)
     before = _digest(folder)
     argv = [a.format(ssp=system_ssp, tmp=folder) for a in case.argv]
-    env = dict(case.env or {}, CARGO_COSIM_CACHE_DIR=str(tmp_path_factory.getbasetemp() / "cli-cache"))
+    env = dict({"CARGO_COSIM_CACHE_DIR": str(tmp_path_factory.getbasetemp() / "cli-cache")}, **(case.env or {}))
     done = run_entry(case.prog, argv, folder, env=env, limit_bytes=case.limit_bytes)
     lines = [line for line in done.stderr.splitlines() if line.strip()]
     assert done.returncode == case.code, done.stderr

@@ -51,8 +51,12 @@ def unpacked_fmu(fmu_path: Path, memo: Dict[Path, Path] | None = None) -> Path:
         if not (folder / "modelDescription.xml").is_file():
             if folder.exists():  # an unpack that was interrupted before the rename cannot be: only a damaged cache
                 shutil.rmtree(folder, ignore_errors=True)
-            folder.parent.mkdir(parents=True, exist_ok=True)
-            staging = Path(tempfile.mkdtemp(prefix=".unpack-", dir=folder.parent))
+            try:
+                folder.parent.mkdir(parents=True, exist_ok=True)
+                staging = Path(tempfile.mkdtemp(prefix=".unpack-", dir=folder.parent))
+            except OSError as exc:
+                raise SspError(f"{fmu_path}: cannot unpack it into the FMU cache {folder.parent}: "
+                               f"{exc.strerror or exc} (set CARGO_COSIM_CACHE_DIR to a writable folder)") from None
             try:
                 from fmpy import extract
 
