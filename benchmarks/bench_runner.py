@@ -277,7 +277,7 @@ def markdown(saved, case, stats, rows, accuracy, startup, targets) -> str:
         lines += [f"Whole-process `{startup['command']}`: warm cache median {startup['warm_median_s']:.2f} s "
                   f"({startup['warm_min_s']:.2f}..{startup['warm_max_s']:.2f}), cold cache {startup['cold_s']:.2f} s."
                   + "".join(f" FAILED run: {f}." for f in startup.get("failures", [])), ""]
-    lines += ["Targets (issue 5):", ""] + [f"- {t}" for t in targets]
+    lines += ["Targets (the goals set for run_ssp's speed and accuracy):", ""] + [f"- {t}" for t in targets]
     return "\n".join(lines)
 
 
