@@ -40,8 +40,9 @@ def _guarded(func: Callable[[], int], prog: str) -> int:
     """Run ``func``; map every failure to one line on stderr and an exit code, never a traceback.
 
     Our own errors name what went wrong; an OSError (disk full, permission, a file name too long) names the file
-    and the system's reason; a closed stdout (``run_ssp ... | head``) ends quietly. Anything else is a bug: one
-    line asking for a report (``CARGO_COSIM_DEBUG=1`` shows the traceback for the one fixing it).
+    and the system's reason; a closed stdout (``run_ssp ... | head``) is said in one line, after the files were
+    written. Anything else is a bug: one line asking for a report (``CARGO_COSIM_DEBUG=1`` shows the traceback
+    for the one fixing it).
     """
     try:
         return int(func())
