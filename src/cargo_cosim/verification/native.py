@@ -102,3 +102,29 @@ def no_python_rows(native_fmus, workdir: Path) -> List[CheckRow]:
         rows.append(status_row(CHECK, "ldd", f"{stem}: binaries/linux64 needs no libpython",
                                ldd.returncode == 0 and not any("python" in n for n in needed), " ".join(needed)))
     return rows
+
+
+def libcosim_rows(archive: Path, *, stop_time_s: float = 2.0) -> List[CheckRow]:
+    """libcosim (libcosimpy, in a child process) on the unpacked ``native.ssd`` against run_ssp's Jacobi run of
+    the native variant (no extrapolation, as libcosim): the native FMUs in a third-party master; libcosim's
+    feedthrough outputs compared with our rows rebuilt as stale (as section 4 does)."""
+    from ..master import Algorithm
+    from ..ssp import unpack_ssp
+    from .common import run_ours
+    from .hosts import HostError, HostRequest, HostUnavailable, run_isolated
+    from .rows import failure_row
+    from .swap import COMPARED, RECORDED
+    from .third_party import RECORDS_AFTER_INPUTS, compare_run, feedthrough_references
+
+    system = load(archive, variant=VARIANT)
+    ours = run_ours(system, algorithm=Algorithm.JACOBI, stop_time_s=stop_time_s, record=RECORDED)
+    folder = unpack_ssp(Path(archive))
+    request = HostRequest(ssp_path=folder / f"{VARIANT}.ssd", step_size_s=system.default_experiment.step_size,
+                          stop_time_s=stop_time_s, variables=COMPARED)
+    try:
+        run = run_isolated("libcosim", request)
+    except (HostError, HostUnavailable) as exc:
+        return [failure_row(CHECK, "libcosim", "ran the native variant", str(exc))]
+    replaced, notes = feedthrough_references(system, ours, COMPARED, "libcosim", RECORDS_AFTER_INPUTS["libcosim"])
+    return compare_run(run, ours, COMPARED, check=CHECK, tol=1e-9, replaced=replaced, notes=notes,
+                       note="same files, same step", tool="libcosim vs ours Jacobi (native FMUs)")

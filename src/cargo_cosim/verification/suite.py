@@ -263,7 +263,7 @@ def _native(settings: SuiteSettings, section: Section) -> None:
     import zipfile
 
     from .hosts import HostUnavailable
-    from .native import native_variant_check, no_python_rows
+    from .native import libcosim_rows, native_variant_check, no_python_rows
     from .native_alone import native_alone_rows
     from .windows import windows_check
 
@@ -285,6 +285,7 @@ def _native(settings: SuiteSettings, section: Section) -> None:
     section.rows += native_alone_rows(native, python)
     section.rows += native_variant_check(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
     section.rows += no_python_rows(native, work / "ecos")
+    section.rows += libcosim_rows(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
     try:
         section.rows += windows_check(settings.ssp_path, work / "windows", stop_time_s=settings.duration(5.0, 1.0))
     except HostUnavailable as exc:
@@ -332,7 +333,7 @@ SECTIONS = (
      "Each native FMU alone vs the pythonfmu FMU in FMPy on the same inputs (road with every generator, vehicle, "
      "cargo with both stiffness models and slack episodes, every manoeuvre); `--variant native` vs the default "
      "system in run_ssp on paper-sine and the class E sets; every native FMI 2.0 FMU in the native ecos with no "
-     "Python in the process; the native variant's win64 binaries under Wine vs linux64 (modules "
+     "Python in the process; libcosim on the native variant against our Jacobi run (1e-9, as section 4); the native variant's win64 binaries under Wine vs linux64 (modules "
      "`cargo_cosim.verification.native`, `native_alone`, `windows`). Tolerance 1e-12 of each signal's range."),
 )
 
