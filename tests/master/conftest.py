@@ -33,3 +33,15 @@ def _fmu_cache(tmp_path_factory, monkeypatch):
 def cargo_ssp(system_ssp) -> Path:
     """The repository's ``ssp/`` packed with freshly built FMUs (the project-wide ``system_ssp`` fixture)."""
     return system_ssp
+
+
+@pytest.fixture(scope="session")
+def string_counter_fmu(tmp_path_factory) -> Path:
+    """``tests/support/StringCounter`` (a C FMU of our own that ends the run the FMI 2.0 way and has
+    Real/Integer/Boolean/String/Enumeration variables), compiled with ``cc`` once per session."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
+    from string_counter_fmu import build_string_counter
+
+    return build_string_counter(tmp_path_factory.mktemp("string_counter"))

@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
     snapshot: List[str] = []
     if record is None and securing:
         record = [f"{c.name}.{v.name}" for c in components for v in c.variables.values()
-                  if v.causality.value == "output" and v.type.value != "String"]
+                  if v.causality.value == "output"]
     platforms = {name: _platform_column(system, components, name) for name in securing}
     for name in securing:
         comp = next(c for c in components if c.name == name)
@@ -127,11 +127,19 @@ def run(args: argparse.Namespace) -> int:
         plot_result(plot, result.time_s, result.names, result.values, result.units,
                     securing=verdicts[0] if verdicts else None, title=system.name)
 
-    lines = [f"{system.name}: {result.algorithm}, h = {result.step_size_s:g} s, t = {result.start_time_s:g} .. "
-             f"{result.time_s[-1] if len(result.time_s) else result.start_time_s:g} s, {len(result.time_s)} rows, "
-             f"{result.wall_time_s:.2f} s wall"]
+    lines = list(result.notes)
+    lines.append(f"{system.name}: {result.algorithm}, h = {result.step_size_s:g} s, t = {result.start_time_s:g} .. "
+                 f"{result.time_s[-1] if len(result.time_s) else result.start_time_s:g} s, {len(result.time_s)} rows, "
+                 f"{result.wall_time_s:.2f} s wall")
+    if result.terminated_by is not None:
+        lines.append(f"component {result.terminated_by!r} ended the run at t = {result.terminated_at_s!r} s "
+                     "(fmi2DoStep returned discard and fmi2Terminated is true)")
+    if result.loop_note and not args.quiet:
+        lines.append(f"stepping loop: python, not native: {result.loop_note}")
     if not args.quiet and len(result.time_s):
-        stats = summary.output_statistics(csv_result.time_s, csv_result.names, csv_result.values, csv_result.units)
+        numeric = [n for n in csv_result.names if csv_result.type_of(n) != "String"]
+        shown = csv_result.select(numeric)
+        stats = summary.output_statistics(shown.time_s, shown.names, shown.values, shown.units)
         lines.append(summary.format_statistics(stats))
     lines += [summary.format_verdict(v) for v in verdicts]
     if output is not None:
@@ -169,4 +177,4 @@ def _platform_column(system, components, securing: str) -> Optional[str]:
 
 def _default_names(components) -> set:
     return {f"{c.name}.{v.name}" for c in components for v in c.variables.values()
-            if v.causality.value == "output" and v.type.value != "String"}
+            if v.causality.value == "output"}

@@ -25,6 +25,13 @@ t_k (after unit conversion / transformation). Limit: a source that itself has di
 differ from its recorded, after-input value in the same row.
 Any status above warning stops the loop; the rows recorded so far are returned with ``error`` set. Whatever
 happens, every instantiated FMU is terminated (unless it failed) and freed (unless it reported fatal).
+
+FMI termination (FMI 2.0.4 section 4.2.3, DESIGN.md "Master semantics"): when ``fmi2DoStep`` returns fmi2Discard
+and ``fmi2GetBooleanStatus(fmi2Terminated)`` is true, the FMU asks to end the simulation: the run ends normally
+(no ``error``) with one last row at the FMU's ``fmi2LastSuccessfulTime`` (as FMPy's ``simulate_fmu`` records
+it), holding every component's recorded values read right then (components earlier in the step have completed
+the step). ``SimulationResult.terminated_by`` / ``terminated_at_s`` say who and when. The status is asked only
+after a discard, outside the loop, so both backends end the same way and the loop itself does no extra work.
 """
 
 from __future__ import annotations
@@ -38,13 +45,14 @@ import numpy as np
 from ..errors import OptionError, SimulationError, SspError
 from ..ssp.flat import FlatSystem, VariableType
 from .component import Component, Status
-from .exchange import ComponentExchange, build_exchange, record_views, run_copies
+from .exchange import ComponentExchange, build_exchange, record_views, run_copies, string_record_reads
 from .loops import CallFailed, compile_loop, run_loop
 from .native import NativeUnavailable
 from .order import step_order
 from .result import SimulationResult
-from .settings import Algorithm, Extrapolation, FeedthroughRows, SimulationSettings, TimeGrid, resolve_grid
-from .validate import Endpoint, ResolvedConnection, check_recordable, default_record, resolve_connections, resolve_names
+from .settings import (Algorithm, Extrapolation, FeedthroughRows, SimulationSettings, TimeGrid, default_step_size,
+                       resolve_grid)
+from .validate import Endpoint, ResolvedConnection, default_record, resolve_connections, resolve_names
 
 
 def build_components(system: FlatSystem) -> List[Component]:
@@ -66,7 +74,6 @@ def simulate(
     Raises UserInputError subclasses for bad settings or connections (before anything is instantiated); a
     failure of a component during the run is returned as ``SimulationResult.error`` with the rows so far.
     """
-    grid = resolve_grid(settings, system.default_experiment)
     if components is None:
         components = build_components(system)
     else:
@@ -75,12 +82,13 @@ def simulate(
         if names != expected:
             raise OptionError(f"components {names} do not match the system's components {expected}")
     components = list(components)
+    experiment, step_note = default_step_size(settings, system.default_experiment, components)
+    grid = resolve_grid(settings, experiment)
     _check_start_values(system, components)
     resolved = resolve_connections(system, components)
     record = resolve_names(settings.record, components, "--record") if settings.record is not None else (
         default_record(components)
     )
-    check_recordable(record, components)
     snapshot = resolve_names(settings.snapshot, components, "snapshot")
     dynamic = [rc for rc in resolved if not rc.source.info.is_static]
     order = step_order(len(components), [(rc.source.component, rc.target.component) for rc in dynamic])
@@ -94,6 +102,7 @@ def simulate(
         for rc in dynamic
     }
     run = _Run(system, components, grid, settings, resolved, dynamic, record, snapshot, order, extrapolation, forward)
+    run.notes = [step_note] if step_note else []
     return run.execute()
 
 
@@ -133,6 +142,11 @@ class _Run:
         self.loop_wall_time_s = 0.0
         self.loop_source = ""
         self.loop_backend = ""
+        self.loop_note = ""
+        self.string_stores: List[_StringStore] = []
+        self.notes: List[str] = []
+        self.terminated_by: Optional[str] = None
+        self.end_time_s: Optional[float] = None  # the last row's time when a component ended the run
 
     # -- life cycle ------------------------------------------------------------------------------------------
     def execute(self) -> SimulationResult:
@@ -160,6 +174,10 @@ class _Run:
                 loop0 = time.perf_counter()
                 try:
                     self._loop()
+                except CallFailed as exc:
+                    if not self._ended_by_fmu(exc):
+                        raise
+                    self._store_final_row(exc)
                 finally:
                     self.loop_wall_time_s = time.perf_counter() - loop0
             except CallFailed as exc:
@@ -177,6 +195,25 @@ class _Run:
         if error is None and cleanup_error is not None:
             error = cleanup_error
         return self._result(error, time.perf_counter() - wall0)
+
+    def _ended_by_fmu(self, exc: CallFailed) -> bool:
+        """A doStep that returned discard from an FMU whose fmi2Terminated status is true (module doc)."""
+        if exc.call != "fmi2DoStep" or exc.status != Status.DISCARD:
+            return False
+        asks = getattr(self.components[exc.component], "terminated", None)
+        return bool(asks is not None and asks())
+
+    def _store_final_row(self, exc: CallFailed) -> None:
+        """The last row after an FMU ended the run: every component's recorded values as they are now, at the
+        FMU's last successful time (its step start when it does not say)."""
+        comp = self.components[exc.component]
+        when = getattr(comp, "last_successful_time", lambda: None)()
+        self.end_time_s = exc.time_s if when is None else when
+        self.terminated_by = comp.name
+        for ci, plan in enumerate(self.plans):
+            for get in plan.gets(True) + plan.late_gets():
+                self._check(ci, "fmi2Get (after the end)", get(), self.end_time_s)
+        self._store_row(self.n_rows_done)
 
     def _cleanup(self, instantiated: Sequence[int]) -> Optional[str]:
         first: Optional[str] = None
@@ -251,7 +288,7 @@ class _Run:
             self.components, self.dynamic, self.record, self.extrapolation, self.forward,
             late_reads=self.settings.feedthrough_rows is FeedthroughRows.EXACT,
         )
-        n_rows = len(self.row_steps)
+        n_rows = len(self.row_steps) + 1  # one spare row: the last one when an FMU ends the run early
         for rs, view, n_rec in record_views(self.plans):
             self.blocks.append(np.full((n_rows, n_rec), np.nan))
             self.block_names.append(rs.infos[rs.record_start:])
@@ -259,8 +296,11 @@ class _Run:
         self._block_components = []
         for ci, plan in enumerate(self.plans):
             for rs in plan.reads.values():
-                if len(rs.infos) > rs.record_start:
+                if len(rs.infos) > rs.record_start and rs.var_type is not VariableType.STRING:
                     self._block_components.append(ci)
+        # String values are kept as Python text per row (no numeric block can hold them)
+        self.string_stores = [_StringStore(ci, rs, buffer, start, n_rows)
+                              for ci, rs, buffer, start in string_record_reads(self.plans)]
         # row 0: values after initialization; then give every consumer its inputs from them
         for ci, plan in enumerate(self.plans):
             for get in plan.gets(True) + plan.late_gets():  # (the inputs hold their settled values here)
@@ -280,6 +320,8 @@ class _Run:
     def _store_row(self, row: int) -> None:
         for block, view in zip(self.blocks, self._views):
             block[row] = view
+        for store in self.string_stores:
+            store(row)
         self.n_rows_done = row + 1
 
     def _loop(self) -> None:
@@ -304,11 +346,12 @@ class _Run:
         jacobi = self.settings.algorithm is Algorithm.JACOBI
         try:
             loop = compile_loop(jacobi, self.order, self.plans, do_steps, list(zip(self.blocks, self._views)),
-                                backend=self.settings.loop.value)
+                                backend=self.settings.loop.value, string_stores=self.string_stores)
         except NativeUnavailable as exc:  # only when asked for the native loop explicitly
             raise OptionError(f"--loop native is not possible for this system: {exc}") from None
         self.loop_source = loop.source
         self.loop_backend = loop.backend
+        self.loop_note = getattr(loop, "fallback_reason", "")
         rows_done = [self.n_rows_done]
         try:
             run_loop(loop, grid, self.row_steps, rows_done, on_row if bar is not None else None)
@@ -325,18 +368,45 @@ class _Run:
         for block, infos, ci in zip(self.blocks, self.block_names, self._block_components if self.blocks else []):
             for j, info in enumerate(infos):
                 columns[f"{self.components[ci].name}.{info.name}"] = block[:n_rows, j]
+        strings: Dict[str, tuple] = {}
+        for st in self.string_stores:
+            for j, info in enumerate(st.infos):
+                strings[f"{self.components[st.component].name}.{info.name}"] = tuple(
+                    row[j] for row in st.rows[:n_rows])
         values = np.empty((n_rows, len(names)))
         for j, name in enumerate(names):
             values[:, j] = columns[name] if name in columns else np.nan
-        time_s = np.array([self.grid.time(k) for k in self.row_steps[:n_rows]], dtype=float)
+        ended = self.end_time_s is not None  # the last row is the one after an FMU ended the run
+        row_steps = self.row_steps[:n_rows - 1 if ended else n_rows]
+        time_s = np.array([self.grid.time(k) for k in row_steps] + ([self.end_time_s] if ended else []), dtype=float)
+        k_done = row_steps[-1] if row_steps else 0
         return SimulationResult(
             time_s=time_s, names=names, values=values, units=tuple(ep.info.unit for ep in self.record),
             error=error, snapshot=dict(self.snapshot), start_time_s=self.grid.start_time_s,
             stop_time_s=self.grid.stop_time_s, step_size_s=self.grid.step_size_s,
             algorithm=self.settings.algorithm.value, step_order=tuple(self.components[ci].name for ci in self.order),
-            n_steps_done=self.row_steps[n_rows - 1] if n_rows else 0, wall_time_s=wall_time_s, loop_wall_time_s=self.loop_wall_time_s,
-            loop_source=self.loop_source, loop_backend=self.loop_backend,
+            n_steps_done=k_done, wall_time_s=wall_time_s, loop_wall_time_s=self.loop_wall_time_s,
+            loop_source=self.loop_source, loop_backend=self.loop_backend, loop_note=self.loop_note,
+            types=tuple(ep.info.type.value for ep in self.record), strings=strings,
+            terminated_by=self.terminated_by, terminated_at_s=self.end_time_s if self.terminated_by else None,
+            notes=tuple(self.notes),
         )
+
+
+class _StringStore:
+    """The recorded String values of one read set, one tuple of text per row (``store(row)`` at output points).
+
+    The buffer holds ``char*`` pointers that the FMU owns only until its next call, so the text is copied out
+    right away (ctypes' ``c_char_p`` item access copies it into Python bytes)."""
+
+    def __init__(self, component: int, rs, buffer, start: int, n_rows: int) -> None:
+        self.component, self.buffer, self.start = component, buffer, start
+        self.infos = list(rs.infos[rs.record_start:])
+        self.rows: List[tuple] = [()] * n_rows
+
+    def __call__(self, row: int) -> None:
+        self.rows[row] = tuple((b or b"").decode("utf-8", "replace")
+                               for b in self.buffer[self.start:self.start + len(self.infos)])
 
 
 def _ctype(var_type: VariableType):

@@ -216,7 +216,7 @@ def build_exchange(
                 rs.get_all = comp.bind_get(t, vrs, rs.buffer)
                 if len(c_vars) == len(ordered):
                     rs.get_coupling = rs.get_all
-                elif c_vars:  # (String reads are never recorded, so they never take this branch)
+                elif c_vars:
                     view = (ctype * len(c_vars)).from_buffer(rs.buffer)
                     rs.get_coupling = comp.bind_get(t, vrs[: len(c_vars)], view)
                 reads[t] = rs
@@ -296,13 +296,27 @@ def _plain_copies(plan: ComponentExchange) -> None:
         dst[di] = value if mapping is None else mapping.get(value, value)
 
 
+def string_record_reads(plans: Sequence[ComponentExchange]) -> List[Tuple[int, ReadSet, object, int]]:
+    """Per String read set with recorded values: (component, read set, buffer holding them, first index)."""
+    out = []
+    for ci, plan in enumerate(plans):
+        rs = plan.reads.get(VariableType.STRING)
+        if rs is not None and len(rs.infos) > rs.record_start:
+            if rs.get_late is not None:
+                out.append((ci, rs, rs.late_buffer, 0))
+            else:
+                out.append((ci, rs, rs.buffer, rs.record_start))
+    return out
+
+
 def record_views(plans: Sequence[ComponentExchange]) -> List[Tuple[ReadSet, np.ndarray, int]]:
-    """Per read set with recorded values: (read set, numpy view of the recorded slice, number of columns)."""
+    """Per numeric read set with recorded values: (read set, numpy view of the recorded slice, number of columns).
+    Recorded Strings are not in a numeric view: :func:`string_record_reads`."""
     out = []
     for plan in plans:
         for rs in plan.reads.values():
             n_rec = len(rs.infos) - rs.record_start
-            if n_rec:
+            if n_rec and rs.var_type is not VariableType.STRING:
                 dtype = np.float64 if rs.var_type is VariableType.REAL else np.intc
                 if rs.get_late is not None:
                     out.append((rs, np.frombuffer(rs.late_buffer, dtype=dtype), n_rec))

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import itertools
 import sys
 from pathlib import Path
 from typing import Dict, Mapping, Optional, Sequence
@@ -21,6 +22,7 @@ from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Varia
 from .fmu_cache import unpacked_fmu
 
 _TYPE_BY_NAME = {t.value: t for t in VariableType}
+_FMI2_LAST_SUCCESSFUL_TIME, _FMI2_TERMINATED = 2, 3  # fmi2StatusKind (FMI 2.0.4 section 4.2.3)
 
 # FMI call family per variable type: (getter, setter) names of the raw functions in FMU2Slave._functions
 _RAW_NAMES = {
@@ -57,6 +59,56 @@ def read_variables(model_description) -> Dict[str, VariableInfo]:
     return out
 
 
+# FMU log messages. FMPy's logger proxy (it formats the printf-style arguments in C) keeps ONE logger for the
+# whole process, the one of the latest ``addLoggerProxy``: a logger per component would send every FMU's messages
+# to the last component instantiated (and dangle once that component is gone, crashing the next FMU that logs,
+# FMPy's own included). So there is one logger, alive for the process, that finds the component by the
+# ``componentEnvironment`` pointer its callbacks carry (an id, not an address); messages of FMUs that are not ours
+# (FMPy's default callbacks) go to FMPy's printer as before.
+_ENVIRONMENT_IDS = itertools.count(1)
+_LOGGING_COMPONENTS: Dict[int, "Fmu2Component"] = {}
+_LOGGER = None
+
+
+def _dispatch_log(environment, instance_name, status, category, message) -> None:
+    comp = _LOGGING_COMPONENTS.get(environment or 0)
+    if comp is not None:
+        comp._log(environment, instance_name, status, category, message)
+        return
+    from fmpy.fmi1 import printLogMessage
+
+    printLogMessage(environment, instance_name, status, category, message)
+
+
+def _shared_logger():
+    global _LOGGER
+    if _LOGGER is None:
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+
+        _LOGGER = fmi2CallbackLoggerTYPE(_dispatch_log)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            holder = _logger_holder(_LOGGER)
+            addLoggerProxy(ctypes.byref(holder))  # replaces holder.logger by the proxy; the proxy calls _LOGGER
+            _LOGGER = holder.logger
+        except Exception:  # pragma: no cover - without the proxy the raw message is still logged
+            pass
+    return _LOGGER
+
+
+_HOLDERS: list = []
+
+
+def _logger_holder(logger):
+    from fmpy.fmi2 import fmi2CallbackFunctions
+
+    holder = fmi2CallbackFunctions()
+    holder.logger = logger
+    _HOLDERS.append((holder, logger))  # both alive for the process: the proxy calls the original
+    return holder
+
+
 class Fmu2Component:
     """One instance of an FMI 2.0 co-simulation FMU.
 
@@ -88,19 +140,15 @@ class Fmu2Component:
 
     def _make_callbacks(self):
         from fmpy import calloc, free
-        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                               fmi2CallbackLoggerTYPE)
+        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions
 
         callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        callbacks.logger = _shared_logger()
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:  # FMPy's proxy formats the printf-style arguments of the message
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(ctypes.byref(callbacks))
-        except Exception:  # pragma: no cover - without the proxy the raw message is still logged
-            pass
+        self._environment = next(_ENVIRONMENT_IDS)
+        _LOGGING_COMPONENTS[self._environment] = self
+        callbacks.componentEnvironment = ctypes.c_void_p(self._environment)
         self._callbacks = callbacks  # the FMU keeps a pointer to it: it must outlive the instance
         return callbacks
 
@@ -193,6 +241,7 @@ class Fmu2Component:
             instance, self._instance = self._instance, None
             self._raw = {}
             self._slave.fmi2FreeInstance(instance)
+        _LOGGING_COMPONENTS.pop(getattr(self, "_environment", None), None)
 
     def unload(self) -> None:
         """Unload the shared library; the master calls it only after *every* instance of the run is freed
@@ -218,6 +267,27 @@ class Fmu2Component:
 
     def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][1], value_references, buffer)
+
+    # -- termination (FMI 2.0.4 section 4.2.3: fmi2DoStep returned fmi2Discard; fmi2GetBooleanStatus) -----------
+    @property
+    def default_step_size_s(self) -> Optional[float]:
+        """The FMU's ``DefaultExperiment stepSize`` [s], None when it declares none."""
+        de = self.model_description.defaultExperiment
+        step = getattr(de, "stepSize", None) if de is not None else None
+        return None if step is None else float(step)
+
+    def terminated(self) -> bool:
+        """``fmi2GetBooleanStatus(fmi2Terminated)``: the FMU asks to end the simulation (after fmi2Discard).
+        False when the FMU does not answer with a status of ok/warning."""
+        value = ctypes.c_int(0)
+        status = self._raw["fmi2GetBooleanStatus"](self._instance, _FMI2_TERMINATED, ctypes.byref(value))
+        return status <= Status.WARNING and bool(value.value)
+
+    def last_successful_time(self) -> Optional[float]:
+        """``fmi2GetRealStatus(fmi2LastSuccessfulTime)`` [s], None when the FMU does not answer."""
+        value = ctypes.c_double(0.0)
+        status = self._raw["fmi2GetRealStatus"](self._instance, _FMI2_LAST_SUCCESSFUL_TIME, ctypes.byref(value))
+        return float(value.value) if status <= Status.WARNING else None
 
     def bind_do_step(self) -> DoStep:
         raw = self._raw["fmi2DoStep"]

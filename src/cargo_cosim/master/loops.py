@@ -7,8 +7,10 @@ blocks that run only at output points), and then run by one of two backends:
 - ``native`` (:mod:`cargo_cosim.master.native`): a small C interpreter of the program that calls the FMUs'
   function pointers directly: no ctypes call and no Python per step (~1 us per FMI call and ~9 us per step less
   on the cargo system). Used when every call is a raw FMI function pointer (``.native`` on the bound call, see
-  :mod:`cargo_cosim.master.fmu2`), every copy is between double/int buffers without a value mapping, and a C
-  compiler is available (the library is compiled once and cached).
+  :mod:`cargo_cosim.master.fmu2`), every copy is between double/int buffers, no String is recorded, and a C
+  compiler is available (the library is compiled once and cached). A system with String copies or recorded
+  Strings runs in the Python backend (``loop.fallback_reason`` says so): a ``fmi2GetString`` result is a pointer
+  the FMU owns only until its next call, so the text must be copied at once, which ctypes' ``c_char_p`` does.
 - ``python``: the program written out as straight-line Python -- every bound call, every copy and every status
   check, with the buffers and calls bound as closure variables -- instead of interpreting lists of tuples per
   step (which costs ~2 us per step on a 3-FMU system). The generated source is kept (``loop.source``); it
@@ -256,9 +258,10 @@ class _Emitter:
                     self.emit(indent, "else:")
                     self.operations(indent + 1, op.orelse)
 
-    def build(self, record_pairs: Sequence) -> Callable:
+    def build(self, record_pairs: Sequence, string_stores: Sequence = ()) -> Callable:
         stores = [f"            {self.name(block, 'block')}[row] = {self.name(view, 'view')}"
                   for block, view in record_pairs]
+        stores += [f"            {self.name(store, 'strings')}(row)" for store in string_stores]
         header = [
             "def make(" + ", ".join(self.ns) + "):",
             "    def loop(t0, h, n, h_last, row_steps, rows_done, on_row):",
@@ -286,35 +289,45 @@ class _Emitter:
         return loop
 
 
-def python_loop(program: Sequence[Operation], record_pairs: Sequence = ()) -> Callable:
-    """The program as generated straight-line Python (module doc)."""
+def python_loop(program: Sequence[Operation], record_pairs: Sequence = (), string_stores: Sequence = ()) -> Callable:
+    """The program as generated straight-line Python (module doc); ``string_stores``: callables ``store(row)``
+    that keep the recorded String values of a row."""
     em = _Emitter()
     em.operations(0, program)
     if not em.lines:
         em.emit(0, "pass")
-    return em.build(record_pairs)
+    return em.build(record_pairs, string_stores)
 
 
 def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentExchange],
-                 do_steps: Sequence[Callable], record_pairs: Sequence = (), backend: str = "auto") -> Callable:
+                 do_steps: Sequence[Callable], record_pairs: Sequence = (), backend: str = "auto",
+                 string_stores: Sequence = ()) -> Callable:
     """The loop ``loop(t0, h, n, h_last, row_steps, rows_done, on_row)`` for this plan.
 
     ``record`` (the last step before an output row) selects the operations that read the recorded variables;
     after it, ``block[row] = view`` for every (result block, numpy view of the recorded part of a read buffer) in
     ``record_pairs`` stores the row, and ``rows_done[0]`` counts the stored rows. ``backend``: "auto" (native
     when possible, module doc), "native" (raise :class:`NativeUnavailable` with the reason if not possible) or
-    "python". The loop says which it is in ``loop.backend`` and shows its program in ``loop.source``.
+    "python". The loop says which it is in ``loop.backend`` and shows its program in ``loop.source``; an "auto"
+    loop that could not be native says why in ``loop.fallback_reason``. ``string_stores`` keep recorded Strings
+    (the Python backend only: text must be copied out of the FMU's buffers, which is Python's job here).
     """
     program = build_program(jacobi, order, plans, do_steps)
+    reason = ""
     if backend != "python":
         from . import native
 
         try:
+            if string_stores:
+                raise native.NativeUnavailable("recorded String variables (the C loop stores numbers only)")
             return native.native_loop(program, record_pairs)
-        except native.NativeUnavailable:
+        except native.NativeUnavailable as exc:
             if backend == "native":
                 raise
-    return python_loop(program, record_pairs)
+            reason = str(exc)
+    loop = python_loop(program, record_pairs, string_stores)
+    loop.fallback_reason = reason  # type: ignore[attr-defined]
+    return loop
 
 
 def run_loop(loop: Callable, grid: TimeGrid, row_steps: Sequence[int], rows_done: List[int],

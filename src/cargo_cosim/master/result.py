@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Dict, Optional, Tuple
@@ -10,6 +9,8 @@ from typing import Dict, Optional, Tuple
 import numpy as np
 
 from ..errors import SimulationError
+
+_INTEGER_TYPES = ("Integer", "Enumeration")
 
 
 @dataclass(frozen=True)
@@ -22,7 +23,16 @@ class SimulationResult:
     resolved settings; ``step_order`` the component names in stepping order; ``wall_time_s`` the whole run,
     ``loop_wall_time_s`` the stepping loop alone (what a per-step cost is computed from); ``loop_source`` the
     generated loop (the exact per-step FMI call sequence, for benchmarks that replicate it), ``loop_backend``
-    "native" or "python" (:class:`~cargo_cosim.master.settings.LoopBackend`).
+    "native" or "python" (:class:`~cargo_cosim.master.settings.LoopBackend`), ``loop_note`` why the native loop
+    was not used when it could have been asked for (empty otherwise).
+
+    Types: ``types[j]`` is the FMI type of ``names[j]`` ("Real", "Integer", "Boolean", "Enumeration",
+    "String"). ``values`` is float64: Integer/Boolean/Enumeration values are exact in it (|v| < 2^53); a String
+    column holds NaN there and its text is in ``strings[name]`` (one str per row). :meth:`column` gives each
+    column in its own type (float64, int64, bool or str objects). Termination: ``terminated_by`` names the
+    component that ended the run the FMI way (fmi2Terminated) and ``terminated_at_s`` its last row's time; the
+    run is then complete, not failed. ``notes``: one-line remarks about the run's settings (e.g. where the step
+    size came from).
     """
 
     time_s: np.ndarray
@@ -41,16 +51,65 @@ class SimulationResult:
     loop_wall_time_s: float = 0.0
     loop_source: str = ""
     loop_backend: str = ""
+    loop_note: str = ""
+    types: Tuple[str, ...] = ()
+    strings: Dict[str, Tuple[str, ...]] = field(default_factory=dict)
+    terminated_by: Optional[str] = None
+    terminated_at_s: Optional[float] = None
+    notes: Tuple[str, ...] = ()
 
-    def column(self, name: str) -> np.ndarray:
-        """The time series of ``name`` (``component.variable``); KeyError naming the known columns."""
+    def type_of(self, name: str) -> str:
+        """The FMI type of column ``name`` ("Real" when the result carries no types)."""
+        j = self._index(name)
+        return self.types[j] if self.types else "Real"
+
+    def _index(self, name: str) -> int:
         try:
-            return self.values[:, self.names.index(name)]
+            return self.names.index(name)
         except ValueError:
             raise KeyError(f"{name!r} is not recorded (recorded: {', '.join(self.names)})") from None
 
-    def unit(self, name: str) -> Optional[str]:
-        return self.units[self.names.index(name)]
+    def column(self, name: str) -> np.ndarray:
+        """The time series of ``name`` (``component.variable``) in its own type: float64 for Real, int64 for
+        Integer/Enumeration, bool for Boolean, an object array of str for String; KeyError naming the known
+        columns."""
+        j = self._index(name)
+        kind = self.types[j] if self.types else "Real"
+        if kind == "String":
+            return np.array(self.strings[name], dtype=object)
+        col = self.values[:, j]
+        if kind in _INTEGER_TYPES:
+            return col.astype(np.int64)
+        if kind == "Boolean":
+            return col != 0.0
+        return col
+
+    def cell_texts(self, row: int) -> Tuple[str, ...]:
+        """Row ``row`` as CSV cells: time and Real as shortest round-trip float text, Integer/Boolean/Enumeration
+        as integers (``97``, ``1``), String quoted (``"text"``, inner quotes doubled, RFC 4180)."""
+        return next(self._rows_as_text(row, row + 1))
+
+    def _rows_as_text(self, first: int, stop: int):
+        formats = []
+        for j, name in enumerate(self.names):
+            kind = self.types[j] if self.types else "Real"
+            if kind == "String":
+                formats.append(("s", self.strings[name]))
+            elif kind in _INTEGER_TYPES or kind == "Boolean":
+                formats.append(("i", None))
+            else:
+                formats.append(("r", None))
+        for row in range(first, stop):
+            values = self.values[row].tolist()
+            cells = [repr(float(self.time_s[row]))]
+            for (how, texts), v in zip(formats, values):
+                if how == "s":
+                    cells.append('"' + texts[row].replace('"', '""') + '"')
+                elif how == "i" and v == v and abs(v) != float("inf"):
+                    cells.append(str(int(v)))
+                else:
+                    cells.append(repr(v))
+            yield tuple(cells)
 
     def raise_if_failed(self) -> "SimulationResult":
         if self.error is not None:
@@ -59,20 +118,22 @@ class SimulationResult:
 
     def select(self, names) -> "SimulationResult":
         """A result with only ``names`` (in that order)."""
-        idx = [self.names.index(n) for n in names]
+        idx = [self._index(n) for n in names]
         return SimulationResult(
             time_s=self.time_s, names=tuple(names), values=self.values[:, idx],
             units=tuple(self.units[i] for i in idx), error=self.error, snapshot=dict(self.snapshot),
             start_time_s=self.start_time_s, stop_time_s=self.stop_time_s, step_size_s=self.step_size_s,
             algorithm=self.algorithm, step_order=self.step_order, n_steps_done=self.n_steps_done,
             wall_time_s=self.wall_time_s, loop_wall_time_s=self.loop_wall_time_s, loop_source=self.loop_source,
-            loop_backend=self.loop_backend,
+            loop_backend=self.loop_backend, loop_note=self.loop_note,
+            types=tuple(self.types[i] for i in idx) if self.types else (),
+            strings={n: self.strings[n] for n in names if n in self.strings},
+            terminated_by=self.terminated_by, terminated_at_s=self.terminated_at_s, notes=self.notes,
         )
 
     def write_csv(self, path: Path) -> None:
-        """Comma separated, quoted header ``"time","road.z",...``, shortest round-trip float text."""
+        """Comma separated, quoted header ``"time","road.z",...``; cells as :meth:`cell_texts`."""
         with open(path, "w", newline="", encoding="utf-8") as handle:
-            writer = csv.writer(handle, quoting=csv.QUOTE_NONE, lineterminator="\n", escapechar="\\")
             handle.write(",".join('"' + n.replace('"', '""') + '"' for n in ("time",) + self.names) + "\n")
-            for t, row in zip(self.time_s.tolist(), self.values.tolist()):
-                writer.writerow([repr(t)] + [repr(v) for v in row])
+            for cells in self._rows_as_text(0, len(self.time_s)):
+                handle.write(",".join(cells) + "\n")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Optional, Sequence, Tuple
 
 from ..errors import OptionError
 from ..ssp.flat import DefaultExperiment
@@ -92,7 +92,8 @@ class SimulationSettings:
 
     - ``start_time_s``: default DefaultExperiment startTime, else 0.0.
     - ``stop_time_s``: default DefaultExperiment stopTime (required from one or the other).
-    - ``step_size_s``: communication step h; default the SSD's step-size annotation (required from one of them).
+    - ``step_size_s``: communication step h; default the SSD's step-size annotation, else the smallest
+      DefaultExperiment stepSize of the components (FMPy's fallback for one FMU; :func:`default_step_size`).
     - ``output_interval_s``: a whole multiple of h; default h (every step is a row).
     - ``record``: ``component.variable`` names to record; default every output of every component.
     - ``extrapolation``: for every continuous Real coupling input, overridden per input ``component.variable`` by
@@ -156,6 +157,28 @@ def _finite(name: str, value) -> float:
     if not math.isfinite(v):
         raise OptionError(f"{name} = {value!r} is not allowed: must be finite")
     return v
+
+
+def default_step_size(settings: SimulationSettings, experiment: DefaultExperiment,
+                      components: Sequence) -> Tuple[DefaultExperiment, Optional[str]]:
+    """The experiment with a step size when neither ``settings`` nor the SSD's annotation gives one: the smallest
+    DefaultExperiment stepSize of ``components`` (``default_step_size_s``), so that no component is stepped
+    coarser than its author asks; and the one-line note saying so (None when nothing was filled in).
+
+    OptionError when no component declares one either.
+    """
+    if settings.step_size_s is not None or experiment.step_size is not None:
+        return experiment, None
+    declared = [(float(step), comp.name) for comp in components
+                if (step := getattr(comp, "default_step_size_s", None)) is not None]
+    if not declared:
+        names = ", ".join(comp.name for comp in components)
+        raise OptionError("no step size: give --step-size or a step-size annotation in the SSD (and none of the "
+                          f"components {names} has a DefaultExperiment stepSize)")
+    step, name = min(declared)
+    note = (f"step size {step:g} s: the smallest DefaultExperiment stepSize of the components (of {name!r}); "
+            "the SSD has no step-size annotation and no --step-size was given")
+    return DefaultExperiment(experiment.start_time, experiment.stop_time, step), note
 
 
 def resolve_grid(settings: SimulationSettings, experiment: DefaultExperiment) -> TimeGrid:

@@ -126,16 +126,10 @@ def _split_name(name: str, components: Sequence[Component]) -> Optional[Endpoint
 
 
 def default_record(components: Sequence[Component]) -> List[Endpoint]:
-    """Every output (Real/Integer/Boolean/Enumeration) of every component, in system and model order."""
+    """Every output (Real/Integer/Boolean/Enumeration/String) of every component, in system and model order."""
     out: List[Endpoint] = []
     for ci, comp in enumerate(components):
         for info in comp.variables.values():
-            if info.causality is Causality.OUTPUT and info.type is not VariableType.STRING:
+            if info.causality is Causality.OUTPUT:
                 out.append(Endpoint(ci, info))
     return out
-
-
-def check_recordable(endpoints: Sequence[Endpoint], components: Sequence[Component]) -> None:
-    bad = [f"{components[e.component].name}.{e.info.name}" for e in endpoints if e.info.type is VariableType.STRING]
-    if bad:
-        raise OptionError(f"--record: String variables cannot be recorded: {', '.join(bad)}")
