@@ -16,7 +16,7 @@ from cargo_cosim.fmi.build import MODELS
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
 from cargo_cosim.report.figures_6dof import braking_figure, braking_figure_from_columns, six_dof_figures
 from cargo_cosim.ssp import load_system, read_ssd
-from cargo_cosim.ssp.variants_6dof import VARIANTS, generated_files
+from cargo_cosim.ssp.variants_6dof import VARIANT_ALIASES, VARIANTS, generated_files
 
 REPO = Path(__file__).resolve().parents[2]
 SSP_DIR = REPO / "ssp"
@@ -51,6 +51,18 @@ def test_files_validate_and_connect_as_specified():
         assert (ssd.default_experiment.step_size, ssd.default_experiment.stop_time) == (1e-3, stop_time)
 
 
+def test_variant_names_have_no_dot_and_old_names_are_aliases(system_ssp):
+    """Tools that open a variant by name split it at the first dot (pyssp-standard took ``.8g-6dof`` for the
+    suffix of ``braking-0.8g-6dof``): no name in ssp/ has a dot but the one of ``.ssd``/``.ssv``."""
+    names = [p.name for p in SSP_DIR.glob("*.ssd")] + [p.name for p in (SSP_DIR / "resources").glob("*.ssv")]
+    assert names and all(name.count(".") == 1 for name in names), names
+    assert VARIANT_ALIASES == {"braking-0.8g-6dof": "braking-0p8g-6dof", "cornering-0.5g-6dof": "cornering-0p5g-6dof"}
+    for old, new in VARIANT_ALIASES.items():
+        assert new in VARIANTS
+        by_old, by_new = load_system(system_ssp, variant=old), load_system(system_ssp, variant=new)
+        assert by_old == by_new and by_new.name == f"cargo-securing-{new}"
+
+
 @pytest.fixture(scope="module")
 def variants_ssp(system_ssp) -> Path:
     """ssp/ packed with every FMU (tests/conftest.py), as cargo-cosim build packs it."""
@@ -58,7 +70,7 @@ def variants_ssp(system_ssp) -> Path:
 
 
 @pytest.mark.parametrize("variant, manoeuvre, road_profile", [
-    ("class-E-60kmh-6dof", 0, 2), ("braking-0.8g-6dof", 1, 0), ("cornering-0.5g-6dof", 2, 0)])
+    ("class-E-60kmh-6dof", 0, 2), ("braking-0p8g-6dof", 1, 0), ("cornering-0p5g-6dof", 2, 0)])
 def test_loads_with_real_fmus(variants_ssp, variant, manoeuvre, road_profile):
     flat = load_system(variants_ssp, variant=variant)
     assert flat.warnings == ()
@@ -69,7 +81,7 @@ def test_loads_with_real_fmus(variants_ssp, variant, manoeuvre, road_profile):
     assert values["vehicle"]["m_platform"] == 4000.0  # Table 3, as in SystemStructure.ssd
     if variant == "class-E-60kmh-6dof":
         assert values["road"]["road_class"] == 5 and values["road"]["seed"] == 745  # ISO 8608 class E
-    elif variant == "braking-0.8g-6dof":
+    elif variant == "braking-0p8g-6dof":
         assert values["manoeuvre"]["deceleration"] == pytest.approx(BRAKING_M_PER_S2, rel=1e-15)
         assert values["road"]["amplitude"] == 0.0  # flat road
     else:
@@ -95,7 +107,7 @@ def test_braking_variant_runs_and_holds(variants_ssp, tmp_path, capsys):
     """0.8 g stepped in at t = 0: friction (mu N, N = m g + the ropes' 90 kN pull) holds the cargo (onset
     11.9 m/s^2); after the ~0.1 s transient the force on the platform balances the cargo's inertia,
     F_platform_x = m a = 23.5 kN (2 %), and the deck load moves to the front corners."""
-    out, col = _run(capsys, tmp_path, "braking-0.8g-6dof", variants_ssp, "--set", "manoeuvre.manoeuvre_start=0",
+    out, col = _run(capsys, tmp_path, "braking-0p8g-6dof", variants_ssp, "--set", "manoeuvre.manoeuvre_start=0",
                     "--set", "manoeuvre.ramp_time=0")
     assert "cargo securing (cargo):" in out
     # the verdict reports the 6-DOF flags and the calculated onsets (report/summary.py)
@@ -123,7 +135,7 @@ def test_braking_variant_runs_and_holds(variants_ssp, tmp_path, capsys):
 def test_braking_on_low_friction_slides_and_the_verdict_says_so(variants_ssp, tmp_path, capsys):
     """mu = 0.1: the sliding onset mu (g + sum T u_z / m) = 3.97 m/s^2 is below 0.8 g, so the cargo slides forward
     into its rear ropes; the verdict is NOT SECURE and names the sliding."""
-    out, col = _run(capsys, tmp_path, "braking-0.8g-6dof", variants_ssp, "--set", "manoeuvre.manoeuvre_start=0",
+    out, col = _run(capsys, tmp_path, "braking-0p8g-6dof", variants_ssp, "--set", "manoeuvre.manoeuvre_start=0",
                     "--set", "manoeuvre.ramp_time=0", "--set", "cargo.mu=0.1")
     assert "onset at 3.971 m/s^2 braking" in out
     assert "sliding: 1 episode(s)" in out and "verdict: NOT SECURE" in out and "cargo slides on the deck" in out
@@ -134,7 +146,7 @@ def test_braking_on_low_friction_slides_and_the_verdict_says_so(variants_ssp, tm
 def test_cornering_variant_runs_and_holds(variants_ssp, tmp_path, capsys):
     """0.5 g left turn stepped in at t = 0: below the lateral sliding (11.9 m/s^2) and tipping (63 m/s^2) onsets;
     the cargo pushes the platform to the right, F_platform_y = -m a_y = -14.7 kN (2 %), right corners loaded."""
-    out, col = _run(capsys, tmp_path, "cornering-0.5g-6dof", variants_ssp, "--set", "manoeuvre.manoeuvre_start=0",
+    out, col = _run(capsys, tmp_path, "cornering-0p5g-6dof", variants_ssp, "--set", "manoeuvre.manoeuvre_start=0",
                     "--set", "manoeuvre.ramp_time=0")
     assert "verdict: SECURE" in out
     assert col["cargo.F_platform_y"][-1] == pytest.approx(-M_CARGO_KG * CORNERING_M_PER_S2, rel=0.02)

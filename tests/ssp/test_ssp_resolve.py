@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from ssp_toys import connector, real, ssd, ssm, ssv, typed, units_xml
 
-from cargo_cosim.errors import SspSchemaError
+from cargo_cosim.errors import SspError, SspSchemaError
 from cargo_cosim.ssp import VariableRef, VariableType, load_system
 
 
@@ -167,7 +167,7 @@ def test_ssv_source_prefix_and_ssm_mapping(toy_dir):
     # prefix "sink." makes the bare names of the .ssv hierarchical; the .ssm renames P_in -> sink.p with
     # target = 2 * source (after converting 1500 mm to 1.5 m) and passes names it does not mention unchanged
     (toy_dir / "resources" / "bare.ssv").write_text(ssv(
-        "bare", real("P_in", 1500, "mm") + typed("q", "Integer", 7) + real("nothing", 1.0),
+        "bare", real("P_in", 1500, "mm") + typed("q", "Integer", 7),
         units='<ssv:Units><ssc:Unit name="mm"><ssc:BaseUnit m="1" factor="0.001"/></ssc:Unit></ssv:Units>'))
     (toy_dir / "resources" / "map.ssm").write_text(ssm(
         '<ssm:MappingEntry source="sink.P_in" target="sink.p"><ssc:LinearTransformation factor="2"/>'
@@ -177,8 +177,53 @@ def test_ssv_source_prefix_and_ssm_mapping(toy_dir):
     write(toy_dir, system("", "", "", sys_bindings=sys_b))
     flat = load_system(toy_dir)
     assert flat.component("sink").start_values == {"p": pytest.approx(3.0, rel=1e-15), "q": 7}
-    # SSP 1.0: names that match nothing are ignored; we say so in FlatSystem.warnings
-    assert any("sink.nothing" in w for w in flat.warnings)
+    assert flat.warnings == ()
+
+
+@pytest.mark.parametrize("where", ["component", "system", "ssv", "ssm", "parameter-set"])
+def test_binding_of_an_unknown_name_is_bad_input(toy_dir, where):
+    """A parameter that names nothing (a typo, a set meant for another FMU) fails at load time: SspError (exit 2)
+    naming the file, the binding, the name and the value, before any FMU is instantiated."""
+    res = toy_dir / "resources"
+    if where == "component":
+        write(toy_dir, system("", "", "", sink_bindings=bindings(inline(real("p", 1.0) + real("nothing", 2.5)))))
+        expected = ["element 'sink' binding 1", "parameter 'nothing' = 2.5: component 'sink' (FMU Sink.fmu) has no "
+                    "variable 'nothing'"]
+    elif where == "system":
+        write(toy_dir, system("", "", "", sys_bindings=bindings(inline(real("sink.nothing", 2.5)))))
+        expected = ["element 'top' binding 1", "parameter 'sink.nothing' = 2.5: component 'sink'",
+                    "has no variable 'nothing'"]
+    elif where == "ssv":
+        (res / "set.ssv").write_text(ssv("set", real("nothing", 2.5)))
+        write(toy_dir, system("", "", "", sink_bindings=bindings('<ssd:ParameterBinding source="resources/set.ssv"/>')))
+        expected = ["set.ssv (bound by", "element 'sink' binding 1", "parameter 'nothing' = 2.5"]
+    elif where == "ssm":
+        (res / "set.ssv").write_text(ssv("set", real("P_in", 2.5)))
+        (res / "map.ssm").write_text(ssm('<ssm:MappingEntry source="P_in" target="p_typo"/>'))
+        write(toy_dir, system("", "", "", sink_bindings=bindings(
+            '<ssd:ParameterBinding source="resources/set.ssv"><ssd:ParameterMapping source="resources/map.ssm"/>'
+            '</ssd:ParameterBinding>')))
+        expected = ["parameter 'p_typo' (mapped from 'P_in') = 2.5: component 'sink'", "no variable 'p_typo'"]
+    else:
+        (res / "mine.ssv").write_text(ssv("mine", real("sink.nothing", 2.5)))
+        write(toy_dir, system("", "", ""))
+        expected = ["mine.ssv: parameter 'sink.nothing' = 2.5: component 'sink'"]
+    with pytest.raises(SspError) as info:
+        load_system(toy_dir, parameter_set="mine" if where == "parameter-set" else None)
+    text = str(info.value)
+    assert "\n" not in text and text.startswith("1 unknown parameter name(s): ")
+    for piece in expected:
+        assert piece in text, (piece, text)
+
+
+def test_a_name_of_no_element_is_ignored_with_a_warning(toy_dir):
+    """SSP 1.0 (SSV "Parameters"): a set need not match everything, so that one data set can serve several
+    systems; a name whose first part is no element of the system is ignored, and said."""
+    (toy_dir / "resources" / "mine.ssv").write_text(ssv("mine", real("trailer.mass", 2.5) + real("sink.p", 4.0)))
+    write(toy_dir, system("", "", ""))
+    flat = load_system(toy_dir, parameter_set="mine")
+    assert flat.component("sink").start_values["p"] == 4.0
+    assert len(flat.warnings) == 1 and "'trailer.mass' names no element" in flat.warnings[0]
 
 
 def test_inline_ssm_mapping_with_integer_table(toy_dir):
@@ -299,3 +344,75 @@ def test_unwritable_cache_is_a_clear_error(toy_dir, tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))
     with pytest.raises(SspArchiveError, match="cannot create the unpack cache folder"):
         load_system(out)
+
+
+TOY_GUID = "{00000000-0000-0000-0000-000000000000}"  # the guid of every toy FMU (ssp_toys.model_description)
+
+
+def guid_annotation(guid: str, component: str = "", prefix: str = "ssv") -> str:
+    comp = f' component="{component}"' if component else ""
+    return (f'<{prefix}:Annotations><ssc:Annotation type="org.cargo-cosim.fmu-guid">'
+            f'<cc:Fmu xmlns:cc="urn:cargo-cosim:ssp-annotations:1" guid="{guid}"{comp}/></ssc:Annotation>'
+            f'</{prefix}:Annotations>')
+
+
+def ssv_with_guid(params: str, guid: str, component: str = "") -> str:
+    text = ssv("set", params)
+    return text.replace("</ssv:ParameterSet>", guid_annotation(guid, component) + "</ssv:ParameterSet>")
+
+
+@pytest.mark.parametrize("bound_on", ["component", "system", "system-named", "ssm"])
+def test_fmu_guid_expected_by_a_parameter_set_is_checked(toy_dir, bound_on):
+    """SSP 1.0 SSV/SSM carry no FMU reference; our annotation org.cargo-cosim.fmu-guid says which FMU a set or
+    mapping was written for, and a set bound to another FMU is bad input at load time (one line, both GUIDs)."""
+    res = toy_dir / "resources"
+    other = "{11111111-2222-3333-4444-555555555555}"
+    for guid, ok in ((TOY_GUID, True), (other, False)):
+        if bound_on == "component":
+            (res / "set.ssv").write_text(ssv_with_guid(real("p", 2.0), guid))
+            b = bindings('<ssd:ParameterBinding source="resources/set.ssv"/>')
+            write(toy_dir, system("", "", "", sink_bindings=b))
+        elif bound_on in ("system", "system-named"):
+            (res / "set.ssv").write_text(ssv_with_guid(real("sink.p", 2.0), guid,
+                                                       "sink" if bound_on == "system-named" else ""))
+            write(toy_dir, system("", "", "", sys_bindings=bindings('<ssd:ParameterBinding source="resources/set.ssv"/>')))
+        else:
+            (res / "set.ssv").write_text(ssv("set", real("P_in", 2.0)))
+            mapping = ssm('<ssm:MappingEntry source="P_in" target="p"/>').replace(
+                "</ssm:ParameterMapping>", guid_annotation(guid, prefix="ssm") + "</ssm:ParameterMapping>")
+            (res / "map.ssm").write_text(mapping)
+            write(toy_dir, system("", "", "", sink_bindings=bindings(
+                '<ssd:ParameterBinding source="resources/set.ssv"><ssd:ParameterMapping source="resources/map.ssm"/>'
+                '</ssd:ParameterBinding>')))
+        if ok:
+            assert load_system(toy_dir).component("sink").start_values["p"] == 2.0
+            continue
+        with pytest.raises(SspError) as info:
+            load_system(toy_dir)
+        text = str(info.value)
+        assert "\n" not in text and ("map.ssm" if bound_on == "ssm" else "set.ssv") in text
+        assert f"expects FMU guid '{other}' for component 'sink', but its FMU Sink.fmu has guid '{TOY_GUID}'" in text
+
+
+@pytest.mark.parametrize("value", ["NaN", "INF", "-INF"])
+@pytest.mark.parametrize("attribute", ["factor", "offset"])
+def test_non_finite_linear_transformation_is_bad_input_at_load_time(toy_dir, attribute, value):
+    """xs:double admits NaN/INF, which would only fail the run midway (exit 1): refused when read (exit 2)."""
+    lt = f'<ssc:LinearTransformation {attribute}="{value}"/>'
+    write(toy_dir, system(conn("src.y", "sink.u", inner=lt), connector("y", "output"), connector("u", "input")))
+    with pytest.raises(SspSchemaError) as info:
+        load_system(toy_dir)
+    text = str(info.value)
+    assert "\n" not in text and "connection src.y -> sink.u" in text
+    assert f"LinearTransformation {attribute}='{value}'" in text and "not a finite number" in text
+    # in a parameter mapping (.ssm) too
+    write(toy_dir, system("", "", ""))
+    (toy_dir / "resources" / "set.ssv").write_text(ssv("set", real("P_in", 2.0)))
+    (toy_dir / "resources" / "map.ssm").write_text(ssm(f'<ssm:MappingEntry source="P_in" target="p">{lt}'
+                                                      '</ssm:MappingEntry>'))
+    write(toy_dir, system("", "", "", sink_bindings=bindings(
+        '<ssd:ParameterBinding source="resources/set.ssv"><ssd:ParameterMapping source="resources/map.ssm"/>'
+        '</ssd:ParameterBinding>')))
+    with pytest.raises(SspSchemaError) as info:
+        load_system(toy_dir)
+    assert "map.ssm: MappingEntry 'P_in' -> 'p'" in str(info.value) and "not a finite number" in str(info.value)

@@ -127,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
         plot_result(plot, result.time_s, result.names, result.values, result.units,
                     securing=verdicts[0] if verdicts else None, title=system.name)
 
-    lines = list(result.notes)
+    lines = list(system.warnings) + list(result.notes)
     lines.append(f"{system.name}: {result.algorithm}, h = {result.step_size_s:g} s, t = {result.start_time_s:g} .. "
                  f"{result.time_s[-1] if len(result.time_s) else result.start_time_s:g} s, {len(result.time_s)} rows, "
                  f"{result.wall_time_s:.2f} s wall")

@@ -1,5 +1,5 @@
 """Figures of the 6-DOF cargo model for the verification report: the cargo's pose and the rope tensions during a
-braking manoeuvre (issue 7; the ``braking-0.8g-6dof`` variant, EN 12195-1 c_x = 0.8).
+braking manoeuvre (issue 7; the ``braking-0p8g-6dof`` variant, EN 12195-1 c_x = 0.8).
 
 The paper's Figs. 14-16 equivalents of the 6-DOF model need no new function: pass the ``class-E-60kmh-6dof``
 variant's ``vehicle.z_platform``, ``cargo.z_cargo``, ``cargo.tension_2``/``tension_5`` and ``cargo.kinetic_energy``
@@ -174,7 +174,7 @@ def braking_figure_from_columns(
 
 
 CLASS_E_VARIANT = "class-E-60kmh-6dof"
-BRAKING_VARIANT = "braking-0.8g-6dof"
+BRAKING_VARIANT = "braking-0p8g-6dof"
 _CARGO_RECORD = ("z_cargo", "tension_2", "tension_5", "kinetic_energy", "x", "y", "z", "pitch", "sliding_distance") \
     + tuple(f"tension_{i}" for i in (1, 3, 4, 6)) + tuple(f"normal_force_{j}" for j in range(1, 5))
 _CARGO_SNAPSHOT = ("strength", "required_tension", "pretension", "a_sliding_longitudinal")
@@ -197,7 +197,7 @@ def _run_variant(system: Union[str, Path], variant: str, stop_time_s: Optional[f
 
 def six_dof_figures(system: Union[str, Path], out_dir: Path, class_e_stop_time_s: Optional[float] = None,
                     braking_stop_time_s: Optional[float] = None, output_interval_s: float = 0.005) -> Dict[str, Path]:
-    """Run the ``class-E-60kmh-6dof`` and ``braking-0.8g-6dof`` variants of ``system`` (a packed .ssp or folder)
+    """Run the ``class-E-60kmh-6dof`` and ``braking-0p8g-6dof`` variants of ``system`` (a packed .ssp or folder)
     and write the paper's Figs. 14-16 equivalents of the 6-DOF model (``fig14``..``fig16``, by
     :func:`cargo_cosim.report.figures.class_e_figures` with ``model="6-DOF"``) and the braking figure
     (``braking``) into ``out_dir``. Stop times default to the variants' (10 s and 4.5 s; the 6-DOF FMU needs

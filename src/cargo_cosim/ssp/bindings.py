@@ -13,9 +13,18 @@ Precedence (SSP 1.0, ``TParameterBindings`` documentation), lowest to highest:
 Names: a binding on a component uses the FMU's variable names; a binding on a system uses hierarchical names
 (``road.amplitude``, ``sub.road.amplitude``, or a connector of the system itself). The binding's ``prefix`` is
 prepended first, then the ParameterMapping (.ssm) renames (entries not in the mapping keep their names) and
-transforms values. A name that matches nothing is ignored (SSP 1.0) and reported in ``FlatSystem.warnings``. A
-name that matches a variable that cannot be set before initialization (a calculated output, a constant) is an
-error. Values are typed as the FMU declares the variable: Real takes Real or Integer values (a Real with a unit is
+transforms values. Names that match nothing:
+
+- a name addressed to a component (any name of a binding on the component itself, or ``road.amplitud`` on a
+  system with a component ``road``) whose variable the FMU does not have is bad input: SspError naming the file,
+  the binding, the name and its value, before any FMU is instantiated. Ignoring it would hide a typo or a set
+  meant for another FMU, which then runs on its defaults without a word.
+- a name whose first part names no element of the system (``trailer.mass`` with no ``trailer``) is ignored and
+  reported in ``FlatSystem.warnings``: SSP 1.0 (SSV, "Parameters") does not require every parameter of a set to
+  correspond to something, so that one large data set can parameterize several systems.
+
+A name that matches a variable that cannot be set before initialization (a calculated output, a constant) is an
+error too. Values are typed as the FMU declares the variable: Real takes Real or Integer values (a Real with a unit is
 converted to the FMU variable's unit unless the mapping entry suppresses it), Integer/Boolean/String take their
 own type, Enumeration takes an item name (or its Integer value). A value bound to a system connector flows along
 that connector's connections into the component variables it feeds.
@@ -31,7 +40,8 @@ from typing import Dict, List, Optional, Tuple
 from ..errors import SspError
 from .connect import Feed
 from .flat import ScalarValue, VariableType
-from .model import LinearTransformation, MappingEntry, MappingTransformation, Parameter, ParameterSet
+from .model import (FMU_GUID_ANNOTATION, LinearTransformation, MappingEntry, MappingTransformation, Parameter,
+                    ParameterSet)
 from .reader import read_ssm, read_ssv
 from .tree import Tree, resolve_source
 from .units import apply, conversion, maybe_unit
@@ -92,6 +102,44 @@ class _Collector:
         self.root = root
         self.assignments: Dict[Target, Assignment] = {}
         self.warnings: List[str] = []
+        self.unknown: List[str] = []
+
+    def check_guids(self, owner: str, pset: ParameterSet, prefix: str, label: str) -> None:
+        """The FMUs that a set (or mapping) says it was written for (:data:`FMU_GUID_ANNOTATION`) are the ones
+        the SSD binds it to: a named ``component`` (relative to ``owner``), else the component the binding is
+        on, else every component its parameters address. SspError naming both GUIDs otherwise."""
+        for component, guid in pset.fmu_guids:
+            if component:
+                if self.tree.nodes[owner].is_component:  # bound to a component: it must be the one named
+                    path = owner if component == owner.rsplit(".", 1)[-1] else None
+                else:
+                    path = f"{owner}.{component}" if owner else component
+                node = self.tree.nodes.get(path) if path else None
+                if node is None or not node.is_component:
+                    raise SspError(f"{label}: annotation {FMU_GUID_ANNOTATION!r} names component {component!r}, "
+                                   f"which {owner or 'the system'!r} does not have")
+                paths = [path]
+            elif self.tree.nodes[owner].is_component:
+                paths = [owner]
+            else:
+                paths = sorted({hit for p in pset.parameters
+                                if (hit := self.addressed_component(owner, prefix + p.name)) is not None})
+            for path in paths:
+                fmu = self.tree.nodes[path].fmu
+                if fmu.guid != guid:
+                    raise SspError(f"{label}: annotation {FMU_GUID_ANNOTATION!r} expects FMU guid {guid!r} for "
+                                   f"component {path!r}, but its FMU {fmu.path.name} has guid {fmu.guid!r}")
+
+    def addressed_component(self, owner: str, name: str) -> Optional[str]:
+        """The path of the component that ``name`` (relative to ``owner``) is addressed to, None if it names no
+        element (see the module doc)."""
+        node = self.tree.nodes[owner]
+        if node.is_component:
+            return owner
+        for el in sorted(node.element.elements, key=lambda e: -len(e.name)):
+            if name.startswith(el.name + "."):
+                return self.addressed_component(f"{owner}.{el.name}" if owner else el.name, name[len(el.name) + 1:])
+        return None
 
     def resolve(self, owner: str, name: str) -> Optional[Target]:
         node = self.tree.nodes[owner]
@@ -127,6 +175,11 @@ class _Collector:
         for e in (mapping.entries if mapping is not None else ()):
             entries.setdefault(e.source, []).append(e)
         origin = str(pset.source_file or where)
+        label = origin if origin == where or pset.source_file is None else f"{origin} (bound by {where})"
+        self.check_guids(owner, pset, prefix, label)
+        if mapping is not None and mapping.fmu_guids:
+            self.check_guids(owner, ParameterSet("", pset.parameters, fmu_guids=mapping.fmu_guids), prefix,
+                             str(mapping.source_file or where))
         set_units = {u.name: u for u in pset.units}
         set_enums = {e.name: dict(e.items) for e in pset.enumerations}
         for i, param in enumerate(pset.parameters):
@@ -135,8 +188,16 @@ class _Collector:
                 target_name = entry.target if entry is not None else name
                 target = self.resolve(owner, target_name)
                 if target is None:
-                    self.warnings.append(f"{origin}: parameter {target_name!r} matches no variable or connector "
-                                         f"of {owner or 'the system'!r}; ignored (SSP 1.0)")
+                    addressed = self.addressed_component(owner, target_name)
+                    if addressed is None:
+                        self.warnings.append(f"{label}: parameter {target_name!r} names no element of "
+                                             f"{owner or 'the system'!r}; ignored (SSP 1.0)")
+                        continue
+                    renamed = f" (mapped from {name!r})" if entry is not None else ""
+                    node = self.tree.nodes[addressed]
+                    self.unknown.append(f"{label}: parameter {target_name!r}{renamed} = {param.value!r}: component "
+                                        f"{addressed!r} (FMU {node.fmu.path.name}) has no variable "
+                                        f"{target_name[len(addressed) - len(owner):].lstrip('.')!r}")
                     continue
                 self.assign(target, param, entry, priority + (i,), origin, set_units, set_enums)
 
@@ -194,6 +255,8 @@ def collect_bindings(tree: Tree, base_dir: Path, root: Optional[Path], feeds: Tu
         old = c.assignments.get(target)
         if old is None or old.priority <= a.priority:
             c.assignments[target] = Assignment(a.priority, value, a.origin)
+    if c.unknown:
+        raise SspError(f"{len(c.unknown)} unknown parameter name(s): " + "; ".join(c.unknown))
     values: Dict[str, Dict[str, ScalarValue]] = {n.path: {} for n in tree.components}
     for (kind, owner, name), a in sorted(c.assignments.items(), key=lambda kv: kv[0]):
         if kind == "var":

@@ -58,6 +58,7 @@ class FmuInfo:
     co_simulation: bool
     variables: Dict[str, FmuVariable]
     units: Dict[str, Unit]
+    guid: Optional[str] = None
 
 
 def _fmt(bound: Optional[float], unbounded: str) -> str:
@@ -99,7 +100,7 @@ def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
         high = v.max if v.max is not None else (declared.max if declared is not None else None)
         variables[v.name] = FmuVariable(v.name, vtype, v.causality or "local", v.variability or "continuous",
                                         v.initial, unit, items, _number(low), _number(high))
-    return FmuInfo(path, md.modelName, md.fmiVersion, md.coSimulation is not None, variables, units)
+    return FmuInfo(path, md.modelName, md.fmiVersion, md.coSimulation is not None, variables, units, md.guid)
 
 
 def read_fmu_info(path: Path) -> FmuInfo:

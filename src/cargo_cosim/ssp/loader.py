@@ -40,6 +40,10 @@ def _variant(folder: Path, default: Path, variant: Optional[str]) -> Path:
     if variant is None:
         return default
     stem = variant[:-4] if variant.lower().endswith(".ssd") else variant
+    from .variants_6dof import VARIANT_ALIASES
+
+    if stem in VARIANT_ALIASES and not (folder / f"{stem}.ssd").is_file():
+        stem = VARIANT_ALIASES[stem]  # a former name of one of our variants (renamed without dots)
     candidate = folder / f"{stem}.ssd"
     if stem in ("", ".", "..") or "/" in stem or "\\" in stem or not candidate.is_file():
         known = sorted(p.stem for p in folder.glob("*.ssd") if p.name != SSD_NAME)

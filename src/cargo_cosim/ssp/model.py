@@ -41,6 +41,11 @@ __all__ = [
 
 #: Our annotation type on DefaultExperiment: ``<cc:FixedStep stepSize="..."/>``.
 STEP_SIZE_ANNOTATION = "org.cargo-cosim.fixed-step"
+#: Our annotation type on a ParameterSet (.ssv) or ParameterMapping (.ssm): ``<cc:Fmu guid="{...}"
+#: [component="road"]/>``, the FMU the set or mapping was written for. SSP 1.0 has no attribute that ties a
+#: parameter set to an FMU (SSV and SSM carry only name/version/id/description), so a tool that wants the check
+#: says so in an annotation, as SSP intends for tool-specific data (SSP 1.0, "Annotations").
+FMU_GUID_ANNOTATION = "org.cargo-cosim.fmu-guid"
 #: libcosim's (and ecos's) annotation type: ``<osp:Algorithm><osp:FixedStepAlgorithm baseStepSize="..."/>``.
 OSP_ANNOTATION = "com.opensimulationplatform"
 
@@ -153,6 +158,8 @@ class ParameterSet:
     source_file: Optional[Path] = None
     version: str = "1.0"
     description: Optional[str] = None
+    #: (component name or None, GUID) from :data:`FMU_GUID_ANNOTATION`: the FMU(s) the set was written for
+    fmu_guids: Tuple[Tuple[Optional[str], str], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -167,6 +174,7 @@ class MappingEntry:
 class ParameterMapping:
     entries: Tuple[MappingEntry, ...]
     source_file: Optional[Path] = None
+    fmu_guids: Tuple[Tuple[Optional[str], str], ...] = ()  # as ParameterSet.fmu_guids
 
 
 @dataclass(frozen=True)

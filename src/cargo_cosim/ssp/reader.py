@@ -8,6 +8,7 @@ accepts it as ``xs:any`` only).
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import List, Optional, Tuple
 
@@ -16,6 +17,7 @@ from lxml import etree
 from ..errors import SspSchemaError
 from .flat import DefaultExperiment, VariableType
 from .model import (
+    FMU_GUID_ANNOTATION,
     OSP_ANNOTATION,
     STEP_SIZE_ANNOTATION,
     BaseUnit,
@@ -78,10 +80,17 @@ def _enumerations(parent: Optional[etree._Element]) -> Tuple[EnumerationType, ..
     )
 
 
-def _transformation(parent: etree._Element) -> Optional[Transformation]:
+def _transformation(parent: etree._Element, where: str) -> Optional[Transformation]:
     lt = parent.find("ssc:LinearTransformation", NS)
     if lt is not None:
-        return LinearTransformation(float(lt.get("factor", "1.0")), float(lt.get("offset", "0.0")))
+        values = {}
+        for name, default in (("factor", "1.0"), ("offset", "0.0")):
+            # xs:double admits NaN and INF; a non-finite factor/offset would only fail the run midway
+            values[name] = float(lt.get(name, default))
+            if not math.isfinite(values[name]):
+                raise SspSchemaError(f"{where}: LinearTransformation {name}={lt.get(name)!r} (line {lt.sourceline}) "
+                                     "is not a finite number")
+        return LinearTransformation(values["factor"], values["offset"])
     for local, vtype, conv in (
         ("BooleanMappingTransformation", VariableType.BOOLEAN, _bool),
         ("IntegerMappingTransformation", VariableType.INTEGER, int),
@@ -137,15 +146,33 @@ def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet
         name=root.get("name"), parameters=tuple(params), units=_units(root.find("ssv:Units", NS)),
         enumerations=_enumerations(root.find("ssv:Enumerations", NS)), source_file=origin,
         version=root.get("version"), description=root.get("description"),
+        fmu_guids=_fmu_guids(root, "ssv", str(origin or "<inline ssv>")),
     )
+
+
+def _fmu_guids(root: etree._Element, prefix: str, origin: str) -> Tuple[Tuple[Optional[str], str], ...]:
+    """``<cc:Fmu guid=... [component=...]/>`` entries of the :data:`FMU_GUID_ANNOTATION` annotation of ``root``."""
+    annotations = root.find(f"{prefix}:Annotations", NS)
+    out = []
+    for ann in (annotations.findall("ssc:Annotation", NS) if annotations is not None else ()):
+        if ann.get("type") != FMU_GUID_ANNOTATION:
+            continue
+        fmus = ann.findall("cc:Fmu", NS)
+        if not fmus or any(not (f.get("guid") or "").strip() for f in fmus):
+            raise SspSchemaError(f"{origin}: annotation {FMU_GUID_ANNOTATION!r} needs <cc:Fmu guid=\"...\"/> "
+                                 f"(xmlns:cc={NS['cc']!r})")
+        out += [(f.get("component"), f.get("guid").strip()) for f in fmus]
+    return tuple(out)
 
 
 def _parameter_mapping(root: etree._Element, origin: Optional[Path]) -> ParameterMapping:
     entries = tuple(
-        MappingEntry(e.get("source"), e.get("target"), _bool(e.get("suppressUnitConversion")), _transformation(e))
+        MappingEntry(e.get("source"), e.get("target"), _bool(e.get("suppressUnitConversion")),
+                     _transformation(e, f"{origin or '<inline ssm>'}: MappingEntry {e.get('source')!r} -> "
+                                        f"{e.get('target')!r}"))
         for e in root.findall("ssm:MappingEntry", NS)
     )
-    return ParameterMapping(entries, origin)
+    return ParameterMapping(entries, origin, _fmu_guids(root, "ssm", str(origin or "<inline ssm>")))
 
 
 def _inline(parent: etree._Element, prefix: str, local: str, kind: str, where: str) -> Optional[etree._Element]:
@@ -191,15 +218,17 @@ def _bindings(parent: etree._Element, ssd_path: Optional[Path], where: str) -> T
     return tuple(out)
 
 
-def _connections(system: etree._Element) -> Tuple[Connection, ...]:
+def _connections(system: etree._Element, where: str) -> Tuple[Connection, ...]:
     conns = system.find("ssd:Connections", NS)
     if conns is None:
         return ()
-    return tuple(
-        Connection(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"),
-                   _bool(c.get("suppressUnitConversion")), _transformation(c))
-        for c in conns.findall("ssd:Connection", NS)
-    )
+    out = []
+    for c in conns.findall("ssd:Connection", NS):
+        ends = (c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+        described = ".".join(filter(None, ends[:2])) + " -> " + ".".join(filter(None, ends[2:]))
+        out.append(Connection(*ends, _bool(c.get("suppressUnitConversion")),
+                              _transformation(c, f"{where}: connection {described}")))
+    return tuple(out)
 
 
 def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:
@@ -228,7 +257,8 @@ def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:
     dupes = sorted({n for n in names if names.count(n) > 1})
     if dupes:
         raise SspSchemaError(f"{where}: duplicate element names {dupes}")
-    return System(name=name, elements=tuple(elements), connectors=_connectors(el, where), connections=_connections(el),
+    return System(name=name, elements=tuple(elements), connectors=_connectors(el, where),
+                  connections=_connections(el, where),
                   bindings=_bindings(el, ssd_path, where), description=el.get("description"))
 
 

@@ -1,8 +1,8 @@
 """The 6-DOF variants of the cargo-securing SSP system (issue 7), defined once here and written with the writer.
 
 ``python -m cargo_cosim.ssp.variants_6dof ssp`` regenerates ``ssp/class-E-60kmh-6dof.ssd``,
-``ssp/braking-0.8g-6dof.ssd`` and ``ssp/cornering-0.5g-6dof.ssd``; a test checks that the committed files equal
-the generated ones. Run one with ``run_ssp ssp/build/system.ssp --variant braking-0.8g-6dof``.
+``ssp/braking-0p8g-6dof.ssd`` and ``ssp/cornering-0p5g-6dof.ssd``; a test checks that the committed files equal
+the generated ones. Run one with ``run_ssp ssp/build/system.ssp --variant braking-0p8g-6dof``.
 
 Components: ``road`` (RoadProfile), ``vehicle`` (VehicleSuspension, Table 3), ``manoeuvre`` (DrivingManoeuvre) and
 ``cargo`` = CargoSecuring6DOF in place of the 3-DOF CargoSecuring (same component name, same connectors where they
@@ -17,9 +17,9 @@ Variants (values inline on each component, bare FMU variable names, as in System
 
 - ``class-E-60kmh-6dof``: the paper's Sect. 4 case (Figs. 14-16): ISO 8608 class E road by the filtered white
   noise (profile 2, road_class 5, seed 745) at 60 km/h, constant speed; 0..10 s.
-- ``braking-0.8g-6dof``: EN 12195-1 longitudinal case c_x = 0.8: braking at 0.8 g = 7.848 m/s^2 from 60 km/h to
+- ``braking-0p8g-6dof``: EN 12195-1 longitudinal case c_x = 0.8: braking at 0.8 g = 7.848 m/s^2 from 60 km/h to
   standstill, starting at t = 1 s with a 0.2 s build-up (standstill at t = 3.22 s); 0..4.5 s.
-- ``cornering-0.5g-6dof``: EN 12195-1 lateral case c_y = 0.5: a left turn at 0.5 g = 4.905 m/s^2 (radius 56.6 m at
+- ``cornering-0p5g-6dof``: EN 12195-1 lateral case c_y = 0.5: a left turn at 0.5 g = 4.905 m/s^2 (radius 56.6 m at
   60 km/h), ramped in over 1 s from t = 1 s, then steady; 0..4 s.
 
 The two manoeuvre variants run on a flat road (the sine profile with amplitude 0): they isolate EN 12195-1's
@@ -51,7 +51,12 @@ from .model import (
 )
 from .writer import ssd_to_xml
 
-__all__ = ["VARIANTS", "UNITS", "variant_structure", "generated_files", "write_variant_files"]
+__all__ = ["VARIANTS", "VARIANT_ALIASES", "UNITS", "variant_structure", "generated_files", "write_variant_files"]
+
+VARIANT_ALIASES = {"braking-0.8g-6dof": "braking-0p8g-6dof", "cornering-0.5g-6dof": "cornering-0p5g-6dof"}
+"""Former variant names -> current ones (``--variant`` still takes them). The names have no dot besides the
+``.ssd`` suffix: tools that open a variant by name (pyssp-standard and others) split at the first dot and took
+``.8g-6dof`` for the suffix."""
 
 R, I, B = VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN
 IN, OUT, CALC = ConnectorKind.INPUT, ConnectorKind.OUTPUT, ConnectorKind.CALCULATED_PARAMETER
@@ -77,14 +82,14 @@ VARIANTS: Dict[str, Tuple[str, object, List[Entry], float]] = {
         [("manoeuvre", I, 0, None), ("initial_speed", R, SPEED_M_PER_S, "m/s")],
         10.0,
     ),
-    "braking-0.8g-6dof": (
+    "braking-0p8g-6dof": (
         "Braking at 0.8 g (EN 12195-1 c_x) from 60 km/h to standstill on a flat road, 6-DOF cargo",
         _FLAT_ROAD,
         [("manoeuvre", I, 1, None), ("initial_speed", R, SPEED_M_PER_S, "m/s"), ("manoeuvre_start", R, 1.0, "s"),
          ("deceleration", R, 0.8 * G_EN12195_M_PER_S2, "m/s2"), ("ramp_time", R, 0.2, "s")],
         4.5,
     ),
-    "cornering-0.5g-6dof": (
+    "cornering-0p5g-6dof": (
         "Steady left turn at 0.5 g (EN 12195-1 c_y) at 60 km/h on a flat road, 6-DOF cargo",
         _FLAT_ROAD,
         [("manoeuvre", I, 2, None), ("initial_speed", R, SPEED_M_PER_S, "m/s"), ("manoeuvre_start", R, 1.0, "s"),

@@ -1,6 +1,6 @@
 """Issue 7 in the verify report: the 6-DOF cargo under braking and cornering against its own EN 12195-1 balances.
 
-Each manoeuvre variant of ``ssp/`` (``braking-0.8g-6dof``, ``cornering-0.5g-6dof``) runs through ``run_ssp``'s master;
+Each manoeuvre variant of ``ssp/`` (``braking-0p8g-6dof``, ``cornering-0p5g-6dof``) runs through ``run_ssp``'s master;
 the CargoSecuring6DOF FMU reports, as calculated parameters, the accelerations at which the friction + lashing
 force balance predicts sliding (longitudinal, lateral) and the moment balance predicts tipping (lateral)
 (physics.cargo6dof_analysis). A row passes when the run's ``sliding`` / ``tipping`` flags agree with those
@@ -22,8 +22,8 @@ from .rows import CheckRow, abs_row
 CHECK = "six-dof"
 # variant -> (manoeuvre output that drives it, onset parameters: (flag, calculated parameter))
 MANOEUVRES = {
-    "braking-0.8g-6dof": ("manoeuvre.a_longitudinal", (("sliding", "a_sliding_longitudinal"),)),
-    "cornering-0.5g-6dof": ("manoeuvre.a_lateral", (("sliding", "a_sliding_lateral"), ("tipping", "a_tipping_lateral"))),
+    "braking-0p8g-6dof": ("manoeuvre.a_longitudinal", (("sliding", "a_sliding_longitudinal"),)),
+    "cornering-0p5g-6dof": ("manoeuvre.a_lateral", (("sliding", "a_sliding_lateral"), ("tipping", "a_tipping_lateral"))),
 }
 RECORD = ("cargo.sliding", "cargo.tipping", "cargo.lift_off", "cargo.utilization", "cargo.sliding_distance")
 

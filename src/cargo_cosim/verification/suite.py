@@ -266,7 +266,7 @@ SECTIONS = (
      "Every number of Zhang et al. 2023 that the models compute, within its documented tolerance or documented "
      "as not reproducible."),
     ("six-dof", "8. The 6-DOF cargo: braking and cornering vs the EN 12195-1 balances", _six_dof,
-     "The braking-0.8g-6dof and cornering-0.5g-6dof variants (CargoSecuring6DOF + DrivingManoeuvre): the run's "
+     "The braking-0p8g-6dof and cornering-0p5g-6dof variants (CargoSecuring6DOF + DrivingManoeuvre): the run's "
      "sliding/tipping flags against the friction + lashing balance and the tipping moment balance that the FMU "
      "computes from the same ropes and friction; Figs. 14-16 equivalents of the 6-DOF model under class E and the "
      "cargo pose and rope tensions during braking (module `cargo_cosim.verification.six_dof`)."),
