@@ -29,6 +29,7 @@ from cargo_cosim.physics.securing_geometry import SecuringGeometry, default_geom
 from pythonfmu import DefaultExperiment
 
 N_ROPES = 6
+MIDDLE_ROPES = (2, 5)  # anchored straight across (no gap_x offset), physics.securing_geometry
 ROPES = "ropes"  # output group: tensions, lengths, tension_max, utilization, slack, overload
 TENSIONS = tuple(f"tension_{i}" for i in range(1, N_ROPES + 1))
 LENGTHS = tuple(f"length_{i}" for i in range(1, N_ROPES + 1))
@@ -106,33 +107,54 @@ class CargoSecuring(CargoSlave):
         self.real_input("z_platform", "m", "Platform displacement under the cargo, positive up.", nominal=1e-3)
         self.real_input("v_platform", "m/s", "Platform vertical velocity, positive up.", nominal=1e-2)
         both, position = ("z_platform", "v_platform"), ("z_platform",)
+        # Initial dependencies (ModelStructure/InitialUnknowns): the cargo starts at rest in its place (z_cargo =
+        # v_cargo = 0), so the securing outputs at the start depend on the platform inputs and the parameters
+        # of the rope law: T_i = T0 + E A (L_i - L0_i) / L0_i with T0 = E A eps0 (Eq. 10) and the rope length
+        # L_i from the deck anchor to the cargo's top edge, spanning (gap_x, gap_y, cargo_height) for a corner
+        # rope and (0, gap_y, cargo_height) for a middle rope (2 and 5; physics.securing_geometry). Ropes have no
+        # damper, so tensions and lengths depend on z_platform only.
+        pretension = ("A_rope", "E_rope", "pretension_strain")
+        strength = ("g", "k_p", "k_r", "nominal_load")
+
+        def rope_span(i: int) -> tuple:
+            return ("cargo_height", "gap_y") + (() if i in MIDDLE_ROPES else ("gap_x",))
+
+        ropes = pretension + rope_span(1) + position  # what every rope's tension (hence their extremes) uses
         o = self.real_output
-        o("z_cargo", "m", "Cargo displacement, positive up.", depends_on=(), nominal=1e-3)
-        o("v_cargo", "m/s", "Cargo vertical velocity, positive up.", depends_on=(), nominal=1e-2)
+        o("z_cargo", "m", "Cargo displacement, positive up.", depends_on=(), initial_depends_on=(), nominal=1e-3)
+        o("v_cargo", "m/s", "Cargo vertical velocity, positive up.", depends_on=(), initial_depends_on=(),
+          nominal=1e-2)
+        # F = -(k3 z_rel + c3 v_rel) (stiffness_model 0) or the ropes' vertical pull and c3 v_rel (1)
         o("F_platform", "N", "Force of the securing system on the platform, positive up.", depends_on=both,
+          initial_depends_on=("stiffness_model", "k_securing", "c_securing") + ropes + ("v_platform",),
           nominal=1e3)
         # the rope outputs are computed together, and only when one of them is read (6 ropes in Python)
         for i in range(1, N_ROPES + 1):
             setattr(self, f"tension_{i}", 0.0)
-            o(f"tension_{i}", "N", f"Tension of rope {i}.", depends_on=both, nominal=2e4, min=0.0, group=ROPES)
+            o(f"tension_{i}", "N", f"Tension of rope {i}.", depends_on=position,
+              initial_depends_on=pretension + rope_span(i) + position, nominal=2e4, min=0.0, group=ROPES)
         for i in range(1, N_ROPES + 1):
             setattr(self, f"length_{i}", 0.0)
-            o(f"length_{i}", "m", f"Length of rope {i}.", depends_on=position, nominal=1.0, min=0.0, group=ROPES)
-        o("tension_max", "N", "Largest of the six rope tensions.", depends_on=both, nominal=2e4, min=0.0,
-          group=ROPES)
-        o("utilization", "1", "Largest rope tension divided by the rope strength.", depends_on=both, min=0.0,
-          group=ROPES)
-        o("kinetic_energy", "J", "Kinetic energy of the cargo's vertical motion (Eq. 27).", depends_on=(), min=0.0)
-        self.boolean_output("slack", "True while at least one rope carries no tension.", depends_on=both,
-                            group=ROPES)
+            o(f"length_{i}", "m", f"Length of rope {i}.", depends_on=position,
+              initial_depends_on=rope_span(i) + position, nominal=1.0, min=0.0, group=ROPES)
+        o("tension_max", "N", "Largest of the six rope tensions.", depends_on=position, initial_depends_on=ropes,
+          nominal=2e4, min=0.0, group=ROPES)
+        o("utilization", "1", "Largest rope tension divided by the rope strength.", depends_on=position,
+          initial_depends_on=ropes + strength, min=0.0, group=ROPES)
+        o("kinetic_energy", "J", "Kinetic energy of the cargo's vertical motion (Eq. 27).", depends_on=(),
+          initial_depends_on=(), min=0.0)
+        # a flag depends on what the quantities it compares depend on (the tensions; the strength)
+        self.boolean_output("slack", "True while at least one rope carries no tension.", depends_on=position,
+                            initial_depends_on=ropes, group=ROPES)
         self.boolean_output("overload", "True while at least one rope tension exceeds the strength.",
-                            depends_on=both, group=ROPES)
+                            depends_on=position, initial_depends_on=ropes + strength, group=ROPES)
         c = self.real_calculated_parameter
-        c("pretension", "N", "Rope pretension T0 = E A eps0 (Eq. 10).")
-        c("strength", "N", "Rope strength S_p = S g / (k_p k_r) (Eq. 11).")
-        c("required_tension", "N", "EN 12195-1 required lashing tension at the corner-rope angle (Eq. 12).")
+        c("pretension", "N", "Rope pretension T0 = E A eps0 (Eq. 10).", initial_depends_on=pretension)
+        c("strength", "N", "Rope strength S_p = S g / (k_p k_r) (Eq. 11).", initial_depends_on=strength)
+        c("required_tension", "N", "EN 12195-1 required lashing tension at the corner-rope angle (Eq. 12).",
+          initial_depends_on=("m_cargo", "g", "mu", "f_mu", "c_x", "c_z") + rope_span(1))
         c("k_ropes_vertical", "N/m", "Vertical stiffness of the six ropes at the nominal pose (elastic plus "
-          "geometric).")
+          "geometric).", initial_depends_on=pretension + rope_span(1))
         self._cargo = None
         self._z, self._v = 0.0, 0.0  # cargo state [m, m/s] (floats: the step is scalar arithmetic)
 

@@ -166,7 +166,28 @@ class CargoSecuring6DOF(CargoSlave):
         self.z_cargo = self.v_cargo = self.F_platform = 0.0
         self.tension_max = self.utilization = self.kinetic_energy = 0.0
         self.slack = self.overload = False
-        o = self.real_output
+        # Initial dependencies (ModelStructure/InitialUnknowns): the cargo starts at rest in its static
+        # equilibrium on the deck, solved from its weight, the contact stiffness and the pretensioned ropes
+        # (``pose``); the securing is symmetric, so the horizontal pose, the rotations, the horizontal forces,
+        # lifts, slips and flags start at 0 whatever the parameters. The corner normal forces share the weight
+        # over the contact grid; z_cargo and v_cargo are absolute (platform plus relative motion).
+        pretension = ("A_rope", "E_rope", "pretension_strain")
+        strength = ("g", "k_p", "k_r", "nominal_load")
+        pose = pretension + ("m_cargo", "g", "contact_stiffness", "cargo_height", "gap_x", "gap_y")
+        initial = {"z_cargo": ("z_platform",), "v_cargo": ("v_platform",), "kinetic_energy": ("m_cargo", "v_platform"),
+                   "tension_max": pose, "utilization": pose + strength, "z": pose, "normal_force_total": pose,
+                   "slack": pose, "overload": pose + strength}  # a flag: what the quantities it compares use
+        for n in range(1, N_ROPES + 1):
+            initial[f"tension_{n}"] = initial[f"length_{n}"] = pose
+        for n in range(1, len(_CORNER_NAMES) + 1):
+            initial[f"normal_force_{n}"] = pose + ("contact_points_x", "contact_points_y")
+
+        def o(name, *args, **kwargs):
+            self.real_output(name, *args, initial_depends_on=initial.get(name, ()), **kwargs)
+
+        def flag(name, *args, **kwargs):
+            self.boolean_output(name, *args, initial_depends_on=initial.get(name, ()), **kwargs)
+
         o("z_cargo", "m", "Cargo centre-of-mass vertical displacement about the static equilibrium, positive up.",
           depends_on=("z_platform",), nominal=1e-3)
         o("v_cargo", "m/s", "Cargo vertical velocity, positive up.", depends_on=("v_platform",), nominal=1e-2)
@@ -182,9 +203,8 @@ class CargoSecuring6DOF(CargoSlave):
         o("utilization", "1", "Largest rope tension divided by the rope strength.", depends_on=(), min=0.0)
         o("kinetic_energy", "J", "Kinetic energy of the cargo's vertical motion, m v_cargo^2 / 2 (Eq. 27).",
           depends_on=("v_platform",), min=0.0)
-        self.boolean_output("slack", "True while at least one rope carries no tension.", depends_on=())
-        self.boolean_output("overload", "True while at least one rope tension exceeds the strength.",
-                            depends_on=())
+        flag("slack", "True while at least one rope carries no tension.", depends_on=())
+        flag("overload", "True while at least one rope tension exceeds the strength.", depends_on=())
         for name, text in (("x", "forward"), ("y", "to the left"), ("z", "upward")):
             setattr(self, name, 0.0)
             o(name, "m", f"Displacement of the cargo's upper-face centre {text} from its nominal place on the "
@@ -217,23 +237,27 @@ class CargoSecuring6DOF(CargoSlave):
         o("F_platform_x", "N", "Forward force of cargo and ropes on the platform.", depends_on=(), nominal=1e3)
         o("F_platform_y", "N", "Leftward force of cargo and ropes on the platform.", depends_on=(), nominal=1e3)
         self.sliding = self.tipping = self.lift_off = False
-        self.boolean_output("sliding", "True while a loaded contact point slips faster than the threshold.",
-                            depends_on=())
-        self.boolean_output("tipping", "True while a corner is lifted and another still bears load.",
-                            depends_on=())
-        self.boolean_output("lift_off", "True while a bottom corner is lifted above the deck.", depends_on=())
+        flag("sliding", "True while a loaded contact point slips faster than the threshold.", depends_on=())
+        flag("tipping", "True while a corner is lifted and another still bears load.", depends_on=())
+        flag("lift_off", "True while a bottom corner is lifted above the deck.", depends_on=())
         self.pretension = self.strength = self.required_tension = self.k_ropes_vertical = 0.0
         self.a_sliding_longitudinal = self.a_sliding_lateral = self.a_tipping_lateral = 0.0
         c = self.real_calculated_parameter
-        c("pretension", "N", "Rope pretension T0 = E A eps0 (Eq. 10).")
-        c("strength", "N", "Rope strength S_p = S g / (k_p k_r) (Eq. 11).")
-        c("required_tension", "N", "EN 12195-1 required lashing tension at the corner-rope angle (Eq. 12).")
+        span = ("cargo_height", "gap_x", "gap_y")  # the corner rope's span (physics.securing_geometry)
+        c("pretension", "N", "Rope pretension T0 = E A eps0 (Eq. 10).", initial_depends_on=pretension)
+        c("strength", "N", "Rope strength S_p = S g / (k_p k_r) (Eq. 11).", initial_depends_on=strength)
+        c("required_tension", "N", "EN 12195-1 required lashing tension at the corner-rope angle (Eq. 12).",
+          initial_depends_on=("m_cargo", "g", "mu", "f_mu", "c_x", "c_z") + span)
         c("k_ropes_vertical", "N/m", "Vertical stiffness of the six ropes at the nominal pose (elastic plus "
-          "geometric).")
+          "geometric).", initial_depends_on=pretension + span)
+        # the onsets balance the inertia against friction (mu) and the rope pull at the equilibrium pose, and for
+        # tipping the righting moment over the bottom edge (cargo_width)
         c("a_sliding_longitudinal", "m/s2", "Braking deceleration at which the cargo starts to slide forward "
-          "(friction with the ropes' downward pull).")
-        c("a_sliding_lateral", "m/s2", "Lateral acceleration at which the cargo starts to slide sideways.")
-        c("a_tipping_lateral", "m/s2", "Lateral acceleration at which the cargo starts to tip over a bottom edge.")
+          "(friction with the ropes' downward pull).", initial_depends_on=pose + ("mu",))
+        c("a_sliding_lateral", "m/s2", "Lateral acceleration at which the cargo starts to slide sideways.",
+          initial_depends_on=pose + ("mu",))
+        c("a_tipping_lateral", "m/s2", "Lateral acceleration at which the cargo starts to tip over a bottom edge.",
+          initial_depends_on=pose + ("cargo_width",))
 
     def setup(self):
         geometry = SecuringGeometry(self.cargo_length, self.cargo_width, self.cargo_height, self.gap_x, self.gap_y)

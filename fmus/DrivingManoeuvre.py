@@ -61,14 +61,20 @@ class DrivingManoeuvre(CargoSlave):
         p("hold_time", "s", "Straight run in the other lane between the two lane changes (manoeuvre 4).",
           min=0.0, max=1e3)
         o = self.real_output
+        # the outputs are closed-form functions of the start time (module doc): braking (manoeuvre 1) shapes the
+        # longitudinal ones, cornering and the lane changes (2-4) the lateral ones; tau = t - manoeuvre_start
+        along = ("manoeuvre", "manoeuvre_start", "initial_speed", "deceleration", "ramp_time")
+        across = ("manoeuvre", "manoeuvre_start", "lateral_acceleration", "lane_offset", "hold_time")
         o("a_longitudinal", "m/s2", "Vehicle acceleration along its heading, negative while braking.",
-          depends_on=(), nominal=1.0)
+          depends_on=(), initial_depends_on=along, nominal=1.0)
         o("a_lateral", "m/s2", "Vehicle acceleration to its left, positive in a left turn.", depends_on=(),
-          nominal=1.0)
-        o("speed", "m/s", "Vehicle speed along its path.", depends_on=(), nominal=10.0, min=0.0)
-        o("distance", "m", "Distance travelled along the path since t = 0.", depends_on=(), nominal=10.0)
+          initial_depends_on=across + ("ramp_time",), nominal=1.0)  # the cornering ramp
+        o("speed", "m/s", "Vehicle speed along its path.", depends_on=(), initial_depends_on=along, nominal=10.0,
+          min=0.0)
+        o("distance", "m", "Distance travelled along the path since t = 0.", depends_on=(), initial_depends_on=along,
+          nominal=10.0)
         o("lateral_offset", "m", "Lateral displacement of a lane change from the original lane, positive left.",
-          depends_on=())
+          depends_on=(), initial_depends_on=across)  # lane changes only
         self._params = None
         self._t_s = 0.0
 

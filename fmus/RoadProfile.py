@@ -75,10 +75,16 @@ class RoadProfile(CargoSlave):
         self.real_parameter("fade_in", "m", "Length of the raised-cosine fade-in of the harmonic road (profile 1) "
                             "from x = 0, so that a vehicle at rest on z = 0 does not start with a step; 0 = none.",
                             min=0.0, max=1e5, nominal=10.0)
-        self.real_output("z", "m", "Road elevation under the tire, positive up.", depends_on=(), nominal=1e-3)
+        # at the start time the road is a function of every parameter (each profile of its own; seed and
+        # spectrum of the noise, the sine's amplitude and wavelength, ...); distance = speed * t_start only
+        everything = ("profile", "amplitude", "wavelength", "speed", "road_class", "roughness", "seed", "n_min",
+                      "n_max", "harmonics", "fade_in")
+        self.real_output("z", "m", "Road elevation under the tire, positive up.", depends_on=(),
+                         initial_depends_on=everything, nominal=1e-3)
         self.real_output("dz", "m/s", "Rate of change of the road elevation under the tire.", depends_on=(),
-                         nominal=1e-2)
-        self.real_output("distance", "m", "Distance travelled since t = 0, speed times time.", depends_on=())
+                         initial_depends_on=everything, nominal=1e-2)
+        self.real_output("distance", "m", "Distance travelled since t = 0, speed times time.", depends_on=(),
+                         initial_depends_on=("speed",))
         self._road = None
         self._t_s = 0.0
 

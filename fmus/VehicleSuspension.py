@@ -6,7 +6,8 @@
 state x = [z1, z1', z2, z2'] (tire, platform; perturbations about static equilibrium, + up). Linear: each step is
 the exact zero-order-hold solution x(t+h) = Ad x(t) + Bd u (Ad, Bd = expm of the augmented state space, computed
 once per step size by ``physics.suspension.QuarterVehicle``), so the result does not depend on the
-communication step beyond the input hold. ``a_platform = C_a x + D_a u`` (direct feedthrough of the inputs).
+communication step beyond the input hold. ``a_platform = C_a x + D_a u`` (direct feedthrough of F_cargo only:
+D_a = [0, 0, 1/m2], the road acts on the tire mass).
 """
 
 import math
@@ -60,14 +61,16 @@ class VehicleSuspension(CargoSlave):
         self.real_input("z_road", "m", "Road elevation under the tire, positive up.", nominal=1e-3)
         self.real_input("dz_road", "m/s", "Rate of change of the road elevation under the tire.", nominal=1e-2)
         self.real_input("F_cargo", "N", "Force of the securing system on the platform, positive up.", nominal=1e3)
+        # dependencies as the C vehicle declares them: the state starts at the static equilibrium (x = 0), and
+        # a_platform = C_a x + F_cargo / m_platform (the road acts on the tire mass only: D_a has no road terms)
         self.real_output("z_tire", "m", "Tire (unsprung mass) displacement, positive up.", depends_on=(),
-                         nominal=1e-3)
+                         initial_depends_on=(), nominal=1e-3)
         self.real_output("z_platform", "m", "Platform (sprung mass) displacement, positive up.", depends_on=(),
-                         nominal=1e-3)
+                         initial_depends_on=(), nominal=1e-3)
         self.real_output("v_platform", "m/s", "Platform vertical velocity, positive up.", depends_on=(),
-                         nominal=1e-2)
+                         initial_depends_on=(), nominal=1e-2)
         self.real_output("a_platform", "m/s2", "Platform vertical acceleration, positive up.",
-                         depends_on=("z_road", "dz_road", "F_cargo"), nominal=1e-1)
+                         depends_on=("F_cargo",), initial_depends_on=("m_platform", "F_cargo"), nominal=1e-1)
         self._vehicle = None
         self._x = (0.0, 0.0, 0.0, 0.0)  # [z1, z1', z2, z2'] (floats: the step is scalar arithmetic)
         self._phi = None  # [Ad Bd] row by row, 28 floats

@@ -4,9 +4,10 @@ pythonfmu's ``Fmi2Slave.to_xml`` leaves out what ``fmpy.validation.validate_fmu`
 :func:`complete_model_description` adds, from the same registered variables the running FMU uses:
 
 - ``UnitDefinitions`` with the SI ``BaseUnit`` exponents of every unit used (FMI 2.0 section 2.2.2);
-- ``ModelStructure/Outputs`` with ``dependencies`` where a variable declares them, and ``InitialUnknowns``: every
-  output and calculated parameter (FMI 2.0 section 2.2.8: all outputs with initial = approx/calculated and all
-  calculated parameters);
+- ``ModelStructure/Outputs`` with ``dependencies`` where a variable declares them (``depends_on``), and
+  ``InitialUnknowns``: every output and calculated parameter (FMI 2.0 section 2.2.8: all outputs with initial =
+  approx/calculated and all calculated parameters), with ``dependencies`` on the knowns of Initialization Mode
+  where the variable declares them (``initial_depends_on``);
 - a GUID that is a function of the content only: UUID-5 of the SHA-256 of the bundled sources' digest and of the
   rest of the description, so the same sources give a byte-identical modelDescription; the generation date,
   the only other varying attribute, is left out (it is optional in FMI 2.0).
@@ -64,14 +65,14 @@ def model_structure(variables: Mapping[int, object]) -> Element:
     index_of = {v.name: i + 1 for i, v in enumerate(ordered)}
     structure = Element("ModelStructure")
 
-    def unknown(parent: Element, position: int, variable) -> None:
+    def unknown(parent: Element, position: int, variable, attribute: str = "depends_on") -> None:
         attrib = {"index": str(position)}
-        depends_on = getattr(variable, "depends_on", None)
+        depends_on = getattr(variable, attribute, None)
         if depends_on is not None:
             try:
                 attrib["dependencies"] = " ".join(str(index_of[name]) for name in depends_on)
             except KeyError as exc:
-                raise ValueError(f"output {variable.name!r} depends on unknown variable {exc.args[0]!r}") from None
+                raise ValueError(f"{variable.name!r} depends on unknown variable {exc.args[0]!r}") from None
         SubElement(parent, "Unknown", attrib)
 
     outputs = [(i + 1, v) for i, v in enumerate(ordered) if v.causality == Fmi2Causality.output]
@@ -83,8 +84,10 @@ def model_structure(variables: Mapping[int, object]) -> Element:
     if initial:
         node = SubElement(structure, "InitialUnknowns")
         for position, variable in initial:
-            # InitialUnknowns dependencies refer to inputs/parameters; leave them undeclared (= all), always valid.
-            SubElement(node, "Unknown", {"index": str(position)})
+            # the knowns of Initialization Mode (inputs, exact parameters) the start value depends on, where the
+            # model declares them (``initial_depends_on``); undeclared = all, which an importer must treat as
+            # feedthrough from every input (OMSimulator then reports algebraic loops)
+            unknown(node, position, variable, "initial_depends_on")
     return structure
 
 

@@ -51,6 +51,13 @@ def _root_attribute(name: str, default: str) -> str:
     return str(getattr(importlib.import_module(_ROOT_PACKAGE), name, default))
 
 
+def _initially(variable, initial_depends_on: Optional[Sequence[str]]):
+    """``variable`` with its InitialUnknowns dependencies (None = not declared, which FMI 2.0 reads as "depends on
+    every known": inputs and exact parameters; an importer then sees algebraic loops that do not exist)."""
+    variable.initial_depends_on = None if initial_depends_on is None else tuple(initial_depends_on)
+    return variable
+
+
 class CargoSlave(ValueAccess, Fmi2Slave):
     """Base of the cargo-cosim FMUs: described variables, complete modelDescription, full state, no exceptions."""
 
@@ -104,26 +111,31 @@ class CargoSlave(ValueAccess, Fmi2Slave):
         self._finite_inputs.append(name)
 
     def real_output(self, name: str, unit: str, description: str, *, depends_on: Optional[Sequence[str]] = None,
-                    nominal: Optional[float] = None, min: Optional[float] = None, group: str = "") -> None:
+                    initial_depends_on: Optional[Sequence[str]] = None, nominal: Optional[float] = None,
+                    min: Optional[float] = None, group: str = "") -> None:
         """Register attribute ``name`` as a continuous Real output (``depends_on``: direct input dependencies;
-        ``group``: outputs computed together by ``update_outputs(group)``, only when one of them is read)."""
-        self.register_variable(RealVariable(name, unit=unit, description=description, nominal=nominal, min=min,
-                                            depends_on=depends_on, causality=Fmi2Causality.output,
-                                            variability=Fmi2Variability.continuous,
-                                            getter=self._output_getter(name, group)))
+        ``initial_depends_on``: the knowns -- inputs and parameters -- its value at the start time depends on,
+        ModelStructure/InitialUnknowns; ``group``: outputs computed together by ``update_outputs(group)``, only
+        when one of them is read)."""
+        self.register_variable(_initially(RealVariable(
+            name, unit=unit, description=description, nominal=nominal, min=min, depends_on=depends_on,
+            causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
+            getter=self._output_getter(name, group)), initial_depends_on))
 
     def boolean_output(self, name: str, description: str, *, depends_on: Optional[Sequence[str]] = None,
-                       group: str = "") -> None:
-        """Register attribute ``name`` as a discrete Boolean output (``group`` as in :meth:`real_output`)."""
-        self.register_variable(BooleanVariable(name, description=description, depends_on=depends_on,
-                                               causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
-                                               getter=self._output_getter(name, group)))
+                       initial_depends_on: Optional[Sequence[str]] = None, group: str = "") -> None:
+        """Register attribute ``name`` as a discrete Boolean output (the rest as in :meth:`real_output`)."""
+        self.register_variable(_initially(BooleanVariable(
+            name, description=description, depends_on=depends_on, causality=Fmi2Causality.output,
+            variability=Fmi2Variability.discrete, getter=self._output_getter(name, group)), initial_depends_on))
 
-    def real_calculated_parameter(self, name: str, unit: str, description: str) -> None:
-        """Register attribute ``name`` as a calculated parameter (computed by ``setup`` from the parameters)."""
-        self.register_variable(RealVariable(name, unit=unit, description=description,
-                                            causality=Fmi2Causality.calculatedParameter,
-                                            variability=Fmi2Variability.fixed, initial=Fmi2Initial.calculated))
+    def real_calculated_parameter(self, name: str, unit: str, description: str, *,
+                                  initial_depends_on: Optional[Sequence[str]] = None) -> None:
+        """Register attribute ``name`` as a calculated parameter (computed by ``setup`` from the parameters
+        ``initial_depends_on``)."""
+        self.register_variable(_initially(RealVariable(
+            name, unit=unit, description=description, causality=Fmi2Causality.calculatedParameter,
+            variability=Fmi2Variability.fixed, initial=Fmi2Initial.calculated), initial_depends_on))
 
     def _input_setter(self, name: str):
         def set_input(value) -> None:
