@@ -97,12 +97,13 @@ def test_every_output_and_calculated_parameter_is_an_initial_unknown(built_fmus,
 
 
 def test_direct_feedthrough_is_declared(built_fmus):
-    # Eq. 13: a_platform = (forces)/m2 depends on F_cargo at the same instant; F_platform on z_platform, v_platform.
+    # Eq. 13 row 2: a_platform = (forces)/m2 depends on F_cargo at the same instant (the road enters row 1, the
+    # tire, only); F_platform on z_platform, v_platform. (test_fmus_model_structure measures all of them.)
     deps = {}
     for model in ("VehicleSuspension", "CargoSecuring"):
         for u in read_model_description(str(built_fmus[model])).outputs:
             deps[u.variable.name] = None if u.dependencies is None else sorted(d.name for d in u.dependencies)
-    assert deps["a_platform"] == ["F_cargo", "dz_road", "z_road"]
+    assert deps["a_platform"] == ["F_cargo"]
     assert deps["z_platform"] == [] and deps["v_platform"] == [] and deps["z_cargo"] == []
     assert deps["F_platform"] == ["v_platform", "z_platform"]
 
