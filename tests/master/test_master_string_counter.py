@@ -169,3 +169,45 @@ def test_strings_integers_booleans_flow_through_connections(string_counter_fmu, 
     out, err = capsys.readouterr()
     assert code == 2
     assert err.strip().count("\n") == 0 and "--loop native is not possible" in err and "Traceback" not in err
+
+
+def test_no_step_size_anywhere_is_one_line_exit_2(string_counter_fmu, tmp_path, capsys):
+    """Neither --step-size, nor an SSD annotation, nor a DefaultExperiment stepSize in any FMU: refused before
+    anything is instantiated; with --step-size the same system runs."""
+    import zipfile
+
+    bare = tmp_path / "bare" / "StringCounter.fmu"
+    bare.parent.mkdir()
+    with zipfile.ZipFile(string_counter_fmu) as src, zipfile.ZipFile(bare, "w") as dst:
+        for item in src.infolist():
+            data = src.read(item)
+            if item.filename == "modelDescription.xml":
+                data = data.replace(b' stepSize="0.1"', b"")
+            dst.writestr(item, data)
+    folder = write_system(tmp_path / "sys", bare)
+    code = run_ssp_main([str(folder), "--quiet"])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == ""
+    assert err.strip().count("\n") == 0 and "Traceback" not in err
+    assert "no step size: give --step-size or a step-size annotation in the SSD" in err
+    assert "none of the components counter has a DefaultExperiment stepSize" in err
+    assert run_ssp_main([str(folder), "--quiet", "--step-size", "0.1"]) == 0
+    assert not capsys.readouterr().out.startswith("step size")  # given: no note
+
+
+def test_the_smallest_default_step_size_is_taken():
+    from types import SimpleNamespace
+
+    from cargo_cosim.errors import OptionError
+    from cargo_cosim.master.settings import default_step_size
+    from cargo_cosim.ssp.flat import DefaultExperiment
+
+    comps = [SimpleNamespace(name="a", default_step_size_s=0.01), SimpleNamespace(name="b", default_step_size_s=1e-3),
+             SimpleNamespace(name="c", default_step_size_s=None), SimpleNamespace(name="fake")]
+    experiment, note = default_step_size(SimulationSettings(), DefaultExperiment(0.0, 1.0, None), comps)
+    assert experiment == DefaultExperiment(0.0, 1.0, 1e-3) and "of 'b'" in note
+    # the SSD's annotation or --step-size win, without a note
+    assert default_step_size(SimulationSettings(), DefaultExperiment(0.0, 1.0, 0.5), comps)[1] is None
+    assert default_step_size(SimulationSettings(step_size_s=0.2), DefaultExperiment(0.0, 1.0), comps)[1] is None
+    with pytest.raises(OptionError, match="none of the components c, fake has"):
+        default_step_size(SimulationSettings(), DefaultExperiment(0.0, 1.0), comps[2:])

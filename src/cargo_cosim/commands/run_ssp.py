@@ -3,8 +3,8 @@
 Reads the system (:func:`cargo_cosim.ssp.load_system`: variant, parameter set, ``--set`` overrides), runs it with
 the master (:func:`cargo_cosim.master.simulate`), writes the CSV (``"time","road.z",...``) and the figure, and
 prints a summary: min/max/RMS per recorded output and, for a cargo-securing component, the verdict.
-Exit codes (via :mod:`cargo_cosim.cli`): 0 ran, 1 the simulation failed (the rows so far are still written),
-2 bad input. Existing ``--output``/``--plot`` files are not overwritten without ``--force``.
+Exit codes (via :mod:`cargo_cosim.cli`): 0 ran (also when an FMU ended the run the FMI way: fmi2Terminated,
+said in one line), 1 the simulation failed (the rows so far are still written), 2 bad input. Existing ``--output``/``--plot`` files are not overwritten without ``--force``.
 """
 
 from __future__ import annotations

@@ -9,7 +9,8 @@ Public API::
     Algorithm.JACOBI | Algorithm.GAUSS_SEIDEL;  Extrapolation.NONE | LINEAR | QUADRATIC | START
     LoopBackend.AUTO | NATIVE | PYTHON (who runs the stepping loop; bit-identical results)
     FeedthroughRows.EXACT | STALE (feedthrough outputs in a row: as at its time, or as libcosim/FMPy record)
-    SimulationResult(time_s, names, values, units, error, snapshot, ...).column(name) / write_csv(path)
+    SimulationResult(time_s, names, values, units, error, snapshot, types, strings, terminated_by, ...)
+        .column(name) (in its own type: float64, int64, bool, str) / write_csv(path) (typed cells)
     Component (protocol), Fmu2Component (FMPy), step_order(n, edges)
 """
 
