@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import ctypes
 import functools
-import itertools
 import sys
 from pathlib import Path
 from typing import Dict, Mapping, Optional, Sequence
@@ -59,54 +58,33 @@ def read_variables(model_description) -> Dict[str, VariableInfo]:
     return out
 
 
-# FMU log messages. FMPy's logger proxy (it formats the printf-style arguments in C) keeps ONE logger for the
-# whole process, the one of the latest ``addLoggerProxy``: a logger per component would send every FMU's messages
-# to the last component instantiated (and dangle once that component is gone, crashing the next FMU that logs,
-# FMPy's own included). So there is one logger, alive for the process, that finds the component by the
-# ``componentEnvironment`` pointer its callbacks carry (an id, not an address); messages of FMUs that are not ours
-# (FMPy's default callbacks) go to FMPy's printer as before.
-_ENVIRONMENT_IDS = itertools.count(1)
-_LOGGING_COMPONENTS: Dict[int, "Fmu2Component"] = {}
-_LOGGER = None
+# FMPy's logger proxy (fmpy.logging.addLoggerProxy, which formats the printf arguments) keeps ONE global
+# pointer to the Python logger: the last one registered receives the messages of every FMU in the process. So
+# all components share one logger, and the componentEnvironment (a key into _LOGGING) tells whose message it is.
+_LOGGING: Dict[int, "Fmu2Component"] = {}
+_NEXT_LOG_KEY = [1]
 
 
 def _dispatch_log(environment, instance_name, status, category, message) -> None:
-    comp = _LOGGING_COMPONENTS.get(environment or 0)
-    if comp is not None:
-        comp._log(environment, instance_name, status, category, message)
-        return
-    from fmpy.fmi1 import printLogMessage
+    component = _LOGGING.get(int(environment or 0))
+    if component is not None:
+        component._log(environment, instance_name, status, category, message)
+    elif status >= 1:  # a message from an instance already gone (or a foreign environment): do not lose it
+        name = instance_name.decode("utf-8", "replace") if isinstance(instance_name, bytes) else instance_name
+        text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        print(f"[{Status.label(status)}] {name}: {text}", file=sys.stderr)
 
-    printLogMessage(environment, instance_name, status, category, message)
+
+_SHARED_LOGGER = None
 
 
 def _shared_logger():
-    global _LOGGER
-    if _LOGGER is None:
+    global _SHARED_LOGGER
+    if _SHARED_LOGGER is None:
         from fmpy.fmi2 import fmi2CallbackLoggerTYPE
 
-        _LOGGER = fmi2CallbackLoggerTYPE(_dispatch_log)
-        try:
-            from fmpy.logging import addLoggerProxy
-
-            holder = _logger_holder(_LOGGER)
-            addLoggerProxy(ctypes.byref(holder))  # replaces holder.logger by the proxy; the proxy calls _LOGGER
-            _LOGGER = holder.logger
-        except Exception:  # pragma: no cover - without the proxy the raw message is still logged
-            pass
-    return _LOGGER
-
-
-_HOLDERS: list = []
-
-
-def _logger_holder(logger):
-    from fmpy.fmi2 import fmi2CallbackFunctions
-
-    holder = fmi2CallbackFunctions()
-    holder.logger = logger
-    _HOLDERS.append((holder, logger))  # both alive for the process: the proxy calls the original
-    return holder
+        _SHARED_LOGGER = fmi2CallbackLoggerTYPE(_dispatch_log)
+    return _SHARED_LOGGER
 
 
 class Fmu2Component:
@@ -144,11 +122,19 @@ class Fmu2Component:
 
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = _shared_logger()
+        key = _NEXT_LOG_KEY[0]
+        _NEXT_LOG_KEY[0] += 1
+        _LOGGING[key] = self
+        self._log_key = key
+        callbacks.componentEnvironment = ctypes.c_void_p(key)
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self._environment = next(_ENVIRONMENT_IDS)
-        _LOGGING_COMPONENTS[self._environment] = self
-        callbacks.componentEnvironment = ctypes.c_void_p(self._environment)
+        try:  # FMPy's proxy formats the printf-style arguments of the message
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(ctypes.byref(callbacks))
+        except Exception:  # pragma: no cover - without the proxy the raw message is still logged
+            pass
         self._callbacks = callbacks  # the FMU keeps a pointer to it: it must outlive the instance
         return callbacks
 
@@ -160,12 +146,17 @@ class Fmu2Component:
         return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
 
     def _log(self, component, instance_name, status, category, message) -> None:
-        """fmi2CallbackLogger: keep warnings and errors (for the error message) and echo them to stderr."""
+        """fmi2CallbackLogger: keep warnings and errors (the failure's message quotes the last one) and echo
+        warnings and discards to stderr as they come; an error or fatal message reaches the user once, in the
+        one line of the failed call it explains (``_fail``)."""
         if status >= 1:
             text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
             self.messages.append(text)
             del self.messages[:-20]
-            print(f"[{Status.label(status)}] {self.name}: {text}", file=sys.stderr)
+            if status < Status.ERROR:
+                # our FMUs start their messages with the instance name already
+                shown = text if text.startswith(f"{self.name}: ") else f"{self.name}: {text}"
+                print(f"[{Status.label(status)}] {shown}", file=sys.stderr)
 
     def last_message(self) -> Optional[str]:
         """The FMU's last warning/error log message, if any."""
@@ -241,12 +232,12 @@ class Fmu2Component:
             instance, self._instance = self._instance, None
             self._raw = {}
             self._slave.fmi2FreeInstance(instance)
-        _LOGGING_COMPONENTS.pop(getattr(self, "_environment", None), None)
 
     def unload(self) -> None:
         """Unload the shared library; the master calls it only after *every* instance of the run is freed
         (unloading one pythonfmu library while another pythonfmu FMU is still live crashes the process)."""
         slave, self._slave = self._slave, None
+        _LOGGING.pop(getattr(self, "_log_key", 0), None)  # no instance of ours is left to log
         if slave is not None:
             slave.freeLibrary()
 
