@@ -158,6 +158,11 @@ def test_bad_input_is_one_line_with_its_exit_code(case, system_ssp, tmp_path, tm
     before = _digest(folder)
     argv = [a.format(ssp=system_ssp, tmp=folder) for a in case.argv]
     env = dict({"CARGO_COSIM_CACHE_DIR": str(tmp_path_factory.getbasetemp() / "cli-cache")}, **(case.env or {}))
+    if case.limit_bytes is not None and case.prog == "run_ssp":
+        # the file-size limit is for the --output file: unpack the system's FMUs into the cache beforehand (an
+        # earlier case of the same worker may or may not have done it; alone, the unpack would hit the limit)
+        warm = run_entry("run_ssp", [argv[0], "--stop-time", "0.001", "--quiet"], folder, env=env)
+        assert warm.returncode == 0, warm.stderr
     done = run_entry(case.prog, argv, folder, env=env, limit_bytes=case.limit_bytes)
     lines = [line for line in done.stderr.splitlines() if line.strip()]
     assert done.returncode == case.code, done.stderr
