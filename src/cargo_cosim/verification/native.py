@@ -57,7 +57,9 @@ def native_variant_check(archive: Path, *, parameter_sets: Sequence[str] = PARAM
                                    f"{len(default.names)} vs {len(native.names)} outputs"))
             continue
         for name in default.names:
-            ref, got = default.column(name), native.column(name)
+            # as floats: Boolean outputs (slack, overload) come as bool columns
+            ref = np.asarray(default.column(name), dtype=float)
+            got = np.asarray(native.column(name), dtype=float)
             rows.append(range_row(CHECK, f"run_ssp {pset}", name, float(np.max(np.abs(got - ref))),
                                   signal_range(ref), RANGE_TOL, "",
                                   f"native vs pythonfmu FMUs, {stop_time_s:g} s, run_ssp defaults"))
