@@ -106,6 +106,7 @@ CASES = [
     Case("fmu-cache-not-writable", "run_ssp", RUN, 2, "(set CARGO_COSIM_CACHE_DIR to a writable folder)",
          env={"CARGO_COSIM_CACHE_DIR": "/proc/no-cache-here"}),
     Case("disk-full-output", "run_ssp", RUN + ("--output", "full.csv"), 1, "File too large", limit_bytes=2000),
+    Case("disk-full-plot", "run_ssp", RUN + ("--plot", "full.png"), 1, "File too large", limit_bytes=2000),
     # an FMU's own error, in the one line, attributed to the FMU that logged it (FMPy's logger proxy is global)
     Case("fmu-error-attributed", "run_ssp", RUN + ("--set", "road.profile=1", "--set", "road.n_min=3", "--set",
                                                    "road.n_max=2"), 1,
