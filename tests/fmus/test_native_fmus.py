@@ -90,7 +90,8 @@ def test_binaries_for_linux_and_windows_and_no_python_inside(built_native_fmus, 
         assert "sources/buildDescription.xml" in names
     if shutil.which("nm") is None:
         pytest.skip("binutils (nm) not installed")
-    undefined = subprocess.run(["nm", "-D", "--undefined-only", str(tmp_path / "binaries" / linux / f"{identifier}.so")],
+    library = tmp_path / "binaries" / linux / f"{identifier}.so"
+    undefined = subprocess.run(["nm", "-D", "--undefined-only", str(library)],
                                capture_output=True, text=True, check=True).stdout.split()
     assert not [s for s in undefined if s.startswith("Py")], undefined
     if find_compiler("windows") is None:
@@ -187,7 +188,8 @@ def test_calculated_parameters_equal_the_pythonfmu_fmu(built_fmus, built_native_
 
 BAD_CALLS = {
     # id: (model, what to do, words the error message must contain)
-    "parameter-below-min": ("VehicleSuspension", ("parameter", "m_tire", -1.0), ("m_tire = -1.0 kg", "[0.001, 100000.0]")),
+    "parameter-below-min": ("VehicleSuspension", ("parameter", "m_tire", -1.0),
+                            ("m_tire = -1.0 kg", "[0.001, 100000.0]")),
     "parameter-above-max": ("VehicleSuspension", ("parameter", "k_tire", 1e11), ("k_tire = 100000000000.0 N/m",)),
     "parameter-nan": ("VehicleSuspension", ("parameter", "c_suspension", math.nan), ("c_suspension = nan", "finite")),
     "input-nan": ("VehicleSuspension", ("input", "F_cargo", math.nan), ("input F_cargo = nan at t = 0.001 s",)),

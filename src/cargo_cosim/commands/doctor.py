@@ -1,10 +1,11 @@
 """``cargo-cosim doctor``: check that this machine has what every command needs, and say how to get what is missing.
 
 Each check names what it is for and, when it fails, the one command that fixes it. Required: the Python packages
-of the base install and a C compiler (``cargo-cosim build`` compiles the FMUs' status shim and the C vehicle;
+of the base install and a C compiler (``cargo-cosim build`` compiles the FMUs' status shim and the native FMUs;
 ``run_ssp`` compiles its native stepping loop, falling back to the slower Python loop without one). Optional:
 the extras of ``pip install -e ".[all]"`` (third-party hosts for ``verify``, dask for ``envelope``), Debian's
-libtbb12 (the native ecos host of ``verify``), a shared libpython (pythonfmu FMUs in non-Python hosts).
+libtbb12 (the native ecos host of ``verify``), a shared libpython (pythonfmu FMUs in non-Python hosts), MinGW-w64
+(the native FMUs' win64 binaries) and Wine (running them in ``verify`` and the tests).
 Exit code 0 when every required check passes, 1 otherwise.
 """
 
@@ -114,6 +115,16 @@ def _tool(name: str, used_by: str, fix: str) -> Check:
     return Check(name, bool(found), False, used_by, found or "not on PATH", "" if found else fix)
 
 
+def _wine() -> Check:
+    # the lookup of verification.windows.wine_executable, without importing the verification layer (doctor must
+    # run where fmpy or numpy are missing)
+    used_by = "verify and tests (the native FMUs' win64 binaries run under Wine)"
+    found = shutil.which("wine64") or shutil.which("wine") or (
+        "/usr/lib/wine/wine64" if Path("/usr/lib/wine/wine64").is_file() else None)
+    return Check("wine64", bool(found), False, used_by, found or "not found",
+                 "" if found else "apt-get install -y wine64")
+
+
 def checks() -> List[Check]:
     """Every check, required first."""
     version_ok = sys.version_info >= (3, 10)
@@ -133,6 +144,9 @@ def checks() -> List[Check]:
         _ecos_libraries(),
         _libpython(),
         _tool("ldd", "verify (checks what ecos links)", "apt-get install -y libc-bin"),
+        _tool("x86_64-w64-mingw32-gcc", "build (the native FMUs' win64 binaries)",
+              "apt-get install -y gcc-mingw-w64-x86-64"),
+        _wine(),
     ]
     return result
 

@@ -333,7 +333,8 @@ SECTIONS = (
      "Each native FMU alone vs the pythonfmu FMU in FMPy on the same inputs (road with every generator, vehicle, "
      "cargo with both stiffness models and slack episodes, every manoeuvre); `--variant native` vs the default "
      "system in run_ssp on paper-sine and the class E sets; every native FMI 2.0 FMU in the native ecos with no "
-     "Python in the process; libcosim on the native variant against our Jacobi run (1e-9, as section 4); the native variant's win64 binaries under Wine vs linux64 (modules "
+     "Python in the process; libcosim on the native variant against our Jacobi run (1e-9, as section 4); the "
+     "native variant's win64 binaries under Wine vs linux64 (modules "
      "`cargo_cosim.verification.native`, `native_alone`, `windows`). Tolerance 1e-12 of each signal's range."),
 )
 
