@@ -7,11 +7,14 @@ quaternion), velocities v_c, omega::
     m dv_c/dt   = sum_i -T_i u_i + sum_j F_j + m (g_P - a_P)                  a_P = (a_longitudinal, a_lateral,
     I domega/dt = sum_i s_i x R^T(-T_i u_i) + sum_j s_j x R^T F_j - omega x I omega        a_platform)
     T_i = max(0, T0 + EA/L_i0 (L_i - L_i0) + c_rope dL_i/dt)       (Eq. 5-7, 10; tension-only, L_i from the pose)
-    N_j = max(0, k_j delta_j - c_j dz_j/dt),  f_t,j = -mu N_j v_t / sqrt(|v_t|^2 + v_eps^2)   (deck, 4 corners)
+    N_j = max(0, k_j delta_j - c_j dz_j/dt)                                       (deck, 4 corners)
+    f*_j = -(kt_j (p_j - a_j) + ct_j v_j),  f_j = f*_j if |f*_j| <= mu N_j else mu N_j f*_j / |f*_j|
+                                       (stick spring to the anchor a_j, dragged along when it slips: true stiction)
 
 g_P is gravity tilted by pitch_platform/roll_platform. Integration: velocity Verlet with implicit damping kicks
 on fixed internal substeps <= max_substep (0.1 ms), independent of the communication step. Physics:
-``cargo_cosim.physics.cargo6dof_model`` (Cargo6Dof), ``cargo6dof_forces``, ``cargo6dof_contact``.
+``cargo_cosim.physics.cargo6dof_model`` (Cargo6Dof), ``cargo6dof_forces``, ``cargo6dof_contact``. The FMU state
+(get/set/serialize) is the model's whole flat state, the friction anchors and contact states included.
 
 Same interface as the 3-DOF FMU where the meaning is the same: inputs z_platform, v_platform; outputs z_cargo,
 v_cargo (vertical, about the static equilibrium, + up), F_platform (dynamic vertical force on the platform, + up),
@@ -36,7 +39,7 @@ from cargo_cosim.physics.cargo6dof_analysis import (
     tipping_onset_acceleration_m_per_s2,
 )
 from cargo_cosim.physics.cargo6dof_model import Cargo6Dof
-from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, PlatformVertical, make_inputs
+from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, PlatformVertical, make_inputs, state_size
 from cargo_cosim.physics.en12195 import en12195_required_tension_N
 from cargo_cosim.physics.ropes import RopeParams, strength_N, vertical_stiffness_N_per_m
 from cargo_cosim.physics.securing_geometry import SecuringGeometry, default_geometry, rope_angles_to_platform_rad
@@ -65,8 +68,8 @@ class CargoSecuring6DOF(CargoSlave):
                      "A_m2": "A_rope", "damping_Ns_per_m": "c_rope", "nominal_load_kg": "nominal_load",
                      "g_m_per_s2": "g", "friction_coefficient": "mu",
                      "contact_stiffness_N_per_m": "contact_stiffness", "contact_damping_ratio": "contact_damping",
-                     "friction_velocity_scale_m_per_s": "friction_velocity_scale",
-                     "sliding_speed_threshold_m_per_s": "sliding_speed_threshold", "lift_threshold_m": "lift_threshold",
+                     "stick_stiffness_N_per_m": "stick_stiffness", "stick_damping_ratio": "stick_damping",
+                     "lift_threshold_m": "lift_threshold",
                      "max_substep_s": "max_substep", "gamma_rad": "gamma_1 (from the geometry)"}
 
     def __init__(self, **kwargs):
@@ -94,8 +97,8 @@ class CargoSecuring6DOF(CargoSlave):
         self.contact_damping = defaults.contact_damping_ratio
         self.contact_points_x = defaults.contact_points_x
         self.contact_points_y = defaults.contact_points_y
-        self.friction_velocity_scale = defaults.friction_velocity_scale_m_per_s
-        self.sliding_speed_threshold = defaults.sliding_speed_threshold_m_per_s
+        self.stick_stiffness = defaults.stick_stiffness_N_per_m
+        self.stick_damping = defaults.stick_damping_ratio
         self.lift_threshold = defaults.lift_threshold_m
         self.max_substep = defaults.max_substep_s
         self.platform_vertical = int(defaults.platform_vertical)
@@ -129,12 +132,12 @@ class CargoSecuring6DOF(CargoSlave):
                                min=2, max=50)
         self.integer_parameter("contact_points_y", "Contact points across the bottom face's width (2 = corners).",
                                min=2, max=50)
-        p("friction_velocity_scale", "m/s", "Slip speed v_eps of the regularised Coulomb friction.", min=1e-9,
-          max=1.0, nominal=1e-4)
-        p("sliding_speed_threshold", "m/s", "Slip speed of a loaded contact point above which sliding is flagged.",
-          min=1e-9, max=10.0, nominal=1e-3)
-        p("lift_threshold", "m", "Corner clearance above the deck above which a corner counts as lifted.",
-          min=0.0, max=1.0, nominal=1e-5)
+        p("stick_stiffness", "N/m", "Total tangential stiffness of the friction's stick springs (shared by the "
+          "contact points).", min=1.0, max=1e13, nominal=1e10)
+        p("stick_damping", "1", "Damping ratio of the cargo's translational mode on the stick springs.", min=0.0,
+          max=10.0)
+        p("lift_threshold", "m", "Clearance above the deck above which an unloaded corner counts as lifted (0: "
+          "its contact is open).", min=0.0, max=1.0, nominal=1e-5)
         p("max_substep", "s", "Largest internal integration step (the result does not depend on the "
           "communication step).", min=1e-7, max=1e-2, nominal=1e-4)
         self.integer_parameter("platform_vertical", "Platform vertical acceleration from: 0 the a_platform input "
@@ -159,7 +162,7 @@ class CargoSecuring6DOF(CargoSlave):
           nominal=1e-2)
         self._register_outputs()
         self._cargo = None
-        self._x = np.zeros(15)
+        self._x = np.zeros(state_size(Cargo6DofParams().n_contact_points))
         self._corners = [0, 1, 2, 3]
 
     def _register_outputs(self):
@@ -210,18 +213,18 @@ class CargoSecuring6DOF(CargoSlave):
           min=0.0)
         o("sliding_distance", "m", "Horizontal displacement of the bottom-face centre from its nominal place.",
           depends_on=(), nominal=1e-3, min=0.0)
-        o("slip_path", "m", "Path slipped by the bottom-face centre while in contact with the deck.",
+        o("slip_path", "m", "Path slipped on the deck (mean over the loaded contact points).",
           depends_on=(), nominal=1e-3, min=0.0)
         o("kinetic_energy_relative", "J", "Kinetic energy of the cargo's motion relative to the platform "
           "(translation and rotation).", depends_on=(), min=0.0)
         o("F_platform_x", "N", "Forward force of cargo and ropes on the platform.", depends_on=(), nominal=1e3)
         o("F_platform_y", "N", "Leftward force of cargo and ropes on the platform.", depends_on=(), nominal=1e3)
         self.sliding = self.tipping = self.lift_off = False
-        self.boolean_output("sliding", "True while a loaded contact point slips faster than the threshold.",
+        self.boolean_output("sliding", "True while every loaded contact point slips (friction at its cone).",
                             depends_on=())
-        self.boolean_output("tipping", "True while a corner is lifted and another still bears load.",
-                            depends_on=())
-        self.boolean_output("lift_off", "True while a bottom corner is lifted above the deck.", depends_on=())
+        self.boolean_output("tipping", "True while a corner has left the deck and another point still bears "
+                            "load.", depends_on=())
+        self.boolean_output("lift_off", "True while a bottom corner has left the deck.", depends_on=())
         self.pretension = self.strength = self.required_tension = self.k_ropes_vertical = 0.0
         self.a_sliding_longitudinal = self.a_sliding_lateral = self.a_tipping_lateral = 0.0
         c = self.real_calculated_parameter
@@ -243,8 +246,8 @@ class CargoSecuring6DOF(CargoSlave):
             m_cargo_kg=self.m_cargo, geometry=geometry, rope=rope, g_m_per_s2=self.g,
             contact_stiffness_N_per_m=self.contact_stiffness, contact_damping_ratio=self.contact_damping,
             contact_points_x=int(self.contact_points_x), contact_points_y=int(self.contact_points_y),
-            friction_coefficient=self.mu, friction_velocity_scale_m_per_s=self.friction_velocity_scale,
-            sliding_speed_threshold_m_per_s=self.sliding_speed_threshold, lift_threshold_m=self.lift_threshold,
+            friction_coefficient=self.mu, stick_stiffness_N_per_m=self.stick_stiffness,
+            stick_damping_ratio=self.stick_damping, lift_threshold_m=self.lift_threshold,
             rope_strength_N=strength, max_substep_s=self.max_substep,
             platform_vertical=PlatformVertical(int(self.platform_vertical)))
         self._cargo = Cargo6Dof(params)

@@ -246,7 +246,7 @@ def test_nan_input_fails_do_step(unpacked, name):
 def test_braking_below_the_onset_holds_and_loads_the_platform(unpacked):
     """EN 12195-1 c_x = 0.8 g braking (ramped in over 0.1 s, held 0.2 s) is below the 11.9 m/s^2 sliding onset:
     the cargo stays (no sliding flag, < 0.5 mm), and at rest relative to the platform the force it puts on the
-    platform balances its inertia: F_platform_x = -m a_x = 23.5 kN (within 1 %: creep and the rope mode's ring),
+    platform balances its inertia: F_platform_x = -m a_x = 23.5 kN (within 1 %: the rope mode's ring),
     F_platform (vertical, dynamic) ~ 0."""
     inst = unpacked.instantiate()
     h, a = 2e-3, -0.8 * 9.81
@@ -270,4 +270,27 @@ def test_braking_above_the_onset_slides(unpacked):
     assert any(r[0] for r in rows)
     assert rows[-1][1] > 1e-3 and rows[-1][2] > 1e-3  # slid forward (+x) by more than a millimetre
     assert not any(r[3] for r in rows)
+    free(inst)
+
+
+def test_state_round_trip_keeps_the_friction_state(unpacked):
+    """Issue 17: the stick anchors and contact states are part of the FMU state. Saved while sliding (1.3 x the
+    onset), restored after the run went on and stuck again under a smaller load: the run from the saved state
+    repeats bit for bit (flags included), also through serialize/deserialize."""
+    inst = unpacked.instantiate()
+    (onset,) = inst.get("a_sliding_longitudinal")
+    h = 2e-3
+    rows = run_steps(inst, 0.0, h, 15, [{"a_longitudinal": -1.3 * onset}] * 15, ("sliding",))
+    assert rows[-1][0]
+    state = inst.slave.getFMUstate()
+    blob = inst.slave.serializeFMUstate(state)
+    later = [{"a_longitudinal": -0.5 * onset}] * 100
+    names = ("sliding", "slip_path", "x", "tension_1", "F_platform_x")
+    first = run_steps(inst, 15 * h, h, 100, later, names)
+    assert first[0][0] and not first[-1][0]  # still sliding right after the save, stuck again at the end
+    inst.slave.setFMUstate(state)
+    assert run_steps(inst, 15 * h, h, 100, later, names) == first
+    inst.slave.setFMUstate(inst.slave.deSerializeFMUstate(blob))
+    assert run_steps(inst, 15 * h, h, 100, later, names) == first
+    inst.slave.freeFMUstate(state)
     free(inst)

@@ -104,8 +104,9 @@ def test_braking_ramp_starts_sliding_at_the_friction_and_lashing_balance() -> No
     horizontal resultant is zero at the symmetric equilibrium). mu = 0.3: a* = 11.92 m/s^2 (1.21 g; the paper's
     c_x = 0.8 g is held by friction alone thanks to the 90 kN rope pull).
 
-    Tolerance 1.5 %: the regularised friction reaches 99.5 % of mu N at the flag's 10 v_eps (-0.5 %), and the creep
-    before onset (~0.1 mm) hands ~150 N of the load to the ropes (+0.4 %); measured +0.5 %. At onset the friction +
+    Tolerance 0.5 % (issue 17): with the stick-spring friction the cargo does not creep below the onset, so the
+    ropes take only what the pre-sliding displacement (~4 um) and the pitch hand them (~+0.1 %); the ``sliding``
+    flag is the contact state (every loaded corner at its friction cone and slipping). At onset the friction +
     lashing balance evaluated from the simulated rope and contact forces matches m a to 1 % (the rest is the
     cargo's own acceleration as it breaks loose).
     """
@@ -120,35 +121,14 @@ def test_braking_ramp_starts_sliding_at_the_friction_and_lashing_balance() -> No
         if out.sliding:
             onset = a
             break
-        assert out.sliding_distance_m < 5e-4  # creeping, not sliding
+        assert out.sliding_distance_m < 1e-5  # held: elastic pre-sliding displacement only
     assert onset is not None
-    assert onset == pytest.approx(a_star, rel=0.015)
+    assert onset == pytest.approx(a_star, rel=0.005)
     ev = cargo.evaluate(x, make_inputs(a_longitudinal_m_per_s2=-onset))
     friction_capacity = cargo.params.friction_coefficient * float(np.sum(ev.contact_normal_N))
     lashing = -float(np.sum(ev.rope_forces_N[:, 0]))  # ropes pulling the cargo back (-x) while it moves +x
     assert cargo.params.m_cargo_kg * onset == pytest.approx(friction_capacity + lashing, rel=0.01)
     assert not out.tipping
-
-
-def test_braking_at_0_8_g_holds_with_the_documented_friction_creep() -> None:
-    """EN 12195-1 c_x = 0.8 g braking, mu = 0.3: below the friction limit (utilisation r = 7.85 / 11.92 = 0.66), so no
-    sliding; the regularised friction's error is a creep at v = v_eps r / sqrt(1 - r^2) = 8.75e-5 m/s
-    (cargo6dof_contact), i.e. 0.26 mm over a 3 s stop. Measured over 0.4 s after a 0.1 s ramp: within 3 %."""
-    cargo = Cargo6Dof(Cargo6DofParams())
-    a = 0.8 * 9.81
-    r = a / an.sliding_onset_acceleration_m_per_s2(cargo, np.array([-1.0, 0.0, 0.0]))
-    v_creep = cargo.params.friction_velocity_scale_m_per_s * r / math.sqrt(1.0 - r * r)
-    x = cargo.initial_state()
-    for k in range(50):
-        x = cargo.step(x, make_inputs(a_longitudinal_m_per_s2=-a * min(1.0, (k + 1) / 25.0)), 2e-3)
-    u = make_inputs(a_longitudinal_m_per_s2=-a)
-    d0 = cargo.outputs(x, u).displacement_m[0]
-    for _ in range(200):
-        x = cargo.step(x, u, 2e-3)
-    out = cargo.outputs(x, u)
-    assert (out.displacement_m[0] - d0) / 0.4 == pytest.approx(v_creep, rel=0.03)
-    assert v_creep == pytest.approx(8.75e-5, rel=1e-2)
-    assert not out.sliding and not out.tipping and out.sliding_distance_m < 1e-4
 
 
 def test_lateral_ramp_tips_at_the_moment_balance_when_friction_is_high() -> None:

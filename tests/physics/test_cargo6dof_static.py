@@ -20,6 +20,8 @@ from cargo_cosim.physics.cargo6dof_params import (
     N_STATE,
     STATE_NAMES,
     Cargo6DofParams,
+    state_names,
+    state_size,
     PlatformVertical,
     box_inertia_kg_m2,
     make_inputs,
@@ -45,7 +47,8 @@ def ropes_only() -> Cargo6Dof:
         ("m_cargo_kg", 0.0),
         ("contact_stiffness_N_per_m", -1.0),
         ("friction_coefficient", -0.1),
-        ("friction_velocity_scale_m_per_s", 0.0),
+        ("stick_stiffness_N_per_m", 0.0),
+        ("stick_damping_ratio", -0.5),
         ("contact_points_x", 1),
         ("contact_points_y", 2.5),
         ("max_substep_s", float("nan")),
@@ -61,8 +64,14 @@ def test_bad_parameters_raise_naming_the_parameter(field: str, value: object) ->
 
 def test_state_and_input_layout_and_bad_vectors(cargo: Cargo6Dof) -> None:
     assert len(STATE_NAMES) == N_STATE == 15
+    # 15 rigid-body floats + per contact point 2 anchor coordinates and 1 contact state
+    assert state_size(4) == len(state_names(4)) == cargo.n_state == 27
+    assert state_names(4)[15:17] == ("anchor_x_1", "anchor_y_1") and state_names(4)[-1] == "contact_state_4"
     assert INPUT_NAMES[:3] == ("z_platform", "v_platform", "a_platform")
     x = cargo.initial_state()
+    # at rest the stick springs are relaxed (anchors at the corners) and every corner sticks
+    assert cargo.anchors_m(x) == pytest.approx(cargo.evaluate(x, make_inputs()).contact_positions_m[:, :2], abs=0)
+    assert list(cargo.contact_states(x)) == [1.0] * 4
     with pytest.raises(ParameterError, match="shape"):
         cargo.step(x[:-1], make_inputs(), 1e-3)
     bad = make_inputs()
@@ -208,6 +217,7 @@ def test_step_is_independent_of_the_communication_step_and_state_is_complete(car
         x_fine = cargo.step(x_fine, u, 1e-3)
     x_coarse = cargo.step(x0, u, 1e-2)
     assert np.max(np.abs(x_fine[:13] - x_coarse[:13])) < 1e-12
+    assert np.max(np.abs(cargo.anchors_m(x_fine) - cargo.anchors_m(x_coarse))) < 1e-12
     saved = x_fine.copy()
     a = cargo.step(x_fine, u, 5e-3)
     b = cargo.step(saved.copy(), u, 5e-3)

@@ -38,16 +38,18 @@ def origin_pose(cargo: Cargo6Dof, x: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
 
 def state_from_origin_pose(cargo: Cargo6Dof, p_m: np.ndarray, quaternion: np.ndarray) -> np.ndarray:
-    """State at rest with O' at ``p_m`` and attitude ``quaternion`` (slip path and v_platform_prev zero)."""
+    """State at rest with O' at ``p_m`` and attitude ``quaternion`` (slip path and v_platform_prev zero, stick
+    springs relaxed: every anchor at its contact point)."""
     x = np.zeros(N_STATE)
     q = np.asarray(quaternion, dtype=float)
     x[QUAT] = q / math.sqrt(float(q @ q))
     x[POS] = np.asarray(p_m, dtype=float) + rotation_from_quaternion(x[QUAT]) @ cargo.model.com_in_cargo_frame_m
-    return x
+    return cargo.relaxed_friction(x)
 
 
 def perturb_origin_pose(cargo: Cargo6Dof, x: np.ndarray, delta: np.ndarray) -> np.ndarray:
-    """``x`` with O' moved by ``delta[:3]`` (m) and rotated by ``delta[3:]`` (rad, platform frame, left)."""
+    """``x`` with O' moved by ``delta[:3]`` (m) and rotated by ``delta[3:]`` (rad, platform frame, left); the stick
+    springs relaxed at the new pose."""
     p, _ = origin_pose(cargo, x)
     q = quaternion_multiply(quaternion_from_rotation_vector(np.asarray(delta[3:], dtype=float)), x[QUAT])
     out = state_from_origin_pose(cargo, p + np.asarray(delta[:3], dtype=float), q)

@@ -1,28 +1,73 @@
-"""Unilateral penalty contact of the cargo's bottom face on the deck, with regularised Coulomb friction.
+"""Unilateral penalty contact of the cargo's bottom face on the deck, with elasto-plastic (stick-spring) friction.
 
 Contact points: a ``n_x x n_y`` grid on the bottom face (the four corners by default), cargo-frame positions
-``s_j = (x_j, y_j, -h/2)`` from the centre of mass. The deck is the plane z = 0 of the platform frame.
+``s_j = (x_j, y_j, -h/2)`` from the centre of mass. The deck is the plane z = 0 of the platform frame; ``p_j``
+(3,) is the point's platform-frame position, ``v_j`` its velocity relative to the platform, ``(.)_t`` the deck-plane
+(x, y) part.
 
-Normal force at point j (penetration ``delta_j = -z_j``, unilateral: lift-off possible, never pulls)::
+**Normal force** at point j (penetration ``delta_j = -z_j``, unilateral: lift-off possible, never pulls)::
 
     N_j = max(0, k_j delta_j - c_j dz_j/dt)   if delta_j > 0,   else 0                                 [N]
 
 with ``k_j = k / n``, ``c_j = c / n`` (``Cargo6DofParams.contact_stiffness_N_per_m`` and the damping from
 ``contact_damping_ratio``).
 
-Friction: regularised Coulomb law on the tangential (deck-plane) slip velocity ``v_t`` of the point::
+**Friction: stick spring with a Coulomb yield** (an elasto-plastic element: Dahl's model in its sharp-yield limit,
+the "reset integrator" of Haessig & Friedland 1991, LuGre without Stribeck curve and bristle-rate term). Each point
+carries an anchor ``a_j`` (2 floats, deck plane, platform frame): where it sticks. Bristle deflection
+``d_j = p_j,t - a_j`` (m). With ``kt_j = k_t / n``, ``ct_j = c_t / n`` (``stick_stiffness_N_per_m``,
+``c_t = 2 zeta_t sqrt(k_t m)`` from ``stick_damping_ratio``)::
 
-    f_t,j = -mu N_j v_t / sqrt(|v_t|^2 + v_eps^2)                                                    [N]
+    f*_j = -(kt_j d_j + ct_j v_j,t)                                  trial force                          [N]
+    f_j  = f*_j                        if |f*_j| <= mu N_j           stick
+    f_j  = mu N_j f*_j / |f*_j|        otherwise                     at the friction cone (Coulomb magnitude)
 
-Choice and its error: regularised, not an event-based stick/slip state machine, so the state stays the pose and
-velocities (FMI get/set state), there are no events inside the fixed step, and the slip direction in the plane is
-handled by the same formula. Its stiffness (``mu N / v_eps`` = 3.6e8 N s/m for the defaults) is taken implicitly by
-the integrator (``dfriction_dv``), so v_eps does not limit the step. Its error: at a utilisation
-``r = |f_t| / (mu N) < 1`` the "stuck" cargo creeps at ``v = v_eps r / sqrt(1 - r^2)`` (0.58 v_eps at r = 0.5,
-7 v_eps at r = 0.99) instead of standing still; the ropes then take over the load with the time constant
-``mu N / (v_eps K_h)`` (K_h the ropes' horizontal stiffness, ~ 1e6 N/m: ~ 300 s), so in a braking or cornering
-manoeuvre of a few seconds the creep is < 1 mm and the friction limit (sliding onset) is exact to ~0.5 %: the
-``sliding`` flag uses 10 v_eps, where |f_t| = 0.995 mu N.
+Return map of the anchors (:func:`return_map`; once per substep, after the drift, with N_j of the new pose; it
+runs BEFORE that evaluation's friction force, which then uses the mapped anchors)::
+
+    N_j = 0:                        a_j <- p_j,t                          state OPEN  (bristle relaxed)
+    kt_j |d_j| > mu N_j:            a_j <- p_j,t - (mu N_j / kt_j) d_j/|d_j|    state SLIP (anchor dragged along)
+    otherwise:                      a_j unchanged                          state STICK
+    slip_j = |a_j,new - a_j,old| for the loaded points (N_j > 0)           true slip of the point over the substep
+
+What it assumes and where it differs from Coulomb: while ``|f*_j| <= mu N_j`` the anchor does not move at all, so
+a held cargo has zero slip whatever the duration (Coulomb's stick; no creep, unlike a velocity-regularised law). The
+price is a tangential elastic compliance: the point sits ``|f_j| / kt_j`` from its anchor (pre-sliding
+displacement; 2.4 um for the whole cargo at 0.8 g braking with k_t = 1e10 N/m, 3.6 um at the sliding onset), which
+Coulomb's rigid stick does not have; it is elastic (comes back when the load goes) and is not slip. In sliding the
+magnitude is exactly ``mu N_j`` and the direction is that of the trial force: along the slip velocity in steady
+sliding (anchor trailing by ``mu N_j / kt_j``), turning with a lag of that distance when the slip direction
+turns. The force's magnitude cap also clips the damping term, so a fast-vibrating point can touch the cone without
+slipping (then the anchor stays: state STICK). Static and kinetic friction are equal (no Stribeck drop). The
+stick springs only resist tangential (x, y) motion of the points; their yaw/pitch/roll effects come from the
+lever arms like every point force.
+
+Flags judged by this state (``cargo6dof_model``): the cargo is ``sliding`` when every loaded point is in SLIP
+(friction at the cone and the anchor dragged), not when only some are (partial slip: the others still hold the
+cargo, which then moves only elastically; under braking the unloaded rear corners reach their cone ~2.5 % before
+the whole face does).
+
+**Algorithm, for a port** (``cargo6dof_forces.evaluate`` and ``cargo6dof_model.Cargo6Dof.step``; every comparison
+strict as written, all in double precision):
+
+1. State per point: ``a_j`` (2 floats), ``state_j`` (0 OPEN, 1 STICK, 2 SLIP). Initial state (and any state made
+   with ``relaxed_friction``): ``a_j = p_j,t`` of the pose, ``state_j = 1`` where ``N_j > 0`` at zero velocity,
+   else 0.
+2. Each substep: evaluation A at ``(x_n, nu_n)`` with the anchors as stored (no map): N_j, then
+   ``f_j = friction(N_j, d_j = p_j,t - a_j, v_j,t)``; half kick; drift; evaluation B at ``(x_{n+1}, nu_{n+1/2})``:
+   N_j, then the return map with that N_j and p_j,t (giving ``a_j``, ``state_j``, ``slip_j``), then ``f_j`` with the
+   mapped anchors; half kick. ``slip_path += sum_j slip_j / (number of points with N_j > 0)`` (nothing when none
+   is loaded).
+3. friction(N, d, v): ``f* = -kt d - ct v`` (``d * -kt - v * ct``), ``s = sqrt(f*_x^2 + f*_y^2)``; if ``s > mu N``:
+   ``f = f* (mu N / s)``, else ``f = f*``. Implicit-kick weights: ``w1 = -ct`` along e1 = e_x and ``w2 = -ct``
+   along e2 = e_y in stick; ``w1 = 0`` along e1 = f*/s and ``w2 = -ct mu N / s`` along e2 = (-e1_y, e1_x) at the
+   cone; both 0 where N = 0. They enter ``D`` as ``sum w g g^T`` with the point-velocity row ``g = (t, a x t)``.
+4. return map(N, p, a): ``d = p - a``, ``r = N (mu / kt)``; N = 0: ``a = p``, OPEN, slip 0; N > 0 and |d| > r:
+   ``a = p - d (r / |d|)``, SLIP, slip ``|d| - r``; else a unchanged, STICK, slip 0.
+
+Velocity derivative for the implicit kicks (:func:`friction_forces`): in STICK ``d f / d v_t = -ct_j I`` (exact);
+at the cone ``-ct_j (mu N_j / |f*_j|) (I - e e^T)``, e = f*/|f*| (exact for the tangential part; the dependence
+of the magnitude on N_j is left out). Both are returned as two principal directions and weights.
 """
 
 from __future__ import annotations
@@ -30,6 +75,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+OPEN, STICK, SLIP = 0.0, 1.0, 2.0  # contact states (floats: they live in the flat state vector)
 
 
 def bottom_face_points_m(length_m: float, width_m: float, height_m: float, n_x: int, n_y: int) -> np.ndarray:
@@ -50,48 +97,74 @@ def bottom_corners_m(length_m: float, width_m: float, height_m: float) -> np.nda
 class ContactLaw:
     """Per-point constants of the contact law (see module docstring)."""
 
-    k_point_N_per_m: float
-    c_point_Ns_per_m: float
+    k_point_N_per_m: float  # normal k_j
+    c_point_Ns_per_m: float  # normal c_j
     mu: float
-    v_eps_m_per_s: float
+    k_stick_point_N_per_m: float  # kt_j
+    c_stick_point_Ns_per_m: float  # ct_j
 
 
-@dataclass(frozen=True)
-class ContactForces:
-    """Contact forces at the points (platform frame)."""
-
-    normal_N: np.ndarray  # (n,) N_j >= 0
-    forces_N: np.ndarray  # (n, 3) normal + friction force on the cargo at each point
-    damping_horizontal_Ns_per_m: np.ndarray  # (n,) -mu N_j / s_j: isotropic part of d f_t / d v_t (<= 0)
-    damping_vertical_Ns_per_m: np.ndarray  # (n,) -c_j on loaded points: d N_j / d v_z (<= 0)
-    slip_speed_m_per_s: np.ndarray  # (n,) |v_t|
+def normal_forces(law: ContactLaw, z_m: np.ndarray, vz_m_per_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(N (n,), loaded (n,) bool): unilateral normal forces of the deck at heights ``z_m`` moving up at ``vz``."""
+    normal = law.k_point_N_per_m * -z_m - law.c_point_Ns_per_m * vz_m_per_s
+    loaded = (z_m < 0.0) & (normal > 0.0)
+    return normal * loaded, loaded
 
 
-def contact_forces(law: ContactLaw, z_m: np.ndarray, v_m_per_s: np.ndarray) -> ContactForces:
-    """Forces of the deck on the points at heights ``z_m`` (n,) moving with ``v_m_per_s`` (n, 3), platform frame.
+def return_map(
+    law: ContactLaw, normal_N: np.ndarray, p_t_m: np.ndarray, anchors_m: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(new anchors (n, 2), states (n,) OPEN/STICK/SLIP, slip (n,) m): the anchors' return map (module docstring).
 
-    Also returns the velocity derivatives the implicit integrator needs: ``d f_t / d v_t = -mu N (I / s -
-    v_t v_t^T / s^3)`` (``s = sqrt(|v_t|^2 + v_eps^2)``), of which the isotropic part ``-mu N / s`` is returned (exact
-    in stick, |v_t| << v_eps), and ``d N / d v_z = -c`` on loaded points.
+    ``p_t_m`` (n, 2) the points' deck-plane positions, ``anchors_m`` (n, 2) the anchors before the map.
     """
-    normal = law.k_point_N_per_m * -z_m - law.c_point_Ns_per_m * v_m_per_s[:, 2]
-    active = (z_m < 0.0) & (normal > 0.0)
-    normal = np.where(active, normal, 0.0)
-    vx, vy = v_m_per_s[:, 0], v_m_per_s[:, 1]
-    speed_sq = vx * vx + vy * vy
-    s = np.sqrt(speed_sq + law.v_eps_m_per_s**2)
-    scale = law.mu * normal / s
-    forces = np.empty((z_m.shape[0], 3))
-    forces[:, 0] = -scale * vx
-    forces[:, 1] = -scale * vy
-    forces[:, 2] = normal
-    return ContactForces(
-        normal_N=normal,
-        forces_N=forces,
-        damping_horizontal_Ns_per_m=-scale,
-        damping_vertical_Ns_per_m=np.where(active, -law.c_point_Ns_per_m, 0.0),
-        slip_speed_m_per_s=np.sqrt(speed_sq),
-    )
+    d = p_t_m - anchors_m
+    dist = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
+    reach = normal_N * (law.mu / law.k_stick_point_N_per_m)  # largest elastic deflection, m
+    loaded = normal_N > 0.0
+    slipping = dist > reach  # with N_j = 0 (reach 0) every displaced open point "slips": reset below
+    states = loaded * (STICK + slipping)
+    if not slipping.any():
+        return anchors_m, states, np.zeros_like(dist)
+    slipping &= loaded
+    # loaded and slipping: a = p - reach d/|d|; open: a = p; else a unchanged
+    keep = np.where(slipping, reach / np.where(slipping, dist, 1.0), 1.0) * loaded
+    new = np.where((loaded & ~slipping)[:, None], anchors_m, p_t_m - d * keep[:, None])
+    return new, states, (dist - reach) * slipping  # the anchor moves along d by |d| - reach
 
 
-__all__ = ["bottom_face_points_m", "bottom_corners_m", "ContactLaw", "ContactForces", "contact_forces"]
+def friction_forces(
+    law: ContactLaw, normal_N: np.ndarray, deflection_m: np.ndarray, v_t_m_per_s: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Stick-spring friction (module docstring) from the bristle deflections ``d = p_t - a`` (n, 2) and the
+    deck-plane point velocities (n, 2).
+
+    Returns ``(forces (n, 2) N, direction_1 (n, 2) unit, weight_1 (n,), weight_2 (n,) N s/m, at_cone (n,) bool)``:
+    ``d f / d v_t = weight_1 e1 e1^T + weight_2 e2 e2^T`` with e2 = e1 turned by +90 degrees; e1 = x in stick, the
+    force direction at the cone (weight 0 there: the magnitude is capped).
+    """
+    trial = deflection_m * -law.k_stick_point_N_per_m - v_t_m_per_s * law.c_stick_point_Ns_per_m
+    size = np.sqrt(trial[:, 0] * trial[:, 0] + trial[:, 1] * trial[:, 1])
+    cap = normal_N * law.mu
+    at_cone = size > cap
+    c = (normal_N > 0.0) * -law.c_stick_point_Ns_per_m  # an open point has no friction at all
+    e1 = np.zeros_like(trial)
+    e1[:, 0] = 1.0
+    if not at_cone.any():
+        return trial, e1, c, c, at_cone
+    ratio = np.where(at_cone, cap / np.where(at_cone, size, 1.0), 1.0)
+    e1 = np.where(at_cone[:, None], trial / np.where(at_cone, size, 1.0)[:, None], e1)
+    return trial * ratio[:, None], e1, c * ~at_cone, c * ratio, at_cone
+
+
+__all__ = [
+    "OPEN",
+    "STICK",
+    "SLIP",
+    "bottom_face_points_m",
+    "bottom_corners_m",
+    "ContactLaw",
+    "normal_forces",
+    "return_map",
+    "friction_forces",
+]

@@ -14,7 +14,8 @@ Ropes (Eq. 5-7 recomputed from the pose at every evaluation; anchors ``b_i`` of 
     T_i = max(0, T_0 + EA/L_i0 (L_i - L_i0) + c_rope dL_i/dt)         (ropes.rope_tensions_N)
     f_i = -T_i u_i  on the cargo at b_i,  +T_i u_i on the platform at B_i
 
-Contact forces ``F_j`` at the bottom-face points: ``cargo6dof_contact``.
+Contact forces ``F_j`` at the bottom-face points: ``cargo6dof_contact`` (normal penalty force; friction from the
+stick anchors ``a_j`` of the flat state, after their return map when ``map_anchors`` is set).
 
 :func:`evaluate` also returns ``D = dQ/dnu`` (rope and contact damping, friction), which the integrator uses to
 take the velocity-dependent forces implicitly.
@@ -28,7 +29,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from .cargo6dof_body import rotation_from_quaternion
-from .cargo6dof_contact import ContactLaw, bottom_corners_m, bottom_face_points_m, contact_forces
+from .cargo6dof_contact import (
+    STICK,
+    ContactLaw,
+    bottom_corners_m,
+    bottom_face_points_m,
+    friction_forces,
+    normal_forces,
+    return_map,
+)
 from .cargo6dof_params import I_A_X, I_A_Y, I_PITCH, I_ROLL, Cargo6DofParams
 from .ropes import nominal_rest_lengths_m
 from .securing_geometry import MIN_ROPE_LENGTH_M, DegenerateRopeError
@@ -48,9 +57,10 @@ class ForceModel:
     axial_stiffness_N_per_m: np.ndarray  # (6,) EA / L_i0
     contact_points_m: np.ndarray  # (n, 3) s_j, contact points relative to the centre of mass
     corners_m: np.ndarray  # (4, 3) bottom corners relative to the centre of mass
+    corner_indices: np.ndarray  # (4,) the corners' indices in the contact grid (order of corners_m)
     contact_law: ContactLaw | None  # None: contact disabled
     all_points_m: np.ndarray  # (6 + n, 3) rope then contact points, for one rotation per evaluation
-    contact_rows_template: np.ndarray  # (3 n, 6) point-velocity rows with the constant unit-vector part filled
+    contact_rows_template: np.ndarray  # (3 n, 6) point-velocity rows with the x, y, z unit-vector parts filled
 
 
 def force_model(params: Cargo6DofParams) -> ForceModel:
@@ -68,7 +78,8 @@ def force_model(params: Cargo6DofParams) -> ForceModel:
             k_point_N_per_m=params.contact_stiffness_N_per_m / n,
             c_point_Ns_per_m=params.contact_damping_Ns_per_m / n,
             mu=params.friction_coefficient,
-            v_eps_m_per_s=params.friction_velocity_scale_m_per_s,
+            k_stick_point_N_per_m=params.stick_stiffness_N_per_m / n,
+            c_stick_point_Ns_per_m=params.stick_damping_Ns_per_m / n,
         )
     return ForceModel(
         params=params,
@@ -81,10 +92,16 @@ def force_model(params: Cargo6DofParams) -> ForceModel:
         axial_stiffness_N_per_m=params.rope.EA_N / rest,
         contact_points_m=points,
         corners_m=bottom_corners_m(g.cargo_length_m, g.cargo_width_m, g.cargo_height_m),
+        corner_indices=corner_indices(params.contact_points_x, params.contact_points_y),
         contact_law=law,
         all_points_m=np.vstack([g.anchors_cargo_m - com, points]),
         contact_rows_template=np.tile(np.hstack([np.eye(3), np.zeros((3, 3))]), (points.shape[0], 1)),
     )
+
+
+def corner_indices(n_x: int, n_y: int) -> np.ndarray:
+    """Indices (4,) of the bottom corners (order of ``bottom_corners_m``) in the ``n_x x n_y`` contact grid."""
+    return np.array([(n_x - 1) * n_y + n_y - 1, n_y - 1, 0, (n_x - 1) * n_y])
 
 
 def body_load_N(model: ForceModel, inputs: np.ndarray, a_vertical_m_per_s2: float) -> np.ndarray:
@@ -113,7 +130,12 @@ class Evaluation:
     contact_heights_m: np.ndarray  # (n,) z of the contact points (deck at 0)
     contact_normal_N: np.ndarray  # (n,)
     contact_forces_N: np.ndarray  # (n, 3) on the cargo
-    contact_slip_m_per_s: np.ndarray  # (n,)
+    contact_slip_m_per_s: np.ndarray  # (n,) |v_t| of the points
+    contact_positions_m: np.ndarray  # (n, 3) p_j
+    anchors_m: np.ndarray  # (n, 2) the stick anchors used (after the return map if map_anchors)
+    contact_states: np.ndarray  # (n,) OPEN/STICK/SLIP of the return map (map_anchors), else STICK where loaded
+    slip_m: float  # return map: mean slip of the loaded points over the substep (0 without map_anchors)
+    friction_at_cone: np.ndarray  # (n,) bool: the friction force is capped at mu N_j
 
 
 def _skew3(v: np.ndarray) -> np.ndarray:
@@ -145,15 +167,19 @@ def evaluate(
     body_load: np.ndarray,
     ropes: bool = True,
     contact: bool = True,
+    anchors_m: np.ndarray | None = None,
+    map_anchors: bool = False,
 ) -> Evaluation:
     """Generalized force Q and its velocity Jacobian D at one state (see module docstring).
 
     ``ropes=False`` / ``contact=False`` drop the rope / contact forces (stiffness decomposition in
     ``cargo6dof_analysis``). The tension law is ``ropes.rope_tensions_N``'s, written out here because that
     function's input validation costs more than the whole evaluation (a test checks that both agree).
-    D holds the rope damping along each rope, the contact damping along z and, of the friction derivative
-    ``-mu N (I / s - v_t v_t^T / s^3)``, the isotropic part ``-mu N / s`` (exact in stick, where the implicit step
-    needs it; along a fast slip it over-states the implicit damping of a force that is itself evaluated exactly).
+    ``anchors_m`` (n, 2): the stick anchors of the contact points (None: relaxed, at the points themselves, i.e. no
+    stick-spring force); ``map_anchors``: apply the anchors' return map (``cargo6dof_contact.return_map``) with the
+    normal forces of this pose before the friction force is computed (the integrator does so once per substep).
+    D holds the rope damping along each rope, the contact damping along z and the friction's velocity derivative
+    (``cargo6dof_contact.friction_forces``: two principal directions per point).
     """
     r = rotation_from_quaternion(quaternion)
     omega_x = _skew3(r @ omega_rad_per_s)
@@ -189,25 +215,44 @@ def evaluate(
     heights = position_m[2] + arms_c[:, 2]
     law = model.contact_law if contact else None
     n_c = arms_c.shape[0]
+    p_t = position_m[:2] + arms_c[:, :2]
+    anchors = p_t if anchors_m is None else anchors_m
+    slip_mean = 0.0
     if law is not None:
         v_points = velocity_m_per_s + arms_c @ omega_x.T
-        cf = contact_forces(law, heights, v_points)
-        forces_all[n_r:] = cf.forces_N
-        # rows of the point velocity along x, y, z: (e, a x e); a x e_x = (0, a_z, -a_y), a x e_y = (-a_z, 0, a_x),
-        # a x e_z = (a_y, -a_x, 0)
-        rows = model.contact_rows_template.copy()
+        normal, loaded = normal_forces(law, heights, v_points[:, 2])
+        if map_anchors:
+            anchors, states, slip = return_map(law, normal, p_t, anchors)
+            n_loaded = int(np.count_nonzero(loaded))
+            slip_mean = float(slip.sum()) / n_loaded if n_loaded else 0.0
+        else:
+            states = loaded * STICK
+        f_t, e1, w1, w2, at_cone = friction_forces(law, normal, p_t - anchors, v_points[:, :2])
+        forces_all[n_r:, :2] = f_t
+        forces_all[n_r:, 2] = normal
+        # point-velocity rows (t, a x t) along the two friction directions t = (t_x, t_y, 0) and along z:
+        # a x t = (-a_z t_y, a_z t_x, a_x t_y - a_y t_x), a x e_z = (a_y, -a_x, 0)
         ax, ay, az = arms_c[:, 0], arms_c[:, 1], arms_c[:, 2]
-        rows[0::3, 4], rows[0::3, 5] = az, -ay
-        rows[1::3, 3], rows[1::3, 5] = -az, ax
+        rows = model.contact_rows_template.copy()
+        if at_cone.any():
+            e1x, e1y = e1[:, 0], e1[:, 1]
+            rows[0::3, 0], rows[0::3, 1], rows[1::3, 0], rows[1::3, 1] = e1x, e1y, -e1y, e1x
+            rows[0::3, 3], rows[0::3, 4], rows[0::3, 5] = -az * e1y, az * e1x, ax * e1y - ay * e1x
+            rows[1::3, 3], rows[1::3, 4], rows[1::3, 5] = -az * e1x, -az * e1y, ax * e1x + ay * e1y
+        else:  # e1 = e_x, e2 = e_y
+            rows[0::3, 4], rows[0::3, 5] = az, -ay
+            rows[1::3, 3], rows[1::3, 5] = -az, ax
         rows[2::3, 3], rows[2::3, 4] = ay, -ax
         weights = np.empty(3 * n_c)
-        weights[0::3] = weights[1::3] = cf.damping_horizontal_Ns_per_m
-        weights[2::3] = cf.damping_vertical_Ns_per_m
+        weights[0::3] = w1
+        weights[1::3] = w2
+        weights[2::3] = loaded * -law.c_point_Ns_per_m
         d_contact = _damping_matrix(r, rows, weights)
         d_gen = d_contact if d_gen is None else d_gen + d_contact
-        normal, slip = cf.normal_N, cf.slip_speed_m_per_s
+        slip_speed = np.sqrt(v_points[:, 0] * v_points[:, 0] + v_points[:, 1] * v_points[:, 1])
     else:
-        normal, slip = np.zeros(n_c), np.zeros(n_c)
+        normal, slip_speed = np.zeros(n_c), np.zeros(n_c)
+        states, at_cone = np.zeros(n_c), np.zeros(n_c, dtype=bool)
 
     w = omega_rad_per_s
     iw = model.inertia_kg_m2 * w
@@ -226,8 +271,13 @@ def evaluate(
         contact_heights_m=heights,
         contact_normal_N=normal,
         contact_forces_N=forces_all[n_r:],
-        contact_slip_m_per_s=slip,
+        contact_slip_m_per_s=slip_speed,
+        contact_positions_m=np.column_stack([p_t, heights]),
+        anchors_m=anchors,
+        contact_states=states,
+        slip_m=slip_mean,
+        friction_at_cone=at_cone,
     )
 
 
-__all__ = ["ForceModel", "force_model", "body_load_N", "Evaluation", "evaluate"]
+__all__ = ["ForceModel", "force_model", "corner_indices", "body_load_N", "Evaluation", "evaluate"]

@@ -8,14 +8,20 @@ not depend on how the caller splits time)::
 
     (M - h/2 D(x_n, nu_n)) (nu_{n+1/2} - nu_n) = h/2 Q(x_n, nu_n)                  (half kick)
     c_{n+1} = c_n + h v_{n+1/2},   q_{n+1} = q_n (x) exp(h omega_{n+1/2} / 2)        (drift, exact rotation)
-    (M - h/2 D(x_{n+1}, nu_{n+1/2})) (nu_{n+1} - nu_{n+1/2}) = h/2 Q(x_{n+1}, nu_{n+1/2})   (half kick)
+    a_{n+1} = return map of a_n at x_{n+1} (N_j of x_{n+1}, nu_{n+1/2})                     (friction anchors)
+    (M - h/2 D(x_{n+1}, nu_{n+1/2}, a_{n+1})) (nu_{n+1} - nu_{n+1/2}) = h/2 Q(x_{n+1}, nu_{n+1/2}, a_{n+1})  (half kick)
 
-With conservative forces only (D = 0) this is the symplectic, second-order velocity Verlet (bounded energy error
-~ (omega h)^2 / 8, no drift); the implicit kicks are L-stable for the stiff damping of the regularised friction
-(mu N / v_eps = 3.6e8 N s/m) and of the contact, so those do not limit h. The explicit limit is the stiffest
-conservative mode, the pitch mode on the deck contact: omega h = 0.12 at 0.1 ms (stable below 2).
+The first kick's force uses the anchors a_n of the previous substep's map, unmapped (``cargo6dof_forces.evaluate``
+with ``map_anchors=False``; only the friction cap sees the new N_j there). The contact states of the map (open /
+stick / slip per point) and the slip path (``+= slip_m`` of the map) are stored in the state. With conservative
+forces only (D = 0) this is the symplectic, second-order velocity Verlet (bounded energy error ~ (omega h)^2 / 8,
+no drift); the implicit kicks are L-stable for the stiff damping of the contact and of the stick springs
+(c_t = 5.5e6 N s/m), so those do not limit h. The explicit limit is the stiffest conservative mode, the yaw stick
+mode on the corners' stick springs: omega h = 0.32 at 0.1 ms (stable below 2); the pitch mode on the deck contact
+has 0.12.
 
-The flat state (``cargo6dof_params.STATE_NAMES``) is the whole state, so FMI get/set state is a copy of it.
+The flat state (``cargo6dof_params.state_names``: rigid body, slip path, previous platform velocity, anchors and
+contact states) is the whole state, so FMI get/set state is a copy of it.
 """
 
 from __future__ import annotations
@@ -26,8 +32,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .cargo6dof_body import euler_from_rotation, integrate_quaternion, quaternion_from_rotation_vector, quaternion_multiply
+from .cargo6dof_contact import SLIP, STICK
 from .cargo6dof_forces import Evaluation, body_load_N, evaluate, force_model
 from .cargo6dof_params import (
+    I_ANCHORS,
     I_SLIP_PATH,
     I_V_P,
     I_V_PLATFORM_PREV,
@@ -38,10 +46,11 @@ from .cargo6dof_params import (
     OMEGA,
     POS,
     QUAT,
-    STATE_NAMES,
     VEL,
     Cargo6DofParams,
     PlatformVertical,
+    state_names,
+    state_size,
 )
 from .errors import ParameterError, require_positive
 
@@ -69,10 +78,11 @@ class Cargo6DofOutputs:
     corner_lift_m: np.ndarray  # (4,) clearance of the bottom corners above the deck (0 when touching)
     max_corner_lift_m: float
     sliding_distance_m: float  # horizontal displacement of the bottom-face centre from its nominal position
-    slip_path_m: float  # accumulated slip path of the bottom-face centre while in contact
-    sliding: bool  # a loaded contact point slips faster than sliding_speed_threshold_m_per_s
-    tipping: bool  # a corner is lifted by more than lift_threshold_m while another point still bears load
-    lift_off: bool  # a corner is lifted by more than lift_threshold_m (tipping or the whole cargo off the deck)
+    slip_path_m: float  # accumulated slip of the bottom face (mean over the loaded points) while in contact
+    sliding: bool  # every loaded contact point slips (friction at its cone, anchor dragged), at least one loaded
+    tipping: bool  # a corner has left the deck (unloaded, clearance > lift_threshold_m), another point bears load
+    lift_off: bool  # a corner has left the deck (tipping or the whole cargo off the deck)
+    contact_states: np.ndarray  # (n,) OPEN/STICK/SLIP of each contact point (last substep's return map)
     kinetic_energy_J: float  # relative to the platform, m v^2 / 2 + omega^T I omega / 2
     force_on_platform_N: np.ndarray  # (3,) total force of ropes and contact on the platform
     force_on_platform_dynamic_N: float  # its z component minus the static value (-m g): + up, perturbation
@@ -89,15 +99,39 @@ class Cargo6Dof:
         self.model = force_model(params)
         inertia = self.model.inertia_kg_m2
         self.mass_matrix = np.diag([params.m_cargo_kg] * 3 + list(inertia))
-        self._equilibrium = self._solve_equilibrium()
+        self.n_points = params.n_contact_points
+        self.n_state = state_size(self.n_points)
+        self.state_names = state_names(self.n_points)
+        self._anchors = slice(I_ANCHORS, I_ANCHORS + 2 * self.n_points)
+        self._states = slice(I_ANCHORS + 2 * self.n_points, self.n_state)
+        self._equilibrium = self.relaxed_friction(self._solve_equilibrium())
 
     # ----------------------------------------------------------------------------------------------- state
     def nominal_state(self) -> np.ndarray:
         """The nominal pose at rest: O' at (0, 0, h), R = I (the bottom face exactly at deck height)."""
-        x = np.zeros(N_STATE)
+        x = np.zeros(self.n_state)
         x[POS] = self.params.geometry.nominal_position_m + self.model.com_in_cargo_frame_m
         x[QUAT] = (1.0, 0.0, 0.0, 0.0)
-        return x
+        return self.relaxed_friction(x)
+
+    def anchors_m(self, x: np.ndarray) -> np.ndarray:
+        """The stick anchors (n, 2) of the state ``x`` (a view), m."""
+        return x[self._anchors].reshape(self.n_points, 2)
+
+    def contact_states(self, x: np.ndarray) -> np.ndarray:
+        """The contact states (n,) of ``x`` (OPEN 0, STICK 1, SLIP 2; ``cargo6dof_contact``)."""
+        return x[self._states]
+
+    def relaxed_friction(self, x: np.ndarray) -> np.ndarray:
+        """``x`` (the whole state, or its rigid-body part of 15 floats) with every stick anchor at its contact
+        point (no stick-spring force) and the contact states of that pose (STICK where loaded, else OPEN)."""
+        x = np.asarray(x, dtype=float)
+        out = np.zeros(self.n_state)
+        out[:N_STATE] = x[:N_STATE]
+        ev = evaluate(self.model, out[POS], out[QUAT], out[VEL], out[OMEGA], np.zeros(3))
+        out[self._anchors] = ev.contact_positions_m[:, :2].ravel()
+        out[self._states] = np.where(ev.contact_normal_N > 0.0, STICK, 0.0)
+        return out
 
     def initial_state(self) -> np.ndarray:
         """The static equilibrium at rest under gravity and pretension (zero inputs); see :meth:`static_equilibrium`."""
@@ -112,7 +146,9 @@ class Cargo6Dof:
         return self._equilibrium.copy()
 
     def _solve_equilibrium(self) -> np.ndarray:
-        x = self.nominal_state()
+        x = np.zeros(N_STATE)
+        x[POS] = self.params.geometry.nominal_position_m + self.model.com_in_cargo_frame_m
+        x[QUAT] = (1.0, 0.0, 0.0, 0.0)
         load = body_load_N(self.model, np.zeros(N_INPUT), 0.0)
         if self.model.contact_law is not None:
             rope_down = -evaluate(self.model, x[POS], x[QUAT], np.zeros(3), np.zeros(3), np.zeros(3)).q_generalized[2]
@@ -133,7 +169,7 @@ class Cargo6Dof:
             x = _perturbed_vector(x, scale * delta)
             best = x
         if self.model.contact_law is None:
-            return self.nominal_state()
+            return self.nominal_state()[:N_STATE]
         return best
 
     def _static_residual(self, x: np.ndarray, load: np.ndarray) -> np.ndarray:
@@ -155,7 +191,7 @@ class Cargo6Dof:
 
     def step(self, x: np.ndarray, u: np.ndarray, dt_s: float) -> np.ndarray:
         """Advance the flat state ``x`` by ``dt_s`` with the flat inputs ``u`` held; returns the new state."""
-        x = _check_vector("x", x, N_STATE, STATE_NAMES)
+        x = _check_vector("x", x, self.n_state, self.state_names)
         u = _check_vector("u", u, N_INPUT, INPUT_NAMES)
         dt = require_positive("dt_s", dt_s, "s")
         n = self.substeps(dt)
@@ -163,37 +199,39 @@ class Cargo6Dof:
         load = body_load_N(self.model, u, self.vertical_acceleration_m_per_s2(x, u, dt))
         pos, quat = x[POS].copy(), x[QUAT].copy()
         nu = np.concatenate([x[VEL], x[OMEGA]])
+        anchors = self.anchors_m(x).copy()
+        states = self.contact_states(x).copy()
         mass = self.mass_matrix
         slip_path = float(x[I_SLIP_PATH])
         model = self.model
-        bottom_centre = np.array([0.0, 0.0, model.com_in_cargo_frame_m[2]])
-        bz = bottom_centre[2]
         for _ in range(n):
-            ev = evaluate(model, pos, quat, nu[:3], nu[3:], load)
+            ev = evaluate(model, pos, quat, nu[:3], nu[3:], load, anchors_m=anchors)
             nu = nu + np.linalg.solve(mass - 0.5 * h * ev.d_generalized, 0.5 * h * ev.q_generalized)
-            if ev.contact_normal_N.max() > 0.0:
-                # horizontal velocity of the bottom-face centre: v_c + R (omega x (0, 0, bz))
-                v_bottom = nu[:3] + ev.rotation @ np.array([nu[4] * bz, -nu[3] * bz, 0.0])
-                slip_path += h * math.hypot(v_bottom[0], v_bottom[1])
             pos = pos + h * nu[:3]
             quat = integrate_quaternion(quat, nu[3:], h)
-            ev = evaluate(model, pos, quat, nu[:3], nu[3:], load)
+            ev = evaluate(model, pos, quat, nu[:3], nu[3:], load, anchors_m=anchors, map_anchors=True)
+            anchors, states = ev.anchors_m, ev.contact_states
+            slip_path += ev.slip_m
             nu = nu + np.linalg.solve(mass - 0.5 * h * ev.d_generalized, 0.5 * h * ev.q_generalized)
-        out = np.empty(N_STATE)
+        out = np.empty(self.n_state)
         out[POS], out[QUAT], out[VEL], out[OMEGA] = pos, quat, nu[:3], nu[3:]
         out[I_SLIP_PATH] = slip_path
         out[I_V_PLATFORM_PREV] = u[I_V_P]
+        out[self._anchors] = anchors.ravel()
+        out[self._states] = states
         return out
 
     # --------------------------------------------------------------------------------------------- outputs
     def evaluate(self, x: np.ndarray, u: np.ndarray, a_vertical_m_per_s2: float | None = None) -> Evaluation:
         """One force evaluation at state ``x`` and inputs ``u`` (vertical acceleration from ``u`` unless given)."""
         a_z = float(u[2]) if a_vertical_m_per_s2 is None else float(a_vertical_m_per_s2)
-        return evaluate(self.model, x[POS], x[QUAT], x[VEL], x[OMEGA], body_load_N(self.model, u, a_z))
+        anchors = self.anchors_m(x) if x.shape[0] == self.n_state else None
+        return evaluate(self.model, x[POS], x[QUAT], x[VEL], x[OMEGA], body_load_N(self.model, u, a_z),
+                        anchors_m=anchors)
 
     def outputs(self, x: np.ndarray, u: np.ndarray) -> Cargo6DofOutputs:
         """Pose, ropes, contact, flags, energy and the force on the platform at state ``x``, inputs ``u``."""
-        x = _check_vector("x", x, N_STATE, STATE_NAMES)
+        x = _check_vector("x", x, self.n_state, self.state_names)
         u = _check_vector("u", u, N_INPUT, INPUT_NAMES)
         p, model = self.params, self.model
         ev = self.evaluate(x, u)
@@ -202,8 +240,10 @@ class Cargo6Dof:
         roll, pitch, yaw = euler_from_rotation(r)
         corners_z = x[POS][2] + (model.corners_m @ r.T)[:, 2]
         lift = np.maximum(corners_z, 0.0)
-        lifted = bool(np.any(lift > p.lift_threshold_m))
+        corner_normal = ev.contact_normal_N[model.corner_indices]
+        lifted = bool(np.any((corner_normal == 0.0) & (corners_z > p.lift_threshold_m)))
         loaded = ev.contact_normal_N > 0.0
+        states = self.contact_states(x)
         bottom = x[POS] + r @ np.array([0.0, 0.0, model.com_in_cargo_frame_m[2]])
         tensions = ev.rope_tensions_N
         max_tension = float(np.max(tensions))
@@ -234,7 +274,7 @@ class Cargo6Dof:
             max_corner_lift_m=float(np.max(lift)),
             sliding_distance_m=math.hypot(float(bottom[0]), float(bottom[1])),
             slip_path_m=float(x[I_SLIP_PATH]),
-            sliding=bool(np.any(loaded & (ev.contact_slip_m_per_s > p.sliding_speed_threshold_m_per_s))),
+            sliding=bool(np.any(states == SLIP) and not np.any(states == STICK)),
             tipping=lifted and bool(np.any(loaded)),
             lift_off=lifted,
             kinetic_energy_J=0.5 * p.m_cargo_kg * float(x[VEL] @ x[VEL])
@@ -242,6 +282,7 @@ class Cargo6Dof:
             force_on_platform_N=force_platform,
             force_on_platform_dynamic_N=float(force_platform[2]) + p.m_cargo_kg * p.g_m_per_s2,
             moment_on_platform_Nm=moment_platform,
+            contact_states=states.copy(),
         )
 
 

@@ -11,13 +11,17 @@ The dynamics are written in the platform frame, which is not inertial: the platf
 acceleration are neglected (centrifugal ``w^2 r`` and Euler ``dw/dt x r`` terms): for pitch/roll rates of
 0.1 rad/s and r ~ 2 m they are ~0.02 m/s^2, < 0.3 % of g. So pitch and roll act quasi-statically (tilt of g).
 
-Flat state (``STATE_NAMES``, 15 floats, complete for FMI get/set state):
+Flat state (``state_names(n)``, ``15 + 3 n`` floats for n contact points, complete for FMI get/set state):
 ``[x_c, y_c, z_c]`` centre of mass in O (m), ``[q_w, q_x, q_y, q_z]`` unit quaternion cargo -> platform,
 ``[vx_c, vy_c, vz_c]`` centre-of-mass velocity relative to the platform, platform components (m/s),
 ``[wx, wy, wz]`` angular velocity relative to the platform, CARGO-frame components (rad/s),
-``slip_path`` accumulated slip path of the bottom-face centre while in contact (m),
+``slip_path`` accumulated slip of the bottom face while in contact (m; mean over the loaded contact points of
+their anchors' travel, ``cargo6dof_contact``),
 ``v_platform_prev`` the platform's vertical velocity input of the previous step (m/s, used by
-``PlatformVertical.VELOCITY_DIFFERENCE`` only).
+``PlatformVertical.VELOCITY_DIFFERENCE`` only) -- these 15 are ``STATE_NAMES``; then the friction state
+(``cargo6dof_contact``): ``[anchor_x_j, anchor_y_j]`` for j = 1..n, the stick anchors of the contact points in the
+deck plane (m, platform frame; index ``I_ANCHORS``), then ``contact_state_j`` for j = 1..n (0 open, 1 stick,
+2 slip; the state of the last substep's return map).
 
 Flat input (``INPUT_NAMES``, 7 floats): ``z_platform`` (m), ``v_platform`` (m/s), ``a_platform`` (m/s^2), vertical,
 perturbations about the static equilibrium, + up; ``a_longitudinal``, ``a_lateral`` (m/s^2), the vehicle's
@@ -41,11 +45,24 @@ STATE_NAMES = (
     "x_c", "y_c", "z_c", "q_w", "q_x", "q_y", "q_z", "vx_c", "vy_c", "vz_c", "wx", "wy", "wz",
     "slip_path", "v_platform_prev",
 )  # fmt: skip
-"""Order of the flat state vector (units in the module docstring)."""
+"""Order of the rigid-body part of the flat state vector (units in the module docstring)."""
 
-N_STATE = len(STATE_NAMES)
+N_STATE = len(STATE_NAMES)  # the rigid-body part; the whole state has state_size(n_points) floats
 POS, QUAT, VEL, OMEGA = slice(0, 3), slice(3, 7), slice(7, 10), slice(10, 13)
 I_SLIP_PATH, I_V_PLATFORM_PREV = 13, 14
+I_ANCHORS = N_STATE  # first of the 2 n anchor coordinates, then the n contact states
+
+
+def state_size(n_points: int) -> int:
+    """Length of the flat state for ``n_points`` contact points: 15 + 2 n anchors + n contact states."""
+    return N_STATE + 3 * n_points
+
+
+def state_names(n_points: int) -> tuple[str, ...]:
+    """Names of the whole flat state for ``n_points`` contact points (module docstring)."""
+    anchors = tuple(f"anchor_{c}_{j}" for j in range(1, n_points + 1) for c in ("x", "y"))
+    return STATE_NAMES + anchors + tuple(f"contact_state_{j}" for j in range(1, n_points + 1))
+
 
 INPUT_NAMES = (
     "z_platform", "v_platform", "a_platform", "a_longitudinal", "a_lateral", "pitch_platform", "roll_platform",
@@ -97,12 +114,17 @@ class Cargo6DofParams:
     unstable at 4e9 N/m (1527 rad/s) and stable at 1.5e9 / 2e9 N/m (935 / 1080 rad/s) with a 1 ms step.
     contact_damping_ratio: damping of the bounce mode, ``c = 2 zeta sqrt(k m)`` shared by the points (0.1).
     contact_points_x, contact_points_y: grid of contact points on the bottom face (2 x 2 = the four corners).
-    friction_coefficient: Coulomb mu (0.3, the paper's mu f_mu).
-    friction_velocity_scale_m_per_s: regularisation ``f = -mu N v / sqrt(|v|^2 + v_eps^2)`` (1e-4 m/s; see
-    ``cargo6dof_contact`` for the error it makes).
-    sliding_speed_threshold_m_per_s: slip speed above which the ``sliding`` flag is set (1e-3 m/s = 10 v_eps, where
-    the regularised friction is at 99.5 % of mu N).
-    lift_threshold_m: corner clearance above which a corner counts as lifted (``tipping`` flag; 1e-5 m).
+    friction_coefficient: Coulomb mu (0.3, the paper's mu f_mu), static = kinetic.
+    stick_stiffness_N_per_m: total tangential stiffness k_t of the stick springs (``cargo6dof_contact``), shared
+    equally by the contact points. Default 1e10 N/m: the pre-sliding (elastic) displacement is 2.35 um at 0.8 g
+    braking (the ropes take 9.4 N of the 23.5 kN through it and the pitch, +-5.2 N per corner rope) and 3.6 um at
+    the sliding onset; the stiffest stick mode (yaw on the four
+    corners, ``omega^2 = k_t sum r_j^2 / (n I_z)`` = k_t / 1000 kg m^2 -> 3162 rad/s) has omega h = 0.32 at the
+    0.1 ms substep (explicit Verlet stable below 2).
+    stick_damping_ratio: damping of the translational stick mode, ``c_t = 2 zeta_t sqrt(k_t m)`` shared by the
+    points (0.5: a stick oscillation dies within a few periods of 3.4 ms; taken implicitly, so not a step limit).
+    lift_threshold_m: clearance above which an unloaded corner counts as lifted (``tipping``/``lift_off``; 0: the
+    corner's contact is open, i.e. it carries no normal force and is above the deck).
     rope_strength_N: overload threshold S_p (Eq. 11: 24.5 kN).
     max_substep_s: largest internal step (0.1 ms); platform_vertical: see :class:`PlatformVertical`.
     """
@@ -118,9 +140,9 @@ class Cargo6DofParams:
     contact_points_x: int = 2
     contact_points_y: int = 2
     friction_coefficient: float = 0.3
-    friction_velocity_scale_m_per_s: float = 1e-4
-    sliding_speed_threshold_m_per_s: float = 1e-3
-    lift_threshold_m: float = 1e-5
+    stick_stiffness_N_per_m: float = 1e10
+    stick_damping_ratio: float = 0.5
+    lift_threshold_m: float = 0.0
     rope_strength_N: float = field(default_factory=strength_N)
     max_substep_s: float = 1e-4
     platform_vertical: PlatformVertical = PlatformVertical.ACCELERATION
@@ -149,8 +171,8 @@ class Cargo6DofParams:
                 raise ParameterError(name, value, "an integer in [2, 50]")
             object.__setattr__(self, name, int(value))
         require_non_negative("friction_coefficient", self.friction_coefficient)
-        require_positive("friction_velocity_scale_m_per_s", self.friction_velocity_scale_m_per_s, "m/s")
-        require_positive("sliding_speed_threshold_m_per_s", self.sliding_speed_threshold_m_per_s, "m/s")
+        require_positive("stick_stiffness_N_per_m", self.stick_stiffness_N_per_m, "N/m")
+        require_non_negative("stick_damping_ratio", self.stick_damping_ratio)
         require_non_negative("lift_threshold_m", self.lift_threshold_m, "m")
         require_positive("rope_strength_N", self.rope_strength_N, "N")
         require_positive("max_substep_s", self.max_substep_s, "s")
@@ -173,6 +195,16 @@ class Cargo6DofParams:
     def contact_damping_Ns_per_m(self) -> float:
         """Total normal damping of the bottom face ``2 zeta sqrt(k m)``, N s/m."""
         return 2.0 * self.contact_damping_ratio * math.sqrt(self.contact_stiffness_N_per_m * self.m_cargo_kg)
+
+    @property
+    def stick_damping_Ns_per_m(self) -> float:
+        """Total tangential damping of the stick springs ``2 zeta_t sqrt(k_t m)``, N s/m."""
+        return 2.0 * self.stick_damping_ratio * math.sqrt(self.stick_stiffness_N_per_m * self.m_cargo_kg)
+
+    @property
+    def n_contact_points(self) -> int:
+        """Number of contact points of the bottom-face grid."""
+        return self.contact_points_x * self.contact_points_y
 
 
 def make_inputs(
@@ -197,6 +229,9 @@ def make_inputs(
 __all__ = [
     "STATE_NAMES",
     "N_STATE",
+    "I_ANCHORS",
+    "state_size",
+    "state_names",
     "INPUT_NAMES",
     "N_INPUT",
     "G_STANDARD_M_PER_S2",
