@@ -21,7 +21,8 @@ from ..errors import OptionError
 
 DEFAULT_SSP = Path("ssp/build/system.ssp")
 DEFAULT_OUT = Path("verification-report")
-SECTION_KEYS = ("analytical", "monolithic", "convergence", "third-party", "fmu-alone", "swap", "paper", "six-dof")
+SECTION_KEYS = ("analytical", "monolithic", "convergence", "third-party", "fmu-alone", "swap", "paper", "six-dof",
+                "six-dof-mujoco")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -19,8 +19,10 @@ variant's ``vehicle.z_platform``, ``cargo.z_cargo``, ``cargo.tension_2``/``tensi
 
 :func:`braking_figure_from_columns` picks those arrays out of a run's columns (``"cargo.tension_1"`` ...), as
 ``run_ssp`` records them. :func:`six_dof_figures` runs the two variants of a packed system with the master and
-writes all four figures (what ``cargo-cosim verify`` needs from this model). Matplotlib through ``Figure`` + the Agg
-canvas (no pyplot state).
+writes all four figures (what ``cargo-cosim verify`` needs from this model). :func:`engines_figure` draws the
+comparison with MuJoCo (issue 17): each rope's tension change and the sliding displacement against the braking
+deceleration, both engines, on the slow and the fast ramp. Matplotlib through ``Figure`` + the Agg canvas (no
+pyplot state).
 """
 
 from __future__ import annotations
@@ -220,4 +222,52 @@ def six_dof_figures(system: Union[str, Path], out_dir: Path, class_e_stop_time_s
     return paths
 
 
-__all__ = ["braking_figure", "braking_figure_from_columns", "six_dof_figures"]
+def engines_figure(path: Path, ramps: Mapping[str, Mapping[str, Mapping[str, np.ndarray]]], a_star_m_per_s2: float,
+                   source: str = "") -> Path:
+    """Tensions and slip against the braking deceleration for two engines (issue 17).
+
+    ``ramps``: ramp name -> engine name -> series ``{"a": |a_x| (n,), "tensions": (n, 6) N, "slide": (n,) m}``
+    (the first sample is the reference for the tension change). Two panels per ramp: the six ropes' tension change
+    (N) and the bottom face's sliding displacement (mm), against |a_x| (m/s^2), one line style per engine, with the
+    friction limit a* marked."""
+    names = list(ramps)
+    if not names:
+        raise ValueError("engines_figure: no ramps given")
+    fig = Figure(figsize=(11.0, 4.0 * len(names)), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = np.atleast_2d(fig.subplots(len(names), 2))
+    suffix = f" ({source})" if source else ""
+    fig.suptitle(f"6-DOF cargo on braking ramps: FMU against MuJoCo{suffix}", fontsize=11)
+    styles = ("-", "--", ":", "-.")
+    colors = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+    for row, name in enumerate(names):
+        ax_t, ax_s = axes[row]
+        for k, (engine, series) in enumerate(ramps[name].items()):
+            a = np.asarray(series["a"], dtype=float)
+            tensions = np.asarray(series["tensions"], dtype=float)
+            if tensions.shape != (a.size, N_ROPES):
+                raise ValueError(f"engines_figure: {name}/{engine} tensions have shape {tensions.shape}, expected "
+                                 f"({a.size}, {N_ROPES})")
+            for i in range(N_ROPES):
+                ax_t.plot(a, tensions[:, i] - tensions[0, i], color=colors[i], linestyle=styles[k % 4],
+                          linewidth=1.0, label=f"{engine} rope {i + 1}" if k == 0 or i == 0 else None)
+            ax_s.plot(a, np.asarray(series["slide"], dtype=float) * MM_PER_M, linestyle=styles[k % 4],
+                      linewidth=1.2, label=engine)
+        for ax in (ax_t, ax_s):
+            ax.axvline(a_star_m_per_s2, color="0.3", linewidth=0.8, linestyle=":",
+                       label=f"a* = {a_star_m_per_s2:.3f} m/s^2")
+            ax.grid(True, alpha=0.3)
+            ax.set_xlabel("braking deceleration |a_x| (m/s^2)")
+        ax_t.set_ylabel("T - T(start) (N)")
+        ax_t.set_title(f"{name}: rope tension change", fontsize=9)
+        ax_t.legend(loc="upper left", fontsize=6, ncol=2)
+        ax_s.set_ylabel("sliding displacement (mm)")
+        ax_s.set_title(f"{name}: slip of the bottom face", fontsize=9)
+        ax_s.legend(loc="upper left", fontsize=7)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=DPI)
+    return path
+
+
+__all__ = ["braking_figure", "braking_figure_from_columns", "six_dof_figures", "engines_figure"]

@@ -194,8 +194,9 @@ def _tool(cargo) -> str:
     return f"MuJoCo {mujoco.__version__} vs FMU (FMPy)"
 
 
-def compare(ssp_path: Path, quick: bool = False) -> Comparison:
-    """Run every case in both engines and build the rows (module docstring)."""
+def compare(ssp_path: Path, quick: bool = False, only: Optional[Tuple[str, ...]] = None) -> Comparison:
+    """Run every case (or those named in ``only``; "rest" always, it is the reference of the tension changes) in
+    both engines and build the rows (module docstring)."""
     from ..ssp import load_system
     from .mujoco_cargo import MujocoCargo
 
@@ -225,6 +226,8 @@ def compare(ssp_path: Path, quick: bool = False) -> Comparison:
         f"{cargo.contact_scale:.6g} (calibrated: each corner {params.contact_stiffness_N_per_m / 4:.4g} N/m).")
     rest = None
     for case in cases(a_star, quick):
+        if only is not None and case.name != "rest" and case.name not in only:
+            continue
         fmu_run, mj_run = run_fmu(fmu, start, case), run_mujoco(cargo, case)
         out.runs[case.name] = (fmu_run, mj_run)
         if case.name == "rest":

@@ -1,9 +1,11 @@
 """Everything ``cargo-cosim verify`` runs: the checks in order, the figures, one :class:`SuiteResult`.
 
 Sections (issue 6): analytical, monolithic, convergence, third-party masters, each FMU alone, the C-vehicle
-swap, the paper. Each section keeps its rows, the settings it ran with, and the figures drawn from its runs
-(the runs themselves are not kept). A section that cannot run (a tool missing, a file missing) becomes one
-failing row saying why, so the report always shows every section.
+swap, the paper, the 6-DOF cargo (issue 7) and the 6-DOF cargo against MuJoCo (issue 17). Each section keeps its
+rows, the settings it ran with, and the figures drawn from its runs (the runs themselves are not kept). A section
+that cannot run (a tool missing, a file missing) becomes one failing row saying why, so the report always shows
+every section; the exception is the MuJoCo section, an optional extra: without MuJoCo it has no rows and says
+why it was skipped.
 """
 
 from __future__ import annotations
@@ -233,6 +235,27 @@ def _six_dof(settings: SuiteSettings, section: Section) -> None:
         braking_stop_time_s=settings.duration(None, 2.5)).items()})
 
 
+def _six_dof_mujoco(settings: SuiteSettings, section: Section) -> None:
+    from ..report.figures_6dof import engines_figure
+    from .mujoco_cargo import mujoco_available
+    from .six_dof_mujoco import compare
+
+    why = mujoco_available()
+    if why is not None:
+        section.details.append(f"Skipped: {why}.")
+        return
+    outcome = compare(settings.ssp_path, quick=settings.quick)
+    section.rows += outcome.rows
+    section.details += outcome.details
+    ramps = {}
+    for name, runs in outcome.runs.items():
+        if name.endswith("ramp"):
+            ramps[name] = {engine: {"a": np.abs(run.a_longitudinal), "tensions": run.tensions_N,
+                                    "slide": run.sliding_distance_m} for engine, run in zip(("FMU", "MuJoCo"), runs)}
+    section.figures["six_dof_mujoco"] = engines_figure(settings.out_dir / "figures" / "six_dof_mujoco_ramps.png",
+                                                       ramps, outcome.a_star, "1 ms steps")
+
+
 def _paper(settings: SuiteSettings, section: Section) -> None:
     from .paper import paper_check_rows
 
@@ -270,6 +293,11 @@ SECTIONS = (
      "sliding/tipping flags against the friction + lashing balance and the tipping moment balance that the FMU "
      "computes from the same ropes and friction; Figs. 14-16 equivalents of the 6-DOF model under class E and the "
      "cargo pose and rope tensions during braking (module `cargo_cosim.verification.six_dof`)."),
+    ("six-dof-mujoco", "9. The 6-DOF cargo against MuJoCo", _six_dof_mujoco,
+     "The same cargo rebuilt in MuJoCo (an independent multibody engine) from the FMU's parameters: box on a "
+     "plane, six tension-only tendons, braking as tilted gravity, hard stick; rest, a slow and a fast braking ramp "
+     "past the onset, steady 0.8 g braking and 0.5 g cornering, against the CargoSecuring6DOF FMU in FMPy "
+     "(module `cargo_cosim.verification.six_dof_mujoco`; skipped without the `mujoco` extra)."),
 )
 
 
