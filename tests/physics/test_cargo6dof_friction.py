@@ -195,3 +195,24 @@ def test_sliding_is_coulomb_and_the_cargo_sticks_again_when_the_load_drops() -> 
         x = cargo.step(x, back, 1e-2)
     assert np.array_equal(cargo.anchors_m(x), anchors) and cargo.outputs(x, back).slip_path_m == path
     assert out.sliding_distance_m > 1e-3  # it slid a millimetre or more and stays there
+
+
+def test_per_point_and_vectorised_law_agree_bit_for_bit() -> None:
+    """The float functions (reference for a port, fast path for <= 8 points) and the numpy ones (fine grids) do the
+    same operations: random stick, slip and open points give identical numbers."""
+    from cargo_cosim.physics.cargo6dof_contact import friction_point, return_map_point
+
+    rng = np.random.default_rng(17)
+    n = 400
+    normal = np.where(rng.random(n) < 0.2, 0.0, rng.uniform(1e3, 1e4, n))
+    p = rng.normal(0.0, 1.0, (n, 2))
+    anchors = p + rng.normal(0.0, 3e-6, (n, 2))
+    v = rng.normal(0.0, 1e-3, (n, 2)) * (rng.random((n, 1)) < 0.5)
+    new, states, slip = return_map(LAW, normal, p, anchors)
+    f, e1, w1, w2, at_cone = friction_forces(LAW, normal, p - new, v)
+    assert {OPEN, STICK, SLIP} <= set(states.tolist()) and 0 < at_cone.sum() < n
+    for j in range(n):
+        ax, ay, state, s = return_map_point(LAW, normal[j], p[j, 0], p[j, 1], anchors[j, 0], anchors[j, 1])
+        assert (ax, ay, state, s) == (new[j, 0], new[j, 1], states[j], slip[j])
+        fx, fy, ex, ey, u1, u2, cone = friction_point(LAW, normal[j], p[j, 0] - ax, p[j, 1] - ay, v[j, 0], v[j, 1])
+        assert (fx, fy, ex, ey, u1, u2, cone) == (f[j, 0], f[j, 1], e1[j, 0], e1[j, 1], w1[j], w2[j], at_cone[j])

@@ -65,6 +65,11 @@ strict as written, all in double precision):
 4. return map(N, p, a): ``d = p - a``, ``r = N (mu / kt)``; N = 0: ``a = p``, OPEN, slip 0; N > 0 and |d| > r:
    ``a = p - d (r / |d|)``, SLIP, slip ``|d| - r``; else a unchanged, STICK, slip 0.
 
+The law is written twice: per point on floats (:func:`friction_point`, :func:`return_map_point`: the reference
+for a port, and the fast path for the few points of the default grid, where numpy's per-call cost dominates) and
+vectorised over the points (:func:`friction_forces`, :func:`return_map`: for fine grids); both do the same floating-
+point operations in the same order (a test holds them equal bit for bit).
+
 Velocity derivative for the implicit kicks (:func:`friction_forces`): in STICK ``d f / d v_t = -ct_j I`` (exact);
 at the cone ``-ct_j (mu N_j / |f*_j|) (I - e e^T)``, e = f*/|f*| (exact for the tangential part; the dependence
 of the magnitude on N_j is left out). Both are returned as two principal directions and weights.
@@ -72,11 +77,13 @@ of the magnitude on N_j is left out). Both are returned as two principal directi
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 OPEN, STICK, SLIP = 0.0, 1.0, 2.0  # contact states (floats: they live in the flat state vector)
+SCALAR_POINTS = 8  # up to this many contact points the per-point float functions are faster than numpy
 
 
 def bottom_face_points_m(length_m: float, width_m: float, height_m: float, n_x: int, n_y: int) -> np.ndarray:
@@ -133,6 +140,36 @@ def return_map(
     return new, states, (dist - reach) * slipping  # the anchor moves along d by |d| - reach
 
 
+def return_map_point(
+    law: ContactLaw, normal_N: float, px_m: float, py_m: float, ax_m: float, ay_m: float
+) -> tuple[float, float, float, float]:
+    """(anchor x, anchor y, state, slip) of one point: :func:`return_map` on floats."""
+    dx, dy = px_m - ax_m, py_m - ay_m
+    dist = math.sqrt(dx * dx + dy * dy)
+    reach = normal_N * (law.mu / law.k_stick_point_N_per_m)
+    if not normal_N > 0.0:
+        return px_m, py_m, OPEN, 0.0
+    if dist > reach:
+        keep = reach / dist
+        return px_m - dx * keep, py_m - dy * keep, SLIP, dist - reach
+    return ax_m, ay_m, STICK, 0.0
+
+
+def friction_point(
+    law: ContactLaw, normal_N: float, dx_m: float, dy_m: float, vx_m_per_s: float, vy_m_per_s: float
+) -> tuple[float, float, float, float, float, float, bool]:
+    """(f_x, f_y, e1_x, e1_y, weight_1, weight_2, at_cone) of one point: :func:`friction_forces` on floats."""
+    fx = dx_m * -law.k_stick_point_N_per_m - vx_m_per_s * law.c_stick_point_Ns_per_m
+    fy = dy_m * -law.k_stick_point_N_per_m - vy_m_per_s * law.c_stick_point_Ns_per_m
+    size = math.sqrt(fx * fx + fy * fy)
+    cap = normal_N * law.mu
+    c = -law.c_stick_point_Ns_per_m if normal_N > 0.0 else 0.0
+    if size > cap:
+        ratio = cap / size
+        return fx * ratio, fy * ratio, fx / size, fy / size, 0.0, c * ratio, True
+    return fx, fy, 1.0, 0.0, c, c, False
+
+
 def friction_forces(
     law: ContactLaw, normal_N: np.ndarray, deflection_m: np.ndarray, v_t_m_per_s: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -165,6 +202,9 @@ __all__ = [
     "bottom_corners_m",
     "ContactLaw",
     "normal_forces",
+    "SCALAR_POINTS",
     "return_map",
+    "return_map_point",
     "friction_forces",
+    "friction_point",
 ]

@@ -30,13 +30,16 @@ import numpy as np
 
 from .cargo6dof_body import rotation_from_quaternion
 from .cargo6dof_contact import (
+    SCALAR_POINTS,
     STICK,
     ContactLaw,
     bottom_corners_m,
     bottom_face_points_m,
     friction_forces,
+    friction_point,
     normal_forces,
     return_map,
+    return_map_point,
 )
 from .cargo6dof_params import I_A_X, I_A_Y, I_PITCH, I_ROLL, Cargo6DofParams
 from .ropes import nominal_rest_lengths_m
@@ -144,6 +147,29 @@ def _skew3(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
+def _friction_by_point(law: ContactLaw, normal: np.ndarray, p_t: np.ndarray, anchors: np.ndarray,
+                       v_points: np.ndarray, map_anchors: bool):
+    """The return map (if ``map_anchors``) and the friction of each point with the float functions of
+    ``cargo6dof_contact`` (same results as the vectorised ones, cheaper for a few points). Returns
+    (anchors (n, 2), states (n,), mean slip, f_t (n, 2), e1 (n, 2), w1 (n,), w2 (n,), at_cone (n,))."""
+    n_l, p_l, a_l, v_l = normal.tolist(), p_t.tolist(), anchors.tolist(), v_points.tolist()
+    states = [STICK if n > 0.0 else 0.0 for n in n_l]
+    slip_sum, n_loaded = 0.0, 0
+    if map_anchors:
+        mapped = [return_map_point(law, n, p[0], p[1], a[0], a[1]) for n, p, a in zip(n_l, p_l, a_l)]
+        a_l = [(m[0], m[1]) for m in mapped]
+        states = [m[2] for m in mapped]
+        for n, m in zip(n_l, mapped):
+            if n > 0.0:
+                slip_sum += m[3]
+                n_loaded += 1
+        anchors = np.array(a_l)
+    f = [friction_point(law, n, p[0] - a[0], p[1] - a[1], v[0], v[1]) for n, p, a, v in zip(n_l, p_l, a_l, v_l)]
+    cols = np.array(f, dtype=float)
+    return (anchors, np.array(states), slip_sum / n_loaded if n_loaded else 0.0, cols[:, 0:2], cols[:, 2:4],
+            cols[:, 4], cols[:, 5], cols[:, 6] > 0.5)
+
+
 def _moment_sum(arms_m: np.ndarray, forces_N: np.ndarray) -> np.ndarray:
     """``sum_i a_i x f_i`` (3,) from ``P = A^T F``: ``(P_12 - P_21, P_20 - P_02, P_01 - P_10)``."""
     pm = arms_m.T @ forces_N
@@ -221,13 +247,17 @@ def evaluate(
     if law is not None:
         v_points = velocity_m_per_s + arms_c @ omega_x.T
         normal, loaded = normal_forces(law, heights, v_points[:, 2])
-        if map_anchors:
-            anchors, states, slip = return_map(law, normal, p_t, anchors)
-            n_loaded = int(np.count_nonzero(loaded))
-            slip_mean = float(slip.sum()) / n_loaded if n_loaded else 0.0
+        if n_c <= SCALAR_POINTS:
+            anchors, states, slip_mean, f_t, e1, w1, w2, at_cone = _friction_by_point(
+                law, normal, p_t, anchors, v_points, map_anchors)
         else:
-            states = loaded * STICK
-        f_t, e1, w1, w2, at_cone = friction_forces(law, normal, p_t - anchors, v_points[:, :2])
+            if map_anchors:
+                anchors, states, slip = return_map(law, normal, p_t, anchors)
+                n_loaded = int(np.count_nonzero(loaded))
+                slip_mean = float(slip.sum()) / n_loaded if n_loaded else 0.0
+            else:
+                states = loaded * STICK
+            f_t, e1, w1, w2, at_cone = friction_forces(law, normal, p_t - anchors, v_points[:, :2])
         forces_all[n_r:, :2] = f_t
         forces_all[n_r:, 2] = normal
         # point-velocity rows (t, a x t) along the two friction directions t = (t_x, t_y, 0) and along z:
