@@ -83,10 +83,16 @@ def test_short_comparison_rest_and_fast_ramp(system_ssp):
     outcome = compare(system_ssp, quick=True, only=("fast ramp",))
     quantities = [r.quantity for r in outcome.rows]
     assert quantities[:7] == [f"rest: tension_{i}" for i in range(1, 7)] + ["rest: deck normal force"]
-    assert "fast ramp: sliding onset |a_x|" in quantities
+    assert "fast ramp: sliding onset (braking deceleration)" in quantities
     assert "fast ramp: sliding displacement after the onset" in quantities
     for row in outcome.rows:
         assert row.passed, row
+    from cargo_cosim.report.readme import six_dof_mujoco_table
+
+    table = six_dof_mujoco_table(outcome.rows, ["head"]).splitlines()
+    assert table[0] == "head" and table[2].startswith("| quantity | CargoSecuring6DOF | MuJoCo")
+    assert len(table) == 4 + len(outcome.rows) and all(line.endswith("| yes |") for line in table[4:])
+    assert "11.912 m/s2 (a_sliding_longitudinal)" in "".join(table)  # the FMU-vs-a* rows name their reference
 
 
 @pytest.mark.slow

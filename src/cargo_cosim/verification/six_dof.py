@@ -6,7 +6,8 @@ force balance predicts sliding (longitudinal, lateral) and the moment balance pr
 (physics.cargo6dof_analysis). A row passes when the run's ``sliding`` / ``tipping`` flags agree with those
 predictions for the manoeuvre's largest acceleration. Prediction and run share the rope and friction model, so this
 checks the integration (contact, friction, ropes), not the model; the model itself is checked by
-tests/physics/test_cargo6dof_*.py (static balance, stiffness, energy, onset ramps within 0.3-1.7 %).
+tests/physics/test_cargo6dof_*.py (static balance, stiffness, energy, onset ramps of 0.15-15 m/s3 within 0.5 %)
+and against MuJoCo by ``six_dof_mujoco``.
 """
 
 from __future__ import annotations

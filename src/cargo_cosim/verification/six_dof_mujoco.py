@@ -250,9 +250,9 @@ def _ramp_rows(case: Case, fmu_run: Run, mj_run: Run, a_star: float, tool: str) 
     if fmu_on is None or mj_on is None:
         return [status_row(CHECK, tool, f"{case.name}: both engines slide", False,
                            f"FMU onset {fmu_on}, MuJoCo onset {mj_on} (none = no sliding up to 1.08 a*)")]
-    rows.append(rel_row(CHECK, tool, f"{case.name}: sliding onset |a_x|", fmu_on[1], mj_on[1], ONSET_TOL, "m/s2",
+    rows.append(rel_row(CHECK, tool, f"{case.name}: sliding onset (braking deceleration)", fmu_on[1], mj_on[1], ONSET_TOL, "m/s2",
                         f"{case.description}; MuJoCo: every contact at its cone; issue 17: 0.5 %"))
-    rows.append(rel_row(CHECK, "FMU vs a_sliding_longitudinal", f"{case.name}: sliding onset |a_x|", fmu_on[1],
+    rows.append(rel_row(CHECK, "FMU vs a_sliding_longitudinal", f"{case.name}: sliding onset (braking deceleration)", fmu_on[1],
                         a_star, ONSET_TOL, "m/s2", "mu N / m - H / m, issue 17: 0.5 %"))
     k = fmu_on[0]
     slide_fmu = float(fmu_run.sliding_distance_m[-1] - fmu_run.sliding_distance_m[k])
