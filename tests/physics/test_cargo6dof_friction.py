@@ -160,7 +160,7 @@ def test_ramps_of_any_slope_start_sliding_within_half_a_percent_of_the_friction_
     jerk: float, start_fraction: float
 ) -> None:
     """Issue 17 check: onset of the ``sliding`` flag within 0.5 % of a* = mu N / m - H / m (the FMU's
-    ``a_sliding_longitudinal``) for 15, 1.5 and 0.15 m/s^3 (measured +0.15 %, +0.06 %, +0.02 %: the steeper the ramp,
+    ``a_sliding_longitudinal``) for 15, 1.5 and 0.15 m/s^3 (measured +0.21 %, +0.05 %, +0.04 %: the steeper the ramp,
     the more of the cargo's own inertia lags). The slow ramps start from a held 0.95 / 0.97 a* (nothing below the
     onset depends on the way there: no creep, see the 0.8 g test), which saves 60 s of simulated ramp."""
     onset, a_star = _ramp_onset(Cargo6Dof(Cargo6DofParams()), jerk, start_fraction)
