@@ -35,6 +35,7 @@ import numpy as np
 from ..physics.cargo6dof_params import Cargo6DofParams, PlatformVertical
 from ..physics.ropes import RopeParams, strength_N
 from ..physics.securing_geometry import SecuringGeometry
+from . import progress
 from .rows import CheckRow, abs_row, rel_row, status_row
 
 CHECK = "six-dof-mujoco"
@@ -228,7 +229,10 @@ def compare(ssp_path: Path, quick: bool = False, only: Optional[Tuple[str, ...]]
     for case in cases(a_star, quick):
         if only is not None and case.name != "rest" and case.name not in only:
             continue
-        fmu_run, mj_run = run_fmu(fmu, start, case), run_mujoco(cargo, case)
+        with progress.step(f"FMPy simulate_fmu {fmu.name}: {case.name}"):
+            fmu_run = run_fmu(fmu, start, case)
+        with progress.step(f"MuJoCo: {case.name}"):
+            mj_run = run_mujoco(cargo, case)
         out.runs[case.name] = (fmu_run, mj_run)
         if case.name == "rest":
             rest = (fmu_run.tensions_N[-1], mj_run.tensions_N[-1])
