@@ -3,8 +3,8 @@
 Each check names what it is for and, when it fails, the one command that fixes it. Required: the Python packages
 of the base install and a C compiler (``cargo-cosim build`` compiles the FMUs' status shim and the C vehicle;
 ``run_ssp`` compiles its native stepping loop, falling back to the slower Python loop without one). Optional:
-the extras of ``pip install -e ".[all]"`` (third-party hosts for ``verify``, dask for ``envelope``), Debian's
-libtbb12 (the native ecos host of ``verify``), a shared libpython (pythonfmu FMUs in non-Python hosts).
+the extras of ``pip install -e ".[all]"`` (third-party hosts and MuJoCo for ``verify``, dask for ``envelope``),
+Debian's libtbb12 (the native ecos host of ``verify``), a shared libpython (pythonfmu FMUs in non-Python hosts).
 Exit code 0 when every required check passes, 1 otherwise.
 """
 
@@ -130,6 +130,7 @@ def checks() -> List[Check]:
         _package("distributed", "envelope", False, INSTALL_ALL),
         _package("libcosimpy", "verify (libcosim host)", False, INSTALL_ALL),
         _package("ecospy", "verify (ecos host)", False, INSTALL_ALL),
+        _package("mujoco", "verify (6-DOF cargo against MuJoCo)", False, INSTALL_ALL),
         _ecos_libraries(),
         _libpython(),
         _tool("ldd", "verify (checks what ecos links)", "apt-get install -y libc-bin"),
