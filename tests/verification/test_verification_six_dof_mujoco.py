@@ -78,13 +78,16 @@ def test_params_from_fmu_are_the_fmus_own(system_ssp):
     assert res["a_sliding_longitudinal"][0] == pytest.approx(a_star, rel=1e-12)
 
 
-def test_short_comparison_rest_and_fast_ramp(system_ssp):
-    """Short form of the section: rest and the fast ramp, both engines, every row within the issue's tolerance."""
-    outcome = compare(system_ssp, quick=True, only=("fast ramp",))
+def test_short_comparison_rest_fast_ramp_and_braking(system_ssp):
+    """Short form of the section (``cargo-cosim verify`` runs all five cases): rest, the fast ramp and the 0.8 g
+    braking (0.5 s hold), both engines, every row within the issue's tolerance."""
+    outcome = compare(system_ssp, quick=True, only=("fast ramp", "braking 0.8 g"))
+    assert set(outcome.runs) == {"rest", "fast ramp", "braking 0.8 g"}
     quantities = [r.quantity for r in outcome.rows]
     assert quantities[:7] == [f"rest: tension_{i}" for i in range(1, 7)] + ["rest: deck normal force"]
     assert "fast ramp: sliding onset (braking deceleration)" in quantities
     assert "fast ramp: sliding displacement after the onset" in quantities
+    assert "braking 0.8 g: tension_1 change from rest" in quantities
     for row in outcome.rows:
         assert row.passed, row
     from cargo_cosim.report.readme import six_dof_mujoco_table
@@ -93,13 +96,3 @@ def test_short_comparison_rest_and_fast_ramp(system_ssp):
     assert table[0] == "head" and table[2].startswith("| quantity | CargoSecuring6DOF | MuJoCo")
     assert len(table) == 4 + len(outcome.rows) and all(line.endswith("| yes |") for line in table[4:])
     assert "11.912 m/s2 (a_sliding_longitudinal)" in "".join(table)  # the FMU-vs-a* rows name their reference
-
-
-@pytest.mark.slow
-def test_whole_comparison_passes(system_ssp):
-    """All five cases (quick holds): rest, slow and fast ramps, 0.8 g braking, 0.5 g cornering."""
-    outcome = compare(system_ssp, quick=True)
-    assert set(outcome.runs) == {"rest", "slow ramp", "fast ramp", "braking 0.8 g", "cornering 0.5 g"}
-    assert len(outcome.rows) == 27
-    for row in outcome.rows:
-        assert row.passed, row
