@@ -64,6 +64,10 @@ strict as written, all in double precision):
    cone; both 0 where N = 0. They enter ``D`` as ``sum w g g^T`` with the point-velocity row ``g = (t, a x t)``.
 4. return map(N, p, a): ``d = p - a``, ``r = N (mu / kt)``; N = 0: ``a = p``, OPEN, slip 0; N > 0 and |d| > r:
    ``a = p - d (r / |d|)``, SLIP, slip ``|d| - r``; else a unchanged, STICK, slip 0.
+5. Flags from a state (``Cargo6Dof.outputs``: one evaluation at the state's x, nu and anchors, no map):
+   ``sliding`` = some ``state_j`` is SLIP and none is STICK (OPEN points do not count); a corner has left the deck
+   when its N_j of that evaluation is 0 and its height is above ``lift_threshold_m``; ``lift_off`` = some corner
+   has, ``tipping`` = some corner has and some point has N_j > 0.
 
 The law is written twice: per point on floats (:func:`friction_point`, :func:`return_map_point`: the reference
 for a port, and the fast path for the few points of the default grid, where numpy's per-call cost dominates) and
