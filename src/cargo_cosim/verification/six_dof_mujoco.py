@@ -133,8 +133,10 @@ def run_fmu(fmu_path: Path, start_values: Dict[str, float], case: Case) -> Run:
     from fmpy import simulate_fmu
 
     t = _grid(case)
-    table = np.zeros(t.size, dtype=[("time", np.float64), ("a_longitudinal", np.float64),
-                                    ("a_lateral", np.float64)])
+    # every input in the table (the unused ones 0), so FMPy does not warn about missing inputs
+    names = ("a_longitudinal", "a_lateral", "z_platform", "v_platform", "a_platform", "pitch_platform",
+             "roll_platform")
+    table = np.zeros(t.size, dtype=[("time", np.float64)] + [(n, np.float64) for n in names])
     table["time"], table["a_longitudinal"], table["a_lateral"] = t, case.a_longitudinal(t), case.a_lateral(t)
     res = simulate_fmu(str(fmu_path), start_time=0.0, stop_time=float(t[-1]), step_size=STEP_S,
                        output_interval=STEP_S, start_values=dict(start_values), input=table,
