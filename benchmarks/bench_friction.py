@@ -47,8 +47,8 @@ def import_old(rev: str, folder: Path):
         tar.extractall(folder, filter="data")
     (folder / PHYSICS).rename(folder / "old_physics")
     sys.path.insert(0, str(folder))
-    return (importlib.import_module("old_physics.cargo6dof_model"), importlib.import_module("old_physics.cargo6dof_params"),
-            importlib.import_module("old_physics.cargo6dof_analysis"))
+    return tuple(importlib.import_module(f"old_physics.{name}")
+                 for name in ("cargo6dof_model", "cargo6dof_params", "cargo6dof_analysis"))
 
 
 def _cpu_per_substep(cargo, x, u, steps: int) -> float:

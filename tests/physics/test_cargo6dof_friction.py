@@ -60,7 +60,8 @@ def test_friction_is_the_spring_damper_in_stick_and_mu_n_at_the_cone() -> None:
         for k in range(2):
             dv = np.zeros((3, 2))
             dv[j, k] = 1e-9
-            fd[:, k] = (friction_forces(LAW, normal, d, v + dv)[0][j] - friction_forces(LAW, normal, d, v - dv)[0][j]) / 2e-9
+            plus, minus = friction_forces(LAW, normal, d, v + dv)[0][j], friction_forces(LAW, normal, d, v - dv)[0][j]
+            fd[:, k] = (plus - minus) / 2e-9
         assert jac == pytest.approx(fd, rel=1e-6, abs=1e-6 * 1e5)
 
 

@@ -70,7 +70,7 @@ def test_params_from_fmu_are_the_fmus_own(system_ssp):
 
     from cargo_cosim.ssp import load_system
 
-    cargo = load_system(system_ssp, variant="braking-0.8g-6dof").component("cargo")
+    cargo = load_system(system_ssp, variant="braking-0p8g-6dof").component("cargo")
     params = params_from_fmu(cargo.fmu_path, cargo.start_values)
     res = simulate_fmu(str(cargo.fmu_path), stop_time=1e-3, step_size=1e-3, start_values=dict(cargo.start_values),
                        output=["a_sliding_longitudinal", "tension_1"])

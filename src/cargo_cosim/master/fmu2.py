@@ -21,6 +21,7 @@ from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Varia
 from .fmu_cache import unpacked_fmu
 
 _TYPE_BY_NAME = {t.value: t for t in VariableType}
+_FMI2_LAST_SUCCESSFUL_TIME, _FMI2_TERMINATED = 2, 3  # fmi2StatusKind (FMI 2.0.4 section 4.2.3)
 
 # FMI call family per variable type: (getter, setter) names of the raw functions in FMU2Slave._functions
 _RAW_NAMES = {
@@ -257,6 +258,27 @@ class Fmu2Component:
 
     def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][1], value_references, buffer)
+
+    # -- termination (FMI 2.0.4 section 4.2.3: fmi2DoStep returned fmi2Discard; fmi2GetBooleanStatus) -----------
+    @property
+    def default_step_size_s(self) -> Optional[float]:
+        """The FMU's ``DefaultExperiment stepSize`` [s], None when it declares none."""
+        de = self.model_description.defaultExperiment
+        step = getattr(de, "stepSize", None) if de is not None else None
+        return None if step is None else float(step)
+
+    def terminated(self) -> bool:
+        """``fmi2GetBooleanStatus(fmi2Terminated)``: the FMU asks to end the simulation (after fmi2Discard).
+        False when the FMU does not answer with a status of ok/warning."""
+        value = ctypes.c_int(0)
+        status = self._raw["fmi2GetBooleanStatus"](self._instance, _FMI2_TERMINATED, ctypes.byref(value))
+        return status <= Status.WARNING and bool(value.value)
+
+    def last_successful_time(self) -> Optional[float]:
+        """``fmi2GetRealStatus(fmi2LastSuccessfulTime)`` [s], None when the FMU does not answer."""
+        value = ctypes.c_double(0.0)
+        status = self._raw["fmi2GetRealStatus"](self._instance, _FMI2_LAST_SUCCESSFUL_TIME, ctypes.byref(value))
+        return float(value.value) if status <= Status.WARNING else None
 
     def bind_do_step(self) -> DoStep:
         raw = self._raw["fmi2DoStep"]

@@ -86,7 +86,8 @@ def mjcf(params: Cargo6DofParams, contact_scale: float = 1.0) -> str:
         slack = l0 * (1.0 - rope.pretension_N / rope.EA_N)
         tendons.append(
             f'    <spatial name="rope{i + 1}" stiffness="{k!r}" damping="{float(rope.damping_Ns_per_m)!r}" '
-            f'springlength="0 {slack!r}">\n      <site site="b{i + 1}"/>\n      <site site="B{i + 1}"/>\n    </spatial>')
+            f'springlength="0 {slack!r}">\n      <site site="b{i + 1}"/>\n      <site site="B{i + 1}"/>\n'
+            '    </spatial>')
     tendon_text = "\n".join(tendons)
     return f"""<mujoco model="cargo6dof">
   <option timestep="{float(params.max_substep_s)!r}" integrator="implicitfast" cone="elliptic" solver="Newton"

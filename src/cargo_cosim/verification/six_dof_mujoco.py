@@ -5,7 +5,8 @@ step) with the parameters of the system's ``braking-0p8g-6dof`` variant (falling
 :mod:`.mujoco_cargo` builds the MuJoCo cargo from the same values (``params_from_fmu``: the FMU's own start
 values, overridden by the variant's bindings, turned into a ``Cargo6DofParams`` as the FMU's ``setup`` does) and
 holds the same load over each 1 ms (MuJoCo steps of 0.1 ms). MuJoCo starts from the nominal pose (bottom face at
-deck height) and settles for 0.3 s (contact damping raised) and 0.2 s before each case; the FMU starts at its static equilibrium.
+deck height) and settles for 0.3 s (contact damping raised) and 0.2 s before each case; the FMU starts at its
+static equilibrium.
 
 Cases (``CASES``): rest; a slow (1.5 m/s^3 from 0.9 a*) and a fast (15 m/s^3 from rest) braking ramp to 1.08 a*
 (a* = the FMU's ``a_sliding_longitudinal``); a steady 0.8 g braking and a steady 0.5 g left turn (ramped in over
@@ -224,8 +225,8 @@ def compare(ssp_path: Path, quick: bool = False, only: Optional[Tuple[str, ...]]
     out = Comparison(a_star=a_star)
     out.details.append(
         f"Parameters of the {variant} variant's cargo ({fmu.name}): m = {params.m_cargo_kg:g} kg, mu = "
-        f"{params.friction_coefficient:g}, g = {params.g_m_per_s2:g} m/s2, deck k = {params.contact_stiffness_N_per_m:.3g}"
-        f" N/m, stick k_t = {params.stick_stiffness_N_per_m:.3g} N/m; a* = {a_star:.4f} m/s2. MuJoCo solref scale "
+        f"{params.friction_coefficient:g}, g = {params.g_m_per_s2:g} m/s2, deck k = "
+        f"{params.contact_stiffness_N_per_m:.3g} N/m, stick k_t = {params.stick_stiffness_N_per_m:.3g} N/m; a* = {a_star:.4f} m/s2. MuJoCo solref scale "
         f"{cargo.contact_scale:.6g} (calibrated: each corner {params.contact_stiffness_N_per_m / 4:.4g} N/m).")
     rest = None
     for case in cases(a_star, quick):
@@ -256,9 +257,10 @@ def _ramp_rows(case: Case, fmu_run: Run, mj_run: Run, a_star: float, tool: str) 
     if fmu_on is None or mj_on is None:
         return [status_row(CHECK, tool, f"{case.name}: both engines slide", False,
                            f"FMU onset {fmu_on}, MuJoCo onset {mj_on} (none = no sliding up to 1.08 a*)")]
-    rows.append(rel_row(CHECK, tool, f"{case.name}: sliding onset (braking deceleration)", fmu_on[1], mj_on[1], ONSET_TOL, "m/s2",
+    onset = f"{case.name}: sliding onset (braking deceleration)"
+    rows.append(rel_row(CHECK, tool, onset, fmu_on[1], mj_on[1], ONSET_TOL, "m/s2",
                         f"{case.description}; MuJoCo: every contact at its cone; issue 17: 0.5 %"))
-    rows.append(rel_row(CHECK, "FMU vs a_sliding_longitudinal", f"{case.name}: sliding onset (braking deceleration)", fmu_on[1],
+    rows.append(rel_row(CHECK, "FMU vs a_sliding_longitudinal", onset, fmu_on[1],
                         a_star, ONSET_TOL, "m/s2", "mu N / m - H / m, issue 17: 0.5 %"))
     k = fmu_on[0]
     slide_fmu = float(fmu_run.sliding_distance_m[-1] - fmu_run.sliding_distance_m[k])
