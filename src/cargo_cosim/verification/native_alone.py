@@ -179,6 +179,38 @@ VEHICLE_OUTPUTS = ("z_tire", "z_platform", "v_platform", "a_platform")
 CARGO_OUTPUTS = ("z_cargo", "v_cargo", "F_platform", *(f"tension_{i}" for i in range(1, 7)),
                  *(f"length_{i}" for i in range(1, 7)), "tension_max", "utilization", "kinetic_energy", "slack",
                  "overload")
+CARGO6DOF_OUTPUTS = ("z_cargo", "v_cargo", "F_platform", "F_platform_x", "F_platform_y",
+                     *(f"tension_{i}" for i in range(1, 7)), *(f"length_{i}" for i in range(1, 7)), "tension_max",
+                     "utilization", "kinetic_energy", "kinetic_energy_relative", "x", "y", "z", "roll", "pitch",
+                     "yaw", *(f"normal_force_{i}" for i in range(1, 5)), "normal_force_total",
+                     *(f"lift_{i}" for i in range(1, 5)), "lift_max", "sliding_distance", "slip_path", "slack",
+                     "overload", "sliding", "tipping", "lift_off")
+
+
+def braking_6dof_inputs(peak_m_per_s2: float, ramp_s: float = 0.3):
+    """Braking: a_longitudinal ramps to -peak over ``ramp_s`` and holds, with a 2 mm, 2.5 Hz platform bounce
+    (displacement, velocity and acceleration of the same sine) and a little lateral load and roll, so that no
+    output stays at zero by symmetry (its range would be round-off)."""
+    w = 2 * math.pi * 2.5
+
+    def inputs(t: float) -> dict:
+        s = min(1.0, t / ramp_s)
+        return {"z_platform": 2e-3 * math.sin(w * t), "v_platform": 2e-3 * w * math.cos(w * t),
+                "a_platform": -2e-3 * w * w * math.sin(w * t), "a_longitudinal": -peak_m_per_s2 * s,
+                "a_lateral": 0.3 * s, "roll_platform": 0.005 * s}
+    return inputs
+
+
+def cornering_6dof_inputs(peak_m_per_s2: float, ramp_s: float = 0.4):
+    """Cornering to the left with the platform rolled and pitched a little (tilted gravity)."""
+
+    def inputs(t: float) -> dict:
+        s = min(1.0, t / ramp_s)
+        return {"a_lateral": peak_m_per_s2 * s, "roll_platform": 0.02 * s, "pitch_platform": -0.01 * s,
+                "a_longitudinal": -0.5 * s}
+    return inputs
+
+
 MANOEUVRE_OUTPUTS = ("a_longitudinal", "a_lateral", "speed", "distance", "lateral_offset")
 CASES = [
     # (id, model, parameters, inputs(t), outputs, steps of H_S)
@@ -201,6 +233,18 @@ CASES = [
     ("cargo-ropes-slack-extrapolated", "CargoSecuring", {"stiffness_model": 1, "platform_motion": 1,
                                                           "c_securing": 300.0},
      platform_inputs(3e-3, 6.0), CARGO_OUTPUTS, 3000),
+    # the 6-DOF cargo: held (0.8 g, below the friction onset a_sliding_longitudinal = 11.9 m/s2 of the defaults:
+    # mu = 0.3 with the ropes' downward pull), sliding past it (1.5 g), sideways with roll and pitch, and on a
+    # 3 x 3 contact grid with rope damping and a velocity-difference platform (the tests assert the sliding flag
+    # and a slip path)
+    ("cargo6dof-braking-held", "CargoSecuring6DOF", {}, braking_6dof_inputs(0.8 * 9.81), CARGO6DOF_OUTPUTS, 1500),
+    ("cargo6dof-braking-sliding", "CargoSecuring6DOF", {}, braking_6dof_inputs(1.5 * 9.81), CARGO6DOF_OUTPUTS,
+     1500),
+    ("cargo6dof-cornering", "CargoSecuring6DOF", {"mu": 0.3}, cornering_6dof_inputs(0.5 * 9.81), CARGO6DOF_OUTPUTS,
+     1500),
+    ("cargo6dof-grid-damped", "CargoSecuring6DOF", {"contact_points_x": 3, "contact_points_y": 3, "c_rope": 2e3,
+                                                     "platform_vertical": 1, "max_substep": 2.5e-4},
+     braking_6dof_inputs(1.5 * 9.81, 0.1), CARGO6DOF_OUTPUTS, 800),
     ("manoeuvre-constant-speed", "DrivingManoeuvre", {"manoeuvre": 0}, no_inputs, MANOEUVRE_OUTPUTS, 500),
     ("manoeuvre-braking", "DrivingManoeuvre", {"manoeuvre": 1}, no_inputs, MANOEUVRE_OUTPUTS, 5000),
     ("manoeuvre-braking-step", "DrivingManoeuvre", {"manoeuvre": 1, "ramp_time": 0.0, "initial_speed": 0.5},

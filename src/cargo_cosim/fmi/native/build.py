@@ -42,7 +42,8 @@ FMUS_DIR = REPO_DIR / "fmus"
 C_ROOT = FMUS_DIR / "c"
 COMMON = "common"
 FMI_VERSIONS = ("2.0", "3.0")
-NATIVE_MODELS: Tuple[str, ...] = ("RoadProfile", "VehicleSuspension", "CargoSecuring", "DrivingManoeuvre")
+NATIVE_MODELS: Tuple[str, ...] = ("RoadProfile", "VehicleSuspension", "CargoSecuring", "CargoSecuring6DOF",
+                                  "DrivingManoeuvre")
 """Models with a native C implementation (``fmus/c/<Model>/model.c``), in build order."""
 
 _FMI_HEADERS = {"2.0": ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
