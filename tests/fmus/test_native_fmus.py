@@ -155,12 +155,17 @@ def test_native_equals_the_pythonfmu_fmu_to_round_off(built_fmus, built_native_f
     if "slack" in case[0]:  # the ropes really go slack and come back, and overload, in this case
         slack, overload = ref[:, outputs.index("slack")], ref[:, outputs.index("overload")]
         assert 0 < slack.sum() < len(slack) and overload.any()
+    if "sliding" in case[0] or "grid" in case[0]:  # the 6-DOF cargo really slides past the friction onset
+        sliding, slip = ref[:, outputs.index("sliding")], ref[:, outputs.index("slip_path")]
+        assert 0 < sliding.sum() < len(sliding) and slip[-1] > 1e-3
     # issue 12: the same algorithm, so agreement to round-off: <= 1e-12 of each output's range (an output that
     # does not move at all must be equal)
     assert np.all(np.abs(got - ref) <= 1e-12 * span), np.max(np.abs(got - ref) / np.where(span > 0, span, 1), axis=0)
 
 
-CALCULATED = {"CargoSecuring": ("pretension", "strength", "required_tension", "k_ropes_vertical")}
+CALCULATED = {"CargoSecuring": ("pretension", "strength", "required_tension", "k_ropes_vertical"),
+              "CargoSecuring6DOF": ("pretension", "strength", "required_tension", "k_ropes_vertical",
+                                    "a_sliding_longitudinal", "a_sliding_lateral", "a_tipping_lateral")}
 
 
 @pytest.mark.parametrize(("model", "version"), [(m, v) for m, v in NATIVE if m in CALCULATED],
@@ -207,6 +212,15 @@ BAD_CALLS = {
                                            ("stiffness_model = 2", "[0, 1]")),
     "cargo-rope-modulus-below-min": ("CargoSecuring", ("parameter", "E_rope", 10.0), ("E_rope = 10.0 Pa",)),
     "cargo-input-nan": ("CargoSecuring", ("input", "v_platform", math.nan), ("input v_platform = nan",)),
+    "cargo6dof-contact-points-above-max": ("CargoSecuring6DOF", ("parameter", "contact_points_x", 51),
+                                           ("contact_points_x = 51", "[2, 50]")),
+    "cargo6dof-stick-stiffness-below-min": ("CargoSecuring6DOF", ("parameter", "stick_stiffness", 0.5),
+                                            ("stick_stiffness = 0.5 N/m",)),
+    "cargo6dof-vertical-ropes-without-friction": ("CargoSecuring6DOF", ("parameters", {"gap_x": 0.0, "gap_y": 0.0,
+                                                                                       "mu": 0.0}, None),
+                                                  ("gamma_1 (from the geometry)", "< pi/2 when mu = 0")),
+    "cargo6dof-input-nan": ("CargoSecuring6DOF", ("input", "a_longitudinal", math.nan),
+                            ("input a_longitudinal = nan",)),
     "road-empty-band": ("RoadProfile", ("parameters", {"profile": 1, "n_min": 3.0, "n_max": 2.0}, None),
                         ("n_min = 3.0 1/m", "< n_max = 2.0")),
     "road-class-out-of-range": ("RoadProfile", ("parameter", "road_class", 9), ("road_class = 9", "[1, 8]")),
@@ -252,6 +266,45 @@ def test_bad_call_is_an_error_naming_variable_and_value(built_fmus, built_native
         assert all(word in text for word in words), text
     finally:
         driver.slave.freeInstance()
+        unpacked.close()
+
+
+@pytest.mark.parametrize("version", FMI_VERSIONS)
+def test_6dof_fmu_state_holds_the_whole_state(built_native_fmus, version: str) -> None:
+    """get/set and serialize/deserialize of the native 6-DOF FMU's state while it slides: the continuation
+    from a restored state (same instance, and a fresh one from the serialized bytes) repeats the run exactly."""
+    case = next(c for c in CASES if c[0] == "cargo6dof-braking-sliding")
+    _, model, parameters, inputs, outputs, _ = case
+    unpacked = Unpacked(native_path(built_native_fmus, model, version))
+    fmi3 = version == "3.0"
+    get_state, set_state = ("getFMUState", "setFMUState") if fmi3 else ("getFMUstate", "setFMUstate")
+    serialize, deserialize = (("serializeFMUState", "deserializeFMUState") if fmi3
+                              else ("serializeFMUstate", "deSerializeFMUstate"))
+
+    def advance(driver, k0: int, k1: int) -> np.ndarray:
+        rows = []
+        for k in range(k0, k1):
+            driver.set(**inputs(k * H_S))
+            driver.step(k * H_S, H_S)
+            rows.append(driver.get(outputs))
+        return np.array(rows)
+
+    first, second = unpacked.instance("a"), unpacked.instance("b")
+    try:
+        first.start(parameters)
+        advance(first, 0, 400)  # sliding starts near 0.24 s
+        state = getattr(first.slave, get_state)()
+        data = getattr(first.slave, serialize)(state)
+        reference = advance(first, 400, 600)
+        assert reference[:, outputs.index("sliding")].any()
+        getattr(first.slave, set_state)(state)
+        np.testing.assert_array_equal(advance(first, 400, 600), reference)
+        second.start(parameters)
+        getattr(second.slave, set_state)(getattr(second.slave, deserialize)(data))
+        np.testing.assert_array_equal(advance(second, 400, 600), reference)
+    finally:
+        first.close()
+        second.close()
         unpacked.close()
 
 
