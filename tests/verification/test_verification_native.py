@@ -6,7 +6,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from cargo_cosim.verification.native import PARAMETER_SETS, VARIANT, native_variant_check, native_variant_text
+from cargo_cosim.verification.native import (PARAMETER_SETS, SIX_DOF_VARIANT, VARIANT, native_6dof_check,
+                                             native_6dof_text, native_variant_check, native_variant_text)
+from cargo_cosim.ssp.variants_6dof import NATIVE_PREFIX, VARIANTS
 from cargo_cosim.verification.rows import format_rows
 
 REPO = Path(__file__).resolve().parents[2]
@@ -26,3 +28,21 @@ def test_native_variant_equals_the_default_system(system_ssp):
     assert {f"run_ssp {p}" for p in PARAMETER_SETS} <= sets
     # every output of the three components was compared (the cargo alone records 19)
     assert len([r for r in rows if r.tool == "run_ssp paper-sine"]) >= 25
+
+
+def test_committed_native_6dof_twins_change_only_the_four_sources():
+    for name in VARIANTS:
+        base = (REPO / "ssp" / f"{name}.ssd").read_text(encoding="utf-8")
+        assert (REPO / "ssp" / f"{NATIVE_PREFIX}{name}.ssd").read_text(encoding="utf-8") == native_6dof_text(base)
+
+
+def test_native_6dof_braking_equals_the_pythonfmu_system(system_ssp):
+    """``run_ssp --variant native-braking-0p8g-6dof`` vs ``--variant braking-0p8g-6dof``: the braking brought
+    forward to t = 0 with a step build-up and mu = 0.1, so that the cargo slides within the short run."""
+    overrides = ("manoeuvre.manoeuvre_start=0", "manoeuvre.ramp_time=0", "cargo.mu=0.1")
+    rows = native_6dof_check(system_ssp, stop_time_s=0.3, overrides=overrides)
+    print(format_rows(rows))
+    failed = [r for r in rows if not r.passed]
+    assert not failed, format_rows(failed)
+    compared = {r.quantity: r for r in rows if r.tool == f"run_ssp {NATIVE_PREFIX}{SIX_DOF_VARIANT} vs {SIX_DOF_VARIANT}"}
+    assert len(compared) >= 50 and compared["cargo.slip_path"].reference > 1e-4  # every output; it slides

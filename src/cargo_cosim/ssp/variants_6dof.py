@@ -1,8 +1,9 @@
 """The 6-DOF variants of the cargo-securing SSP system (issue 7), defined once here and written with the writer.
 
 ``python -m cargo_cosim.ssp.variants_6dof ssp`` regenerates ``ssp/class-E-60kmh-6dof.ssd``,
-``ssp/braking-0p8g-6dof.ssd`` and ``ssp/cornering-0p5g-6dof.ssd``; a test checks that the committed files equal
-the generated ones. Run one with ``run_ssp ssp/build/system.ssp --variant braking-0p8g-6dof``.
+``ssp/braking-0p8g-6dof.ssd`` and ``ssp/cornering-0p5g-6dof.ssd`` and their native twins ``ssp/native-*-6dof.ssd``
+(every component on its native C FMU, nothing else changed); a test checks that the committed files equal the
+generated ones. Run one with ``run_ssp ssp/build/system.ssp --variant braking-0p8g-6dof``.
 
 Components: ``road`` (RoadProfile), ``vehicle`` (VehicleSuspension, Table 3), ``manoeuvre`` (DrivingManoeuvre) and
 ``cargo`` = CargoSecuring6DOF in place of the 3-DOF CargoSecuring (same component name, same connectors where they
@@ -51,7 +52,8 @@ from .model import (
 )
 from .writer import ssd_to_xml
 
-__all__ = ["VARIANTS", "VARIANT_ALIASES", "UNITS", "variant_structure", "generated_files", "write_variant_files"]
+__all__ = ["VARIANTS", "VARIANT_ALIASES", "UNITS", "NATIVE_PREFIX", "NATIVE_SOURCES_6DOF", "variant_structure",
+           "generated_files", "write_variant_files"]
 
 VARIANT_ALIASES = {"braking-0.8g-6dof": "braking-0p8g-6dof", "cornering-0.5g-6dof": "cornering-0p5g-6dof"}
 """Former variant names -> current ones (``--variant`` still takes them). The names have no dot besides the
@@ -67,6 +69,11 @@ G_EN12195_M_PER_S2 = 9.81
 CARGO_SOURCE = "resources/CargoSecuring6DOF.fmu"
 MANOEUVRE_SOURCE = "resources/DrivingManoeuvre.fmu"
 STEP_SIZE_S = 1e-3
+NATIVE_PREFIX = "native-"
+"""``native-<variant>.ssd``: the native twin of each 6-DOF variant (issue 12): every component on its native C FMU
+(FMI 2.0, ``fmus/c/<Model>``, no Python inside), nothing else changed."""
+NATIVE_SOURCES_6DOF = {"road": "resources/RoadProfileC.fmu", "vehicle": "resources/VehicleSuspensionC.fmu",
+                       "manoeuvre": "resources/DrivingManoeuvreC.fmu", "cargo": "resources/CargoSecuring6DOFC.fmu"}
 
 Entry = Tuple[str, VariableType, ScalarValue, "str | None"]
 
@@ -137,24 +144,28 @@ def cargo_connectors() -> Tuple[Connector, ...]:
     return tuple(out)
 
 
-def variant_structure(name: str) -> SystemStructure:
-    """The SystemStructure of the 6-DOF variant ``name`` (a key of :data:`VARIANTS`)."""
+def variant_structure(name: str, native: bool = False) -> SystemStructure:
+    """The SystemStructure of the 6-DOF variant ``name`` (a key of :data:`VARIANTS`); ``native``: its native twin
+    (the component sources of :data:`NATIVE_SOURCES_6DOF`, everything else the same)."""
     if name not in VARIANTS:
         raise KeyError(f"unknown 6-DOF variant {name!r} (known: {sorted(VARIANTS)})")
     description, road_values, manoeuvre_values, stop_time_s = VARIANTS[name]
     road_entries = _from_parameter_set(road_values, "road") if isinstance(road_values, str) else road_values
-    road = Component("road", "resources/RoadProfile.fmu",
+    sources = dict(NATIVE_SOURCES_6DOF) if native else {
+        "road": "resources/RoadProfile.fmu", "vehicle": PYTHON_VEHICLE_SOURCE, "manoeuvre": MANOEUVRE_SOURCE,
+        "cargo": CARGO_SOURCE}
+    road = Component("road", sources["road"],
                      (_c("z", OUT, R, "m"), _c("dz", OUT, R, "m/s"), _c("distance", OUT, R, "m")),
                      _binding(name, description, road_entries))
-    vehicle = Component("vehicle", PYTHON_VEHICLE_SOURCE, (
+    vehicle = Component("vehicle", sources["vehicle"], (
         _c("z_road", IN, R, "m"), _c("dz_road", IN, R, "m/s"), _c("F_cargo", IN, R, "N"),
         _c("z_tire", OUT, R, "m"), _c("z_platform", OUT, R, "m"), _c("v_platform", OUT, R, "m/s"),
         _c("a_platform", OUT, R, "m/s2")), _binding(name, description, _from_parameter_set("paper-sine", "vehicle")))
-    manoeuvre = Component("manoeuvre", MANOEUVRE_SOURCE, (
+    manoeuvre = Component("manoeuvre", sources["manoeuvre"], (
         _c("a_longitudinal", OUT, R, "m/s2"), _c("a_lateral", OUT, R, "m/s2"), _c("speed", OUT, R, "m/s"),
         _c("distance", OUT, R, "m"), _c("lateral_offset", OUT, R, "m")),
         _binding(name, description, manoeuvre_values))
-    cargo = Component("cargo", CARGO_SOURCE, cargo_connectors(), _binding(name, description, _CARGO))
+    cargo = Component("cargo", sources["cargo"], cargo_connectors(), _binding(name, description, _CARGO))
     connections = (
         Connection("road", "z", "vehicle", "z_road"), Connection("road", "dz", "vehicle", "dz_road"),
         Connection("vehicle", "z_platform", "cargo", "z_platform"),
@@ -172,8 +183,10 @@ def variant_structure(name: str) -> SystemStructure:
 
 
 def generated_files() -> Dict[str, bytes]:
-    """``{file name in ssp/: content}`` of every 6-DOF variant."""
-    return {f"{name}.ssd": ssd_to_xml(variant_structure(name)) for name in VARIANTS}
+    """``{file name in ssp/: content}`` of every 6-DOF variant and of its native twin."""
+    files = {f"{name}.ssd": ssd_to_xml(variant_structure(name)) for name in VARIANTS}
+    files.update({f"{NATIVE_PREFIX}{name}.ssd": ssd_to_xml(variant_structure(name, native=True)) for name in VARIANTS})
+    return files
 
 
 def write_variant_files(out_dir: Path) -> List[Path]:

@@ -66,7 +66,56 @@ def native_variant_check(archive: Path, *, parameter_sets: Sequence[str] = PARAM
     return rows
 
 
-__all__ = ["CHECK", "PARAMETER_SETS", "VARIANT", "native_variant_check", "native_variant_text"]
+SIX_DOF_VARIANT = "braking-0p8g-6dof"
+"""The 6-DOF case of the system comparison: ``native-braking-0p8g-6dof`` against ``braking-0p8g-6dof``."""
+
+
+def native_6dof_text(variant_ssd_text: str) -> str:
+    """A 6-DOF variant's .ssd with each component's pythonfmu source replaced by its native FMU."""
+    from ..ssp.variants_6dof import NATIVE_SOURCES_6DOF
+
+    text = variant_ssd_text
+    for component, source in NATIVE_SOURCES_6DOF.items():
+        old = f'<ssd:Component name="{component}" source="resources/{Path(source).stem[:-1]}.fmu">'
+        if text.count(old) != 1:
+            raise ValueError(f"6-DOF variant: expected one {old}")
+        text = text.replace(old, f'<ssd:Component name="{component}" source="{source}">')
+    return text
+
+
+def native_6dof_check(archive: Path, *, variant: str = SIX_DOF_VARIANT, stop_time_s: float = 4.5,
+                      overrides: Sequence[str] = ()) -> List[CheckRow]:
+    """Rows: ``native-<variant>.ssd`` is ``<variant>.ssd`` with only the four sources changed; then per recorded
+    output of run_ssp's master (defaults) max|native - pythonfmu| / range (``overrides``: ``--set`` values for
+    both runs, e.g. to bring the manoeuvre forward in a short run)."""
+    from ..ssp.variants_6dof import NATIVE_PREFIX, NATIVE_SOURCES_6DOF
+
+    twin = f"{NATIVE_PREFIX}{variant}"
+    rows: List[CheckRow] = []
+    with zipfile.ZipFile(archive) as z:
+        base_text = z.read(f"{variant}.ssd").decode("utf-8")
+        twin_text = z.read(f"{twin}.ssd").decode("utf-8")
+    rows.append(status_row(CHECK, "SSP files", f"{twin}.ssd = {variant}.ssd with only the four sources changed",
+                           twin_text == native_6dof_text(base_text), ", ".join(NATIVE_SOURCES_6DOF.values())))
+    settings = SimulationSettings(stop_time_s=stop_time_s)
+    default = simulate(load(archive, variant=variant, overrides=overrides), settings)
+    native = simulate(load(archive, variant=twin, overrides=overrides), settings)
+    tool = f"run_ssp {twin} vs {variant}"
+    if default.names != native.names or not np.array_equal(default.time_s, native.time_s):
+        return rows + [status_row(CHECK, tool, "same recorded outputs and times", False,
+                                  f"{len(default.names)} vs {len(native.names)} outputs")]
+    note = f"native vs pythonfmu FMUs, {stop_time_s:g} s, run_ssp defaults" + (
+        f", {' '.join(overrides)}" if overrides else "")
+    for name in default.names:
+        ref = np.asarray(default.column(name), dtype=float)
+        got = np.asarray(native.column(name), dtype=float)
+        rows.append(range_row(CHECK, tool, name, float(np.max(np.abs(got - ref))), signal_range(ref), RANGE_TOL, "",
+                              note))
+    return rows
+
+
+__all__ = ["CHECK", "PARAMETER_SETS", "SIX_DOF_VARIANT", "VARIANT", "native_6dof_check", "native_6dof_text",
+           "native_variant_check", "native_variant_text"]
 
 
 def no_python_rows(native_fmus, workdir: Path) -> List[CheckRow]:
