@@ -308,10 +308,9 @@ def _native(settings: SuiteSettings, section: Section) -> None:
     section.details.append(f"native FMUs in the archive: {', '.join(sorted(native)) or 'none'}.")
     section.rows += native_alone_rows(native, python)
     section.rows += native_variant_check(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
-    # the 6-DOF braking case; the short form brings the 0.8 g braking forward to t = 0 so that it is in the run
-    short = settings.duration(4.5, 0.5) < 4.5
+    # the 6-DOF braking case; the quick form brings the 0.8 g braking forward to t = 0 so that it is in the run
     section.rows += native_6dof_check(settings.ssp_path, stop_time_s=settings.duration(4.5, 0.5),
-                                      overrides=("manoeuvre.manoeuvre_start=0",) if short else ())
+                                      overrides=("manoeuvre.manoeuvre_start=0",) if settings.quick else ())
     section.rows += no_python_rows(native, work / "ecos")
     section.rows += libcosim_rows(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
     try:
