@@ -138,18 +138,31 @@ AGREEMENT = CASES
 AGREEMENT_CASES = [(case, version) for case in AGREEMENT if case[1] in NATIVE_MODELS for version in FMI_VERSIONS]
 
 
+_REFERENCES: dict = {}
+
+
+def _python_reference(fmu: Path, case) -> np.ndarray:
+    """The pythonfmu FMU's rows of ``case``, run once per worker for both FMI versions of the native FMU."""
+    key = (str(fmu), case[0])
+    if key not in _REFERENCES:
+        python = Unpacked(fmu)
+        try:
+            _REFERENCES[key] = run(python, case[2], case[3], case[4], H_S, case[5])
+        finally:
+            python.close()
+    return _REFERENCES[key]
+
+
 @pytest.mark.parametrize(("case", "version"), AGREEMENT_CASES,
                          ids=[f"{c[0]}-fmi{v[0]}" for c, v in AGREEMENT_CASES])
 def test_native_equals_the_pythonfmu_fmu_to_round_off(built_fmus, built_native_fmus, case, version: str) -> None:
     _, model, parameters, inputs, outputs, n = case
     native = Unpacked(native_path(built_native_fmus, model, version))
-    python = Unpacked(built_fmus[model])
     try:
         got = run(native, parameters, inputs, outputs, H_S, n)
-        ref = run(python, parameters, inputs, outputs, H_S, n)
     finally:
         native.close()
-        python.close()
+    ref = _python_reference(built_fmus[model], case)
     span = ref.max(axis=0) - ref.min(axis=0)
     assert np.any(span > 0)  # the case exercises the model
     if "slack" in case[0]:  # the ropes really go slack and come back, and overload, in this case
@@ -292,16 +305,16 @@ def test_6dof_fmu_state_holds_the_whole_state(built_native_fmus, version: str) -
     first, second = unpacked.instance("a"), unpacked.instance("b")
     try:
         first.start(parameters)
-        advance(first, 0, 400)  # sliding starts near 0.24 s
+        advance(first, 0, 200)  # sliding starts near 0.16 s
         state = getattr(first.slave, get_state)()
         data = getattr(first.slave, serialize)(state)
-        reference = advance(first, 400, 600)
+        reference = advance(first, 200, 400)
         assert reference[:, outputs.index("sliding")].any()
         getattr(first.slave, set_state)(state)
-        np.testing.assert_array_equal(advance(first, 400, 600), reference)
+        np.testing.assert_array_equal(advance(first, 200, 400), reference)
         second.start(parameters)
         getattr(second.slave, set_state)(getattr(second.slave, deserialize)(data))
-        np.testing.assert_array_equal(advance(second, 400, 600), reference)
+        np.testing.assert_array_equal(advance(second, 200, 400), reference)
     finally:
         first.close()
         second.close()

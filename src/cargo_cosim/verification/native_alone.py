@@ -237,14 +237,15 @@ CASES = [
     # mu = 0.3 with the ropes' downward pull), sliding past it (1.5 g), sideways with roll and pitch, and on a
     # 3 x 3 contact grid with rope damping and a velocity-difference platform (the tests assert the sliding flag
     # and a slip path)
-    ("cargo6dof-braking-held", "CargoSecuring6DOF", {}, braking_6dof_inputs(0.8 * 9.81), CARGO6DOF_OUTPUTS, 1500),
-    ("cargo6dof-braking-sliding", "CargoSecuring6DOF", {}, braking_6dof_inputs(1.5 * 9.81), CARGO6DOF_OUTPUTS,
-     1500),
-    ("cargo6dof-cornering", "CargoSecuring6DOF", {"mu": 0.3}, cornering_6dof_inputs(0.5 * 9.81), CARGO6DOF_OUTPUTS,
-     1500),
+    ("cargo6dof-braking-held", "CargoSecuring6DOF", {}, braking_6dof_inputs(0.8 * 9.81, 0.2), CARGO6DOF_OUTPUTS,
+     500),
+    ("cargo6dof-braking-sliding", "CargoSecuring6DOF", {}, braking_6dof_inputs(1.5 * 9.81, 0.2), CARGO6DOF_OUTPUTS,
+     500),
+    ("cargo6dof-cornering", "CargoSecuring6DOF", {"mu": 0.3}, cornering_6dof_inputs(0.5 * 9.81, 0.2),
+     CARGO6DOF_OUTPUTS, 500),
     ("cargo6dof-grid-damped", "CargoSecuring6DOF", {"contact_points_x": 3, "contact_points_y": 3, "c_rope": 2e3,
                                                      "platform_vertical": 1, "max_substep": 2.5e-4},
-     braking_6dof_inputs(1.5 * 9.81, 0.1), CARGO6DOF_OUTPUTS, 800),
+     braking_6dof_inputs(1.5 * 9.81, 0.1), CARGO6DOF_OUTPUTS, 400),
     ("manoeuvre-constant-speed", "DrivingManoeuvre", {"manoeuvre": 0}, no_inputs, MANOEUVRE_OUTPUTS, 500),
     ("manoeuvre-braking", "DrivingManoeuvre", {"manoeuvre": 1}, no_inputs, MANOEUVRE_OUTPUTS, 5000),
     ("manoeuvre-braking-step", "DrivingManoeuvre", {"manoeuvre": 1, "ramp_time": 0.0, "initial_speed": 0.5},
