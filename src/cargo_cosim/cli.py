@@ -2,7 +2,8 @@
 
 Each subcommand lives in ``cargo_cosim.commands.<name>`` as ``add_arguments(parser)`` and ``run(args) -> int``,
 imported only when used so that ``cargo-cosim paper-check`` does not pay for FMPy or matplotlib. This module turns
-errors into one line on stderr and an exit code: 0 success, 1 the simulation (or a check) failed, 2 bad input.
+errors into one line on stderr and an exit code: 0 success, 1 the simulation (or a check) failed, 2 bad input,
+130/143 interrupted by SIGINT/SIGTERM.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import os
 import sys
 from typing import Callable, Optional, Sequence
 
-from .errors import ParameterError, SimulationError, UserInputError
+from .errors import ParameterError, RunInterrupted, SimulationError, UserInputError
 from .physics.errors import MonolithicSolveError
 
 # subcommand -> (module under cargo_cosim.commands, one-line help)
@@ -44,6 +45,9 @@ def _guarded(func: Callable[[], int], prog: str) -> int:
     except (SimulationError, MonolithicSolveError) as exc:  # a run (co-simulation or the reference ODE) failed
         print(f"{prog}: simulation failed: {exc}", file=sys.stderr)
         return EXIT_FAILED
+    except RunInterrupted as exc:  # a run stopped cleanly by SIGINT/SIGTERM (its FMUs freed, its rows kept)
+        print(f"{prog}: {exc}", file=sys.stderr)
+        return exc.exit_code
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)
         return 130

@@ -46,7 +46,16 @@ class SimulationError(CargoCosimError, RuntimeError):
     """The co-simulation failed midway (an FMU returned error/discard, an algebraic loop did not settle)."""
 
 
+class RunInterrupted(CargoCosimError):
+    """A run was stopped by a signal (SIGINT, SIGTERM); ``exit_code`` is the shell's 128 + signal number."""
+
+    def __init__(self, message: str, exit_code: int = 130) -> None:
+        super().__init__(message)
+        self.exit_code = exit_code
+
+
 __all__ = [
+    "RunInterrupted",
     "CargoCosimError",
     "UserInputError",
     "ParameterError",

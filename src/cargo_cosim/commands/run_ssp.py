@@ -1,10 +1,14 @@
 """``run_ssp PATH`` / ``cargo-cosim run PATH``: run an SSP system of FMI 2.0 co-simulation FMUs.
 
 Reads the system (:func:`cargo_cosim.ssp.load_system`: variant, parameter set, ``--set`` overrides), runs it with
-the master (:func:`cargo_cosim.master.simulate`), writes the CSV (``"time","road.z",...``) and the figure, and
-prints a summary: min/max/RMS per recorded output and, for a cargo-securing component, the verdict.
-Exit codes (via :mod:`cargo_cosim.cli`): 0 ran, 1 the simulation failed (the rows so far are still written),
-2 bad input. Existing ``--output``/``--plot`` files are not overwritten without ``--force``.
+the master (:func:`cargo_cosim.master.simulate`), streams the rows to the output file (CSV ``"time","road.z",...``,
+or MDF 4 for a ``.mf4`` name), the statistics, the verdict and the figure's rows (bounded memory, whatever the
+run's length), and prints a summary: min/max/RMS per recorded output and, for a cargo-securing component, the
+verdict. The file is written to ``<output>.partial`` and renamed over ``--output`` when the run ends (completed,
+failed or interrupted): an existing file is replaced only then, and only with ``--force``.
+Exit codes (via :mod:`cargo_cosim.cli`): 0 ran, 1 the simulation failed or diverged (the rows so far are still
+written), 2 bad input, 130/143 interrupted by SIGINT/SIGTERM (every FMU freed, the rows so far written, the
+verdict of a partial run marked as such).
 """
 
 from __future__ import annotations
@@ -45,7 +49,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="COMPONENT.VARIABLE=VALUE", help="override a start value or parameter (repeatable)")
     parser.add_argument("--variant", metavar="NAME", help="variant .ssd beside SystemStructure.ssd (file stem)")
-    parser.add_argument("--output", metavar="results.csv", help="write the recorded rows as CSV")
+    parser.add_argument("--output", metavar="results.csv|.mf4",
+                        help="write the recorded rows as CSV, or as ASAM MDF 4 when the name ends in .mf4 (written "
+                        "to FILE.partial while the run goes on, renamed at its end)")
     parser.add_argument("--plot", metavar="results.png", help="write a figure of the run (.png/.pdf/.svg)")
     parser.add_argument("--record", action="append", default=[], metavar="COMPONENT.VARIABLE,...",
                         help="record only these variables (comma separated, repeatable; default: every output)")
@@ -73,11 +79,23 @@ def _record_names(raw: List[str]) -> Optional[List[str]]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..master.stop import StopRequest, signals_stop
+
+    stop = StopRequest()
+    with signals_stop(stop):  # from here on SIGINT/SIGTERM end the run cleanly (master/stop.py)
+        return _run(args, stop)
+
+
+def _run(args: argparse.Namespace, stop) -> int:
     from ..master import Algorithm, Extrapolation, FeedthroughRows, LoopBackend, SimulationSettings, build_components, simulate
+    from ..master.mdf_sink import sink_for
+    from ..master.partial_file import check_target
+    from ..master.sinks import DecimatedSink, Selected
     from ..report import summary
+    from ..report.streaming import SecuringVerdictSink, StatisticsSink
     from ..ssp import load_system
 
-    output = _check_writable("--output", args.output, args.force)
+    output = check_target(Path(args.output), args.force) if args.output is not None else None
     plot = _check_writable("--plot", args.plot, args.force)
     if args.plot is not None and Path(args.plot).suffix.lower() not in (".png", ".pdf", ".svg"):
         raise OptionError(f"--plot {args.plot}: unknown figure format (expected .png, .pdf or .svg)")
@@ -109,39 +127,50 @@ def run(args: argparse.Namespace) -> int:
         feedthrough_rows=FeedthroughRows(args.feedthrough_rows),
         record=tuple(record) if record is not None else None, snapshot=tuple(snapshot), progress=show_progress,
     )
-    result = simulate(system, settings, components=components)
+    # the rows stream to their sinks (bounded memory): the file, the statistics, the verdicts, the figure's rows
+    if user_record is not None:
+        shown = user_record
+    elif securing:
+        default = _default_names(components)
+        shown = lambda columns: [c.name for c in columns if c.name in default]  # noqa: E731
+    else:
+        shown = lambda columns: [c.name for c in columns]  # noqa: E731
+    file_sink = sink_for(output, comment=system.name) if output is not None else None
+    stats = StatisticsSink() if not args.quiet else None
+    verdict_sinks = [SecuringVerdictSink(name, platforms[name]) for name in securing]
+    figure = DecimatedSink() if plot is not None else None
+    sinks = [Selected(s, shown) for s in (file_sink, stats) if s is not None] + verdict_sinks
+    sinks += [figure] if figure is not None else []
+    result = simulate(system, settings, components=components, sinks=sinks, stop=stop)
 
-    csv_result = result.select(user_record) if user_record is not None else (
-        result.select([n for n in result.names if n in _default_names(components)]) if securing else result
-    )
-    if output is not None:
-        csv_result.write_csv(output)
-    verdicts = []
-    if len(result.time_s):
-        columns = {n: result.values[:, j] for j, n in enumerate(result.names)}
-        verdicts = [summary.securing_verdict(name, result.time_s, columns, result.snapshot, platforms[name])
-                    for name in securing]
-    if plot is not None and len(result.time_s):
+    verdicts = [v for v in (s.verdict(result.snapshot, result.stop_time_s) for s in verdict_sinks) if v is not None]
+    if figure is not None and result.n_rows:
         from ..report.plots import plot_result
 
-        plot_result(plot, result.time_s, result.names, result.values, result.units,
+        time_s, values = figure.arrays()
+        plot_result(plot, time_s, result.names, values, result.units,
                     securing=verdicts[0] if verdicts else None, title=system.name)
 
+    end = result.end_time_s if result.end_time_s is not None else result.start_time_s
     lines = [f"{system.name}: {result.algorithm}, h = {result.step_size_s:g} s, t = {result.start_time_s:g} .. "
-             f"{result.time_s[-1] if len(result.time_s) else result.start_time_s:g} s, {len(result.time_s)} rows, "
-             f"{result.wall_time_s:.2f} s wall"]
-    if not args.quiet and len(result.time_s):
-        stats = summary.output_statistics(csv_result.time_s, csv_result.names, csv_result.values, csv_result.units)
-        lines.append(summary.format_statistics(stats))
+             f"{end:g} s, {result.n_rows} rows, {result.wall_time_s:.2f} s wall"]
+    if stats is not None and result.n_rows:
+        lines.append(summary.format_statistics(stats.statistics()))
     lines += [summary.format_verdict(v) for v in verdicts]
-    if output is not None:
-        lines.append(f"wrote {output} ({len(csv_result.time_s)} rows, {len(csv_result.names)} columns)")
-    if plot is not None and len(result.time_s):
+    if file_sink is not None:
+        lines.append(f"wrote {output} ({file_sink.n_rows} rows, {len(file_sink.columns)} columns)")
+    if plot is not None and result.n_rows:
         lines.append(f"wrote {plot}")
     print("\n".join(lines))
+    kept = (f"rows up to t = {end:g} s kept in {output}" if output is not None and result.n_rows else
+            "no file written" if output is None else f"no rows; {output} has the header only")
+    if result.interrupted is not None or stop.requested:  # (a signal after the last row: the rows are complete)
+        from ..errors import RunInterrupted
+
+        raise RunInterrupted(f"interrupted ({stop.name}) at t = {end:g} s; {kept}", stop.exit_code)
     if result.error is not None:
-        kept = f"; rows up to t = {result.time_s[-1]:g} s kept" if len(result.time_s) else ""
-        raise SimulationError(result.error + kept)
+        raise SimulationError(result.error + (f"; {kept}" if output is not None else
+                                              f"; rows up to t = {end:g} s" if result.n_rows else ""))
     return 0
 
 

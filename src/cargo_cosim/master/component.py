@@ -72,6 +72,9 @@ class VariableInfo:
     variability: Variability
     unit: Optional[str] = None
     depends_on: Optional[Tuple[str, ...]] = None  # outputs: the variables it depends on (ModelStructure); None = all
+    description: str = ""
+    nominal: Optional[float] = None  # as declared (the variable's or its declared type's); None if not declared
+    max: Optional[float] = None
 
     @property
     def is_static(self) -> bool:

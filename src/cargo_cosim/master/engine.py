@@ -25,10 +25,19 @@ t_k (after unit conversion / transformation). Limit: a source that itself has di
 differ from its recorded, after-input value in the same row.
 Any status above warning stops the loop; the rows recorded so far are returned with ``error`` set. Whatever
 happens, every instantiated FMU is terminated (unless it failed) and freed (unless it reported fatal).
+
+Rows as a stream (DESIGN.md "Results as streams"): the loop stores rows into a buffer of
+:data:`~cargo_cosim.master.sinks.BLOCK_ROWS` rows; each filled part goes to the sinks (:mod:`cargo_cosim.master.
+sinks`) -- when the buffer is full, at least every half second of wall time, and before the run ends on any path
+-- after the divergence check (:mod:`cargo_cosim.master.divergence`). So a run needs the same memory whatever its
+length; only the default :class:`~cargo_cosim.master.sinks.MemorySink` (arrays in the result) grows with it.
+A :class:`~cargo_cosim.master.stop.StopRequest` is polled between blocks (and during instantiation and
+initialization): the run then ends as interrupted, with its rows.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from typing import Dict, List, Optional, Sequence
@@ -39,10 +48,13 @@ from ..errors import OptionError, SimulationError, SspError
 from ..ssp.flat import FlatSystem, VariableType
 from .component import Component, Status
 from .exchange import ComponentExchange, build_exchange, record_views, run_copies
+from .divergence import Bounds
 from .loops import CallFailed, compile_loop, run_loop
 from .native import NativeUnavailable
 from .order import step_order
 from .result import SimulationResult
+from .sinks import BLOCK_ROWS, Column, Fanout, MemorySink, Outcome
+from .stop import StopRequest
 from .settings import Algorithm, Extrapolation, FeedthroughRows, SimulationSettings, TimeGrid, resolve_grid
 from .validate import Endpoint, ResolvedConnection, check_recordable, default_record, resolve_connections, resolve_names
 
@@ -60,11 +72,21 @@ def simulate(
     settings: SimulationSettings = SimulationSettings(),
     *,
     components: Optional[Sequence[Component]] = None,
+    sinks: Optional[Sequence] = None,
+    stop: Optional[StopRequest] = None,
 ) -> SimulationResult:
     """Run ``system``; ``components`` replaces the FMUs (same names, same order), e.g. by in-memory fakes.
 
+    Without ``sinks`` the rows come back as arrays (``SimulationResult.time_s``/``values``): for runs that fit in
+    memory (a run whose rows would need more than half of this machine's memory is refused up front with an
+    OptionError). With ``sinks`` (:mod:`cargo_cosim.master.sinks`: CSV, MDF 4, statistics, ...) the rows are
+    streamed to them in blocks and the result holds no rows (``n_rows`` says how many there were): memory
+    bounded whatever the length. ``stop``: a :class:`~cargo_cosim.master.stop.StopRequest` that ends the run
+    cleanly when set (``SimulationResult.interrupted``).
+
     Raises UserInputError subclasses for bad settings or connections (before anything is instantiated); a
-    failure of a component during the run is returned as ``SimulationResult.error`` with the rows so far.
+    failure of a component or a divergence during the run is returned as ``SimulationResult.error`` with the
+    rows so far.
     """
     grid = resolve_grid(settings, system.default_experiment)
     if components is None:
@@ -93,8 +115,28 @@ def simulate(
         and position[rc.source.component] < position[rc.target.component]
         for rc in dynamic
     }
+    memory = None
+    if sinks is None:
+        _check_fits_in_memory(grid, len(record))
+        memory = MemorySink()
+        sinks = [memory]
     run = _Run(system, components, grid, settings, resolved, dynamic, record, snapshot, order, extrapolation, forward)
-    return run.execute()
+    return run.execute(Fanout(sinks), memory, stop)
+
+
+def _check_fits_in_memory(grid: TimeGrid, n_columns: int) -> None:
+    """Arrays in the result: refuse a run whose rows cannot fit (half the physical memory) before it starts."""
+    need = grid.n_rows * (n_columns + 1) * 8.0
+    try:
+        physical = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):  # pragma: no cover - not POSIX
+        physical = 16 * 2.0 ** 30
+    if need > physical / 2:
+        raise OptionError(
+            f"the result of {grid.n_rows} rows x {n_columns + 1} columns needs {need / 2 ** 30:.3g} GiB in memory "
+            f"(more than half of this machine's {physical / 2 ** 30:.3g} GiB): stream it to a file (run_ssp "
+            f"--output, or simulate(..., sinks=[...])) or record less often (output interval)"
+        )
 
 
 def _check_start_values(system: FlatSystem, components: Sequence[Component]) -> None:
@@ -126,8 +168,10 @@ class _Run:
         self.system, self.components, self.grid, self.settings = system, components, grid, settings
         self.resolved, self.dynamic, self.record, self.snapshot_eps = resolved, dynamic, record, snapshot
         self.order, self.extrapolation, self.forward = order, extrapolation, forward
-        self.row_steps = grid.row_steps()
         self.n_rows_done = 0
+        self.first_row = 0  # the row in slot 0 of the row buffer
+        self.interrupted: Optional[str] = None
+        self.entered_initialization = False  # fmi2Terminate is not allowed before (FMI 2.0.4 section 4.2.4)
         self.snapshot: Dict[str, float] = {}
         self.failed: Dict[int, int] = {}
         self.loop_wall_time_s = 0.0
@@ -135,33 +179,47 @@ class _Run:
         self.loop_backend = ""
 
     # -- life cycle ------------------------------------------------------------------------------------------
-    def execute(self) -> SimulationResult:
+    def execute(self, sink: Fanout, memory: Optional[MemorySink], stop: Optional[StopRequest]) -> SimulationResult:
         wall0 = time.perf_counter()
         error: Optional[str] = None
         instantiated: List[int] = []
         self.blocks: List[np.ndarray] = []
         self.block_names: List[List[Endpoint]] = []
+        self.sink, self.stop = sink, stop
+        self.names = tuple(f"{self.components[ep.component].name}.{ep.info.name}" for ep in self.record)
+        self.columns = tuple(Column(name, ep.info.type.value, ep.info.unit, ep.info.description)
+                             for name, ep in zip(self.names, self.record))
+        self.bounds = Bounds(self.names, [ep.info for ep in self.record], [ep.info.unit for ep in self.record],
+                             self.settings.divergence_factor)
+        sink_open = False
         try:
             try:
+                sink.open(self.columns)
+                sink_open = True
                 for ci, comp in enumerate(self.components):
+                    if self._stopped():
+                        break
                     comp.instantiate()
                     instantiated.append(ci)
-                starts = {fc.name: fc.start_values for fc in self.system.components}
-                for comp in self.components:
-                    comp.set_start_values(dict(starts.get(comp.name, {})))
-                    comp.setup_experiment(self.grid.start_time_s, self.grid.stop_time_s)
-                for comp in self.components:
-                    comp.enter_initialization_mode()
-                self._initialize()
-                for comp in self.components:
-                    comp.exit_initialization_mode()
-                self._read_snapshot()
-                self._prepare_stepping()
-                loop0 = time.perf_counter()
-                try:
-                    self._loop()
-                finally:
-                    self.loop_wall_time_s = time.perf_counter() - loop0
+                if not self._stopped():
+                    starts = {fc.name: fc.start_values for fc in self.system.components}
+                    for comp in self.components:
+                        comp.set_start_values(dict(starts.get(comp.name, {})))
+                        comp.setup_experiment(self.grid.start_time_s, self.grid.stop_time_s)
+                    self.entered_initialization = True
+                    for comp in self.components:
+                        comp.enter_initialization_mode()
+                    self._initialize()
+                    for comp in self.components:
+                        comp.exit_initialization_mode()
+                    self._read_snapshot()
+                if not self._stopped():
+                    self._prepare_stepping()
+                    loop0 = time.perf_counter()
+                    try:
+                        self._loop()
+                    finally:
+                        self.loop_wall_time_s = time.perf_counter() - loop0
             except CallFailed as exc:
                 self.failed[exc.component] = exc.status
                 comp = self.components[exc.component]
@@ -173,10 +231,21 @@ class _Run:
             except SimulationError as exc:
                 error = str(exc)
         finally:
-            cleanup_error = self._cleanup(instantiated)
+            try:
+                cleanup_error = self._cleanup(instantiated)
+            finally:
+                if sink_open:  # the rows so far are in the sinks; the files are renamed into place
+                    if error is None and cleanup_error is not None:
+                        error = cleanup_error
+                    sink.close(Outcome(self.n_rows_done, error, self.interrupted))
         if error is None and cleanup_error is not None:
             error = cleanup_error
-        return self._result(error, time.perf_counter() - wall0)
+        return self._result(error, time.perf_counter() - wall0, memory)
+
+    def _stopped(self) -> bool:
+        if self.stop is not None and self.stop.requested and self.interrupted is None:
+            self.interrupted = self.stop.name
+        return self.interrupted is not None
 
     def _cleanup(self, instantiated: Sequence[int]) -> Optional[str]:
         first: Optional[str] = None
@@ -184,7 +253,7 @@ class _Run:
             comp = self.components[ci]
             status = self.failed.get(ci)
             try:
-                if status is None:
+                if status is None and self.entered_initialization:
                     comp.terminate()
             except SimulationError as exc:
                 first = first or str(exc)
@@ -251,9 +320,8 @@ class _Run:
             self.components, self.dynamic, self.record, self.extrapolation, self.forward,
             late_reads=self.settings.feedthrough_rows is FeedthroughRows.EXACT,
         )
-        n_rows = len(self.row_steps)
         for rs, view, n_rec in record_views(self.plans):
-            self.blocks.append(np.full((n_rows, n_rec), np.nan))
+            self.blocks.append(np.full((BLOCK_ROWS, n_rec), np.nan))
             self.block_names.append(rs.infos[rs.record_start:])
         self._views = [view for _, view, _ in record_views(self.plans)]
         self._block_components = []
@@ -261,11 +329,22 @@ class _Run:
             for rs in plan.reads.values():
                 if len(rs.infos) > rs.record_start:
                     self._block_components.append(ci)
+        # record order -> column of the blocks side by side (one more, all NaN, for a name no block holds)
+        position: Dict[str, int] = {}
+        offset = 0
+        for block, infos, ci in zip(self.blocks, self.block_names, self._block_components):
+            for j, info in enumerate(infos):
+                position.setdefault(f"{self.components[ci].name}.{info.name}", offset + j)
+            offset += block.shape[1]
+        self._nan_column = np.full((BLOCK_ROWS, 1), np.nan)
+        self._order = np.array([position.get(name, offset) for name in self.names], dtype=np.intp)
         # row 0: values after initialization; then give every consumer its inputs from them
         for ci, plan in enumerate(self.plans):
             for get in plan.gets(True) + plan.late_gets():  # (the inputs hold their settled values here)
                 self._check(ci, "fmi2Get", get(), t0)
-        self._store_row(0)
+        for block, view in zip(self.blocks, self._views):
+            block[0] = view
+        self._emit(1)
         gauss_seidel = self.settings.algorithm is Algorithm.GAUSS_SEIDEL
         for ci, plan in enumerate(self.plans):
             for dst, di, src, si, f, o in plan.real_copies:
@@ -277,10 +356,23 @@ class _Run:
             for put in plan.sets():
                 self._check(ci, "fmi2Set", put(), t0)
 
-    def _store_row(self, row: int) -> None:
-        for block, view in zip(self.blocks, self._views):
-            block[row] = view
-        self.n_rows_done = row + 1
+    def _emit(self, fill: int) -> None:
+        """Hand the ``fill`` rows of the buffer to the sinks (after the divergence check) and start it anew."""
+        if fill <= 0:
+            return
+        parts = [block[:fill] for block in self.blocks] + [self._nan_column[:fill]]
+        values = np.concatenate(parts, axis=1)[:, self._order] if len(parts) > 1 else parts[0][:, self._order]
+        time_s = self.grid.row_times(self.first_row, fill)
+        bad = self.bounds.first_violation(values)
+        if bad is not None:
+            fill = bad[0] + 1  # the diverging row is kept: it shows the value
+            values, time_s = values[:fill], time_s[:fill]
+        self.sink.write(time_s, values)
+        self.first_row += fill
+        self.n_rows_done = self.first_row
+        if bad is not None:
+            self.sink.flush()
+            raise SimulationError(self.bounds.message(float(values[bad[0], bad[1]]), bad[1], float(time_s[bad[0]])))
 
     def _loop(self) -> None:
         grid = self.grid
@@ -290,16 +382,6 @@ class _Run:
 
             bar = tqdm(total=grid.n_steps, unit="step", file=sys.stderr, delay=2.0, mininterval=0.5,
                        dynamic_ncols=True, leave=False)
-        every = max(1, (len(self.row_steps) - 1) // 500)
-        last = len(self.row_steps) - 1
-        done = [0]
-
-        def on_row(row: int) -> None:
-            if row % every == 0 or row == last:
-                k_end = self.row_steps[row]
-                bar.update(k_end - done[0])
-                done[0] = k_end
-
         do_steps = [comp.bind_do_step() for comp in self.components]
         jacobi = self.settings.algorithm is Algorithm.JACOBI
         try:
@@ -309,33 +391,52 @@ class _Run:
             raise OptionError(f"--loop native is not possible for this system: {exc}") from None
         self.loop_source = loop.source
         self.loop_backend = loop.backend
-        rows_done = [self.n_rows_done]
+        n_rows = grid.n_rows
+        state = [0, self.first_row]  # macro steps done, next row
+        rows_per_call = BLOCK_ROWS
+        last_emit = last_flush = time.perf_counter()
         try:
-            run_loop(loop, grid, self.row_steps, rows_done, on_row if bar is not None else None)
+            while state[1] < n_rows and not self._stopped():
+                row = state[1]
+                end = min(n_rows, row + rows_per_call, self.first_row + BLOCK_ROWS)
+                called = time.perf_counter()
+                try:
+                    run_loop(loop, grid, row, end, self.first_row, state)
+                except CallFailed:
+                    self._emit(state[1] - self.first_row)  # the rows before the failure
+                    raise
+                now = time.perf_counter()
+                if now - called > 0.25 and rows_per_call > 1:  # slow rows: come back more often (stop, flush)
+                    rows_per_call //= 2
+                if state[1] - self.first_row == BLOCK_ROWS or state[1] == n_rows or now - last_emit >= 0.5:
+                    self._emit(state[1] - self.first_row)
+                    last_emit = now
+                    if now - last_flush >= 0.5:
+                        self.sink.flush()
+                        last_flush = now
+                if bar is not None:
+                    bar.update(state[0] - bar.n)
+            self._emit(state[1] - self.first_row)
         finally:
-            self.n_rows_done = rows_done[0]
             if bar is not None:
                 bar.close()
 
     # -- result ------------------------------------------------------------------------------------------------
-    def _result(self, error: Optional[str], wall_time_s: float) -> SimulationResult:
+    def _result(self, error: Optional[str], wall_time_s: float, memory: Optional[MemorySink]) -> SimulationResult:
         n_rows = self.n_rows_done
-        names = tuple(f"{self.components[ep.component].name}.{ep.info.name}" for ep in self.record)
-        columns: Dict[str, np.ndarray] = {}
-        for block, infos, ci in zip(self.blocks, self.block_names, self._block_components if self.blocks else []):
-            for j, info in enumerate(infos):
-                columns[f"{self.components[ci].name}.{info.name}"] = block[:n_rows, j]
-        values = np.empty((n_rows, len(names)))
-        for j, name in enumerate(names):
-            values[:, j] = columns[name] if name in columns else np.nan
-        time_s = np.array([self.grid.time(k) for k in self.row_steps[:n_rows]], dtype=float)
+        if memory is not None:
+            time_s, values = memory.arrays()
+        else:
+            time_s, values = np.empty(0), np.empty((0, len(self.names)))
         return SimulationResult(
-            time_s=time_s, names=names, values=values, units=tuple(ep.info.unit for ep in self.record),
+            time_s=time_s, names=self.names, values=values, units=tuple(ep.info.unit for ep in self.record),
             error=error, snapshot=dict(self.snapshot), start_time_s=self.grid.start_time_s,
             stop_time_s=self.grid.stop_time_s, step_size_s=self.grid.step_size_s,
             algorithm=self.settings.algorithm.value, step_order=tuple(self.components[ci].name for ci in self.order),
-            n_steps_done=self.row_steps[n_rows - 1] if n_rows else 0, wall_time_s=wall_time_s, loop_wall_time_s=self.loop_wall_time_s,
-            loop_source=self.loop_source, loop_backend=self.loop_backend,
+            n_steps_done=self.grid.row_step(n_rows - 1) if n_rows else 0, wall_time_s=wall_time_s,
+            loop_wall_time_s=self.loop_wall_time_s, loop_source=self.loop_source, loop_backend=self.loop_backend,
+            n_rows=n_rows, end_time_s=float(self.grid.row_times(n_rows - 1, 1)[0]) if n_rows else None,
+            interrupted=self.interrupted, columns=self.columns,
         )
 
 

@@ -53,8 +53,23 @@ def read_variables(model_description) -> Dict[str, VariableInfo]:
             variability=Variability(mv.variability or "continuous"),
             unit=unit,
             depends_on=depends.get(mv.name),
+            description=mv.description or "",
+            nominal=_declared_float(mv, "nominal"),
+            max=_declared_float(mv, "max"),
         )
     return out
+
+
+def _declared_float(mv, attribute: str) -> Optional[float]:
+    """``nominal``/``max`` of a Real/Integer variable as declared on it or on its declared type, else None."""
+    for source in (mv, mv.declaredType):
+        value = getattr(source, attribute, None) if source is not None else None
+        if value is not None:
+            try:
+                return float(value)
+            except (TypeError, ValueError):
+                return None
+    return None
 
 
 class Fmu2Component:

@@ -257,14 +257,14 @@ class _Emitter:
                     self.operations(indent + 1, op.orelse)
 
     def build(self, record_pairs: Sequence) -> Callable:
-        stores = [f"            {self.name(block, 'block')}[row] = {self.name(view, 'view')}"
+        stores = [f"            {self.name(block, 'block')}[row - row_base] = {self.name(view, 'view')}"
                   for block, view in record_pairs]
         header = [
             "def make(" + ", ".join(self.ns) + "):",
-            "    def loop(t0, h, n, h_last, row_steps, rows_done, on_row):",
-            "        k = 0",
-            "        for row in range(1, len(row_steps)):",
-            "            k_end = row_steps[row]",
+            "    def loop(t0, h, n, h_last, stride, row_begin, row_end, row_base, state):",
+            "        k = state[0]",
+            "        for row in range(row_begin, row_end):",
+            "            k_end = row * stride if row * stride < n else n",
             "            while k < k_end:",
             "                t = t0 + k * h",
             "                hk = h if k != n - 1 else h_last",
@@ -272,9 +272,8 @@ class _Emitter:
             "                record = k == k_end",
         ]
         footer = stores + [
-            "            rows_done[0] = row + 1",
-            "            if on_row is not None:",
-            "                on_row(row)",
+            "            state[0] = k",
+            "            state[1] = row + 1",
             "    return loop",
         ]
         source = "\n".join(header + ["    " * 4 + line for line in self.lines] + footer) + "\n"
@@ -297,13 +296,16 @@ def python_loop(program: Sequence[Operation], record_pairs: Sequence = ()) -> Ca
 
 def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentExchange],
                  do_steps: Sequence[Callable], record_pairs: Sequence = (), backend: str = "auto") -> Callable:
-    """The loop ``loop(t0, h, n, h_last, row_steps, rows_done, on_row)`` for this plan.
+    """The loop ``loop(t0, h, n, h_last, stride, row_begin, row_end, row_base, state)`` for this plan.
 
-    ``record`` (the last step before an output row) selects the operations that read the recorded variables;
-    after it, ``block[row] = view`` for every (result block, numpy view of the recorded part of a read buffer) in
-    ``record_pairs`` stores the row, and ``rows_done[0]`` counts the stored rows. ``backend``: "auto" (native
-    when possible, module doc), "native" (raise :class:`NativeUnavailable` with the reason if not possible) or
-    "python". The loop says which it is in ``loop.backend`` and shows its program in ``loop.source``.
+    It computes the rows ``row_begin .. row_end - 1`` of the grid (row r ends on macro step ``min(r stride, n)``),
+    continuing from macro step ``state[0]``. ``record`` (the last step before an output row) selects the
+    operations that read the recorded variables; after it, ``block[row - row_base] = view`` for every (row
+    buffer, numpy view of the recorded part of a read buffer) in ``record_pairs`` stores the row, and ``state``
+    becomes ``[k, row + 1]`` (macro steps done, next row), also when a call fails midway (:class:`CallFailed`).
+    ``backend``: "auto" (native when possible, module doc), "native" (raise :class:`NativeUnavailable` with the
+    reason if not possible) or "python". The loop says which it is in ``loop.backend`` and shows its program in
+    ``loop.source``.
     """
     program = build_program(jacobi, order, plans, do_steps)
     if backend != "python":
@@ -317,8 +319,9 @@ def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentEx
     return python_loop(program, record_pairs)
 
 
-def run_loop(loop: Callable, grid: TimeGrid, row_steps: Sequence[int], rows_done: List[int],
-             on_row: Optional[Callable[[int], None]] = None) -> None:
-    """Run a compiled loop over the whole grid (t_k = t_start + k h, the last step ending on t_stop)."""
+def run_loop(loop: Callable, grid: TimeGrid, row_begin: int, row_end: int, row_base: int, state: List[int]) -> None:
+    """Run a compiled loop over the rows ``row_begin .. row_end - 1`` of the grid (t_k = t_start + k h, the last
+    step ending on t_stop)."""
     n = grid.n_steps
-    loop(grid.start_time_s, grid.step_size_s, n, grid.stop_time_s - grid.time(n - 1), row_steps, rows_done, on_row)
+    loop(grid.start_time_s, grid.step_size_s, n, grid.stop_time_s - grid.time(n - 1), grid.stride, row_begin,
+         row_end, row_base, state)

@@ -6,7 +6,7 @@ multiply-add, so the arithmetic is that of the Python backend bit for bit) into
 ``<cache>/native/<sha256 of source and flags>/`` (the cache of :mod:`cargo_cosim.master.fmu_cache`; atomic
 rename, so concurrent runs are safe) and loaded with ``ctypes.PyDLL``: the loop holds the GIL, so the
 ``PyGILState_Ensure`` that a Python-implemented FMU (pythonfmu) does in every FMI function is cheap; C FMUs do not
-care. Other Python threads wait for the end of a chunk of rows (``_ROWS_PER_CALL``).
+care. Other Python threads wait for the end of a call (the engine asks for at most a block of rows per call).
 
 :class:`NativeUnavailable` (with the reason) when the program cannot run natively: a call that is not a raw FMI
 function pointer (``.native`` on the bound call, see :mod:`cargo_cosim.master.fmu2`), a String copy (the C loop
@@ -31,8 +31,6 @@ from .loops import Call, CallFailed, CopyOther, CopyReal, Extrapolate, IfRecord,
 
 SOURCE = Path(__file__).resolve().parent / "native" / "step_loop.c"
 _FLAGS = ("-O2", "-shared", "-fPIC", "-ffp-contract=off", "-fno-fast-math")
-# rows per call into C: the progress bar and Ctrl-C get their turn between calls (~1 ms of work at most per row)
-_ROWS_PER_CALL = 1024
 
 OP_STEP, OP_GETSET, OP_COPY_REAL, OP_COPY_INT, OP_EXTRAP_RUN, OP_EXTRAP_END, OP_EXTRAP_EXACT, OP_IF_RECORD, \
     OP_JUMP, OP_COPY_MAPPED = range(1, 11)
@@ -96,7 +94,7 @@ def _library():
     fn.restype = ctypes.c_int
     fn.argtypes = [ctypes.POINTER(_Op), ctypes.c_int64, ctypes.POINTER(_Extrap), ctypes.POINTER(_Store),
                    ctypes.c_int64, ctypes.c_double, ctypes.c_double, ctypes.c_int64, ctypes.c_double,
-                   ctypes.POINTER(ctypes.c_int64), ctypes.c_int64, ctypes.c_int64, ctypes.POINTER(ctypes.c_int64),
+                   ctypes.c_int64, ctypes.c_int64, ctypes.c_int64, ctypes.c_int64, ctypes.POINTER(ctypes.c_int64),
                    ctypes.POINTER(ctypes.c_int64), ctypes.POINTER(_Failure)]
     return lib
 
@@ -225,29 +223,21 @@ def native_loop(program: Sequence[Operation], record_pairs: Sequence = ()) -> Ca
     run_rows = lib.cc_run_rows
     keepalive = (program, record_pairs, encoder.tables)
 
-    def loop(t0, h, n, h_last, row_steps, rows_done, on_row):
-        extraps = _extrap_states(encoder.extraps)  # from the histories the engine primed
-        steps = (ctypes.c_int64 * len(row_steps))(*row_steps)
-        k, done, failure = ctypes.c_int64(0), ctypes.c_int64(rows_done[0]), _Failure()
-        row = 1
+    def loop(t0, h, n, h_last, stride, row_begin, row_end, row_base, state):
+        extraps = _extrap_states(encoder.extraps)  # from the histories the engine primed / the last call left
+        k, done, failure = ctypes.c_int64(state[0]), ctypes.c_int64(state[1]), _Failure()
         try:
-            while row < len(row_steps):
-                end = min(len(row_steps), row + _ROWS_PER_CALL)
-                rc = run_rows(ops, n_ops, extraps, stores, n_stores, t0, h, n, h_last, steps, row, end,
-                              ctypes.byref(k), ctypes.byref(done), ctypes.byref(failure))
-                rows_done[0] = done.value
-                if on_row is not None:
-                    for r in range(row, done.value):
-                        on_row(r)
-                if rc:
-                    call = encoder.calls.get(failure.op)
-                    if call is None:
-                        raise RuntimeError(f"native loop: bad operation {failure.op} (internal error)")
-                    raise CallFailed(call.component, call.what, int(failure.status), failure.time_s)
-                row = end
+            rc = run_rows(ops, n_ops, extraps, stores, n_stores, t0, h, n, h_last, stride, row_begin, row_end,
+                          row_base, ctypes.byref(k), ctypes.byref(done), ctypes.byref(failure))
+            state[0], state[1] = k.value, done.value
+            if rc:
+                call = encoder.calls.get(failure.op)
+                if call is None:
+                    raise RuntimeError(f"native loop: bad operation {failure.op} (internal error)")
+                raise CallFailed(call.component, call.what, int(failure.status), failure.time_s)
         finally:
-            for state, op in zip(extraps, encoder.extraps):  # hand the histories back (as the Python backend)
-                op.history = [state.hist[i] for i in range(state.n_hist)]
+            for state_, op in zip(extraps, encoder.extraps):  # hand the histories back (as the Python backend)
+                op.history = [state_.hist[i] for i in range(state_.n_hist)]
 
     loop.keepalive = keepalive  # type: ignore[attr-defined]  # the buffers the C operations point into
     loop.source = "native program:\n" + "\n".join(encoder.listing) + "\n"  # type: ignore[attr-defined]

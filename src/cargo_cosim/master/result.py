@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Dict, Optional, Tuple
@@ -23,6 +22,11 @@ class SimulationResult:
     ``loop_wall_time_s`` the stepping loop alone (what a per-step cost is computed from); ``loop_source`` the
     generated loop (the exact per-step FMI call sequence, for benchmarks that replicate it), ``loop_backend``
     "native" or "python" (:class:`~cargo_cosim.master.settings.LoopBackend`).
+
+    ``n_rows`` rows were recorded, the last at ``end_time_s`` (None without rows); the arrays hold them when the
+    run kept its rows in memory (the default of :func:`~cargo_cosim.master.simulate`), and are empty when they were
+    streamed to sinks. ``interrupted`` names the signal (``SIGINT``, ...) when a stop request ended the run early;
+    ``columns`` describe the recorded columns (type, unit, description).
     """
 
     time_s: np.ndarray
@@ -41,6 +45,10 @@ class SimulationResult:
     loop_wall_time_s: float = 0.0
     loop_source: str = ""
     loop_backend: str = ""
+    n_rows: int = 0
+    end_time_s: Optional[float] = None
+    interrupted: Optional[str] = None
+    columns: Tuple = ()
 
     def column(self, name: str) -> np.ndarray:
         """The time series of ``name`` (``component.variable``); KeyError naming the known columns."""
@@ -66,13 +74,20 @@ class SimulationResult:
             start_time_s=self.start_time_s, stop_time_s=self.stop_time_s, step_size_s=self.step_size_s,
             algorithm=self.algorithm, step_order=self.step_order, n_steps_done=self.n_steps_done,
             wall_time_s=self.wall_time_s, loop_wall_time_s=self.loop_wall_time_s, loop_source=self.loop_source,
-            loop_backend=self.loop_backend,
+            loop_backend=self.loop_backend, n_rows=self.n_rows, end_time_s=self.end_time_s,
+            interrupted=self.interrupted, columns=tuple(self.columns[i] for i in idx) if self.columns else (),
         )
 
     def write_csv(self, path: Path) -> None:
-        """Comma separated, quoted header ``"time","road.z",...``, shortest round-trip float text."""
-        with open(path, "w", newline="", encoding="utf-8") as handle:
-            writer = csv.writer(handle, quoting=csv.QUOTE_NONE, lineterminator="\n", escapechar="\\")
-            handle.write(",".join('"' + n.replace('"', '""') + '"' for n in ("time",) + self.names) + "\n")
-            for t, row in zip(self.time_s.tolist(), self.values.tolist()):
-                writer.writerow([repr(t)] + [repr(v) for v in row])
+        """The rows as CSV at ``path`` (the format of :mod:`cargo_cosim.master.csv_sink`: quoted header
+        ``"time","road.z",...``, shortest round-trip float text, Integer/Boolean columns as integers), written to
+        ``path.partial`` and renamed."""
+        from .csv_sink import CsvSink
+        from .sinks import Column, Outcome
+
+        columns = self.columns or tuple(Column(n, "Real", u) for n, u in zip(self.names, self.units))
+        sink = CsvSink(Path(path))
+        sink.open(columns)
+        for start in range(0, len(self.time_s), 65536):
+            sink.write(self.time_s[start:start + 65536], self.values[start:start + 65536])
+        sink.close(Outcome(len(self.time_s), self.error, self.interrupted))

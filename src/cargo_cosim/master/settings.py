@@ -106,6 +106,9 @@ class SimulationSettings:
     - ``snapshot``: ``component.variable`` names read once after initialization (e.g. calculated parameters).
     - ``loop``: :class:`LoopBackend` of the stepping loop (default AUTO).
     - ``feedthrough_rows``: :class:`FeedthroughRows` (default EXACT).
+    - ``divergence_factor``: a recorded value beyond ``factor x |nominal|`` (for a variable whose modelDescription
+      declares a nominal value) ends the run as diverged, as does a non-finite value or one above the declared
+      ``max`` (:mod:`cargo_cosim.master.divergence`); None: only non-finite values and ``max``.
     """
 
     start_time_s: Optional[float] = None
@@ -123,6 +126,7 @@ class SimulationSettings:
     snapshot: Tuple[str, ...] = ()
     loop: LoopBackend = LoopBackend.AUTO
     feedthrough_rows: FeedthroughRows = FeedthroughRows.EXACT
+    divergence_factor: Optional[float] = 1e6
 
 
 @dataclass(frozen=True)
@@ -141,11 +145,29 @@ class TimeGrid:
             return self.stop_time_s
         return self.start_time_s + k * self.step_size_s
 
+    @property
+    def n_rows(self) -> int:
+        """Rows of a complete run: at k = 0, stride, 2 stride, ... below n, and at n."""
+        return (self.n_steps - 1) // self.stride + 2
+
+    def row_step(self, row: int) -> int:
+        """The step index k of row ``row``: ``min(row stride, n)``."""
+        return min(row * self.stride, self.n_steps)
+
+    def row_times(self, first_row: int, n: int):
+        """The times of rows ``first_row .. first_row + n - 1`` (numpy float64; the same arithmetic as
+        :meth:`time`: ``t_start + k h``, t_n = t_stop exactly)."""
+        import numpy as np
+
+        ks = np.minimum(np.arange(first_row, first_row + n, dtype=np.int64) * self.stride, self.n_steps)
+        t = self.start_time_s + ks * self.step_size_s
+        t[ks >= self.n_steps] = self.stop_time_s
+        return t
+
     def row_steps(self) -> Tuple[int, ...]:
-        """The step indices k at which a row is recorded: 0, stride, 2 stride, ..., and n."""
-        ks = list(range(0, self.n_steps, self.stride))
-        ks.append(self.n_steps)
-        return tuple(ks)
+        """The step indices k at which a row is recorded: 0, stride, 2 stride, ..., and n (all of them: for short
+        grids; the engine uses :meth:`row_step`)."""
+        return tuple(self.row_step(r) for r in range(self.n_rows))
 
 
 def _finite(name: str, value) -> float:

@@ -59,16 +59,16 @@ class OutputStats:
 
 def output_statistics(time_s: np.ndarray, names: Sequence[str], values: np.ndarray,
                       units: Sequence[Optional[str]]) -> List[OutputStats]:
-    """min, max and RMS (root mean square over the recorded rows, sqrt(mean(x^2))) of every column."""
-    out = []
-    for j, name in enumerate(names):
-        col = values[:, j]
-        col = col[np.isfinite(col)]
-        if col.size == 0:
-            out.append(OutputStats(name, units[j], float("nan"), float("nan"), float("nan")))
-        else:
-            out.append(OutputStats(name, units[j], float(col.min()), float(col.max()), float(np.sqrt(np.mean(col ** 2)))))
-    return out
+    """min, max and RMS (root mean square over the recorded rows, sqrt(mean(x^2))) of every column, over its
+    finite values: :class:`cargo_cosim.report.streaming.StatisticsSink` fed with the whole array (so a streamed
+    run reports the same numbers)."""
+    from ..master.sinks import Column
+    from .streaming import StatisticsSink
+
+    sink = StatisticsSink()
+    sink.open([Column(n, "Real", u) for n, u in zip(names, units)])
+    sink.write(np.asarray(time_s, dtype=float), np.asarray(values, dtype=float).reshape(len(time_s), len(names)))
+    return sink.statistics()
 
 
 @dataclass(frozen=True)
@@ -80,13 +80,11 @@ class Episodes:
 
 def flag_episodes(time_s: np.ndarray, flag: np.ndarray) -> Episodes:
     """Runs of true rows, their total sample-and-hold duration and the time of the first one (module docstring)."""
-    on = np.asarray(flag) > 0.5
-    if not on.any():
-        return Episodes(0, 0.0, None)
-    starts = np.flatnonzero(on & ~np.concatenate(([False], on[:-1])))
-    dt = np.diff(time_s)
-    duration = float(np.sum(dt[on[:-1]])) if len(time_s) > 1 else 0.0
-    return Episodes(int(starts.size), duration, float(time_s[starts[0]]))
+    from .streaming import EpisodeCounter
+
+    counter = EpisodeCounter()
+    counter.update(np.asarray(time_s, dtype=float), np.asarray(flag, dtype=float))
+    return counter.episodes()
 
 
 @dataclass(frozen=True)
@@ -115,6 +113,16 @@ class SecuringVerdict:
     a_sliding_longitudinal_m_per_s2: Optional[float] = None
     a_sliding_lateral_m_per_s2: Optional[float] = None
     a_tipping_lateral_m_per_s2: Optional[float] = None
+    #: NaN/inf values in the columns the verdict uses (a diverged run: never SECURE)
+    non_finite_values: int = 0
+    #: the last row's time and the planned stop time: a run that ended before its stop time is partial
+    end_time_s: Optional[float] = None
+    stop_time_s: Optional[float] = None
+
+    @property
+    def partial(self) -> bool:
+        return (self.end_time_s is not None and self.stop_time_s is not None
+                and self.end_time_s < self.stop_time_s)
 
     @property
     def max_to_strength(self) -> Optional[float]:
@@ -132,6 +140,8 @@ class SecuringVerdict:
         """Why the securing is not adequate: overload (T > S_p), slack (T = 0), T below the EN 12195-1 tension;
         for a 6-DOF cargo also sliding, tipping and lift-off."""
         out = []
+        if self.non_finite_values:
+            out.append(f"{self.non_finite_values} non-finite values (the run diverged)")
         if self.overload.count or (self.strength_N and self.max_tension_N > self.strength_N):
             out.append("rope tension above the strength")
         if self.slack.count or self.min_tension_N <= 0.0:
@@ -148,47 +158,28 @@ class SecuringVerdict:
 
 
 def securing_verdict(component: str, time_s: np.ndarray, columns: Mapping[str, np.ndarray],
-                     snapshot: Mapping[str, float], platform: Optional[str] = None) -> SecuringVerdict:
-    """Compute the verdict from the recorded columns (``component.variable`` -> series) and the snapshot.
+                     snapshot: Mapping[str, float], platform: Optional[str] = None,
+                     stop_time_s: Optional[float] = None) -> SecuringVerdict:
+    """Compute the verdict from the recorded columns (``component.variable`` -> series) and the snapshot:
+    :class:`cargo_cosim.report.streaming.SecuringVerdictSink` fed with the whole series.
 
     ``platform``: the column of the platform displacement (default ``component.z_platform``, the input; the
-    producing output is better under Jacobi, where the input lags one step).
+    producing output is better under Jacobi, where the input lags one step). ``stop_time_s``: the planned stop
+    time (a run whose rows end earlier is reported as partial).
     """
-    tensions = np.column_stack([columns[f"{component}.tension_{i}"] for i in range(1, N_ROPES + 1)])
-    i_max, rope_max = np.unravel_index(int(np.nanargmax(tensions)), tensions.shape)
-    i_min, rope_min = np.unravel_index(int(np.nanargmin(tensions)), tensions.shape)
-    rel = None
-    rel_t = None
-    zp = columns.get(platform or f"{component}.z_platform")
-    if zp is not None:
-        d = np.abs(columns[f"{component}.z_cargo"] - zp)
-        k = int(np.nanargmax(d))
-        rel, rel_t = float(d[k]), float(time_s[k])
-    def episodes(name: str) -> Optional[Episodes]:
-        col = columns.get(f"{component}.{name}")
-        return None if col is None else flag_episodes(time_s, col)
+    from ..master.sinks import Column
+    from .streaming import SecuringVerdictSink
 
-    def largest(name: str) -> Optional[float]:
-        col = columns.get(f"{component}.{name}")
-        return None if col is None else float(np.nanmax(col))
-
-    return SecuringVerdict(
-        component=component,
-        max_tension_N=float(tensions[i_max, rope_max]), max_tension_rope=int(rope_max) + 1,
-        max_tension_time_s=float(time_s[i_max]),
-        min_tension_N=float(tensions[i_min, rope_min]), min_tension_rope=int(rope_min) + 1,
-        min_tension_time_s=float(time_s[i_min]),
-        strength_N=snapshot.get(f"{component}.strength"),
-        required_tension_N=snapshot.get(f"{component}.required_tension"),
-        slack=flag_episodes(time_s, columns[f"{component}.slack"]),
-        overload=flag_episodes(time_s, columns[f"{component}.overload"]),
-        max_relative_displacement_m=rel, max_relative_displacement_time_s=rel_t,
-        sliding=episodes("sliding"), tipping=episodes("tipping"), lift_off=episodes("lift_off"),
-        max_sliding_distance_m=largest("sliding_distance"), max_lift_m=largest("lift_max"),
-        a_sliding_longitudinal_m_per_s2=snapshot.get(f"{component}.a_sliding_longitudinal"),
-        a_sliding_lateral_m_per_s2=snapshot.get(f"{component}.a_sliding_lateral"),
-        a_tipping_lateral_m_per_s2=snapshot.get(f"{component}.a_tipping_lateral"),
-    )
+    names = list(columns)
+    sink = SecuringVerdictSink(component, platform)
+    sink.open([Column(n) for n in names])
+    time_s = np.asarray(time_s, dtype=float)
+    values = np.column_stack([np.asarray(columns[n], dtype=float) for n in names]) if names else np.empty((0, 0))
+    sink.write(time_s, values)
+    verdict = sink.verdict(dict(snapshot), stop_time_s)
+    if verdict is None:
+        raise ValueError(f"securing_verdict({component!r}): no rows")
+    return verdict
 
 
 def _g(x: Optional[float], fmt: str = ".4g") -> str:
@@ -254,6 +245,13 @@ def format_verdict(v: SecuringVerdict) -> str:
     lines += _motion_lines(v)
     problems = v.problems()
     six_dof = ", no sliding, no tipping, no lift-off" if v.sliding is not None else ""
-    lines.append("  verdict: " + (f"SECURE (no overload, no slack, tension >= required{six_dof})" if not problems
-                                   else "NOT SECURE: " + "; ".join(problems)))
+    if problems:
+        lines.append("  verdict: NOT SECURE: " + "; ".join(problems))
+    elif v.partial:
+        lines.append(f"  verdict: none (partial: {v.end_time_s:.6g} of {v.stop_time_s:.6g} s simulated; no overload, "
+                     f"no slack, tension >= required so far)")
+    else:
+        lines.append(f"  verdict: SECURE (no overload, no slack, tension >= required{six_dof})")
+    if problems and v.partial:
+        lines.append(f"  (partial: {v.end_time_s:.6g} of {v.stop_time_s:.6g} s simulated)")
     return "\n".join(lines)

@@ -111,17 +111,17 @@ static void extrap_end(Extrap *e) {
 }
 
 /*
- * Rows row_begin .. row_end-1 of the grid (row_steps[row] = the macro step that ends on row `row`), from macro
- * step *k (updated). Returns 0, or 1 after a failing call (details in *fail; the rows before it are stored and
- * counted in *rows_done).
+ * Rows row_begin .. row_end-1 of the grid (row r ends on macro step min(r * stride, n)), from macro step *k_io
+ * (updated), each stored at row - row_base of the row buffers. Returns 0, or 1 after a failing call (details in
+ * *fail; the rows before it are stored and *rows_done is the next row to compute).
  */
 int cc_run_rows(const Op *ops, int64_t n_ops, Extrap *extraps, const Store *stores, int64_t n_stores,
-                double t0, double h, int64_t n, double h_last, const int64_t *row_steps, int64_t row_begin,
-                int64_t row_end, int64_t *k_io, int64_t *rows_done, Failure *fail) {
+                double t0, double h, int64_t n, double h_last, int64_t stride, int64_t row_begin,
+                int64_t row_end, int64_t row_base, int64_t *k_io, int64_t *rows_done, Failure *fail) {
     int64_t k = *k_io, row, i;
     fail->op = -1;
     for (row = row_begin; row < row_end; row++) {
-        int64_t k_end = row_steps[row];
+        int64_t k_end = row * stride < n ? row * stride : n;
         while (k < k_end) {
             double t = t0 + (double)k * h;
             double hk = (k != n - 1) ? h : h_last;
@@ -204,7 +204,7 @@ int cc_run_rows(const Op *ops, int64_t n_ops, Extrap *extraps, const Store *stor
         }
         for (i = 0; i < n_stores; i++) {
             const Store *s = &stores[i];
-            double *dst = s->block + row * s->n_cols;
+            double *dst = s->block + (row - row_base) * s->n_cols;
             int64_t j;
             if (s->is_int) {
                 const int *src = (const int *)s->view;
