@@ -45,7 +45,7 @@ class Bounds:
 
     def first_violation(self, values: np.ndarray) -> Optional[Tuple[int, int]]:
         """(row, column) of the first diverging value of a block, or None."""
-        ok = (values <= self.high) & (np.abs(values) <= self.magnitude)  # False for NaN as well
+        ok = np.isfinite(values) & (values <= self.high) & (np.abs(values) <= self.magnitude)
         if ok.all():
             return None
         flat = int(np.argmin(ok.ravel()))  # the first False in row order
@@ -57,7 +57,7 @@ class Bounds:
         if not np.isfinite(value):
             why = "not a finite number"
         elif value > self.high[column]:
-            why = f"above its declared max {self.high[column]!r}"
+            why = f"above its declared max {float(self.high[column])!r}"
         else:
             nominal = self.magnitude[column] / self.factor
             why = f"beyond {self.factor:g} x its nominal {nominal:g}"

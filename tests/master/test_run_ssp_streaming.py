@@ -1,0 +1,146 @@
+"""``run_ssp`` on the real system with streamed results: the CSV equals the in-memory result to the last digit,
+MDF 4 output, divergence, and what SIGINT/SIGTERM and kill -9 leave behind (fast versions of issue 15's checks:
+benchmarks/bench_streaming.py runs the 20-fold ones)."""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cargo_cosim.cli import run_ssp_main
+
+SRC = Path(__file__).resolve().parents[2] / "src"
+RUN_SSP = "import sys; from cargo_cosim.cli import console_run_ssp; sys.argv[0] = 'run_ssp'; console_run_ssp()"
+
+
+def read_csv(path: Path):
+    """(header names, rows as float arrays); asserts that the file holds whole rows only."""
+    text = path.read_text()
+    assert text.endswith("\n"), "the last row is cut"
+    lines = text.split("\n")[:-1]
+    names = [n.strip('"') for n in lines[0].split(",")]
+    rows = [line.split(",") for line in lines[1:]]
+    assert all(len(r) == len(names) for r in rows), "a row with a missing field"
+    return names, np.array([[float(x) for x in r] for r in rows]).reshape(len(rows), len(names))
+
+
+def start(cargo_ssp, *args):
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    return subprocess.Popen([sys.executable, "-c", RUN_SSP, str(cargo_ssp), *map(str, args)], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def in_memory(cargo_ssp, stop_time_s: float):
+    from cargo_cosim.master import SimulationSettings, simulate
+    from cargo_cosim.ssp import load_system
+
+    return simulate(load_system(cargo_ssp), SimulationSettings(stop_time_s=stop_time_s)).raise_if_failed()
+
+
+def test_csv_equals_the_in_memory_result_to_the_last_digit(cargo_ssp, tmp_path, capsys):
+    out = tmp_path / "r.csv"
+    assert run_ssp_main([str(cargo_ssp), "--stop-time", "2.5", "--output", str(out), "--quiet"]) == 0
+    names, rows = read_csv(out)
+    ref = in_memory(cargo_ssp, 2.5)
+    assert rows.shape[0] == ref.n_rows == 2501 and np.array_equal(rows[:, 0], ref.time_s)
+    for j, name in enumerate(names[1:], start=1):
+        assert np.array_equal(rows[:, j], ref.column(name)), name  # bit for bit, through the text
+    assert out.read_text().splitlines()[1].endswith(",0,0")  # the Boolean slack/overload columns as integers
+    assert not (tmp_path / "r.csv.partial").exists()
+
+
+def test_mf4_output_has_the_rows_units_and_descriptions(cargo_ssp, tmp_path, capsys):
+    from asammdf import MDF
+
+    out = tmp_path / "r.mf4"
+    assert run_ssp_main([str(cargo_ssp), "--stop-time", "0.3", "--output", str(out), "--quiet"]) == 0
+    ref = in_memory(cargo_ssp, 0.3)
+    with MDF(out) as mdf:
+        tension = mdf.get("cargo.tension_1")
+        slack = mdf.get("cargo.slack")
+        z = mdf.get("vehicle.z_platform")
+    assert tension.unit == "N" and tension.comment == "Tension of rope 1."
+    assert np.array_equal(tension.timestamps, ref.time_s)
+    assert np.array_equal(tension.samples, ref.column("cargo.tension_1"))
+    assert np.array_equal(z.samples, ref.column("vehicle.z_platform")) and z.unit == "m"
+    assert slack.samples.dtype == np.uint8 and not slack.samples.any()
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_a_diverging_run_exits_1_naming_the_first_diverging_variable(cargo_ssp, tmp_path, capsys):
+    out = tmp_path / "r.csv"
+    code = run_ssp_main([str(cargo_ssp), "--parameter-set", "ropes-class-E-60kmh", "--step-size", "0.05",
+                         "--output", str(out), "--quiet"])
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert code == 1 and len(lines) == 1 and "Traceback" not in captured.err
+    assert lines[0].startswith("run_ssp: simulation failed: diverged: vehicle.a_platform = ")
+    assert f"kept in {out}" in lines[0] and "SECURE (" not in captured.out
+    names, rows = read_csv(out)
+    t_bad = float(lines[0].split(" at t = ")[1].split(" s ")[0])
+    assert rows[-1, 0] == t_bad and abs(rows[-1, names.index("vehicle.a_platform")]) > 1e5  # the bad row is kept
+
+
+def test_an_existing_target_is_replaced_only_at_the_end_and_only_with_force(cargo_ssp, tmp_path, capsys):
+    out = tmp_path / "r.csv"
+    out.write_text("keep me\n")
+    (tmp_path / "r.csv.partial").write_text("rows of a killed run\n")
+    assert run_ssp_main([str(cargo_ssp), "--stop-time", "0.01", "--output", str(out)]) == 2
+    assert out.read_text() == "keep me\n"
+    assert run_ssp_main([str(cargo_ssp), "--stop-time", "0.01", "--output", str(out), "--force", "--quiet"]) == 0
+    assert out.read_text().startswith('"time"') and not (tmp_path / "r.csv.partial").exists()
+
+
+@pytest.mark.parametrize("sig, moment_s", [(signal.SIGINT, None), (signal.SIGINT, 0.0), (signal.SIGTERM, 0.0)],
+                         ids=["SIGINT at a random moment", "SIGINT while stepping", "SIGTERM while stepping"])
+def test_an_interrupt_exits_130_or_143_keeping_whole_rows(cargo_ssp, tmp_path, sig, moment_s):
+    out = tmp_path / "r.csv"
+    proc = start(cargo_ssp, "--stop-time", "300", "--output", out, "--quiet")
+    if moment_s is None:
+        time.sleep(random.Random(15).uniform(0.1, 1.5))  # maybe still importing or instantiating
+    else:
+        _wait_for_rows(tmp_path / "r.csv.partial", proc)
+    proc.send_signal(sig)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + sig, stderr
+    assert "Traceback" not in stderr and "[fatal]" not in stderr and "[error]" not in stderr
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and "interrupted" in lines[0]
+    if out.exists():
+        names, rows = read_csv(out)
+        assert not len(rows) or f"rows up to t = {rows[-1, 0]:g} s kept in {out}" in lines[0]
+        assert "verdict: SECURE" not in stdout
+    assert not (tmp_path / "r.csv.partial").exists()
+
+
+def _wait_for_rows(partial: Path, proc, min_bytes: int = 200_000) -> None:
+    deadline = time.monotonic() + 60
+    while not (partial.exists() and partial.stat().st_size >= min_bytes):
+        assert proc.poll() is None and time.monotonic() < deadline, "no rows written"
+        time.sleep(0.02)
+
+
+def test_kill_9_leaves_whole_rows_equal_to_an_uninterrupted_run_and_the_target_intact(cargo_ssp, tmp_path):
+    out = tmp_path / "r.csv"
+    out.write_text("keep me\n")
+    proc = start(cargo_ssp, "--stop-time", "300", "--output", out, "--force", "--quiet")
+    _wait_for_rows(tmp_path / "r.csv.partial", proc)
+    time.sleep(random.Random(9).uniform(0.0, 0.3))
+    proc.kill()
+    proc.communicate(timeout=60)
+    assert out.read_text() == "keep me\n"  # the target is never lost
+    names, rows = read_csv(tmp_path / "r.csv.partial")
+    assert len(rows) > 100
+    # (a run that stops at the last row's time would take a last step shortened by round-off: go a bit further)
+    ref = in_memory(cargo_ssp, float(rows[-1, 0]) + 0.01)
+    assert np.array_equal(rows[:, 0], ref.time_s[:len(rows)])
+    for j, name in enumerate(names[1:], start=1):
+        assert np.array_equal(rows[:, j], ref.column(name)[:len(rows)]), name
