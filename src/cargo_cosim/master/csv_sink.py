@@ -5,10 +5,13 @@ first; Real values in shortest round-trip text (the fewest digits that read back
 of Python's ``repr``; exponents without padding: ``2.5e-7``), Integer/Enumeration/Boolean values as integers,
 String values quoted; not-a-number and infinities as ``nan``, ``inf``, ``-inf``.
 
-Speed: the digits come from ``orjson`` (a Ryu-class shortest round-trip formatter in compiled code, ~0.1 us per
-value, against ~0.5 us for ``repr``), column by column over the whole block, then the lines are joined: ~3 us per
-row of 27 columns (benchmarks/bench_streaming.py). Columns with a non-finite value take ``repr`` (orjson writes
-JSON ``null`` for them).
+Speed: the digits come from ``orjson`` (a Ryu-class shortest round-trip formatter in compiled code, ~40 ns per
+value, against ~0.5 us for ``repr``), one call per column of the block ("a,b,c,..."); the native library of the
+stepping loop (:mod:`cargo_cosim.master.native`) then interleaves the column texts into rows in one pass
+(``cc_csv_interleave``), so no Python object is made per value: ~1.5 us per row of 27 columns
+(benchmarks/bench_streaming.py; splitting the texts and joining them in Python, the fallback without a C
+compiler, ~5 us). Columns with a non-finite value take ``repr`` (orjson writes JSON ``null`` for them), String
+columns are quoted and always take the Python path.
 
 Durability: every block is one ``write`` to the ``.partial`` (:mod:`cargo_cosim.master.partial_file`), so the
 rows handed over are in the operating system's hands at once (a kill -9 loses nothing written); ``close`` renames
@@ -17,6 +20,7 @@ the file over the target whatever the outcome, so the rows of a failed or interr
 
 from __future__ import annotations
 
+import ctypes
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence
 
@@ -34,39 +38,60 @@ def header_line(columns: Sequence[Column]) -> bytes:
     return (",".join('"' + n.replace('"', '""') + '"' for n in names) + "\n").encode("utf-8")
 
 
-def _real_texts(column: np.ndarray) -> List[bytes]:
+def _real_text(column: np.ndarray) -> bytes:
+    """The column's cells, comma separated."""
     if np.isfinite(column).all():
-        return orjson.dumps(np.ascontiguousarray(column), option=_NUMPY)[1:-1].split(b",")
-    return [repr(v).encode() for v in column.tolist()]
+        return orjson.dumps(np.ascontiguousarray(column), option=_NUMPY)[1:-1]
+    return ",".join(map(repr, column.tolist())).encode()
 
 
-def _whole_texts(column: np.ndarray) -> List[bytes]:
+def _whole_text(column: np.ndarray) -> bytes:
     if np.isfinite(column).all():
-        return orjson.dumps(column.astype(np.int64), option=_NUMPY)[1:-1].split(b",")
-    return [(repr(v) if v != v or v in (float("inf"), float("-inf")) else str(int(v))).encode()
-            for v in column.tolist()]
+        return orjson.dumps(column.astype(np.int64), option=_NUMPY)[1:-1]
+    return ",".join(repr(v) if v != v or v in (float("inf"), float("-inf")) else str(int(v))
+                    for v in column.tolist()).encode()
 
 
 def _quoted(values: Sequence[str]) -> List[bytes]:
     return [('"' + str(v).replace('"', '""') + '"').encode("utf-8") for v in values]
 
 
+def _interleave(texts: Sequence[bytes], n_rows: int) -> bytes:
+    """Rows from comma-separated column texts: in C when the native library is there, else in Python."""
+    from .native import csv_interleave
+
+    fn = csv_interleave()
+    if fn is None:
+        return b"\n".join(map(b",".join, zip(*(t.split(b",") for t in texts)))) + b"\n"
+    m = len(texts)
+    lens = (ctypes.c_int64 * m)(*(len(t) for t in texts))
+    out = bytearray(sum(lens) + m)
+    done = fn((ctypes.c_char_p * m)(*texts), lens, (ctypes.c_int64 * m)(), m, n_rows,
+              ctypes.addressof((ctypes.c_char * len(out)).from_buffer(out)))
+    if done != len(out):  # pragma: no cover - the texts are ours; a mismatch is a bug
+        raise RuntimeError(f"csv: interleaving {m} columns of {n_rows} rows gave {done} of {len(out)} bytes")
+    return bytes(out)
+
+
 def format_rows(columns: Sequence[Column], time_s: np.ndarray, values: np.ndarray,
                 text: Optional[Dict[int, Sequence[str]]] = None) -> bytes:
     """The CSV lines of a block (without the header). ``text``: column index -> the String values of the block
     (the float block holds no Strings)."""
-    if len(time_s) == 0:
+    n = len(time_s)
+    if n == 0:
         return b""
     transposed = np.ascontiguousarray(values.T)  # one contiguous array per column
-    cells = [_real_texts(np.asarray(time_s, dtype=float))]
-    for j, col in enumerate(columns):
-        if col.type == "String":
-            cells.append(_quoted((text or {}).get(j, [""] * len(time_s))))
-        elif col.is_whole:
-            cells.append(_whole_texts(transposed[j]))
-        else:
-            cells.append(_real_texts(transposed[j]))
-    return b"\n".join(map(b",".join, zip(*cells))) + b"\n"
+    if any(col.type == "String" for col in columns):
+        cells = [_real_text(np.asarray(time_s, dtype=float)).split(b",")]
+        for j, col in enumerate(columns):
+            if col.type == "String":
+                cells.append(_quoted((text or {}).get(j, [""] * n)))
+            else:
+                cells.append((_whole_text if col.is_whole else _real_text)(transposed[j]).split(b","))
+        return b"\n".join(map(b",".join, zip(*cells))) + b"\n"
+    texts = [_real_text(np.asarray(time_s, dtype=float))]
+    texts += [(_whole_text if col.is_whole else _real_text)(transposed[j]) for j, col in enumerate(columns)]
+    return _interleave(texts, n)
 
 
 class CsvSink:

@@ -96,7 +96,17 @@ def _library():
                    ctypes.c_int64, ctypes.c_double, ctypes.c_double, ctypes.c_int64, ctypes.c_double,
                    ctypes.c_int64, ctypes.c_int64, ctypes.c_int64, ctypes.c_int64, ctypes.POINTER(ctypes.c_int64),
                    ctypes.POINTER(ctypes.c_int64), ctypes.POINTER(_Failure)]
+    fn = lib.cc_csv_interleave
+    fn.restype = ctypes.c_int64
+    fn.argtypes = [ctypes.POINTER(ctypes.c_char_p), ctypes.POINTER(ctypes.c_int64), ctypes.POINTER(ctypes.c_int64),
+                   ctypes.c_int64, ctypes.c_int64, ctypes.c_void_p]
     return lib
+
+
+def csv_interleave():
+    """The C function that interleaves column texts into CSV rows (``native/step_loop.c``), or None."""
+    lib = _library()
+    return None if isinstance(lib, str) else lib.cc_csv_interleave
 
 
 def available() -> str:

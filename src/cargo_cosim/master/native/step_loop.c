@@ -218,3 +218,26 @@ int cc_run_rows(const Op *ops, int64_t n_ops, Extrap *extraps, const Store *stor
     *k_io = k;
     return 0;
 }
+
+/*
+ * CSV rows from column texts (cargo_cosim.master.csv_sink): column j's text holds n_rows cells separated by ','
+ * (a number's shortest round-trip digits never contain a comma). Writes row by row "cell,cell,...,cell\n" into
+ * out, which must hold exactly sum(lens) + n_cols bytes (every cell plus one separator, the column's n_rows - 1
+ * commas reused). Returns the bytes written, or -1 when a column has fewer cells than n_rows.
+ */
+int64_t cc_csv_interleave(const char *const *cols, const int64_t *lens, int64_t *cursor, int64_t n_cols,
+                          int64_t n_rows, char *out) {
+    int64_t r, j, o = 0;
+    for (j = 0; j < n_cols; j++) cursor[j] = 0;
+    for (r = 0; r < n_rows; r++) {
+        for (j = 0; j < n_cols; j++) {
+            const char *col = cols[j];
+            int64_t p = cursor[j], end = lens[j];
+            if (p > end || (p == end && r < n_rows)) return -1;
+            while (p < end && col[p] != ',') out[o++] = col[p++];
+            cursor[j] = p + 1;
+            out[o++] = (j == n_cols - 1) ? '\n' : ',';
+        }
+    }
+    return o;
+}
