@@ -24,6 +24,7 @@ SUBCOMMANDS = {
     "run": ("run_ssp", "run an SSP system (same as the run_ssp command)"),
     "verify": ("verify", "run the cross-tool verification and write a report"),
     "envelope": ("envelope", "sweep speeds x road classes on Dask and map the safe-speed envelope"),
+    "cache": ("cache", "show the runtime cache (unpacked archives and FMUs); --clear empties it"),
 }
 
 EXIT_OK = 0

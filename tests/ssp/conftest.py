@@ -18,3 +18,4 @@ def toy_dir(tmp_path: Path) -> Path:
 def _private_cache(tmp_path_factory, monkeypatch):
     """Unpack .ssp archives into a per-test cache, never into the user's ~/.cache."""
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path_factory.mktemp("xdg-cache")))
+    monkeypatch.delenv("CARGO_COSIM_CACHE_DIR", raising=False)  # (it would take precedence over XDG_CACHE_HOME)

@@ -1,30 +1,27 @@
 """Unpacked FMUs, cached by content hash so that repeated runs skip the unzip.
 
-An .fmu is extracted with :func:`fmpy.extract` once into ``<cache>/fmu/<sha256 of the file>/`` (atomically: into
-a temporary sibling folder, then renamed) and reused by every instance and every later run. The cache folder is
-``$CARGO_COSIM_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/cargo-cosim`` or ``~/.cache/cargo-cosim``.
+An .fmu is extracted once into ``<cache>/fmu/<sha256 of the file>/`` and reused by every instance and every later
+run; the cache (:mod:`cargo_cosim.cache`: ``$CARGO_COSIM_CACHE_DIR``, size cap with least-recently-used eviction,
+locks against a concurrent eviction) holds it while this process uses it. Extraction applies the checks and limits
+of an .ssp archive (:func:`cargo_cosim.ssp.archive.extract_checked`: entry count, total size, compression ratio,
+no path escapes or links): an FMU over them is refused with one line (exit 2), before anything is loaded.
 """
 
 from __future__ import annotations
 
 import hashlib
-import os
 import shutil
-import tempfile
 from pathlib import Path
 from typing import Dict
 
+from .. import cache
 from ..errors import SspError
 
 _HASH_CHUNK_BYTES = 1 << 20
 
 
 def cache_root() -> Path:
-    env = os.environ.get("CARGO_COSIM_CACHE_DIR")
-    if env:
-        return Path(env)
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    return (Path(xdg) if xdg else Path.home() / ".cache") / "cargo-cosim"
+    return cache.cache_root()
 
 
 def file_sha256(path: Path) -> str:
@@ -35,8 +32,11 @@ def file_sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
-def unpacked_fmu(fmu_path: Path, memo: Dict[Path, Path] | None = None) -> Path:
-    """The folder holding ``fmu_path`` unpacked (an existing folder is returned as is)."""
+def unpacked_fmu(fmu_path: Path, memo: Dict[Path, Path] | None = None, limits=None) -> Path:
+    """The folder holding ``fmu_path`` unpacked (an existing folder is returned as is); ``limits``: the
+    :class:`~cargo_cosim.ssp.archive.ArchiveLimits` (default: those of an .ssp)."""
+    from ..ssp.archive import ArchiveLimits, extract_checked
+
     fmu_path = Path(fmu_path)
     if memo is not None and fmu_path in memo:
         return memo[fmu_path]
@@ -47,23 +47,24 @@ def unpacked_fmu(fmu_path: Path, memo: Dict[Path, Path] | None = None) -> Path:
     elif not fmu_path.is_file():
         raise SspError(f"{fmu_path}: FMU file not found")
     else:
-        folder = cache_root() / "fmu" / file_sha256(fmu_path)
+        name = file_sha256(fmu_path)
+        try:
+            folder = cache.use("fmu", name)
+        except OSError as exc:
+            raise SspError(f"{fmu_path}: cannot use the cache folder {cache.cache_root()}: {exc} "
+                           f"(set CARGO_COSIM_CACHE_DIR to a writable folder)") from None
         if not (folder / "modelDescription.xml").is_file():
-            if folder.exists():  # an unpack that was interrupted before the rename cannot be: only a damaged cache
+            if folder.exists():  # only a damaged cache has a folder without it (entries appear by rename)
                 shutil.rmtree(folder, ignore_errors=True)
-            folder.parent.mkdir(parents=True, exist_ok=True)
-            staging = Path(tempfile.mkdtemp(prefix=".unpack-", dir=folder.parent))
+            staging = cache.staging_folder("fmu")
             try:
-                from fmpy import extract
-
-                extract(str(fmu_path), str(staging))
-            except Exception as exc:  # a broken zip or an unsafe entry name: say which file
+                extract_checked(fmu_path, staging, limits or ArchiveLimits())
+                if not (staging / "modelDescription.xml").is_file():
+                    raise SspError(f"{fmu_path}: not an FMU (no modelDescription.xml at the archive root)")
+            except BaseException:
                 shutil.rmtree(staging, ignore_errors=True)
-                raise SspError(f"{fmu_path}: cannot unpack FMU: {exc}") from None
-            try:
-                os.replace(staging, folder)
-            except OSError:  # another process won the race: its folder is as good as ours
-                shutil.rmtree(staging, ignore_errors=True)
+                raise
+            folder = cache.commit(staging, "fmu", name)
     if memo is not None:
         memo[fmu_path] = folder
     return folder

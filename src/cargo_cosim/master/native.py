@@ -3,7 +3,7 @@ interpreter (``native/step_loop.c``) that calls the FMUs' FMI functions directly
 
 The library is compiled on first use with ``$CC`` (default ``cc``; ``-O2 -ffp-contract=off``: no fused
 multiply-add, so the arithmetic is that of the Python backend bit for bit) into
-``<cache>/native/<sha256 of source and flags>/`` (the cache of :mod:`cargo_cosim.master.fmu_cache`; atomic
+``<cache>/native/<sha256 of source and flags>/`` (the cache of :mod:`cargo_cosim.cache`; atomic
 rename, so concurrent runs are safe) and loaded with ``ctypes.PyDLL``: the loop holds the GIL, so the
 ``PyGILState_Ensure`` that a Python-implemented FMU (pythonfmu) does in every FMI function is cheap; C FMUs do not
 care. Other Python threads wait for the end of a call (the engine asks for at most a block of rows per call).
@@ -26,7 +26,7 @@ from typing import Callable, Dict, List, Sequence
 
 import numpy as np
 
-from .fmu_cache import cache_root
+from .. import cache
 from .loops import Call, CallFailed, CopyOther, CopyReal, Extrapolate, IfRecord, Operation
 
 SOURCE = Path(__file__).resolve().parent / "native" / "step_loop.c"
@@ -72,7 +72,10 @@ def _library():
     cc = os.environ.get("CC", "cc")
     source = SOURCE.read_bytes()
     digest = hashlib.sha256(source + "\0".join((cc,) + _FLAGS).encode()).hexdigest()[:32]
-    folder = cache_root() / "native" / digest
+    try:
+        folder = cache.use("native", digest)  # (held until exit: not evicted while loaded)
+    except OSError as exc:
+        return f"cannot use the cache folder {cache.cache_root()}: {exc}"
     library = folder / "libcargo_cosim_step_loop.so"
     if not library.is_file():
         try:

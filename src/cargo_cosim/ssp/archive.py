@@ -6,10 +6,16 @@ backslash-rooted name, no ``..`` component, no symbolic link (Unix mode in ``ext
 no entry whose compression ratio exceeds :attr:`ArchiveLimits.max_ratio` (zip bombs). The byte counts are enforced
 again while extracting (a lying header cannot get past them).
 
-Cache: the archive is unpacked once to ``$XDG_CACHE_HOME/cargo-cosim/ssp/<sha256 of the archive>`` (default
-``~/.cache/cargo-cosim``) and reused. Two processes unpacking the same archive at once each extract into their own
-temporary folder beside it and ``os.rename`` it into place; the rename is atomic, the loser deletes its copy and
-uses the winner's. A folder at the final name is therefore always complete.
+The same checks and limits apply to every FMU unpacked from it (:func:`extract_checked`, used by
+:mod:`cargo_cosim.master.fmu_cache`): an FMU is a zip inside the zip, so the .ssp's own ratio check cannot see a
+bomb in it.
+
+Cache (:mod:`cargo_cosim.cache`: size cap, least-recently-used eviction, locks): the archive is unpacked once to
+``<cache>/ssp/v1-<sha256 of the archive>`` (``$CARGO_COSIM_CACHE_DIR``, else ``$XDG_CACHE_HOME/cargo-cosim``,
+default ``~/.cache/cargo-cosim``) and reused. Two processes unpacking the same archive at once each extract into
+their own temporary folder beside it and rename it into place; the rename is atomic, the loser deletes its copy
+and uses the winner's. A folder at the final name is therefore always complete, and it is not evicted while a
+process uses it.
 """
 
 from __future__ import annotations
@@ -18,14 +24,13 @@ import hashlib
 import os
 import shutil
 import stat
-import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
 from ..errors import SspArchiveError, SspError
 
-__all__ = ["ArchiveLimits", "cache_root", "unpack_ssp", "check_members"]
+__all__ = ["ArchiveLimits", "cache_root", "unpack_ssp", "check_members", "extract_checked"]
 
 #: Bump when the layout of the cache changes, so old caches are not reused.
 _CACHE_FORMAT = "v1"
@@ -41,8 +46,10 @@ class ArchiveLimits:
 
 
 def cache_root() -> Path:
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "cargo-cosim" / "ssp"
+    """The folder of the unpacked archives (``ssp`` in the cache of :mod:`cargo_cosim.cache`)."""
+    from .. import cache
+
+    return cache.cache_root() / "ssp"
 
 
 def _sha256(path: Path) -> str:
@@ -108,6 +115,22 @@ def _extract(zf: zipfile.ZipFile, dest: Path, origin: Path, limits: ArchiveLimit
                 out.write(chunk)
 
 
+def extract_checked(path: Path, dest: Path, limits: ArchiveLimits = ArchiveLimits()) -> None:
+    """Extract the zip at ``path`` (an FMU, say) into the existing folder ``dest`` with the checks and limits of
+    an .ssp (module doc); :class:`SspArchiveError` naming ``path`` for a bad or unsafe archive."""
+    path = Path(path)
+    if not zipfile.is_zipfile(path):
+        raise SspArchiveError(f"{path}: not a zip archive")
+    try:
+        with zipfile.ZipFile(path) as zf:
+            check_members(zf, path, limits)
+            _extract(zf, dest, path, limits)
+    except zipfile.BadZipFile as exc:
+        raise SspArchiveError(f"{path}: corrupt zip archive: {exc}") from None
+    except OSError as exc:
+        raise SspArchiveError(f"{path}: cannot unpack into {dest}: {exc}") from None
+
+
 def unpack_ssp(path: Path, limits: ArchiveLimits = ArchiveLimits()) -> Path:
     """Unpack the .ssp at ``path`` (checked, cached by content hash) and return the extraction folder."""
     path = Path(path)
@@ -117,9 +140,16 @@ def unpack_ssp(path: Path, limits: ArchiveLimits = ArchiveLimits()) -> Path:
         raise SspArchiveError(f"{path}: not a file")
     if not zipfile.is_zipfile(path):
         raise SspArchiveError(f"{path}: not a zip archive (an .ssp must be a zip file)")
+    from .. import cache
+
     digest = _sha256(path)
+    name = f"{_CACHE_FORMAT}-{digest}"
     root = cache_root()
-    final = root / f"{_CACHE_FORMAT}-{digest}"
+    try:
+        final = cache.use("ssp", name)  # held until exit: not evicted while this process uses it
+    except OSError as exc:
+        raise SspArchiveError(f"{path}: cannot create the unpack cache folder {root}: {exc} "
+                              "(set CARGO_COSIM_CACHE_DIR to a writable folder)") from None
     if final.is_dir():
         return final
     try:
@@ -128,19 +158,13 @@ def unpack_ssp(path: Path, limits: ArchiveLimits = ArchiveLimits()) -> Path:
             if "SystemStructure.ssd" not in zf.namelist():
                 raise SspArchiveError(f"{path}: SystemStructure.ssd missing at the archive root")
             try:
-                root.mkdir(parents=True, exist_ok=True)
-                tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{digest[:16]}-", dir=root))
+                tmp = cache.staging_folder("ssp")
             except OSError as exc:
                 raise SspArchiveError(f"{path}: cannot create the unpack cache folder {root}: {exc} "
-                                      "(set XDG_CACHE_HOME to a writable folder)") from None
+                                      "(set CARGO_COSIM_CACHE_DIR to a writable folder)") from None
             try:
                 _extract(zf, tmp, path, limits)
-                try:
-                    os.rename(tmp, final)
-                except OSError:
-                    if not final.is_dir():
-                        raise
-                    shutil.rmtree(tmp, ignore_errors=True)  # another process won the race
+                final = cache.commit(tmp, "ssp", name)
             except BaseException:
                 shutil.rmtree(tmp, ignore_errors=True)
                 raise
