@@ -8,8 +8,11 @@ An FMU is a zip (FMI 2.0 section 2.3)::
     binaries/win64/<id>.dll         pythonfmu's library unwrapped (no compiler for Windows here: errors are
                                     reported as fmi2Discard there, see shim/)
     resources/slavemodule.txt       the model module's name, read by pythonfmu
-    resources/<module>.py           the model script, its ``cargo_cosim.*`` imports pointing into <module>_lib
-    resources/<module>_lib/         physics/ and fmi/runtime/ copied verbatim, and a private copy of pythonfmu
+    resources/<module>.py           one import of the model class from <module>_lib.model (pythonfmu's binary
+                                    executes this file again at every instantiation: nothing else in it)
+    resources/<module>_lib/         model.py (the model script, its ``cargo_cosim.*`` imports pointing into
+                                    <module>_lib), physics/ and fmi/runtime/ copied verbatim, and a private copy
+                                    of pythonfmu
 
 Naming (pythonfmu FMUs share one interpreter per process and Python caches modules by name): the model module
 is ``cargo_cosim_<ModelIdentifier>_<digest10>`` and everything it imports lives under
@@ -185,7 +188,18 @@ def _stage(model_script: Path, stage: Path, digest: str) -> Tuple[str, str]:
         f'__version__ = "{CARGO_COSIM_VERSION}"\nSOURCE_DIGEST = "{digest}"\n', encoding="utf-8")
     (root / "fmi" / "__init__.py").write_text('"""FMU runtime (bundled)."""\n', encoding="utf-8")
     script = rewrite_imports(model_script.read_text(encoding="utf-8"), str(model_script), bundle, private_pythonfmu)
-    (stage / f"{module}.py").write_text(script, encoding="utf-8")
+    (root / "model.py").write_text(script, encoding="utf-8")
+    # pythonfmu's binary executes this module once more at every fmi2Instantiate to find the class, and then
+    # Py_DECREFs the module's dict, which it only borrowed: the module is one import (no copy of the class is
+    # made) and gives the dict that reference first (fmi/runtime/slave.py, _release_find_class_leak)
+    (stage / f"{module}.py").write_text(
+        f'"""The {model_identifier} FMU\'s model module: its class lives in {bundle}.model.\n\n'
+        f'pythonfmu 0.7\'s binary executes this file again at every fmi2Instantiate (findClass) and then releases a\n'
+        f'reference to this module\'s dict that it never took: the reference is taken here first, by the same\n'
+        f'execution. See _release_find_class_leak in {bundle}.fmi.runtime.slave.\n"""\n\n'
+        f'import ctypes as _ctypes\n\n'
+        f'_ctypes.pythonapi.Py_IncRef(_ctypes.py_object(globals()))\n\n'
+        f'from {bundle}.model import {model_identifier}  # noqa: E402,F401\n', encoding="utf-8")
     (stage / "slavemodule.txt").write_text(module, encoding="utf-8")
     return module, bundle
 

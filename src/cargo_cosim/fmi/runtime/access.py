@@ -13,6 +13,7 @@ The methods here are what pythonfmu's library and the shim's fast path (``shim/f
 
 from __future__ import annotations
 
+import abc
 import functools
 import operator
 from typing import Any, List
@@ -32,7 +33,23 @@ def _remember(plans: dict, key: tuple, plan: Any) -> Any:
     return plan
 
 
-class ValueAccess:
+class ReprOnce(abc.ABCMeta):
+    """A class whose ``repr`` is computed once and then handed out as the same string object.
+
+    pythonfmu 0.7's binary takes ``repr`` of every class in the model class's MRO at every fmi2Instantiate and
+    never releases the strings (fmi/runtime/slave.py, _release_find_class_leak): the same object every time
+    costs a reference count, not a new ~130-byte string per class and instance.
+    """
+
+    def __repr__(cls) -> str:
+        cached = cls.__dict__.get("_repr_once")
+        if cached is None or cached[0] is not cls:
+            cached = (cls, super().__repr__())
+            type.__setattr__(cls, "_repr_once", cached)
+        return cached[1]
+
+
+class ValueAccess(metaclass=ReprOnce):
     """The fmi2Get/fmi2Set methods of a CargoSlave. The host class provides ``vars``, ``log``, ``instance_name``,
     ``modelName``, ``update_outputs``, ``_invalidate_outputs`` and the bookkeeping ``_output_groups`` (lazy output
     -> group), ``_input_names``, ``_stale_groups``, ``_ready`` and ``_initialized``."""

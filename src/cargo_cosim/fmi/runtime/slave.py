@@ -51,6 +51,39 @@ def _root_attribute(name: str, default: str) -> str:
     return str(getattr(importlib.import_module(_ROOT_PACKAGE), name, default))
 
 
+def _release_find_class_leak(cls: type) -> None:
+    """Undo the per-instance leak of pythonfmu 0.7's binary (``findClass`` in its PySlaveInstance.cpp).
+
+    To find the model class, every fmi2Instantiate executes the FMU's model module (``slavemodule.txt``) once
+    more, with the module's globals and a fresh locals dict, scans the classes of that namespace and takes the
+    class from the module itself. Three bugs there: the ``PySequence_List(T.__mro__)`` made for every class T
+    of the namespace is never released, nor the ``repr`` strings (and their UTF-8 bytes) of the classes in
+    those MROs; and it calls ``Py_DECREF`` on the module's dict, which ``PyModule_GetDict`` only lent it. With
+    the class defined in the model module (as pythonfmu's own builder packs it), each execution made a new copy
+    of the class that the leaked list kept alive with its functions: ~24 KiB per instance, 2,000
+    instantiate/free cycles of RoadProfile grew RSS by 47 MB (those copies' functions also kept the dict's count
+    up, by accident).
+
+    Fixed on our side (the FMU's packing and this runtime, not pythonfmu's binary): the model module is one
+    import of the class from the bundle's ``model`` module (:mod:`cargo_cosim.fmi.build`), so the execution
+    creates no class and its namespace holds the model class alone; the module takes the dict reference that
+    findClass will drop, in the same execution; and here, when pythonfmu creates the instance right after
+    findClass, the leaked MRO list of the model class -- a list equal to its MRO that nothing else holds -- is
+    emptied. What stays is the reprs' strings (~1 KiB per instance), which nothing can reach.
+    """
+    import gc
+
+    mro = list(cls.__mro__)
+    # the list was made a moment ago: it is among the youngest objects (a full scan, gc.get_referrers, would
+    # cost ~40 ms per instance in a process with scipy loaded)
+    for generation in range(3):
+        for holder in gc.get_objects(generation):
+            # held by nothing but the leak: the objects list, the loop variable and getrefcount's argument
+            if type(holder) is list and holder == mro and sys.getrefcount(holder) <= 4:
+                holder.clear()
+                return
+
+
 class CargoSlave(ValueAccess, Fmi2Slave):
     """Base of the cargo-cosim FMUs: described variables, complete modelDescription, full state, no exceptions."""
 
@@ -67,6 +100,7 @@ class CargoSlave(ValueAccess, Fmi2Slave):
         resources = kwargs.get("resources")
         while resources and resources in sys.path:
             sys.path.remove(resources)
+        _release_find_class_leak(type(self))
         self.version = _root_attribute("__version__", "0")
         self._finite_inputs: List[str] = []
         self._ready = False

@@ -1,0 +1,82 @@
+"""Instantiate/free cycles of a pythonfmu FMU in one process do not leak (issue 15).
+
+pythonfmu 0.7's binary leaks, per fmi2Instantiate, the MRO list of every class of the model module's namespace
+(and, with the class defined in that module, a whole copy of the class), and drops a reference to the module's
+dict that it never took (cargo_cosim/fmi/runtime/slave.py, _release_find_class_leak). Measured in a fresh
+process: RSS and the dict's reference count over many cycles.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[2] / "src"
+
+CYCLES = r"""
+import gc, json, sys
+from pathlib import Path
+from cargo_cosim.master.fmu2 import Fmu2Component
+
+def rss_mib():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * 4096 / 2 ** 20
+
+comp = Fmu2Component("x", Path(sys.argv[1]))
+def cycle():
+    comp.instantiate()
+    comp.setup_experiment(0.0, 1.0); comp.enter_initialization_mode(); comp.exit_initialization_mode()
+    assert comp.bind_do_step()(0.0, 1e-3, 1) == 0
+    comp.terminate(); comp._terminated = False
+    comp.free()
+for _ in range(20):
+    cycle()
+gc.collect()
+module = next(m for name, m in sys.modules.items() if name.startswith("cargo_cosim_") and "_lib" not in name)
+refs0, rss0 = sys.getrefcount(module.__dict__), rss_mib()
+for _ in range(int(sys.argv[3])):
+    cycle()
+gc.collect()
+cls = module.__dict__[sys.argv[2]]
+print(json.dumps({"rss_growth_mib": rss_mib() - rss0, "dict_refs": sys.getrefcount(module.__dict__) - refs0,
+                  "classes": sum(1 for o in gc.get_objects() if isinstance(o, type) and o.__name__ == sys.argv[2])}))
+"""
+
+
+def _cycles(fmu: Path, model: str, n: int) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    done = subprocess.run([sys.executable, "-c", CYCLES, str(fmu), model, str(n)], env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def test_the_model_module_is_one_import_of_the_class(built_fmus):
+    with zipfile.ZipFile(built_fmus["RoadProfile"]) as zf:
+        module = zf.read("resources/slavemodule.txt").decode().strip()
+        text = zf.read(f"resources/{module}.py").decode()
+        assert f"resources/{module}_lib/model.py" in zf.namelist()
+    code = [line for line in text.splitlines() if line and not line.startswith(("#", " ")) and '"""' not in line]
+    assert "class " not in text.split('"""')[-1]  # nothing but imports after the docstring
+    assert code[-1] == f"from {module}_lib.model import RoadProfile  # noqa: E402,F401"
+
+
+def test_many_instances_keep_one_class_and_the_module_dict_count(built_fmus):
+    out = _cycles(built_fmus["RoadProfile"], "RoadProfile", 200)
+    assert out["classes"] == 1  # no copy of the model class survives an instantiation
+    assert out["dict_refs"] == 0  # the reference pythonfmu drops is paid back each time, no more, no less
+    assert out["rss_growth_mib"] < 1.5  # ~2 KiB per cycle remain (pythonfmu's bytes of the reprs); was ~24 KiB
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", ["RoadProfile", "VehicleSuspension", "CargoSecuring"])
+def test_2000_instantiate_free_cycles_grow_rss_by_less_than_5_mb(built_fmus, model):
+    out = _cycles(built_fmus[model], model, 2000)
+    assert out["classes"] == 1 and out["dict_refs"] == 0
+    assert out["rss_growth_mib"] * 2 ** 20 < 5e6
