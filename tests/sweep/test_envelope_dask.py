@@ -2,6 +2,7 @@
 resume, a failing case, and a scheduler + worker started as separate processes on loopback."""
 
 import csv
+from pathlib import Path
 import os
 import socket
 import subprocess
@@ -86,13 +87,34 @@ def test_other_options_in_same_folder_are_refused(sweep_two_workers, system_ssp,
     assert "other options" in capsys.readouterr().err
 
 
-def test_failing_case_is_recorded(system_ssp, tmp_path):
+def test_failing_case_is_recorded_and_retried_on_resume(system_ssp, tmp_path):
+    from cargo_cosim.sweep.cases import make_cases
+    from cargo_cosim.sweep.engine import run_sweep
+    from cargo_cosim.sweep.worker import SweepSettings
+
+    # a securing stiffness that makes the run diverge within 0.2 s: the case fails at run time
     code = main(["envelope", str(system_ssp), "--speeds", "60", "--classes", "E", "--seeds", "1", "--stop-time",
-                 "0.2", "--set", "cargo.m_cargo=-5", "--workers", "1", "--quiet", "--out", str(tmp_path)])
+                 "0.2", "--set", "cargo.k_securing=1e10", "--workers", "1", "--quiet", "--out", str(tmp_path)])
     assert code == 1  # the sweep ran; a case failed
     (row,) = _read(tmp_path / "cases.csv")
-    assert row["status"] == "failed"
-    assert "m_cargo" in row["error"] and "-5" in row["error"]
+    assert row["status"] == "failed" and "diverged" in row["error"]
+    settings = SweepSettings(system_path=str(Path(system_ssp).resolve()), stop_time_s=0.2,
+                             overrides=("cargo.k_securing=1e10",))
+    cases = make_cases([60.0], ["E"], 1)
+    ran: list = []
+    rows = run_sweep(settings, cases, tmp_path, workers=1, progress=False, on_row=ran.append)
+    assert len(ran) == 1 and len(rows) == 1 and rows[0]["status"] == "failed"  # retried by default, one row
+    ran.clear()
+    rows = run_sweep(settings, cases, tmp_path, workers=1, progress=False, on_row=ran.append, retry_failed=False)
+    assert ran == [] and len(rows) == 1  # --keep-failed
+
+
+def test_a_bad_value_is_refused_before_the_first_case(system_ssp, tmp_path, capsys):
+    code = main(["envelope", str(system_ssp), "--speeds", "60", "--classes", "E", "--seeds", "1", "--stop-time",
+                 "0.2", "--set", "cargo.m_cargo=-5", "--workers", "1", "--quiet", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "m_cargo" in err[0] and "-5" in err[0]
+    assert not (tmp_path / "o" / "cases.csv").exists()
 
 
 def _free_port():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from ..errors import OptionError
@@ -33,6 +34,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, default=2, help="worker processes of the local cluster (default 2)")
     parser.add_argument("--out", type=Path, default=Path("envelope"), help="output folder (default ./envelope)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--keep-failed", action="store_true",
+                        help="on resume, do not run failed cases again (default: they are retried)")
+    parser.add_argument("--restart", action="store_true",
+                        help="start a new sweep in --out even if it holds one made with other options or another "
+                             "archive (the old cases.csv becomes cases.csv.old)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -40,8 +46,12 @@ def run(args: argparse.Namespace) -> int:
 
     if not Path(args.system).exists():
         raise OptionError(f"{args.system}: no such file or folder")
-    if args.stop_time <= 0:
-        raise OptionError(f"--stop-time {args.stop_time}: must be > 0 s")
+    if not (math.isfinite(args.stop_time) and args.stop_time > 0):
+        raise OptionError(f"--stop-time {args.stop_time}: must be a finite number > 0 s")
+    if args.step_size is not None and not (math.isfinite(args.step_size) and args.step_size > 0):
+        raise OptionError(f"--step-size {args.step_size}: must be a finite number > 0 s")
+    if args.workers < 1:
+        raise OptionError(f"--workers {args.workers}: need at least 1")
     speeds = parse_speeds_kmh(args.speeds)
     classes = parse_road_classes(args.classes)
     cases = make_cases(speeds, classes, args.seeds, args.base_seed)
@@ -56,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
         road_profile=ROAD_PROFILE_HARMONIC if args.road_generator == "harmonic" else ROAD_PROFILE_FILTERED_NOISE,
     )
     rows = run_sweep(settings, cases, args.out, scheduler=args.scheduler, workers=args.workers,
-                     progress=not args.quiet)
+                     progress=not args.quiet, retry_failed=not args.keep_failed, restart=args.restart)
     env = envelope_rows(rows)
     write_csv(args.out / "envelope.csv", ENVELOPE_FIELDS, env)
     from ..report.heatmap import envelope_heatmap

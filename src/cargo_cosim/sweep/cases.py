@@ -15,6 +15,7 @@ from typing import List, Sequence, Tuple
 from ..errors import OptionError
 
 ROAD_CLASSES = "ABCDEFGH"
+SEED_MAX = 2 ** 31 - 1  # fmi2Integer
 KMH_PER_M_PER_S = 3.6
 
 
@@ -28,7 +29,11 @@ class Case:
 
     @property
     def case_id(self) -> str:
-        return f"v{self.speed_kmh:g}_{self.road_class}_s{self.seed}"
+        """``v<speed>_<class>_s<seed>``, the speed in its shortest exact text (``v60``, ``v60.0000001``): two
+        cases never share an identifier unless they are the same case."""
+        short = f"{self.speed_kmh:g}"
+        speed = short if float(short) == self.speed_kmh else repr(float(self.speed_kmh))
+        return f"v{speed}_{self.road_class}_s{self.seed}"
 
     @property
     def speed_m_per_s(self) -> float:
@@ -65,8 +70,8 @@ def parse_speeds_kmh(text: str) -> List[float]:
             speeds = [float(p) for p in text.split(",") if p.strip()]
     except ValueError:
         raise OptionError(f"--speeds {text!r}: expected a list like 40,60,80 or start:stop:step in km/h") from None
-    if not speeds or any(not (s > 0.0) for s in speeds):
-        raise OptionError(f"--speeds {text!r}: every speed must be > 0 km/h")
+    if not speeds or any(not (0.0 < s < float("inf")) for s in speeds):
+        raise OptionError(f"--speeds {text!r}: every speed must be a finite number > 0 km/h")
     return speeds
 
 
@@ -89,7 +94,17 @@ def make_cases(speeds_kmh: Sequence[float], road_classes: Sequence[str], seeds: 
     """All combinations, ordered speed-major; seeds are ``base_seed .. base_seed + seeds - 1``."""
     if seeds < 1:
         raise OptionError(f"--seeds {seeds}: need at least 1 road realization per case")
-    return [
+    if base_seed < 0 or base_seed + seeds - 1 > SEED_MAX:
+        raise OptionError(f"--base-seed {base_seed} with --seeds {seeds}: the seeds must lie in 0..{SEED_MAX} "
+                          f"(the RoadProfile FMU's Integer seed)")
+    cases = [
         Case(float(v), c, base_seed + k)
         for v, c, k in itertools.product(speeds_kmh, road_classes, range(seeds))
     ]
+    seen: dict = {}
+    for case in cases:
+        if case.case_id in seen:
+            raise OptionError(f"--speeds: {seen[case.case_id].speed_kmh!r} and {case.speed_kmh!r} km/h give the same "
+                              f"case {case.case_id} (listed twice?)")
+        seen[case.case_id] = case
+    return cases

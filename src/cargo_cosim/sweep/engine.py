@@ -58,10 +58,22 @@ def run_sweep(
     workers: int = 2,
     progress: bool = True,
     on_row: Optional[Callable[[Dict[str, object]], None]] = None,
+    retry_failed: bool = True,
+    restart: bool = False,
 ) -> List[Dict[str, str]]:
-    """Run every case not yet in ``out_dir/cases.csv``; return all rows (old and new) in case order."""
-    store = CaseStore(out_dir, {"settings": settings.as_dict(), "cases": [c.case_id for c in cases]})
-    done = store.done_ids()
+    """Run every case not yet done in ``out_dir/cases.csv`` (failed ones again unless ``retry_failed`` is False;
+    ``restart``: a new sweep in that folder); return all rows (old and new) in case order. The options are
+    checked (:func:`~cargo_cosim.sweep.worker.check_settings`) before any case runs."""
+    from .store import content_hash
+    from .worker import check_settings
+
+    if not cases:
+        raise OptionError("no cases to run")
+    check_settings(settings, cases)
+    options = {"settings": settings.as_dict(), "cases": [c.case_id for c in cases],
+               "system_sha256": content_hash(Path(settings.system_path))}
+    store = CaseStore(out_dir, options, restart=restart)
+    done = store.done_ids(retry_failed)
     todo = [c for c in cases if c.case_id not in done]
     if todo:
         from distributed import as_completed

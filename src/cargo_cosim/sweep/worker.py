@@ -54,6 +54,26 @@ class SweepSettings:
 CASE_FIELDS = ("case_id", "speed_kmh", "road_class", "seed", "status") + METRIC_FIELDS + ("wall_time_s", "error")
 
 
+def check_settings(settings: SweepSettings, cases) -> None:
+    """Refuse bad options before the first case runs (UserInputError, exit 2): the system, variant, parameter
+    set and ``--set`` overrides load with the first and the last case's road settings, every start value names
+    a variable, every connection fits, and the time grid (stop time, step) is valid."""
+    from ..master import SimulationSettings, build_components
+    from ..master.engine import _check_start_values
+    from ..master.settings import resolve_grid
+    from ..master.validate import resolve_connections
+    from ..ssp import load_system
+
+    for case in {cases[0].case_id: cases[0], cases[-1].case_id: cases[-1]}.values():
+        system = load_system(settings.system_path, variant=settings.variant, parameter_set=settings.parameter_set,
+                             overrides=settings.case_overrides(case))
+        resolve_grid(SimulationSettings(stop_time_s=settings.stop_time_s, step_size_s=settings.step_size_s),
+                     system.default_experiment)
+        components = build_components(system)
+        _check_start_values(system, components)
+        resolve_connections(system, components)
+
+
 def run_case(settings: SweepSettings, case: Case) -> Dict[str, object]:
     """Run one case; return a row of :data:`CASE_FIELDS` with ``status`` "ok" or "failed" (and the error text)."""
     from ..master import SimulationSettings, simulate  # imported in the worker: keeps the scheduler light
