@@ -5,8 +5,8 @@ MDF 4 is the measurement format of the automotive tool chain (CANape, CarMaker, 
 so a long run costs neither the text formatting nor the size of a CSV. Real columns are float64, Integer and
 Enumeration int64, Boolean uint8.
 
-Blocks of rows go to asammdf as they come (``MDF.extend``), which keeps them in its temporary file, so memory does
-not grow with the run. The file itself is written when the run ends -- completed, failed or interrupted -- into
+Blocks of rows go to asammdf in groups of :data:`_EXTEND_ROWS` (``MDF.extend``), which keeps them in its
+temporary file, so memory does not grow with the run. The file itself is written when the run ends -- completed, failed or interrupted -- into
 ``<target>.partial`` and renamed over the target (:mod:`cargo_cosim.master.partial_file`). Unlike the CSV there
 is nothing to read after a kill -9 (the rows were in asammdf's temporary file): use CSV when a run must survive
 that.
@@ -22,6 +22,9 @@ import numpy as np
 
 from .partial_file import partial_path
 from .sinks import Column, Outcome
+
+#: rows collected before one ``MDF.extend`` (8192 rows of 27 columns: 1.8 MB)
+_EXTEND_ROWS = 8192
 
 
 def _dtype(column: Column):
@@ -42,6 +45,8 @@ class Mdf4Sink:
         self.n_rows = 0
         self._mdf = None
         self._dtypes: List = []
+        self._pending: List = []
+        self._pending_rows = 0
 
     def open(self, columns: Sequence[Column]) -> None:
         from asammdf import MDF
@@ -59,19 +64,29 @@ class Mdf4Sink:
         partial_path(self.target).touch()
 
     def write(self, time_s: np.ndarray, values: np.ndarray) -> None:
+        self._pending.append((np.array(time_s, dtype=np.float64), np.array(values, dtype=np.float64)))
+        self._pending_rows += len(time_s)
+        if self._pending_rows >= _EXTEND_ROWS:
+            self._extend()
+
+    def _extend(self) -> None:
+        """Hand the pending rows to asammdf in one call (its cost per call is ~1 ms: fewer, larger calls)."""
+        if not self._pending:
+            return
         from asammdf import Signal
 
-        transposed = np.ascontiguousarray(values.T)
+        times = np.concatenate([t for t, _ in self._pending])
+        transposed = np.ascontiguousarray(np.concatenate([v for _, v in self._pending]).T)
+        self._pending, self._pending_rows = [], 0
         samples = [transposed[j].astype(dt, copy=False) if dt is not np.float64 else transposed[j]
                    for j, dt in enumerate(self._dtypes)]
-        times = np.array(time_s, dtype=np.float64)
         if self.n_rows == 0:
             signals = [Signal(s, times, name=c.name, unit=c.unit or "", comment=c.description or "")
                        for s, c in zip(samples, self.columns)]
             self._mdf.append(signals, comment=self.comment or "cargo-cosim run", common_timebase=True)
         else:
             self._mdf.extend(0, [(times, None)] + [(s, None) for s in samples])
-        self.n_rows += len(time_s)
+        self.n_rows += len(times)
 
     def flush(self) -> None:
         pass  # asammdf holds the rows in its temporary file until close (module doc)
@@ -79,6 +94,12 @@ class Mdf4Sink:
     def close(self, outcome: Outcome) -> None:
         if self._mdf is None:
             return
+        try:
+            self._extend()
+        except BaseException:
+            self._mdf.close()
+            self._mdf = None
+            raise
         mdf, self._mdf = self._mdf, None
         partial = partial_path(self.target)
         try:
