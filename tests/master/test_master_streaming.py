@@ -31,7 +31,7 @@ class Recorder:
         self.columns = tuple(columns)
         self.calls.append("open")
 
-    def write(self, time_s, values):
+    def write(self, time_s, values, text=None):
         self.blocks.append((time_s.copy(), values.copy()))
         self.calls.append("write")
 

@@ -46,6 +46,8 @@ def run(args: argparse.Namespace) -> int:
 
     if not Path(args.system).exists():
         raise OptionError(f"{args.system}: no such file or folder")
+    if Path(args.out).exists() and not Path(args.out).is_dir():
+        raise OptionError(f"--out {args.out}: exists and is not a folder (the envelope writes a folder)")
     if not (math.isfinite(args.stop_time) and args.stop_time > 0):
         raise OptionError(f"--stop-time {args.stop_time}: must be a finite number > 0 s")
     if args.step_size is not None and not (math.isfinite(args.step_size) and args.step_size > 0):

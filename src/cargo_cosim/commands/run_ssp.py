@@ -8,7 +8,8 @@ verdict. The file is written to ``<output>.partial`` and renamed over ``--output
 failed or interrupted): an existing file is replaced only then, and only with ``--force``.
 Exit codes (via :mod:`cargo_cosim.cli`): 0 ran, 1 the simulation failed or diverged (the rows so far are still
 written), 2 bad input, 130/143 interrupted by SIGINT/SIGTERM (every FMU freed, the rows so far written, the
-verdict of a partial run marked as such).
+verdict of a partial run marked as such). An FMU that ends the run the FMI way (fmi2Terminated) ends it
+normally (exit 0, said in one line).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from pathlib import Path
 from typing import List, Optional
 
 from ..errors import OptionError, SimulationError, SspError
+from .paths import output_file
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
 EXTRAPOLATIONS = ("none", "linear", "quadratic")  # global; "start" only per input
@@ -61,16 +63,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _check_writable(option: str, value: Optional[str], force: bool) -> Optional[Path]:
-    if value is None:
-        return None
-    path = Path(value)
-    if path.exists() and not force:
-        raise OptionError(f"{option} {path}: file exists; not overwriting it (use --force)")
-    if path.exists() and path.is_dir():
-        raise OptionError(f"{option} {path}: is a folder, expected a file name")
-    if not path.parent.is_dir():
-        raise OptionError(f"{option} {path}: folder {path.parent} does not exist")
-    return path
+    return output_file(option, value, force)
 
 
 def _record_names(raw: List[str]) -> Optional[List[str]]:
@@ -95,10 +88,12 @@ def _run(args: argparse.Namespace, stop) -> int:
     from ..report.streaming import SecuringVerdictSink, StatisticsSink
     from ..ssp import load_system
 
-    output = check_target(Path(args.output), args.force) if args.output is not None else None
-    plot = _check_writable("--plot", args.plot, args.force)
     if args.plot is not None and Path(args.plot).suffix.lower() not in (".png", ".pdf", ".svg"):
         raise OptionError(f"--plot {args.plot}: unknown figure format (expected .png, .pdf or .svg)")
+    output = _check_writable("--output", args.output, args.force)
+    if output is not None:
+        check_target(output, args.force)  # (and no .partial of a killed run beside it)
+    plot = _check_writable("--plot", args.plot, args.force)
     source = Path(args.path)
     if not source.exists():
         raise SspError(f"{source}: no such file or folder")
@@ -111,7 +106,7 @@ def _run(args: argparse.Namespace, stop) -> int:
     snapshot: List[str] = []
     if record is None and securing:
         record = [f"{c.name}.{v.name}" for c in components for v in c.variables.values()
-                  if v.causality.value == "output" and v.type.value != "String"]
+                  if v.causality.value == "output"]
     platforms = {name: _platform_column(system, components, name) for name in securing}
     for name in securing:
         comp = next(c for c in components if c.name == name)
@@ -139,7 +134,15 @@ def _run(args: argparse.Namespace, stop) -> int:
     stats = StatisticsSink() if not args.quiet else None
     verdict_sinks = [SecuringVerdictSink(name, platforms[name]) for name in securing]
     figure = DecimatedSink() if plot is not None else None
-    sinks = [Selected(s, shown) for s in (file_sink, stats) if s is not None] + verdict_sinks
+
+    def numeric(columns):  # the statistics table: numbers only
+        names = shown(columns) if callable(shown) else shown
+        kinds = {c.name: c.type for c in columns}
+        return [n for n in names if kinds.get(n) != "String"]
+
+    sinks = [Selected(file_sink, shown)] if file_sink is not None else []
+    sinks += [Selected(stats, numeric)] if stats is not None else []
+    sinks += verdict_sinks
     sinks += [figure] if figure is not None else []
     result = simulate(system, settings, components=components, sinks=sinks, stop=stop)
 
@@ -149,11 +152,17 @@ def _run(args: argparse.Namespace, stop) -> int:
 
         time_s, values = figure.arrays()
         plot_result(plot, time_s, result.names, values, result.units,
-                    securing=verdicts[0] if verdicts else None, title=system.name)
+                    securing=verdicts[0] if verdicts else None, title=figure_title(system.name, args))
 
     end = result.end_time_s if result.end_time_s is not None else result.start_time_s
-    lines = [f"{system.name}: {result.algorithm}, h = {result.step_size_s:g} s, t = {result.start_time_s:g} .. "
-             f"{end:g} s, {result.n_rows} rows, {result.wall_time_s:.2f} s wall"]
+    lines = list(system.warnings) + list(result.notes)
+    lines.append(f"{system.name}: {result.algorithm}, h = {result.step_size_s:g} s, t = {result.start_time_s:g} .. "
+                 f"{end:g} s, {result.n_rows} rows, {result.wall_time_s:.2f} s wall")
+    if result.terminated_by is not None:
+        lines.append(f"component {result.terminated_by!r} ended the run at t = {result.terminated_at_s!r} s "
+                     "(fmi2DoStep returned discard and fmi2Terminated is true)")
+    if result.loop_note and not args.quiet:
+        lines.append(f"stepping loop: python, not native: {result.loop_note}")
     if stats is not None and result.n_rows:
         lines.append(summary.format_statistics(stats.statistics()))
     lines += [summary.format_verdict(v) for v in verdicts]
@@ -172,6 +181,17 @@ def _run(args: argparse.Namespace, stop) -> int:
         raise SimulationError(result.error + (f"; {kept}" if output is not None else
                                               f"; rows up to t = {end:g} s" if result.n_rows else ""))
     return 0
+
+
+def figure_title(system_name: str, args: argparse.Namespace) -> str:
+    """What was run: the system, its parameter set (or the SSD's own bindings), the variant and any --set."""
+    parts = [f"system {system_name}"]
+    parts.append(f"parameter set {Path(args.parameter_set).stem}" if args.parameter_set else "the SSD's own bindings")
+    if args.variant:
+        parts.append(f"variant {args.variant}")
+    if args.overrides:
+        parts.append("--set " + ", ".join(args.overrides))
+    return ", ".join(parts)
 
 
 def _per_input(item: str):
@@ -198,4 +218,4 @@ def _platform_column(system, components, securing: str) -> Optional[str]:
 
 def _default_names(components) -> set:
     return {f"{c.name}.{v.name}" for c in components for v in c.variables.values()
-            if v.causality.value == "output" and v.type.value != "String"}
+            if v.causality.value == "output"}

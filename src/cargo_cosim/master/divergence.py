@@ -33,6 +33,8 @@ class Bounds:
         self.names, self.units = tuple(names), tuple(units)
         high = np.full(len(infos), np.inf)
         magnitude = np.full(len(infos), np.inf)
+        # String columns hold NaN in the numeric block (their text travels beside it): not checked
+        self.unchecked = np.array([info is not None and info.type.value == "String" for info in infos], dtype=bool)
         for j, info in enumerate(infos):
             if info is None:
                 continue
@@ -46,6 +48,8 @@ class Bounds:
     def first_violation(self, values: np.ndarray) -> Optional[Tuple[int, int]]:
         """(row, column) of the first diverging value of a block, or None."""
         ok = np.isfinite(values) & (values <= self.high) & (np.abs(values) <= self.magnitude)
+        if self.unchecked.any():
+            ok |= self.unchecked
         if ok.all():
             return None
         flat = int(np.argmin(ok.ravel()))  # the first False in row order

@@ -26,6 +26,12 @@ differ from its recorded, after-input value in the same row.
 Any status above warning stops the loop; the rows recorded so far are returned with ``error`` set. Whatever
 happens, every instantiated FMU is terminated (unless it failed) and freed (unless it reported fatal).
 
+FMI termination (FMI 2.0.4 section 4.2.3, DESIGN.md "Master semantics"): when ``fmi2DoStep`` returns fmi2Discard
+and ``fmi2GetBooleanStatus(fmi2Terminated)`` is true, the FMU asks to end the simulation: the run ends normally
+(no ``error``) with one last row at the FMU's ``fmi2LastSuccessfulTime`` (as FMPy's ``simulate_fmu`` records
+it), holding every component's recorded values read right then (components earlier in the step have completed
+the step). ``SimulationResult.terminated_by`` / ``terminated_at_s`` say who and when. The status is asked only
+after a discard, outside the loop, so both backends end the same way and the loop itself does no extra work.
 Rows as a stream (DESIGN.md "Results as streams"): the loop stores rows into a buffer of
 :data:`~cargo_cosim.master.sinks.BLOCK_ROWS` rows; each filled part goes to the sinks (:mod:`cargo_cosim.master.
 sinks`) -- when the buffer is full, at least every half second of wall time, and before the run ends on any path
@@ -47,16 +53,17 @@ import numpy as np
 from ..errors import OptionError, SimulationError, SspError
 from ..ssp.flat import FlatSystem, VariableType
 from .component import Component, Status
-from .exchange import ComponentExchange, build_exchange, record_views, run_copies
 from .divergence import Bounds
+from .exchange import ComponentExchange, build_exchange, record_views, run_copies, string_record_reads
 from .loops import CallFailed, compile_loop, run_loop
 from .native import NativeUnavailable
 from .order import step_order
 from .result import SimulationResult
 from .sinks import BLOCK_ROWS, Column, Fanout, MemorySink, Outcome
 from .stop import StopRequest
-from .settings import Algorithm, Extrapolation, FeedthroughRows, SimulationSettings, TimeGrid, resolve_grid
-from .validate import Endpoint, ResolvedConnection, check_recordable, default_record, resolve_connections, resolve_names
+from .settings import (Algorithm, Extrapolation, FeedthroughRows, SimulationSettings, TimeGrid, default_step_size,
+                       resolve_grid)
+from .validate import Endpoint, ResolvedConnection, default_record, resolve_connections, resolve_names
 
 
 def build_components(system: FlatSystem) -> List[Component]:
@@ -88,7 +95,6 @@ def simulate(
     failure of a component or a divergence during the run is returned as ``SimulationResult.error`` with the
     rows so far.
     """
-    grid = resolve_grid(settings, system.default_experiment)
     if components is None:
         components = build_components(system)
     else:
@@ -97,12 +103,13 @@ def simulate(
         if names != expected:
             raise OptionError(f"components {names} do not match the system's components {expected}")
     components = list(components)
+    experiment, step_note = default_step_size(settings, system.default_experiment, components)
+    grid = resolve_grid(settings, experiment)
     _check_start_values(system, components)
     resolved = resolve_connections(system, components)
     record = resolve_names(settings.record, components, "--record") if settings.record is not None else (
         default_record(components)
     )
-    check_recordable(record, components)
     snapshot = resolve_names(settings.snapshot, components, "snapshot")
     dynamic = [rc for rc in resolved if not rc.source.info.is_static]
     order = step_order(len(components), [(rc.source.component, rc.target.component) for rc in dynamic])
@@ -121,6 +128,7 @@ def simulate(
         memory = MemorySink()
         sinks = [memory]
     run = _Run(system, components, grid, settings, resolved, dynamic, record, snapshot, order, extrapolation, forward)
+    run.notes = [step_note] if step_note else []
     return run.execute(Fanout(sinks), memory, stop)
 
 
@@ -177,6 +185,11 @@ class _Run:
         self.loop_wall_time_s = 0.0
         self.loop_source = ""
         self.loop_backend = ""
+        self.loop_note = ""
+        self.string_stores: List[_StringStore] = []
+        self.notes: List[str] = []
+        self.terminated_by: Optional[str] = None
+        self.end_time_s: Optional[float] = None  # the last row's time when a component ended the run
 
     # -- life cycle ------------------------------------------------------------------------------------------
     def execute(self, sink: Fanout, memory: Optional[MemorySink], stop: Optional[StopRequest]) -> SimulationResult:
@@ -218,6 +231,10 @@ class _Run:
                     loop0 = time.perf_counter()
                     try:
                         self._loop()
+                    except CallFailed as exc:
+                        if not self._ended_by_fmu(exc):
+                            raise
+                        self._store_final_row(exc)
                     finally:
                         self.loop_wall_time_s = time.perf_counter() - loop0
             except CallFailed as exc:
@@ -246,6 +263,30 @@ class _Run:
         if self.stop is not None and self.stop.requested and self.interrupted is None:
             self.interrupted = self.stop.name
         return self.interrupted is not None
+
+    def _ended_by_fmu(self, exc: CallFailed) -> bool:
+        """A doStep that returned discard from an FMU whose fmi2Terminated status is true (module doc)."""
+        if exc.call != "fmi2DoStep" or exc.status != Status.DISCARD:
+            return False
+        asks = getattr(self.components[exc.component], "terminated", None)
+        return bool(asks is not None and asks())
+
+    def _store_final_row(self, exc: CallFailed) -> None:
+        """The last row after an FMU ended the run: every component's recorded values as they are now, at the
+        FMU's last successful time (its step start when it does not say)."""
+        comp = self.components[exc.component]
+        when = getattr(comp, "last_successful_time", lambda: None)()
+        self.end_time_s = exc.time_s if when is None else when
+        self.terminated_by = comp.name
+        for ci, plan in enumerate(self.plans):
+            for get in plan.gets(True) + plan.late_gets():
+                self._check(ci, "fmi2Get (after the end)", get(), self.end_time_s)
+        self._emit(self.n_rows_done - self.first_row)  # (the loop has handed over its rows already)
+        for block, view in zip(self.blocks, self._views):
+            block[0] = view
+        for store in self.string_stores:
+            store(0)
+        self._emit(1, end_time_s=self.end_time_s)
 
     def _cleanup(self, instantiated: Sequence[int]) -> Optional[str]:
         first: Optional[str] = None
@@ -327,7 +368,7 @@ class _Run:
         self._block_components = []
         for ci, plan in enumerate(self.plans):
             for rs in plan.reads.values():
-                if len(rs.infos) > rs.record_start:
+                if len(rs.infos) > rs.record_start and rs.var_type is not VariableType.STRING:
                     self._block_components.append(ci)
         # record order -> column of the blocks side by side (one more, all NaN, for a name no block holds)
         position: Dict[str, int] = {}
@@ -338,12 +379,20 @@ class _Run:
             offset += block.shape[1]
         self._nan_column = np.full((BLOCK_ROWS, 1), np.nan)
         self._order = np.array([position.get(name, offset) for name in self.names], dtype=np.intp)
+        # String values are kept as Python text per row of the buffer (no numeric block can hold them)
+        self.string_stores = [_StringStore(ci, rs, buffer, start, BLOCK_ROWS)
+                              for ci, rs, buffer, start in string_record_reads(self.plans)]
+        record_index = {name: j for j, name in enumerate(self.names)}
+        self._string_columns = [[record_index.get(f"{self.components[st.component].name}.{info.name}")
+                                 for info in st.infos] for st in self.string_stores]
         # row 0: values after initialization; then give every consumer its inputs from them
         for ci, plan in enumerate(self.plans):
             for get in plan.gets(True) + plan.late_gets():  # (the inputs hold their settled values here)
                 self._check(ci, "fmi2Get", get(), t0)
         for block, view in zip(self.blocks, self._views):
             block[0] = view
+        for store in self.string_stores:
+            store(0)
         self._emit(1)
         gauss_seidel = self.settings.algorithm is Algorithm.GAUSS_SEIDEL
         for ci, plan in enumerate(self.plans):
@@ -356,18 +405,23 @@ class _Run:
             for put in plan.sets():
                 self._check(ci, "fmi2Set", put(), t0)
 
-    def _emit(self, fill: int) -> None:
-        """Hand the ``fill`` rows of the buffer to the sinks (after the divergence check) and start it anew."""
+    def _emit(self, fill: int, end_time_s: Optional[float] = None) -> None:
+        """Hand the ``fill`` rows of the buffer to the sinks (after the divergence check) and start it anew;
+        ``end_time_s``: the time of the one row stored after an FMU ended the run (not on the grid)."""
         if fill <= 0:
             return
         parts = [block[:fill] for block in self.blocks] + [self._nan_column[:fill]]
         values = np.concatenate(parts, axis=1)[:, self._order] if len(parts) > 1 else parts[0][:, self._order]
-        time_s = self.grid.row_times(self.first_row, fill)
+        time_s = self.grid.row_times(self.first_row, fill) if end_time_s is None else np.array([end_time_s])
         bad = self.bounds.first_violation(values)
         if bad is not None:
             fill = bad[0] + 1  # the diverging row is kept: it shows the value
             values, time_s = values[:fill], time_s[:fill]
-        self.sink.write(time_s, values)
+        text = None
+        if self.string_stores:
+            text = {j: [row[i] for row in st.rows[:fill]] for st, cols in zip(self.string_stores, self._string_columns)
+                    for i, j in enumerate(cols) if j is not None}
+        self.sink.write(time_s, values, text)
         self.first_row += fill
         self.n_rows_done = self.first_row
         if bad is not None:
@@ -386,11 +440,12 @@ class _Run:
         jacobi = self.settings.algorithm is Algorithm.JACOBI
         try:
             loop = compile_loop(jacobi, self.order, self.plans, do_steps, list(zip(self.blocks, self._views)),
-                                backend=self.settings.loop.value)
+                                backend=self.settings.loop.value, string_stores=self.string_stores)
         except NativeUnavailable as exc:  # only when asked for the native loop explicitly
             raise OptionError(f"--loop native is not possible for this system: {exc}") from None
         self.loop_source = loop.source
         self.loop_backend = loop.backend
+        self.loop_note = getattr(loop, "fallback_reason", "")
         n_rows = grid.n_rows
         state = [0, self.first_row]  # macro steps done, next row
         rows_per_call = BLOCK_ROWS
@@ -424,20 +479,43 @@ class _Run:
     # -- result ------------------------------------------------------------------------------------------------
     def _result(self, error: Optional[str], wall_time_s: float, memory: Optional[MemorySink]) -> SimulationResult:
         n_rows = self.n_rows_done
+        strings: Dict[str, tuple] = {}
         if memory is not None:
             time_s, values = memory.arrays()
+            strings = {self.names[j]: tuple(texts) for j, texts in memory.texts().items()}
         else:
             time_s, values = np.empty(0), np.empty((0, len(self.names)))
+        ended = self.terminated_by is not None  # the last row is the one after an FMU ended the run
+        grid_rows = n_rows - 1 if ended else n_rows
+        end_time_s = self.end_time_s if ended else (float(self.grid.row_times(n_rows - 1, 1)[0]) if n_rows else None)
         return SimulationResult(
             time_s=time_s, names=self.names, values=values, units=tuple(ep.info.unit for ep in self.record),
             error=error, snapshot=dict(self.snapshot), start_time_s=self.grid.start_time_s,
             stop_time_s=self.grid.stop_time_s, step_size_s=self.grid.step_size_s,
             algorithm=self.settings.algorithm.value, step_order=tuple(self.components[ci].name for ci in self.order),
-            n_steps_done=self.grid.row_step(n_rows - 1) if n_rows else 0, wall_time_s=wall_time_s,
+            n_steps_done=self.grid.row_step(grid_rows - 1) if grid_rows else 0, wall_time_s=wall_time_s,
             loop_wall_time_s=self.loop_wall_time_s, loop_source=self.loop_source, loop_backend=self.loop_backend,
-            n_rows=n_rows, end_time_s=float(self.grid.row_times(n_rows - 1, 1)[0]) if n_rows else None,
-            interrupted=self.interrupted, columns=self.columns,
+            n_rows=n_rows, end_time_s=end_time_s,
+            loop_note=self.loop_note, types=tuple(ep.info.type.value for ep in self.record), strings=strings,
+            terminated_by=self.terminated_by, terminated_at_s=self.end_time_s if self.terminated_by else None,
+            notes=tuple(self.notes), interrupted=self.interrupted, columns=self.columns,
         )
+
+
+class _StringStore:
+    """The recorded String values of one read set, one tuple of text per row (``store(row)`` at output points).
+
+    The buffer holds ``char*`` pointers that the FMU owns only until its next call, so the text is copied out
+    right away (ctypes' ``c_char_p`` item access copies it into Python bytes)."""
+
+    def __init__(self, component: int, rs, buffer, start: int, n_rows: int) -> None:
+        self.component, self.buffer, self.start = component, buffer, start
+        self.infos = list(rs.infos[rs.record_start:])
+        self.rows: List[tuple] = [()] * n_rows
+
+    def __call__(self, row: int) -> None:
+        self.rows[row] = tuple((b or b"").decode("utf-8", "replace")
+                               for b in self.buffer[self.start:self.start + len(self.infos)])
 
 
 def _ctype(var_type: VariableType):

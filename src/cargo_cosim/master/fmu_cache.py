@@ -56,7 +56,11 @@ def unpacked_fmu(fmu_path: Path, memo: Dict[Path, Path] | None = None, limits=No
         if not (folder / "modelDescription.xml").is_file():
             if folder.exists():  # only a damaged cache has a folder without it (entries appear by rename)
                 shutil.rmtree(folder, ignore_errors=True)
-            staging = cache.staging_folder("fmu")
+            try:
+                staging = cache.staging_folder("fmu")
+            except OSError as exc:
+                raise SspError(f"{fmu_path}: cannot unpack it into the FMU cache {folder.parent}: "
+                               f"{exc.strerror or exc} (set CARGO_COSIM_CACHE_DIR to a writable folder)") from None
             try:
                 extract_checked(fmu_path, staging, limits or ArchiveLimits())
                 if not (staging / "modelDescription.xml").is_file():

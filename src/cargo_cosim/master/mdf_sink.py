@@ -63,7 +63,7 @@ class Mdf4Sink:
         # the placeholder file only reserves the name (a run that fails before its first block still leaves one)
         partial_path(self.target).touch()
 
-    def write(self, time_s: np.ndarray, values: np.ndarray) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
         self._pending.append((np.array(time_s, dtype=np.float64), np.array(values, dtype=np.float64)))
         self._pending_rows += len(time_s)
         if self._pending_rows >= _EXTEND_ROWS:

@@ -5,9 +5,10 @@ filled part of it to its sinks, in time order, so the memory a run needs does no
 anything with
 
 - ``open(columns)``: the recorded columns (:class:`Column`, in record order), once, before the first rows;
-- ``write(time_s, values)``: a block of rows, ``time_s`` shape (n,), ``values`` shape (n, len(columns)) float64
-  (Integer/Boolean values as whole floats); the arrays are the master's buffer, valid only during the call (copy
-  what you keep);
+- ``write(time_s, values, text=None)``: a block of rows, ``time_s`` shape (n,), ``values`` shape
+  (n, len(columns)) float64 (Integer/Boolean values as whole floats, NaN for String columns); ``text`` maps the
+  index of each String column to its n values (None when no String is recorded); the arrays are the master's
+  buffer, valid only during the call (copy what you keep);
 - ``flush()``: make the rows so far durable (a file sink hands them to the operating system), called at least
   once per second of wall time and at every failure;
 - ``close(outcome)``: the run ended (:class:`Outcome`); called on every path, once.
@@ -21,7 +22,7 @@ File sinks: :mod:`cargo_cosim.master.csv_sink`, :mod:`cargo_cosim.master.mdf_sin
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import List, Optional, Protocol, Sequence, Tuple
+from typing import Dict, List, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
 
@@ -62,7 +63,7 @@ class Outcome:
 class Sink(Protocol):
     def open(self, columns: Sequence[Column]) -> None: ...
 
-    def write(self, time_s: np.ndarray, values: np.ndarray) -> None: ...
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None) -> None: ...
 
     def flush(self) -> None: ...
 
@@ -76,13 +77,21 @@ class MemorySink:
         self.columns: Tuple[Column, ...] = ()
         self._times: List[np.ndarray] = []
         self._blocks: List[np.ndarray] = []
+        self._texts: Dict[int, List[str]] = {}
 
     def open(self, columns: Sequence[Column]) -> None:
         self.columns = tuple(columns)
+        self._texts = {j: [] for j, c in enumerate(self.columns) if c.type == "String"}
 
-    def write(self, time_s: np.ndarray, values: np.ndarray) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None) -> None:
         self._times.append(np.array(time_s, dtype=float))
         self._blocks.append(np.array(values, dtype=float))
+        for j, texts in self._texts.items():
+            texts.extend((text or {}).get(j, [""] * len(time_s)))
+
+    def texts(self) -> Dict[int, List[str]]:
+        """String column index -> its values, one per row."""
+        return self._texts
 
     def flush(self) -> None:
         pass
@@ -117,7 +126,7 @@ class DecimatedSink:
         self._time = np.empty(self.max_rows)
         self._values = np.empty((self.max_rows, len(columns)))
 
-    def write(self, time_s: np.ndarray, values: np.ndarray) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
         # kept rows are exactly the rows whose index in the run is a multiple of `every` (stored row j is run
         # row j * every), so halving keeps the stored rows 0, 2, 4, ...
         while True:
@@ -163,8 +172,12 @@ class Selected:
         self._index = None if index == list(range(len(columns))) else np.array(index, dtype=np.intp)
         self.sink.open([columns[i] for i in index])
 
-    def write(self, time_s: np.ndarray, values: np.ndarray) -> None:
-        self.sink.write(time_s, values if self._index is None else values[:, self._index])
+    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
+        if text:
+            where = {int(j): i for i, j in enumerate(self._index)} if self._index is not None else None
+            text = {(where[j] if where is not None else j): t for j, t in text.items()
+                    if where is None or j in where} or None
+        self.sink.write(time_s, values if self._index is None else values[:, self._index], text)
 
     def flush(self) -> None:
         self.sink.flush()
@@ -184,9 +197,9 @@ class Fanout:
         for s in self.sinks:
             s.open(columns)
 
-    def write(self, time_s: np.ndarray, values: np.ndarray) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
         for s in self.sinks:
-            s.write(time_s, values)
+            s.write(time_s, values, text)
 
     def flush(self) -> None:
         for s in self.sinks:

@@ -48,7 +48,7 @@ class StatisticsSink:
         self._min = np.full(m, np.inf)
         self._max = np.full(m, -np.inf)
 
-    def write(self, time_s: np.ndarray, values: np.ndarray) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
         if not len(values):
             return
         squares = np.empty((len(values) + 1, values.shape[1]))
@@ -172,7 +172,7 @@ class SecuringVerdictSink:
         self.n_rows = 0
         self.end_time_s: Optional[float] = None
 
-    def write(self, time_s: np.ndarray, values: np.ndarray) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
         if not len(time_s):
             return
         self.non_finite += int((~np.isfinite(values[:, self._used])).sum())
