@@ -77,16 +77,27 @@ def baseline_tree(rev: str, into: Path) -> Path:
     return into / "src"
 
 
+MEASURE = r"""
+import json, os, subprocess, sys, time
+t0 = time.perf_counter()
+with open(os.devnull, "w") as null:
+    proc = subprocess.Popen(sys.argv[1:], stdout=null, stderr=subprocess.PIPE, text=True)
+    err = proc.stderr.read()
+    _, status, usage = os.wait4(proc.pid, 0)
+print(json.dumps({"wall_s": time.perf_counter() - t0, "rss_mib": usage.ru_maxrss / 1024,
+                  "code": os.waitstatus_to_exitcode(status), "stderr": err[-2000:]}))
+"""
+
+
 def run_measured(argv: List[str], env: Dict[str, str]) -> Tuple[float, float, int, str]:
-    """(wall s, peak RSS MiB of that process, exit code, stderr) via fork/exec and wait4."""
-    with tempfile.TemporaryFile("w+") as err_file, open(os.devnull, "w") as null:
-        t0 = time.perf_counter()
-        proc = subprocess.Popen(argv, env=env, stdout=null, stderr=err_file)
-        _, status, usage = os.wait4(proc.pid, 0)
-        wall = time.perf_counter() - t0
-        proc.returncode = os.waitstatus_to_exitcode(status)
-        err_file.seek(0)
-        return wall, usage.ru_maxrss / 1024, proc.returncode, err_file.read()
+    """(wall s, peak RSS MiB of that process, exit code, stderr).
+
+    The process is started by a small helper process, not by this one: Linux counts in a process's peak RSS
+    (``ru_maxrss``) the memory of the process it was forked from, up to its exec, so a child of a benchmark
+    that has grown (an in-process reference run) would report the benchmark's size."""
+    done = subprocess.run([sys.executable, "-c", MEASURE, *argv], env=env, capture_output=True, text=True)
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    return out["wall_s"], out["rss_mib"], out["code"], out["stderr"]
 
 
 def run_ssp_argv(ssp: Path, stop: float, *extra: str) -> List[str]:

@@ -2,10 +2,14 @@
 
 Public API::
 
-    simulate(system, settings=SimulationSettings(), *, components=None) -> SimulationResult
+    simulate(system, settings=SimulationSettings(), *, components=None, sinks=None, stop=None) -> SimulationResult
+        (rows as arrays in the result for runs that fit in memory; with sinks=[...] streamed in blocks instead)
     SimulationSettings(start_time_s, stop_time_s, step_size_s, algorithm, output_interval_s, record,
                        extrapolation, extrapolation_per_input, progress, init_max_iterations, init_rtol,
-                       init_atol, snapshot, loop, feedthrough_rows)
+                       init_atol, snapshot, loop, feedthrough_rows, divergence_factor)
+    sinks: CsvSink(path), Mdf4Sink(path), sink_for(path) (by suffix), MemorySink, DecimatedSink, Selected, Fanout;
+        report.streaming.StatisticsSink / SecuringVerdictSink (the summary on the fly)
+    StopRequest (stop=: ends a run cleanly; signals_stop(stop) maps SIGINT/SIGTERM to it)
     Algorithm.JACOBI | Algorithm.GAUSS_SEIDEL;  Extrapolation.NONE | LINEAR | QUADRATIC | START
     LoopBackend.AUTO | NATIVE | PYTHON (who runs the stepping loop; bit-identical results)
     FeedthroughRows.EXACT | STALE (feedthrough outputs in a row: as at its time, or as libcosim/FMPy record)
@@ -20,9 +24,24 @@ from .fmu2 import Fmu2Component
 from .order import step_order
 from .result import SimulationResult
 from .settings import Algorithm, Extrapolation, FeedthroughRows, LoopBackend, SimulationSettings, TimeGrid, resolve_grid
+from .csv_sink import CsvSink
+from .mdf_sink import Mdf4Sink, sink_for
+from .sinks import Column, DecimatedSink, Fanout, MemorySink, Outcome, Selected
+from .stop import StopRequest, signals_stop
 
 __all__ = [
     "Algorithm",
+    "Column",
+    "CsvSink",
+    "DecimatedSink",
+    "Fanout",
+    "MemorySink",
+    "Mdf4Sink",
+    "Outcome",
+    "Selected",
+    "StopRequest",
+    "signals_stop",
+    "sink_for",
     "Component",
     "Extrapolation",
     "FeedthroughRows",
