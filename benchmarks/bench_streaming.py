@@ -154,9 +154,9 @@ def part_sinks(ssp: Path, quick: bool) -> List[str]:
     return lines
 
 
-def part_loop(ssp: Path, quick: bool, baseline_src: Path) -> List[str]:
+def part_loop(ssp: Path, quick: bool, baseline_src: Path, rounds: Optional[int] = None) -> List[str]:
     stop = 20.0 if quick else 100.0
-    rounds = 2 if quick else 3
+    rounds = rounds or (2 if quick else 3)
     runs: Dict[str, List[dict]] = {"before (memory)": [], "streaming (memory)": [], "streaming (CSV sink)": []}
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(rounds):
@@ -298,6 +298,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--only", default="sinks,loop,whole", help="parts: sinks, loop, whole, long, kills")
     parser.add_argument("--baseline", default=BASELINE, help="the commit to compare the loop against")
+    parser.add_argument("--rounds", type=int, default=None, help="rounds of the loop part (default 3, --quick 2)")
     args = parser.parse_args()
     ssp = ensure_ssp(None)
     parts = [p.strip() for p in args.only.split(",") if p.strip()]
@@ -308,7 +309,7 @@ def main() -> None:
             if part == "sinks":
                 lines = part_sinks(ssp, args.quick)
             elif part == "loop":
-                lines = part_loop(ssp, args.quick, baseline_src)
+                lines = part_loop(ssp, args.quick, baseline_src, args.rounds)
             elif part == "whole":
                 lines = part_whole(ssp, args.quick, baseline_src)
             elif part == "long":
