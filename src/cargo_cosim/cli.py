@@ -2,7 +2,8 @@
 
 Each subcommand lives in ``cargo_cosim.commands.<name>`` as ``add_arguments(parser)`` and ``run(args) -> int``,
 imported only when used so that ``cargo-cosim paper-check`` does not pay for FMPy or matplotlib. This module turns
-errors into one line on stderr and an exit code: 0 success, 1 the simulation (or a check) failed, 2 bad input.
+errors into one line on stderr and an exit code: 0 success, 1 the simulation (or a check) failed, 2 bad input,
+130/143 interrupted by SIGINT/SIGTERM.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import re
 import sys
 from typing import Callable, Optional, Sequence
 
-from .errors import FmuBuildError, ParameterError, SimulationError, UserInputError
+from .errors import FmuBuildError, ParameterError, RunInterrupted, SimulationError, UserInputError
 from .physics.errors import MonolithicSolveError
 
 # subcommand -> (module under cargo_cosim.commands, one-line help)
@@ -24,6 +25,7 @@ SUBCOMMANDS = {
     "run": ("run_ssp", "run an SSP system (same as the run_ssp command)"),
     "verify": ("verify", "run the cross-tool verification and write a report"),
     "envelope": ("envelope", "sweep speeds x road classes on Dask and map the safe-speed envelope"),
+    "cache": ("cache", "show the runtime cache (unpacked archives and FMUs); --clear empties it"),
     "doctor": ("doctor", "check that this machine has what every command needs, and how to get what is missing"),
 }
 
@@ -52,6 +54,8 @@ def _guarded(func: Callable[[], int], prog: str) -> int:
         return _fail(prog, f"simulation failed: {exc}", EXIT_FAILED)
     except FmuBuildError as exc:
         return _fail(prog, f"build failed: {_one_line(str(exc))}", EXIT_FAILED)
+    except RunInterrupted as exc:  # a run stopped cleanly by SIGINT/SIGTERM (its FMUs freed, its rows kept)
+        return _fail(prog, str(exc), exc.exit_code)
     except KeyboardInterrupt:
         return _fail(prog, "interrupted", 130)
     except BrokenPipeError:
@@ -94,7 +98,7 @@ def _silence_stdout() -> None:
 
 DESCRIPTION = ("Cargo securing on trucks as FMI co-simulation: build the FMUs and the SSP system, run it, verify it "
                "against analytical, monolithic and third-party results, and map the safe-speed envelope.")
-EPILOG = "exit codes: 0 done, 1 the run or a check failed, 2 bad input, 130 interrupted"
+EPILOG = "exit codes: 0 done, 1 the run or a check failed, 2 bad input, 130/143 interrupted (SIGINT/SIGTERM)"
 
 
 def _plain(text: str) -> str:
