@@ -25,3 +25,19 @@ def test_title_names_system_parameter_set_variant_and_overrides():
                                                     "variant literal-eq13, --set road.speed=25")
     bare = argparse.Namespace(parameter_set=None, variant=None, overrides=[])
     assert figure_title("s", bare) == "system s, the SSD's own bindings"
+
+
+def test_statistics_table_shows_booleans_as_time_on_and_whole_numbers_without_decimals():
+    from cargo_cosim.report.summary import OutputStats, format_statistics
+
+    text = format_statistics([
+        OutputStats("cargo.z_cargo", "m", -0.001, 0.002, 0.0012345678),
+        OutputStats("cargo.overload", None, 0.0, 1.0, (0.25) ** 0.5, "Boolean"),  # true in 25 % of the rows
+        OutputStats("cargo.slack", None, 0.0, 0.0, 0.0, "Boolean"),
+        OutputStats("counter.n", None, 3.0, 97.0, 50.1, "Integer"),
+    ])
+    rows = {line.split()[0]: line.split()[1:] for line in text.splitlines()[1:]}
+    assert rows["cargo.z_cargo"] == ["m", "-0.001", "0.002", "0.0012346"]
+    assert rows["cargo.overload"] == ["false", "true", "on", "25", "%"]
+    assert rows["cargo.slack"] == ["false", "false", "on", "0", "%"]
+    assert rows["counter.n"] == ["3", "97", "50.1"]

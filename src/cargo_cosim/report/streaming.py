@@ -77,10 +77,10 @@ class StatisticsSink:
         out = []
         for j, col in enumerate(self.columns):
             if self._n[j] == 0:
-                out.append(OutputStats(col.name, col.unit, float("nan"), float("nan"), float("nan")))
+                out.append(OutputStats(col.name, col.unit, float("nan"), float("nan"), float("nan"), col.type))
             else:
                 rms = float(np.sqrt(self._sum_sq[j] / self._n[j]))
-                out.append(OutputStats(col.name, col.unit, float(self._min[j]), float(self._max[j]), rms))
+                out.append(OutputStats(col.name, col.unit, float(self._min[j]), float(self._max[j]), rms, col.type))
         return out
 
 

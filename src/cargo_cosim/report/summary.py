@@ -50,11 +50,20 @@ def securing_record(component: str, platform: Optional[str] = None) -> Tuple[str
 
 @dataclass(frozen=True)
 class OutputStats:
+    """min, max and RMS of one column; ``type`` its FMI type ("Real", "Integer", "Boolean", ...). For a Boolean
+    the mean (the fraction of rows in which it is true) is what a reader wants, not the RMS: see ``on_fraction``."""
+
     name: str
     unit: Optional[str]
     min: float
     max: float
     rms: float
+    type: str = "Real"
+
+    @property
+    def on_fraction(self) -> float:
+        """Boolean: fraction of the rows with the value true (its values are 0 and 1, so mean = rms^2)."""
+        return self.rms * self.rms
 
 
 def output_statistics(time_s: np.ndarray, names: Sequence[str], values: np.ndarray,
@@ -186,11 +195,24 @@ def _g(x: Optional[float], fmt: str = ".4g") -> str:
     return "n/a" if x is None else format(x, fmt)
 
 
+def _stat_cells(s: OutputStats) -> Tuple[str, str, str]:
+    """min, max and the third cell of a row: RMS for numbers, "on x % of rows" for a Boolean (its RMS would
+    read as a magnitude), min/max of whole numbers without a decimal point."""
+    if s.min != s.min:  # no finite value
+        return "n/a", "n/a", "n/a"
+    if s.type == "Boolean":
+        return (str(bool(s.min)).lower(), str(bool(s.max)).lower(), f"on {100.0 * s.on_fraction:.3g} %")
+    if s.type in ("Integer", "Enumeration"):
+        return f"{s.min:.0f}", f"{s.max:.0f}", f"{s.rms:.5g}"
+    return f"{s.min:.5g}", f"{s.max:.5g}", f"{s.rms:.5g}"
+
+
 def format_statistics(stats: Sequence[OutputStats]) -> str:
     width = max([len(s.name) for s in stats] + [6])
-    lines = [f"{'output':<{width}}  {'unit':<6} {'min':>12} {'max':>12} {'rms':>12}"]
+    lines = [f"{'output':<{width}}  {'unit':<6} {'min':>12} {'max':>12} {'rms / on':>12}"]
     for s in stats:
-        lines.append(f"{s.name:<{width}}  {(s.unit or ''):<6} {s.min:>12.5g} {s.max:>12.5g} {s.rms:>12.5g}")
+        low, high, third = _stat_cells(s)
+        lines.append(f"{s.name:<{width}}  {(s.unit or ''):<6} {low:>12} {high:>12} {third:>12}")
     return "\n".join(lines)
 
 
