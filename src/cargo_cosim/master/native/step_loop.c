@@ -111,17 +111,17 @@ static void extrap_end(Extrap *e) {
 }
 
 /*
- * Rows row_begin .. row_end-1 of the grid (row_steps[row] = the macro step that ends on row `row`), from macro
- * step *k (updated). Returns 0, or 1 after a failing call (details in *fail; the rows before it are stored and
- * counted in *rows_done).
+ * Rows row_begin .. row_end-1 of the grid (row r ends on macro step min(r * stride, n)), from macro step *k_io
+ * (updated), each stored at row - row_base of the row buffers. Returns 0, or 1 after a failing call (details in
+ * *fail; the rows before it are stored and *rows_done is the next row to compute).
  */
 int cc_run_rows(const Op *ops, int64_t n_ops, Extrap *extraps, const Store *stores, int64_t n_stores,
-                double t0, double h, int64_t n, double h_last, const int64_t *row_steps, int64_t row_begin,
-                int64_t row_end, int64_t *k_io, int64_t *rows_done, Failure *fail) {
+                double t0, double h, int64_t n, double h_last, int64_t stride, int64_t row_begin,
+                int64_t row_end, int64_t row_base, int64_t *k_io, int64_t *rows_done, Failure *fail) {
     int64_t k = *k_io, row, i;
     fail->op = -1;
     for (row = row_begin; row < row_end; row++) {
-        int64_t k_end = row_steps[row];
+        int64_t k_end = row * stride < n ? row * stride : n;
         while (k < k_end) {
             double t = t0 + (double)k * h;
             double hk = (k != n - 1) ? h : h_last;
@@ -204,7 +204,7 @@ int cc_run_rows(const Op *ops, int64_t n_ops, Extrap *extraps, const Store *stor
         }
         for (i = 0; i < n_stores; i++) {
             const Store *s = &stores[i];
-            double *dst = s->block + row * s->n_cols;
+            double *dst = s->block + (row - row_base) * s->n_cols;
             int64_t j;
             if (s->is_int) {
                 const int *src = (const int *)s->view;
@@ -217,4 +217,27 @@ int cc_run_rows(const Op *ops, int64_t n_ops, Extrap *extraps, const Store *stor
     }
     *k_io = k;
     return 0;
+}
+
+/*
+ * CSV rows from column texts (cargo_cosim.master.csv_sink): column j's text holds n_rows cells separated by ','
+ * (a number's shortest round-trip digits never contain a comma). Writes row by row "cell,cell,...,cell\n" into
+ * out, which must hold exactly sum(lens) + n_cols bytes (every cell plus one separator, the column's n_rows - 1
+ * commas reused). Returns the bytes written, or -1 when a column has fewer cells than n_rows.
+ */
+int64_t cc_csv_interleave(const char *const *cols, const int64_t *lens, int64_t *cursor, int64_t n_cols,
+                          int64_t n_rows, char *out) {
+    int64_t r, j, o = 0;
+    for (j = 0; j < n_cols; j++) cursor[j] = 0;
+    for (r = 0; r < n_rows; r++) {
+        for (j = 0; j < n_cols; j++) {
+            const char *col = cols[j];
+            int64_t p = cursor[j], end = lens[j];
+            if (p > end || (p == end && r < n_rows)) return -1;
+            while (p < end && col[p] != ',') out[o++] = col[p++];
+            cursor[j] = p + 1;
+            out[o++] = (j == n_cols - 1) ? '\n' : ',';
+        }
+    }
+    return o;
 }
