@@ -282,6 +282,48 @@ def test_bad_call_is_an_error_naming_variable_and_value(built_fmus, built_native
         unpacked.close()
 
 
+_FMA_CHECK = r"""
+#include "cargo6dof.c"
+#include <stdio.h>
+static uint64_t st = 88172645463325252ull;
+static uint64_t xr(void) { st ^= st << 13; st ^= st >> 7; st ^= st << 17; return st; }
+static double rnd(void) {
+    double m = (double)(xr() >> 11) / 9007199254740992.0;
+    return ldexp(m + 0.5, (int)(xr() % 80) - 40) * ((xr() & 1) ? -1.0 : 1.0);
+}
+int main(void) {
+    long bad = 0;
+    for (long i = 0; i < 1000000; ++i) {
+        double a = rnd(), b = rnd(), c;
+        switch (i % 4) {  /* random, exact cancellation, near cancellation, a tiny addend */
+        case 0: c = rnd(); break;
+        case 1: c = -(a * b); break;
+        case 2: c = -(a * b) * (1 + ldexp(1, -50)); break;
+        default: c = ldexp(rnd(), -60) * a * b + a * b;
+        }
+        bad += c6_fma_exported(a, b, c) != fma(a, b, c);
+    }
+    printf("%ld\n", bad);
+    return 0;
+}
+"""
+
+
+def test_6dof_fused_multiply_add_is_correctly_rounded(tmp_path: Path) -> None:
+    """The 6-DOF model's own fma (MinGW-w64's libm fma rounds twice) equals glibc's correctly rounded fma on
+    10^6 random and cancelling cases."""
+    compiler = find_compiler("linux")
+    if compiler is None:
+        pytest.skip("no C compiler (cc/gcc or $CC)")
+    source = tmp_path / "fma_check.c"
+    source.write_text(_FMA_CHECK)
+    folder = Path(__file__).resolve().parents[2] / "fmus" / "c" / "CargoSecuring6DOF"
+    subprocess.run([compiler, "-O2", "-std=c99", f"-I{folder}", str(source), "-o", str(tmp_path / "fma_check"),
+                    "-lm"], check=True, capture_output=True)
+    out = subprocess.run([str(tmp_path / "fma_check")], check=True, capture_output=True, text=True).stdout
+    assert out.split() == ["0"]
+
+
 @pytest.mark.parametrize("version", FMI_VERSIONS)
 def test_6dof_fmu_state_holds_the_whole_state(built_native_fmus, version: str) -> None:
     """get/set and serialize/deserialize of the native 6-DOF FMU's state while it slides: the continuation

@@ -44,5 +44,6 @@ def test_native_6dof_braking_equals_the_pythonfmu_system(system_ssp):
     print(format_rows(rows))
     failed = [r for r in rows if not r.passed]
     assert not failed, format_rows(failed)
-    compared = {r.quantity: r for r in rows if r.tool == f"run_ssp {NATIVE_PREFIX}{SIX_DOF_VARIANT} vs {SIX_DOF_VARIANT}"}
+    tool = f"run_ssp {NATIVE_PREFIX}{SIX_DOF_VARIANT} vs {SIX_DOF_VARIANT}"
+    compared = {r.quantity: r for r in rows if r.tool == tool}
     assert len(compared) >= 50 and compared["cargo.slip_path"].reference > 1e-4  # every output; it slides

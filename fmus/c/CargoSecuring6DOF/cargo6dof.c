@@ -7,16 +7,45 @@
  *   matrix.T @ vector, 1-D dot      plain products summed in order
  *   einsum("ij,ij->i") of 3         (p0 + p2) + p1: EIN3
  *   sum over axis 0                 rows added in order; np.sum of a 1-D array: pairwise (c6_sum)
- * (fma() is exact in C99; the compiler contracts nothing else: ISO C mode, -ffp-contract=off by default.) */
+ * The fused multiply-adds are c6_fma (below), not libm's fma: MinGW-w64's fma rounds twice (through the x87
+ * long double), so win64 would differ from linux64 in the last bit now and then; c6_fma is correctly rounded on
+ * every platform. The compiler contracts nothing else (ISO C mode: -ffp-contract=off). */
 #include "cargo6dof.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
+/* Correctly rounded a b + c from plain double operations (Boldo & Melquiond, "Emulation of FMA and correctly
+ * rounded sums: proved algorithms using rounding to odd", IEEE Trans. Computers 57 (2008), Algorithm 5): Dekker's
+ * exact product a b = ph + pl (Veltkamp split), Knuth's TwoSum c + ph = sh + sl, v = sl + pl rounded to odd,
+ * result sh + v rounded to nearest. Exact for the magnitudes here (no overflow above ~1e300, no underflow);
+ * equal to glibc's fma bit for bit (tests/fmus/test_native_fmus.py checks 10^6 random and cancelling cases). */
+static double c6_fma(double a, double b, double c) {
+    const double split = 134217729.0; /* 2^27 + 1 */
+    double t = split * a;
+    const double ah = t - (t - a), al = a - ah;
+    t = split * b;
+    const double bh = t - (t - b), bl = b - bh;
+    const double ph = a * b;
+    const double pl = ((ah * bh - ph) + ah * bl + al * bh) + al * bl;
+    const double sh = c + ph, sb = sh - c;
+    const double sl = (c - (sh - sb)) + (ph - sb);
+    double v = sl + pl;
+    const double vb = v - sl, ve = (sl - (v - vb)) + (pl - vb); /* sl + pl = v + ve exactly */
+    if (ve != 0.0 && v != 0.0) {
+        uint64_t bits;
+        memcpy(&bits, &v, sizeof bits);
+        if ((bits & 1u) == 0u) bits = (ve > 0.0) == (v > 0.0) ? bits + 1u : bits - 1u; /* the odd neighbour */
+        memcpy(&v, &bits, sizeof v);
+    }
+    return sh + v;
+}
+
 /* inner product of 3 as a gemm row (fma chain from 0) */
-#define MM3(a0, a1, a2, b0, b1, b2) fma((a2), (b2), fma((a1), (b1), (a0) * (b0)))
+#define MM3(a0, a1, a2, b0, b1, b2) c6_fma((a2), (b2), c6_fma((a1), (b1), (a0) * (b0)))
 /* matrix @ vector (gemv) row */
-#define MV3(a0, a1, a2, b0, b1, b2) fma((a2), (b2), fma((a0), (b0), (a1) * (b1)))
+#define MV3(a0, a1, a2, b0, b1, b2) c6_fma((a2), (b2), c6_fma((a0), (b0), (a1) * (b1)))
 /* einsum of 3 products */
 #define EIN3(a0, a1, a2, b0, b1, b2) (((a0) * (b0) + (a2) * (b2)) + (a1) * (b1))
 
@@ -74,6 +103,8 @@ static void integrate_quaternion(double q[4], const double omega[3], double h) {
     normalized(out);
     memcpy(q, out, sizeof out);
 }
+
+double c6_fma_exported(double a, double b, double c) { return c6_fma(a, b, c); }
 
 double c6_mm3(double a0, double a1, double a2, double b0, double b1, double b2) { return MM3(a0, a1, a2, b0, b1, b2); }
 
@@ -236,9 +267,10 @@ static void add_damping(double d[36], const double r[9], const double (*rows)[6]
         g[0] = rows[k][0];
         g[1] = rows[k][1];
         g[2] = rows[k][2];
-        for (int b = 0; b < 3; ++b) g[3 + b] = MM3(rows[k][3], rows[k][4], rows[k][5], r[0 * 3 + b], r[1 * 3 + b], r[2 * 3 + b]);
+        for (int b = 0; b < 3; ++b)
+            g[3 + b] = MM3(rows[k][3], rows[k][4], rows[k][5], r[0 * 3 + b], r[1 * 3 + b], r[2 * 3 + b]);
         for (int a = 0; a < 6; ++a)
-            for (int b = 0; b < 6; ++b) acc[a * 6 + b] = fma(g[a], g[b] * weights[k], acc[a * 6 + b]);
+            for (int b = 0; b < 6; ++b) acc[a * 6 + b] = c6_fma(g[a], g[b] * weights[k], acc[a * 6 + b]);
     }
     for (int i = 0; i < 36; ++i) d[i] += acc[i];
 }
@@ -306,7 +338,7 @@ void c6_evaluate(const c6_model *fm, const double pos[3], const double quat[4], 
         }
         add_damping(ev->d, r, (const double(*)[6])ev->rows, ev->weights, n_r);
     }
-    int any_cone = 0, n_loaded = 0;
+    int n_loaded = 0;
     double slip_sum = 0.0;
     for (int j = 0; j < n_c; ++j) {
         const double *a = ev->arms[n_r + j];
@@ -323,7 +355,8 @@ void c6_evaluate(const c6_model *fm, const double pos[3], const double quat[4], 
         for (int j = 0; j < n_c; ++j) {
             const double *a = ev->arms[n_r + j];
             double vp[3];
-            for (int c = 0; c < 3; ++c) vp[c] = vel[c] + MM3(a[0], a[1], a[2], ox[c * 3 + 0], ox[c * 3 + 1], ox[c * 3 + 2]);
+            for (int c = 0; c < 3; ++c)
+                vp[c] = vel[c] + MM3(a[0], a[1], a[2], ox[c * 3 + 0], ox[c * 3 + 1], ox[c * 3 + 2]);
             const double z = ev->heights[j];
             const double normal = fm->k_point * -z - fm->c_point * vp[2];
             const int loaded = z < 0.0 && normal > 0.0;
@@ -340,9 +373,8 @@ void c6_evaluate(const c6_model *fm, const double pos[3], const double quat[4], 
                 }
             }
             double f[2], e1[2], w1, w2;
-            const int cone = friction_point(fm, nj, ev->p_t[j][0] - ev->anchors[j][0], ev->p_t[j][1] - ev->anchors[j][1],
-                                            vp[0], vp[1], f, e1, &w1, &w2);
-            any_cone |= cone;
+            friction_point(fm, nj, ev->p_t[j][0] - ev->anchors[j][0], ev->p_t[j][1] - ev->anchors[j][1], vp[0], vp[1],
+                           f, e1, &w1, &w2);
             ev->forces[j][0] = f[0];
             ev->forces[j][1] = f[1];
             ev->forces[j][2] = nj;
@@ -357,7 +389,6 @@ void c6_evaluate(const c6_model *fm, const double pos[3], const double quat[4], 
             ev->weights[3 * j] = w1;
             ev->weights[3 * j + 1] = w2;
             ev->weights[3 * j + 2] = loaded ? -fm->c_point : 0.0;
-            (void)any_cone;
         }
         if (map_anchors) ev->slip_mean = n_loaded ? slip_sum / n_loaded : 0.0;
         add_damping(ev->d, r, (const double(*)[6])ev->rows, ev->weights, 3 * n_c);
@@ -368,14 +399,15 @@ void c6_evaluate(const c6_model *fm, const double pos[3], const double quat[4], 
         const double *f = k < n_r ? ev->rope_forces[k] : ev->forces[k - n_r];
         for (int c = 0; c < 3; ++c) fsum[c] += f[c];
         for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b) pm[a * 3 + b] = fma(ev->arms[k][a], f[b], pm[a * 3 + b]);
+            for (int b = 0; b < 3; ++b) pm[a * 3 + b] = c6_fma(ev->arms[k][a], f[b], pm[a * 3 + b]);
     }
     const double m[3] = {pm[5] - pm[7], pm[6] - pm[2], pm[1] - pm[3]};
     const double *w = omega;
     const double iw[3] = {fm->inertia[0] * w[0], fm->inertia[1] * w[1], fm->inertia[2] * w[2]};
     const double gyro[3] = {w[1] * iw[2] - w[2] * iw[1], w[2] * iw[0] - w[0] * iw[2], w[0] * iw[1] - w[1] * iw[0]};
     for (int c = 0; c < 3; ++c) ev->q[c] = load[c] + fsum[c];
-    for (int c = 0; c < 3; ++c) ev->q[3 + c] = (r[0 * 3 + c] * m[0] + r[1 * 3 + c] * m[1] + r[2 * 3 + c] * m[2]) - gyro[c];
+    for (int c = 0; c < 3; ++c) /* R^T m (plain products in order), minus the gyroscopic term */
+        ev->q[3 + c] = (r[0 * 3 + c] * m[0] + r[1 * 3 + c] * m[1] + r[2 * 3 + c] * m[2]) - gyro[c];
 }
 
 /* ---- linear solve (np.linalg.solve = OpenBLAS dgesv: getf2 + getrs) --------------------------------------- */

@@ -73,6 +73,9 @@ double c6_tipping_onset(const c6_model *fm, c6_eval *ev, const double *x);
 double c6_gamma_1(const c6_model *fm);
 double c6_vertical_stiffness(const c6_model *fm, double E, double A);
 
+/* a b + c correctly rounded (c6_fma in cargo6dof.c; libm's fma is not on MinGW-w64). */
+double c6_fma_exported(double a, double b, double c);
+
 /* numpy's orders of a 3-term product sum (cargo6dof.c's header): gemm row, gemv row. */
 double c6_mm3(double a0, double a1, double a2, double b0, double b1, double b2);
 double c6_mv3(double a0, double a1, double a2, double b0, double b1, double b2);

@@ -17,7 +17,7 @@ import subprocess
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import List, Optional, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -136,9 +136,10 @@ def run_host(system, platform: str, workdir: Path, step_size_s: float, n_steps: 
 
 
 def windows_check(archive: Path, workdir: Path, *, variant: str = "native", parameter_set: Optional[str] = None,
-                  stop_time_s: float = 5.0) -> List[CheckRow]:
-    """Rows: the host ran on both platforms, then every recorded output, win64 against linux64."""
-    system = load(archive, variant=variant, parameter_set=parameter_set)
+                  stop_time_s: float = 5.0, overrides: Sequence[str] = ()) -> List[CheckRow]:
+    """Rows: the host ran on both platforms, then every recorded output, win64 against linux64 (``overrides``:
+    ``--set`` values, e.g. to bring a manoeuvre forward in a short run)."""
+    system = load(archive, variant=variant, parameter_set=parameter_set, overrides=overrides)
     h = system.default_experiment.step_size or 1e-3
     n = int(round(stop_time_s / h))
     linux = run_host(system, "linux", workdir / "linux", h, n)
