@@ -315,6 +315,11 @@ def _native(settings: SuiteSettings, section: Section) -> None:
     section.rows += libcosim_rows(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
     try:
         section.rows += windows_check(settings.ssp_path, work / "windows", stop_time_s=settings.duration(5.0, 1.0))
+        # the 6-DOF cargo's win64 binary too: its braking twin with the braking from t = 0 and mu = 0.1 (it slides)
+        section.rows += windows_check(settings.ssp_path, work / "windows-6dof", variant="native-braking-0p8g-6dof",
+                                      stop_time_s=settings.duration(1.0, 0.3),
+                                      overrides=("manoeuvre.manoeuvre_start=0", "manoeuvre.ramp_time=0",
+                                                 "cargo.mu=0.1"))
     except HostUnavailable as exc:
         section.details.append(f"win64 under Wine not run: {exc}")
 
