@@ -370,10 +370,12 @@ SECTIONS = (
 
     ("native", "10. Native FMUs: the C FMUs (FMI 2.0 and 3.0) against the pythonfmu FMUs", _native,
      "Each native FMU alone vs the pythonfmu FMU in FMPy on the same inputs (road with every generator, vehicle, "
-     "cargo with both stiffness models and slack episodes, every manoeuvre); `--variant native` vs the default "
-     "system in run_ssp on paper-sine and the class E sets; every native FMI 2.0 FMU in the native ecos with no "
-     "Python in the process; libcosim on the native variant against our Jacobi run (1e-9, as section 4); the "
-     "native variant's win64 binaries under Wine vs linux64 (modules "
+     "cargo with both stiffness models and slack episodes, every manoeuvre, the 6-DOF cargo held, sliding, "
+     "cornering and on a 3 x 3 grid); `--variant native` vs the default system in run_ssp on paper-sine and the "
+     "class E sets, and `--variant native-braking-0p8g-6dof` vs `braking-0p8g-6dof`; every native FMI 2.0 FMU in "
+     "the native ecos with no Python in the process; libcosim on the native variant against our Jacobi run (1e-9, "
+     "as section 4); the win64 binaries of the native variant and of the 6-DOF braking twin under Wine vs linux64 "
+     "(modules "
      "`cargo_cosim.verification.native`, `native_alone`, `windows`). Tolerance 1e-12 of each signal's range."),
 )
 
