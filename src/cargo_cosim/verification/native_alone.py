@@ -3,9 +3,9 @@
 :class:`Unpacked` / :class:`Driver` drive one FMU (pythonfmu, native FMI 2.0 or native FMI 3.0) through FMPy's
 low-level API with one interface, so that the same runs (:data:`CASES`: the road with every generator, the
 vehicle, the cargo with both stiffness models and slack episodes, the 6-DOF cargo held and sliding, every
-manoeuvre) and the same table of bad
-calls (``tests/fmus/test_native_fmus.py``) go against every implementation; :func:`native_alone_rows` turns the
-runs into report rows: max |native - pythonfmu| within 1e-12 of each output's range.
+manoeuvre) and the same table of bad calls (``tests/fmus/test_native_fmus.py``) go against every implementation;
+:func:`native_alone_rows` turns the runs into report rows: max |native - pythonfmu| within 1e-12 of each output's
+range.
 """
 
 from __future__ import annotations
