@@ -304,7 +304,8 @@ def _generate_native(calls: Sequence[Call], fmus: _Fmus):
     _prime(calls, fmus, ns)
 
     def loop(n, t0, h, h_last, stride):
-        inner(t0, h, n, h_last, list(range(n + 1)), [0], None)
+        # rows 1 .. n (row r ends on step r; nothing is stored: the program records nothing), from step 0
+        inner(t0, h, n, h_last, 1, 1, n + 1, 0, [0, 1])
 
     loop.keepalive = (ns, inner)
     return loop, buffers

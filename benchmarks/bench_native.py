@@ -15,6 +15,7 @@ faster than libcosim; the envelope on the native variant at least 4x faster per 
 from __future__ import annotations
 
 import argparse
+import csv
 import os
 import shutil
 import subprocess
@@ -45,8 +46,10 @@ def native_archive(ssp: Path, folder: Path) -> Path:
     return out
 
 
-def envelope_seconds_per_case(ssp: Path, out: Path, stop_time_s: float) -> float:
-    """Wall time of one ``cargo-cosim envelope`` sweep (1 worker, 3 speeds x 2 classes x 1 seed) per case."""
+def envelope_seconds_per_case(ssp: Path, out: Path, stop_time_s: float) -> tuple:
+    """One ``cargo-cosim envelope`` sweep (1 worker, 3 speeds x 2 classes x 1 seed): (whole sweep wall time / 6,
+    the median of the cases' own ``wall_time_s`` in cases.csv). The first includes the sweep's fixed cost
+    (Python and cluster start-up, scheduling) spread over 6 cases; the second is what each further case costs."""
     command = [sys.executable, "-c", "import sys; from cargo_cosim.cli import main; sys.exit(main())", "envelope",
                str(ssp), "--parameter-set", "ropes-class-E-60kmh",
                "--speeds", "30:90:30", "--classes", "C-D", "--seeds", "1", "--stop-time", repr(stop_time_s),
@@ -56,7 +59,9 @@ def envelope_seconds_per_case(ssp: Path, out: Path, stop_time_s: float) -> float
     wall = time.perf_counter() - started
     if done.returncode != 0:
         raise SystemExit(f"bench: {' '.join(command)} failed: {done.stderr[-500:]}")
-    return wall / 6.0
+    with open(out / "cases.csv", newline="") as handle:
+        per_case = [float(row["wall_time_s"]) for row in csv.DictReader(handle)]
+    return wall / 6.0, median(per_case)
 
 
 def main(argv=None) -> int:
@@ -103,10 +108,14 @@ def main(argv=None) -> int:
                 print(f"native: {LABELS[peer]} / run_ssp = {other / ours:.1f}x" +
                       (" (target >= 4)" if peer == "libcosim" else ""))
         if not args.no_envelope:
-            t_py = envelope_seconds_per_case(systems["pythonfmu"], work / "env-py", args.envelope_stop_time)
-            t_nat = envelope_seconds_per_case(systems["native"], work / "env-native", args.envelope_stop_time)
-            print(f"\nenvelope, {args.envelope_stop_time:g} s per case, 6 cases, 1 worker (start-up included): "
-                  f"pythonfmu {t_py:.2f} s/case, native {t_nat:.2f} s/case: {t_py / t_nat:.1f}x (target >= 4)")
+            (w_py, c_py) = envelope_seconds_per_case(systems["pythonfmu"], work / "env-py", args.envelope_stop_time)
+            (w_nat, c_nat) = envelope_seconds_per_case(systems["native"], work / "env-native",
+                                                       args.envelope_stop_time)
+            print(f"\nenvelope, {args.envelope_stop_time:g} s per case, 6 cases, 1 worker:")
+            print(f"  per case (median of the cases' own wall time): pythonfmu {c_py:.3f} s, native {c_nat:.3f} s: "
+                  f"{c_py / c_nat:.1f}x (target >= 4)")
+            print(f"  whole sweep / 6 (Python and cluster start-up included): pythonfmu {w_py:.2f} s, native "
+                  f"{w_nat:.2f} s: {w_py / w_nat:.1f}x")
     finally:
         shutil.rmtree(work, ignore_errors=True)
     return 0
