@@ -112,3 +112,27 @@ def test_parameters_and_inputs_can_be_set_in_initialization(built_fmus):
         free(inst)
     finally:
         unpacked.close()
+
+
+@pytest.mark.parametrize("model", ["RoadProfile", "VehicleSuspension", "CargoSecuring"])
+def test_wrong_guid_is_refused_with_both_guids_named(built_fmus, model, tmp_path):
+    """FMI 2.0.4 section 2.1.5: the GUID the host passes must be the FMU's (pythonfmu alone accepts any); the
+    same row of the bad-call table the native FMUs pass (tests/fmus/test_native_fmus.py)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+
+    md = read_model_description(str(built_fmus[model]))
+    wrong = "{00000000-1111-2222-3333-444444444444}"
+    messages = []
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(lambda env, name, status, category, message: messages.append(
+        message.decode("utf-8", "replace")))
+    slave = FMU2Slave(guid=wrong, unzipDirectory=extract(str(built_fmus[model]), str(tmp_path / "x")),
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bad")
+    try:
+        with pytest.raises(Exception, match="nstantiate"):
+            slave.instantiate(callbacks=callbacks)
+    finally:
+        slave.freeLibrary()  # nothing is called on the NULL instance
+    text = " ".join(messages)
+    assert f"the GUID {wrong} given by the host does not match this FMU's {md.guid}" in text, text

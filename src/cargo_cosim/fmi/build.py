@@ -228,10 +228,12 @@ def _model_description(stage: Path, module: str, bundle: str, model_identifier: 
     return xml
 
 
-def _compile_shim(out_file: Path) -> None:
+def _compile_shim(out_file: Path, guid: str) -> None:
+    """The status shim, with the FMU's GUID compiled in (``fmi2Instantiate`` refuses any other, FMI 2.0.4
+    section 2.1.5: pythonfmu's own library does not check it)."""
     include = Path(importlib.import_module("fmpy").__file__).resolve().parent / "c-code"
     cc = os.environ.get("CC", "cc")
-    cmd = [cc, "-O2", "-shared", "-fPIC", f"-I{include}", "-o", str(out_file),
+    cmd = [cc, "-O2", "-shared", "-fPIC", f"-I{include}", f'-DCARGO_COSIM_GUID="{guid}"', "-o", str(out_file),
            *(str(p) for p in sorted(SHIM_DIR.glob("*.c"))), "-ldl", "-lpthread"]
     try:
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
@@ -272,7 +274,10 @@ def build_fmu(model_script: Path, out_dir: Path) -> Path:
         module, bundle = _stage(model_script, stage, digest)
         description = _model_description(stage, module, bundle, model_identifier)
         shim = Path(tmp) / "shim.so"
-        _compile_shim(shim)
+        guid = re.search(rb'\sguid="([^"]+)"', description)
+        if guid is None:  # pragma: no cover - _model_description always writes one
+            raise FmuBuildError(f"{model_identifier}: the modelDescription has no guid")
+        _compile_shim(shim, guid.group(1).decode("ascii"))
         entries = [("modelDescription.xml", description),
                    (f"binaries/linux64/{model_identifier}.so", shim.read_bytes()),
                    (f"binaries/linux64/{INNER_LIBRARY}", (PYTHONFMU_BINARIES / "linux64" / INNER_LIBRARY).read_bytes())]

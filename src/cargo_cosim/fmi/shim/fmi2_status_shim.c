@@ -2,7 +2,7 @@
  * cargo-cosim FMI 2.0 status shim: the binary <modelIdentifier>.so of every cargo-cosim FMU.
  *
  * It forwards every fmi2 call to pythonfmu's export library (shipped next to it as libpythonfmu-export.so) and
- * fixes two things pythonfmu 0.7 cannot express:
+ * adds what pythonfmu 0.7 lacks (8. is at the end of this list):
  *  1. fmi2Error. pythonfmu maps a Python exception to fmi2Fatal (and frees the Python instance the host still
  *     holds), and a do_step that returns False to fmi2Discard; nothing yields fmi2Error. The Python side
  *     (CargoSlave) never raises: it logs the failure with status fmi2Error. This shim records the worst status
@@ -60,6 +60,8 @@
  *     fast_mutex, and again after fmi2Reset (pythonfmu builds a new Python instance there). With fast doStep
  *     the shim answers fmi2GetRealStatus(fmi2LastSuccessfulTime) itself, as cppfmu would: t + h after a
  *     successful step, t after a refused one.
+ *  8. The GUID. pythonfmu's fmi2Instantiate accepts any fmuGUID; the shim is compiled with the FMU's own
+ *     (CARGO_COSIM_GUID, from the build) and refuses another one (FMI 2.0.4 section 2.1.5), saying both.
  * After an fmi2Fatal the instance is marked dead: every later call returns fmi2Error without touching the freed
  * Python objects, and fmi2FreeInstance does not call into the inner library (a leak instead of a crash).
  */
@@ -358,9 +360,9 @@ static fmi2Status finish(Shim *s, fmi2Status status) {
 }
 
 /* fmi2Instantiate failed: tell the host's logger and stderr, with the fix (see 5. above). */
-static fmi2Component instantiate_failure(Shim *s, const char *cause) {
+static fmi2Component instantiate_failure(Shim *s, const char *cause, const char *fix) {
     char text[8192];
-    snprintf(text, sizeof text, "fmi2Instantiate failed: %s. Fix: %s", cause, FIX);
+    snprintf(text, sizeof text, "fmi2Instantiate failed: %s. Fix: %s", cause, fix);
     host_log(s, fmi2Fatal, "logStatusFatal", text);
     fprintf(stderr, "[cargo-cosim FMU %s] %s\n", s->instance_name, text);
     fflush(stderr);
@@ -409,7 +411,15 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     s->host = *functions;
     s->instance_name = strdup(instanceName ? instanceName : "");
     s->host_logging = loggingOn;
-    if (!load_inner()) return instantiate_failure(s, inner_error);
+#ifdef CARGO_COSIM_GUID
+    if (!fmuGUID || strcmp(fmuGUID, CARGO_COSIM_GUID) != 0) { /* FMI 2.0.4 2.1.5: the host's GUID must match */
+        char cause[512];
+        snprintf(cause, sizeof cause, "the GUID %s given by the host does not match this FMU's %s (a modelDescription "
+                 "of another FMU or of another build of it)", fmuGUID ? fmuGUID : "(NULL)", CARGO_COSIM_GUID);
+        return instantiate_failure(s, cause, "instantiate with the guid of this FMU's modelDescription.xml");
+    }
+#endif
+    if (!load_inner()) return instantiate_failure(s, inner_error, FIX);
     s->mine = *functions;
     s->mine.logger = shim_logger;
     s->mine.componentEnvironment = s;
@@ -426,7 +436,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                                   ? python.dli_fname : "?";
         snprintf(cause, sizeof cause, "the model's Python code did not load in the Python of %s: %s", library,
                  s->failure[0] ? s->failure : "(pythonfmu logged no reason)");
-        return instantiate_failure(s, cause);
+        return instantiate_failure(s, cause, FIX);
     }
     return s;
 }
