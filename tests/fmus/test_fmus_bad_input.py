@@ -136,3 +136,18 @@ def test_wrong_guid_is_refused_with_both_guids_named(built_fmus, model, tmp_path
         slave.freeLibrary()  # nothing is called on the NULL instance
     text = " ".join(messages)
     assert f"the GUID {wrong} given by the host does not match this FMU's {md.guid}" in text, text
+
+
+def test_null_callbacks_give_null_not_a_crash(built_fmus, tmp_path):
+    """The bad-call table's NULL-callbacks row (tests/fmus/test_native_fmus.py) against a pythonfmu FMU: NULL."""
+    import ctypes
+
+    from fmpy import extract, read_model_description
+
+    md = read_model_description(str(built_fmus["VehicleSuspension"]))
+    folder = extract(str(built_fmus["VehicleSuspension"]), str(tmp_path / "x"))
+    library = ctypes.CDLL(f"{folder}/binaries/linux64/{md.coSimulation.modelIdentifier}.so")
+    library.fmi2Instantiate.restype = ctypes.c_void_p
+    library.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p,
+                                        ctypes.c_void_p, ctypes.c_int, ctypes.c_int]
+    assert library.fmi2Instantiate(b"x", 1, md.guid.encode(), b"", None, 0, 0) is None
