@@ -46,6 +46,7 @@ class Status(enum.IntEnum):
 
 class Causality(enum.Enum):
     PARAMETER = "parameter"
+    STRUCTURAL_PARAMETER = "structuralParameter"  # FMI 3.0
     CALCULATED_PARAMETER = "calculatedParameter"
     INPUT = "input"
     OUTPUT = "output"
@@ -77,7 +78,7 @@ class VariableInfo:
     def is_static(self) -> bool:
         """True if the value cannot change during stepping unless the master sets it (constants, parameters)."""
         return self.variability in (Variability.CONSTANT, Variability.FIXED, Variability.TUNABLE) or (
-            self.causality in (Causality.PARAMETER, Causality.CALCULATED_PARAMETER)
+            self.causality in (Causality.PARAMETER, Causality.CALCULATED_PARAMETER, Causality.STRUCTURAL_PARAMETER)
         )
 
 

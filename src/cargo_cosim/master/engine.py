@@ -56,11 +56,15 @@ from .validate import Endpoint, ResolvedConnection, default_record, resolve_conn
 
 
 def build_components(system: FlatSystem) -> List[Component]:
-    """One :class:`~cargo_cosim.master.fmu2.Fmu2Component` per FlatComponent; each FMU file unpacked once."""
+    """One :class:`~cargo_cosim.master.fmu2.Fmu2Component` or :class:`~cargo_cosim.master.fmu3.Fmu3Component`
+    (by the FMU's fmiVersion) per FlatComponent; each FMU file unpacked once."""
+    from ..ssp.fmuinfo import read_fmu_info
     from .fmu2 import Fmu2Component
+    from .fmu3 import Fmu3Component
 
     memo: Dict = {}
-    return [Fmu2Component(fc.name, fc.fmu_path, memo) for fc in system.components]
+    return [(Fmu3Component if read_fmu_info(fc.fmu_path).fmi_version == "3.0" else Fmu2Component)(
+        fc.name, fc.fmu_path, memo) for fc in system.components]
 
 
 def simulate(

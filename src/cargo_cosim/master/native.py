@@ -35,7 +35,8 @@ _FLAGS = ("-O2", "-shared", "-fPIC", "-ffp-contract=off", "-fno-fast-math")
 _ROWS_PER_CALL = 1024
 
 OP_STEP, OP_GETSET, OP_COPY_REAL, OP_COPY_INT, OP_EXTRAP_RUN, OP_EXTRAP_END, OP_EXTRAP_EXACT, OP_IF_RECORD, \
-    OP_JUMP, OP_COPY_MAPPED = range(1, 11)
+    OP_JUMP, OP_COPY_MAPPED, OP_STEP3, OP_GETSET3 = range(1, 13)
+_GETSET3_MODE_FLAGS = {0: 0, 1: 2, 2: 4}  # fmu3 native3 mode (0 direct, 1 bool get, 2 bool set) -> C flags
 _EXTRAP_CODES = {"run": OP_EXTRAP_RUN, "end": OP_EXTRAP_END, "exact": OP_EXTRAP_EXACT}
 
 
@@ -132,7 +133,18 @@ class _Encoder:
 
     def encode(self, program: Sequence[Operation], depth: int = 0) -> None:
         for item in program:
-            if isinstance(item, Call):
+            if isinstance(item, Call) and hasattr(item.bound, "native3"):  # FMI 3.0 (cargo_cosim.master.fmu3)
+                if item.kind == "step":
+                    fn, inst, out = item.bound.native3
+                    index = self.add(_Op(OP_STEP3, 0, 0, 0, fn, inst, None, out),
+                                     f"fmi3DoStep  component {item.component}", depth)
+                else:
+                    fn, inst, vr, n, buf, scratch, mode = item.bound.native3
+                    flags = (1 if item.at_end else 0) | _GETSET3_MODE_FLAGS[mode]
+                    index = self.add(_Op(OP_GETSET3, flags, n, 0, fn, inst, vr, buf, scratch or None),
+                                     f"{item.what} (FMI 3.0)  component {item.component}, {n} values", depth)
+                self.calls[index] = item
+            elif isinstance(item, Call):
                 native = getattr(item.bound, "native", None)
                 if native is None:
                     raise NativeUnavailable(f"component {item.component}: {item.what} is not a raw FMI call")

@@ -14,7 +14,13 @@ from .model import BaseUnit, Unit
 __all__ = ["FmuVariable", "FmuInfo", "read_fmu_info"]
 
 _FMI_TYPES = {"Real": VariableType.REAL, "Integer": VariableType.INTEGER, "Boolean": VariableType.BOOLEAN,
-              "String": VariableType.STRING, "Enumeration": VariableType.ENUMERATION}
+              "String": VariableType.STRING, "Enumeration": VariableType.ENUMERATION,
+              # FMI 3.0 types as the master exchanges them (cargo_cosim.master.fmu3: Float32 widens to a double
+              # exactly, the small integers fit a 32-bit Integer exactly); Int64/UInt32/UInt64, Binary, Clock and
+              # arrays are not exchanged and stay out (a connector naming one is "not a variable of the FMU")
+              "Float64": VariableType.REAL, "Float32": VariableType.REAL, "Int32": VariableType.INTEGER,
+              "Int16": VariableType.INTEGER, "UInt16": VariableType.INTEGER, "Int8": VariableType.INTEGER,
+              "UInt8": VariableType.INTEGER}
 
 
 @dataclass(frozen=True)
@@ -42,10 +48,11 @@ class FmuVariable:
 
     @property
     def settable_before_init(self) -> bool:
-        """FMI 2.0 / SSP 1.0: variability != constant and (input, or initial exact/approx; parameters are exact)."""
+        """FMI 2.0 / SSP 1.0 (and FMI 3.0, section 2.4.7.5): variability != constant and (input, or initial
+        exact/approx; parameters are exact)."""
         if self.variability == "constant" or self.causality == "independent":
             return False
-        if self.causality in ("parameter", "input"):
+        if self.causality in ("parameter", "structuralParameter", "input"):
             return True
         return self.initial in ("exact", "approx")
 
@@ -89,7 +96,7 @@ def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
     variables = {}
     for v in md.modelVariables:
         vtype = _FMI_TYPES.get(v.type)
-        if vtype is None:
+        if vtype is None or getattr(v, "dimensions", None):
             continue
         declared = v.declaredType
         unit = v.unit or (declared.unit if declared is not None else None)

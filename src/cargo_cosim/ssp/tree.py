@@ -104,9 +104,9 @@ def build_tree(ssd: SystemStructure, base_dir: Path, root: Optional[Path] = None
                         fmu = read_fmu_info(fmu_path)
                         if not fmu.co_simulation:
                             problems.append(f"{where}: FMU {element.source!r} has no CoSimulation interface")
-                        elif fmu.fmi_version != "2.0":
+                        elif fmu.fmi_version not in ("2.0", "3.0"):
                             problems.append(f"{where}: FMU {element.source!r} is FMI {fmu.fmi_version}, "
-                                            "only FMI 2.0 is supported")
+                                            "only FMI 2.0 and 3.0 are supported")
                 except SspError as exc:
                     problems.append(str(exc))
         nodes[path] = Node(path, element, depth, fmu)

@@ -15,11 +15,23 @@
  * PyGILState_Ensure in each FMI function costs a counter update, not a lock handoff) owns every buffer for the
  * duration of the call.
  */
+#include <stdbool.h>
 #include <stdint.h>
 #include <string.h>
 
 typedef int (*GetSetFn)(void *, const unsigned int *, size_t, void *);
 typedef int (*DoStepFn)(void *, double, double, int);
+/* FMI 3.0 (fmi3FunctionTypes.h): fmi3GetFloat64(instance, vr, nvr, values, nValues); fmi3Boolean is C bool */
+typedef int (*GetSet3Fn)(void *, const unsigned int *, size_t, void *, size_t);
+typedef int (*DoStep3Fn)(void *, double, double, bool, bool *, bool *, bool *, double *);
+
+/* fmi3DoStep's outputs (cargo_cosim.master.fmu3.StepOutputs, same layout) */
+typedef struct {
+    bool event_handling_needed;
+    bool terminate_simulation;
+    bool early_return;
+    double last_successful_time;
+} Step3Out;
 
 enum {
     OP_STEP = 1,        /* fn(inst, t, hk, fmi2True) */
@@ -31,7 +43,11 @@ enum {
     OP_EXTRAP_EXACT = 7,/* ExtrapolatedCopy.run_exact */
     OP_IF_RECORD = 8,   /* if not at an output point: continue at op index `jump` */
     OP_JUMP = 9,        /* continue at op index `jump` (the end of an if-record block with an else part) */
-    OP_COPY_MAPPED = 10 /* *dst = mapping.get(*src, *src): `vr` holds n (key, value) int pairs */
+    OP_COPY_MAPPED = 10,/* *dst = mapping.get(*src, *src): `vr` holds n (key, value) int pairs */
+    OP_STEP3 = 11,      /* fmi3DoStep(inst, t, hk, true, &out...) into *(Step3Out *)dst; terminateSimulation or
+                           earlyReturn with status ok/warning: reported as discard (cargo_cosim.master.fmu3) */
+    OP_GETSET3 = 12     /* fn(inst, vr, n, buffer, n); flags 1: at end; flags 2: get through the bool scratch
+                           buffer `src` into the int buffer; flags 4: set from the int buffer through `src` */
 };
 
 typedef struct {
@@ -136,6 +152,30 @@ int cc_run_rows(const Op *ops, int64_t n_ops, Extrap *extraps, const Store *stor
                     st = ((DoStepFn)op->fn)(op->inst, t, hk, 1);
                     if (st > 1) goto failed_start;
                     break;
+                case OP_STEP3: {
+                    Step3Out *o = (Step3Out *)op->dst;
+                    st = ((DoStep3Fn)op->fn)(op->inst, t, hk, true, &o->event_handling_needed,
+                                             &o->terminate_simulation, &o->early_return, &o->last_successful_time);
+                    if (st <= 1 && (o->terminate_simulation || o->early_return)) st = 2;
+                    if (st > 1) goto failed_start;
+                    break;
+                }
+                case OP_GETSET3: {
+                    int64_t e;
+                    if (op->flags & 4) {
+                        for (e = 0; e < op->n; e++) ((bool *)op->src)[e] = ((const int *)op->dst)[e] != 0;
+                    }
+                    st = ((GetSet3Fn)op->fn)(op->inst, (const unsigned int *)op->vr, (size_t)op->n,
+                                             (op->flags & 6) ? op->src : op->dst, (size_t)op->n);
+                    if (st <= 1 && (op->flags & 2)) {
+                        for (e = 0; e < op->n; e++) ((int *)op->dst)[e] = ((const bool *)op->src)[e] ? 1 : 0;
+                    }
+                    if (st > 1) {
+                        if (op->flags & 1) goto failed_end;
+                        goto failed_start;
+                    }
+                    break;
+                }
                 case OP_GETSET:
                     st = ((GetSetFn)op->fn)(op->inst, (const unsigned int *)op->vr, (size_t)op->n, op->dst);
                     if (st > 1) {

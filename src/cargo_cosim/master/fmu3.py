@@ -1,0 +1,315 @@
+"""An FMI 3.0 co-simulation FMU as a master :class:`~cargo_cosim.master.component.Component`, on FMPy.
+
+The same shape as :mod:`cargo_cosim.master.fmu2`: life-cycle calls through :class:`fmpy.fmi3.FMU3Slave`, per-step
+calls as ``functools.partial`` objects of the raw ctypes function pointers with their arguments bound. What FMI
+3.0 changes (FMI 3.0.2, sections 2.2.6 and 4.2.1) and how it is handled:
+
+- ``fmi3GetFloat64(instance, vr, nvr, values, nValues)``: one more argument, ``nValues`` (= ``nvr`` for the
+  scalars the master exchanges), bound like the others.
+- Master value types (:class:`~cargo_cosim.ssp.flat.VariableType`) and the FMI 3.0 types that carry them:
+  Real = Float64 (a ``double`` buffer, bound directly) or Float32 (through a ``float`` scratch buffer: widening is
+  exact, a set rounds to the FMU's Float32 as the FMU would store it); Integer = Int32 (an ``int`` buffer, bound
+  directly) or Int8/UInt8/Int16/UInt16 (through a scratch buffer of that type, every value fits an ``int``
+  exactly); Boolean (``fmi3Boolean`` is a one-byte C ``bool``, the master's Boolean buffers hold ``int``: through
+  a ``bool`` scratch buffer, converted 0/1 both ways); String (``fmi3String``, bound directly); Enumeration
+  (FMI 3.0 enumerations travel as Int64: through an ``int64`` scratch buffer). Int64, UInt32 and UInt64 do not fit
+  the master's ``int`` buffers exactly; Binary and Clock variables and arrays (``<Dimension>``) are not exchanged:
+  such variables are listed in :attr:`Fmu3Component.unsupported` with the reason and refused by the checks that
+  name them.
+  The converting calls have no raw form for the native loop except Boolean (``native3`` with the scratch buffer:
+  the C loop converts the same way); the others make the loop fall back to the Python backend, with the reason.
+- ``fmi3DoStep(instance, t, h, noSetFMUStatePriorToCurrentPoint, &eventHandlingNeeded, &terminateSimulation,
+  &earlyReturn, &lastSuccessfulTime)``: the four outputs land in one :class:`StepOutputs` struct per instance.
+  The FMU is instantiated with ``eventModeUsed = false`` and ``earlyReturnAllowed = false`` (section 4.2.1): it
+  handles its events inside the step, so ``eventHandlingNeeded`` asks nothing of the master (section 4.2.1:
+  without Event Mode the FMU "handles events internally"), and it must not return early.
+  ``terminateSimulation`` true (status ok/warning): the bound step returns fmi3Discard, :meth:`terminated` says
+  yes and :meth:`last_successful_time` gives ``lastSuccessfulTime``, so the engine ends the run normally with the
+  last row at that time, exactly as it does for FMI 2.0's discard + fmi2Terminated (engine module doc).
+  ``earlyReturn`` true although not allowed: the step returns discard with a message, the run fails (exit 1).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import sys
+from pathlib import Path
+from typing import Dict, Mapping, Optional, Sequence, Tuple
+
+from ..errors import SimulationError, SspError
+from ..ssp.flat import ScalarValue, VariableType
+from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Variability, buffer_type, fmi_type
+from .fmu2 import _address, _to_buffer_value
+from .fmu_cache import unpacked_fmu
+
+# FMI 3.0 type -> (master type, raw call family, element type of the FMU's buffer, bound directly?)
+_FMI3_TYPES: Dict[str, Tuple[VariableType, str, object, bool]] = {
+    "Float64": (VariableType.REAL, "Float64", ctypes.c_double, True),
+    "Float32": (VariableType.REAL, "Float32", ctypes.c_float, False),
+    "Int32": (VariableType.INTEGER, "Int32", ctypes.c_int32, True),
+    "Int16": (VariableType.INTEGER, "Int16", ctypes.c_int16, False),
+    "UInt16": (VariableType.INTEGER, "UInt16", ctypes.c_uint16, False),
+    "Int8": (VariableType.INTEGER, "Int8", ctypes.c_int8, False),
+    "UInt8": (VariableType.INTEGER, "UInt8", ctypes.c_uint8, False),
+    "Boolean": (VariableType.BOOLEAN, "Boolean", ctypes.c_bool, False),
+    "String": (VariableType.STRING, "String", ctypes.c_char_p, True),
+    "Enumeration": (VariableType.ENUMERATION, "Int64", ctypes.c_int64, False),
+}
+_NOT_EXCHANGED = {"Int64": "Int64 values do not fit the master's 32-bit Integer exactly",
+                  "UInt32": "UInt32 values do not fit the master's 32-bit Integer exactly",
+                  "UInt64": "UInt64 values do not fit the master's 32-bit Integer exactly",
+                  "Binary": "Binary variables are not exchanged by the master",
+                  "Clock": "clocks are not supported (scheduled execution and clocked partitions)"}
+
+
+class StepOutputs(ctypes.Structure):
+    """The output arguments of ``fmi3DoStep`` (``fmi3Boolean`` is C ``bool``); the C loop writes the same struct."""
+
+    _fields_ = [("event_handling_needed", ctypes.c_bool), ("terminate_simulation", ctypes.c_bool),
+                ("early_return", ctypes.c_bool), ("last_successful_time_s", ctypes.c_double)]
+
+
+def read_variables3(model_description) -> Tuple[Dict[str, VariableInfo], Dict[str, str]]:
+    """(name -> :class:`VariableInfo`, name -> why it is not exchanged) from an FMI 3.0 ``fmpy`` description."""
+    out: Dict[str, VariableInfo] = {}
+    unsupported: Dict[str, str] = {}
+    depends: Dict[str, Optional[tuple]] = {}
+    for unknown in getattr(model_description, "outputs", None) or ():
+        deps = unknown.dependencies
+        depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
+    for mv in model_description.modelVariables:
+        if getattr(mv, "dimensions", None):
+            unsupported[mv.name] = "array variables (<Dimension>) are not exchanged by the master yet"
+            continue
+        entry = _FMI3_TYPES.get(mv.type)
+        if entry is None:
+            unsupported[mv.name] = _NOT_EXCHANGED.get(mv.type, f"FMI 3.0 type {mv.type} is not supported")
+            continue
+        unit = mv.unit
+        if unit is None and mv.declaredType is not None:
+            unit = getattr(mv.declaredType, "unit", None)
+        out[mv.name] = VariableInfo(
+            name=mv.name,
+            value_reference=int(mv.valueReference),
+            type=entry[0],
+            causality=Causality(mv.causality or "local"),
+            variability=Variability(mv.variability or "continuous"),
+            unit=unit,
+            depends_on=depends.get(mv.name),
+        )
+    return out, unsupported
+
+
+class Fmu3Component:
+    """One instance of an FMI 3.0 co-simulation FMU (module doc for the type mapping and ``fmi3DoStep``)."""
+
+    def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
+        from fmpy import read_model_description
+
+        self.name = name
+        self.fmu_path = Path(fmu_path)
+        self._folder = unpacked_fmu(self.fmu_path, unpack_memo)
+        try:
+            md = read_model_description(str(self._folder))
+        except Exception as exc:
+            raise SspError(f"{self.fmu_path}: cannot read modelDescription.xml: {exc}") from None
+        if md.fmiVersion != "3.0":
+            raise SspError(f"{self.fmu_path}: fmiVersion {md.fmiVersion!r} is not supported (expected '3.0')")
+        if md.coSimulation is None:
+            raise SspError(f"{self.fmu_path}: the FMU does not support co-simulation (no <CoSimulation>)")
+        self.model_description = md
+        self.variables: Mapping[str, VariableInfo]
+        self.variables, self.unsupported = read_variables3(md)
+        self._fmi3_type = {mv.name: mv.type for mv in md.modelVariables if mv.name in self.variables}
+        self._by_vr = {(info.type, info.value_reference): self._fmi3_type[info.name]
+                       for info in self.variables.values()}
+        self._slave = None
+        self._instance = None
+        self._raw: Dict[str, object] = {}
+        self._terminated = False
+        self._start_stop: Tuple[float, Optional[float]] = (0.0, None)
+        self._outputs = StepOutputs()
+        self.messages: list = []
+
+    # -- messages ---------------------------------------------------------------------------------------------
+    def _fail(self, call: str, exc: BaseException) -> SimulationError:
+        status = getattr(exc, "status", None)
+        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(exc))
+        said = self.last_message()
+        return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
+
+    def _log(self, environment, status, category, message) -> None:
+        """fmi3LogMessageCallback: as :meth:`Fmu2Component._log` (warnings echoed, errors kept for the failure)."""
+        if status >= 1:
+            text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+            self.messages.append(text)
+            del self.messages[:-20]
+            if status < Status.ERROR:
+                shown = text if text.startswith(f"{self.name}: ") else f"{self.name}: {text}"
+                print(f"[{Status.label(status)}] {shown}", file=sys.stderr)
+
+    def last_message(self) -> Optional[str]:
+        return self.messages[-1] if self.messages else None
+
+    # -- life cycle -------------------------------------------------------------------------------------------
+    def instantiate(self) -> None:
+        from fmpy.fmi3 import FMU3Slave
+
+        md = self.model_description
+        try:
+            slave = FMU3Slave(guid=md.instantiationToken, unzipDirectory=str(self._folder),
+                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=self.name)
+        except Exception as exc:
+            raise SimulationError(f"component {self.name!r}: cannot load the FMU's binary: {exc}") from None
+        self._slave = slave
+        try:  # FMPy keeps the callback object alive on the slave (slave.logMessage)
+            slave.instantiate(loggingOn=False, eventModeUsed=False, earlyReturnAllowed=False, logMessage=self._log)
+        except Exception as exc:
+            raise self._fail("fmi3InstantiateCoSimulation", exc) from None
+        self._instance = slave.component
+        self._raw = dict(slave._functions)  # noqa: SLF001 -- the raw ctypes pointers are FMPy's documented layer
+
+    def set_start_values(self, values: Mapping[str, ScalarValue]) -> None:
+        groups: Dict[VariableType, list] = {}
+        for var_name, value in values.items():
+            info = self.variables.get(var_name)
+            if info is None:
+                why = self.unsupported.get(var_name)
+                raise SspError(f"component {self.name!r} ({self.fmu_path.name}): "
+                               + (f"variable {var_name!r}: {why}" if why else f"no variable {var_name!r}"))
+            groups.setdefault(fmi_type(info.type), []).append((info, value))
+        for var_type, items in groups.items():
+            buf = (buffer_type(var_type) * len(items))()
+            for i, (info, value) in enumerate(items):
+                buf[i] = _to_buffer_value(var_type, value, f"{self.name}.{info.name}")
+            status = self.bind_set(var_type, [info.value_reference for info, _ in items], buf)()
+            if status > 1:
+                names = ", ".join(info.name for info, _ in items)
+                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed (status {status})")
+
+    def setup_experiment(self, start_time_s: float, stop_time_s: float) -> None:
+        """FMI 3.0 has no fmi2SetupExperiment: start and stop time go to fmi3EnterInitializationMode."""
+        self._start_stop = (float(start_time_s), float(stop_time_s))
+
+    def enter_initialization_mode(self) -> None:
+        start, stop = self._start_stop
+        try:
+            self._slave.enterInitializationMode(startTime=start, stopTime=stop)
+        except Exception as exc:
+            raise self._fail("fmi3EnterInitializationMode", exc) from None
+
+    def exit_initialization_mode(self) -> None:
+        try:
+            self._slave.exitInitializationMode()
+        except Exception as exc:
+            raise self._fail("fmi3ExitInitializationMode", exc) from None
+
+    def terminate(self) -> None:
+        if self._slave is not None and self._instance is not None and not self._terminated:
+            self._terminated = True
+            try:
+                self._slave.terminate()
+            except Exception as exc:
+                raise self._fail("fmi3Terminate", exc) from None
+
+    def free(self) -> None:
+        """fmi3FreeInstance. The shared library stays loaded until :meth:`unload`."""
+        if self._slave is not None and self._instance is not None:
+            instance, self._instance = self._instance, None
+            self._raw = {}
+            self._slave.fmi3FreeInstance(instance)
+
+    def unload(self) -> None:
+        slave, self._slave = self._slave, None
+        if slave is not None:
+            slave.freeLibrary()
+
+    # -- bound calls for the loop -----------------------------------------------------------------------------
+    def _bind(self, direction: str, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+        kinds = [self._by_vr[(var_type, int(vr))] for vr in value_references]
+        if len(set(kinds)) > 1:  # mixed FMI 3.0 types behind one master type: one call per element
+            calls = [self._bind_one(direction, kinds[i], [vr], buffer, i) for i, vr in enumerate(value_references)]
+
+            def mixed() -> int:
+                return max(call() for call in calls)
+
+            return mixed
+        return self._bind_one(direction, kinds[0], value_references, buffer, 0)
+
+    def _bind_one(self, direction: str, fmi3_type: str, value_references: Sequence[int], buffer,
+                  offset: int) -> BoundCall:
+        _, family, element, direct = _FMI3_TYPES[fmi3_type]
+        n = len(value_references)
+        vr_array = (ctypes.c_uint32 * n)(*value_references)
+        raw = self._raw[f"fmi3{direction}{family}"]
+        if direct and offset == 0:
+            call = functools.partial(raw, self._instance, vr_array, n, buffer, n)
+            call.keepalive = vr_array  # type: ignore[attr-defined]
+            # the native loop: fn(inst, vr, n, buffer, n); no conversion (mode 0)
+            call.native3 = (_address(raw), _address(self._instance), ctypes.addressof(vr_array), n,  # type: ignore[attr-defined]
+                            ctypes.addressof(buffer), 0, 0)
+            return call
+        scratch = (element * n)()
+        instance = self._instance
+        stop = offset + n
+        if direction == "Get":
+            def get() -> int:
+                status = raw(instance, vr_array, n, scratch, n)
+                buffer[offset:stop] = scratch[:] if fmi3_type != "Boolean" else [int(v) for v in scratch]
+                return status
+            call = get
+        else:
+            def put() -> int:
+                scratch[:] = buffer[offset:stop] if fmi3_type != "Boolean" else [bool(v) for v in buffer[offset:stop]]
+                return raw(instance, vr_array, n, scratch, n)
+            call = put
+        call.keepalive = (vr_array, scratch)  # type: ignore[attr-defined]
+        if fmi3_type == "Boolean" and offset == 0:
+            # the C loop converts int <-> bool through the same scratch buffer (mode 1 get, 2 set)
+            call.native3 = (_address(raw), _address(instance), ctypes.addressof(vr_array), n,  # type: ignore[attr-defined]
+                            ctypes.addressof(buffer), ctypes.addressof(scratch), 1 if direction == "Get" else 2)
+        return call
+
+    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+        return self._bind("Get", var_type, value_references, buffer)
+
+    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+        return self._bind("Set", var_type, value_references, buffer)
+
+    # -- stepping and termination (module doc) ----------------------------------------------------------------
+    @property
+    def default_step_size_s(self) -> Optional[float]:
+        de = self.model_description.defaultExperiment
+        step = getattr(de, "stepSize", None) if de is not None else None
+        return None if step is None else float(step)
+
+    def terminated(self) -> bool:
+        """``terminateSimulation`` of the last ``fmi3DoStep``: the FMU asks to end the simulation."""
+        return bool(self._outputs.terminate_simulation)
+
+    def last_successful_time(self) -> Optional[float]:
+        """``lastSuccessfulTime`` of the last ``fmi3DoStep`` [s]."""
+        return float(self._outputs.last_successful_time_s)
+
+    def bind_do_step(self) -> DoStep:
+        raw = self._raw["fmi3DoStep"]
+        instance, out = self._instance, self._outputs
+        base = ctypes.addressof(out)
+        refs = tuple(ctypes.cast(base + field.offset, ctypes.POINTER(ctype)) for field, ctype in (
+            (StepOutputs.event_handling_needed, ctypes.c_bool), (StepOutputs.terminate_simulation, ctypes.c_bool),
+            (StepOutputs.early_return, ctypes.c_bool), (StepOutputs.last_successful_time_s, ctypes.c_double)))
+        messages = self.messages
+
+        def do_step(t: float, h: float, no_set_prior: int) -> int:
+            status = raw(instance, t, h, bool(no_set_prior), *refs)
+            if status <= Status.WARNING and (out.terminate_simulation or out.early_return):
+                if out.early_return and not out.terminate_simulation:
+                    messages.append("fmi3DoStep returned earlyReturn = true although the master instantiated the "
+                                    "FMU with earlyReturnAllowed = false")
+                return int(Status.DISCARD)
+            return status
+
+        do_step.native3 = (_address(raw), _address(instance), ctypes.addressof(out))  # type: ignore[attr-defined]
+        do_step.keepalive = (out, refs)  # type: ignore[attr-defined]
+        return do_step
