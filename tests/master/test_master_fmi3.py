@@ -1,5 +1,7 @@
 """FMI 3.0 components in run_ssp (issue 13): the cargo system on the native FMI 3.0 FMUs, and mixed with FMI 2.0
-FMUs, gives the numbers of the FMI 2.0 system, both algorithms, both stepping loops.
+FMUs, as SSP 1.0 documents and as the SSP 2.0 archive that `cargo-cosim build` packs (ssp/ssp2 ->
+system-ssp2.ssp, default and ``mixed`` variant), gives the numbers of the FMI 2.0 system, both algorithms, both
+stepping loops.
 
 References: the native FMUs of one model share one C core between their FMI 2.0 and FMI 3.0 wrappers
 (fmus/c/<Model>, cargo_cosim.fmi.native), so the FMI 3.0 system must equal the FMI 2.0 native system bit for bit;
@@ -20,8 +22,8 @@ from cargo_cosim.master import Algorithm, SimulationSettings, simulate
 from cargo_cosim.master.fmu3 import Fmu3Component
 from cargo_cosim.master.settings import LoopBackend
 from cargo_cosim.ssp import load_system
-from cargo_cosim.ssp.cargo_system import system_structure, write_system_files
-from cargo_cosim.ssp.writer import ssd_to_xml
+from cargo_cosim.ssp.cargo_system import generated_files_ssp2, system_structure, write_system_files
+from cargo_cosim.ssp.writer import pack_system, ssd_to_xml
 
 STOP_S = 2.0  # 2000 steps of 1 ms: every coupling has acted many times, short enough for the suite
 VARIANTS = {  # variant -> (road, vehicle, cargo) FMU files
@@ -31,6 +33,9 @@ VARIANTS = {  # variant -> (road, vehicle, cargo) FMU files
     "mixed-python": ("RoadProfileC3", "VehicleSuspension", "CargoSecuringC3"),  # FMI 3.0 <-> pythonfmu FMI 2.0
     "mixed-native": ("RoadProfileC3", "VehicleSuspensionC", "CargoSecuringC3"),  # FMI 3.0 <-> native FMI 2.0
 }
+# the SSP 2.0 documents of ssp/ssp2 packed as `cargo-cosim build` packs ssp/build/system-ssp2.ssp: variant -> the
+# variant of that archive (None: its SystemStructure.ssd, on the FMI 3.0 native FMUs)
+SSP2 = {"ssp2": None, "ssp2-mixed": "mixed"}
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +48,19 @@ def system_dir(built_fmus, built_native_fmus, tmp_path_factory) -> Path:
         ssd = system_structure(road_source=f"resources/{road}.fmu", vehicle_source=f"resources/{vehicle}.fmu",
                                cargo_source=f"resources/{cargo}.fmu")
         (folder / f"{variant}.ssd").write_bytes(ssd_to_xml(ssd))
+    ssp2 = folder / "ssp2-source"
+    for rel, data in generated_files_ssp2().items():
+        (ssp2 / rel).parent.mkdir(parents=True, exist_ok=True)
+        (ssp2 / rel).write_bytes(data)
+    pack_system(ssp2, {p.name: p for p in list(built_fmus.values()) + list(built_native_fmus.values())},
+                folder / "system-ssp2.ssp")
     return folder
+
+
+def _load(system_dir: Path, variant: str):
+    if variant in SSP2:
+        return load_system(system_dir / "system-ssp2.ssp", variant=SSP2[variant])
+    return load_system(system_dir, variant=variant)
 
 
 @pytest.fixture(scope="module")
@@ -52,8 +69,8 @@ def results(system_dir) -> Dict[tuple, object]:
     for algorithm in (Algorithm.JACOBI, Algorithm.GAUSS_SEIDEL):
         for loop in (LoopBackend.NATIVE, LoopBackend.PYTHON):
             settings = SimulationSettings(algorithm=algorithm, stop_time_s=STOP_S, loop=loop)
-            for variant in VARIANTS:
-                result = simulate(load_system(system_dir, variant=variant), settings)
+            for variant in list(VARIANTS) + list(SSP2):
+                result = simulate(_load(system_dir, variant), settings)
                 assert result.error is None, (variant, algorithm, loop, result.error)
                 assert result.loop_backend == loop.value, (variant, result.loop_backend, result.loop_note)
                 out[variant, algorithm, loop] = result
@@ -78,7 +95,7 @@ LOOPS = pytest.mark.parametrize("loop", [LoopBackend.NATIVE, LoopBackend.PYTHON]
 
 @ALGORITHMS
 @LOOPS
-@pytest.mark.parametrize("variant", ["native3", "mixed-native"])
+@pytest.mark.parametrize("variant", ["native3", "mixed-native", "ssp2"])
 def test_fmi3_system_equals_the_fmi2_native_system_bit_for_bit(results, algorithm, loop, variant) -> None:
     fmi2, fmi3 = results["native2", algorithm, loop], results[variant, algorithm, loop]
     assert fmi3.names == fmi2.names
@@ -88,7 +105,7 @@ def test_fmi3_system_equals_the_fmi2_native_system_bit_for_bit(results, algorith
 
 @ALGORITHMS
 @LOOPS
-@pytest.mark.parametrize("variant", ["native3", "mixed-python"])
+@pytest.mark.parametrize("variant", ["native3", "mixed-python", "ssp2", "ssp2-mixed"])
 def test_fmi3_system_equals_the_pythonfmu_system_within_1e_12_of_range(results, algorithm, loop, variant) -> None:
     worst = _worst_of_range(results["python", algorithm, loop], results[variant, algorithm, loop])
     assert worst <= 1e-12, worst
@@ -96,7 +113,7 @@ def test_fmi3_system_equals_the_pythonfmu_system_within_1e_12_of_range(results, 
 
 @ALGORITHMS
 def test_both_loops_give_identical_fmi3_results(results, algorithm) -> None:
-    for variant in ("native3", "mixed-python"):
+    for variant in ("native3", "mixed-python", "ssp2", "ssp2-mixed"):
         np.testing.assert_array_equal(results[variant, algorithm, LoopBackend.NATIVE].values,
                                       results[variant, algorithm, LoopBackend.PYTHON].values)
 

@@ -7,7 +7,9 @@ Steps, in order; each prints what it wrote:
    ``<Model>C3.fmu`` (FMI 3.0), linux64 and win64 (MinGW-w64); a missing compiler is one line and the rest is
    built; skipped by ``--no-c``;
 3. ``ssp/build/system.ssp`` from ssp/ (SystemStructure.ssd, the variants, resources/*.ssv) and every FMU built
-   (skipped when ``--only`` builds a subset: the archive must hold every component source of every variant).
+   (skipped when ``--only`` builds a subset: the archive must hold every component source of every variant),
+   and beside it ``system-ssp2.ssp`` from ssp/ssp2/: the same system as an SSP 2.0 document on the FMI 3.0 native
+   FMUs, with the variant ``mixed`` (FMI 3.0 and pythonfmu FMI 2.0 components) and ``literal-eq13``.
 """
 
 from __future__ import annotations
@@ -84,9 +86,16 @@ def run(args: argparse.Namespace) -> int:
         return 0
     from ..fmi.build import REPO_DIR  # noqa: PLC0415
     from ..ssp import pack_system  # noqa: PLC0415
+    from ..ssp.cargo_system import SSP2_DIR  # noqa: PLC0415
 
     ssp_source = Path(args.ssp_source) if args.ssp_source is not None else REPO_DIR / "ssp"
     ssp_out = Path(args.ssp_out) if args.ssp_out is not None else ssp_source / "build" / "system.ssp"
     pack_system(ssp_source, {path.name: path for path in built.values()}, ssp_out)
     print(f"packed {ssp_out}")
+    # the same system as an SSP 2.0 document on the FMI 3.0 native FMUs (ssp/ssp2, cargo_cosim.ssp.cargo_system)
+    ssp2_source = ssp_source / SSP2_DIR
+    if (ssp2_source / "SystemStructure.ssd").is_file():
+        ssp2_out = ssp_out.with_name(ssp_out.stem + "-ssp2" + ssp_out.suffix)
+        pack_system(ssp2_source, {path.name: path for path in built.values()}, ssp2_out)
+        print(f"packed {ssp2_out}")
     return 0

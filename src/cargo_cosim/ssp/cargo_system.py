@@ -1,7 +1,9 @@
 """The cargo-securing SSP system (``ssp/`` in the repository), defined once here and written with the writer.
 
 ``python -m cargo_cosim.ssp.cargo_system ssp`` regenerates ``ssp/SystemStructure.ssd``, ``ssp/literal-eq13.ssd``,
-``ssp/c-vehicle.ssd`` (the same system with the C VehicleSuspension FMU) and ``ssp/resources/*.ssv``; a test checks that the committed files equal the generated ones.
+``ssp/c-vehicle.ssd`` (the same system with the C VehicleSuspension FMU), ``ssp/native.ssd``,
+``ssp/resources/*.ssv`` and the SSP 2.0 system in ``ssp/ssp2/`` (below); a test checks that the committed files
+equal the generated ones.
 
 Components and connections (DESIGN.md, displacement-force coupling):
 road.z -> vehicle.z_road, road.dz -> vehicle.dz_road, vehicle.z_platform -> cargo.z_platform,
@@ -32,6 +34,7 @@ zeta = c3 / (2 sqrt(k3 m3)) = 0.039, decays with tau = 1/(zeta omega) = 5.0 s, s
 from __future__ import annotations
 
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Dict, List, Tuple
 
@@ -51,7 +54,7 @@ from .model import (
 )
 from .writer import ssd_to_xml, ssv_to_xml
 
-__all__ = ["UNITS", "PARAMETER_SETS", "system_structure", "write_system_files"]
+__all__ = ["UNITS", "PARAMETER_SETS", "system_structure", "system_structure_ssp2", "write_system_files"]
 
 R, I, B = VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN
 IN, OUT, CALC = ConnectorKind.INPUT, ConnectorKind.OUTPUT, ConnectorKind.CALCULATED_PARAMETER
@@ -178,6 +181,50 @@ def system_structure(literal_eq13: bool = False, vehicle_source: str = PYTHON_VE
                            generation_tool="cargo-cosim")
 
 
+# SSP 2.0 (issue 13): ``ssp/ssp2/`` is the same system as an SSP 2.0 document whose components are the native
+# FMI 3.0 FMUs (``<Model>C3.fmu``: the same C cores as the FMI 2.0 native FMUs), packed by ``cargo-cosim build``
+# as ``ssp/build/system-ssp2.ssp``. Connectors of FMI 3.0 components carry the FMI 3.0 types (Float64 for the
+# FMUs' Float64 variables); those of FMI 2.0 components keep Real. Variants: ``literal-eq13`` (as in ssp/) and
+# ``mixed`` (the pythonfmu FMI 2.0 VehicleSuspension between the FMI 3.0 road and cargo). The parameter sets are
+# those of ssp/ written as SSP 2.0 files.
+SSP2_DIR = "ssp2"
+FMI3_SOURCES = {"road": "resources/RoadProfileC3.fmu", "vehicle": "resources/VehicleSuspensionC3.fmu",
+                "cargo": "resources/CargoSecuringC3.fmu"}
+_SSP2_DECLARED = {R: "Float64", I: "Int32"}  # FMI 3.0 types of the C3 FMUs' Real/Integer variables
+
+
+def _as_ssp2(structure: SystemStructure) -> SystemStructure:
+    """``structure`` as an SSP 2.0 document: version 2.0, inline parameter sets 2.0, and the connectors of FMI 3.0
+    components (source ``...C3.fmu``) typed with their FMI 3.0 type."""
+    def component(comp: Component) -> Component:
+        fmi3 = comp.source.endswith("C3.fmu")
+        connectors = tuple(replace(c, declared_type=_SSP2_DECLARED.get(c.type) if fmi3 else None)
+                           for c in comp.connectors)
+        bindings = tuple(replace(b, values=replace(b.values, version="2.0")) if b.values is not None else b
+                         for b in comp.bindings)
+        return replace(comp, connectors=connectors, bindings=bindings)
+
+    system = replace(structure.system, elements=tuple(component(c) for c in structure.system.elements))
+    return replace(structure, version="2.0", system=system)
+
+
+def system_structure_ssp2(literal_eq13: bool = False, mixed: bool = False) -> SystemStructure:
+    """The SSP 2.0 system (comment above): FMI 3.0 native FMUs, or ``mixed`` with the pythonfmu vehicle."""
+    vehicle = PYTHON_VEHICLE_SOURCE if mixed else FMI3_SOURCES["vehicle"]
+    return _as_ssp2(system_structure(literal_eq13, vehicle_source=vehicle, road_source=FMI3_SOURCES["road"],
+                                     cargo_source=FMI3_SOURCES["cargo"]))
+
+
+def generated_files_ssp2() -> Dict[str, bytes]:
+    """``ssp/ssp2/``: relative path -> content."""
+    files = {"SystemStructure.ssd": ssd_to_xml(system_structure_ssp2()),
+             "literal-eq13.ssd": ssd_to_xml(system_structure_ssp2(literal_eq13=True)),
+             "mixed.ssd": ssd_to_xml(system_structure_ssp2(mixed=True))}
+    for name in PARAMETER_SETS:
+        files[f"resources/{name}.ssv"] = ssv_to_xml(replace(parameter_set(name), version="2.0"))
+    return files
+
+
 def generated_files() -> Dict[str, bytes]:
     files = {"SystemStructure.ssd": ssd_to_xml(system_structure()),
              "literal-eq13.ssd": ssd_to_xml(system_structure(literal_eq13=True)),
@@ -187,6 +234,7 @@ def generated_files() -> Dict[str, bytes]:
                                                        cargo_source=NATIVE_SOURCES["cargo"]))}
     for name in PARAMETER_SETS:
         files[f"resources/{name}.ssv"] = ssv_to_xml(parameter_set(name))
+    files.update({f"{SSP2_DIR}/{rel}": data for rel, data in generated_files_ssp2().items()})
     return files
 
 

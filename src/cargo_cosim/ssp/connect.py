@@ -31,6 +31,7 @@ from .units import Affine, compose, conversion, equivalent, maybe_unit
 __all__ = ["Endpoint", "Feed", "FlattenResult", "flatten_connections"]
 
 Endpoint = Tuple[str, str]  # (owner path, connector name)
+_SSP1_NAME = {"Float64": "Real", "Int32": "Integer"}  # FMI 2.0 types that carry the FMI 3.0 ones exactly
 
 _KIND_FOR_CAUSALITY = {"input": ConnectorKind.INPUT, "output": ConnectorKind.OUTPUT,
                        "parameter": ConnectorKind.PARAMETER, "calculatedParameter": ConnectorKind.CALCULATED_PARAMETER}
@@ -78,6 +79,14 @@ class _Checker:
         var = self.tree.fmu_variable(*ep)
         return var.type if var is not None else None
 
+    def type_name(self, ep: Endpoint, vtype: VariableType) -> str:
+        """The endpoint's type as the files name it (SSP 2.0 / FMI 3.0 "Float32", else "Real")."""
+        conn = self.tree.connector(*ep)
+        if conn is not None and conn.declared_type is not None:
+            return conn.declared_type
+        var = self.tree.fmu_variable(*ep)
+        return (var.fmi_type if var is not None and var.fmi_type else None) or vtype.value
+
     def eunit(self, ep: Endpoint) -> Optional[Unit]:
         conn = self.tree.connector(*ep)
         if conn is not None and conn.unit is not None:
@@ -111,8 +120,14 @@ class _Checker:
                     self.problem(f"{where}: kind {c.kind.value!r} does not match the FMU variable's causality "
                                  f"{var.causality!r}")
                 if c.type is not None and c.type is not var.type:
-                    self.problem(f"{where}: type {c.type.value} does not match the FMU variable's type "
-                                 f"{var.type.value}")
+                    self.problem(f"{where}: type {c.declared_type or c.type.value} does not match the FMU "
+                                 f"variable's type {var.fmi_type or var.type.value}")
+                elif c.declared_type is not None and var.fmi_type != c.declared_type and not (
+                        var.fmi_type == _SSP1_NAME.get(c.declared_type)):
+                    # SSP 2.0: a connector type that differs from the FMU variable's is an error (Float32 on a
+                    # Float64 variable); the FMI 2.0 Real/Integer carry Float64/Int32 exactly, so those pair up
+                    self.problem(f"{where}: type {c.declared_type} does not match the FMU variable's type "
+                                 f"{var.fmi_type}")
                 if c.unit is not None:
                     if c.unit not in self.tree.units:
                         self.problem(f"{where}: unit {c.unit!r} is not defined in the SSD's Units")
@@ -166,7 +181,7 @@ class _Checker:
                     continue
                 ts, te = self.etype(start), self.etype(end)
                 if ts is not None and te is not None and ts is not te:
-                    self.problem(f"{where}: type mismatch {ts.value} -> {te.value}")
+                    self.problem(f"{where}: type mismatch {self.type_name(start, ts)} -> {self.type_name(end, te)}")
                     continue
                 t = ts or te
                 tr = c.transformation

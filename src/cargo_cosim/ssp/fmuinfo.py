@@ -34,6 +34,7 @@ class FmuVariable:
     enum_items: Tuple[Tuple[str, int], ...] = ()
     min: Optional[float] = None  # declared range (Real/Integer/Enumeration), inclusive; None = unbounded
     max: Optional[float] = None
+    fmi_type: Optional[str] = None  # the modelDescription's type element ("Real", "Float64", "Int8", ...)
 
     def out_of_range(self, value: object) -> Optional[str]:
         """A phrase like ``"below the minimum 0.001"`` if ``value`` is outside [min, max], else None."""
@@ -106,7 +107,7 @@ def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
         low = v.min if v.min is not None else (declared.min if declared is not None else None)
         high = v.max if v.max is not None else (declared.max if declared is not None else None)
         variables[v.name] = FmuVariable(v.name, vtype, v.causality or "local", v.variability or "continuous",
-                                        v.initial, unit, items, _number(low), _number(high))
+                                        v.initial, unit, items, _number(low), _number(high), v.type)
     return FmuInfo(path, md.modelName, md.fmiVersion, md.coSimulation is not None, variables, units, md.guid)
 
 

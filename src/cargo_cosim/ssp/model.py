@@ -94,13 +94,16 @@ class ConnectorKind(enum.Enum):
 
 @dataclass(frozen=True)
 class Connector:
-    """``type`` None = not given in the SSD (taken from the FMU); ``unit`` is the SSD's, None when absent."""
+    """``type`` None = not given in the SSD (taken from the FMU); ``unit`` is the SSD's, None when absent;
+    ``declared_type`` the SSP 2.0 type element when it is not an SSP 1.0 one ("Float64", "Int32", ...), which
+    ``type`` then carries as the master exchanges it (Real, Integer)."""
 
     name: str
     kind: ConnectorKind
     type: Optional[VariableType] = None
     unit: Optional[str] = None
     enumeration: Optional[str] = None
+    declared_type: Optional[str] = None
 
 
 @dataclass(frozen=True)

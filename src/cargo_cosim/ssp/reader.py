@@ -1,6 +1,6 @@
 """Read .ssd, .ssv and .ssm files into the frozen dataclasses of :mod:`cargo_cosim.ssp.model`.
 
-Each file is parsed safely and validated against its SSP 1.0 XSD first (:mod:`cargo_cosim.ssp.xmlsafe`); the
+Each file is parsed safely and validated against its SSP 1.0 or 2.0 XSD first (:mod:`cargo_cosim.ssp.xmlsafe`); the
 code below can then rely on the structure the schema guarantees. Inline ``ssv:ParameterSet`` and
 ``ssm:ParameterMapping`` content inside an SSD is validated against the SSV/SSM schemas too (the SSD schema
 accepts it as ``xs:any`` only).
@@ -43,6 +43,20 @@ from .xmlsafe import NS, parse_file, qname, validate
 __all__ = ["read_ssd", "read_ssv", "read_ssm", "parse_ssd", "parse_ssv", "parse_ssm"]
 
 _TYPES = {t.value: t for t in VariableType}
+# SSP 2.0 (SystemStructureCommon.xsd, GTypeChoice) adds the FMI 3.0 types; they map to the master's value types
+# as cargo_cosim.master.fmu3 exchanges them: every Float32 is a double exactly, every Int8..Int32/UInt8/UInt16 an
+# int32 exactly. The element name itself is kept on the connector (``Connector.declared_type``).
+_TYPES.update({"Float64": VariableType.REAL, "Float32": VariableType.REAL, "Int32": VariableType.INTEGER,
+               "Int16": VariableType.INTEGER, "UInt16": VariableType.INTEGER, "Int8": VariableType.INTEGER,
+               "UInt8": VariableType.INTEGER})
+_REFUSED_TYPES = {
+    "Binary": "Binary values are not supported",
+    "Int64": "Int64 values are not supported (they do not fit the master's 32-bit Integer exactly)",
+    "UInt32": "UInt32 values are not supported (they do not fit the master's 32-bit Integer exactly)",
+    "UInt64": "UInt64 values are not supported (they do not fit the master's 32-bit Integer exactly)",
+    "Clock": "clocks are not supported (run_ssp runs no clocked or scheduled-execution systems)",
+}
+_KINDS = {k.value for k in ConnectorKind}
 
 
 def _bool(text: Optional[str], default: bool = False) -> bool:
@@ -109,18 +123,30 @@ def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
         return ()
     out = []
     for c in conns.findall("ssd:Connector", NS):
-        vtype = unit = enum = None
+        vtype = unit = enum = declared = None
+        name = c.get("name")
+        if c.get("kind") not in _KINDS:  # SSP 2.0 kinds beyond SSP 1.0's
+            raise SspSchemaError(f"{where}: connector {name!r}: kind {c.get('kind')!r} is not supported "
+                                 f"(supported: {', '.join(sorted(_KINDS))})")
         for child in c:
-            if not isinstance(child.tag, str) or etree.QName(child).namespace != NS["ssc"]:
+            if not isinstance(child.tag, str):
+                continue
+            if child.tag == qname("ssd", "Clock"):
+                raise SspSchemaError(f"{where}: connector {name!r}: {_REFUSED_TYPES['Clock']}")
+            if etree.QName(child).namespace != NS["ssc"]:
                 continue
             local = etree.QName(child).localname
-            if local == "Binary":
-                raise SspSchemaError(f"{where}: connector {c.get('name')!r}: Binary connectors are not supported")
+            if local in _REFUSED_TYPES:
+                raise SspSchemaError(f"{where}: connector {name!r}: {_REFUSED_TYPES[local]}")
+            if local == "Dimension":
+                raise SspSchemaError(f"{where}: connector {name!r}: array connectors (ssc:Dimension) are not "
+                                     "supported yet")
             if local in _TYPES:
                 vtype = _TYPES[local]
+                declared = local if local not in VariableType._value2member_map_ else None
                 unit = child.get("unit")
                 enum = child.get("name") if local == "Enumeration" else None
-        out.append(Connector(c.get("name"), ConnectorKind(c.get("kind")), vtype, unit, enum))
+        out.append(Connector(name, ConnectorKind(c.get("kind")), vtype, unit, enum, declared))
     return tuple(out)
 
 
@@ -130,10 +156,13 @@ def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet
         typed = next((ch for ch in p if isinstance(ch.tag, str) and etree.QName(ch).namespace == NS["ssv"]
                       and etree.QName(ch).localname != "Annotations"), None)
         local = etree.QName(typed).localname
-        if local == "Binary":
-            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: Binary parameters are not supported")
+        if local in _REFUSED_TYPES:
+            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: {_REFUSED_TYPES[local]}")
         vtype = _TYPES[local]
         raw = typed.get("value")
+        if raw is None or p.find("ssc:Dimension", NS) is not None:  # SSP 2.0: Value elements / Dimension
+            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: array parameters (Value or Dimension "
+                                 "elements) are not supported yet")
         value = {
             VariableType.REAL: float,
             VariableType.INTEGER: int,

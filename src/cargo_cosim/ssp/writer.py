@@ -2,7 +2,8 @@
 
 Written files use the prefixes ``ssd``/``ssc``/``ssv``/``ssm``/``osp`` exactly: libcosim and ecos match element
 names with their prefixes (``"ssd:Connector"``), not by namespace. Every written file is validated against the
-SSP 1.0 XSD before it is saved.
+SSP 1.0 or 2.0 XSD of its ``version`` before it is saved (an SSP 2.0 document: ``SystemStructure.version`` and
+``ParameterSet.version`` "2.0", connectors with SSP 2.0 types in ``Connector.declared_type``).
 
 Packing (SSP 1.0 packaging rules): ``SystemStructure.ssd`` at the archive root, variant .ssd files beside it,
 FMUs and .ssv/.ssm files under ``resources/``. Entries are written in sorted order with a fixed timestamp, so the
@@ -94,8 +95,8 @@ def _connectors(parent: etree._Element, connectors: Iterable[Connector]) -> None
     holder = _el(parent, "ssd", "Connectors")
     for c in connectors:
         ce = _el(holder, "ssd", "Connector", name=c.name, kind=c.kind.value)
-        if c.type is not None:
-            _el(ce, "ssc", c.type.value, unit=c.unit if c.type is VariableType.REAL else None,
+        if c.type is not None:  # the SSP 2.0 type element (Float64, Int32, ...) where the connector has one
+            _el(ce, "ssc", c.declared_type or c.type.value, unit=c.unit if c.type is VariableType.REAL else None,
                 name=c.enumeration if c.type is VariableType.ENUMERATION else None)
 
 

@@ -5,10 +5,11 @@ Every SSP XML file is parsed with lxml with entity expansion, DTD loading and ne
 files through external entities, reach the network, or expand a billion laughs. A document with a DOCTYPE
 declaring entities is refused outright.
 
-Schemas: the normative SSP 1.0 XSDs that FMPy ships (``fmpy/ssp/schema``). Their ``version`` pattern
-``1[.][0-9]+(-.*)?`` refuses SSP 2.0 headers although SSP 2.0 keeps the SSP1 namespaces; we widen that one
-pattern in memory to also accept ``2.0`` (the issue asks for "1.0" and "2.0" headers). Elements new in 2.0 are
-still reported as schema errors.
+Schemas, chosen by the document's ``version`` attribute (SSP 2.0 keeps the SSP1 namespaces, so the namespace
+cannot tell): ``version="2.0"`` validates against the normative SSP 2.0 XSDs vendored in ``ssp/schema/ssp2/``
+(modelica/ssp-standard tag v2.0, BSD 2-Clause, their copyright header and LICENSE.txt kept unchanged); every
+other version against the normative SSP 1.0 XSDs that FMPy ships (``fmpy/ssp/schema``), whose ``version``
+pattern ``1[.][0-9]+(-.*)?`` is kept as it is (a "2.0" header never reaches them).
 """
 
 from __future__ import annotations
@@ -42,8 +43,7 @@ _ROOTS = {
     "ssv": f"{{{NS['ssv']}}}ParameterSet",
     "ssm": f"{{{NS['ssm']}}}ParameterMapping",
 }
-_VERSION_PATTERN = "1[.][0-9]+(-.*)?"
-_VERSION_PATTERN_WIDE = "(1[.][0-9]+|2[.]0)(-.*)?"
+_SSP2_SCHEMA_DIR = Path(__file__).resolve().parent / "schema" / "ssp2"
 #: Largest XML file we parse (an SSD of a large system is a few MB).
 MAX_XML_BYTES = 64 * 1024 * 1024
 
@@ -61,13 +61,15 @@ def schema_dir() -> Path:
     return Path(os.path.dirname(fmpy.__file__)) / "ssp" / "schema"
 
 
+def ssp_version(root: etree._Element) -> str:
+    """"2.0" for an SSP 2.0 document (its ``version`` attribute), else "1.0" (the schema family to apply)."""
+    return "2.0" if (root.get("version") or "").strip() == "2.0" else "1.0"
+
+
 @functools.lru_cache(maxsize=None)
-def _schema(kind: str) -> etree.XMLSchema:
-    path = schema_dir() / _SCHEMA_FILES[kind]
-    doc = etree.parse(str(path), _parser())
-    for pattern in doc.iter("{http://www.w3.org/2001/XMLSchema}pattern"):
-        if pattern.get("value") == _VERSION_PATTERN:
-            pattern.set("value", _VERSION_PATTERN_WIDE)
+def _schema(kind: str, version: str = "1.0") -> etree.XMLSchema:
+    folder = _SSP2_SCHEMA_DIR if version == "2.0" else schema_dir()
+    doc = etree.parse(str(folder / _SCHEMA_FILES[kind]), _parser())  # its imports resolve beside it, no network
     return etree.XMLSchema(doc)
 
 
@@ -99,14 +101,16 @@ def parse_file(path: Path) -> etree._Element:
 
 
 def validate(root: etree._Element, kind: str, origin: str) -> None:
-    """Check the root element and validate ``root`` against the SSP 1.0 XSD of ``kind`` ('ssd', 'ssv', 'ssm')."""
+    """Check the root element and validate ``root`` against the SSP 1.0 or 2.0 XSD (by its ``version``) of
+    ``kind`` ('ssd', 'ssv', 'ssm')."""
     if root.tag != _ROOTS[kind]:
         raise SspSchemaError(f"{origin}: root element is {root.tag!r}, expected {_ROOTS[kind]!r}")
-    schema = _schema(kind)
+    version = ssp_version(root)
+    schema = _schema(kind, version)
     if not schema.validate(root):
         errors = [f"line {e.line}: {e.message}" for e in schema.error_log][:3]
-        raise SspSchemaError(f"{origin}: does not validate against the SSP 1.0 schema {_SCHEMA_FILES[kind]}: "
-                             + "; ".join(errors))
+        raise SspSchemaError(f"{origin}: does not validate against the SSP {version} schema "
+                             f"{_SCHEMA_FILES[kind]}: " + "; ".join(errors))
 
 
 def qname(prefix: str, local: str) -> str:
