@@ -1,0 +1,163 @@
+"""SSP 2.0 documents (issue 13): validated against the vendored SSP 2.0 schemas, the FMI 3.0 connector types
+mapped to the master's types, round trip through the writer, and bad input refused in one line (exit 2).
+
+Sources: the SSP 2.0 schemas (modelica/ssp-standard tag v2.0, src/cargo_cosim/ssp/schema/ssp2); the FMI 3.0
+native FMUs of this repository (fmus/c, built by the ``built_native_fmus`` fixture).
+"""
+
+from __future__ import annotations
+
+import io
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from cargo_cosim.errors import SspSchemaError
+from cargo_cosim.ssp import read_ssd, read_ssv
+from cargo_cosim.ssp.cargo_system import PARAMETER_SETS, SSP2_DIR
+from cargo_cosim.ssp.flat import VariableType
+from cargo_cosim.ssp.reader import parse_ssd
+from cargo_cosim.ssp.writer import ssd_to_xml
+from cargo_cosim.ssp.xmlsafe import parse_bytes
+
+from ssp_toys import SSD_HEADER
+
+REPO = Path(__file__).resolve().parents[2]
+SSP2 = REPO / "ssp" / SSP2_DIR
+SCHEMAS = REPO / "src" / "cargo_cosim" / "ssp" / "schema" / "ssp2"
+
+
+def test_vendored_schemas_keep_their_license() -> None:
+    names = sorted(p.name for p in SCHEMAS.glob("*.xsd"))
+    assert names == ["SystemStructureCommon.xsd", "SystemStructureDescription.xsd",
+                     "SystemStructureDescription11.xsd", "SystemStructureParameterMapping.xsd",
+                     "SystemStructureParameterValues.xsd", "SystemStructureSignalDictionary.xsd"]
+    for path in SCHEMAS.glob("*.xsd"):
+        text = path.read_text(encoding="utf-8")
+        assert 'Modelica Association Project "SSP"' in text and "Redistribution and use" in text, path.name
+        assert "Version: 2.0" in text, path.name
+    assert "BSD" in (SCHEMAS / "LICENSE.txt").read_text(encoding="utf-8")
+
+
+def test_our_ssp2_files_are_ssp2_with_fmi3_types() -> None:
+    ssd = read_ssd(SSP2 / "SystemStructure.ssd")
+    assert ssd.version == "2.0"
+    road = next(c for c in ssd.system.elements if c.name == "road")
+    assert road.source == "resources/RoadProfileC3.fmu"
+    z = road.connector("z")
+    assert (z.declared_type, z.type, z.unit) == ("Float64", VariableType.REAL, "m")
+    mixed = read_ssd(SSP2 / "mixed.ssd")
+    vehicle = next(c for c in mixed.system.elements if c.name == "vehicle")
+    assert vehicle.source == "resources/VehicleSuspension.fmu"  # FMI 2.0 pythonfmu: SSP 1.0 type names
+    assert vehicle.connector("z_road").declared_type is None
+    for name in PARAMETER_SETS:
+        assert read_ssv(SSP2 / "resources" / f"{name}.ssv").version == "2.0"
+
+
+@pytest.mark.parametrize("name", ["SystemStructure.ssd", "literal-eq13.ssd", "mixed.ssd"])
+def test_round_trip_read_write_read_gives_the_same_system(name: str) -> None:
+    first = read_ssd(SSP2 / name)
+    written = ssd_to_xml(first)
+    assert written == (SSP2 / name).read_bytes()
+    again = parse_ssd(parse_bytes(written, name), None)
+    assert again.system == first.system and again.version == "2.0"
+
+
+def _ssd(version: str, connector_type: str) -> bytes:
+    return (SSD_HEADER.format(version=version, name="t")
+            + '<ssd:System name="s"><ssd:Connectors><ssd:Connector name="x" kind="input">'
+            + connector_type + "</ssd:Connector></ssd:Connectors></ssd:System>"
+            "</ssd:SystemStructureDescription>").encode()
+
+
+def test_the_schema_follows_the_document_version() -> None:
+    # Float64 exists in SSP 2.0 only: accepted under version="2.0", a schema error under version="1.0"
+    ok = parse_ssd(parse_bytes(_ssd("2.0", "<ssc:Float64/>"), "v2"), None)
+    assert ok.system.connectors[0].declared_type == "Float64"
+    with pytest.raises(SspSchemaError, match="SSP 1.0 schema"):
+        parse_ssd(parse_bytes(_ssd("1.0", "<ssc:Float64/>"), "v1"), None)
+
+
+@pytest.mark.parametrize("element, says", [
+    ("<ssc:Clock/>", "clocks are not supported"),
+    ("<ssc:Int64/>", "Int64 values are not supported"),
+    ("<ssc:UInt64/>", "UInt64 values are not supported"),
+    ('<ssc:Float64/><ssc:Dimension size="3"/>', "array connectors"),
+], ids=["clock", "int64", "uint64", "array"])
+def test_unsupported_ssp2_connectors_are_refused_naming_the_connector(element: str, says: str) -> None:
+    with pytest.raises(SspSchemaError, match=says) as info:
+        parse_ssd(parse_bytes(_ssd("2.0", element), "t.ssd"), None)
+    assert "connector 'x'" in str(info.value)
+
+
+# -- the run_ssp command line on bad SSP 2.0 input: one line, exit 2 ---------------------------------------------
+_DISTANCE = '<ssd:Connector name="distance" kind="output">\n            <ssc:Float64 unit="m"/>'
+_Z = '<ssd:Connector name="z" kind="output">\n            <ssc:Float64 unit="m"/>'
+_Z_ROAD = '<ssd:Connector name="z_road" kind="input">\n            <ssc:Float64 unit="m"/>'
+
+
+def _clock(ssd: str) -> str:
+    return ssd.replace(_DISTANCE, '<ssd:Connector name="tick" kind="input"><ssc:Clock/></ssd:Connector>\n'
+                       + _DISTANCE)
+
+
+def _array(ssd: str) -> str:
+    return ssd.replace(_DISTANCE, _DISTANCE + '<ssc:Dimension size="3"/>')
+
+
+def _float32_to_int8(ssd: str) -> str:
+    return ssd.replace(_Z, _Z.replace("Float64", "Float32")).replace(
+        _Z_ROAD, _Z_ROAD.replace('<ssc:Float64 unit="m"/>', "<ssc:Int8/>"))
+
+
+def _model_exchange_only(folder: Path) -> None:
+    """RoadProfileC3.fmu with its <CoSimulation> replaced by <ModelExchange> (an FMI 3.0 ME-only FMU)."""
+    path = folder / "resources" / "RoadProfileC3.fmu"
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(path) as old, zipfile.ZipFile(buffer, "w") as new:
+        for item in old.infolist():
+            data = old.read(item)
+            if item.filename == "modelDescription.xml":
+                text = data.decode()
+                start = text.index("<CoSimulation")
+                end = text.index("/>", start) + 2
+                data = (text[:start] + '<ModelExchange modelIdentifier="RoadProfileC3"/>' + text[end:]).encode()
+            new.writestr(item, data)
+    path.write_bytes(buffer.getvalue())
+
+
+@pytest.fixture()
+def ssp2_folder(built_fmus, built_native_fmus, tmp_path) -> Path:
+    folder = tmp_path / "ssp2"
+    shutil.copytree(SSP2, folder)
+    for path in list(built_native_fmus.values()) + [built_fmus["VehicleSuspension"]]:
+        shutil.copy(path, folder / "resources" / path.name)
+    return folder
+
+
+@pytest.mark.parametrize("edit_ssd, edit_folder, says", [
+    (_clock, None, "connector 'tick': clocks are not supported"),
+    (_array, None, "connector 'distance': array connectors"),
+    (_float32_to_int8, None, "connection road.z -> vehicle.z_road in system 'truck': type mismatch Float32 -> Int8"),
+    (None, _model_exchange_only, "FMU 'resources/RoadProfileC3.fmu' has no CoSimulation interface"),
+], ids=["clock", "array-size", "float32-to-int8", "fmi3-model-exchange-only"])
+def test_run_ssp_refuses_bad_ssp2_input_in_one_line(ssp2_folder, tmp_path, edit_ssd, edit_folder, says) -> None:
+    ssd = ssp2_folder / "SystemStructure.ssd"
+    if edit_ssd is not None:
+        text = ssd.read_text(encoding="utf-8")
+        changed = edit_ssd(text)
+        assert changed != text  # the edit found its place
+        ssd.write_text(changed, encoding="utf-8")
+    if edit_folder is not None:
+        edit_folder(ssp2_folder)
+    done = subprocess.run([sys.executable, "-c", "from cargo_cosim.cli import console_run_ssp as m; m()",
+                           str(ssp2_folder), "--stop-time", "0.01", "--quiet"], capture_output=True, text=True,
+                          timeout=300, cwd=tmp_path)
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    assert done.returncode == 2, done.stderr
+    assert len(lines) == 1 and "Traceback" not in done.stderr, done.stderr
+    assert says in lines[0], lines[0]
