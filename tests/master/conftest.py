@@ -45,3 +45,15 @@ def string_counter_fmu(tmp_path_factory) -> Path:
     from string_counter_fmu import build_string_counter
 
     return build_string_counter(tmp_path_factory.mktemp("string_counter"))
+
+
+@pytest.fixture(scope="session")
+def counter3_fmu(tmp_path_factory) -> Path:
+    """``tests/support/Counter3`` (a C FMU of our own that ends the run the FMI 3.0 way and has Float64, Float32,
+    Int32, Int8, UInt16, Boolean, String and Enumeration variables), compiled with ``cc`` once per session."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
+    from counter3_fmu import build_counter3
+
+    return build_counter3(tmp_path_factory.mktemp("counter3"))

@@ -188,8 +188,9 @@ class _Run:
                 self.failed[exc.component] = exc.status
                 comp = self.components[exc.component]
                 said = getattr(comp, "last_message", lambda: None)()
+                call = exc.call.replace("fmi2", "fmi3", 1) if getattr(comp, "fmi_version", "2.0") == "3.0" else exc.call
                 error = (
-                    f"component {comp.name!r}: {exc.call} at t = {exc.time_s!r} s "
+                    f"component {comp.name!r}: {call} at t = {exc.time_s!r} s "
                     f"returned {Status.label(exc.status)} (status {exc.status})" + (f": {said}" if said else "")
                 )
             except SimulationError as exc:
@@ -201,7 +202,8 @@ class _Run:
         return self._result(error, time.perf_counter() - wall0)
 
     def _ended_by_fmu(self, exc: CallFailed) -> bool:
-        """A doStep that returned discard from an FMU whose fmi2Terminated status is true (module doc)."""
+        """A doStep that returned discard from an FMU whose fmi2Terminated status is true (module doc); an FMI 3.0
+        component reports its terminateSimulation the same way (:mod:`cargo_cosim.master.fmu3`)."""
         if exc.call != "fmi2DoStep" or exc.status != Status.DISCARD:
             return False
         asks = getattr(self.components[exc.component], "terminated", None)
@@ -212,6 +214,11 @@ class _Run:
         FMU's last successful time (its step start when it does not say)."""
         comp = self.components[exc.component]
         when = getattr(comp, "last_successful_time", lambda: None)()
+        if getattr(comp, "step_completed", lambda: False)():
+            # FMI 3.0 terminateSimulation without early return: the step completed, so the row is at its end on
+            # the grid (t_k+1, not an accumulated t_k + h; FMPy's simulate_fmu records it there too)
+            k = int(round((exc.time_s - self.grid.start_time_s) / self.grid.step_size_s))
+            when = self.grid.time(k + 1)
         self.end_time_s = exc.time_s if when is None else when
         self.terminated_by = comp.name
         for ci, plan in enumerate(self.plans):

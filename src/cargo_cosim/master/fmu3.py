@@ -104,6 +104,8 @@ def read_variables3(model_description) -> Tuple[Dict[str, VariableInfo], Dict[st
 class Fmu3Component:
     """One instance of an FMI 3.0 co-simulation FMU (module doc for the type mapping and ``fmi3DoStep``)."""
 
+    fmi_version = "3.0"  # the engine names the FMI 3.0 functions in its messages
+
     def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
         from fmpy import read_model_description
 
@@ -122,8 +124,9 @@ class Fmu3Component:
         self.variables: Mapping[str, VariableInfo]
         self.variables, self.unsupported = read_variables3(md)
         self._fmi3_type = {mv.name: mv.type for mv in md.modelVariables if mv.name in self.variables}
-        self._by_vr = {(info.type, info.value_reference): self._fmi3_type[info.name]
-                       for info in self.variables.values()}
+        # FMI 3.0 value references are unique within an FMU (section 2.4.7), so one map finds each one's type
+        # (the master asks Enumeration values with the Integer family: fmi_type)
+        self._by_vr = {info.value_reference: self._fmi3_type[info.name] for info in self.variables.values()}
         self._slave = None
         self._instance = None
         self._raw: Dict[str, object] = {}
@@ -227,13 +230,16 @@ class Fmu3Component:
 
     # -- bound calls for the loop -----------------------------------------------------------------------------
     def _bind(self, direction: str, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
-        kinds = [self._by_vr[(var_type, int(vr))] for vr in value_references]
+        kinds = [self._by_vr[int(vr)] for vr in value_references]
         if len(set(kinds)) > 1:  # mixed FMI 3.0 types behind one master type: one call per element
             calls = [self._bind_one(direction, kinds[i], [vr], buffer, i) for i, vr in enumerate(value_references)]
 
             def mixed() -> int:
                 return max(call() for call in calls)
 
+            mixed.no_native = next((c.no_native for c in calls if hasattr(c, "no_native")),  # type: ignore[attr-defined]
+                                   f"component {self.name!r}: FMI 3.0 types {' and '.join(sorted(set(kinds)))} in one "
+                                   "batch are exchanged one by one in Python")
             return mixed
         return self._bind_one(direction, kinds[0], value_references, buffer, 0)
 
@@ -265,6 +271,8 @@ class Fmu3Component:
                 return raw(instance, vr_array, n, scratch, n)
             call = put
         call.keepalive = (vr_array, scratch)  # type: ignore[attr-defined]
+        call.no_native = (f"component {self.name!r}: FMI 3.0 {fmi3_type} values are converted in Python "  # type: ignore[attr-defined]
+                          "(the C loop exchanges Float64, Int32 and Boolean)")
         if fmi3_type == "Boolean" and offset == 0:
             # the C loop converts int <-> bool through the same scratch buffer (mode 1 get, 2 set)
             call.native3 = (_address(raw), _address(instance), ctypes.addressof(vr_array), n,  # type: ignore[attr-defined]
@@ -287,6 +295,11 @@ class Fmu3Component:
     def terminated(self) -> bool:
         """``terminateSimulation`` of the last ``fmi3DoStep``: the FMU asks to end the simulation."""
         return bool(self._outputs.terminate_simulation)
+
+    def step_completed(self) -> bool:
+        """True when the terminating step completed (no early return): the engine puts the last row at the step's
+        end on the grid."""
+        return bool(self._outputs.terminate_simulation and not self._outputs.early_return)
 
     def last_successful_time(self) -> Optional[float]:
         """``lastSuccessfulTime`` of the last ``fmi3DoStep`` [s]."""

@@ -147,7 +147,8 @@ class _Encoder:
             elif isinstance(item, Call):
                 native = getattr(item.bound, "native", None)
                 if native is None:
-                    raise NativeUnavailable(f"component {item.component}: {item.what} is not a raw FMI call")
+                    raise NativeUnavailable(getattr(item.bound, "no_native", None)
+                                            or f"component {item.component}: {item.what} is not a raw FMI call")
                 if item.kind == "step":
                     fn, inst = native
                     index = self.add(_Op(OP_STEP, 0, 0, 0, fn, inst), f"fmi2DoStep  component {item.component}",

@@ -1,0 +1,100 @@
+"""run_ssp on an FMI 3.0 FMU of the FMI 3.0 types, ``tests/support/Counter3`` (C), in an SSP 2.0 document,
+against ``fmpy.simulate_fmu`` value for value (difference 0, same step), in both stepping loops.
+
+The FMU ends the simulation the FMI 3.0 way: its fmi3DoStep of the step that reaches n_stop returns fmi3OK with
+terminateSimulation = true (FMI 3.0.2 section 4.2.1). Expected (DESIGN.md "Master semantics"; FMPy's simulateCS
+does the same): the run ends normally with a last row at the end of that step, t_k+1 on the grid.
+Its Float32, Int8, UInt16 and Enumeration (Int64) variables travel through conversion buffers
+(:mod:`cargo_cosim.master.fmu3`), which the native C loop does not do: ``auto`` falls back to Python and says why.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cargo_cosim.master import LoopBackend, SimulationSettings, simulate
+from cargo_cosim.master.fmu3 import Fmu3Component
+from cargo_cosim.ssp import load_system
+
+SSD = '''<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="2.0" name="counter3">
+  <ssd:System name="counter3">
+    <ssd:Elements>
+      <ssd:Component name="counter" source="resources/Counter3.fmu">
+        <ssd:Connectors>{connectors}</ssd:Connectors>{bindings}
+      </ssd:Component>
+    </ssd:Elements>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="3"/>
+</ssd:SystemStructureDescription>
+'''
+CONNECTORS = "".join(f'<ssd:Connector name="{n}" kind="{k}"><ssc:{t}/></ssd:Connector>' for n, k, t in (
+    ("u", "input", "Float64"), ("f_in", "input", "Float32"), ("y", "output", "Float64"),
+    ("y32", "output", "Float32"), ("k_in", "input", "Int32"), ("count", "output", "Int32"),
+    ("triple", "output", "UInt16"), ("b_in", "input", "Boolean"), ("even", "output", "Boolean")))
+OUTPUTS = ("y", "y32", "count", "triple", "even", "phase")
+# b_in = true inverts `even`, k_in = 2 doubles the count's pace, n_stop (Int8) = 30: all set through the bindings
+BINDINGS = '''<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
+  <ssv:ParameterSet version="2.0" name="p"><ssv:Parameters>
+    <ssv:Parameter name="b_in"><ssv:Boolean value="true"/></ssv:Parameter>
+    <ssv:Parameter name="k_in"><ssv:Int32 value="2"/></ssv:Parameter>
+    <ssv:Parameter name="n_stop"><ssv:Int8 value="30"/></ssv:Parameter>
+    <ssv:Parameter name="f_in"><ssv:Float32 value="0.75"/></ssv:Parameter>
+  </ssv:Parameters></ssv:ParameterSet>
+</ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>'''
+START = {"b_in": True, "k_in": 2, "n_stop": 30, "f_in": 0.75}
+
+
+@pytest.fixture()
+def counter3_system(counter3_fmu, tmp_path) -> Path:
+    folder = tmp_path / "counter3"
+    (folder / "resources").mkdir(parents=True)
+    shutil.copy(counter3_fmu, folder / "resources" / "Counter3.fmu")
+    (folder / "SystemStructure.ssd").write_text(SSD.format(connectors=CONNECTORS, bindings=BINDINGS))
+    return folder
+
+
+def fmpy_reference(fmu: Path, step_s: float):
+    from fmpy import simulate_fmu
+
+    return simulate_fmu(str(fmu), step_size=step_s, output_interval=step_s, stop_time=3.0, start_values=START,
+                        output=list(OUTPUTS))
+
+
+@pytest.mark.parametrize("loop", [LoopBackend.AUTO, LoopBackend.PYTHON], ids=["auto", "python"])
+def test_equal_to_fmpy_including_fmi3_termination(counter3_system, counter3_fmu, loop) -> None:
+    result = simulate(load_system(counter3_system), SimulationSettings(loop=loop, step_size_s=0.1))
+    assert result.error is None, result.error
+    rows = fmpy_reference(counter3_fmu, 0.1)
+    # count = 2 k reaches n_stop = 30 in the step from t_14 = 1.4 s: FMPy samples 0, 0.1, ..., 1.5 (16 rows)
+    assert len(rows) == 16 and rows["time"][-1] == 1.5
+    np.testing.assert_array_equal(result.time_s, rows["time"])
+    for name in OUTPUTS:
+        np.testing.assert_array_equal(result.column(f"counter.{name}"), rows[name], err_msg=name)
+    assert list(result.column("counter.count"))[-1] == 30 and not result.column("counter.even")[0]
+    assert result.terminated_by == "counter" and result.terminated_at_s == 1.5
+    assert result.n_steps_done == 14  # the terminating 15th step ended the run (its row is the last one)
+    assert result.loop_backend == "python"
+    if loop is LoopBackend.AUTO:
+        assert "FMI 3.0" in result.loop_note and "converted in Python" in result.loop_note, result.loop_note
+
+
+def test_fmi3_types_map_to_the_master_types(counter3_fmu) -> None:
+    comp = Fmu3Component("counter", counter3_fmu)
+    types = {name: info.type.value for name, info in comp.variables.items()}
+    assert types == {"time": "Real", "u": "Real", "f_in": "Real", "y": "Real", "y32": "Real", "k_in": "Integer",
+                     "count": "Integer", "n_stop": "Integer", "triple": "Integer", "b_in": "Boolean",
+                     "even": "Boolean", "label": "String", "phase": "Enumeration"}
+    assert comp.unsupported == {}
+
+
+def test_fmpy_validates_the_test_fmu(counter3_fmu) -> None:
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(counter3_fmu)) == []

@@ -1,0 +1,242 @@
+/*
+ * Counter3: a small FMI 3.0 co-simulation FMU for the master's tests (cargo-cosim, tests/), the FMI 3.0 sibling
+ * of tests/support/StringCounter.
+ *
+ * Written against the FMI 3.0 headers that FMPy ships. It ends the simulation the FMI 3.0 way (fmi3DoStep returns
+ * fmi3OK with *terminateSimulation = fmi3True; the step itself completed, so *lastSuccessfulTime = t + h, FMI 3.0.2
+ * section 4.2.1) and has variables of the FMI 3.0 types the master exchanges: Float64, Float32, Int32, Int8,
+ * UInt16, Boolean (one byte), String and an Enumeration (Int64 in the API).
+ *
+ * Model, per doStep(t, h):
+ *   count' = count + k_in; when count' >= n_stop the FMU asks to terminate
+ *   y      = (u + f_in + 1) t + count'   (t the step's start: a function of the communication points only)
+ *   y32    = (fmi3Float32) y
+ *   triple = 3 count'
+ *   even   = (count' is even) != b_in
+ *   phase  = 1 + count' mod 3            (Enumeration Phase: low = 1, mid = 2, high = 3)
+ * No direct feedthrough: outputs change in doStep only.
+ *
+ * Value references (modelDescription.xml beside this file):
+ *   0 time (Float64, independent)   1 u (Float64 input)        2 f_in (Float32 input)   3 y (Float64 output)
+ *   4 y32 (Float32 output)          5 k_in (Int32 input)       6 count (Int32 output)   7 n_stop (Int8 parameter)
+ *   8 triple (UInt16 output)        9 b_in (Boolean input)    10 even (Boolean output) 11 label (String parameter)
+ *  12 phase (Enumeration output)
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi3Functions.h"
+
+#define TOKEN "{3c0d3b2e-77a1-4c55-9f0e-1a2b3c4d5e63}"
+#define N_VR 13
+#define TEXT 128
+
+typedef enum { T_F64, T_F32, T_I32, T_I8, T_U16, T_BOOL, T_STR, T_ENUM } VarType;
+static const VarType TYPES[N_VR] = {T_F64, T_F64, T_F32, T_F64, T_F32, T_I32, T_I32, T_I8, T_U16, T_BOOL,
+                                    T_BOOL, T_STR, T_ENUM};
+static const int SETTABLE[N_VR] = {0, 1, 1, 0, 0, 1, 0, 1, 0, 1, 0, 1, 0};
+
+typedef struct {
+    double f64[N_VR];
+    float f32[N_VR];
+    long long ints[N_VR]; /* Int32, Int8, UInt16, Enumeration */
+    fmi3Boolean b[N_VR];
+    char label[TEXT];
+    const char *label_ptr;
+    double time;
+    int terminated;
+} Instance;
+
+static void outputs(Instance *m) {
+    long long count = m->ints[6];
+    m->f32[4] = (fmi3Float32)m->f64[3];
+    m->ints[8] = 3 * count;
+    m->b[10] = ((count % 2 == 0) != (m->b[9] != fmi3False)) ? fmi3True : fmi3False;
+    m->ints[12] = 1 + count % 3;
+}
+
+#define UNSUPPORTED { return fmi3Error; }
+
+const char *fmi3GetVersion(void) { return fmi3Version; }
+fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
+                               const fmi3String categories[]) {
+    (void)instance; (void)loggingOn; (void)nCategories; (void)categories;
+    return fmi3OK;
+}
+
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+    fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage) { return NULL; }
+fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
+    fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate, fmi3LockPreemptionCallback lockPreemption,
+    fmi3UnlockPreemptionCallback unlockPreemption) { return NULL; }
+
+fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
+    fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3Boolean eventModeUsed,
+    fmi3Boolean earlyReturnAllowed, const fmi3ValueReference requiredIntermediateVariables[],
+    size_t nRequiredIntermediateVariables, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback intermediateUpdate) {
+    if (!instantiationToken || strcmp(instantiationToken, TOKEN) != 0 || eventModeUsed) return NULL;
+    Instance *m = calloc(1, sizeof *m);
+    if (!m) return NULL;
+    m->f64[1] = 0.5; m->f32[2] = 0.25f;
+    m->ints[5] = 1; m->ints[7] = 20;
+    snprintf(m->label, TEXT, "step");
+    m->label_ptr = m->label;
+    outputs(m);
+    return m;
+}
+
+void fmi3FreeInstance(fmi3Instance instance) { free(instance); }
+
+fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
+                                       fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
+    ((Instance *)instance)->time = startTime;
+    return fmi3OK;
+}
+fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) { outputs(instance); return fmi3OK; }
+fmi3Status fmi3Terminate(fmi3Instance instance) { (void)instance; return fmi3OK; }
+
+/* one getter/setter per type: the value reference must exist and have that type (else fmi3Error) */
+#define ACCESS(NAME, CTYPE, CHECK, GET, SET)                                                                      \
+    fmi3Status fmi3Get##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, CTYPE v[], size_t n) { \
+        Instance *m = c;                                                                                       \
+        if (n != nvr) return fmi3Error;                                                                        \
+        for (size_t k = 0; k < nvr; ++k) {                                                                     \
+            if (vr[k] >= N_VR || !(CHECK)) return fmi3Error;                                                    \
+            v[k] = GET;                                                                                        \
+        }                                                                                                      \
+        return fmi3OK;                                                                                         \
+    }                                                                                                          \
+    fmi3Status fmi3Set##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const CTYPE v[],       \
+                             size_t n) {                                                                       \
+        Instance *m = c;                                                                                       \
+        if (n != nvr) return fmi3Error;                                                                        \
+        for (size_t k = 0; k < nvr; ++k) {                                                                     \
+            if (vr[k] >= N_VR || !(CHECK) || !SETTABLE[vr[k]]) return fmi3Error;                               \
+            SET;                                                                                               \
+        }                                                                                                      \
+        return fmi3OK;                                                                                         \
+    }
+
+ACCESS(Float64, fmi3Float64, TYPES[vr[k]] == T_F64, vr[k] == 0 ? m->time : m->f64[vr[k]], m->f64[vr[k]] = v[k])
+ACCESS(Float32, fmi3Float32, TYPES[vr[k]] == T_F32, m->f32[vr[k]], m->f32[vr[k]] = v[k])
+ACCESS(Int32, fmi3Int32, TYPES[vr[k]] == T_I32, (fmi3Int32)m->ints[vr[k]], m->ints[vr[k]] = v[k])
+ACCESS(Int8, fmi3Int8, TYPES[vr[k]] == T_I8, (fmi3Int8)m->ints[vr[k]], m->ints[vr[k]] = v[k])
+ACCESS(UInt16, fmi3UInt16, TYPES[vr[k]] == T_U16, (fmi3UInt16)m->ints[vr[k]], m->ints[vr[k]] = v[k])
+ACCESS(Int64, fmi3Int64, TYPES[vr[k]] == T_ENUM, m->ints[vr[k]], m->ints[vr[k]] = v[k])
+ACCESS(Boolean, fmi3Boolean, TYPES[vr[k]] == T_BOOL, m->b[vr[k]], m->b[vr[k]] = v[k])
+ACCESS(String, fmi3String, TYPES[vr[k]] == T_STR, m->label_ptr, snprintf(m->label, TEXT, "%s", v[k] ? v[k] : ""))
+
+fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint,
+                      fmi3Float64 communicationStepSize, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                      fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn,
+                      fmi3Float64 *lastSuccessfulTime) {
+    Instance *m = instance;
+    double t = currentCommunicationPoint, h = communicationStepSize;
+    if (m->terminated) return fmi3Error; /* stepping after the end: an error (the master must not do it) */
+    long long next = m->ints[6] + m->ints[5];
+    m->f64[3] = (m->f64[1] + (double)m->f32[2] + 1.0) * t + (double)next;
+    m->ints[6] = next;
+    m->time = t + h;
+    outputs(m);
+    m->terminated = next >= m->ints[7];
+    *eventHandlingNeeded = fmi3False;
+    *terminateSimulation = m->terminated ? fmi3True : fmi3False;
+    *earlyReturn = fmi3False;
+    *lastSuccessfulTime = m->time;
+    return fmi3OK;
+}
+
+/* everything else: not supported (the model description declares no such capability) */
+fmi3Status fmi3EnterEventMode(fmi3Instance instance) UNSUPPORTED
+fmi3Status fmi3Reset(fmi3Instance instance) UNSUPPORTED
+fmi3Status fmi3GetUInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    fmi3UInt8 values[], size_t nValues) UNSUPPORTED
+fmi3Status fmi3GetInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    fmi3Int16 values[], size_t nValues) UNSUPPORTED
+fmi3Status fmi3GetUInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    fmi3UInt32 values[], size_t nValues) UNSUPPORTED
+fmi3Status fmi3GetUInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    fmi3UInt64 values[], size_t nValues) UNSUPPORTED
+fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    size_t valueSizes[], fmi3Binary values[], size_t nValues) UNSUPPORTED
+fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    fmi3Clock values[]) UNSUPPORTED
+fmi3Status fmi3SetUInt8(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    const fmi3UInt8 values[], size_t nValues) UNSUPPORTED
+fmi3Status fmi3SetInt16(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    const fmi3Int16 values[], size_t nValues) UNSUPPORTED
+fmi3Status fmi3SetUInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    const fmi3UInt32 values[], size_t nValues) UNSUPPORTED
+fmi3Status fmi3SetUInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    const fmi3UInt64 values[], size_t nValues) UNSUPPORTED
+fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    const size_t valueSizes[], const fmi3Binary values[], size_t nValues) UNSUPPORTED
+fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    const fmi3Clock values[]) UNSUPPORTED
+fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference valueReference, size_t*
+    nDependencies) UNSUPPORTED
+fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent, size_t
+    elementIndicesOfDependent[], fmi3ValueReference independents[], size_t elementIndicesOfIndependents[],
+    fmi3DependencyKind dependencyKinds[], size_t nDependencies) UNSUPPORTED
+fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState* FMUState) UNSUPPORTED
+fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) UNSUPPORTED
+fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState* FMUState) UNSUPPORTED
+fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t* size) UNSUPPORTED
+fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[], size_t
+    size) UNSUPPORTED
+fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
+    fmi3FMUState* FMUState) UNSUPPORTED
+fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t
+    nUnknowns, const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
+    fmi3Float64 sensitivity[], size_t nSensitivity) UNSUPPORTED
+fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+    const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed, fmi3Float64
+    sensitivity[], size_t nSensitivity) UNSUPPORTED
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) UNSUPPORTED
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) UNSUPPORTED
+fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[]) UNSUPPORTED
+fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[])
+    UNSUPPORTED
+fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, fmi3Float64 shifts[]) UNSUPPORTED
+fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[]) UNSUPPORTED
+fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, const fmi3Float64 intervals[]) UNSUPPORTED
+fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[]) UNSUPPORTED
+fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, const fmi3Float64 shifts[]) UNSUPPORTED
+fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[]) UNSUPPORTED
+fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) UNSUPPORTED
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean* discreteStatesNeedUpdate, fmi3Boolean*
+    terminateSimulation, fmi3Boolean* nominalsOfContinuousStatesChanged, fmi3Boolean*
+    valuesOfContinuousStatesChanged, fmi3Boolean* nextEventTimeDefined, fmi3Float64* nextEventTime) UNSUPPORTED
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) UNSUPPORTED
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+    fmi3Boolean* enterEventMode, fmi3Boolean* terminateSimulation) UNSUPPORTED
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) UNSUPPORTED
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[], size_t
+    nContinuousStates) UNSUPPORTED
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[], size_t
+    nContinuousStates) UNSUPPORTED
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators)
+    UNSUPPORTED
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates)
+    UNSUPPORTED
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t
+    nContinuousStates) UNSUPPORTED
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t* nEventIndicators) UNSUPPORTED
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t* nContinuousStates) UNSUPPORTED
+fmi3Status fmi3EnterStepMode(fmi3Instance instance) UNSUPPORTED
+fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, const fmi3Int32 orders[], fmi3Float64 values[], size_t nValues) UNSUPPORTED
+fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference, fmi3Float64
+    activationTime) UNSUPPORTED
