@@ -12,6 +12,7 @@ as issue 13's check states.
 from __future__ import annotations
 
 import shutil
+import zipfile
 from pathlib import Path
 from typing import Dict
 
@@ -22,8 +23,8 @@ from cargo_cosim.master import Algorithm, SimulationSettings, simulate
 from cargo_cosim.master.fmu3 import Fmu3Component
 from cargo_cosim.master.settings import LoopBackend
 from cargo_cosim.ssp import load_system
-from cargo_cosim.ssp.cargo_system import generated_files_ssp2, system_structure, write_system_files
-from cargo_cosim.ssp.writer import pack_system, ssd_to_xml
+from cargo_cosim.ssp.cargo_system import generated_files_ssp2, pack_ssp2_system, system_structure, write_system_files
+from cargo_cosim.ssp.writer import ssd_to_xml
 
 STOP_S = 2.0  # 2000 steps of 1 ms: every coupling has acted many times, short enough for the suite
 VARIANTS = {  # variant -> (road, vehicle, cargo) FMU files
@@ -52,8 +53,12 @@ def system_dir(built_fmus, built_native_fmus, tmp_path_factory) -> Path:
     for rel, data in generated_files_ssp2().items():
         (ssp2 / rel).parent.mkdir(parents=True, exist_ok=True)
         (ssp2 / rel).write_bytes(data)
-    pack_system(ssp2, {p.name: p for p in list(built_fmus.values()) + list(built_native_fmus.values())},
-                folder / "system-ssp2.ssp")
+    packed = pack_ssp2_system(ssp2, {p.name: p for p in list(built_fmus.values()) + list(built_native_fmus.values())},
+                              folder / "system-ssp2.ssp")
+    with zipfile.ZipFile(packed) as zf:  # only the FMUs its documents use
+        assert sorted(n for n in zf.namelist() if n.endswith(".fmu")) == [
+            "resources/CargoSecuringC3.fmu", "resources/RoadProfileC3.fmu", "resources/VehicleSuspension.fmu",
+            "resources/VehicleSuspensionC3.fmu"]
     return folder
 
 

@@ -52,7 +52,8 @@ from .model import (
     SystemStructure,
     Unit,
 )
-from .writer import ssd_to_xml, ssv_to_xml
+from .reader import read_ssd
+from .writer import pack_system, ssd_to_xml, ssv_to_xml
 
 __all__ = ["UNITS", "PARAMETER_SETS", "system_structure", "system_structure_ssp2", "write_system_files"]
 
@@ -223,6 +224,14 @@ def generated_files_ssp2() -> Dict[str, bytes]:
     for name in PARAMETER_SETS:
         files[f"resources/{name}.ssv"] = ssv_to_xml(replace(parameter_set(name), version="2.0"))
     return files
+
+
+def pack_ssp2_system(ssp2_source_dir: Path, fmu_paths: Dict[str, Path], out: Path) -> Path:
+    """Pack ``ssp/ssp2`` (as :func:`~cargo_cosim.ssp.writer.pack_system`) with only the FMUs its documents use
+    (``fmu_paths`` may hold every FMU built)."""
+    used = {Path(c.source).name for ssd in sorted(Path(ssp2_source_dir).glob("*.ssd"))
+            for c in read_ssd(ssd).system.elements if isinstance(c, Component)}
+    return pack_system(ssp2_source_dir, {name: path for name, path in fmu_paths.items() if name in used}, out)
 
 
 def generated_files() -> Dict[str, bytes]:
