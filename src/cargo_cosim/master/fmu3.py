@@ -259,15 +259,16 @@ class Fmu3Component:
         scratch = (element * n)()
         instance = self._instance
         stop = offset + n
+        # slices of ctypes arrays are Python lists: bool -> int and int -> bool convert on assignment (0/1)
         if direction == "Get":
             def get() -> int:
                 status = raw(instance, vr_array, n, scratch, n)
-                buffer[offset:stop] = scratch[:] if fmi3_type != "Boolean" else [int(v) for v in scratch]
+                buffer[offset:stop] = scratch[:]
                 return status
             call = get
         else:
             def put() -> int:
-                scratch[:] = buffer[offset:stop] if fmi3_type != "Boolean" else [bool(v) for v in buffer[offset:stop]]
+                scratch[:] = buffer[offset:stop]
                 return raw(instance, vr_array, n, scratch, n)
             call = put
         call.keepalive = (vr_array, scratch)  # type: ignore[attr-defined]
@@ -314,9 +315,11 @@ class Fmu3Component:
             (StepOutputs.early_return, ctypes.c_bool), (StepOutputs.last_successful_time_s, ctypes.c_double)))
         messages = self.messages
 
+        event, terminate, early, last = refs
+
         def do_step(t: float, h: float, no_set_prior: int) -> int:
-            status = raw(instance, t, h, bool(no_set_prior), *refs)
-            if status <= Status.WARNING and (out.terminate_simulation or out.early_return):
+            status = raw(instance, t, h, no_set_prior, event, terminate, early, last)  # c_bool takes the int
+            if status <= 1 and (out.terminate_simulation or out.early_return):
                 if out.early_return and not out.terminate_simulation:
                     messages.append("fmi3DoStep returned earlyReturn = true although the master instantiated the "
                                     "FMU with earlyReturnAllowed = false")
