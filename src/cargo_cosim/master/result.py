@@ -33,6 +33,11 @@ class SimulationResult:
     component that ended the run the FMI way (fmi2Terminated) and ``terminated_at_s`` its last row's time; the
     run is then complete, not failed. ``notes``: one-line remarks about the run's settings (e.g. where the step
     size came from).
+
+    ``n_rows`` rows were recorded, the last at ``end_time_s`` (None without rows); the arrays hold them when the
+    run kept its rows in memory (the default of :func:`~cargo_cosim.master.simulate`), and are empty when they were
+    streamed to sinks. ``interrupted`` names the signal (``SIGINT``, ...) when a stop request ended the run early;
+    ``columns`` describe the recorded columns (type, unit, description).
     """
 
     time_s: np.ndarray
@@ -57,6 +62,10 @@ class SimulationResult:
     terminated_by: Optional[str] = None
     terminated_at_s: Optional[float] = None
     notes: Tuple[str, ...] = ()
+    n_rows: int = 0
+    end_time_s: Optional[float] = None
+    interrupted: Optional[str] = None
+    columns: Tuple = ()
 
     def type_of(self, name: str) -> str:
         """The FMI type of column ``name`` ("Real" when the result carries no types)."""
@@ -129,11 +138,23 @@ class SimulationResult:
             types=tuple(self.types[i] for i in idx) if self.types else (),
             strings={n: self.strings[n] for n in names if n in self.strings},
             terminated_by=self.terminated_by, terminated_at_s=self.terminated_at_s, notes=self.notes,
+            n_rows=self.n_rows, end_time_s=self.end_time_s, interrupted=self.interrupted,
+            columns=tuple(self.columns[i] for i in idx) if self.columns else (),
         )
 
     def write_csv(self, path: Path) -> None:
-        """Comma separated, quoted header ``"time","road.z",...``; cells as :meth:`cell_texts`."""
-        with open(path, "w", newline="", encoding="utf-8") as handle:
-            handle.write(",".join('"' + n.replace('"', '""') + '"' for n in ("time",) + self.names) + "\n")
-            for cells in self._rows_as_text(0, len(self.time_s)):
-                handle.write(",".join(cells) + "\n")
+        """The rows as CSV at ``path`` (the format of :mod:`cargo_cosim.master.csv_sink`: quoted header
+        ``"time","road.z",...``; cells as :meth:`cell_texts`), written to ``path.partial`` and renamed."""
+        from .csv_sink import CsvSink
+        from .sinks import Column, Outcome
+
+        columns = self.columns or tuple(
+            Column(n, self.types[j] if self.types else "Real", u) for j, (n, u) in enumerate(zip(self.names, self.units)))
+        text_columns = [j for j, c in enumerate(columns) if c.type == "String"]
+        sink = CsvSink(Path(path))
+        sink.open(columns)
+        for start in range(0, len(self.time_s), 65536):
+            stop = min(start + 65536, len(self.time_s))
+            text = {j: self.strings[self.names[j]][start:stop] for j in text_columns}
+            sink.write(self.time_s[start:stop], self.values[start:stop], text or None)
+        sink.close(Outcome(len(self.time_s), self.error, self.interrupted))
