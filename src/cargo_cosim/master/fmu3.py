@@ -40,7 +40,7 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType
 from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Variability, buffer_type, fmi_type
-from .fmu2 import _address, _to_buffer_value
+from .fmu2 import _address, _declared_float, _to_buffer_value
 from .fmu_cache import unpacked_fmu
 
 # FMI 3.0 type -> (master type, raw call family, element type of the FMU's buffer, bound directly?)
@@ -97,6 +97,9 @@ def read_variables3(model_description) -> Tuple[Dict[str, VariableInfo], Dict[st
             variability=Variability(mv.variability or "continuous"),
             unit=unit,
             depends_on=depends.get(mv.name),
+            description=mv.description or "",
+            nominal=_declared_float(mv, "nominal"),
+            max=_declared_float(mv, "max"),
         )
     return out, unsupported
 
