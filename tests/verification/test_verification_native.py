@@ -26,3 +26,22 @@ def test_native_variant_equals_the_default_system(system_ssp):
     assert {f"run_ssp {p}" for p in PARAMETER_SETS} <= sets
     # every output of the three components was compared (the cargo alone records 19)
     assert len([r for r in rows if r.tool == "run_ssp paper-sine"]) >= 25
+
+
+def test_ssp2_system_equals_the_ssp1_system(system_ssp, built_fmus, built_native_fmus, tmp_path):
+    """Issue 13: ``system-ssp2.ssp`` (packed beside ``system.ssp`` as `cargo-cosim build` packs it) against
+    ``system.ssp``, both algorithms, default / mixed / literal-eq13."""
+    import shutil
+
+    from cargo_cosim.ssp.cargo_system import SSP2_DIR, pack_ssp2_system
+    from cargo_cosim.verification.ssp2 import PAIRS, ssp2_archive, ssp2_check
+
+    archive = shutil.copy(system_ssp, tmp_path / "system.ssp")
+    assert [r.passed for r in ssp2_check(archive, stop_time_s=0.1)] == [False]  # no system-ssp2.ssp yet: one row
+    fmus = {p.name: p for p in list(built_fmus.values()) + list(built_native_fmus.values())}
+    pack_ssp2_system(REPO / "ssp" / SSP2_DIR, fmus, ssp2_archive(archive))
+    rows = ssp2_check(archive, stop_time_s=1.0)
+    failed = [r for r in rows if not r.passed]
+    assert not failed, format_rows(failed)
+    assert len({r.tool for r in rows}) == 2 * len(PAIRS)
+    assert len(rows) >= 2 * len(PAIRS) * 25  # every output of the three components

@@ -288,6 +288,7 @@ def _native(settings: SuiteSettings, section: Section) -> None:
     from .hosts import HostUnavailable
     from .native import libcosim_rows, native_variant_check, no_python_rows
     from .native_alone import native_alone_rows
+    from .ssp2 import ssp2_check
     from .windows import windows_check
 
     work = settings.out_dir / "work" / "native"
@@ -308,6 +309,7 @@ def _native(settings: SuiteSettings, section: Section) -> None:
     section.details.append(f"native FMUs in the archive: {', '.join(sorted(native)) or 'none'}.")
     section.rows += native_alone_rows(native, python)
     section.rows += native_variant_check(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
+    section.rows += ssp2_check(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
     section.rows += no_python_rows(native, work / "ecos")
     section.rows += libcosim_rows(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
     try:
@@ -365,8 +367,10 @@ SECTIONS = (
      "cargo with both stiffness models and slack episodes, every manoeuvre); `--variant native` vs the default "
      "system in run_ssp on paper-sine and the class E sets; every native FMI 2.0 FMU in the native ecos with no "
      "Python in the process; libcosim on the native variant against our Jacobi run (1e-9, as section 4); the "
-     "native variant's win64 binaries under Wine vs linux64 (modules "
-     "`cargo_cosim.verification.native`, `native_alone`, `windows`). Tolerance 1e-12 of each signal's range."),
+     "native variant's win64 binaries under Wine vs linux64; the SSP 2.0 system (`system-ssp2.ssp`, FMI 3.0 "
+     "native FMUs, and its `mixed` and `literal-eq13` variants) vs the SSP 1.0 system in run_ssp, both algorithms "
+     "(modules `cargo_cosim.verification.native`, `native_alone`, `windows`, `ssp2`). Tolerance 1e-12 of each "
+     "signal's range."),
 )
 
 
