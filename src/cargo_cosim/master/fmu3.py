@@ -2,7 +2,8 @@
 
 The same shape as :mod:`cargo_cosim.master.fmu2`: life-cycle calls through :class:`fmpy.fmi3.FMU3Slave`, per-step
 calls as ``functools.partial`` objects of the raw ctypes function pointers with their arguments bound. What FMI
-3.0 changes (FMI 3.0.2, sections 2.2.6 and 4.2.1) and how it is handled:
+3.0 changes (the signatures of ``fmi3FunctionTypes.h``; the co-simulation chapter of the FMI 3.0 standard for
+``fmi3DoStep``) and how it is handled:
 
 - ``fmi3GetFloat64(instance, vr, nvr, values, nValues)``: one more argument, ``nValues`` (= ``nvr`` for the
   scalars the master exchanges), bound like the others.
@@ -20,12 +21,14 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   the C loop converts the same way); the others make the loop fall back to the Python backend, with the reason.
 - ``fmi3DoStep(instance, t, h, noSetFMUStatePriorToCurrentPoint, &eventHandlingNeeded, &terminateSimulation,
   &earlyReturn, &lastSuccessfulTime)``: the four outputs land in one :class:`StepOutputs` struct per instance.
-  The FMU is instantiated with ``eventModeUsed = false`` and ``earlyReturnAllowed = false`` (section 4.2.1): it
-  handles its events inside the step, so ``eventHandlingNeeded`` asks nothing of the master (section 4.2.1:
-  without Event Mode the FMU "handles events internally"), and it must not return early.
-  ``terminateSimulation`` true (status ok/warning): the bound step returns fmi3Discard, :meth:`terminated` says
-  yes and :meth:`last_successful_time` gives ``lastSuccessfulTime``, so the engine ends the run normally with the
-  last row at that time, exactly as it does for FMI 2.0's discard + fmi2Terminated (engine module doc).
+  The FMU is instantiated with ``eventModeUsed = false`` and ``earlyReturnAllowed = false``: without Event Mode
+  the FMU handles its events inside the step, so ``eventHandlingNeeded`` asks nothing of the master, and it must
+  not return early.
+  ``terminateSimulation`` true (status ok/warning): the bound step returns fmi3Discard and :meth:`terminated`
+  says yes, so the engine ends the run normally, as it does for FMI 2.0's discard + fmi2Terminated (engine module
+  doc); the step itself completed (no early return, :meth:`step_completed`), so the last row is at the step's
+  end on the grid, where FMPy's ``simulate_fmu`` records it too (:meth:`last_successful_time` keeps the FMU's
+  ``lastSuccessfulTime``).
   ``earlyReturn`` true although not allowed: the step returns discard with a message, the run fails (exit 1).
 """
 
@@ -192,7 +195,8 @@ class Fmu3Component:
             status = self.bind_set(var_type, [info.value_reference for info, _ in items], buf)()
             if status > 1:
                 names = ", ".join(info.name for info, _ in items)
-                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed (status {status})")
+                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed "
+                                      f"(status {status})")
 
     def setup_experiment(self, start_time_s: float, stop_time_s: float) -> None:
         """FMI 3.0 has no fmi2SetupExperiment: start and stop time go to fmi3EnterInitializationMode."""
@@ -240,9 +244,10 @@ class Fmu3Component:
             def mixed() -> int:
                 return max(call() for call in calls)
 
-            mixed.no_native = next((c.no_native for c in calls if hasattr(c, "no_native")),  # type: ignore[attr-defined]
-                                   f"component {self.name!r}: FMI 3.0 types {' and '.join(sorted(set(kinds)))} in one "
-                                   "batch are exchanged one by one in Python")
+            reason = next((c.no_native for c in calls if hasattr(c, "no_native")),
+                          f"component {self.name!r}: FMI 3.0 types {' and '.join(sorted(set(kinds)))} in one batch "
+                          "are exchanged one by one in Python")
+            mixed.no_native = reason  # type: ignore[attr-defined]
             return mixed
         return self._bind_one(direction, kinds[0], value_references, buffer, 0)
 
@@ -256,8 +261,9 @@ class Fmu3Component:
             call = functools.partial(raw, self._instance, vr_array, n, buffer, n)
             call.keepalive = vr_array  # type: ignore[attr-defined]
             # the native loop: fn(inst, vr, n, buffer, n); no conversion (mode 0)
-            call.native3 = (_address(raw), _address(self._instance), ctypes.addressof(vr_array), n,  # type: ignore[attr-defined]
-                            ctypes.addressof(buffer), 0, 0)
+            native3 = (_address(raw), _address(self._instance), ctypes.addressof(vr_array), n,
+                       ctypes.addressof(buffer), 0, 0)
+            call.native3 = native3  # type: ignore[attr-defined]
             return call
         scratch = (element * n)()
         instance = self._instance
@@ -275,12 +281,14 @@ class Fmu3Component:
                 return raw(instance, vr_array, n, scratch, n)
             call = put
         call.keepalive = (vr_array, scratch)  # type: ignore[attr-defined]
-        call.no_native = (f"component {self.name!r}: FMI 3.0 {fmi3_type} values are converted in Python "  # type: ignore[attr-defined]
-                          "(the C loop exchanges Float64, Int32 and Boolean)")
+        reason = (f"component {self.name!r}: FMI 3.0 {fmi3_type} values are converted in Python "
+                  "(the C loop exchanges Float64, Int32 and Boolean)")
+        call.no_native = reason  # type: ignore[attr-defined]
         if fmi3_type == "Boolean" and offset == 0:
             # the C loop converts int <-> bool through the same scratch buffer (mode 1 get, 2 set)
-            call.native3 = (_address(raw), _address(instance), ctypes.addressof(vr_array), n,  # type: ignore[attr-defined]
-                            ctypes.addressof(buffer), ctypes.addressof(scratch), 1 if direction == "Get" else 2)
+            native3 = (_address(raw), _address(instance), ctypes.addressof(vr_array), n,
+                       ctypes.addressof(buffer), ctypes.addressof(scratch), 1 if direction == "Get" else 2)
+            call.native3 = native3  # type: ignore[attr-defined]
         return call
 
     def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
