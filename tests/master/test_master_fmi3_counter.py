@@ -90,7 +90,7 @@ def test_fmi3_types_map_to_the_master_types(counter3_fmu) -> None:
     types = {name: info.type.value for name, info in comp.variables.items()}
     assert types == {"time": "Real", "u": "Real", "f_in": "Real", "y": "Real", "y32": "Real", "k_in": "Integer",
                      "count": "Integer", "n_stop": "Integer", "triple": "Integer", "b_in": "Boolean",
-                     "even": "Boolean", "label": "String", "phase": "Enumeration"}
+                     "even": "Boolean", "label": "String", "phase": "Enumeration", "end_mode": "Integer"}
     assert comp.unsupported == {}
 
 
@@ -108,3 +108,19 @@ def test_a_refused_call_fails_the_run_in_one_message_and_frees_the_fmu(counter3_
     assert result.error == "component 'counter': setting start values of f_in, y failed (status 3)"
     again = simulate(load_system(counter3_system), SimulationSettings(step_size_s=0.1))
     assert again.error is None and again.terminated_by == "counter"
+
+
+@pytest.mark.parametrize("loop", [LoopBackend.AUTO, LoopBackend.PYTHON], ids=["auto", "python"])
+@pytest.mark.parametrize("end_mode, says", [
+    (1, f"fmi3DoStep at t = {14 * 0.1!r} s returned discard (status 2): fmi3DoStep returned earlyReturn = true "
+        "although the master instantiated the FMU with earlyReturnAllowed = false"),
+    (2, f"fmi3DoStep at t = {14 * 0.1!r} s returned discard (status 2)"),  # t_14 = 14 h, not accumulated
+], ids=["early-return-not-allowed", "discard-without-terminate"])
+def test_an_fmi3_step_that_does_not_end_the_standard_way_fails_the_run(counter3_system, loop, end_mode, says):
+    """Counter3's end_mode 1 (earlyReturn without permission) and 2 (fmi3Discard, no terminateSimulation): the
+    run fails at that step (exit 1 in run_ssp) with the rows before it; the message names the FMI 3.0 call."""
+    system = load_system(counter3_system, overrides=[f"counter.end_mode={end_mode}"])
+    result = simulate(system, SimulationSettings(loop=loop, step_size_s=0.1))
+    assert result.error is not None and result.error.startswith("component 'counter': ")
+    assert says in result.error, result.error
+    assert result.terminated_by is None and len(result.time_s) == 15  # rows 0 .. 1.4 s

@@ -15,12 +15,15 @@
  *   even   = (count' is even) != b_in
  *   phase  = 1 + count' mod 3            (Enumeration Phase: low = 1, mid = 2, high = 3)
  * No direct feedthrough: outputs change in doStep only.
+ * How the step that reaches n_stop ends, by the parameter end_mode: 0 terminateSimulation = true (the standard
+ * way); 1 earlyReturn = true at t + h/2 although the importer did not allow early return (a misbehaving FMU);
+ * 2 status fmi3Discard without terminateSimulation (the step failed).
  *
  * Value references (modelDescription.xml beside this file):
  *   0 time (Float64, independent)   1 u (Float64 input)        2 f_in (Float32 input)   3 y (Float64 output)
  *   4 y32 (Float32 output)          5 k_in (Int32 input)       6 count (Int32 output)   7 n_stop (Int8 parameter)
  *   8 triple (UInt16 output)        9 b_in (Boolean input)    10 even (Boolean output) 11 label (String parameter)
- *  12 phase (Enumeration output)
+ *  12 phase (Enumeration output)  13 end_mode (Int32 parameter)
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,13 +32,13 @@
 #include "fmi3Functions.h"
 
 #define TOKEN "{3c0d3b2e-77a1-4c55-9f0e-1a2b3c4d5e63}"
-#define N_VR 13
+#define N_VR 14
 #define TEXT 128
 
 typedef enum { T_F64, T_F32, T_I32, T_I8, T_U16, T_BOOL, T_STR, T_ENUM } VarType;
 static const VarType TYPES[N_VR] = {T_F64, T_F64, T_F32, T_F64, T_F32, T_I32, T_I32, T_I8, T_U16, T_BOOL,
-                                    T_BOOL, T_STR, T_ENUM};
-static const int SETTABLE[N_VR] = {0, 1, 1, 0, 0, 1, 0, 1, 0, 1, 0, 1, 0};
+                                    T_BOOL, T_STR, T_ENUM, T_I32};
+static const int SETTABLE[N_VR] = {0, 1, 1, 0, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1};
 
 typedef struct {
     double f64[N_VR];
@@ -144,9 +147,18 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     outputs(m);
     m->terminated = next >= m->ints[7];
     *eventHandlingNeeded = fmi3False;
-    *terminateSimulation = m->terminated ? fmi3True : fmi3False;
+    *terminateSimulation = fmi3False;
     *earlyReturn = fmi3False;
     *lastSuccessfulTime = m->time;
+    if (m->terminated && m->ints[13] == 1) { /* misbehaving: returns early though not allowed */
+        m->time = t + 0.5 * h;
+        *earlyReturn = fmi3True;
+        *lastSuccessfulTime = m->time;
+    } else if (m->terminated && m->ints[13] == 2) {
+        return fmi3Discard;
+    } else if (m->terminated) {
+        *terminateSimulation = fmi3True;
+    }
     return fmi3OK;
 }
 
