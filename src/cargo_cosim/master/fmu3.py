@@ -66,6 +66,14 @@ _NOT_EXCHANGED = {"Int64": "Int64 values do not fit the master's 32-bit Integer 
                   "Clock": "clocks are not supported (scheduled execution and clocked partitions)"}
 
 
+# fmi3GetFloat64TYPE & co. (instance, valueReferences, nValueReferences, values, nValues) with addresses
+_GET_SET_BY_ADDRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t,
+                                       ctypes.c_void_p, ctypes.c_size_t)
+# fmi3DoStepTYPE (fmi3FunctionTypes.h) with the instance and the output pointers as addresses
+_DO_STEP_BY_ADDRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_bool,
+                                       ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p)
+
+
 class StepOutputs(ctypes.Structure):
     """The output arguments of ``fmi3DoStep`` (``fmi3Boolean`` is C ``bool``); the C loop writes the same struct."""
 
@@ -257,9 +265,12 @@ class Fmu3Component:
         n = len(value_references)
         vr_array = (ctypes.c_uint32 * n)(*value_references)
         raw = self._raw[f"fmi3{direction}{family}"]
+        # as the doStep (bind_do_step): the function with every pointer argument an address, bound once
+        by_address = _GET_SET_BY_ADDRESS(_address(raw))
+        inst, vrs = _address(self._instance), ctypes.addressof(vr_array)
         if direct and offset == 0:
-            call = functools.partial(raw, self._instance, vr_array, n, buffer, n)
-            call.keepalive = vr_array  # type: ignore[attr-defined]
+            call = functools.partial(by_address, inst, vrs, n, ctypes.addressof(buffer), n)
+            call.keepalive = (vr_array, buffer)  # type: ignore[attr-defined]
             # the native loop: fn(inst, vr, n, buffer, n); no conversion (mode 0)
             native3 = (_address(raw), _address(self._instance), ctypes.addressof(vr_array), n,
                        ctypes.addressof(buffer), 0, 0)
@@ -268,17 +279,18 @@ class Fmu3Component:
         scratch = (element * n)()
         instance = self._instance
         stop = offset + n
+        into = ctypes.addressof(scratch)
         # slices of ctypes arrays are Python lists: bool -> int and int -> bool convert on assignment (0/1)
         if direction == "Get":
             def get() -> int:
-                status = raw(instance, vr_array, n, scratch, n)
+                status = by_address(inst, vrs, n, into, n)
                 buffer[offset:stop] = scratch[:]
                 return status
             call = get
         else:
             def put() -> int:
                 scratch[:] = buffer[offset:stop]
-                return raw(instance, vr_array, n, scratch, n)
+                return by_address(inst, vrs, n, into, n)
             call = put
         call.keepalive = (vr_array, scratch)  # type: ignore[attr-defined]
         reason = (f"component {self.name!r}: FMI 3.0 {fmi3_type} values are converted in Python "
@@ -320,16 +332,19 @@ class Fmu3Component:
     def bind_do_step(self) -> DoStep:
         raw = self._raw["fmi3DoStep"]
         instance, out = self._instance, self._outputs
+        # the same function through a prototype whose pointer arguments are plain addresses: ctypes converts an
+        # int to c_void_p faster than it type-checks a POINTER(c_bool) object (a step of the Python loop)
+        step = _DO_STEP_BY_ADDRESS(_address(raw))
+        inst = _address(instance)
         base = ctypes.addressof(out)
-        refs = tuple(ctypes.cast(base + field.offset, ctypes.POINTER(ctype)) for field, ctype in (
-            (StepOutputs.event_handling_needed, ctypes.c_bool), (StepOutputs.terminate_simulation, ctypes.c_bool),
-            (StepOutputs.early_return, ctypes.c_bool), (StepOutputs.last_successful_time_s, ctypes.c_double)))
+        event, terminate, early, last = (base + f.offset for f in (
+            StepOutputs.event_handling_needed, StepOutputs.terminate_simulation, StepOutputs.early_return,
+            StepOutputs.last_successful_time_s))
         messages = self.messages
-
-        event, terminate, early, last = refs
+        refs = (raw, step)
 
         def do_step(t: float, h: float, no_set_prior: int) -> int:
-            status = raw(instance, t, h, no_set_prior, event, terminate, early, last)  # c_bool takes the int
+            status = step(inst, t, h, no_set_prior, event, terminate, early, last)  # c_bool takes the int
             if status <= 1 and (out.terminate_simulation or out.early_return):
                 if out.early_return and not out.terminate_simulation:
                     messages.append("fmi3DoStep returned earlyReturn = true although the master instantiated the "
