@@ -161,3 +161,15 @@ def test_run_ssp_refuses_bad_ssp2_input_in_one_line(ssp2_folder, tmp_path, edit_
     assert done.returncode == 2, done.stderr
     assert len(lines) == 1 and "Traceback" not in done.stderr, done.stderr
     assert says in lines[0], lines[0]
+
+
+def test_a_connector_type_that_differs_from_the_fmi3_variable_is_refused(ssp2_folder, tmp_path) -> None:
+    """SSP 2.0: a connector whose type differs from the FMU variable's is an error (road.z is Float64)."""
+    from cargo_cosim.errors import SspError
+    from cargo_cosim.ssp import load_system
+
+    ssd = ssp2_folder / "SystemStructure.ssd"
+    ssd.write_text(ssd.read_text(encoding="utf-8").replace(_Z, _Z.replace("Float64", "Float32")), encoding="utf-8")
+    with pytest.raises(SspError, match="connector 'road.z': type Float32 does not match the FMU variable's type "
+                                       "Float64"):
+        load_system(ssp2_folder)

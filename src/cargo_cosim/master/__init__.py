@@ -1,4 +1,5 @@
-"""The co-simulation master: runs a :class:`~cargo_cosim.ssp.flat.FlatSystem` of FMI 2.0 co-simulation FMUs.
+"""The co-simulation master: runs a :class:`~cargo_cosim.ssp.flat.FlatSystem` of FMI 2.0 and FMI 3.0
+co-simulation FMUs (mixed in one system).
 
 Public API::
 
@@ -15,12 +16,13 @@ Public API::
     FeedthroughRows.EXACT | STALE (feedthrough outputs in a row: as at its time, or as libcosim/FMPy record)
     SimulationResult(time_s, names, values, units, error, snapshot, types, strings, terminated_by, ...)
         .column(name) (in its own type: float64, int64, bool, str) / write_csv(path) (typed cells)
-    Component (protocol), Fmu2Component (FMPy), step_order(n, edges)
+    Component (protocol), Fmu2Component, Fmu3Component (FMPy), step_order(n, edges)
 """
 
 from .component import Component, Status, VariableInfo
 from .engine import build_components, simulate
 from .fmu2 import Fmu2Component
+from .fmu3 import Fmu3Component
 from .order import step_order
 from .result import SimulationResult
 from .settings import Algorithm, Extrapolation, FeedthroughRows, LoopBackend, SimulationSettings, TimeGrid, resolve_grid
@@ -46,6 +48,7 @@ __all__ = [
     "Extrapolation",
     "FeedthroughRows",
     "Fmu2Component",
+    "Fmu3Component",
     "LoopBackend",
     "SimulationResult",
     "SimulationSettings",
