@@ -90,7 +90,7 @@ def test_fmi3_types_map_to_the_master_types(counter3_fmu) -> None:
     types = {name: info.type.value for name, info in comp.variables.items()}
     assert types == {"time": "Real", "u": "Real", "f_in": "Real", "y": "Real", "y32": "Real", "k_in": "Integer",
                      "count": "Integer", "n_stop": "Integer", "triple": "Integer", "b_in": "Boolean",
-                     "even": "Boolean", "label": "String", "phase": "Enumeration", "end_mode": "Integer"}
+                     "even": "Boolean", "label": "String", "phase": "Enumeration", "end_mode": "Integer", "offset": "Real"}
     assert comp.unsupported == {}
 
 
@@ -124,3 +124,18 @@ def test_an_fmi3_step_that_does_not_end_the_standard_way_fails_the_run(counter3_
     assert result.error is not None and result.error.startswith("component 'counter': ")
     assert says in result.error, result.error
     assert result.terminated_by is None and len(result.time_s) == 15  # rows 0 .. 1.4 s
+
+
+@pytest.mark.parametrize("loop", [LoopBackend.AUTO, LoopBackend.PYTHON], ids=["auto", "python"])
+def test_a_structural_parameter_is_set_in_configuration_mode(counter3_system, loop) -> None:
+    """Counter3's offset is a structural parameter that it accepts in Configuration Mode only (counter3.c): bound
+    in the SSP system it is set there, before the other start values, and y shifts by it exactly."""
+    base = simulate(load_system(counter3_system), SimulationSettings(loop=loop, step_size_s=0.1))
+    shifted = simulate(load_system(counter3_system, overrides=["counter.offset=0.125"]),
+                       SimulationSettings(loop=loop, step_size_s=0.1))
+    assert base.error is None and shifted.error is None, shifted.error
+    y0, y1 = base.column("counter.y"), shifted.column("counter.y")
+    np.testing.assert_array_equal(y1[1:], y0[1:] + 0.125)  # every step's y (the start row is y's start value)
+    assert y1[0] == y0[0] == 0.0
+    # (fmpy.simulate_fmu 0.3.32 sets start values in the Instantiated state, outside Configuration Mode, which
+    # this FMU refuses for a structural parameter, as the Reference FMUs' StateSpace does (its model.c))

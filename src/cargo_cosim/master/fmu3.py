@@ -30,6 +30,8 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   end on the grid, where FMPy's ``simulate_fmu`` records it too (:meth:`last_successful_time` keeps the FMU's
   ``lastSuccessfulTime``).
   ``earlyReturn`` true although not allowed: the step returns discard with a message, the run fails (exit 1).
+- Structural parameters (causality ``structuralParameter``) among the start values are set first, between
+  ``fmi3EnterConfigurationMode`` and ``fmi3ExitConfigurationMode`` (:meth:`Fmu3Component.set_start_values`).
 """
 
 from __future__ import annotations
@@ -188,13 +190,34 @@ class Fmu3Component:
         self._raw = dict(slave._functions)  # noqa: SLF001 -- the raw ctypes pointers are FMPy's documented layer
 
     def set_start_values(self, values: Mapping[str, ScalarValue]) -> None:
-        groups: Dict[VariableType, list] = {}
+        """Set start values in the Instantiated state; structural parameters first, in Configuration Mode
+        (fmi3EnterConfigurationMode / fmi3ExitConfigurationMode: FMI 3.0 lets a fixed structural parameter change
+        only there)."""
+        structural: Dict[str, ScalarValue] = {}
+        others: Dict[str, ScalarValue] = {}
         for var_name, value in values.items():
             info = self.variables.get(var_name)
             if info is None:
                 why = self.unsupported.get(var_name)
                 raise SspError(f"component {self.name!r} ({self.fmu_path.name}): "
                                + (f"variable {var_name!r}: {why}" if why else f"no variable {var_name!r}"))
+            (structural if info.causality is Causality.STRUCTURAL_PARAMETER else others)[var_name] = value
+        if structural:
+            try:
+                self._slave.enterConfigurationMode()
+            except Exception as exc:
+                raise self._fail("fmi3EnterConfigurationMode", exc) from None
+            self._set_values(structural)
+            try:
+                self._slave.exitConfigurationMode()
+            except Exception as exc:
+                raise self._fail("fmi3ExitConfigurationMode", exc) from None
+        self._set_values(others)
+
+    def _set_values(self, values: Mapping[str, ScalarValue]) -> None:
+        groups: Dict[VariableType, list] = {}
+        for var_name, value in values.items():
+            info = self.variables[var_name]
             groups.setdefault(fmi_type(info.type), []).append((info, value))
         for var_type, items in groups.items():
             buf = (buffer_type(var_type) * len(items))()

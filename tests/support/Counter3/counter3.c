@@ -9,7 +9,8 @@
  *
  * Model, per doStep(t, h):
  *   count' = count + k_in; when count' >= n_stop the FMU asks to terminate
- *   y      = (u + f_in + 1) t + count'   (t the step's start: a function of the communication points only)
+ *   y      = (u + f_in + 1) t + count' + offset   (t the step's start: a function of the communication points
+ *            only; offset a structural parameter, settable in Configuration Mode only)
  *   y32    = (fmi3Float32) y
  *   triple = 3 count'
  *   even   = (count' is even) != b_in
@@ -23,7 +24,7 @@
  *   0 time (Float64, independent)   1 u (Float64 input)        2 f_in (Float32 input)   3 y (Float64 output)
  *   4 y32 (Float32 output)          5 k_in (Int32 input)       6 count (Int32 output)   7 n_stop (Int8 parameter)
  *   8 triple (UInt16 output)        9 b_in (Boolean input)    10 even (Boolean output) 11 label (String parameter)
- *  12 phase (Enumeration output)  13 end_mode (Int32 parameter)
+ *  12 phase (Enumeration output)  13 end_mode (Int32 parameter)  14 offset (Float64 structural parameter)
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,13 +33,14 @@
 #include "fmi3Functions.h"
 
 #define TOKEN "{3c0d3b2e-77a1-4c55-9f0e-1a2b3c4d5e63}"
-#define N_VR 14
+#define N_VR 15
 #define TEXT 128
 
 typedef enum { T_F64, T_F32, T_I32, T_I8, T_U16, T_BOOL, T_STR, T_ENUM } VarType;
 static const VarType TYPES[N_VR] = {T_F64, T_F64, T_F32, T_F64, T_F32, T_I32, T_I32, T_I8, T_U16, T_BOOL,
-                                    T_BOOL, T_STR, T_ENUM, T_I32};
-static const int SETTABLE[N_VR] = {0, 1, 1, 0, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1};
+                                    T_BOOL, T_STR, T_ENUM, T_I32, T_F64};
+/* 1 settable, 2 settable in Configuration Mode only (a structural parameter) */
+static const int SETTABLE[N_VR] = {0, 1, 1, 0, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 2};
 
 typedef struct {
     double f64[N_VR];
@@ -49,6 +51,7 @@ typedef struct {
     const char *label_ptr;
     double time;
     int terminated;
+    int configuring;
 } Instance;
 
 static void outputs(Instance *m) {
@@ -101,6 +104,9 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
 }
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) { outputs(instance); return fmi3OK; }
 fmi3Status fmi3Terminate(fmi3Instance instance) { (void)instance; return fmi3OK; }
+/* Configuration Mode: from Instantiated only; only structural parameters can be set in it (and only there) */
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) { ((Instance *)instance)->configuring = 1; return fmi3OK; }
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) { ((Instance *)instance)->configuring = 0; return fmi3OK; }
 
 /* one getter/setter per type: the value reference must exist and have that type (else fmi3Error) */
 #define ACCESS(NAME, CTYPE, CHECK, GET, SET)                                                                      \
@@ -119,6 +125,7 @@ fmi3Status fmi3Terminate(fmi3Instance instance) { (void)instance; return fmi3OK;
         if (n != nvr) return fmi3Error;                                                                        \
         for (size_t k = 0; k < nvr; ++k) {                                                                     \
             if (vr[k] >= N_VR || !(CHECK) || !SETTABLE[vr[k]]) return fmi3Error;                               \
+            if ((SETTABLE[vr[k]] == 2) != (m->configuring != 0)) return fmi3Error;                              \
             SET;                                                                                               \
         }                                                                                                      \
         return fmi3OK;                                                                                         \
@@ -141,7 +148,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     double t = currentCommunicationPoint, h = communicationStepSize;
     if (m->terminated) return fmi3Error; /* stepping after the end: an error (the master must not do it) */
     long long next = m->ints[6] + m->ints[5];
-    m->f64[3] = (m->f64[1] + (double)m->f32[2] + 1.0) * t + (double)next;
+    m->f64[3] = (m->f64[1] + (double)m->f32[2] + 1.0) * t + (double)next + m->f64[14];
     m->ints[6] = next;
     m->time = t + h;
     outputs(m);
@@ -208,8 +215,6 @@ fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueRe
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
     const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed, fmi3Float64
     sensitivity[], size_t nSensitivity) UNSUPPORTED
-fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) UNSUPPORTED
-fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) UNSUPPORTED
 fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
     nValueReferences, fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[]) UNSUPPORTED
 fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t

@@ -27,6 +27,7 @@
     <String name="label" valueReference="11" causality="parameter" variability="fixed" description="A String parameter."><Start value="step"/></String>
     <Enumeration name="phase" valueReference="12" declaredType="Phase" causality="output" variability="discrete" initial="exact" start="1" description="1 + count mod 3."/>
     <Int32 name="end_mode" valueReference="13" causality="parameter" variability="fixed" start="0" description="How the last step ends: 0 terminateSimulation, 1 earlyReturn (not allowed), 2 fmi3Discard."/>
+    <Float64 name="offset" valueReference="14" causality="structuralParameter" variability="fixed" start="0" description="Added to y (a structural parameter: set in Configuration Mode)."/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="3" dependencies=""/>
