@@ -286,7 +286,7 @@ def _native(settings: SuiteSettings, section: Section) -> None:
     import zipfile
 
     from .hosts import HostUnavailable
-    from .native import libcosim_rows, native_variant_check, no_python_rows
+    from .native import libcosim_rows, native_6dof_check, native_variant_check, no_python_rows
     from .native_alone import native_alone_rows
     from .ssp2 import ssp2_check
     from .windows import windows_check
@@ -310,10 +310,18 @@ def _native(settings: SuiteSettings, section: Section) -> None:
     section.rows += native_alone_rows(native, python)
     section.rows += native_variant_check(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
     section.rows += ssp2_check(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
+    # the 6-DOF braking case; the quick form brings the 0.8 g braking forward to t = 0 so that it is in the run
+    section.rows += native_6dof_check(settings.ssp_path, stop_time_s=settings.duration(4.5, 0.5),
+                                      overrides=("manoeuvre.manoeuvre_start=0",) if settings.quick else ())
     section.rows += no_python_rows(native, work / "ecos")
     section.rows += libcosim_rows(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
     try:
         section.rows += windows_check(settings.ssp_path, work / "windows", stop_time_s=settings.duration(5.0, 1.0))
+        # the 6-DOF cargo's win64 binary too: its braking twin with the braking from t = 0 and mu = 0.1 (it slides)
+        section.rows += windows_check(settings.ssp_path, work / "windows-6dof", variant="native-braking-0p8g-6dof",
+                                      stop_time_s=settings.duration(1.0, 0.3),
+                                      overrides=("manoeuvre.manoeuvre_start=0", "manoeuvre.ramp_time=0",
+                                                 "cargo.mu=0.1"))
     except HostUnavailable as exc:
         section.details.append(f"win64 under Wine not run: {exc}")
 
@@ -364,13 +372,14 @@ SECTIONS = (
 
     ("native", "10. Native FMUs: the C FMUs (FMI 2.0 and 3.0) against the pythonfmu FMUs", _native,
      "Each native FMU alone vs the pythonfmu FMU in FMPy on the same inputs (road with every generator, vehicle, "
-     "cargo with both stiffness models and slack episodes, every manoeuvre); `--variant native` vs the default "
-     "system in run_ssp on paper-sine and the class E sets; every native FMI 2.0 FMU in the native ecos with no "
-     "Python in the process; libcosim on the native variant against our Jacobi run (1e-9, as section 4); the "
-     "native variant's win64 binaries under Wine vs linux64; the SSP 2.0 system (`system-ssp2.ssp`, FMI 3.0 "
-     "native FMUs, and its `mixed` and `literal-eq13` variants) vs the SSP 1.0 system in run_ssp, both algorithms "
-     "(modules `cargo_cosim.verification.native`, `native_alone`, `windows`, `ssp2`). Tolerance 1e-12 of each "
-     "signal's range."),
+     "cargo with both stiffness models and slack episodes, every manoeuvre, the 6-DOF cargo held, sliding, "
+     "cornering and on a 3 x 3 grid); `--variant native` vs the default system in run_ssp on paper-sine and the "
+     "class E sets, and `--variant native-braking-0p8g-6dof` vs `braking-0p8g-6dof`; every native FMI 2.0 FMU in "
+     "the native ecos with no Python in the process; libcosim on the native variant against our Jacobi run (1e-9, "
+     "as section 4); the win64 binaries of the native variant and of the 6-DOF braking twin under Wine vs linux64; the SSP 2.0 "
+     "system (`system-ssp2.ssp`, FMI 3.0 native FMUs, and its `mixed` and `literal-eq13` variants) vs the SSP 1.0 "
+     "system in run_ssp, both algorithms (modules `cargo_cosim.verification.native`, `native_alone`, `windows`, "
+     "`ssp2`). Tolerance 1e-12 of each signal's range."),
 )
 
 
