@@ -33,7 +33,8 @@ SOURCE = Path(__file__).resolve().parent / "native" / "step_loop.c"
 _FLAGS = ("-O2", "-shared", "-fPIC", "-ffp-contract=off", "-fno-fast-math")
 
 OP_STEP, OP_GETSET, OP_COPY_REAL, OP_COPY_INT, OP_EXTRAP_RUN, OP_EXTRAP_END, OP_EXTRAP_EXACT, OP_IF_RECORD, \
-    OP_JUMP, OP_COPY_MAPPED = range(1, 11)
+    OP_JUMP, OP_COPY_MAPPED, OP_STEP3, OP_GETSET3 = range(1, 13)
+_GETSET3_MODE_FLAGS = {0: 0, 1: 2, 2: 4}  # fmu3 native3 mode (0 direct, 1 bool get, 2 bool set) -> C flags
 _EXTRAP_CODES = {"run": OP_EXTRAP_RUN, "end": OP_EXTRAP_END, "exact": OP_EXTRAP_EXACT}
 
 
@@ -143,10 +144,22 @@ class _Encoder:
 
     def encode(self, program: Sequence[Operation], depth: int = 0) -> None:
         for item in program:
-            if isinstance(item, Call):
+            if isinstance(item, Call) and hasattr(item.bound, "native3"):  # FMI 3.0 (cargo_cosim.master.fmu3)
+                if item.kind == "step":
+                    fn, inst, out = item.bound.native3
+                    index = self.add(_Op(OP_STEP3, 0, 0, 0, fn, inst, None, out),
+                                     f"fmi3DoStep  component {item.component}", depth)
+                else:
+                    fn, inst, vr, n, buf, scratch, mode = item.bound.native3
+                    flags = (1 if item.at_end else 0) | _GETSET3_MODE_FLAGS[mode]
+                    index = self.add(_Op(OP_GETSET3, flags, n, 0, fn, inst, vr, buf, scratch or None),
+                                     f"{item.what} (FMI 3.0)  component {item.component}, {n} values", depth)
+                self.calls[index] = item
+            elif isinstance(item, Call):
                 native = getattr(item.bound, "native", None)
                 if native is None:
-                    raise NativeUnavailable(f"component {item.component}: {item.what} is not a raw FMI call")
+                    raise NativeUnavailable(getattr(item.bound, "no_native", None)
+                                            or f"component {item.component}: {item.what} is not a raw FMI call")
                 if item.kind == "step":
                     fn, inst = native
                     index = self.add(_Op(OP_STEP, 0, 0, 0, fn, inst), f"fmi2DoStep  component {item.component}",

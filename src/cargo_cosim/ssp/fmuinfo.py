@@ -14,7 +14,13 @@ from .model import BaseUnit, Unit
 __all__ = ["FmuVariable", "FmuInfo", "read_fmu_info"]
 
 _FMI_TYPES = {"Real": VariableType.REAL, "Integer": VariableType.INTEGER, "Boolean": VariableType.BOOLEAN,
-              "String": VariableType.STRING, "Enumeration": VariableType.ENUMERATION}
+              "String": VariableType.STRING, "Enumeration": VariableType.ENUMERATION,
+              # FMI 3.0 types as the master exchanges them (cargo_cosim.master.fmu3: Float32 widens to a double
+              # exactly, the small integers fit a 32-bit Integer exactly); Int64/UInt32/UInt64, Binary, Clock and
+              # arrays are not exchanged and stay out (a connector naming one is "not a variable of the FMU")
+              "Float64": VariableType.REAL, "Float32": VariableType.REAL, "Int32": VariableType.INTEGER,
+              "Int16": VariableType.INTEGER, "UInt16": VariableType.INTEGER, "Int8": VariableType.INTEGER,
+              "UInt8": VariableType.INTEGER}
 
 
 @dataclass(frozen=True)
@@ -28,6 +34,7 @@ class FmuVariable:
     enum_items: Tuple[Tuple[str, int], ...] = ()
     min: Optional[float] = None  # declared range (Real/Integer/Enumeration), inclusive; None = unbounded
     max: Optional[float] = None
+    fmi_type: Optional[str] = None  # the modelDescription's type element ("Real", "Float64", "Int8", ...)
 
     def out_of_range(self, value: object) -> Optional[str]:
         """A phrase like ``"below the minimum 0.001"`` if ``value`` is outside [min, max], else None."""
@@ -42,10 +49,11 @@ class FmuVariable:
 
     @property
     def settable_before_init(self) -> bool:
-        """FMI 2.0 / SSP 1.0: variability != constant and (input, or initial exact/approx; parameters are exact)."""
+        """FMI 2.0 / SSP 1.0 (and FMI 3.0, section 2.4.7.5): variability != constant and (input, or initial
+        exact/approx; parameters are exact)."""
         if self.variability == "constant" or self.causality == "independent":
             return False
-        if self.causality in ("parameter", "input"):
+        if self.causality in ("parameter", "structuralParameter", "input"):
             return True
         return self.initial in ("exact", "approx")
 
@@ -89,7 +97,7 @@ def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
     variables = {}
     for v in md.modelVariables:
         vtype = _FMI_TYPES.get(v.type)
-        if vtype is None:
+        if vtype is None or getattr(v, "dimensions", None):
             continue
         declared = v.declaredType
         unit = v.unit or (declared.unit if declared is not None else None)
@@ -99,7 +107,7 @@ def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
         low = v.min if v.min is not None else (declared.min if declared is not None else None)
         high = v.max if v.max is not None else (declared.max if declared is not None else None)
         variables[v.name] = FmuVariable(v.name, vtype, v.causality or "local", v.variability or "continuous",
-                                        v.initial, unit, items, _number(low), _number(high))
+                                        v.initial, unit, items, _number(low), _number(high), v.type)
     return FmuInfo(path, md.modelName, md.fmiVersion, md.coSimulation is not None, variables, units, md.guid)
 
 
