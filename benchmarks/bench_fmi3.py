@@ -18,9 +18,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-from bench_common import Case, ensure_ssp, median
+from bench_common import Case, ensure_ssp
 from bench_native import native_archive
-from bench_runner import run_one
+from bench_runner import interleaved_per_step
 
 RUNNERS = ("run_ssp-gs", "run_ssp-gs-python")
 LABELS = {"run_ssp-gs": "run_ssp Gauss-Seidel, C loop", "run_ssp-gs-python": "run_ssp Gauss-Seidel, Python loop"}
@@ -43,18 +43,7 @@ def main(argv=None) -> int:
         cases = {k: Case(str(v), args.stop_time, 1e-3) for k, v in systems.items()}
         print(f"bench_fmi3: {ssp} (class-E-60kmh), {args.stop_time:g} s at h = 1 ms, {args.runs} rounds, "
               f"{os.cpu_count()} CPUs, load {os.getloadavg()[0]:.2f}")
-        per_step = {(s, r): [] for s in systems for r in RUNNERS}
-        for rnd in range(1, args.runs + 1):
-            for runner in RUNNERS:
-                for system, case in cases.items():
-                    m = run_one(runner, case)
-                    if "error" in m:
-                        print(f"  round {rnd} {runner} {system}: FAILED: {m['error']}")
-                        continue
-                    us = m["loop_s"] / m["n_steps"] * 1e6
-                    per_step[(system, runner)].append(us)
-                    print(f"  round {rnd} {runner:17s} {system}: {us:8.2f} us/step")
-        med = {k: median(v) for k, v in per_step.items() if v}
+        med = interleaved_per_step(cases, RUNNERS, args.runs, width=17)
         print("\n| runner | FMI 2.0 native us/step | FMI 3.0 native us/step | FMI 3.0 / FMI 2.0 (target <= 1.10) |")
         print("|---|---:|---:|---:|")
         for runner in RUNNERS:

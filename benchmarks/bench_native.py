@@ -26,7 +26,7 @@ import zipfile
 from pathlib import Path
 
 from bench_common import Case, ensure_ssp, median
-from bench_runner import run_one
+from bench_runner import interleaved_per_step
 
 RUNNERS = ("floor1", "floor2-native", "run_ssp-gs", "fmpy", "libcosim")
 LABELS = {"floor1": "floor 1: 3 doStep, bare loop", "floor2-native": "floor 2 from C: master's GS calls",
@@ -80,18 +80,7 @@ def main(argv=None) -> int:
         load = os.getloadavg()[0]
         print(f"bench_native: {ssp} (class-E-60kmh), {args.stop_time:g} s at h = 1 ms, {args.runs} rounds, "
               f"{os.cpu_count()} CPUs, load {load:.2f}")
-        per_step = {(s, r): [] for s in systems for r in RUNNERS}
-        for rnd in range(1, args.runs + 1):
-            for runner in RUNNERS:
-                for system, case in cases.items():
-                    m = run_one(runner, case)
-                    if "error" in m:
-                        print(f"  round {rnd} {runner} {system}: FAILED: {m['error']}")
-                        continue
-                    us = m["loop_s"] / m["n_steps"] * 1e6
-                    per_step[(system, runner)].append(us)
-                    print(f"  round {rnd} {runner:13s} {system:9s} {us:8.1f} us/step")
-        med = {k: median(v) for k, v in per_step.items() if v}
+        med = interleaved_per_step(cases, RUNNERS, args.runs, width=13)
         print("\n| runner | pythonfmu FMUs us/step | native FMUs us/step | pythonfmu / native |")
         print("|---|---:|---:|---:|")
         for runner in RUNNERS:

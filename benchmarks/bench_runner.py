@@ -48,6 +48,23 @@ def run_one(runner: str, case: Case) -> dict:
     return {"runner": runner, "error": tail[-300:]}
 
 
+def interleaved_per_step(cases: Dict[str, Case], runners, runs: int, width: int = 13) -> Dict[tuple, float]:
+    """Round r runs every runner on every case (in that order), each in a fresh process, so slow drifts of the
+    machine's load hit every pair alike; returns the median us/step per (case name, runner), printing each run."""
+    per_step: Dict[tuple, List[float]] = {(s, r): [] for s in cases for r in runners}
+    for rnd in range(1, runs + 1):
+        for runner in runners:
+            for system, case in cases.items():
+                m = run_one(runner, case)
+                if "error" in m:
+                    print(f"  round {rnd} {runner} {system}: FAILED: {m['error']}")
+                    continue
+                us = m["loop_s"] / m["n_steps"] * 1e6
+                per_step[(system, runner)].append(us)
+                print(f"  round {rnd} {runner:{width}s} {system:9s} {us:8.2f} us/step")
+    return {k: median(v) for k, v in per_step.items() if v}
+
+
 def check_agreement(measurements: Dict[str, List[dict]], say) -> None:
     """Floor 2 must end where run_ssp ends (same calls, same values): compare the final values."""
     for floor, ours in (("floor2", "run_ssp-gs"), ("floor2-jacobi", "run_ssp-jacobi"),

@@ -27,15 +27,21 @@ PYTHON_SOURCES = {"road": "resources/RoadProfile.fmu", "vehicle": "resources/Veh
                   "cargo": "resources/CargoSecuring.fmu"}
 
 
+def _with_sources(text: str, sources: dict, what: str) -> str:
+    """``text`` with each ``<ssd:Component name=C source=OLD>`` opening tag given its new source; ``sources`` maps
+    C -> (OLD, NEW). Each tag must occur exactly once (else ValueError naming ``what``)."""
+    for component, (old_source, new_source) in sources.items():
+        old = f'<ssd:Component name="{component}" source="{old_source}">'
+        if text.count(old) != 1:
+            raise ValueError(f"{what}: expected one {old}")
+        text = text.replace(old, f'<ssd:Component name="{component}" source="{new_source}">')
+    return text
+
+
 def native_variant_text(base_ssd_text: str) -> str:
     """``SystemStructure.ssd`` with each component's pythonfmu source replaced by its native FMU."""
-    text = base_ssd_text
-    for component, source in PYTHON_SOURCES.items():
-        old = f'<ssd:Component name="{component}" source="{source}">'
-        if text.count(old) != 1:
-            raise ValueError(f"SystemStructure.ssd: expected one {old}")
-        text = text.replace(old, f'<ssd:Component name="{component}" source="{NATIVE_SOURCES[component]}">')
-    return text
+    return _with_sources(base_ssd_text, {c: (src, NATIVE_SOURCES[c]) for c, src in PYTHON_SOURCES.items()},
+                         "SystemStructure.ssd")
 
 
 def native_variant_check(archive: Path, *, parameter_sets: Sequence[str] = PARAMETER_SETS,
@@ -74,13 +80,8 @@ def native_6dof_text(variant_ssd_text: str) -> str:
     """A 6-DOF variant's .ssd with each component's pythonfmu source replaced by its native FMU."""
     from ..ssp.variants_6dof import NATIVE_SOURCES_6DOF
 
-    text = variant_ssd_text
-    for component, source in NATIVE_SOURCES_6DOF.items():
-        old = f'<ssd:Component name="{component}" source="resources/{Path(source).stem[:-1]}.fmu">'
-        if text.count(old) != 1:
-            raise ValueError(f"6-DOF variant: expected one {old}")
-        text = text.replace(old, f'<ssd:Component name="{component}" source="{source}">')
-    return text
+    return _with_sources(variant_ssd_text, {c: (f"resources/{Path(src).stem[:-1]}.fmu", src)
+                                            for c, src in NATIVE_SOURCES_6DOF.items()}, "6-DOF variant")
 
 
 def native_6dof_check(archive: Path, *, variant: str = SIX_DOF_VARIANT, stop_time_s: float = 4.5,
