@@ -33,19 +33,17 @@ a_platform = 0 would leave the cargo still while the platform moves). ``ssp/*-6d
 
 import numpy as np
 
-from cargo_cosim.fmi.runtime import CargoSlave
+from cargo_cosim.fmi.runtime import CargoSlave, declare, securing
 from cargo_cosim.physics.cargo6dof_analysis import (
     sliding_onset_acceleration_m_per_s2,
     tipping_onset_acceleration_m_per_s2,
 )
 from cargo_cosim.physics.cargo6dof_model import Cargo6Dof
-from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, PlatformVertical, make_inputs, state_size
-from cargo_cosim.physics.en12195 import en12195_required_tension_N
-from cargo_cosim.physics.ropes import RopeParams, strength_N, vertical_stiffness_N_per_m
-from cargo_cosim.physics.securing_geometry import SecuringGeometry, default_geometry, rope_angles_to_platform_rad
+from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, make_inputs, state_size
+from cargo_cosim.physics.securing_rating import SecuringRating
 from pythonfmu import DefaultExperiment
 
-N_ROPES = 6
+N_ROPES = securing.N_ROPES
 N_CORNERS = 4
 CORNERS = "(+x,+y) front left, (-x,+y) rear left, (-x,-y) rear right, (+x,-y) front right"
 _CORNER_NAMES = ("front left", "rear left", "rear right", "front right")
@@ -63,86 +61,17 @@ class CargoSecuring6DOF(CargoSlave):
                    "on the deck (unilateral contact, Coulomb friction): pose, rope tensions, contact forces, "
                    "sliding, tipping and lift-off under platform motion and driving manoeuvres.")
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=5.0, step_size=1e-3)
-    physics_names = {"m_cargo_kg": "m_cargo", "cargo_length_m": "cargo_length", "cargo_width_m": "cargo_width",
-                     "cargo_height_m": "cargo_height", "gap_x_m": "gap_x", "gap_y_m": "gap_y", "E_Pa": "E_rope",
-                     "A_m2": "A_rope", "damping_Ns_per_m": "c_rope", "nominal_load_kg": "nominal_load",
-                     "g_m_per_s2": "g", "friction_coefficient": "mu",
-                     "contact_stiffness_N_per_m": "contact_stiffness", "contact_damping_ratio": "contact_damping",
-                     "stick_stiffness_N_per_m": "stick_stiffness", "stick_damping_ratio": "stick_damping",
-                     "lift_threshold_m": "lift_threshold",
-                     "max_substep_s": "max_substep", "gamma_rad": "gamma_1 (from the geometry)"}
+    # the rating's mu is also the deck's friction coefficient and its g the cargo's weight (setup): the paper's
+    # g = 9.8 of Eq. 11 (S_p = 24.5 kN), as the 3-DOF FMU, not the physics default 9.81
+    parameters = declare.parameters(
+        Cargo6DofParams, insert={"rope": SecuringRating}, error_names=securing.ERROR_NAMES, describe={
+            "mu": "Friction coefficient between cargo and platform (deck contact and Eq. 12).",
+            "f_mu": "EN 12195-1 friction conversion factor of Eq. 12 (1 in the paper, 0.75 in the standard).",
+            "g": "Gravitational acceleration (the cargo's weight and Eq. 11 and 12)."})
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        defaults, geometry, rope = Cargo6DofParams(), default_geometry(), RopeParams()
-        self.m_cargo = defaults.m_cargo_kg
-        self.cargo_length = geometry.cargo_length_m
-        self.cargo_width = geometry.cargo_width_m
-        self.cargo_height = geometry.cargo_height_m
-        self.gap_x = geometry.gap_x_m
-        self.gap_y = geometry.gap_y_m
-        self.E_rope = rope.E_Pa
-        self.A_rope = rope.A_m2
-        self.pretension_strain = rope.pretension_strain
-        self.c_rope = rope.damping_Ns_per_m
-        self.nominal_load = 5000.0
-        self.k_p = 2.0
-        self.k_r = 1.0
-        self.mu = defaults.friction_coefficient
-        self.f_mu = 1.0
-        self.c_x = 0.8
-        self.c_z = 1.0
-        self.g = 9.8  # the paper's (Eq. 11: S_p = 24.5 kN), as the 3-DOF FMU
-        self.contact_stiffness = defaults.contact_stiffness_N_per_m
-        self.contact_damping = defaults.contact_damping_ratio
-        self.contact_points_x = defaults.contact_points_x
-        self.contact_points_y = defaults.contact_points_y
-        self.stick_stiffness = defaults.stick_stiffness_N_per_m
-        self.stick_damping = defaults.stick_damping_ratio
-        self.lift_threshold = defaults.lift_threshold_m
-        self.max_substep = defaults.max_substep_s
-        self.platform_vertical = int(defaults.platform_vertical)
-        p = self.real_parameter
-        p("m_cargo", "kg", "Cargo mass m3 (homogeneous box).", min=1e-3, max=1e6, nominal=3e3)
-        p("cargo_length", "m", "Cargo length l along the truck.", min=1e-3, max=100.0)
-        p("cargo_width", "m", "Cargo width d across the truck.", min=1e-3, max=100.0)
-        p("cargo_height", "m", "Cargo height h (rise of every rope).", min=1e-3, max=100.0)
-        p("gap_x", "m", "Gap d1 between cargo and platform anchors along the truck.", min=0.0, max=100.0)
-        p("gap_y", "m", "Gap d2 between cargo and platform anchors across the truck.", min=0.0, max=100.0)
-        p("E_rope", "Pa", "Elastic modulus E of the rope (Eq. 9).", min=1e3, max=1e13, nominal=1.5e10)
-        p("A_rope", "m2", "Cross-section A of one rope.", min=1e-10, max=1.0, nominal=1e-4)
-        p("pretension_strain", "1", "Rope strain eps0 at the nominal pose (Eq. 10).", min=0.0, max=1.0)
-        p("c_rope", "N.s/m", "Viscous damping of each rope along its length (0 in the paper).", min=0.0, max=1e8,
-          nominal=1e3)
-        p("nominal_load", "kg", "Nominal load S of the rope for the strength (Eq. 11).", min=1e-3, max=1e7)
-        p("k_p", "1", "Safety factor k_p of the strength (Eq. 11).", min=1e-3, max=1e3)
-        p("k_r", "1", "Safety factor k_r of the strength (Eq. 11).", min=1e-3, max=1e3)
-        p("mu", "1", "Friction coefficient between cargo and platform (deck contact and Eq. 12).", min=0.0,
-          max=10.0)
-        p("f_mu", "1", "EN 12195-1 friction conversion factor of Eq. 12 (1 in the paper, 0.75 in the standard).",
-          min=1e-3, max=10.0)
-        p("c_x", "1", "EN 12195-1 horizontal acceleration coefficient (Eq. 12).", min=0.0, max=10.0)
-        p("c_z", "1", "EN 12195-1 vertical acceleration coefficient (Eq. 12).", min=0.0, max=10.0)
-        p("g", "m/s2", "Gravitational acceleration (the cargo's weight and Eq. 11 and 12).", min=1e-3, max=100.0)
-        p("contact_stiffness", "N/m", "Total normal penalty stiffness of the bottom face on the deck.", min=1.0,
-          max=1e13, nominal=4e9)
-        p("contact_damping", "1", "Damping ratio of the cargo's bounce mode on the deck contact.", min=0.0,
-          max=10.0)
-        self.integer_parameter("contact_points_x", "Contact points along the bottom face's length (2 = corners).",
-                               min=2, max=50)
-        self.integer_parameter("contact_points_y", "Contact points across the bottom face's width (2 = corners).",
-                               min=2, max=50)
-        p("stick_stiffness", "N/m", "Total tangential stiffness of the friction's stick springs (shared by the "
-          "contact points).", min=1.0, max=1e13, nominal=1e10)
-        p("stick_damping", "1", "Damping ratio of the cargo's translational mode on the stick springs.", min=0.0,
-          max=10.0)
-        p("lift_threshold", "m", "Clearance above the deck above which an unloaded corner counts as lifted (0: "
-          "its contact is open).", min=0.0, max=1.0, nominal=1e-5)
-        p("max_substep", "s", "Largest internal integration step (the result does not depend on the "
-          "communication step).", min=1e-7, max=1e-2, nominal=1e-4)
-        self.integer_parameter("platform_vertical", "Platform vertical acceleration from: 0 the a_platform input "
-                               "(connect it), 1 the change of v_platform over each step (prescribed platform "
-                               "motion only: unstable in an explicit two-way coupling).", min=0, max=1)
+        self.register_parameters()
         self.z_platform = 0.0
         self.v_platform = 0.0
         self.a_platform = 0.0
@@ -166,16 +95,12 @@ class CargoSecuring6DOF(CargoSlave):
         self._corners = [0, 1, 2, 3]
 
     def _register_outputs(self):
-        self.z_cargo = self.v_cargo = self.F_platform = 0.0
-        self.tension_max = self.utilization = self.kinetic_energy = 0.0
-        self.slack = self.overload = False
         # Initial dependencies (ModelStructure/InitialUnknowns): the cargo starts at rest in its static
         # equilibrium on the deck, solved from its weight, the contact stiffness and the pretensioned ropes
         # (``pose``); the securing is symmetric, so the horizontal pose, the rotations, the horizontal forces,
         # lifts, slips and flags start at 0 whatever the parameters. The corner normal forces share the weight
         # over the contact grid; z_cargo and v_cargo are absolute (platform plus relative motion).
-        pretension = ("A_rope", "E_rope", "pretension_strain")
-        strength = ("g", "k_p", "k_r", "nominal_load")
+        pretension, strength = securing.PRETENSION_INPUTS, securing.STRENGTH_INPUTS
         pose = pretension + ("m_cargo", "g", "contact_stiffness", "cargo_height", "gap_x", "gap_y")
         initial = {"z_cargo": ("z_platform",), "v_cargo": ("v_platform",), "kinetic_energy": ("m_cargo", "v_platform"),
                    "tension_max": pose, "utilization": pose + strength, "z": pose, "normal_force_total": pose,
@@ -191,23 +116,13 @@ class CargoSecuring6DOF(CargoSlave):
         def flag(name, *args, **kwargs):
             self.boolean_output(name, *args, initial_depends_on=initial.get(name, ()), **kwargs)
 
-        o("z_cargo", "m", "Cargo centre-of-mass vertical displacement about the static equilibrium, positive up.",
-          depends_on=("z_platform",), nominal=1e-3)
-        o("v_cargo", "m/s", "Cargo vertical velocity, positive up.", depends_on=("v_platform",), nominal=1e-2)
-        o("F_platform", "N", "Dynamic vertical force of cargo and ropes on the platform (static part removed), "
-          "positive up.", depends_on=(), nominal=1e3)
-        for n in range(1, N_ROPES + 1):
-            setattr(self, f"tension_{n}", 0.0)
-            o(f"tension_{n}", "N", f"Tension of rope {n}.", depends_on=(), nominal=2e4, min=0.0)
-        for n in range(1, N_ROPES + 1):
-            setattr(self, f"length_{n}", 0.0)
-            o(f"length_{n}", "m", f"Length of rope {n}.", depends_on=(), nominal=1.0, min=0.0)
-        o("tension_max", "N", "Largest of the six rope tensions.", depends_on=(), nominal=2e4, min=0.0)
-        o("utilization", "1", "Largest rope tension divided by the rope strength.", depends_on=(), min=0.0)
-        o("kinetic_energy", "J", "Kinetic energy of the cargo's vertical motion, m v_cargo^2 / 2 (Eq. 27).",
-          depends_on=("v_platform",), min=0.0)
-        flag("slack", "True while at least one rope carries no tension.", depends_on=())
-        flag("overload", "True while at least one rope tension exceeds the strength.", depends_on=())
+        securing.register_outputs(self, depends_on={
+            "z_cargo": ("z_platform",), "v_cargo": ("v_platform",), "kinetic_energy": ("v_platform",)},
+            initial_depends_on=initial, describe={
+                "z_cargo": "Cargo centre-of-mass vertical displacement about the static equilibrium, positive up.",
+                "F_platform": "Dynamic vertical force of cargo and ropes on the platform (static part removed), "
+                              "positive up.",
+                "kinetic_energy": "Kinetic energy of the cargo's vertical motion, m v_cargo^2 / 2 (Eq. 27)."})
         for name, text in (("x", "forward"), ("y", "to the left"), ("z", "upward")):
             setattr(self, name, 0.0)
             o(name, "m", f"Displacement of the cargo's upper-face centre {text} from its nominal place on the "
@@ -243,16 +158,9 @@ class CargoSecuring6DOF(CargoSlave):
         flag("sliding", "True while every loaded contact point slips (friction at its cone).", depends_on=())
         flag("tipping", "True while a corner has left the deck and another point still bears load.", depends_on=())
         flag("lift_off", "True while a bottom corner has left the deck.", depends_on=())
-        self.pretension = self.strength = self.required_tension = self.k_ropes_vertical = 0.0
+        securing.register_calculated_parameters(self, corner_span=("cargo_height", "gap_x", "gap_y"))
         self.a_sliding_longitudinal = self.a_sliding_lateral = self.a_tipping_lateral = 0.0
         c = self.real_calculated_parameter
-        span = ("cargo_height", "gap_x", "gap_y")  # the corner rope's span (physics.securing_geometry)
-        c("pretension", "N", "Rope pretension T0 = E A eps0 (Eq. 10).", initial_depends_on=pretension)
-        c("strength", "N", "Rope strength S_p = S g / (k_p k_r) (Eq. 11).", initial_depends_on=strength)
-        c("required_tension", "N", "EN 12195-1 required lashing tension at the corner-rope angle (Eq. 12).",
-          initial_depends_on=("m_cargo", "g", "mu", "f_mu", "c_x", "c_z") + span)
-        c("k_ropes_vertical", "N/m", "Vertical stiffness of the six ropes at the nominal pose (elastic plus "
-          "geometric).", initial_depends_on=pretension + span)
         # the onsets balance the inertia against friction (mu) and the rope pull at the equilibrium pose, and for
         # tipping the righting moment over the bottom edge (cargo_width)
         c("a_sliding_longitudinal", "m/s2", "Braking deceleration at which the cargo starts to slide forward "
@@ -263,25 +171,12 @@ class CargoSecuring6DOF(CargoSlave):
           initial_depends_on=pose + ("cargo_width",))
 
     def setup(self):
-        geometry = SecuringGeometry(self.cargo_length, self.cargo_width, self.cargo_height, self.gap_x, self.gap_y)
-        rope = RopeParams(self.E_rope, self.A_rope, self.pretension_strain, self.c_rope)
-        strength = strength_N(self.nominal_load, self.k_p, self.k_r, self.g)
-        params = Cargo6DofParams(
-            m_cargo_kg=self.m_cargo, geometry=geometry, rope=rope, g_m_per_s2=self.g,
-            contact_stiffness_N_per_m=self.contact_stiffness, contact_damping_ratio=self.contact_damping,
-            contact_points_x=int(self.contact_points_x), contact_points_y=int(self.contact_points_y),
-            friction_coefficient=self.mu, stick_stiffness_N_per_m=self.stick_stiffness,
-            stick_damping_ratio=self.stick_damping, lift_threshold_m=self.lift_threshold,
-            rope_strength_N=strength, max_substep_s=self.max_substep,
-            platform_vertical=PlatformVertical(int(self.platform_vertical)))
+        rating = self.rebuild(SecuringRating)
+        params = self.rebuild(Cargo6DofParams, g_m_per_s2=rating.g_m_per_s2,
+                              friction_coefficient=rating.friction_coefficient, rope_strength_N=rating.strength_N)
         self._cargo = Cargo6Dof(params)
         self._corners = corner_indices(params.contact_points_x, params.contact_points_y)
-        gamma_1 = float(rope_angles_to_platform_rad(geometry, geometry.nominal_transform)[0])
-        self.pretension = rope.pretension_N
-        self.strength = strength
-        self.required_tension = en12195_required_tension_N(self.m_cargo, gamma_1, self.mu, self.f_mu, self.c_x,
-                                                           self.c_z, self.g)
-        self.k_ropes_vertical = vertical_stiffness_N_per_m(geometry, rope)
+        securing.set_calculated_parameters(self, params.geometry, params.rope, rating, params.m_cargo_kg)
         self._x = self._cargo.initial_state()  # static equilibrium under gravity and pretension
         self.a_sliding_longitudinal = sliding_onset_acceleration_m_per_s2(self._cargo, np.array([-1.0, 0.0, 0.0]),
                                                                           self._x)

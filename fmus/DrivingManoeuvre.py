@@ -11,9 +11,9 @@ road-transport coefficients: braking c_x = 0.8 g, cornering c_y = 0.5 g. Every o
 the absolute time, so it does not depend on the communication step. Physics: ``cargo_cosim.physics.manoeuvre``.
 """
 
-from cargo_cosim.fmi.runtime import CargoSlave
+from cargo_cosim.fmi.runtime import CargoSlave, declare
 from cargo_cosim.physics.errors import ParameterError
-from cargo_cosim.physics.manoeuvre import ManoeuvreKind, ManoeuvreParams, sample
+from cargo_cosim.physics.manoeuvre import ManoeuvreParams, sample
 from pythonfmu import DefaultExperiment
 
 
@@ -23,43 +23,16 @@ class DrivingManoeuvre(CargoSlave):
     description = ("Driving manoeuvre: longitudinal and lateral vehicle acceleration, speed and distance for "
                    "constant speed, braking to standstill, steady cornering and (double) lane changes.")
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=5.0, step_size=1e-3)
-    physics_names = {"kind": "manoeuvre", "initial_speed_m_per_s": "initial_speed",
-                     "start_time_s": "manoeuvre_start", "deceleration_m_per_s2": "deceleration",
-                     "lateral_acceleration_m_per_s2": "lateral_acceleration", "ramp_time_s": "ramp_time",
-                     "lane_offset_m": "lane_offset", "hold_time_s": "hold_time"}
+    parameters = declare.parameters(ManoeuvreParams)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        defaults = ManoeuvreParams()
-        self.manoeuvre = int(defaults.kind)
-        self.initial_speed = defaults.initial_speed_m_per_s
-        self.manoeuvre_start = defaults.start_time_s
-        self.deceleration = defaults.deceleration_m_per_s2
-        self.lateral_acceleration = defaults.lateral_acceleration_m_per_s2
-        self.ramp_time = defaults.ramp_time_s
-        self.lane_offset = defaults.lane_offset_m
-        self.hold_time = defaults.hold_time_s
+        self.register_parameters()
         self.a_longitudinal = 0.0
         self.a_lateral = 0.0
         self.speed = 0.0
         self.distance = 0.0
         self.lateral_offset = 0.0
-        kinds = ", ".join(f"{k.value} {k.name.lower().replace('_', ' ')}" for k in ManoeuvreKind)
-        self.integer_parameter("manoeuvre", f"Manoeuvre: {kinds}.", min=0, max=len(ManoeuvreKind) - 1)
-        p = self.real_parameter
-        p("initial_speed", "m/s", "Vehicle speed before the manoeuvre (default 60 km/h).", min=0.0, max=100.0,
-          nominal=10.0)
-        p("manoeuvre_start", "s", "Time at which the manoeuvre starts.", min=0.0, max=1e6)
-        p("deceleration", "m/s2", "Braking deceleration, positive (manoeuvre 1; default 0.8 g, EN 12195-1 c_x).",
-          min=1e-6, max=50.0)
-        p("lateral_acceleration", "m/s2", "Cornering acceleration or peak lane-change acceleration, positive to "
-          "the left (manoeuvres 2-4; default 0.5 g, EN 12195-1 c_y).", min=-50.0, max=50.0)
-        p("ramp_time", "s", "Build-up time of the braking deceleration and of the cornering acceleration.",
-          min=0.0, max=1e3)
-        p("lane_offset", "m", "Lateral offset of a lane change, same sign as lateral_acceleration (manoeuvres 3-4).",
-          min=-100.0, max=100.0)
-        p("hold_time", "s", "Straight run in the other lane between the two lane changes (manoeuvre 4).",
-          min=0.0, max=1e3)
         o = self.real_output
         # the outputs are closed-form functions of the start time (module doc): braking (manoeuvre 1) shapes the
         # longitudinal ones, cornering and the lane changes (2-4) the lateral ones; tau = t - manoeuvre_start
@@ -79,9 +52,7 @@ class DrivingManoeuvre(CargoSlave):
         self._t_s = 0.0
 
     def setup(self):
-        self._params = ManoeuvreParams(
-            ManoeuvreKind(int(self.manoeuvre)), self.initial_speed, self.manoeuvre_start, self.deceleration,
-            self.lateral_acceleration, self.ramp_time, self.lane_offset, self.hold_time)
+        self._params = self.rebuild(ManoeuvreParams)
         if self.start_time_s < 0.0:
             raise ParameterError("startTime", self.start_time_s, ">= 0 (the manoeuvre's time starts at t = 0)", "s")
         self._t_s = self.start_time_s

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from cargo_cosim.fmi.runtime import CargoSlave
+from cargo_cosim.fmi.runtime import CargoSlave, declare
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
 from pythonfmu import DefaultExperiment
 
@@ -25,22 +25,11 @@ class VehicleSuspension(CargoSlave):
     description = ("Quarter vehicle of Eq. 13 rows 1-2: tire and platform masses on tire and suspension springs, "
                    "driven by the road and the securing force; exact zero-order-hold step.")
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=20.0, step_size=1e-3)
-    physics_names = {"m_tire_kg": "m_tire", "k_tire_N_per_m": "k_tire", "c_tire_Ns_per_m": "c_tire",
-                     "m_platform_kg": "m_platform", "k_suspension_N_per_m": "k_suspension",
-                     "c_suspension_Ns_per_m": "c_suspension", "k_ground_N_per_m": "k_ground",
-                     "c_ground_Ns_per_m": "c_ground", "u": "z_road, dz_road, F_cargo"}
+    parameters = declare.parameters(QuarterVehicleParams, error_names={"u": "z_road, dz_road, F_cargo"})
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        defaults = QuarterVehicleParams()
-        self.m_tire = defaults.m_tire_kg
-        self.k_tire = defaults.k_tire_N_per_m
-        self.c_tire = defaults.c_tire_Ns_per_m
-        self.m_platform = defaults.m_platform_kg
-        self.k_suspension = defaults.k_suspension_N_per_m
-        self.c_suspension = defaults.c_suspension_Ns_per_m
-        self.k_ground = defaults.k_ground_N_per_m
-        self.c_ground = defaults.c_ground_Ns_per_m
+        self.register_parameters()
         self.z_road = 0.0
         self.dz_road = 0.0
         self.F_cargo = 0.0
@@ -48,16 +37,6 @@ class VehicleSuspension(CargoSlave):
         self.z_platform = 0.0
         self.v_platform = 0.0
         self.a_platform = 0.0
-        self.real_parameter("m_tire", "kg", "Unsprung (tire and axle) mass m1.", min=1e-3, max=1e5, nominal=30.0)
-        self.real_parameter("k_tire", "N/m", "Vertical tire stiffness k1.", min=1e-3, max=1e10, nominal=4e5)
-        self.real_parameter("c_tire", "N.s/m", "Vertical tire damping c1 (the paper gives none).", min=0.0, max=1e8)
-        self.real_parameter("m_platform", "kg", "Sprung (platform) mass m2.", min=1e-3, max=1e6, nominal=4e3)
-        self.real_parameter("k_suspension", "N/m", "Suspension stiffness k2.", min=1e-3, max=1e10, nominal=2.65e5)
-        self.real_parameter("c_suspension", "N.s/m", "Suspension damping c2.", min=0.0, max=1e8, nominal=4.2e3)
-        self.real_parameter("k_ground", "N/m", "Platform-to-ground stiffness: 0 for a real vehicle, k3 for the "
-                            "paper's literal Eq. 13.", min=0.0, max=1e10)
-        self.real_parameter("c_ground", "N.s/m", "Platform-to-ground damping: 0 for a real vehicle, c3 for the "
-                            "paper's literal Eq. 13.", min=0.0, max=1e8)
         self.real_input("z_road", "m", "Road elevation under the tire, positive up.", nominal=1e-3)
         self.real_input("dz_road", "m/s", "Rate of change of the road elevation under the tire.", nominal=1e-2)
         self.real_input("F_cargo", "N", "Force of the securing system on the platform, positive up.", nominal=1e3)
@@ -77,10 +56,7 @@ class VehicleSuspension(CargoSlave):
         self._dt = None
 
     def setup(self):
-        params = QuarterVehicleParams(
-            m_tire_kg=self.m_tire, k_tire_N_per_m=self.k_tire, c_tire_Ns_per_m=self.c_tire,
-            m_platform_kg=self.m_platform, k_suspension_N_per_m=self.k_suspension,
-            c_suspension_Ns_per_m=self.c_suspension, k_ground_N_per_m=self.k_ground, c_ground_Ns_per_m=self.c_ground)
+        params = self.rebuild(QuarterVehicleParams)
         self._vehicle = QuarterVehicle(params)
         _, _, c, d = self._vehicle.state_space()
         self._c_accel = [float(v) for v in c[5]]  # output row 5: a_platform

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .declared import fmu
 from .errors import ParameterError, require_non_negative, require_positive
 from .ropes import RopeParams, strength_N
 from .securing_geometry import SecuringGeometry, default_geometry
@@ -129,23 +130,40 @@ class Cargo6DofParams:
     max_substep_s: largest internal step (0.1 ms); platform_vertical: see :class:`PlatformVertical`.
     """
 
-    m_cargo_kg: float = 3000.0
+    m_cargo_kg: float = field(default=3000.0, metadata=fmu(
+        "m_cargo", "kg", "Cargo mass m3 (homogeneous box).", min=1e-3, max=1e6, nominal=3e3))
     geometry: SecuringGeometry = field(default_factory=default_geometry)
     rope: RopeParams = field(default_factory=RopeParams)
     inertia_kg_m2: tuple[float, float, float] | None = None
     g_m_per_s2: float = G_STANDARD_M_PER_S2
     contact_enabled: bool = True
-    contact_stiffness_N_per_m: float = 1.5e9
-    contact_damping_ratio: float = 0.1
-    contact_points_x: int = 2
-    contact_points_y: int = 2
+    contact_stiffness_N_per_m: float = field(default=1.5e9, metadata=fmu(
+        "contact_stiffness", "N/m", "Total normal penalty stiffness of the bottom face on the deck.", min=1.0,
+        max=1e13, nominal=4e9))
+    contact_damping_ratio: float = field(default=0.1, metadata=fmu(
+        "contact_damping", "1", "Damping ratio of the cargo's bounce mode on the deck contact.", min=0.0, max=10.0))
+    contact_points_x: int = field(default=2, metadata=fmu(
+        "contact_points_x", None, "Contact points along the bottom face's length (2 = corners).", min=2, max=50))
+    contact_points_y: int = field(default=2, metadata=fmu(
+        "contact_points_y", None, "Contact points across the bottom face's width (2 = corners).", min=2, max=50))
     friction_coefficient: float = 0.3
-    stick_stiffness_N_per_m: float = 1e10
-    stick_damping_ratio: float = 0.5
-    lift_threshold_m: float = 0.0
+    stick_stiffness_N_per_m: float = field(default=1e10, metadata=fmu(
+        "stick_stiffness", "N/m", "Total tangential stiffness of the friction's stick springs (shared by the "
+        "contact points).", min=1.0, max=1e13, nominal=1e10))
+    stick_damping_ratio: float = field(default=0.5, metadata=fmu(
+        "stick_damping", "1", "Damping ratio of the cargo's translational mode on the stick springs.", min=0.0,
+        max=10.0))
+    lift_threshold_m: float = field(default=0.0, metadata=fmu(
+        "lift_threshold", "m", "Clearance above the deck above which an unloaded corner counts as lifted (0: its "
+        "contact is open).", min=0.0, max=1.0, nominal=1e-5))
     rope_strength_N: float = field(default_factory=strength_N)
-    max_substep_s: float = 1e-4
-    platform_vertical: PlatformVertical = PlatformVertical.ACCELERATION
+    max_substep_s: float = field(default=1e-4, metadata=fmu(
+        "max_substep", "s", "Largest internal integration step (the result does not depend on the communication "
+        "step).", min=1e-7, max=1e-2, nominal=1e-4))
+    platform_vertical: PlatformVertical = field(default=PlatformVertical.ACCELERATION, metadata=fmu(
+        "platform_vertical", None, "Platform vertical acceleration from: 0 the a_platform input (connect it), 1 "
+        "the change of v_platform over each step (prescribed platform motion only: unstable in an explicit "
+        "two-way coupling)."))
 
     def __post_init__(self) -> None:
         require_positive("m_cargo_kg", self.m_cargo_kg, "kg")

@@ -51,6 +51,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
+from .declared import fmu
 from .errors import ParameterError, require_non_negative, require_positive
 from .ropes import RopeParams, nominal_rest_lengths_m, strength_N
 from .securing_geometry import MIN_ROPE_LENGTH_M, DegenerateRopeError, SecuringGeometry, default_geometry
@@ -79,15 +80,24 @@ class CargoVerticalParams:
     max_substep_s: largest internal RK4 substep of the ROPES model; platform_motion: :class:`PlatformMotion`.
     """
 
-    m_cargo_kg: float = 3000.0
-    stiffness_model: StiffnessModel = StiffnessModel.EQUIVALENT
-    k_securing_N_per_m: float = 8e4
-    c_securing_Ns_per_m: float = 1.2e3
+    m_cargo_kg: float = field(default=3000.0, metadata=fmu(
+        "m_cargo", "kg", "Cargo mass m3.", min=1e-3, max=1e6, nominal=3e3))
+    stiffness_model: StiffnessModel = field(default=StiffnessModel.EQUIVALENT, metadata=fmu(
+        "stiffness_model", None, "Securing stiffness: 0 the equivalent k3/c3 of Table 3, 1 the six tension-only "
+        "ropes of the geometry (with c3 as damping)."))
+    platform_motion: PlatformMotion = field(default=PlatformMotion.HELD, metadata=fmu(
+        "platform_motion", None, "Platform motion inside a communication step: 0 held at the step-start inputs "
+        "(FMI input semantics; use with a master that extrapolates), 1 z_platform + v_platform * tau (for a master "
+        "that does not)."))
+    k_securing_N_per_m: float = field(default=8e4, metadata=fmu(
+        "k_securing", "N/m", "Equivalent securing stiffness k3 (stiffness_model 0).", min=1e-3, max=1e10,
+        nominal=8e4))
+    c_securing_Ns_per_m: float = field(default=1.2e3, metadata=fmu(
+        "c_securing", "N.s/m", "Securing damping c3 (both stiffness models).", min=0.0, max=1e8, nominal=1.2e3))
     geometry: SecuringGeometry = field(default_factory=default_geometry)
     rope: RopeParams = field(default_factory=RopeParams)
     rope_strength_N: float = field(default_factory=strength_N)
     max_substep_s: float = 5e-4
-    platform_motion: PlatformMotion = PlatformMotion.HELD
 
     def __post_init__(self) -> None:
         require_positive("m_cargo_kg", self.m_cargo_kg, "kg")

@@ -43,8 +43,9 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from .declared import fmu
 from .errors import ParameterError, require_in_range, require_non_negative
 
 G_STANDARD_M_PER_S2 = 9.81  # EN 12195-1
@@ -76,14 +77,29 @@ class ManoeuvreParams:
     hold_time_s: straight run in the other lane of the double lane change, >= 0 (1 s).
     """
 
-    kind: ManoeuvreKind = ManoeuvreKind.CONSTANT_SPEED
-    initial_speed_m_per_s: float = 16.6667
-    start_time_s: float = 1.0
-    deceleration_m_per_s2: float = EN12195_C_X * G_STANDARD_M_PER_S2
-    lateral_acceleration_m_per_s2: float = EN12195_C_Y * G_STANDARD_M_PER_S2
-    ramp_time_s: float = 0.2
-    lane_offset_m: float = 3.5
-    hold_time_s: float = 1.0
+    kind: ManoeuvreKind = field(default=ManoeuvreKind.CONSTANT_SPEED, metadata=fmu(
+        "manoeuvre", None, "Manoeuvre: " + ", ".join(f"{k.value} {k.name.lower().replace('_', ' ')}"
+                                                     for k in ManoeuvreKind) + "."))
+    initial_speed_m_per_s: float = field(default=16.6667, metadata=fmu(
+        "initial_speed", "m/s", "Vehicle speed before the manoeuvre (default 60 km/h).", min=0.0, max=100.0,
+        nominal=10.0))
+    start_time_s: float = field(default=1.0, metadata=fmu(
+        "manoeuvre_start", "s", "Time at which the manoeuvre starts.", min=0.0, max=1e6))
+    deceleration_m_per_s2: float = field(default=EN12195_C_X * G_STANDARD_M_PER_S2, metadata=fmu(
+        "deceleration", "m/s2", "Braking deceleration, positive (manoeuvre 1; default 0.8 g, EN 12195-1 c_x).",
+        min=1e-6, max=50.0))
+    lateral_acceleration_m_per_s2: float = field(default=EN12195_C_Y * G_STANDARD_M_PER_S2, metadata=fmu(
+        "lateral_acceleration", "m/s2", "Cornering acceleration or peak lane-change acceleration, positive to the "
+        "left (manoeuvres 2-4; default 0.5 g, EN 12195-1 c_y).", min=-50.0, max=50.0))
+    ramp_time_s: float = field(default=0.2, metadata=fmu(
+        "ramp_time", "s", "Build-up time of the braking deceleration and of the cornering acceleration.", min=0.0,
+        max=1e3))
+    lane_offset_m: float = field(default=3.5, metadata=fmu(
+        "lane_offset", "m", "Lateral offset of a lane change, same sign as lateral_acceleration (manoeuvres 3-4).",
+        min=-100.0, max=100.0))
+    hold_time_s: float = field(default=1.0, metadata=fmu(
+        "hold_time", "s", "Straight run in the other lane between the two lane changes (manoeuvre 4).", min=0.0,
+        max=1e3))
 
     def __post_init__(self) -> None:
         try:

@@ -42,10 +42,11 @@ lower; it is, by coincidence, about the size of the geometric part alone.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from .declared import fmu
 from .errors import ParameterError, require_non_negative, require_positive
 from .securing_geometry import (
     N_ROPES,
@@ -74,10 +75,15 @@ class RopeParams:
     damping_Ns_per_m: viscous damping along the rope (0 in the paper).
     """
 
-    E_Pa: float = 14876.4e6
-    A_m2: float = 1e-4
-    pretension_strain: float = 0.015
-    damping_Ns_per_m: float = 0.0
+    E_Pa: float = field(default=14876.4e6, metadata=fmu(
+        "E_rope", "Pa", "Elastic modulus E of the rope (Eq. 9).", min=1e3, max=1e13, nominal=1.5e10))
+    A_m2: float = field(default=1e-4, metadata=fmu(
+        "A_rope", "m2", "Cross-section A of one rope.", min=1e-10, max=1.0, nominal=1e-4))
+    pretension_strain: float = field(default=0.015, metadata=fmu(
+        "pretension_strain", "1", "Rope strain eps0 at the nominal pose (Eq. 10).", min=0.0, max=1.0))
+    damping_Ns_per_m: float = field(default=0.0, metadata=fmu(
+        "c_rope", "N.s/m", "Viscous damping of each rope along its length (0 in the paper).", min=0.0, max=1e8,
+        nominal=1e3))
 
     def __post_init__(self) -> None:
         require_positive("E_Pa", self.E_Pa, "Pa")

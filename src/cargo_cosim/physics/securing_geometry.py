@@ -64,10 +64,11 @@ The other two angles of Eq. 8 (residuals against the paper)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from .declared import fmu
 from .errors import ParameterError, require_positive
 
 N_ROPES = 6
@@ -96,11 +97,16 @@ class SecuringGeometry:
     cargo_length_m (l, along X), cargo_width_m (d, along Y), cargo_height_m (h), gap_x_m (d_1), gap_y_m (d_2).
     """
 
-    cargo_length_m: float
-    cargo_width_m: float
-    cargo_height_m: float
-    gap_x_m: float
-    gap_y_m: float
+    cargo_length_m: float = field(metadata=fmu(
+        "cargo_length", "m", "Cargo length l along the truck.", min=1e-3, max=100.0))
+    cargo_width_m: float = field(metadata=fmu(
+        "cargo_width", "m", "Cargo width d across the truck.", min=1e-3, max=100.0))
+    cargo_height_m: float = field(metadata=fmu(
+        "cargo_height", "m", "Cargo height h (rise of every rope).", min=1e-3, max=100.0))
+    gap_x_m: float = field(metadata=fmu(
+        "gap_x", "m", "Gap d1 between cargo and platform anchors along the truck.", min=0.0, max=100.0))
+    gap_y_m: float = field(metadata=fmu(
+        "gap_y", "m", "Gap d2 between cargo and platform anchors across the truck.", min=0.0, max=100.0))
 
     def __post_init__(self) -> None:
         require_positive("cargo_length_m", self.cargo_length_m, "m")

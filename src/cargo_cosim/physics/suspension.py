@@ -19,11 +19,12 @@ exact for that input: ``x+ = Ad x + Bd u`` with ``[[Ad, Bd], [0, I]] = expm([[A,
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
 
+from .declared import fmu
 from .errors import ParameterError, require_non_negative, require_positive
 
 STATE_NAMES = ("z_tire", "v_tire", "z_platform", "v_platform")
@@ -53,14 +54,24 @@ class QuarterVehicleParams:
         c_ground_Ns_per_m: platform-to-ground damping, >= 0 (0 for a real vehicle; c3 for the literal Eq. 13).
     """
 
-    m_tire_kg: float = 30.0
-    k_tire_N_per_m: float = 400e3
-    c_tire_Ns_per_m: float = 0.0
-    m_platform_kg: float = 4000.0
-    k_suspension_N_per_m: float = 265e3
-    c_suspension_Ns_per_m: float = 4.2e3
-    k_ground_N_per_m: float = 0.0
-    c_ground_Ns_per_m: float = 0.0
+    m_tire_kg: float = field(default=30.0, metadata=fmu(
+        "m_tire", "kg", "Unsprung (tire and axle) mass m1.", min=1e-3, max=1e5, nominal=30.0))
+    k_tire_N_per_m: float = field(default=400e3, metadata=fmu(
+        "k_tire", "N/m", "Vertical tire stiffness k1.", min=1e-3, max=1e10, nominal=4e5))
+    c_tire_Ns_per_m: float = field(default=0.0, metadata=fmu(
+        "c_tire", "N.s/m", "Vertical tire damping c1 (the paper gives none).", min=0.0, max=1e8))
+    m_platform_kg: float = field(default=4000.0, metadata=fmu(
+        "m_platform", "kg", "Sprung (platform) mass m2.", min=1e-3, max=1e6, nominal=4e3))
+    k_suspension_N_per_m: float = field(default=265e3, metadata=fmu(
+        "k_suspension", "N/m", "Suspension stiffness k2.", min=1e-3, max=1e10, nominal=2.65e5))
+    c_suspension_Ns_per_m: float = field(default=4.2e3, metadata=fmu(
+        "c_suspension", "N.s/m", "Suspension damping c2.", min=0.0, max=1e8, nominal=4.2e3))
+    k_ground_N_per_m: float = field(default=0.0, metadata=fmu(
+        "k_ground", "N/m", "Platform-to-ground stiffness: 0 for a real vehicle, k3 for the paper's literal Eq. 13.",
+        min=0.0, max=1e10))
+    c_ground_Ns_per_m: float = field(default=0.0, metadata=fmu(
+        "c_ground", "N.s/m", "Platform-to-ground damping: 0 for a real vehicle, c3 for the paper's literal Eq. 13.",
+        min=0.0, max=1e8))
 
     def __post_init__(self) -> None:
         checks = (

@@ -93,8 +93,9 @@ def cargo_setup(system: FlatSystem) -> CargoSetup:
     geometry = SecuringGeometry(c["cargo_length"], c["cargo_width"], c["cargo_height"], c["gap_x"], c["gap_y"])
     rope = RopeParams(c["E_rope"], c["A_rope"], c["pretension_strain"])
     strength = strength_N(c["nominal_load"], c["k_p"], c["k_r"], c["g"])
-    params = CargoVerticalParams(c["m_cargo"], StiffnessModel(int(c["stiffness_model"])), c["k_securing"],
-                                 c["c_securing"], geometry, rope, strength)
+    params = CargoVerticalParams(m_cargo_kg=c["m_cargo"], stiffness_model=StiffnessModel(int(c["stiffness_model"])),
+                                 k_securing_N_per_m=c["k_securing"], c_securing_Ns_per_m=c["c_securing"],
+                                 geometry=geometry, rope=rope, rope_strength_N=strength)
     gamma_1 = float(rope_angles_to_platform_rad(geometry, geometry.nominal_transform)[0])
     required = en12195_required_tension_N(c["m_cargo"], gamma_1, c["mu"], c["f_mu"], c["c_x"], c["c_z"], c["g"])
     return CargoSetup(params=params, strength_N=strength, pretension_N=rope.pretension_N,

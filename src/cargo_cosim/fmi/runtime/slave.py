@@ -6,11 +6,14 @@ by ``to_xml`` from the very variable list the running FMU serves; a post-build r
 keyed by variable name (and value reference) that nothing keeps in step with the class. The only post-build
 step (``cargo_cosim.fmi.build``) concerns the archive (binaries, reproducible zip), never the description.
 
-A model class subclasses :class:`CargoSlave`, sets its parameters as attributes (the attribute is the only
-place a start value is written), registers them with the helpers below, and implements
+A model class subclasses :class:`CargoSlave`, names the physics dataclasses whose declared fields are its
+parameters (``parameters = declare.parameters(...)``, :mod:`.declare`: the field's default is the start value),
+registers them with :meth:`CargoSlave.register_parameters` and its other variables with the helpers below (the
+attribute is the only place a start value is written), and implements
 
-- ``setup()``: validate the parameters (raise ``ParameterError``), build the physics objects, set the outputs
-  at the start time; called from ``exit_initialization_mode`` after the generic min/max check;
+- ``setup()``: validate the parameters (raise ``ParameterError``), build the physics objects (the parameter
+  dataclasses by :meth:`CargoSlave.rebuild`), set the outputs at the start time; called from
+  ``exit_initialization_mode`` after the generic min/max check;
 - ``step(t_s, dt_s)``: advance from ``t_s`` to ``t_s + dt_s`` and set the outputs (inputs are already checked
   to be finite);
 - ``model_state()`` / ``restore_model_state(state)``: the internal state that the registered variables do not
@@ -28,7 +31,7 @@ from __future__ import annotations
 import importlib
 import math
 import sys
-from typing import Any, List, Optional, Sequence
+from typing import Any, List, Optional, Sequence, Type, TypeVar
 
 from pythonfmu import Fmi2Slave
 from pythonfmu._version import __version__ as PYTHONFMU_VERSION
@@ -37,12 +40,15 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variabil
 from ...physics.errors import ParameterError
 from . import state as _state
 from .access import ValueAccess
+from .declare import NO_PARAMETERS, ParameterSet
 from .description import complete_model_description
 from .variables import BooleanVariable, IntegerVariable, RealVariable
 
 # The instance built last in this bundle: the FMU's binary takes it (and sets this back to None) right after
 # pythonfmu created it, to call get_*/set_* directly (cargo_cosim/fmi/shim/fast_calls.c).
 _LAST_CREATED: Optional["CargoSlave"] = None
+
+_T = TypeVar("_T")
 
 _ROOT_PACKAGE = __name__.split(".")[0]  # "cargo_cosim", or the FMU's unique bundle package
 
@@ -122,6 +128,21 @@ class CargoSlave(ValueAccess, Fmi2Slave):
         _LAST_CREATED = self
 
     # ---------------------------------------------------------------- variable registration helpers
+    def register_parameters(self) -> None:
+        """Set and register the declared parameters of :attr:`parameters` (attribute = the field's default)."""
+        for p in self.parameters.parameters:
+            setattr(self, p.name, p.start)
+            if p.type == "Integer":
+                if p.min is None or p.max is None:
+                    raise ValueError(f"Integer parameter {p.name!r} needs a declared range (min and max)")
+                self.integer_parameter(p.name, p.description, min=int(p.min), max=int(p.max))
+            else:
+                self.real_parameter(p.name, p.unit or "", p.description, min=p.min, max=p.max, nominal=p.nominal)
+
+    def rebuild(self, cls: Type[_T], **given: object) -> _T:
+        """The physics dataclass ``cls`` from the current parameter values (``given``: fields the model derives)."""
+        return self.parameters.rebuild(cls, lambda name: getattr(self, name), **given)
+
     def real_parameter(self, name: str, unit: str, description: str, *, min: Optional[float] = None,
                        max: Optional[float] = None, nominal: Optional[float] = None, tunable: bool = False) -> None:
         """Register attribute ``name`` as a Real parameter (``fixed`` unless ``tunable``)."""
@@ -212,8 +233,9 @@ class CargoSlave(ValueAccess, Fmi2Slave):
     def update_outputs(self, group: str = "") -> None:
         """Set the output attributes of ``group`` from the internal state and the current inputs (lazily)."""
 
-    # physics parameter name -> FMU variable name, so a physics ParameterError names the FMU variable
-    physics_names: dict = {}
+    # the FMU parameters declared on the physics dataclasses (declare.parameters); their physics -> FMU names let
+    # a physics ParameterError name the FMU variable
+    parameters: ParameterSet = NO_PARAMETERS
 
     def model_state(self) -> Any:
         """Internal state not held by registered variables (deep-copied by the caller)."""
@@ -233,7 +255,7 @@ class CargoSlave(ValueAccess, Fmi2Slave):
             self._check_declared_ranges()
             self.setup()
         except ParameterError as exc:
-            name = self.physics_names.get(exc.name, exc.name)
+            name = self.parameters.error_names.get(exc.name, exc.name)
             text = str(ParameterError(name, exc.value, exc.allowed, exc.unit)) if name != exc.name else str(exc)
             self._fail(f"initialization failed: {text}")
             return
