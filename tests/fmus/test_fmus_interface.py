@@ -1,61 +1,63 @@
-"""The three FMUs' interface: exactly the variables of issue 3 (names, units, causality, defaults), valid, reproducible."""
+"""The FMUs' interface: exactly the declared variables (names, units, causality, defaults), valid, reproducible.
+
+The parameters come from the physics dataclasses' declarations (``cargo_cosim.physics.declared``, registered by
+``fmi.runtime.declare``): the contract below derives them from there, so it lists by hand only what no dataclass
+declares -- inputs, outputs and calculated parameters (the cargo's shared ones from ``fmi.runtime.securing``) --
+and the deliberate exceptions.
+"""
 
 from __future__ import annotations
 
+import importlib.util
+import math
+import sys
 import zipfile
 
 import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from cargo_cosim.fmi.build import build_fmu, model_scripts
+from cargo_cosim.fmi.build import MODELS, build_fmu, model_scripts
+from cargo_cosim.fmi.runtime import securing
 
-# name: (causality, type, unit, start) -- the contract of issue 3 / DESIGN.md (None: no start, e.g. outputs)
+
+def model_class(model: str) -> type:
+    """The pythonfmu class of ``fmus/<model>.py`` (imported from its script, as the FMU build does)."""
+    name = f"_test_interface_{model}"
+    spec = importlib.util.spec_from_file_location(name, model_scripts()[model])
+    module = importlib.util.module_from_spec(spec)
+    try:
+        spec.loader.exec_module(module)
+        return getattr(module, model)
+    finally:
+        sys.modules.pop(name, None)
+
+
+def declared(model: str) -> dict:
+    """name: (causality, type, unit, start) of the parameters the model's physics dataclasses declare."""
+    return {p.name: ("parameter", p.type, p.unit, p.start) for p in model_class(model).parameters.parameters}
+
+
+# name: (causality, type, unit, start) -- what no dataclass declares (None: no start, e.g. outputs)
 ROAD = {
-    "profile": ("parameter", "Integer", None, 0), "amplitude": ("parameter", "Real", "m", 0.5e-3),
-    "wavelength": ("parameter", "Real", "m", (60 / 3.6) / 0.33), "speed": ("parameter", "Real", "m/s", 60 / 3.6),
-    "road_class": ("parameter", "Integer", None, 5), "roughness": ("parameter", "Real", "m3", 0.0),
-    "seed": ("parameter", "Integer", None, 0), "n_min": ("parameter", "Real", "1/m", 0.011),
-    "n_max": ("parameter", "Real", "1/m", 2.83), "harmonics": ("parameter", "Integer", None, 200),
-    "fade_in": ("parameter", "Real", "m", 20.0),
     "z": ("output", "Real", "m", None), "dz": ("output", "Real", "m/s", None),
     "distance": ("output", "Real", "m", None),
 }
 VEHICLE = {
-    "m_tire": ("parameter", "Real", "kg", 30.0), "k_tire": ("parameter", "Real", "N/m", 400e3),
-    "c_tire": ("parameter", "Real", "N.s/m", 0.0), "m_platform": ("parameter", "Real", "kg", 4000.0),
-    "k_suspension": ("parameter", "Real", "N/m", 265e3), "c_suspension": ("parameter", "Real", "N.s/m", 4.2e3),
-    "k_ground": ("parameter", "Real", "N/m", 0.0), "c_ground": ("parameter", "Real", "N.s/m", 0.0),
     "z_road": ("input", "Real", "m", 0.0), "dz_road": ("input", "Real", "m/s", 0.0),
     "F_cargo": ("input", "Real", "N", 0.0),
     "z_tire": ("output", "Real", "m", None), "z_platform": ("output", "Real", "m", None),
     "v_platform": ("output", "Real", "m/s", None), "a_platform": ("output", "Real", "m/s2", None),
 }
 CARGO = {
-    "m_cargo": ("parameter", "Real", "kg", 3000.0), "stiffness_model": ("parameter", "Integer", None, 0),
-    "platform_motion": ("parameter", "Integer", None, 0),
-    "k_securing": ("parameter", "Real", "N/m", 8e4), "c_securing": ("parameter", "Real", "N.s/m", 1.2e3),
-    "cargo_length": ("parameter", "Real", "m", 3.4), "cargo_width": ("parameter", "Real", "m", 0.95),
-    "cargo_height": ("parameter", "Real", "m", 0.595), "gap_x": ("parameter", "Real", "m", 0.3955404),
-    "gap_y": ("parameter", "Real", "m", 0.5736237), "E_rope": ("parameter", "Real", "Pa", 14876.4e6),
-    "A_rope": ("parameter", "Real", "m2", 1e-4), "pretension_strain": ("parameter", "Real", "1", 0.015),
-    "nominal_load": ("parameter", "Real", "kg", 5000.0), "k_p": ("parameter", "Real", "1", 2.0),
-    "k_r": ("parameter", "Real", "1", 1.0), "mu": ("parameter", "Real", "1", 0.3),
-    "f_mu": ("parameter", "Real", "1", 1.0), "c_x": ("parameter", "Real", "1", 0.8),
-    "c_z": ("parameter", "Real", "1", 1.0), "g": ("parameter", "Real", "m/s2", 9.8),
     "z_platform": ("input", "Real", "m", 0.0), "v_platform": ("input", "Real", "m/s", 0.0),
-    "z_cargo": ("output", "Real", "m", None), "v_cargo": ("output", "Real", "m/s", None),
-    "F_platform": ("output", "Real", "N", None),
-    **{f"tension_{i}": ("output", "Real", "N", None) for i in range(1, 7)},
-    **{f"length_{i}": ("output", "Real", "m", None) for i in range(1, 7)},
-    "tension_max": ("output", "Real", "N", None), "utilization": ("output", "Real", "1", None),
-    "kinetic_energy": ("output", "Real", "J", None), "slack": ("output", "Boolean", None, None),
-    "overload": ("output", "Boolean", None, None),
-    "pretension": ("calculatedParameter", "Real", "N", None), "strength": ("calculatedParameter", "Real", "N", None),
-    "required_tension": ("calculatedParameter", "Real", "N", None),
-    "k_ropes_vertical": ("calculatedParameter", "Real", "N/m", None),
+    **{name: ("output", "Boolean" if name in ("slack", "overload") else "Real", unit, None)
+       for name, unit in securing.OUTPUT_UNITS.items()},
+    **{name: ("calculatedParameter", "Real", unit, None) for name, unit in securing.CALCULATED_UNITS.items()},
 }
 CONTRACT = {"RoadProfile": ROAD, "VehicleSuspension": VEHICLE, "CargoSecuring": CARGO}
+# Deliberate values of issue 3 / DESIGN.md that the declarations must keep (the paper's sine road: Eq. 15, Sec. 4)
+PINNED = {"RoadProfile": {"amplitude": 0.5e-3, "wavelength": (60 / 3.6) / 0.33, "speed": 60 / 3.6}}
 TUNABLE: set = set()  # no parameter changes meaning mid-run (speed would need the sine's phase integrated, ...)
 
 
@@ -77,7 +79,7 @@ def test_variables_are_exactly_the_contract(built_fmus, model):
             assert v.variability == ("tunable" if v.name in TUNABLE else "fixed"), v.name
             if v.type in ("Real", "Integer"):
                 assert v.min is not None and v.max is not None, f"{v.name} has no declared range"
-    expected = CONTRACT[model]
+    expected = {**declared(model), **CONTRACT[model]}
     assert actual.keys() == expected.keys()
     for name, (causality, kind, unit, start) in expected.items():
         got = actual[name]
@@ -114,3 +116,38 @@ def test_same_sources_give_byte_identical_model_descriptions(built_fmus, tmp_pat
         first = zipfile.ZipFile(built_fmus[model]).read("modelDescription.xml")
         assert zipfile.ZipFile(again).read("modelDescription.xml") == first, model
         assert again.read_bytes() == built_fmus[model].read_bytes(), model
+
+
+def test_pinned_values_are_the_declared_defaults():
+    for model, values in PINNED.items():
+        starts = {name: start for name, (_, _, _, start) in declared(model).items()}
+        for name, value in values.items():
+            assert starts[name] == pytest.approx(value, rel=1e-15), (model, name)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_declared_parameters_are_the_fmus_parameters(built_fmus, model):
+    # every model: the FMU's parameters are exactly the declared ones, in value-reference order, with the
+    # declaration's unit, range, nominal, description and start (the field's default)
+    md = read_model_description(str(built_fmus[model]))
+    variables = [v for v in md.modelVariables if v.causality == "parameter"]
+    parameters = model_class(model).parameters.parameters
+    assert [v.name for v in variables] == [p.name for p in parameters]
+    assert [int(v.valueReference) for v in variables] == list(range(len(parameters)))
+    for v, p in zip(variables, parameters):
+        assert (v.type, v.unit, v.description) == (p.type, p.unit, p.description), p.name
+        for attribute in ("min", "max", "nominal"):
+            got, want = getattr(v, attribute), getattr(p, attribute)
+            assert (got is None) == (want is None), (p.name, attribute)
+            if want is not None:
+                assert float(got) == float(want), (p.name, attribute)
+        start = float(v.start) if v.type == "Real" else int(v.start)
+        assert start == p.start and not (isinstance(start, float) and math.isnan(start)), p.name
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_physics_errors_name_the_fmu_variable(model):
+    # a ParameterError raised by the physics for a declared field names the FMU variable (no hand-kept table)
+    parameters = model_class(model).parameters
+    for p in parameters.parameters:
+        assert parameters.error_names[p.physics_name] == p.name

@@ -14,10 +14,12 @@ from __future__ import annotations
 
 import ctypes
 import enum
-from dataclasses import dataclass
-from typing import Callable, Mapping, Optional, Protocol, Sequence, Tuple, runtime_checkable
+from typing import Callable, Mapping, Protocol, Sequence, runtime_checkable
 
-from ..ssp.flat import ScalarValue, VariableType
+from ..variables import Causality, ScalarValue, Variability, Variable, VariableType
+
+__all__ = ["BoundCall", "Causality", "Component", "DoStep", "Status", "Variability", "VariableInfo", "buffer_type",
+           "fmi_type"]
 
 BoundCall = Callable[[], int]
 """A zero-argument call that reads/writes a preallocated buffer and returns an FMI status code."""
@@ -44,45 +46,8 @@ class Status(enum.IntEnum):
             return f"illegal status {code}"
 
 
-class Causality(enum.Enum):
-    PARAMETER = "parameter"
-    STRUCTURAL_PARAMETER = "structuralParameter"  # FMI 3.0
-    CALCULATED_PARAMETER = "calculatedParameter"
-    INPUT = "input"
-    OUTPUT = "output"
-    LOCAL = "local"
-    INDEPENDENT = "independent"
-
-
-class Variability(enum.Enum):
-    CONSTANT = "constant"
-    FIXED = "fixed"
-    TUNABLE = "tunable"
-    DISCRETE = "discrete"
-    CONTINUOUS = "continuous"
-
-
-@dataclass(frozen=True)
-class VariableInfo:
-    """What the master needs to know about one variable of a component (from its modelDescription)."""
-
-    name: str
-    value_reference: int
-    type: VariableType
-    causality: Causality
-    variability: Variability
-    unit: Optional[str] = None
-    depends_on: Optional[Tuple[str, ...]] = None  # outputs: the variables it depends on (ModelStructure); None = all
-    description: str = ""
-    nominal: Optional[float] = None  # as declared (the variable's or its declared type's); None if not declared
-    max: Optional[float] = None
-
-    @property
-    def is_static(self) -> bool:
-        """True if the value cannot change during stepping unless the master sets it (constants, parameters)."""
-        return self.variability in (Variability.CONSTANT, Variability.FIXED, Variability.TUNABLE) or (
-            self.causality in (Causality.PARAMETER, Causality.CALCULATED_PARAMETER, Causality.STRUCTURAL_PARAMETER)
-        )
+VariableInfo = Variable
+"""What the master knows about one variable of a component: the shared :class:`~cargo_cosim.variables.Variable`."""
 
 
 def buffer_type(var_type: VariableType):

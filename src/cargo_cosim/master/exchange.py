@@ -28,7 +28,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..ssp.flat import VariableType
+from ..variables import Causality, Variability, VariableType
 from .component import BoundCall, Component, VariableInfo, buffer_type, fmi_type
 from .settings import Extrapolation
 from .validate import Endpoint, ResolvedConnection
@@ -251,7 +251,7 @@ def build_exchange(
         mode = (extrapolation or {}).get(target, Extrapolation.NONE)
         conn = rc.connection
         if t is VariableType.REAL:
-            if mode is not Extrapolation.NONE and rc.source.info.variability.value == "continuous":
+            if mode is not Extrapolation.NONE and rc.source.info.variability is Variability.CONTINUOUS:
                 plans[rc.target.component].extrapolated.append(
                     ExtrapolatedCopy(ws.buffer, di, src_buf, si, float(conn.factor), float(conn.offset),
                                      forward=bool((forward or {}).get(target, False)),
@@ -275,7 +275,7 @@ def _reads_stale(info: VariableInfo, stale: set) -> bool:
         return False
     if info.name in stale:  # a recorded input itself
         return True
-    if info.causality.value == "input":
+    if info.causality is Causality.INPUT:
         return False
     return info.depends_on is None or not stale.isdisjoint(info.depends_on)
 

@@ -13,14 +13,14 @@ import ctypes
 import functools
 import sys
 from pathlib import Path
-from typing import Dict, Mapping, Optional, Sequence
+from typing import Dict, Mapping, Optional, Sequence, Union
 
 from ..errors import SimulationError, SspError
-from ..ssp.flat import ScalarValue, VariableType
-from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Variability, buffer_type, fmi_type
+from ..ssp.fmuinfo import read_fmu_info, variables_of
+from ..variables import ScalarValue, VariableType, coerce
+from .component import BoundCall, DoStep, Status, VariableInfo, buffer_type, fmi_type
 from .fmu_cache import unpacked_fmu
 
-_TYPE_BY_NAME = {t.value: t for t in VariableType}
 _FMI2_LAST_SUCCESSFUL_TIME, _FMI2_TERMINATED = 2, 3  # fmi2StatusKind (FMI 2.0.4 section 4.2.3)
 
 # FMI call family per variable type: (getter, setter) names of the raw functions in FMU2Slave._functions
@@ -33,32 +33,9 @@ _RAW_NAMES = {
 
 
 def read_variables(model_description) -> Dict[str, VariableInfo]:
-    """Map FMU variable name -> :class:`VariableInfo` from an ``fmpy`` model description."""
-    out: Dict[str, VariableInfo] = {}
-    depends: Dict[str, Optional[tuple]] = {}
-    for unknown in getattr(model_description, "outputs", None) or ():
-        deps = unknown.dependencies
-        depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
-    for mv in model_description.modelVariables:
-        var_type = _TYPE_BY_NAME.get(mv.type)
-        if var_type is None:  # FMI 3 types cannot appear in an FMI 2.0 description
-            continue
-        unit = mv.unit
-        if unit is None and mv.declaredType is not None:
-            unit = getattr(mv.declaredType, "unit", None)
-        out[mv.name] = VariableInfo(
-            name=mv.name,
-            value_reference=int(mv.valueReference),
-            type=var_type,
-            causality=Causality(mv.causality or "local"),
-            variability=Variability(mv.variability or "continuous"),
-            unit=unit,
-            depends_on=depends.get(mv.name),
-            description=mv.description or "",
-            nominal=_declared_float(mv, "nominal"),
-            max=_declared_float(mv, "max"),
-        )
-    return out
+    """Map FMU variable name -> :class:`VariableInfo` from an ``fmpy`` model description (``ssp.fmuinfo``'s
+    reading: one variable model for the resolver and the master)."""
+    return variables_of(model_description)
 
 
 def _declared_float(mv, attribute: str) -> Optional[float]:
@@ -109,21 +86,17 @@ class Fmu2Component:
     """
 
     def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
-        from fmpy import read_model_description
-
         self.name = name
         self.fmu_path = Path(fmu_path)
         self._folder = unpacked_fmu(self.fmu_path, unpack_memo)
-        try:
-            md = read_model_description(str(self._folder))
-        except Exception as exc:
-            raise SspError(f"{self.fmu_path}: cannot read modelDescription.xml: {exc}") from None
-        if md.fmiVersion != "2.0":
-            raise SspError(f"{self.fmu_path}: fmiVersion {md.fmiVersion!r} is not supported (expected '2.0')")
-        if md.coSimulation is None:
+        # the description the SSP resolver read (cached by file): one reading per FMU, one variable model
+        info = read_fmu_info(self.fmu_path)
+        if info.fmi_version != "2.0":
+            raise SspError(f"{self.fmu_path}: fmiVersion {info.fmi_version!r} is not supported (expected '2.0')")
+        if not info.co_simulation:
             raise SspError(f"{self.fmu_path}: the FMU does not support co-simulation (no <CoSimulation>)")
-        self.model_description = md
-        self.variables: Mapping[str, VariableInfo] = read_variables(md)
+        self.info = info
+        self.variables: Mapping[str, VariableInfo] = info.variables
         self._slave = None
         self._instance = None
         self._raw: Dict[str, object] = {}
@@ -180,12 +153,12 @@ class Fmu2Component:
     def instantiate(self) -> None:
         from fmpy.fmi2 import FMU2Slave
 
-        md = self.model_description
+        info = self.info
         try:
             slave = FMU2Slave(
-                guid=md.guid,
+                guid=info.guid,
                 unzipDirectory=str(self._folder),
-                modelIdentifier=md.coSimulation.modelIdentifier,
+                modelIdentifier=info.model_identifier,
                 instanceName=self.name,
             )
         except Exception as exc:
@@ -278,9 +251,7 @@ class Fmu2Component:
     @property
     def default_step_size_s(self) -> Optional[float]:
         """The FMU's ``DefaultExperiment stepSize`` [s], None when it declares none."""
-        de = self.model_description.defaultExperiment
-        step = getattr(de, "stepSize", None) if de is not None else None
-        return None if step is None else float(step)
+        return self.info.default_step_size_s
 
     def terminated(self) -> bool:
         """``fmi2GetBooleanStatus(fmi2Terminated)``: the FMU asks to end the simulation (after fmi2Discard).
@@ -309,23 +280,17 @@ def _address(pointer) -> int:
     return ctypes.cast(pointer, ctypes.c_void_p).value
 
 
-def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str):
-    """Convert a typed start value to what the ctypes buffer of ``var_type`` holds; bad types name the variable."""
+def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str) -> Union[float, int, bytes]:
+    """A typed start value (:func:`cargo_cosim.variables.coerce`) as the ctypes buffer of ``var_type`` holds it
+    (fmi2Boolean and Enumeration values are ints, fmi2String UTF-8 bytes); a bad type names the variable."""
     try:
-        if var_type is VariableType.REAL:
-            if isinstance(value, str):
-                raise TypeError
-            return float(value)
-        if var_type is VariableType.BOOLEAN:
-            if isinstance(value, str):
-                raise TypeError
-            return 1 if value else 0
-        if var_type is VariableType.STRING:
-            return str(value).encode("utf-8")
-        if isinstance(value, float) and not value.is_integer():
-            raise TypeError
-        if isinstance(value, str):
-            raise TypeError
-        return int(value)
+        if isinstance(value, str) and var_type is not VariableType.STRING:
+            raise ValueError("a start value is typed, not text")
+        typed = coerce(value, var_type)
     except (TypeError, ValueError):
         raise SspError(f"{where}: start value {value!r} does not fit the variable's type {var_type.value}") from None
+    if var_type is VariableType.STRING:
+        return str(typed).encode("utf-8")
+    if var_type is VariableType.BOOLEAN:
+        return 1 if typed else 0
+    return typed  # type: ignore[return-value]  # float (Real) or int (Integer, Enumeration)

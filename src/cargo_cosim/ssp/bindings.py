@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Dict, List, Optional, Tuple
 
 from ..errors import SspError
+from ..variables import coerce as to_type
 from .connect import Feed
 from .flat import ScalarValue, VariableType
 from .model import (FMU_GUID_ANNOTATION, LinearTransformation, MappingEntry, MappingTransformation, Parameter,
@@ -60,13 +61,15 @@ class Assignment:
 
 def coerce(param: Parameter, vtype: VariableType, unit_name: Optional[str], enum_items: Dict[str, int],
            unit_tables: tuple, target_units: dict, entry: Optional[MappingEntry]) -> ScalarValue:
-    """Type ``param.value`` as ``vtype``; ValueError with a reason when it does not fit."""
+    """Type ``param.value`` as ``vtype`` (the SSV's type must fit the FMU variable's; the conversion is
+    :func:`cargo_cosim.variables.coerce`), with the unit conversion and the transformation of the binding's
+    mapping; ValueError with a reason when it does not fit."""
     tr = entry.transformation if entry is not None else None
     value = param.value
     if vtype is VariableType.REAL:
         if param.type not in (VariableType.REAL, VariableType.INTEGER):
             raise ValueError(f"{param.type.value} value {value!r} for a Real variable")
-        value = float(value)
+        value = float(to_type(value, VariableType.REAL))
         suppress = entry is not None and entry.suppress_unit_conversion
         if not suppress and param.unit is not None and unit_name is not None:
             src = maybe_unit(param.unit, *unit_tables)
@@ -83,16 +86,15 @@ def coerce(param: Parameter, vtype: VariableType, unit_name: Optional[str], enum
         if param.type is VariableType.ENUMERATION or isinstance(value, str):
             if value not in enum_items:
                 raise ValueError(f"{value!r} is not an item of the enumeration (items: {sorted(enum_items)})")
-            return enum_items[value]
+            return to_type(value, vtype, enum_items)
         if param.type is VariableType.INTEGER:
             if enum_items and value not in enum_items.values():
                 raise ValueError(f"{value!r} is not the value of an enumeration item")
-            return int(value)
+            return to_type(value, vtype, enum_items)
         raise ValueError(f"{param.type.value} value {value!r} for an Enumeration variable")
-    expected = {VariableType.INTEGER: int, VariableType.BOOLEAN: bool, VariableType.STRING: str}[vtype]
     if param.type is not vtype:
         raise ValueError(f"{param.type.value} value {value!r} for a {vtype.value} variable")
-    return expected(value)
+    return to_type(value, vtype)
 
 
 class _Collector:
@@ -209,7 +211,7 @@ class _Collector:
             var = node.fmu.variables[name]
             if not var.settable_before_init:
                 raise SspError(f"{origin}: parameter {param.name!r} -> {label}: the FMU variable has causality "
-                               f"{var.causality!r}, variability {var.variability!r} and cannot be set")
+                               f"{var.causality.value!r}, variability {var.variability.value!r} and cannot be set")
             vtype, unit, items, fmu_units = var.type, var.unit, dict(var.enum_items), node.fmu.units
         else:
             conn = self.tree.connector(owner, name)

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import Dict, List, Optional, Tuple
 
 from ..errors import SspConnectionError
+from ..variables import Causality
 from .flat import FlatConnection, ScalarValue, VariableRef, VariableType
 from .model import Connection, ConnectorKind, LinearTransformation, MappingTransformation, Unit
 from .tree import Tree, join
@@ -33,8 +34,9 @@ __all__ = ["Endpoint", "Feed", "FlattenResult", "flatten_connections"]
 Endpoint = Tuple[str, str]  # (owner path, connector name)
 _SSP1_NAME = {"Float64": "Real", "Int32": "Integer"}  # FMI 2.0 types that carry the FMI 3.0 ones exactly
 
-_KIND_FOR_CAUSALITY = {"input": ConnectorKind.INPUT, "output": ConnectorKind.OUTPUT,
-                       "parameter": ConnectorKind.PARAMETER, "calculatedParameter": ConnectorKind.CALCULATED_PARAMETER}
+_KIND_FOR_CAUSALITY = {Causality.INPUT: ConnectorKind.INPUT, Causality.OUTPUT: ConnectorKind.OUTPUT,
+                       Causality.PARAMETER: ConnectorKind.PARAMETER,
+                       Causality.CALCULATED_PARAMETER: ConnectorKind.CALCULATED_PARAMETER}
 
 
 @dataclass(frozen=True)
@@ -118,7 +120,7 @@ class _Checker:
                     continue
                 if _KIND_FOR_CAUSALITY.get(var.causality) is not c.kind:
                     self.problem(f"{where}: kind {c.kind.value!r} does not match the FMU variable's causality "
-                                 f"{var.causality!r}")
+                                 f"{var.causality.value!r}")
                 if c.type is not None and c.type is not var.type:
                     self.problem(f"{where}: type {c.declared_type or c.type.value} does not match the FMU "
                                  f"variable's type {var.fmi_type or var.type.value}")
@@ -268,7 +270,7 @@ def flatten_connections(tree: Tree) -> FlattenResult:
         target = VariableRef(*end)
         target_var = tree.fmu_variable(*end)
         if tree.nodes[source[0]].is_component:
-            if target_var is not None and target_var.causality == "parameter":
+            if target_var is not None and target_var.causality is Causality.PARAMETER:
                 ck.problem(f"{chain[-1].where}: FMU output {join(*source)!r} cannot drive parameter "
                            f"{join(*end)!r} (only inputs can be connected to outputs)")
                 continue

@@ -8,22 +8,14 @@ All objects are frozen: no runtime state lives on them.
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping, Optional, Tuple, Union
+from typing import Mapping, Optional, Tuple
 
-ScalarValue = Union[float, int, bool, str]
+from ..variables import ScalarValue, VariableType  # the shared variable model (re-exported here)
 
-
-class VariableType(enum.Enum):
-    """FMI 2.0 scalar variable types (an SSP Enumeration connector maps to FMI Enumeration = Integer values)."""
-
-    REAL = "Real"
-    INTEGER = "Integer"
-    BOOLEAN = "Boolean"
-    STRING = "String"
-    ENUMERATION = "Enumeration"
+__all__ = ["DefaultExperiment", "FlatComponent", "FlatConnection", "FlatSystem", "ScalarValue", "VariableRef",
+           "VariableType"]
 
 
 @dataclass(frozen=True)

@@ -1,17 +1,25 @@
-"""What the resolver needs from an FMU's modelDescription.xml, read with FMPy (validated, never instantiated)."""
+"""An FMU's modelDescription.xml as data, read once with FMPy (validated, never instantiated) and cached.
+
+The SSP resolver (connector checks, bindings, ``--set``) and the master's components
+(:class:`cargo_cosim.master.fmu2.Fmu2Component`) read the same :class:`FmuInfo`: one read per FMU file (cached
+by path, mtime and size), one variable type (:class:`cargo_cosim.variables.Variable`).
+"""
 
 from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict, Optional, Tuple
+from typing import Any, Dict, Optional, Tuple
 
 from ..errors import SspError
-from .flat import VariableType
+from ..variables import Causality, Initial, Variability, Variable, VariableType
 from .model import BaseUnit, Unit
 
-__all__ = ["FmuVariable", "FmuInfo", "read_fmu_info"]
+__all__ = ["FmuVariable", "FmuInfo", "read_fmu_info", "variables_of"]
+
+FmuVariable = Variable
+"""One variable of the FMU (the shared variable model)."""
 
 _FMI_TYPES = {"Real": VariableType.REAL, "Integer": VariableType.INTEGER, "Boolean": VariableType.BOOLEAN,
               "String": VariableType.STRING, "Enumeration": VariableType.ENUMERATION,
@@ -24,41 +32,6 @@ _FMI_TYPES = {"Real": VariableType.REAL, "Integer": VariableType.INTEGER, "Boole
 
 
 @dataclass(frozen=True)
-class FmuVariable:
-    name: str
-    type: VariableType
-    causality: str
-    variability: str
-    initial: Optional[str]
-    unit: Optional[str]
-    enum_items: Tuple[Tuple[str, int], ...] = ()
-    min: Optional[float] = None  # declared range (Real/Integer/Enumeration), inclusive; None = unbounded
-    max: Optional[float] = None
-    fmi_type: Optional[str] = None  # the modelDescription's type element ("Real", "Float64", "Int8", ...)
-
-    def out_of_range(self, value: object) -> Optional[str]:
-        """A phrase like ``"below the minimum 0.001"`` if ``value`` is outside [min, max], else None."""
-        if self.type not in (VariableType.REAL, VariableType.INTEGER) or isinstance(value, (bool, str)):
-            return None
-        allowed = f"allowed [{_fmt(self.min, '-inf')}, {_fmt(self.max, 'inf')}]"
-        if self.min is not None and value < self.min:
-            return f"below the FMU's minimum ({allowed})"
-        if self.max is not None and value > self.max:
-            return f"above the FMU's maximum ({allowed})"
-        return None
-
-    @property
-    def settable_before_init(self) -> bool:
-        """FMI 2.0 / SSP 1.0 (and FMI 3.0, section 2.4.7.5): variability != constant and (input, or initial
-        exact/approx; parameters are exact)."""
-        if self.variability == "constant" or self.causality == "independent":
-            return False
-        if self.causality in ("parameter", "structuralParameter", "input"):
-            return True
-        return self.initial in ("exact", "approx")
-
-
-@dataclass(frozen=True)
 class FmuInfo:
     path: Path
     model_name: str
@@ -67,15 +40,49 @@ class FmuInfo:
     variables: Dict[str, FmuVariable]
     units: Dict[str, Unit]
     guid: Optional[str] = None
+    model_identifier: Optional[str] = None  # of the CoSimulation interface
+    default_step_size_s: Optional[float] = None  # DefaultExperiment stepSize
 
 
-def _fmt(bound: Optional[float], unbounded: str) -> str:
-    return unbounded if bound is None else f"{bound:g}"
+def variables_of(md: Any) -> Dict[str, Variable]:
+    """Name -> :class:`Variable` of the scalar variables of an ``fmpy`` model description (FMI 2.0 or 3.0 types
+    the master exchanges; arrays and other types left out: a connector naming one is "not a variable of the
+    FMU")."""
+    depends: Dict[str, Optional[Tuple[str, ...]]] = {}
+    for unknown in getattr(md, "outputs", None) or ():
+        deps = unknown.dependencies
+        depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
+    variables = {}
+    for v in md.modelVariables:
+        vtype = _FMI_TYPES.get(v.type)
+        if vtype is None or getattr(v, "dimensions", None):
+            continue
+        declared = v.declaredType
+        unit = v.unit or (declared.unit if declared is not None else None)
+        items: Tuple[Tuple[str, int], ...] = ()
+        if vtype is VariableType.ENUMERATION and declared is not None:
+            items = tuple((i.name, int(i.value)) for i in declared.items)
+        variables[v.name] = Variable(
+            name=v.name, value_reference=int(v.valueReference), type=vtype,
+            causality=Causality(v.causality or "local"), variability=Variability(v.variability or "continuous"),
+            unit=unit, depends_on=depends.get(v.name), description=v.description or "",
+            nominal=_declared(v, "nominal"), max=_declared(v, "max"), min=_declared(v, "min"),
+            initial=None if v.initial is None else Initial(v.initial), enum_items=items, fmi_type=v.type)
+    return variables
+
+
+def _declared(v: Any, attribute: str) -> Optional[float]:
+    """``nominal``/``min``/``max`` as declared on the variable, else on its declared type, else None."""
+    for source in (v, v.declaredType):
+        value = getattr(source, attribute, None) if source is not None else None
+        if value is not None:
+            return _number(value)
+    return None
 
 
 def _number(text: object) -> Optional[float]:
     try:
-        return None if text is None else float(text)
+        return None if text is None else float(text)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         return None
 
@@ -94,27 +101,19 @@ def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
         base = None if b is None else BaseUnit(b.kg, b.m, b.s, b.A, b.K, b.mol, b.cd, b.rad,
                                                float(b.factor), float(b.offset))
         units[u.name] = Unit(u.name, base)
-    variables = {}
-    for v in md.modelVariables:
-        vtype = _FMI_TYPES.get(v.type)
-        if vtype is None or getattr(v, "dimensions", None):
-            continue
-        declared = v.declaredType
-        unit = v.unit or (declared.unit if declared is not None else None)
-        items: Tuple[Tuple[str, int], ...] = ()
-        if vtype is VariableType.ENUMERATION and declared is not None:
-            items = tuple((i.name, int(i.value)) for i in declared.items)
-        low = v.min if v.min is not None else (declared.min if declared is not None else None)
-        high = v.max if v.max is not None else (declared.max if declared is not None else None)
-        variables[v.name] = FmuVariable(v.name, vtype, v.causality or "local", v.variability or "continuous",
-                                        v.initial, unit, items, _number(low), _number(high), v.type)
-    return FmuInfo(path, md.modelName, md.fmiVersion, md.coSimulation is not None, variables, units, md.guid)
+    co_simulation = md.coSimulation
+    step = getattr(md.defaultExperiment, "stepSize", None) if md.defaultExperiment is not None else None
+    return FmuInfo(path, md.modelName, md.fmiVersion, co_simulation is not None, variables_of(md), units, md.guid,
+                   co_simulation.modelIdentifier if co_simulation is not None else None,
+                   None if step is None else float(step))
 
 
 def read_fmu_info(path: Path) -> FmuInfo:
-    """Read (and cache by path, mtime and size) the model description of the FMU at ``path``."""
+    """Read (and cache by path, mtime and size) the model description of the FMU at ``path`` (an .fmu file or
+    an unpacked FMU folder)."""
     path = Path(path).resolve()
-    if not path.is_file():
+    described = path / "modelDescription.xml" if path.is_dir() else path
+    if not described.is_file():
         raise SspError(f"{path}: FMU file not found")
-    st = path.stat()
+    st = described.stat()
     return _read(path, st.st_mtime_ns, st.st_size)

@@ -10,7 +10,8 @@ from ..errors import OptionError, SspError
 from .archive import unpack_ssp
 from .bindings import collect_bindings
 from .connect import flatten_connections
-from .flat import DefaultExperiment, FlatComponent, FlatSystem, ScalarValue, VariableType
+from ..variables import coerce
+from .flat import DefaultExperiment, FlatComponent, FlatSystem, ScalarValue
 from .model import ParameterSet, SystemStructure
 from .reader import read_ssd, read_ssv
 from .tree import Tree, build_tree
@@ -73,10 +74,6 @@ def _parameter_set(folder: Path, name: Optional[str], shown: Path) -> Optional[P
                    "to an .ssv file)")
 
 
-_TRUE = {"true", "1", "yes", "on"}
-_FALSE = {"false", "0", "no", "off"}
-
-
 def parse_override(tree: Tree, text: str) -> Tuple[str, str, ScalarValue]:
     """Parse ``component.variable=value`` against the FMU's declared type; OptionError when it does not fit."""
     if "=" not in text:
@@ -92,28 +89,14 @@ def parse_override(tree: Tree, text: str) -> Tuple[str, str, ScalarValue]:
     if var is None:
         raise OptionError(f"--set {text!r}: component {comp!r} has no variable {var_name!r}")
     if not var.settable_before_init:
-        raise OptionError(f"--set {text!r}: {name} has causality {var.causality!r} and cannot be set")
+        raise OptionError(f"--set {text!r}: {name} has causality {var.causality.value!r} and cannot be set")
     bad = OptionError(f"--set {text!r}: {raw!r} is not a valid {var.type.value} value for {name}")
     try:
-        if var.type is VariableType.REAL:
-            value: ScalarValue = float(raw)
-            if not math.isfinite(value):
-                raise bad
-        elif var.type is VariableType.INTEGER:
-            value = int(raw)
-        elif var.type is VariableType.BOOLEAN:
-            if raw.lower() not in _TRUE | _FALSE:
-                raise bad
-            value = raw.lower() in _TRUE
-        elif var.type is VariableType.ENUMERATION:
-            items = dict(var.enum_items)
-            value = items[raw] if raw in items else int(raw)
-            if items and value not in items.values():
-                raise bad
-        else:
-            value = raw
+        value = coerce(raw, var.type, dict(var.enum_items))
     except ValueError:
         raise bad from None
+    if isinstance(value, float) and not math.isfinite(value):
+        raise bad
     problem = var.out_of_range(value)
     if problem:
         raise OptionError(f"--set {text!r}: {name} = {value!r} is {problem}")

@@ -15,6 +15,7 @@ from typing import List, Optional, Tuple
 from lxml import etree
 
 from ..errors import SspSchemaError
+from ..variables import ScalarValue, coerce
 from .flat import DefaultExperiment, VariableType
 from .model import (
     FMU_GUID_ANNOTATION,
@@ -105,16 +106,28 @@ def _transformation(parent: etree._Element, where: str) -> Optional[Transformati
                 raise SspSchemaError(f"{where}: LinearTransformation {name}={lt.get(name)!r} (line {lt.sourceline}) "
                                      "is not a finite number")
         return LinearTransformation(values["factor"], values["offset"])
-    for local, vtype, conv in (
-        ("BooleanMappingTransformation", VariableType.BOOLEAN, _bool),
-        ("IntegerMappingTransformation", VariableType.INTEGER, int),
-        ("EnumerationMappingTransformation", VariableType.ENUMERATION, str),
+    for local, vtype in (
+        ("BooleanMappingTransformation", VariableType.BOOLEAN),
+        ("IntegerMappingTransformation", VariableType.INTEGER),
+        ("EnumerationMappingTransformation", VariableType.ENUMERATION),
     ):
         mt = parent.find(f"ssc:{local}", NS)
         if mt is not None:
-            entries = tuple((conv(e.get("source")), conv(e.get("target"))) for e in mt.findall("ssc:MapEntry", NS))
+            entries = tuple((_typed(e.get("source"), vtype, f"{where}: {local} source", e.sourceline),
+                             _typed(e.get("target"), vtype, f"{where}: {local} target", e.sourceline))
+                            for e in mt.findall("ssc:MapEntry", NS))
             return MappingTransformation(vtype, entries)
     return None
+
+
+def _typed(text: Optional[str], vtype: VariableType, where: str, line: Optional[int]) -> ScalarValue:
+    """An SSP value attribute as a value of ``vtype`` (:func:`cargo_cosim.variables.coerce`; an Enumeration value
+    is its item's name, resolved against the FMU when bound)."""
+    try:
+        return coerce(text if text is not None else "", VariableType.STRING if vtype is VariableType.ENUMERATION
+                      else vtype)
+    except ValueError as exc:
+        raise SspSchemaError(f"{where} {text!r} (line {line}) is not a {vtype.value} value: {exc}") from None
 
 
 def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
@@ -163,13 +176,7 @@ def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet
         if raw is None or p.find("ssc:Dimension", NS) is not None:  # SSP 2.0: Value elements / Dimension
             raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: array parameters (Value or Dimension "
                                  "elements) are not supported yet")
-        value = {
-            VariableType.REAL: float,
-            VariableType.INTEGER: int,
-            VariableType.BOOLEAN: _bool,
-            VariableType.STRING: str,
-            VariableType.ENUMERATION: str,
-        }[vtype](raw)
+        value = _typed(raw, vtype, f"{origin}: parameter {p.get('name')!r}: {local} value", typed.sourceline)
         params.append(Parameter(p.get("name"), vtype, value, typed.get("unit")))
     return ParameterSet(
         name=root.get("name"), parameters=tuple(params), units=_units(root.find("ssv:Units", NS)),

@@ -52,6 +52,11 @@ _OUTPUTS: Tuple[Tuple[str, Optional[str], str, Optional[float], Optional[float]]
     ("overload", None, "True while at least one rope tension exceeds the strength.", None, None),
 )
 OUTPUTS = tuple(row[0] for row in _OUTPUTS)
+OUTPUT_UNITS: Mapping[str, Optional[str]] = {row[0]: row[1] for row in _OUTPUTS}
+"""Output name -> unit (None: Boolean), in registration order."""
+CALCULATED_UNITS: Mapping[str, str] = {"pretension": "N", "strength": "N", "required_tension": "N",
+                                       "k_ropes_vertical": "N/m"}
+"""Calculated parameter name -> unit, in registration order."""
 
 
 def register_outputs(slave: CargoSlave, *, depends_on: Mapping[str, Sequence[str]],
@@ -83,15 +88,17 @@ def register_calculated_parameters(slave: CargoSlave, *, corner_span: Sequence[s
     """Set (to 0) and register pretension, strength, required_tension and k_ropes_vertical; ``corner_span``: the
     FMU parameters that span the corner rope (its angle gamma_1 and the nominal pose's rope lengths)."""
     span = tuple(corner_span)
-    for name in ("pretension", "strength", "required_tension", "k_ropes_vertical"):
+    described = (
+        ("pretension", "Rope pretension T0 = E A eps0 (Eq. 10).", PRETENSION_INPUTS),
+        ("strength", "Rope strength S_p = S g / (k_p k_r) (Eq. 11).", STRENGTH_INPUTS),
+        ("required_tension", "EN 12195-1 required lashing tension at the corner-rope angle (Eq. 12).",
+         REQUIRED_TENSION_INPUTS + span),
+        ("k_ropes_vertical", "Vertical stiffness of the six ropes at the nominal pose (elastic plus geometric).",
+         PRETENSION_INPUTS + span),
+    )
+    for name, description, inputs in described:
         setattr(slave, name, 0.0)
-    c = slave.real_calculated_parameter
-    c("pretension", "N", "Rope pretension T0 = E A eps0 (Eq. 10).", initial_depends_on=PRETENSION_INPUTS)
-    c("strength", "N", "Rope strength S_p = S g / (k_p k_r) (Eq. 11).", initial_depends_on=STRENGTH_INPUTS)
-    c("required_tension", "N", "EN 12195-1 required lashing tension at the corner-rope angle (Eq. 12).",
-      initial_depends_on=REQUIRED_TENSION_INPUTS + span)
-    c("k_ropes_vertical", "N/m", "Vertical stiffness of the six ropes at the nominal pose (elastic plus "
-      "geometric).", initial_depends_on=PRETENSION_INPUTS + span)
+        slave.real_calculated_parameter(name, CALCULATED_UNITS[name], description, initial_depends_on=inputs)
 
 
 def set_calculated_parameters(slave: CargoSlave, geometry: SecuringGeometry, rope: RopeParams,
@@ -104,6 +111,6 @@ def set_calculated_parameters(slave: CargoSlave, geometry: SecuringGeometry, rop
     setattr(slave, "k_ropes_vertical", vertical_stiffness_N_per_m(geometry, rope))  # noqa: B010
 
 
-__all__ = ["ERROR_NAMES", "LENGTHS", "N_ROPES", "OUTPUTS", "PRETENSION_INPUTS", "REQUIRED_TENSION_INPUTS",
+__all__ = ["CALCULATED_UNITS", "ERROR_NAMES", "LENGTHS", "N_ROPES", "OUTPUTS", "OUTPUT_UNITS", "PRETENSION_INPUTS", "REQUIRED_TENSION_INPUTS",
            "ROPE_OUTPUTS", "STRENGTH_INPUTS", "TENSIONS", "register_calculated_parameters", "register_outputs",
            "set_calculated_parameters"]

@@ -1,0 +1,176 @@
+"""The variable model that ``ssp/`` and ``master/`` share: types, causality, variability, one FMU variable, values.
+
+One FMU variable is one frozen :class:`Variable`, read once per modelDescription (``ssp.fmuinfo``) and used by
+the SSP resolver (connector checks, bindings, ``--set``) and by the master (exchange plan, validation, start
+values) alike; causality, variability and initial are enums, never strings compared across the code (FMI 2.0.4
+section 2.2.7, FMI 3.0 section 2.4.7).
+
+:func:`coerce` is the one conversion of a value to a variable's type: SSV parameter text, an SSP binding's typed
+value, a ``--set`` text and a start value for an FMU's buffer all go through it. It raises :class:`ValueError`
+with the reason only; each caller names its file, element, variable and value in its own message.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from typing import Mapping, Optional, Tuple, Union
+
+ScalarValue = Union[float, int, bool, str]
+
+
+class VariableType(enum.Enum):
+    """FMI 2.0 scalar variable types (an SSP Enumeration connector maps to FMI Enumeration = Integer values)."""
+
+    REAL = "Real"
+    INTEGER = "Integer"
+    BOOLEAN = "Boolean"
+    STRING = "String"
+    ENUMERATION = "Enumeration"
+
+
+class Causality(enum.Enum):
+    """FMI ``causality`` (FMI 2.0.4 section 2.2.7; ``structuralParameter`` is FMI 3.0's)."""
+
+    PARAMETER = "parameter"
+    STRUCTURAL_PARAMETER = "structuralParameter"  # FMI 3.0
+    CALCULATED_PARAMETER = "calculatedParameter"
+    INPUT = "input"
+    OUTPUT = "output"
+    LOCAL = "local"
+    INDEPENDENT = "independent"
+
+
+class Variability(enum.Enum):
+    """FMI ``variability`` (FMI 2.0.4 section 2.2.7)."""
+
+    CONSTANT = "constant"
+    FIXED = "fixed"
+    TUNABLE = "tunable"
+    DISCRETE = "discrete"
+    CONTINUOUS = "continuous"
+
+
+class Initial(enum.Enum):
+    """FMI ``initial`` (FMI 2.0.4 section 2.2.7): how the start value is defined."""
+
+    EXACT = "exact"
+    APPROX = "approx"
+    CALCULATED = "calculated"
+
+
+_PARAMETERS = (Causality.PARAMETER, Causality.CALCULATED_PARAMETER, Causality.STRUCTURAL_PARAMETER)
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One scalar variable of an FMU, as its modelDescription declares it.
+
+    ``depends_on``: for an output, the variables it depends on (ModelStructure/Outputs; None = not declared, i.e.
+    all); ``nominal``/``min``/``max``: as declared on the variable or its declared type (None: not declared);
+    ``enum_items``: (name, value) of an Enumeration's declared type; ``fmi_type``: the modelDescription's type
+    element ("Real", "Float64", "Int8", ...), which SSP 2.0 connector types are checked against.
+    """
+
+    name: str
+    value_reference: int
+    type: VariableType
+    causality: Causality
+    variability: Variability
+    unit: Optional[str] = None
+    depends_on: Optional[Tuple[str, ...]] = None
+    description: str = ""
+    nominal: Optional[float] = None
+    max: Optional[float] = None
+    min: Optional[float] = None
+    initial: Optional[Initial] = None
+    enum_items: Tuple[Tuple[str, int], ...] = ()
+    fmi_type: Optional[str] = None
+
+    @property
+    def is_static(self) -> bool:
+        """True if the value cannot change during stepping unless the master sets it (constants, parameters)."""
+        return (self.variability in (Variability.CONSTANT, Variability.FIXED, Variability.TUNABLE)
+                or self.causality in _PARAMETERS)
+
+    @property
+    def settable_before_init(self) -> bool:
+        """FMI 2.0 / SSP 1.0 (and FMI 3.0, section 2.4.7.5): variability != constant and (input, or initial
+        exact/approx; parameters are exact)."""
+        if self.variability is Variability.CONSTANT or self.causality is Causality.INDEPENDENT:
+            return False
+        if self.causality in (Causality.PARAMETER, Causality.STRUCTURAL_PARAMETER, Causality.INPUT):
+            return True
+        return self.initial in (Initial.EXACT, Initial.APPROX)
+
+    def out_of_range(self, value: object) -> Optional[str]:
+        """A phrase like ``"below the FMU's minimum (allowed [0.001, inf])"`` if ``value`` is outside [min, max],
+        else None."""
+        if self.type not in (VariableType.REAL, VariableType.INTEGER) or not isinstance(value, (int, float)) \
+                or isinstance(value, bool):
+            return None
+        allowed = f"allowed [{_bound(self.min, '-inf')}, {_bound(self.max, 'inf')}]"
+        if self.min is not None and value < self.min:
+            return f"below the FMU's minimum ({allowed})"
+        if self.max is not None and value > self.max:
+            return f"above the FMU's maximum ({allowed})"
+        return None
+
+
+def _bound(bound: Optional[float], unbounded: str) -> str:
+    return unbounded if bound is None else f"{bound:g}"
+
+
+_TRUE = frozenset({"true", "1", "yes", "on"})
+_FALSE = frozenset({"false", "0", "no", "off"})
+
+
+def coerce(value: ScalarValue, vtype: VariableType, enum_items: Optional[Mapping[str, int]] = None) -> ScalarValue:
+    """``value`` (a typed value, or text to parse) as a value of ``vtype``; ValueError with the reason otherwise.
+
+    - Real: an int or float (not a bool), or a decimal text -> float;
+    - Integer: an int (not a bool), a float with an integral value, or a decimal integer text -> int;
+    - Boolean: a bool, the int 0 or 1 (fmi2Boolean), or the text true/false, 1/0 (xs:boolean) and yes/no,
+      on/off, any case -> bool;
+    - String: a str, unchanged;
+    - Enumeration: an item name of ``enum_items`` -> its value; an int (or integer text) that is an item's value
+      (any int when no items are given).
+    Finiteness and ranges are not the type's business: the callers check them where their rules ask.
+    """
+    if vtype is VariableType.REAL:
+        if isinstance(value, bool):
+            raise ValueError(f"a Boolean value {value!r} for a Real variable")
+        return float(value)
+    if vtype is VariableType.BOOLEAN:
+        if isinstance(value, bool):
+            return value
+        if isinstance(value, int) and value in (0, 1):  # an fmi2Boolean
+            return bool(value)
+        if isinstance(value, str) and value.strip().lower() in _TRUE | _FALSE:
+            return value.strip().lower() in _TRUE
+        raise ValueError(f"{value!r} is not a Boolean value (true/false, 1/0)")
+    if vtype is VariableType.STRING:
+        if isinstance(value, str):
+            return value
+        raise ValueError(f"{value!r} is not a String value")
+    items = dict(enum_items or {})
+    if vtype is VariableType.ENUMERATION and isinstance(value, str) and value in items:
+        return items[value]
+    number = _integer(value)
+    if vtype is VariableType.ENUMERATION and items and number not in items.values():
+        raise ValueError(f"{value!r} is not an item of the enumeration (items: {sorted(items)})")
+    return number
+
+
+def _integer(value: ScalarValue) -> int:
+    if isinstance(value, bool):
+        raise ValueError(f"a Boolean value {value!r} for an Integer variable")
+    if isinstance(value, str):
+        return int(value)
+    if isinstance(value, float) and not (math.isfinite(value) and value.is_integer()):
+        raise ValueError(f"{value!r} is not an integer")
+    return int(value)
+
+
+__all__ = ["Causality", "Initial", "ScalarValue", "Variability", "Variable", "VariableType", "coerce"]
