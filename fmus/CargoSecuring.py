@@ -15,10 +15,11 @@ substeps <= 0.5 ms, both independent of the communication step beyond the input 
 
 import math
 
+from pythonfmu import DefaultExperiment
+
 from cargo_cosim.fmi.runtime import CargoSlave, declare, securing
 from cargo_cosim.physics.cargo_vertical import CargoVertical, CargoVerticalParams, rope_extremes
 from cargo_cosim.physics.securing_rating import SecuringRating
-from pythonfmu import DefaultExperiment
 
 MIDDLE_ROPES = (2, 5)  # anchored straight across (no gap_x offset), physics.securing_geometry
 ROPES = "ropes"  # output group: tensions, lengths, tension_max, utilization, slack, overload

@@ -32,6 +32,7 @@ a_platform = 0 would leave the cargo still while the platform moves). ``ssp/*-6d
 """
 
 import numpy as np
+from pythonfmu import DefaultExperiment
 
 from cargo_cosim.fmi.runtime import CargoSlave, declare, securing
 from cargo_cosim.physics.cargo6dof_analysis import (
@@ -41,7 +42,6 @@ from cargo_cosim.physics.cargo6dof_analysis import (
 from cargo_cosim.physics.cargo6dof_model import Cargo6Dof
 from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, make_inputs, state_size
 from cargo_cosim.physics.securing_rating import SecuringRating
-from pythonfmu import DefaultExperiment
 
 N_ROPES = securing.N_ROPES
 N_CORNERS = 4

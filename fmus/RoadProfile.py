@@ -13,11 +13,12 @@ t = 0, is not hit by a step; the filtered noise starts at z = 0 by itself. Physi
 
 import math
 
+from pythonfmu import DefaultExperiment
+
 from cargo_cosim.fmi.runtime import CargoSlave, declare
 from cargo_cosim.physics.errors import ParameterError
 from cargo_cosim.physics.road import FilteredWhiteNoiseRoad
 from cargo_cosim.physics.road_profile import RoadGenerator, RoadProfileParams, make_road
-from pythonfmu import DefaultExperiment
 
 
 class RoadProfile(CargoSlave):

@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping, Optional, Tuple, Union
 
-ScalarValue = Union[float, int, bool, str]
+ScalarValue = float | int | bool | str
 
 
 class VariableType(enum.Enum):
@@ -78,15 +78,15 @@ class Variable:
     type: VariableType
     causality: Causality
     variability: Variability
-    unit: Optional[str] = None
-    depends_on: Optional[Tuple[str, ...]] = None
+    unit: str | None = None
+    depends_on: tuple[str, ...] | None = None
     description: str = ""
-    nominal: Optional[float] = None
-    max: Optional[float] = None
-    min: Optional[float] = None
-    initial: Optional[Initial] = None
-    enum_items: Tuple[Tuple[str, int], ...] = ()
-    fmi_type: Optional[str] = None
+    nominal: float | None = None
+    max: float | None = None
+    min: float | None = None
+    initial: Initial | None = None
+    enum_items: tuple[tuple[str, int], ...] = ()
+    fmi_type: str | None = None
 
     @property
     def is_static(self) -> bool:
@@ -104,7 +104,7 @@ class Variable:
             return True
         return self.initial in (Initial.EXACT, Initial.APPROX)
 
-    def out_of_range(self, value: object) -> Optional[str]:
+    def out_of_range(self, value: object) -> str | None:
         """A phrase like ``"below the FMU's minimum (allowed [0.001, inf])"`` if ``value`` is outside [min, max],
         else None."""
         if self.type not in (VariableType.REAL, VariableType.INTEGER) or not isinstance(value, (int, float)) \
@@ -118,7 +118,7 @@ class Variable:
         return None
 
 
-def _bound(bound: Optional[float], unbounded: str) -> str:
+def _bound(bound: float | None, unbounded: str) -> str:
     return unbounded if bound is None else f"{bound:g}"
 
 
@@ -126,7 +126,7 @@ _TRUE = frozenset({"true", "1", "yes", "on"})
 _FALSE = frozenset({"false", "0", "no", "off"})
 
 
-def coerce(value: ScalarValue, vtype: VariableType, enum_items: Optional[Mapping[str, int]] = None) -> ScalarValue:
+def coerce(value: ScalarValue, vtype: VariableType, enum_items: Mapping[str, int] | None = None) -> ScalarValue:
     """``value`` (a typed value, or text to parse) as a value of ``vtype``; ValueError with the reason otherwise.
 
     - Real: an int or float (not a bool), or a decimal text -> float;
@@ -164,7 +164,7 @@ def coerce(value: ScalarValue, vtype: VariableType, enum_items: Optional[Mapping
 
 
 def _integer(value: ScalarValue) -> int:
-    if isinstance(value, bool):
+    if value is True or value is False:
         raise ValueError(f"a Boolean value {value!r} for an Integer variable")
     if isinstance(value, str):
         return int(value)

@@ -19,9 +19,9 @@ has no unit (FMI 2.0 Integer has none) and, for an ``IntEnum``, takes its range 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Mapping, Optional
 
 METADATA_KEY = "cargo_cosim.fmu"
 """The key of a :class:`FmuParameter` in a dataclass field's ``metadata``."""
@@ -32,23 +32,23 @@ class FmuParameter:
     """How an FMU exposes one physics field: FMU variable name, unit (None for Integer), description, range."""
 
     name: str
-    unit: Optional[str]
+    unit: str | None
     description: str
-    min: Optional[float] = None
-    max: Optional[float] = None
-    nominal: Optional[float] = None
+    min: float | None = None
+    max: float | None = None
+    nominal: float | None = None
 
 
-def fmu(name: str, unit: Optional[str], description: str, *, min: Optional[float] = None,  # noqa: A002
-        max: Optional[float] = None, nominal: Optional[float] = None) -> Mapping[str, FmuParameter]:  # noqa: A002
+def fmu(name: str, unit: str | None, description: str, *, min: float | None = None,
+        max: float | None = None, nominal: float | None = None) -> Mapping[str, FmuParameter]:
     """Field metadata declaring the FMU parameter ``name`` of a physics field (``field(metadata=fmu(...))``)."""
     return MappingProxyType({METADATA_KEY: FmuParameter(name, unit, description, min, max, nominal)})
 
 
-def declaration(metadata: Mapping[str, object]) -> Optional[FmuParameter]:
+def declaration(metadata: Mapping[str, object]) -> FmuParameter | None:
     """The :class:`FmuParameter` of a field's metadata, or None for a field no FMU exposes."""
     found = metadata.get(METADATA_KEY)
     return found if isinstance(found, FmuParameter) else None
 
 
-__all__ = ["FmuParameter", "METADATA_KEY", "declaration", "fmu"]
+__all__ = ["METADATA_KEY", "FmuParameter", "declaration", "fmu"]

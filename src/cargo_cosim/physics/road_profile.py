@@ -11,11 +11,20 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
-from typing import Union
 
 from .declared import fmu
-from .road import PAPER_SINE_AMPLITUDE_M, PAPER_SINE_FREQUENCY_HZ, PAPER_SPEED_M_PER_S, SineRoad
-from .road_harmonic import DEFAULT_HARMONICS, DEFAULT_N_MAX_CYCLES_PER_M, DEFAULT_N_MIN_CYCLES_PER_M, HarmonicRoad
+from .road import (
+    PAPER_SINE_AMPLITUDE_M,
+    PAPER_SINE_FREQUENCY_HZ,
+    PAPER_SPEED_M_PER_S,
+    SineRoad,
+)
+from .road_harmonic import (
+    DEFAULT_HARMONICS,
+    DEFAULT_N_MAX_CYCLES_PER_M,
+    DEFAULT_N_MIN_CYCLES_PER_M,
+    HarmonicRoad,
+)
 from .road_noise import FilteredWhiteNoiseRoad
 from .road_spectrum import Iso8608Spectrum
 
@@ -28,7 +37,7 @@ class RoadGenerator(enum.IntEnum):
     NOISE = 2  # ISO 8608 filtered white noise, on its own time grid
 
 
-Road = Union[SineRoad, HarmonicRoad, FilteredWhiteNoiseRoad]
+Road = SineRoad | HarmonicRoad | FilteredWhiteNoiseRoad
 
 
 @dataclass(frozen=True)

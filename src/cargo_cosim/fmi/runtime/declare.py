@@ -26,17 +26,19 @@ Runs inside the FMUs (bundled with ``fmi/runtime``): imports only the standard l
 
 from __future__ import annotations
 
+import builtins
 import dataclasses
 import enum
 import typing
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any, Callable, Collection, Dict, List, Mapping, Optional, Tuple, Type, TypeVar, Union
+from typing import Any, TypeVar
 
 from ...physics.declared import declaration
 
 T = TypeVar("T")
-Number = Union[float, int]
+Number = float | int
 
 
 @dataclass(frozen=True)
@@ -51,15 +53,15 @@ class DeclaredParameter:
 
     name: str
     source: type
-    path: Tuple[str, ...]
+    path: tuple[str, ...]
     type: str
-    unit: Optional[str]
+    unit: str | None
     description: str
     start: Number
-    min: Optional[Number]
-    max: Optional[Number]
-    nominal: Optional[float]
-    enum: Optional[Type[enum.IntEnum]] = None
+    min: Number | None
+    max: Number | None
+    nominal: float | None
+    enum: builtins.type[enum.IntEnum] | None = None  # (the field "type" shadows the builtin here)
 
     @property
     def physics_name(self) -> str:
@@ -79,18 +81,18 @@ class DeclaredParameter:
 class ParameterSet:
     """The FMU parameters of a model in registration order, and the physics -> FMU names for errors."""
 
-    parameters: Tuple[DeclaredParameter, ...]
+    parameters: tuple[DeclaredParameter, ...]
     error_names: Mapping[str, str]
 
-    def names(self) -> Tuple[str, ...]:
+    def names(self) -> tuple[str, ...]:
         """FMU names in registration (value-reference) order."""
         return tuple(p.name for p in self.parameters)
 
-    def of(self, source: type) -> Tuple[DeclaredParameter, ...]:
+    def of(self, source: type) -> tuple[DeclaredParameter, ...]:
         """The parameters that come from the dataclass ``source``."""
         return tuple(p for p in self.parameters if p.source is source)
 
-    def rebuild(self, cls: Type[T], value_of: Callable[[str], object], **given: object) -> T:
+    def rebuild(self, cls: type[T], value_of: Callable[[str], object], **given: object) -> T:
         """``cls`` with every declared field set from ``value_of(fmu name)``, converted to the field's type, the
         fields in ``given`` as given (derived by the model) and the others at their defaults."""
         declared = self.of(cls)
@@ -102,13 +104,13 @@ class ParameterSet:
 NO_PARAMETERS = ParameterSet((), MappingProxyType({}))
 
 
-def _field_types(cls: type) -> Dict[str, Any]:
+def _field_types(cls: type) -> dict[str, Any]:
     return typing.get_type_hints(cls)
 
 
-def _build(cls: type, prefix: Tuple[str, ...], declared: Tuple[DeclaredParameter, ...],
+def _build(cls: type, prefix: tuple[str, ...], declared: tuple[DeclaredParameter, ...],
            value_of: Callable[[str], object], given: Mapping[str, object]) -> object:
-    kwargs: Dict[str, object] = {}
+    kwargs: dict[str, object] = {}
     types = _field_types(cls)
     for f in dataclasses.fields(cls):
         path = prefix + (f.name,)
@@ -128,7 +130,7 @@ def _build(cls: type, prefix: Tuple[str, ...], declared: Tuple[DeclaredParameter
     return cls(**kwargs)
 
 
-def _kind(annotation: object) -> Tuple[str, Optional[Type[enum.IntEnum]]]:
+def _kind(annotation: object) -> tuple[str, type[enum.IntEnum] | None]:
     if isinstance(annotation, type) and issubclass(annotation, enum.IntEnum):
         return "Integer", annotation
     if annotation is int:
@@ -138,8 +140,8 @@ def _kind(annotation: object) -> Tuple[str, Optional[Type[enum.IntEnum]]]:
     raise TypeError(f"an FMU parameter must be a float, int or IntEnum field, got {annotation!r}")
 
 
-def _walk(cls: type, default: object, source: type, prefix: Tuple[str, ...], insert: Mapping[str, type],
-          exclude: Collection[str], describe: Mapping[str, str], out: List[DeclaredParameter]) -> None:
+def _walk(cls: type, default: object, source: type, prefix: tuple[str, ...], insert: Mapping[str, type],
+          exclude: Collection[str], describe: Mapping[str, str], out: list[DeclaredParameter]) -> None:
     types = _field_types(cls)
     for f in dataclasses.fields(cls):
         path = prefix + (f.name,)
@@ -163,9 +165,9 @@ def _walk(cls: type, default: object, source: type, prefix: Tuple[str, ...], ins
             _walk(extra, extra(), extra, (), {}, exclude, describe, out)
 
 
-def parameters(*sources: type, insert: Optional[Mapping[str, type]] = None, exclude: Collection[str] = (),
-               describe: Optional[Mapping[str, str]] = None,
-               error_names: Optional[Mapping[str, str]] = None) -> ParameterSet:
+def parameters(*sources: type, insert: Mapping[str, type] | None = None, exclude: Collection[str] = (),
+               describe: Mapping[str, str] | None = None,
+               error_names: Mapping[str, str] | None = None) -> ParameterSet:
     """The FMU parameters declared on ``sources`` (dataclasses with defaults), in field order.
 
     ``insert`` places a further dataclass's parameters right after a field (``{"rope": SecuringRating}``: after the
@@ -173,10 +175,10 @@ def parameters(*sources: type, insert: Optional[Mapping[str, type]] = None, excl
     descriptions by FMU name, where a model gives a shared parameter a wider meaning; ``error_names`` adds
     physics names that are not fields (a value derived from several parameters, e.g. ``gamma_rad``).
     """
-    found: List[DeclaredParameter] = []
+    found: list[DeclaredParameter] = []
     for source in sources:
         _walk(source, source(), source, (), dict(insert or {}), tuple(exclude), dict(describe or {}), found)
-    seen: Dict[str, DeclaredParameter] = {}
+    seen: dict[str, DeclaredParameter] = {}
     for p in found:
         if p.name in seen:
             raise ValueError(f"FMU parameter {p.name!r} declared twice ({seen[p.name].path} and {p.path})")
@@ -184,7 +186,7 @@ def parameters(*sources: type, insert: Optional[Mapping[str, type]] = None, excl
     unused = set(describe or {}) - set(seen)
     if unused:
         raise ValueError(f"describe names no declared parameter: {sorted(unused)}")
-    names: Dict[str, str] = {}
+    names: dict[str, str] = {}
     for p in found:
         if names.get(p.physics_name, p.name) != p.name:
             raise ValueError(f"physics field {p.physics_name!r} maps to both {names[p.physics_name]!r} and {p.name!r}")
@@ -193,4 +195,4 @@ def parameters(*sources: type, insert: Optional[Mapping[str, type]] = None, excl
     return ParameterSet(tuple(found), MappingProxyType(names))
 
 
-__all__ = ["DeclaredParameter", "NO_PARAMETERS", "ParameterSet", "parameters"]
+__all__ = ["NO_PARAMETERS", "DeclaredParameter", "ParameterSet", "parameters"]

@@ -18,7 +18,7 @@ FMU bundles; it belongs in the cargo product package once the models have their 
 
 from __future__ import annotations
 
-from typing import Mapping, Optional, Sequence, Tuple
+from collections.abc import Mapping, Sequence
 
 from ...physics.ropes import RopeParams, vertical_stiffness_N_per_m
 from ...physics.securing_geometry import SecuringGeometry, rope_angles_to_platform_rad
@@ -39,7 +39,7 @@ ERROR_NAMES = {"gamma_rad": "gamma_1 (from the geometry)"}
 """Physics names of derived quantities, as the FMU reports them (the angle of Eq. 12 comes from the geometry)."""
 
 # name, unit (None: Boolean), description, nominal, min -- in registration (value-reference) order
-_OUTPUTS: Tuple[Tuple[str, Optional[str], str, Optional[float], Optional[float]], ...] = (
+_OUTPUTS: tuple[tuple[str, str | None, str, float | None, float | None], ...] = (
     ("z_cargo", "m", "Cargo displacement, positive up.", 1e-3, None),
     ("v_cargo", "m/s", "Cargo vertical velocity, positive up.", 1e-2, None),
     ("F_platform", "N", "Force of the securing system on the platform, positive up.", 1e3, None),
@@ -52,7 +52,7 @@ _OUTPUTS: Tuple[Tuple[str, Optional[str], str, Optional[float], Optional[float]]
     ("overload", None, "True while at least one rope tension exceeds the strength.", None, None),
 )
 OUTPUTS = tuple(row[0] for row in _OUTPUTS)
-OUTPUT_UNITS: Mapping[str, Optional[str]] = {row[0]: row[1] for row in _OUTPUTS}
+OUTPUT_UNITS: Mapping[str, str | None] = {row[0]: row[1] for row in _OUTPUTS}
 """Output name -> unit (None: Boolean), in registration order."""
 CALCULATED_UNITS: Mapping[str, str] = {"pretension": "N", "strength": "N", "required_tension": "N",
                                        "k_ropes_vertical": "N/m"}
@@ -60,13 +60,14 @@ CALCULATED_UNITS: Mapping[str, str] = {"pretension": "N", "strength": "N", "requ
 
 
 def register_outputs(slave: CargoSlave, *, depends_on: Mapping[str, Sequence[str]],
-                     initial_depends_on: Mapping[str, Sequence[str]], describe: Mapping[str, str] = {},  # noqa: B006
+                     initial_depends_on: Mapping[str, Sequence[str]], describe: Mapping[str, str] = {},
                      rope_group: str = "") -> None:
     """Set (to 0 / False) and register the shared securing outputs of ``slave``.
 
     ``depends_on`` / ``initial_depends_on``: per output, the inputs (and, at the start time, parameters) it
-    depends on (missing: none; ``initial_depends_on`` may hold the model's other outputs too); ``describe``: descriptions replaced by output name; ``rope_group``: the output
-    group of :data:`ROPE_OUTPUTS` (computed together by ``update_outputs(group)``; "" = with the others).
+    depends on (missing: none; ``initial_depends_on`` may hold the model's other outputs too); ``describe``:
+    descriptions replaced by output name; ``rope_group``: the output group of :data:`ROPE_OUTPUTS` (computed
+    together by ``update_outputs(group)``; "" = with the others).
     """
     unknown = (set(depends_on) | set(describe)) - set(OUTPUTS)
     if unknown:
@@ -111,6 +112,19 @@ def set_calculated_parameters(slave: CargoSlave, geometry: SecuringGeometry, rop
     setattr(slave, "k_ropes_vertical", vertical_stiffness_N_per_m(geometry, rope))  # noqa: B010
 
 
-__all__ = ["CALCULATED_UNITS", "ERROR_NAMES", "LENGTHS", "N_ROPES", "OUTPUTS", "OUTPUT_UNITS", "PRETENSION_INPUTS", "REQUIRED_TENSION_INPUTS",
-           "ROPE_OUTPUTS", "STRENGTH_INPUTS", "TENSIONS", "register_calculated_parameters", "register_outputs",
-           "set_calculated_parameters"]
+__all__ = [
+    "CALCULATED_UNITS",
+    "ERROR_NAMES",
+    "LENGTHS",
+    "N_ROPES",
+    "OUTPUTS",
+    "OUTPUT_UNITS",
+    "PRETENSION_INPUTS",
+    "REQUIRED_TENSION_INPUTS",
+    "ROPE_OUTPUTS",
+    "STRENGTH_INPUTS",
+    "TENSIONS",
+    "register_calculated_parameters",
+    "register_outputs",
+    "set_calculated_parameters",
+]
