@@ -176,7 +176,7 @@ def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet
         if raw is None or p.find("ssc:Dimension", NS) is not None:  # SSP 2.0: Value elements / Dimension
             raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: array parameters (Value or Dimension "
                                  "elements) are not supported yet")
-        value = _typed(raw, vtype, f"{origin}: parameter {p.get('name')!r}: {local} value", typed.sourceline)
+        value = _typed(raw, vtype, f"{origin}: parameter {p.get('name')!r}: {local} value", p.sourceline)
         params.append(Parameter(p.get("name"), vtype, value, typed.get("unit")))
     return ParameterSet(
         name=root.get("name"), parameters=tuple(params), units=_units(root.find("ssv:Units", NS)),
