@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Dict, Mapping, Optional, Sequence, Union
 
 from ..errors import SimulationError, SspError
-from ..ssp.fmuinfo import read_fmu_info, variables_of
+from ..ssp.fmuinfo import read_fmu_info
 from ..variables import ScalarValue, VariableType, coerce
 from .component import BoundCall, DoStep, Status, VariableInfo, buffer_type, fmi_type
 from .fmu_cache import unpacked_fmu
@@ -32,14 +32,9 @@ _RAW_NAMES = {
 }
 
 
-def read_variables(model_description) -> Dict[str, VariableInfo]:
-    """Map FMU variable name -> :class:`VariableInfo` from an ``fmpy`` model description (``ssp.fmuinfo``'s
-    reading: one variable model for the resolver and the master)."""
-    return variables_of(model_description)
-
-
 def _declared_float(mv, attribute: str) -> Optional[float]:
-    """``nominal``/``max`` of a Real/Integer variable as declared on it or on its declared type, else None."""
+    """``nominal``/``max`` of a Real/Integer variable as declared on it or on its declared type, else None (the
+    FMI 3.0 adapter's reading; FMI 2.0 variables come from ``ssp.fmuinfo``, which reads them the same way)."""
     for source in (mv, mv.declaredType):
         value = getattr(source, attribute, None) if source is not None else None
         if value is not None:
@@ -186,7 +181,8 @@ class Fmu2Component:
             status = call()
             if status > 1:
                 names = ", ".join(info.name for info, _ in items)
-                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed (status {status})")
+                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed "
+                                      f"(status {status})")
 
     def setup_experiment(self, start_time_s: float, stop_time_s: float) -> None:
         try:
