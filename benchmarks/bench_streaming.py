@@ -113,7 +113,8 @@ def part_sinks(ssp: Path, quick: bool) -> List[str]:
     from cargo_cosim.master.csv_sink import CsvSink
     from cargo_cosim.master.mdf_sink import Mdf4Sink
     from cargo_cosim.master.sinks import BLOCK_ROWS, Column, Outcome
-    from cargo_cosim.report.streaming import SecuringVerdictSink, StatisticsSink
+    from cargo_cosim.cargo.verdict import SecuringVerdictSink
+    from cargo_cosim.report.streaming import StatisticsSink
     from cargo_cosim.ssp import load_system
 
     r = simulate(load_system(ssp, parameter_set=PARAMETER_SET), SimulationSettings(stop_time_s=10.0))

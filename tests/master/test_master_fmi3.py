@@ -23,7 +23,7 @@ from cargo_cosim.master import Algorithm, SimulationSettings, simulate
 from cargo_cosim.master.fmu3 import Fmu3Component
 from cargo_cosim.master.settings import LoopBackend
 from cargo_cosim.ssp import load_system
-from cargo_cosim.ssp.cargo_system import generated_files_ssp2, pack_ssp2_system, system_structure, write_system_files
+from cargo_cosim.cargo.system import generated_files_ssp2, pack_ssp2_system, system_structure, write_system_files
 from cargo_cosim.ssp.writer import ssd_to_xml
 
 STOP_S = 2.0  # 2000 steps of 1 ms: every coupling has acted many times, short enough for the suite

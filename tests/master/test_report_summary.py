@@ -5,13 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cargo_cosim.report.summary import (
-    flag_episodes,
-    format_verdict,
-    is_securing_component,
-    output_statistics,
-    securing_verdict,
-)
+from cargo_cosim.cargo.verdict import format_verdict, is_securing_component, securing_verdict
+from cargo_cosim.report.streaming import flag_episodes, output_statistics
 
 
 def test_statistics_min_max_rms():

@@ -85,5 +85,5 @@ def test_readme_table_is_generated():
     text = (REPO / "README.md").read_text()
     expected = GENERATORS["paper-check"]()
     assert read_section(text, "paper-check") == expected + ("" if expected.endswith("\n") else "\n"), (
-        "README.md is out of date: run `python -m cargo_cosim.report.readme`"
+        "README.md is out of date: run `python -m cargo_cosim.verification.readme`"
     )

@@ -7,15 +7,15 @@ import argparse
 import numpy as np
 
 from cargo_cosim.commands.run_ssp import figure_title
-from cargo_cosim.report.plots import _episodes
+from cargo_cosim.report.plots import episode_spans
 
 
 def test_episodes_start_at_the_first_row_on_and_last_until_the_next_row():
     t = np.arange(8) * 0.5
     flag = np.array([0, 1, 1, 0, 0, 1, 0, 1])
     # rows 1-2 on: 0.5 .. 1.5 s; row 5: 2.5 .. 3.0 s; row 7 (the last): a zero-length episode at 3.5 s
-    assert _episodes(t, flag) == [(0.5, 1.0), (2.5, 0.5), (3.5, 0.0)]
-    assert _episodes(t, np.zeros(8)) == []
+    assert episode_spans(t, flag) == [(0.5, 1.0), (2.5, 0.5), (3.5, 0.0)]
+    assert episode_spans(t, np.zeros(8)) == []
 
 
 def test_title_names_system_parameter_set_variant_and_overrides():

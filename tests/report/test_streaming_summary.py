@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from cargo_cosim.master.sinks import Column
-from cargo_cosim.report.streaming import SecuringVerdictSink, StatisticsSink
-from cargo_cosim.report.summary import format_verdict, output_statistics, securing_verdict
+from cargo_cosim.cargo.verdict import SecuringVerdictSink, format_verdict, securing_verdict
+from cargo_cosim.report.streaming import StatisticsSink, output_statistics
 
 NAMES = [f"cargo.tension_{i}" for i in range(1, 7)] + ["cargo.slack", "cargo.overload", "cargo.z_cargo",
                                                         "vehicle.z_platform"]

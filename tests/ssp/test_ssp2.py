@@ -18,7 +18,7 @@ import pytest
 
 from cargo_cosim.errors import SspSchemaError
 from cargo_cosim.ssp import read_ssd, read_ssv
-from cargo_cosim.ssp.cargo_system import PARAMETER_SETS, SSP2_DIR
+from cargo_cosim.cargo.system import PARAMETER_SETS, SSP2_DIR
 from cargo_cosim.ssp.flat import VariableType
 from cargo_cosim.ssp.reader import parse_ssd
 from cargo_cosim.ssp.writer import ssd_to_xml

@@ -11,14 +11,14 @@ from pathlib import Path
 import pytest
 
 from cargo_cosim.ssp import load_system, read_ssd, read_ssv, unpack_ssp
-from cargo_cosim.ssp.cargo_system import PARAMETER_SETS, generated_files
+from cargo_cosim.cargo.system import PARAMETER_SETS, generated_files
 
 REPO = Path(__file__).resolve().parents[2]
 SSP_DIR = REPO / "ssp"
 
 
 def test_committed_files_equal_generated():
-    # regenerate with: python -m cargo_cosim.ssp.cargo_system ssp
+    # regenerate with: python -m cargo_cosim.cargo.system ssp
     for rel, data in generated_files().items():
         assert (SSP_DIR / rel).read_bytes() == data, f"ssp/{rel} is stale"
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from cargo_cosim.verification.native import (PARAMETER_SETS, SIX_DOF_VARIANT, VARIANT, native_6dof_check,
                                              native_6dof_text, native_variant_check, native_variant_text)
-from cargo_cosim.ssp.variants_6dof import NATIVE_PREFIX, VARIANTS
+from cargo_cosim.cargo.variants_6dof import NATIVE_PREFIX, VARIANTS
 from cargo_cosim.verification.rows import format_rows
 
 REPO = Path(__file__).resolve().parents[2]
@@ -54,7 +54,7 @@ def test_ssp2_system_equals_the_ssp1_system(system_ssp, built_fmus, built_native
     ``system.ssp``, both algorithms, default / mixed / literal-eq13."""
     import shutil
 
-    from cargo_cosim.ssp.cargo_system import SSP2_DIR, pack_ssp2_system
+    from cargo_cosim.cargo.system import SSP2_DIR, pack_ssp2_system
     from cargo_cosim.verification.ssp2 import PAIRS, ssp2_archive, ssp2_check
 
     archive = shutil.copy(system_ssp, tmp_path / "system.ssp")

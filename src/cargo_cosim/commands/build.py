@@ -86,13 +86,13 @@ def run(args: argparse.Namespace) -> int:
         return 0
     from ..fmi.build import REPO_DIR  # noqa: PLC0415
     from ..ssp import pack_system  # noqa: PLC0415
-    from ..ssp.cargo_system import SSP2_DIR, pack_ssp2_system  # noqa: PLC0415
+    from ..cargo.system import SSP2_DIR, pack_ssp2_system  # noqa: PLC0415
 
     ssp_source = Path(args.ssp_source) if args.ssp_source is not None else REPO_DIR / "ssp"
     ssp_out = Path(args.ssp_out) if args.ssp_out is not None else ssp_source / "build" / "system.ssp"
     pack_system(ssp_source, {path.name: path for path in built.values()}, ssp_out)
     print(f"packed {ssp_out}")
-    # the same system as an SSP 2.0 document on the FMI 3.0 native FMUs (ssp/ssp2, cargo_cosim.ssp.cargo_system)
+    # the same system as an SSP 2.0 document on the FMI 3.0 native FMUs (ssp/ssp2, cargo_cosim.cargo.system)
     ssp2_source = ssp_source / SSP2_DIR
     if (ssp2_source / "SystemStructure.ssd").is_file():
         ssp2_out = ssp_out.with_name(ssp_out.stem + "-ssp2" + ssp_out.suffix)

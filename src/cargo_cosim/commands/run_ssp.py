@@ -2,10 +2,12 @@
 
 Reads the system (:func:`cargo_cosim.ssp.load_system`: variant, parameter set, ``--set`` overrides), runs it with
 the master (:func:`cargo_cosim.master.simulate`), streams the rows to the output file (CSV ``"time","road.z",...``,
-or MDF 4 for a ``.mf4`` name), the statistics, the verdict and the figure's rows (bounded memory, whatever the
-run's length), and prints a summary: min/max/RMS per recorded output and, for a cargo-securing component, the
-verdict. The file is written to ``<output>.partial`` and renamed over ``--output`` when the run ends (completed,
-failed or interrupted): an existing file is replaced only then, and only with ``--force``.
+or MDF 4 for a ``.mf4`` name), the statistics, the post-processors' sinks and the figure's rows (bounded memory, whatever the
+run's length), and prints a summary: min/max/RMS per recorded output and what the post-processors registered for
+the system's kinds of component conclude (:mod:`cargo_cosim.report.postprocess`; the cargo product registers the
+securing verdict). A system of unknown components (any third-party SSP) gets the statistics alone.
+The file is written to ``<output>.partial`` and renamed over ``--output`` when the run ends (completed, failed or
+interrupted): an existing file is replaced only then, and only with ``--force``.
 Exit codes (via :mod:`cargo_cosim.cli`): 0 ran, 1 the simulation failed or diverged (the rows so far are still
 written), 2 bad input, 130/143 interrupted by SIGINT/SIGTERM (every FMU freed, the rows so far written, the
 verdict of a partial run marked as such). An FMU that ends the run the FMI way (fmi2Terminated) ends it
@@ -17,10 +19,14 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import List, Optional
+from typing import TYPE_CHECKING, Callable, List, Optional, Sequence, Union
 
 from ..errors import OptionError, SimulationError, SspError
 from .paths import output_file
+
+if TYPE_CHECKING:  # (the master is imported inside run(): `cargo-cosim --help` stays cheap)
+    from ..master.sinks import Column, Sink
+    from ..master.stop import StopRequest
 
 ALGORITHMS = ("jacobi", "gauss-seidel")
 EXTRAPOLATIONS = ("none", "linear", "quadratic")  # global; "start" only per input
@@ -59,7 +65,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="record only these variables (comma separated, repeatable; default: every output)")
     parser.add_argument("--force", action="store_true", help="overwrite existing --output/--plot files")
     parser.add_argument("--quiet", action="store_true",
-                        help="no progress bar and no statistics table (the securing verdict is still printed)")
+                        help="no progress bar and no statistics table (post-processors' findings, e.g. the securing verdict, "
+                        "are still printed)")
 
 
 def _check_writable(option: str, value: Optional[str], force: bool) -> Optional[Path]:
@@ -79,15 +86,19 @@ def run(args: argparse.Namespace) -> int:
         return _run(args, stop)
 
 
-def _run(args: argparse.Namespace, stop) -> int:
+def _run(args: argparse.Namespace, stop: StopRequest) -> int:
     from ..master import Algorithm, Extrapolation, FeedthroughRows, LoopBackend, SimulationSettings, build_components, simulate
     from ..master.mdf_sink import sink_for
     from ..master.partial_file import check_target
     from ..master.sinks import DecimatedSink, Selected
+    from ..master.validate import default_record
     from ..report import summary
-    from ..report.streaming import SecuringVerdictSink, StatisticsSink
+    from ..report.postprocess import attach_all
+    from ..report.streaming import StatisticsSink
     from ..ssp import load_system
+    from . import products
 
+    products.load()  # the post-processors of the kinds of component the products define (e.g. cargo securing)
     if args.plot is not None and Path(args.plot).suffix.lower() not in (".png", ".pdf", ".svg"):
         raise OptionError(f"--plot {args.plot}: unknown figure format (expected .png, .pdf or .svg)")
     output = _check_writable("--output", args.output, args.force)
@@ -100,19 +111,16 @@ def _run(args: argparse.Namespace, stop) -> int:
     system = load_system(source, variant=args.variant, parameter_set=args.parameter_set,
                          overrides=tuple(args.overrides))
     components = build_components(system)
-    securing = [c.name for c in components if summary.is_securing_component(c.variables)]
+    attachments = attach_all(system, components)  # components of a registered kind (report/postprocess.py)
+    default = [f"{components[e.component].name}.{e.info.name}" for e in default_record(components)]
     user_record = _record_names(args.record)
     record: Optional[List[str]] = list(user_record) if user_record is not None else None
     snapshot: List[str] = []
-    if record is None and securing:
-        record = [f"{c.name}.{v.name}" for c in components for v in c.variables.values()
-                  if v.causality.value == "output"]
-    platforms = {name: _platform_column(system, components, name) for name in securing}
-    for name in securing:
-        comp = next(c for c in components if c.name == name)
-        needed = summary.securing_record(name, platforms[name])
-        record += [n for n in needed if n not in record]
-        snapshot += [f"{name}.{p}" for p in summary.SECURING_PARAMETERS if p in comp.variables]
+    if attachments:  # what the user asked for, or every output (as the master records by default), and what they need
+        record = list(default) if record is None else record
+        for attachment in attachments:
+            record += [n for n in attachment.record if n not in record]
+            snapshot += attachment.snapshot
     per_input = tuple(_per_input(item) for item in args.extrapolate_input)
     show_progress = not args.quiet and sys.stderr.isatty()
     settings = SimulationSettings(
@@ -122,37 +130,43 @@ def _run(args: argparse.Namespace, stop) -> int:
         feedthrough_rows=FeedthroughRows(args.feedthrough_rows),
         record=tuple(record) if record is not None else None, snapshot=tuple(snapshot), progress=show_progress,
     )
-    # the rows stream to their sinks (bounded memory): the file, the statistics, the verdicts, the figure's rows
+    # the rows stream to their sinks (bounded memory): the file, the statistics, the post-processors, the figure's
+    # rows; the file and the statistics show what the user asked for, or every output (not what was recorded only
+    # for a post-processor)
+    shown: Union[List[str], Callable[[Sequence[Column]], List[str]]]
     if user_record is not None:
         shown = user_record
-    elif securing:
-        default = _default_names(components)
-        shown = lambda columns: [c.name for c in columns if c.name in default]  # noqa: E731
+    elif attachments:
+        outputs = set(default)
+        shown = lambda columns: [c.name for c in columns if c.name in outputs]  # noqa: E731
     else:
         shown = lambda columns: [c.name for c in columns]  # noqa: E731
     file_sink = sink_for(output, comment=system.name) if output is not None else None
     stats = StatisticsSink() if not args.quiet else None
-    verdict_sinks = [SecuringVerdictSink(name, platforms[name]) for name in securing]
     figure = DecimatedSink() if plot is not None else None
 
-    def numeric(columns):  # the statistics table: numbers only
+    def numeric(columns: Sequence[Column]) -> List[str]:  # the statistics table: numbers only
         names = shown(columns) if callable(shown) else shown
         kinds = {c.name: c.type for c in columns}
         return [n for n in names if kinds.get(n) != "String"]
 
-    sinks = [Selected(file_sink, shown)] if file_sink is not None else []
+    sinks: List[Sink] = [Selected(file_sink, shown)] if file_sink is not None else []
     sinks += [Selected(stats, numeric)] if stats is not None else []
-    sinks += verdict_sinks
+    sinks += [attachment.sink for attachment in attachments]
     sinks += [figure] if figure is not None else []
     result = simulate(system, settings, components=components, sinks=sinks, stop=stop)
 
-    verdicts = [v for v in (s.verdict(result.snapshot, result.stop_time_s) for s in verdict_sinks) if v is not None]
+    findings = [f for f in (a.finish(result.snapshot, result.stop_time_s) for a in attachments) if f is not None]
     if figure is not None and result.n_rows:
         from ..report.plots import plot_result
 
         time_s, values = figure.arrays()
-        plot_result(plot, time_s, result.names, values, result.units,
-                    securing=verdicts[0] if verdicts else None, title=figure_title(system.name, args))
+        title = figure_title(system.name, args)
+        drawn = next((f.plot for f in findings if f.plot is not None), None)  # the first kind that draws its own
+        if drawn is not None:
+            drawn(plot, time_s, result.names, values, result.units, title)
+        else:
+            plot_result(plot, time_s, result.names, values, result.units, title=title)
 
     end = result.end_time_s if result.end_time_s is not None else result.start_time_s
     lines = list(system.warnings) + list(result.notes)
@@ -165,7 +179,7 @@ def _run(args: argparse.Namespace, stop) -> int:
         lines.append(f"stepping loop: python, not native: {result.loop_note}")
     if stats is not None and result.n_rows:
         lines.append(summary.format_statistics(stats.statistics()))
-    lines += [summary.format_verdict(v) for v in verdicts]
+    lines += [f.text for f in findings]
     if file_sink is not None:
         lines.append(f"wrote {output} ({file_sink.n_rows} rows, {len(file_sink.columns)} columns)")
     if plot is not None and result.n_rows:
@@ -203,19 +217,3 @@ def _per_input(item: str):
         raise OptionError(f"--extrapolate-input {item!r}: expected COMPONENT.VARIABLE=MODE with MODE one of "
                           f"{', '.join(modes)}")
     return name.strip(), modes[mode.strip()]
-
-
-def _platform_column(system, components, securing: str) -> Optional[str]:
-    """The output feeding ``securing.z_platform`` unchanged (e.g. ``vehicle.z_platform``: under Jacobi the input
-    lags it by a step), else the input itself, else None."""
-    for conn in system.connections:
-        if (conn.target.component == securing and conn.target.variable == "z_platform"
-                and conn.factor == 1.0 and conn.offset == 0.0):  # same quantity and unit on both ends
-            return str(conn.source)
-    comp = next(c for c in components if c.name == securing)
-    return f"{securing}.z_platform" if "z_platform" in comp.variables else None
-
-
-def _default_names(components) -> set:
-    return {f"{c.name}.{v.name}" for c in components for v in c.variables.values()
-            if v.causality.value == "output"}

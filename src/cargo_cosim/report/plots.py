@@ -1,21 +1,21 @@
-"""The ``run_ssp --plot`` figure: the recorded time series, with the securing verdict's limits when present.
+"""The ``run_ssp --plot`` figure of any system: up to eight recorded columns, one axis each.
 
-With a cargo-securing component: (1) displacements in mm (road, platform, cargo: every recorded ``z*`` column),
-(2) the six rope tensions in kN with the strength S_p (Eq. 11) and the EN 12195-1 required tension (Eq. 12) as
-horizontal lines, slack/overload episodes shaded behind them, (3) the slack/overload episodes as labelled bars. Without one: up to eight recorded columns, one axis each.
+A kind of component may draw its own figure instead (its post-processor's finding, :mod:`.postprocess`; the
+cargo-securing one is :mod:`cargo_cosim.cargo.figure`); :func:`episode_spans` and :func:`save_figure` are the
+pieces such figures share with this one.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 _MAX_GENERIC_AXES = 8
 
 
-def _episodes(time_s: np.ndarray, flag: np.ndarray):
+def episode_spans(time_s: np.ndarray, flag: np.ndarray) -> List[Tuple[float, float]]:
     """(start, duration) of every run of rows with the flag on: from its first row's time to the next row's."""
     on = np.asarray(flag) > 0.5
     if not on.any():
@@ -26,80 +26,37 @@ def _episodes(time_s: np.ndarray, flag: np.ndarray):
     return [(float(time_s[a]), float(t_end[b - 1] - time_s[a])) for a, b in zip(starts, ends)]
 
 
-_LEGEND = dict(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", borderaxespad=0.0)
-_FLAG_COLOURS = {"slack": "tab:blue", "overload": "tab:red"}
-
-
 def plot_result(path: Path, time_s: np.ndarray, names: Sequence[str], values: np.ndarray,
-                units: Sequence[Optional[str]], securing=None, title: str = "") -> Path:
-    """Write the figure to ``path`` (format from the suffix: .png, .pdf, .svg); ``securing`` a SecuringVerdict.
+                units: Sequence[Optional[str]], title: str = "") -> Path:
+    """Write the generic figure to ``path`` (format from the suffix: .png, .pdf, .svg)."""
+    plt = pyplot()
+    col = {n: values[:, j] for j, n in enumerate(names)}
+    unit = {n: u for n, u in zip(names, units)}
+    shown = list(names)[:_MAX_GENERIC_AXES]
+    fig, axes = plt.subplots(max(1, len(shown)), 1, figsize=(10, 1.8 * max(1, len(shown)) + 1), sharex=True,
+                             squeeze=False)
+    for ax, n in zip(axes[:, 0], shown):
+        ax.plot(time_s, col[n], lw=1)
+        ax.set_ylabel(f"{n}\n[{unit.get(n) or '-'}]", fontsize="small")
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]")
+    return save_figure(fig, path, title)
 
-    Legends sit outside the axes, right of the data, so no curve or limit line hides behind one; slack and
-    overload are drawn as labelled shaded episodes (flag on), also shaded behind the tensions.
-    """
+
+def pyplot() -> Any:
+    """matplotlib's pyplot on the non-interactive Agg backend (no display needed)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Patch
 
-    col = {n: values[:, j] for j, n in enumerate(names)}
-    unit = {n: u for n, u in zip(names, units)}
-    if securing is not None:
-        comp = securing.component
-        fig, axes = plt.subplots(3, 1, figsize=(12, 9), sharex=True, height_ratios=(3, 3, 1.2))
-        ax = axes[0]
-        for n in names:
-            var = n.rsplit(".", 1)[-1]
-            if n == f"{comp}.z_platform":  # the cargo's copy of the vehicle output
-                continue
-            if var.startswith("z") and unit.get(n) in ("m", None):
-                ax.plot(time_s, col[n] * 1e3, label=n, lw=1)
-        ax.set_ylabel("displacement [mm]")
-        ax.legend(**_LEGEND)
-        ax.grid(True, alpha=0.3)
-        ax = axes[1]
-        for flag in ("overload", "slack"):  # behind the curves
-            n = f"{comp}.{flag}"
-            for start, width in (_episodes(time_s, col[n]) if n in col else []):
-                ax.axvspan(start, start + width, color=_FLAG_COLOURS[flag], alpha=0.12, lw=0)
-        for i in range(1, 7):
-            n = f"{comp}.tension_{i}"
-            if n in col:
-                ax.plot(time_s, col[n] / 1e3, label=f"rope {i}", lw=1)
-        if securing.strength_N:
-            ax.axhline(securing.strength_N / 1e3, color="red", ls="--", label="strength S_p (Eq. 11)")
-        if securing.required_tension_N:
-            ax.axhline(securing.required_tension_N / 1e3, color="orange", ls=":", label="EN 12195-1 required (Eq. 12)")
-        ax.set_ylabel("rope tension [kN]")
-        handles, labels = ax.get_legend_handles_labels()
-        for flag in ("overload", "slack"):
-            if f"{comp}.{flag}" in col:
-                handles.append(Patch(color=_FLAG_COLOURS[flag], alpha=0.25))
-                labels.append(f"{flag} episode")
-        ax.legend(handles, labels, **_LEGEND)
-        ax.grid(True, alpha=0.3)
-        ax = axes[2]
-        lanes = [flag for flag in ("slack", "overload") if f"{comp}.{flag}" in col]
-        for lane, flag in enumerate(lanes):
-            spans = _episodes(time_s, col[f"{comp}.{flag}"])
-            ax.broken_barh(spans, (lane + 0.1, 0.8), color=_FLAG_COLOURS[flag], alpha=0.8)
-            total = sum(w for _, w in spans)
-            ax.text(1.01, (lane + 0.5) / max(1, len(lanes)), f"{len(spans)} episode(s), {total:.3g} s on",
-                    transform=ax.transAxes, va="center", fontsize="small")
-        ax.set_yticks([lane + 0.5 for lane in range(len(lanes))], [f"{flag} (shaded: on)" for flag in lanes])
-        ax.set_ylim(0, max(1, len(lanes)))
-        ax.set_xlabel("time [s]")
-        ax.grid(True, axis="x", alpha=0.3)
-    else:
-        shown = list(names)[:_MAX_GENERIC_AXES]
-        fig, axes = plt.subplots(max(1, len(shown)), 1, figsize=(10, 1.8 * max(1, len(shown)) + 1), sharex=True,
-                                 squeeze=False)
-        for ax, n in zip(axes[:, 0], shown):
-            ax.plot(time_s, col[n], lw=1)
-            ax.set_ylabel(f"{n}\n[{unit.get(n) or '-'}]", fontsize="small")
-            ax.grid(True, alpha=0.3)
-        axes[-1, 0].set_xlabel("time [s]")
+    return plt
+
+
+def save_figure(fig: Any, path: Path, title: str = "") -> Path:
+    """Title, tight layout, write ``path`` at 120 dpi, close."""
+    import matplotlib.pyplot as plt
+
     if title:
         fig.suptitle(title)
     fig.tight_layout()

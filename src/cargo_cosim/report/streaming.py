@@ -1,20 +1,20 @@
-"""The summary computed on the fly: sinks (:mod:`cargo_cosim.master.sinks`) that see every block of rows once and
-keep only running values, so the statistics and the verdict of a run of any length need no rows in memory.
+"""The summary computed on the fly: sinks (:mod:`cargo_cosim.master.sinks`) and accumulators that see every block
+of rows once and keep only running values, so the statistics (and the verdicts that post-processors build on these
+accumulators, e.g. :mod:`cargo_cosim.cargo.verdict`) of a run of any length need no rows in memory.
 
-The arithmetic does not depend on how the rows are cut into blocks (tested), and the array functions of
-:mod:`cargo_cosim.report.summary` are these accumulators fed with one block, so streamed and in-memory runs
-report identical numbers:
+The arithmetic does not depend on how the rows are cut into blocks (tested), and the array functions here
+(:func:`output_statistics`, :func:`flag_episodes`) are these accumulators fed with one block, so streamed and
+in-memory runs report identical numbers:
 
 - min / max: exact (running minimum and maximum of the finite values).
 - RMS ``sqrt(sum(x^2) / n)`` over the finite values: the sum of squares is accumulated strictly in row order
   (``numpy.add.accumulate``), the same additions whatever the block size (relative error below n x 1.1e-16 for
   n rows, ~1e-13 typically for a million rows: far below the 5 digits printed; extended precision cost 1.3 us
   per row of 27 columns against 0.2).
-- tension extrema and their times, the largest cargo-platform displacement, 6-DOF extents: the first row (and
-  rope) where the running extremum is reached, as ``nanargmax`` of the whole series would find it.
+- extrema and their times (:class:`Extremum`): the first row (and column) where the running extremum is reached,
+  as ``nanargmax`` of the whole series would find it.
 - flag episodes: an episode starting at row i and ending at row j (sample and hold) lasts ``t[j+1] - t[i]``
   (``t[j] - t[i]`` at the end of the data); the durations are added in order.
-- non-finite values in the columns the verdict uses are counted: such a run is never SECURE.
 """
 
 from __future__ import annotations
@@ -24,18 +24,11 @@ from typing import Dict, List, Optional, Sequence
 import numpy as np
 
 from ..master.sinks import Column, Outcome
-from .summary import (
-    N_ROPES,
-    SECURING_6DOF_EXTENTS,
-    SECURING_6DOF_FLAGS,
-    Episodes,
-    OutputStats,
-    SecuringVerdict,
-)
+from .summary import Episodes, OutputStats
 
 
 class StatisticsSink:
-    """min, max, RMS of every column over its finite values (:func:`cargo_cosim.report.summary.output_statistics`)."""
+    """min, max, RMS of every column over its finite values (:func:`output_statistics`)."""
 
     def __init__(self) -> None:
         self.columns: Sequence[Column] = ()
@@ -123,7 +116,7 @@ class EpisodeCounter:
         return Episodes(self.count, total, self.first_time_s)
 
 
-class _Extremum:
+class Extremum:
     """The first (row, index) where the largest (``sign`` +1) or smallest (-1) value of a series is reached."""
 
     def __init__(self, sign: float) -> None:
@@ -144,79 +137,19 @@ class _Extremum:
             self.value, self.time_s, self.index = best * self.sign, float(time_s[row]), index
 
 
-class SecuringVerdictSink:
-    """The cargo-securing verdict of ``component`` (:func:`cargo_cosim.report.summary.securing_verdict`)."""
+def output_statistics(time_s: np.ndarray, names: Sequence[str], values: np.ndarray,
+                      units: Sequence[Optional[str]]) -> List[OutputStats]:
+    """min, max and RMS (root mean square over the recorded rows, sqrt(mean(x^2))) of every column, over its
+    finite values: :class:`StatisticsSink` fed with the whole array (so a streamed run reports the same numbers)."""
+    sink = StatisticsSink()
+    sink.open([Column(n, "Real", u) for n, u in zip(names, units)])
+    sink.write(np.asarray(time_s, dtype=float), np.asarray(values, dtype=float).reshape(len(time_s), len(names)))
+    return sink.statistics()
 
-    def __init__(self, component: str, platform: Optional[str] = None) -> None:
-        self.component, self.platform = component, platform
 
-    def open(self, columns: Sequence[Column]) -> None:
-        index = {c.name: j for j, c in enumerate(columns)}
-        c = self.component
-
-        def at(name: str) -> Optional[int]:
-            return index.get(f"{c}.{name}")
-
-        self._tensions = [index[f"{c}.tension_{i}"] for i in range(1, N_ROPES + 1)]
-        self._z_cargo = index[f"{c}.z_cargo"]
-        self._platform = index.get(self.platform or f"{c}.z_platform")
-        self._flags: Dict[str, int] = {"slack": index[f"{c}.slack"], "overload": index[f"{c}.overload"]}
-        self._flags.update({f: at(f) for f in SECURING_6DOF_FLAGS if at(f) is not None})
-        self._extents = {e: at(e) for e in SECURING_6DOF_EXTENTS if at(e) is not None}
-        used = self._tensions + [self._z_cargo] + list(self._flags.values()) + list(self._extents.values())
-        self._used = np.array(used + ([self._platform] if self._platform is not None else []), dtype=np.intp)
-        self._max, self._min, self._rel = _Extremum(1.0), _Extremum(-1.0), _Extremum(1.0)
-        self._extent_max = {e: _Extremum(1.0) for e in self._extents}
-        self._episodes = {f: EpisodeCounter() for f in self._flags}
-        self.non_finite = 0
-        self.n_rows = 0
-        self.end_time_s: Optional[float] = None
-
-    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
-        if not len(time_s):
-            return
-        self.non_finite += int((~np.isfinite(values[:, self._used])).sum())
-        tensions = values[:, self._tensions]
-        self._max.update(time_s, tensions)
-        self._min.update(time_s, tensions)
-        if self._platform is not None:
-            self._rel.update(time_s, np.abs(values[:, self._z_cargo] - values[:, self._platform]))
-        for name, j in self._extents.items():
-            self._extent_max[name].update(time_s, values[:, j])
-        for name, j in self._flags.items():
-            self._episodes[name].update(time_s, values[:, j])
-        self.n_rows += len(time_s)
-        self.end_time_s = float(time_s[-1])
-
-    def flush(self) -> None:
-        pass
-
-    def close(self, outcome: Outcome) -> None:
-        pass
-
-    def verdict(self, snapshot: Dict[str, float], stop_time_s: Optional[float] = None) -> Optional[SecuringVerdict]:
-        """The verdict (None without rows); ``stop_time_s``: the planned end (a shorter run is partial)."""
-        if not self.n_rows or self._max.value is None:
-            return None
-        c = self.component
-        episodes = {name: counter.episodes() for name, counter in self._episodes.items()}
-        return SecuringVerdict(
-            component=c,
-            max_tension_N=self._max.value, max_tension_rope=self._max.index + 1, max_tension_time_s=self._max.time_s,
-            min_tension_N=self._min.value, min_tension_rope=self._min.index + 1, min_tension_time_s=self._min.time_s,
-            strength_N=snapshot.get(f"{c}.strength"), required_tension_N=snapshot.get(f"{c}.required_tension"),
-            slack=episodes["slack"], overload=episodes["overload"],
-            max_relative_displacement_m=self._rel.value, max_relative_displacement_time_s=self._rel.time_s,
-            sliding=episodes.get("sliding"), tipping=episodes.get("tipping"), lift_off=episodes.get("lift_off"),
-            max_sliding_distance_m=self._extent_value("sliding_distance"), max_lift_m=self._extent_value("lift_max"),
-            a_sliding_longitudinal_m_per_s2=snapshot.get(f"{c}.a_sliding_longitudinal"),
-            a_sliding_lateral_m_per_s2=snapshot.get(f"{c}.a_sliding_lateral"),
-            a_tipping_lateral_m_per_s2=snapshot.get(f"{c}.a_tipping_lateral"),
-            non_finite_values=self.non_finite, end_time_s=self.end_time_s, stop_time_s=stop_time_s,
-        )
-
-    def _extent_value(self, name: str) -> Optional[float]:
-        ext = self._extent_max.get(name)
-        if ext is None:
-            return None
-        return ext.value if ext.value is not None else float("nan")
+def flag_episodes(time_s: np.ndarray, flag: np.ndarray) -> Episodes:
+    """Runs of true rows, their total sample-and-hold duration and the time of the first one
+    (:mod:`cargo_cosim.report.summary`)."""
+    counter = EpisodeCounter()
+    counter.update(np.asarray(time_s, dtype=float), np.asarray(flag, dtype=float))
+    return counter.episodes()

@@ -15,9 +15,33 @@ import platform
 import sys
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Iterable, List, Sequence
+from typing import Iterable, List, Protocol, Sequence
 
-from ..verification.rows import CheckRow
+
+class ReportRow(Protocol):
+    """What a table row needs (``cargo_cosim.verification.rows.CheckRow`` is one): plain fields, so the report
+    layer does not import the checks that produce them (only ``verification`` imports ``report``)."""
+
+    @property
+    def tool(self) -> str: ...
+    @property
+    def quantity(self) -> str: ...
+    @property
+    def value(self) -> float: ...
+    @property
+    def reference(self) -> float: ...
+    @property
+    def error(self) -> float: ...
+    @property
+    def tolerance(self) -> float: ...
+    @property
+    def passed(self) -> bool: ...
+    @property
+    def unit(self) -> str: ...
+    @property
+    def error_kind(self) -> str: ...
+    @property
+    def note(self) -> str: ...
 
 #: How the hosts record an output with direct feedthrough (the header of every report; see
 #: :mod:`cargo_cosim.verification.feedthrough`).
@@ -44,7 +68,7 @@ def _escape(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
-def rows_table(rows: Sequence[CheckRow]) -> List[str]:
+def rows_table(rows: Sequence[ReportRow]) -> List[str]:
     """Markdown table lines for ``rows``."""
     lines = ["| tool | quantity | value | reference | error | tolerance | pass | note |",
              "|---|---|---:|---:|---:|---:|:---:|---|"]

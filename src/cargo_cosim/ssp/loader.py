@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Dict, Optional, Sequence, Tuple, Union
+from typing import Dict, Mapping, Optional, Sequence, Tuple, Union
 
 from ..errors import OptionError, SspError
 from .archive import unpack_ssp
@@ -15,9 +15,21 @@ from .model import ParameterSet, SystemStructure
 from .reader import read_ssd, read_ssv
 from .tree import Tree, build_tree
 
-__all__ = ["load_system", "locate", "parse_override"]
+__all__ = ["load_system", "locate", "parse_override", "register_variant_aliases"]
 
 SSD_NAME = "SystemStructure.ssd"
+
+_VARIANT_ALIASES: Dict[str, str] = {}
+"""Former variant names -> current ones, registered by the packages that define systems (the cargo product:
+:mod:`cargo_cosim.cargo`); ``--variant`` still takes a former name when the system has no file of that name."""
+
+
+def register_variant_aliases(aliases: Mapping[str, str]) -> None:
+    """Let ``variant=OLD`` open ``NEW.ssd`` for each ``OLD -> NEW`` of ``aliases`` (a variant renamed)."""
+    for old, new in aliases.items():
+        known = _VARIANT_ALIASES.setdefault(old, new)
+        if known != new:
+            raise ValueError(f"variant alias {old!r} registered twice: -> {known!r} and -> {new!r}")
 
 
 def locate(path: Union[str, Path]) -> Tuple[Path, Path, Optional[Path]]:
@@ -42,10 +54,8 @@ def _variant(folder: Path, default: Path, variant: Optional[str], shown: Path) -
     if variant is None:
         return default
     stem = variant[:-4] if variant.lower().endswith(".ssd") else variant
-    from .variants_6dof import VARIANT_ALIASES
-
-    if stem in VARIANT_ALIASES and not (folder / f"{stem}.ssd").is_file():
-        stem = VARIANT_ALIASES[stem]  # a former name of one of our variants (renamed without dots)
+    if stem in _VARIANT_ALIASES and not (folder / f"{stem}.ssd").is_file():
+        stem = _VARIANT_ALIASES[stem]  # a former name of a registered variant (e.g. renamed without dots)
     candidate = folder / f"{stem}.ssd"
     if stem in ("", ".", "..") or "/" in stem or "\\" in stem or not candidate.is_file():
         known = sorted(p.stem for p in folder.glob("*.ssd") if p.name != SSD_NAME)
@@ -160,6 +170,3 @@ def load_system(path: Union[str, Path], *, variant: Optional[str] = None, parame
     pset = _parameter_set(folder, parameter_set, Path(path))
     return resolve(ssd, folder, root, pset, overrides)
 
-
-def component_values(system: FlatSystem) -> Dict[str, Dict[str, ScalarValue]]:
-    return {c.name: dict(c.start_values) for c in system.components}

@@ -15,7 +15,7 @@ from typing import List, Sequence
 import numpy as np
 
 from ..master import SimulationSettings, simulate
-from ..ssp.cargo_system import NATIVE_SOURCES
+from ..cargo.system import NATIVE_SOURCES
 from .common import load, signal_range
 from .rows import CheckRow, range_row, status_row
 
@@ -78,7 +78,7 @@ SIX_DOF_VARIANT = "braking-0p8g-6dof"
 
 def native_6dof_text(variant_ssd_text: str) -> str:
     """A 6-DOF variant's .ssd with each component's pythonfmu source replaced by its native FMU."""
-    from ..ssp.variants_6dof import NATIVE_SOURCES_6DOF
+    from ..cargo.variants_6dof import NATIVE_SOURCES_6DOF
 
     return _with_sources(variant_ssd_text, {c: (f"resources/{Path(src).stem[:-1]}.fmu", src)
                                             for c, src in NATIVE_SOURCES_6DOF.items()}, "6-DOF variant")
@@ -89,7 +89,7 @@ def native_6dof_check(archive: Path, *, variant: str = SIX_DOF_VARIANT, stop_tim
     """Rows: ``native-<variant>.ssd`` is ``<variant>.ssd`` with only the four sources changed; then per recorded
     output of run_ssp's master (defaults) max|native - pythonfmu| / range (``overrides``: ``--set`` values for
     both runs, e.g. to bring the manoeuvre forward in a short run)."""
-    from ..ssp.variants_6dof import NATIVE_PREFIX, NATIVE_SOURCES_6DOF
+    from ..cargo.variants_6dof import NATIVE_PREFIX, NATIVE_SOURCES_6DOF
 
     twin = f"{NATIVE_PREFIX}{variant}"
     rows: List[CheckRow] = []

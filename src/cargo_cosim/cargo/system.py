@@ -1,6 +1,6 @@
 """The cargo-securing SSP system (``ssp/`` in the repository), defined once here and written with the writer.
 
-``python -m cargo_cosim.ssp.cargo_system ssp`` regenerates ``ssp/SystemStructure.ssd``, ``ssp/literal-eq13.ssd``,
+``python -m cargo_cosim.cargo.system ssp`` regenerates ``ssp/SystemStructure.ssd``, ``ssp/literal-eq13.ssd``,
 ``ssp/c-vehicle.ssd`` (the same system with the C VehicleSuspension FMU), ``ssp/native.ssd``,
 ``ssp/resources/*.ssv`` and the SSP 2.0 system in ``ssp/ssp2/`` (below); a test checks that the committed files
 equal the generated ones.
@@ -38,8 +38,8 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Dict, List, Tuple
 
-from .flat import DefaultExperiment, VariableType
-from .model import (
+from ..ssp.flat import DefaultExperiment, VariableType
+from ..ssp.model import (
     BaseUnit,
     Component,
     Connection,
@@ -52,8 +52,8 @@ from .model import (
     SystemStructure,
     Unit,
 )
-from .reader import read_ssd
-from .writer import pack_system, ssd_to_xml, ssv_to_xml
+from ..ssp.reader import read_ssd
+from ..ssp.writer import pack_system, ssd_to_xml, ssv_to_xml
 
 __all__ = ["UNITS", "PARAMETER_SETS", "system_structure", "system_structure_ssp2", "write_system_files"]
 

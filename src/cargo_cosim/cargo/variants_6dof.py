@@ -1,6 +1,6 @@
 """The 6-DOF variants of the cargo-securing SSP system (issue 7), defined once here and written with the writer.
 
-``python -m cargo_cosim.ssp.variants_6dof ssp`` regenerates ``ssp/class-E-60kmh-6dof.ssd``,
+``python -m cargo_cosim.cargo.variants_6dof ssp`` regenerates ``ssp/class-E-60kmh-6dof.ssd``,
 ``ssp/braking-0p8g-6dof.ssd`` and ``ssp/cornering-0p5g-6dof.ssd`` and their native twins ``ssp/native-*-6dof.ssd``
 (every component on its native C FMU, nothing else changed); a test checks that the committed files equal the
 generated ones. Run one with ``run_ssp ssp/build/system.ssp --variant braking-0p8g-6dof``.
@@ -35,9 +35,9 @@ import sys
 from pathlib import Path
 from typing import Dict, List, Sequence, Tuple
 
-from .cargo_system import PYTHON_VEHICLE_SOURCE, SPEED_M_PER_S, UNITS as SYSTEM_UNITS, parameter_set
-from .flat import DefaultExperiment, ScalarValue, VariableType
-from .model import (
+from .system import PYTHON_VEHICLE_SOURCE, SPEED_M_PER_S, UNITS as SYSTEM_UNITS, parameter_set
+from ..ssp.flat import DefaultExperiment, ScalarValue, VariableType
+from ..ssp.model import (
     BaseUnit,
     Component,
     Connection,
@@ -50,7 +50,7 @@ from .model import (
     SystemStructure,
     Unit,
 )
-from .writer import ssd_to_xml
+from ..ssp.writer import ssd_to_xml
 
 __all__ = ["VARIANTS", "VARIANT_ALIASES", "UNITS", "NATIVE_PREFIX", "NATIVE_SOURCES_6DOF", "variant_structure",
            "generated_files", "write_variant_files"]
