@@ -3,7 +3,7 @@
 The system is the class-E set (``class-E-60kmh``: ISO 8608 class E filtered white noise at 60 km/h, Table 3
 securing k3/c3) of ``ssp/build/system.ssp``. When that archive is missing (``cargo-cosim build`` has not packed
 it yet) it is packed into a temporary folder from ``ssp/SystemStructure.ssd``, ``ssp/resources`` and the FMUs of
-``fmus/build`` (variants that need other FMUs are left out).
+``models/build`` (variants that need other FMUs are left out).
 
 Every runner records the same thing at every communication step: the master's default record (every output of
 every component; the peers, which only record Reals, get every Real output).
@@ -88,7 +88,7 @@ def ensure_ssp(path: Optional[Path]) -> Path:
         return DEFAULT_SSP
     from cargo_cosim.ssp import pack_system
 
-    fmus = {f"{name}.fmu": REPO / "fmus" / "build" / f"{name}.fmu" for name in FMU_NAMES}
+    fmus = {f"{name}.fmu": REPO / "models" / "build" / f"{name}.fmu" for name in FMU_NAMES}
     missing = [str(p) for p in fmus.values() if not p.is_file()]
     if missing:
         raise SystemExit(f"bench: no {DEFAULT_SSP} and FMUs missing ({', '.join(missing)}): run `cargo-cosim build`")

@@ -21,7 +21,7 @@ from .physics.errors import MonolithicSolveError
 # subcommand -> (module under cargo_cosim.commands, one-line help)
 SUBCOMMANDS = {
     "paper-check": ("paper_check", "print every number of the paper that the models compute, ours beside it"),
-    "build": ("build", "build the FMUs into fmus/build and pack ssp/build/system.ssp"),
+    "build": ("build", "build the FMUs into models/build and pack ssp/build/system.ssp"),
     "run": ("run_ssp", "run an SSP system (same as the run_ssp command)"),
     "verify": ("verify", "run the cross-tool verification and write a report"),
     "envelope": ("envelope", "sweep speeds x road classes on Dask and map the safe-speed envelope"),

@@ -1,4 +1,4 @@
-"""The C VehicleSuspension FMU (fmus/c/VehicleSuspension, built by cargo_cosim.fmi.c_fmu.build_c_fmu).
+"""The C VehicleSuspension FMU (models/VehicleSuspension, built by cargo_cosim.cargo.c_vehicle.build_c_fmu).
 
 Contract: issue 3 (VehicleSuspension interface) and issue 6 item "Swapping a model" (an independent C build that
 a non-Python host loads with no preloading). References used below:
@@ -25,7 +25,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from cargo_cosim.errors import FmuBuildError
-from cargo_cosim.fmi import c_fmu
+from cargo_cosim.cargo import c_vehicle as c_fmu
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
 
 H_S = 1e-3  # communication step of most tests (the FMU's DefaultExperiment stepSize)
@@ -233,7 +233,7 @@ def test_interface_matches_the_contract_of_issue_3(md) -> None:
 def python_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
     from cargo_cosim.fmi import build
 
-    script = build.FMUS_DIR / "VehicleSuspension.py"
+    script = build.model_script_path(build.MODELS_DIR, "VehicleSuspension")
     if not script.is_file():
         pytest.skip(f"the Python VehicleSuspension FMU ({script}) is not in the tree yet")
     return build.build_fmu(script, tmp_path_factory.mktemp("python_fmu"))
@@ -269,7 +269,7 @@ def test_run_equals_the_python_fmu_run(unzipped: Path, md, python_fmu: Path, tmp
 def test_guid_is_derived_from_the_sources(md, fmu_path: Path, tmp_path: Path) -> None:
     """The GUID is a function of the content: the same tree gives the same GUID, any source change another."""
     same = tmp_path / "c"
-    shutil.copytree(c_fmu.SOURCE_DIR.parent, same)
+    shutil.copytree(c_fmu.SOURCE_DIR.parent, same, ignore=shutil.ignore_patterns("build", "__pycache__"))
     assert read_model_description(str(c_fmu.build_c_fmu(tmp_path / "same", c_root=same))).guid == md.guid
     with open(same / "VehicleSuspension" / "model.c", "a", encoding="utf-8") as f:
         f.write("/* any change */\n")

@@ -6,7 +6,7 @@ import pytest
 
 from cargo_cosim.errors import UserInputError
 from cargo_cosim.fmi.build import REPO_DIR
-from cargo_cosim.fmi.usage_doc import current_section, render_usage_section
+from cargo_cosim.cargo.usage_doc import current_section, render_usage_section
 
 
 def test_readme_section_matches_the_model_descriptions(built_fmus):
@@ -16,7 +16,7 @@ def test_readme_section_matches_the_model_descriptions(built_fmus):
     except (UserInputError, FileNotFoundError) as exc:
         pytest.skip(f"README.md has no fmu-usage section: {exc}")
     assert committed == render_usage_section(built_fmus), (
-        "README.md is out of date: run `cargo-cosim build --update-readme`")
+        "README.md is out of date: run `cargo-cosim build --readme README.md`")
 
 
 def test_section_lists_every_variable_with_its_unit(built_fmus):
@@ -26,4 +26,4 @@ def test_section_lists_every_variable_with_its_unit(built_fmus):
     for path in built_fmus.values():
         for v in read_model_description(str(path)).modelVariables:
             assert f"| `{v.name}` | {v.causality} | {v.variability} | {v.type} | {v.unit or ''} |" in text
-    assert "LD_PRELOAD=$LIBPY PYTHONPATH=$SITE /tmp/ecos simulate --path fmus/build/RoadProfile.fmu" in text
+    assert "LD_PRELOAD=$LIBPY PYTHONPATH=$SITE /tmp/ecos simulate --path models/build/RoadProfile.fmu" in text

@@ -1,4 +1,4 @@
-"""Issue 12: the native C FMUs (fmus/c/common + fmus/c/<Model>, built by cargo_cosim.fmi.native).
+"""Issue 12: the native C FMUs (models/common + models/<Model>, built by cargo_cosim.fmi.native).
 
 Held to the pythonfmu FMU of the same model: the same contract (generated from it, checked here against the
 pythonfmu FMU's modelDescription for FMI 2.0 and FMI 3.0), the same numbers on the same inputs, the same
@@ -317,7 +317,7 @@ def test_6dof_fused_multiply_add_is_correctly_rounded(tmp_path: Path) -> None:
         pytest.skip("no C compiler (cc/gcc or $CC)")
     source = tmp_path / "fma_check.c"
     source.write_text(_FMA_CHECK)
-    folder = Path(__file__).resolve().parents[2] / "fmus" / "c" / "CargoSecuring6DOF"
+    folder = Path(__file__).resolve().parents[2] / "models" / "CargoSecuring6DOF"
     subprocess.run([compiler, "-O2", "-std=c99", f"-I{folder}", str(source), "-o", str(tmp_path / "fma_check"),
                     "-lm"], check=True, capture_output=True)
     out = subprocess.run([str(tmp_path / "fma_check")], check=True, capture_output=True, text=True).stdout

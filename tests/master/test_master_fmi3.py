@@ -4,7 +4,7 @@ system-ssp2.ssp, default and ``mixed`` variant), gives the numbers of the FMI 2.
 stepping loops.
 
 References: the native FMUs of one model share one C core between their FMI 2.0 and FMI 3.0 wrappers
-(fmus/c/<Model>, cargo_cosim.fmi.native), so the FMI 3.0 system must equal the FMI 2.0 native system bit for bit;
+(models/<Model>, cargo_cosim.fmi.native), so the FMI 3.0 system must equal the FMI 2.0 native system bit for bit;
 against the pythonfmu FMUs (numpy physics, another order of operations) the bound is 1e-12 of each output's range,
 as issue 13's check states.
 """

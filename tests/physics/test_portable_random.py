@@ -1,5 +1,5 @@
 """The portable generator of the roads (cargo_cosim.physics.portable_random) and its C twin
-(fmus/c/RoadProfile/portable_random.c): the published test vector, the stream keys, and bit-for-bit agreement of
+(models/RoadProfile/portable_random.c): the published test vector, the stream keys, and bit-for-bit agreement of
 bits, uniforms and normals between the two implementations (same libm here: normals bit-identical too)."""
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import pytest
 
 from cargo_cosim.physics import portable_random as pr
 
-C_SOURCE = Path(__file__).resolve().parents[2] / "fmus" / "c" / "RoadProfile" / "portable_random.c"
+C_SOURCE = Path(__file__).resolve().parents[2] / "models" / "RoadProfile" / "portable_random.c"
 
 
 def test_bits_of_key_zero_are_splitmix64s_reference_outputs():

@@ -11,7 +11,7 @@ import subprocess
 import zipfile
 from pathlib import Path
 
-from cargo_cosim.fmi.c_fmu import fmi2_header_dir
+from cargo_cosim.cargo.c_vehicle import fmi2_header_dir
 
 SOURCE_DIR = Path(__file__).resolve().parent / "StringCounter"
 MODEL_IDENTIFIER = "StringCounter"

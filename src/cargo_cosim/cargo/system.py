@@ -137,12 +137,12 @@ def _c(name, kind, vtype, unit=None) -> Connector:
 
 
 PYTHON_VEHICLE_SOURCE = "resources/VehicleSuspension.fmu"
-# The independent C implementation of the same contract (fmus/c/VehicleSuspension): the ``c-vehicle`` variant
+# The independent C implementation of the same contract (models/VehicleSuspension): the ``c-vehicle`` variant
 # differs from SystemStructure.ssd only in this component source (issue 6: swapping a model through SSP).
 C_VEHICLE_SOURCE = "resources/VehicleSuspensionC.fmu"
 
 
-# The native C FMUs (FMI 2.0, fmus/c/<Model>, no Python inside) of the same contracts: the ``native`` variant is
+# The native C FMUs (FMI 2.0, models/<Model>, no Python inside) of the same contracts: the ``native`` variant is
 # SystemStructure.ssd with every component source pointing at them, nothing else changed (issue 12).
 NATIVE_SOURCES = {"road": "resources/RoadProfileC.fmu", "vehicle": "resources/VehicleSuspensionC.fmu",
                   "cargo": "resources/CargoSecuringC.fmu"}

@@ -71,7 +71,7 @@ MANOEUVRE_SOURCE = "resources/DrivingManoeuvre.fmu"
 STEP_SIZE_S = 1e-3
 NATIVE_PREFIX = "native-"
 """``native-<variant>.ssd``: the native twin of each 6-DOF variant (issue 12): every component on its native C FMU
-(FMI 2.0, ``fmus/c/<Model>``, no Python inside), nothing else changed."""
+(FMI 2.0, ``models/<Model>``, no Python inside), nothing else changed."""
 NATIVE_SOURCES_6DOF = {"road": "resources/RoadProfileC.fmu", "vehicle": "resources/VehicleSuspensionC.fmu",
                        "manoeuvre": "resources/DrivingManoeuvreC.fmu", "cargo": "resources/CargoSecuring6DOFC.fmu"}
 

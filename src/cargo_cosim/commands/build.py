@@ -1,4 +1,4 @@
-"""``cargo-cosim build``: build the FMUs into fmus/build and pack ssp/build/system.ssp.
+"""``cargo-cosim build``: build the FMUs into models/build and pack ssp/build/system.ssp.
 
 Steps, in order; each prints what it wrote:
 1. the Python FMUs, one per model script in fmus/ (``cargo_cosim.fmi.build``); with ``--update-readme`` also
@@ -21,7 +21,7 @@ from ..errors import FmuBuildError, OptionError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from ..fmi.build import DEFAULT_OUT_DIR, MODELS  # noqa: PLC0415 - keep `cargo-cosim --help` cheap
+    from ..fmi.build import DEFAULT_OUT_DIR, MODELS, MODELS_DIR  # noqa: PLC0415 - keep `cargo-cosim --help` cheap
 
     parser.add_argument("--out-dir", type=Path, default=DEFAULT_OUT_DIR,
                         help=f"folder for the .fmu files (default: {DEFAULT_OUT_DIR})")
@@ -30,8 +30,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-c", action="store_true",
                         help="do not compile the native C FMUs (<Model>C.fmu, FMI 2.0; <Model>C3.fmu, FMI 3.0; the "
                         "Python FMUs still need a C compiler for their status shim; `cargo-cosim doctor` checks)")
-    parser.add_argument("--update-readme", action="store_true",
-                        help="rewrite README.md's section 'Using the FMUs in another simulator' from the built FMUs")
+    parser.add_argument("--models", type=Path, default=MODELS_DIR, metavar="DIR",
+                        help=f"folder of the models, one <Model>/<Model>.py (and C core) each (default: {MODELS_DIR})")
+    parser.add_argument("--readme", type=Path, default=None, metavar="PATH",
+                        help="also rewrite PATH's section 'Using the FMUs in another simulator' (between its "
+                        "<!-- fmu-usage:start/end --> markers) from the built FMUs, e.g. --readme README.md")
     parser.add_argument("--ssp-source", type=Path, default=None,
                         help="folder with SystemStructure.ssd, variants and resources/ (default: the repository's ssp/)")
     parser.add_argument("--ssp-out", type=Path, default=None,
@@ -39,41 +42,43 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..fmi.build import build_fmu, model_scripts  # noqa: PLC0415
+    from ..fmi.build import MODELS_DIR, PACKAGE_DIR, build_fmu, model_scripts  # noqa: PLC0415
     from .doctor import missing_compiler  # noqa: PLC0415
 
-    from ..fmi.build import FMUS_DIR, PACKAGE_DIR  # noqa: PLC0415
-
-    if not FMUS_DIR.is_dir():  # a non-editable install carries the package, not the checkout's fmus/ and ssp/
-        raise OptionError(f"cargo-cosim build needs the source checkout's fmus/ and ssp/ folders, and this "
-                          f"installation ({PACKAGE_DIR}) has none: in a clone of the repository run "
-                          "`python3 -m pip install -e \".[all]\"` (README Quick start), then `cargo-cosim build`")
+    models_dir = Path(args.models)
+    if not models_dir.is_dir():  # a non-editable install carries the package, not the checkout's models/ and ssp/
+        if models_dir == MODELS_DIR:
+            raise OptionError(f"cargo-cosim build needs the source checkout's models/ and ssp/ folders, and this "
+                              f"installation ({PACKAGE_DIR}) has none: in a clone of the repository run "
+                              "`python3 -m pip install -e \".[all]\"` (README Quick start), then `cargo-cosim build`")
+        raise OptionError(f"--models {models_dir}: no such folder")
+    if args.readme is not None and not Path(args.readme).is_file():
+        raise OptionError(f"--readme {args.readme}: no such file")
+    if args.readme is not None and args.only:
+        raise OptionError("--readme needs every Python FMU: do not combine it with --only")
     problem = missing_compiler()  # every FMU needs one: the pythonfmu FMUs' status shim is C
     if problem:
         raise FmuBuildError(problem)
     out_dir = Path(args.out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise OptionError(f"--out-dir {out_dir} exists and is not a folder")
-    scripts = model_scripts()
+    scripts = model_scripts(models_dir)
     chosen = args.only or list(scripts)
     # -- step 1: the Python FMUs
     built = {}
     for name in chosen:
         built[name] = build_fmu(scripts[name], out_dir)
         print(f"built {built[name]}")
-    if args.update_readme:  # the variable tables come from these modelDescriptions (cargo_cosim.fmi.usage_doc)
-        from ..fmi.build import REPO_DIR  # noqa: PLC0415
-        from ..fmi.usage_doc import update_readme  # noqa: PLC0415
+    if args.readme is not None:  # the variable tables come from these modelDescriptions (cargo_cosim.cargo.usage_doc)
+        from ..cargo.usage_doc import update_readme  # noqa: PLC0415
 
-        if args.only:
-            raise OptionError("--update-readme needs all three Python FMUs: do not combine it with --only")
-        changed = update_readme(REPO_DIR / "README.md", built)
-        print(f"{'updated' if changed else 'unchanged'} {REPO_DIR / 'README.md'} (Using the FMUs in another simulator)")
+        changed = update_readme(Path(args.readme), built)
+        print(f"{'updated' if changed else 'unchanged'} {args.readme} (Using the FMUs in another simulator)")
     # -- step 2: the native FMUs (no Python inside: any FMI host on Linux or Windows loads them as they are)
     if not args.no_c and not args.only:
         from ..fmi.native import build_native_fmus  # noqa: PLC0415
 
-        native = build_native_fmus(out_dir)
+        native = build_native_fmus(out_dir, models_dir=models_dir, c_root=models_dir)
         for note in native.notes:
             print(note)
         for stem, path in native.fmus.items():
@@ -84,9 +89,9 @@ def run(args: argparse.Namespace) -> int:
         # the c-vehicle variant needs VehicleSuspensionC.fmu: an archive without it would not be self-contained
         print("ssp/build/system.ssp not packed (it needs every FMU: run without --only/--no-c)")
         return 0
+    from ..cargo.system import SSP2_DIR, pack_ssp2_system  # noqa: PLC0415
     from ..fmi.build import REPO_DIR  # noqa: PLC0415
     from ..ssp import pack_system  # noqa: PLC0415
-    from ..cargo.system import SSP2_DIR, pack_ssp2_system  # noqa: PLC0415
 
     ssp_source = Path(args.ssp_source) if args.ssp_source is not None else REPO_DIR / "ssp"
     ssp_out = Path(args.ssp_out) if args.ssp_out is not None else ssp_source / "build" / "system.ssp"

@@ -51,9 +51,9 @@ from .. import __version__ as CARGO_COSIM_VERSION
 from ..errors import FmuBuildError
 
 PACKAGE_DIR = Path(__file__).resolve().parents[1]  # src/cargo_cosim
-REPO_DIR = PACKAGE_DIR.parents[1]
-FMUS_DIR = REPO_DIR / "fmus"
-DEFAULT_OUT_DIR = FMUS_DIR / "build"
+REPO_DIR = PACKAGE_DIR.parents[1]  # the source checkout (the CLI's default; a non-editable install has no models/)
+MODELS_DIR = REPO_DIR / "models"  # one folder per model: models/<Model>/<Model>.py, its C sources, README.md
+DEFAULT_OUT_DIR = MODELS_DIR / "build"
 MODELS: Tuple[str, ...] = ("RoadProfile", "VehicleSuspension", "CargoSecuring", "CargoSecuring6DOF", "DrivingManoeuvre")
 
 PHYSICS_DIR = PACKAGE_DIR / "physics"
@@ -70,9 +70,15 @@ _BUILD_LOCK = threading.Lock()
 
 
 
-def model_scripts(fmus_dir: Path = FMUS_DIR) -> Dict[str, Path]:
-    """``{model identifier: fmus/<id>.py}`` for the three models; raises FmuBuildError if one is missing."""
-    scripts = {name: Path(fmus_dir) / f"{name}.py" for name in MODELS}
+def model_script_path(models_dir: Path, model: str) -> Path:
+    """The pythonfmu FMU script of ``model``: ``models_dir/<Model>/<Model>.py``."""
+    return Path(models_dir) / model / f"{model}.py"
+
+
+def model_scripts(models_dir: Path = MODELS_DIR) -> Dict[str, Path]:
+    """``{model identifier: models/<id>/<id>.py}`` for every model of ``MODELS``; raises FmuBuildError if one is
+    missing."""
+    scripts = {name: model_script_path(models_dir, name) for name in MODELS}
     missing = [str(p) for p in scripts.values() if not p.is_file()]
     if missing:
         raise FmuBuildError(f"model scripts not found: {', '.join(missing)} (build from a source checkout)")
@@ -292,15 +298,15 @@ def build_fmu(model_script: Path, out_dir: Path) -> Path:
     return target
 
 
-def build_all(out_dir: Optional[Path] = None, fmus_dir: Path = FMUS_DIR) -> Dict[str, Path]:
-    """Build RoadProfile, VehicleSuspension and CargoSecuring into ``out_dir`` (default fmus/build)."""
+def build_all(out_dir: Optional[Path] = None, models_dir: Path = MODELS_DIR) -> Dict[str, Path]:
+    """Build every model of ``MODELS`` into ``out_dir`` (default models/build)."""
     out = Path(out_dir) if out_dir is not None else DEFAULT_OUT_DIR
-    return {name: build_fmu(script, out) for name, script in model_scripts(fmus_dir).items()}
+    return {name: build_fmu(script, out) for name, script in model_scripts(models_dir).items()}
 
 
-def build_digest(fmus_dir: Path = FMUS_DIR) -> str:
+def build_digest(models_dir: Path = MODELS_DIR) -> str:
     """One digest over the three FMUs' sources (for caches of built FMUs, e.g. the test fixture)."""
     h = hashlib.sha256()
-    for name, script in model_scripts(fmus_dir).items():
+    for name, script in model_scripts(models_dir).items():
         h.update(f"{name}={source_digest(script)}\n".encode())
     return h.hexdigest()

@@ -1,8 +1,8 @@
-"""The portable random numbers of the roads: the same values from Python and from C (``fmus/c/RoadProfile``).
+"""The portable random numbers of the roads: the same values from Python and from C (``models/RoadProfile``).
 
 numpy's generators (PCG64 behind a SeedSequence, a ziggurat for normals) cannot be re-implemented in a few
 lines of C, so the roads use this one instead, defined here exactly and implemented twice (this module and
-``fmus/c/RoadProfile/portable_random.c``); ``tests/physics/test_portable_random.py`` holds both to the test vector
+``models/RoadProfile/portable_random.c``); ``tests/physics/test_portable_random.py`` holds both to the test vector
 below and to each other.
 
 **Bits: counter-based SplitMix64** (Steele, Lea, Flood, "Fast splittable pseudorandom number generators",

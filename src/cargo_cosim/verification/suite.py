@@ -243,7 +243,7 @@ def _swap(settings: SuiteSettings, section: Section) -> None:
         c_fmu = build_c_vehicle(work)
         archive = pack_with_c_vehicle(settings.ssp_path, c_fmu, work / "system-with-c-vehicle.ssp")
         section.details.append(f"{settings.ssp_path} lacks the C vehicle: built {c_fmu} with "
-                               f"cargo_cosim.fmi.c_fmu.build_c_fmu and packed {archive}.")
+                               f"cargo_cosim.cargo.c_vehicle.build_c_fmu and packed {archive}.")
     outcome = swap_check(archive, stop_time_s=settings.duration(10.0, 2.0), workdir=settings.out_dir / "work" / "ecos")
     section.rows += outcome.rows
     section.details += outcome.details

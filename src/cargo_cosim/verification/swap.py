@@ -2,7 +2,7 @@
 
 ``ssp/c-vehicle.ssd`` (packed by ``cargo-cosim build``) must be ``SystemStructure.ssd`` with one attribute
 changed: the ``vehicle`` component's ``source`` points to ``resources/VehicleSuspensionC.fmu`` (the C
-implementation of the same contract, :mod:`cargo_cosim.fmi.c_fmu`). :func:`c_vehicle_variant_text` derives it
+implementation of the same contract, :mod:`cargo_cosim.cargo.c_vehicle`). :func:`c_vehicle_variant_text` derives it
 from the base file and the check (and a test) asserts that the variant in the archive equals the derivation
 byte for byte, so "only the source changes" is checked, not assumed.
 
@@ -204,7 +204,7 @@ def no_preload_rows(c_fmu: Path, python_fmu: Path, workdir: Path) -> tuple:
 
 def build_c_vehicle(out_dir: Optional[Path] = None) -> Path:
     """Build the C FMU into ``out_dir`` (default a temporary folder) and return it named VehicleSuspensionC.fmu."""
-    from ..fmi.c_fmu import build_c_fmu
+    from ..cargo.c_vehicle import build_c_fmu
 
     folder = Path(out_dir) if out_dir is not None else Path(tempfile.mkdtemp(prefix="cargo-cosim-cfmu-"))
     with tempfile.TemporaryDirectory(prefix="cfmu-build-") as tmp:

@@ -3,7 +3,7 @@
 - :mod:`.contract`: the variable contract, read from the pythonfmu FMU class's own modelDescription;
 - :mod:`.description`: from the contract, the FMI 2.0 and FMI 3.0 modelDescription.xml, the FMI 3.0
   buildDescription.xml and the C variable table ``model_variables.h`` (nothing written twice by hand);
-- :mod:`.build`: compile ``fmus/c/common`` + ``fmus/c/<Model>`` for linux64 and win64 (MinGW-w64) and write
+- :mod:`.build`: compile ``models/common`` + ``models/<Model>`` for linux64 and win64 (MinGW-w64) and write
   reproducible FMUs.
 """
 

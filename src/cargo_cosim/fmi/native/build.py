@@ -1,10 +1,10 @@
-"""Build the native FMUs: ``fmus/c/common`` (one FMI 2.0 and one FMI 3.0 wrapper for all models) plus
-``fmus/c/<Model>`` (the model's FMI-independent C core), for Linux x86_64 and, with Debian's MinGW-w64 cross
+"""Build the native FMUs: ``models/common`` (one FMI 2.0 and one FMI 3.0 wrapper for all models) plus the C files
+of ``models/<Model>`` (the model's FMI-independent C core), for Linux x86_64 and, with Debian's MinGW-w64 cross
 compiler (``gcc-mingw-w64-x86-64``), Windows x86_64.
 
 For each model and FMI version, :func:`build_native_fmu`:
 
-1. reads the contract from the pythonfmu FMU class ``fmus/<Model>.py`` (:mod:`.contract`) and generates the
+1. reads the contract from the pythonfmu FMU class ``models/<Model>/<Model>.py`` (:mod:`.contract`) and generates the
    modelDescription and ``model_variables.h`` from it (:mod:`.description`);
 2. stages ``sources/``: the wrapper of that FMI version, ``cosim.c``/``cosim.h``, the model's ``*.c``/``*.h``,
    the generated headers and the FMI headers FMPy ships (so ``sources/`` compiles on its own), declared in
@@ -38,13 +38,13 @@ from . import description as desc
 from .contract import Contract, load_contract
 
 REPO_DIR = Path(__file__).resolve().parents[4]
-FMUS_DIR = REPO_DIR / "fmus"
-C_ROOT = FMUS_DIR / "c"
+MODELS_DIR = REPO_DIR / "models"  # models/<Model>/ (the script and the C core), models/common/ (the FMI wrappers)
+C_ROOT = MODELS_DIR
 COMMON = "common"
 FMI_VERSIONS = ("2.0", "3.0")
 NATIVE_MODELS: Tuple[str, ...] = ("RoadProfile", "VehicleSuspension", "CargoSecuring", "CargoSecuring6DOF",
                                   "DrivingManoeuvre")
-"""Models with a native C implementation (``fmus/c/<Model>/model.c``), in build order."""
+"""Models with a native C implementation (``models/<Model>/model.c``), in build order."""
 
 _FMI_HEADERS = {"2.0": ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
                 "3.0": ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
@@ -188,13 +188,13 @@ def _write_zip(target: Path, entries: Sequence[Tuple[str, bytes]]) -> None:
 
 
 def build_native_fmu(model: str, fmi_version: str, out_dir: Path, *, c_root: Path = C_ROOT,
-                     fmus_dir: Path = FMUS_DIR, compilers: Optional[Dict[str, Optional[str]]] = None,
+                     models_dir: Path = MODELS_DIR, compilers: Optional[Dict[str, Optional[str]]] = None,
                      contract: Optional[Contract] = None) -> Tuple[Path, List[str]]:
     """Build ``out_dir/<Model>C.fmu`` (FMI 2.0) or ``<Model>C3.fmu`` (FMI 3.0).
 
     Args:
         compilers: ``{"linux": path or None, "windows": path or None}`` (default :func:`find_compiler`).
-        contract: the model's contract (default: read from ``fmus_dir/<Model>.py``).
+        contract: the model's contract (default: read from ``models_dir/<Model>/<Model>.py``).
 
     Returns:
         (path of the FMU, notes: one line per platform left out for want of a compiler).
@@ -205,7 +205,7 @@ def build_native_fmu(model: str, fmi_version: str, out_dir: Path, *, c_root: Pat
     if fmi_version not in FMI_VERSIONS:
         raise FmuBuildError(f"FMI version {fmi_version!r} is not supported (one of {', '.join(FMI_VERSIONS)})")
     compilers = compilers if compilers is not None else {p: find_compiler(p) for p in ("linux", "windows")}
-    contract = contract if contract is not None else load_contract(Path(fmus_dir) / f"{model}.py")
+    contract = contract if contract is not None else load_contract(Path(models_dir) / model / f"{model}.py")
     identifier = model_identifier(model, fmi_version)
     sources = _stage_sources(model, fmi_version, contract, Path(c_root))
     names = sorted([*sources, "fmu_token.h"])
@@ -247,7 +247,7 @@ def build_native_fmus(out_dir: Path, models: Sequence[str] = NATIVE_MODELS,
     result = NativeBuild()
     compilers = kwargs.pop("compilers", None) or {p: find_compiler(p) for p in ("linux", "windows")}
     for model in models:
-        contract = load_contract(Path(kwargs.get("fmus_dir", FMUS_DIR)) / f"{model}.py")
+        contract = load_contract(Path(kwargs.get("models_dir", MODELS_DIR)) / model / f"{model}.py")
         for version in versions:
             path, notes = build_native_fmu(model, version, out_dir, compilers=compilers, contract=contract, **kwargs)
             result.fmus[path.stem] = path
@@ -255,13 +255,13 @@ def build_native_fmus(out_dir: Path, models: Sequence[str] = NATIVE_MODELS,
     return result
 
 
-def native_sources_digest(c_root: Path = C_ROOT, fmus_dir: Path = FMUS_DIR) -> str:
+def native_sources_digest(c_root: Path = C_ROOT, models_dir: Path = MODELS_DIR) -> str:
     """SHA-256 over everything a native build reads (for caches of built FMUs, e.g. the test fixture)."""
     import hashlib
 
     from ..build import build_digest
 
-    h = hashlib.sha256(build_digest(fmus_dir).encode())
+    h = hashlib.sha256(build_digest(models_dir).encode())
     for path in sorted(Path(c_root).rglob("*.[ch]")):
         h.update(f"{path.relative_to(c_root).as_posix()}\0".encode() + path.read_bytes())
     for path in sorted(Path(__file__).parent.glob("*.py")):

@@ -1,6 +1,6 @@
 """The variable contract of a model, as its pythonfmu FMU declares it.
 
-The pythonfmu FMU class (``fmus/<Model>.py``) registers every variable once, with unit, range, description,
+The pythonfmu FMU class (``models/<Model>/<Model>.py``) registers every variable once, with unit, range, description,
 start value and output dependencies, and writes its modelDescription from that list
 (:mod:`cargo_cosim.fmi.runtime`). :func:`load_contract` instantiates the class, takes that modelDescription and
 returns it as plain data; the native FMUs' descriptions and C variable table are generated from it
@@ -107,7 +107,7 @@ def contract_from_root(root: Element) -> Contract:
 
 
 def load_contract(model_script: Path) -> Contract:
-    """The contract of the pythonfmu FMU defined in ``model_script`` (``fmus/<Model>.py``)."""
+    """The contract of the pythonfmu FMU defined in ``model_script`` (``models/<Model>/<Model>.py``)."""
     return contract_from_root(model_root(model_script))
 
 

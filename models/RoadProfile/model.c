@@ -1,5 +1,5 @@
 /* The native RoadProfile FMU's model (FMI-version independent, see ../common/cosim.h): parameters from the
- * generated variable table (from fmus/RoadProfile.py), the checks the declared ranges cannot express (with the
+ * generated variable table (from models/RoadProfile/RoadProfile.py), the checks the declared ranges cannot express (with the
  * pythonfmu FMU's messages), and the three generators of road.c evaluated at the absolute time:
  *   profile 0, sine (Eq. 15):           z(t) = B0 sin(2 pi v t / lambda)
  *   profile 1, ISO 8608 harmonics:      z(t) = sum_k A_k cos(2 pi n_k x + phi_k),  x = v t (faded in)

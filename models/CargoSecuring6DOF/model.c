@@ -1,5 +1,5 @@
 /* The native CargoSecuring6DOF FMU's model (FMI-version independent, see ../common/cosim.h): parameters from the
- * generated variable table (from fmus/CargoSecuring6DOF.py), the calculated parameters (Eq. 10-12, the ropes'
+ * generated variable table (from models/CargoSecuring6DOF/CargoSecuring6DOF.py), the calculated parameters (Eq. 10-12, the ropes'
  * vertical stiffness, the onsets of sliding and tipping), the step and the outputs, as the pythonfmu FMU computes
  * them (cargo_cosim.physics.cargo6dof_model.Cargo6Dof: setup, step, outputs). */
 #include "cosim.h"

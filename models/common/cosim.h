@@ -1,4 +1,4 @@
-/* The FMI-version independent core of every native cargo-cosim FMU (fmus/c/<Model>/), shared by the FMI 2.0
+/* The FMI-version independent core of every native cargo-cosim FMU (models/<Model>/), shared by the FMI 2.0
  * wrapper (fmi2.c) and the FMI 3.0 co-simulation wrapper (fmi3.c), as in the Modelica Reference FMUs.
  *
  * An FMU is compiled from: one wrapper (fmi2.c or fmi3.c) + cosim.c + the model's model.c (and its helpers).

@@ -3,7 +3,8 @@
 ``render_usage_section(fmus)`` returns the Markdown (host requirements, the commands that ran here, and the
 variable tables read from each modelDescription.xml, so units and descriptions are never typed twice);
 ``update_readme(readme, fmus)`` replaces the text between ``<!-- fmu-usage:start -->`` and
-``<!-- fmu-usage:end -->``. ``cargo-cosim build --update-readme`` calls it.
+``<!-- fmu-usage:end -->`` in the file it is given: ``cargo-cosim build --readme README.md`` calls it (nothing
+writes a README unless asked).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from ..errors import UserInputError
 START, END = "<!-- fmu-usage:start -->", "<!-- fmu-usage:end -->"
 
 _HOSTS = """\
-The three FMUs (`cargo-cosim build` writes them to `fmus/build/`) are FMI 2.0 co-simulation FMUs made with
+The three FMUs (`cargo-cosim build` writes them to `models/build/`) are FMI 2.0 co-simulation FMUs made with
 [pythonfmu](https://github.com/NTNU-IHB/PythonFMU): their binary runs the model's Python code in the host
 process. Each FMU carries its own copy of the physics layer and of pythonfmu under a unique package name
 (`cargo_cosim_<Model>_<digest>_lib`), so `cargo_cosim` need not be installed and two FMUs (or two versions of one)
@@ -57,11 +58,11 @@ ECOS=$(python3 -c "import ecospy, pathlib; print(pathlib.Path(ecospy.__file__).p
 cp "$ECOS" /tmp/ecos && chmod +x /tmp/ecos             # the wheel installs it without the executable bit
 # the python3 with numpy and scipy (in a venv: the venv's; its site-packages come with it)
 CARGO_COSIM_PYTHON=$(python3 -c "import sys; print(sys.executable)") /tmp/ecos simulate \\
-    --path fmus/build/RoadProfile.fmu --stopTime 10 --stepSize 0.001 --noParallel -l warn  # writes RoadProfile.csv
+    --path models/build/RoadProfile.fmu --stopTime 10 --stepSize 0.001 --noParallel -l warn  # writes RoadProfile.csv
 # or by PYTHONPATH, with libpython preloaded (then the FMU searches nothing):
 SITE=$(python3 -c "import sysconfig as s; print(s.get_paths()['purelib'])")
 LIBPY=$(python3 -c "import sysconfig as s; print(s.get_config_var('LIBDIR') + '/' + s.get_config_var('LDLIBRARY'))")
-LD_PRELOAD=$LIBPY PYTHONPATH=$SITE /tmp/ecos simulate --path fmus/build/RoadProfile.fmu \\
+LD_PRELOAD=$LIBPY PYTHONPATH=$SITE /tmp/ecos simulate --path models/build/RoadProfile.fmu \\
     --stopTime 10 --stepSize 0.001 --noParallel -l warn
 ```
 
@@ -74,7 +75,7 @@ steps / 10.) libcosim through libcosimpy:
 from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimSlave import CosimLocalSlave
 ex = CosimExecution.from_step_size(step_size=1_000_000)                 # ns
-road = ex.add_local_slave(CosimLocalSlave(fmu_path="fmus/build/RoadProfile.fmu", instance_name="road"))
+road = ex.add_local_slave(CosimLocalSlave(fmu_path="models/build/RoadProfile.fmu", instance_name="road"))
 ex.simulate_until(target_time=10_000_000_000)
 ```
 
@@ -125,7 +126,7 @@ def _start_text(variable) -> str:
 
 def render_usage_section(fmus: Mapping[str, Path]) -> str:
     """Markdown of the section (without the markers), variable tables from ``fmus`` (name -> .fmu path)."""
-    parts = [_HOSTS, "Variables (generated from the modelDescriptions by `cargo-cosim build --update-readme`):"]
+    parts = [_HOSTS, "Variables (generated from the modelDescriptions by `cargo-cosim build --readme README.md`):"]
     parts += [_variables_table(Path(path)) for _, path in sorted(fmus.items(), key=lambda item: _ORDER(item[0]))]
     return "\n\n".join(parts) + "\n"
 

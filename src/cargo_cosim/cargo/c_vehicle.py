@@ -1,6 +1,6 @@
 """The native VehicleSuspension FMU under its historical name: ``build_c_fmu(out_dir)`` ->
 ``out_dir/VehicleSuspensionC.fmu`` (FMI 2.0, linux64 + win64), built by :mod:`cargo_cosim.fmi.native` like every
-native FMU (``fmus/c/common`` + ``fmus/c/VehicleSuspension``; variables generated from the pythonfmu FMU).
+native FMU (``models/common`` + ``models/VehicleSuspension``; variables generated from the pythonfmu FMU).
 Kept for the ``c-vehicle`` variant, the swap verification and their tests."""
 
 from __future__ import annotations
@@ -8,13 +8,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import FmuBuildError
-from .native.build import C_ROOT, build_native_fmu, find_compiler, fmi_header_dir, model_identifier
+from ..fmi.native.build import C_ROOT, build_native_fmu, find_compiler, fmi_header_dir, model_identifier
 
 MODEL = "VehicleSuspension"
 MODEL_IDENTIFIER = model_identifier(MODEL, "2.0")
 """``VehicleSuspensionC``: the library's and the FMU file's base name (the model is ``VehicleSuspension``)."""
 SOURCE_DIR = C_ROOT / MODEL
-"""The model's C core (``fmus/c/VehicleSuspension``); the FMI glue is in ``fmus/c/common``."""
+"""The model's C core (``models/VehicleSuspension``); the FMI glue is in ``models/common``."""
 
 
 def find_c_compiler() -> str:

@@ -1,5 +1,5 @@
 /* The native VehicleSuspension FMU's model (FMI-version independent, see ../common/cosim.h): parameters and inputs
- * from the generated variable table (model_variables.h, from the pythonfmu FMU fmus/VehicleSuspension.py), the
+ * from the generated variable table (model_variables.h, from the pythonfmu FMU models/VehicleSuspension/VehicleSuspension.py), the
  * exact zero-order-hold step of quarter_vehicle.c, the outputs. The same algorithm as the pythonfmu FMU:
  * x(t+h) = Ad x(t) + Bd u with (Ad, Bd) from the matrix exponential once per step size, and
  * a_platform = the platform equation at the current state with the current inputs (direct feedthrough). */

@@ -1,5 +1,5 @@
 /* The native CargoSecuring FMU's model (FMI-version independent, see ../common/cosim.h): parameters from the
- * generated variable table (from fmus/CargoSecuring.py), the calculated parameters (Eq. 10-12 and the ropes'
+ * generated variable table (from models/CargoSecuring/CargoSecuring.py), the calculated parameters (Eq. 10-12 and the ropes'
  * vertical stiffness), the step of either stiffness model and the outputs, as the pythonfmu FMU computes them
  * (cargo_cosim.physics.cargo_vertical). */
 #include "cosim.h"

@@ -1,5 +1,5 @@
 /* The native DrivingManoeuvre FMU's model (FMI-version independent, see ../common/cosim.h): the parameters from
- * the generated variable table (from fmus/DrivingManoeuvre.py), the checks the declared ranges cannot express
+ * the generated variable table (from models/DrivingManoeuvre/DrivingManoeuvre.py), the checks the declared ranges cannot express
  * (cargo_cosim.physics.manoeuvre.ManoeuvreParams, with the pythonfmu FMU's messages), and the closed-form
  * profiles of manoeuvre.c evaluated at the absolute time. */
 #include "cosim.h"
