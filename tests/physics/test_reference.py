@@ -273,7 +273,7 @@ def test_monolithic_nonlinear_rope_securing_matches_its_linearisation() -> None:
     # < 0.1 mm against ~0.9 m ropes (geometric nonlinearity ~1e-4), so the steady state equals the frequency
     # response with k3 = -dF/dz_rel (central difference) and the same c3, within 0.5 %. Slowest mode of that
     # system: 0.757 Hz, damping ratio ~0.05 (platform + cargo on the suspension), time constant ~4 s << 121 s.
-    from cargo_cosim.physics.securing import CargoVerticalParams, StiffnessModel, securing_force_on_cargo_N
+    from cargo_cosim.physics.cargo_vertical import CargoVerticalParams, StiffnessModel, securing_force_on_cargo_N
 
     cargo = CargoVerticalParams(stiffness_model=StiffnessModel.ROPES)
     h = 1e-6
@@ -291,7 +291,7 @@ def test_monolithic_nonlinear_rope_securing_matches_its_linearisation() -> None:
 
 
 def test_monolithic_equivalent_cargo_vertical_params_equals_linear_cargo() -> None:
-    from cargo_cosim.physics.securing import CargoVerticalParams
+    from cargo_cosim.physics.cargo_vertical import CargoVerticalParams
 
     z, dz = _sine_road(B0_M, 1.0)
     t = np.linspace(0.0, 2.0, 41)

@@ -24,7 +24,7 @@ def plot_securing(path: Path, time_s: np.ndarray, names: Sequence[str], values: 
                   units: Sequence[Optional[str]], verdict: SecuringVerdict, title: str = "") -> Path:
     """Write the figure of ``verdict``'s component to ``path`` (format from the suffix: .png, .pdf, .svg)."""
     plt = pyplot()
-    from matplotlib.patches import Patch
+    from matplotlib.patches import Patch  # noqa: PLC0415 - matplotlib only when a figure is drawn
 
     col = {n: values[:, j] for j, n in enumerate(names)}
     unit = {n: u for n, u in zip(names, units)}

@@ -23,8 +23,14 @@ from ..master.component import Component
 from ..report.postprocess import Attachment, Finding
 from ..ssp.flat import FlatSystem
 from .figure import plot_securing
-from .verdict import SECURING_PARAMETERS, SecuringVerdict, SecuringVerdictSink, format_verdict, is_securing_component
-from .verdict import securing_record
+from .verdict import (
+    SECURING_PARAMETERS,
+    SecuringVerdict,
+    SecuringVerdictSink,
+    format_verdict,
+    is_securing_component,
+    securing_record,
+)
 
 PLATFORM_INPUT = "z_platform"
 """The securing component's input of the platform displacement (the CargoSecuring FMUs' connector)."""

@@ -35,7 +35,6 @@ import sys
 from pathlib import Path
 from typing import Dict, List, Sequence, Tuple
 
-from .system import PYTHON_VEHICLE_SOURCE, SPEED_M_PER_S, UNITS as SYSTEM_UNITS, parameter_set
 from ..ssp.flat import DefaultExperiment, ScalarValue, VariableType
 from ..ssp.model import (
     BaseUnit,
@@ -51,6 +50,7 @@ from ..ssp.model import (
     Unit,
 )
 from ..ssp.writer import ssd_to_xml
+from .system import PYTHON_VEHICLE_SOURCE, SPEED_M_PER_S, UNITS as SYSTEM_UNITS, parameter_set
 
 __all__ = ["VARIANTS", "VARIANT_ALIASES", "UNITS", "NATIVE_PREFIX", "NATIVE_SOURCES_6DOF", "variant_structure",
            "generated_files", "write_variant_files"]

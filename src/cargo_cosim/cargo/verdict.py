@@ -140,8 +140,12 @@ class SecuringVerdictSink:
         self._z_cargo = index[f"{c}.z_cargo"]
         self._platform = index.get(self.platform or f"{c}.z_platform")
         self._flags: Dict[str, int] = {"slack": index[f"{c}.slack"], "overload": index[f"{c}.overload"]}
-        self._flags.update({f: at(f) for f in SECURING_6DOF_FLAGS if at(f) is not None})
-        self._extents = {e: at(e) for e in SECURING_6DOF_EXTENTS if at(e) is not None}
+        self._extents: Dict[str, int] = {}
+        for names, found in ((SECURING_6DOF_FLAGS, self._flags), (SECURING_6DOF_EXTENTS, self._extents)):
+            for name in names:  # (recorded ones only)
+                j = at(name)
+                if j is not None:
+                    found[name] = j
         used = self._tensions + [self._z_cargo] + list(self._flags.values()) + list(self._extents.values())
         self._used = np.array(used + ([self._platform] if self._platform is not None else []), dtype=np.intp)
         self._max, self._min, self._rel = Extremum(1.0), Extremum(-1.0), Extremum(1.0)
@@ -151,7 +155,8 @@ class SecuringVerdictSink:
         self.n_rows = 0
         self.end_time_s: Optional[float] = None
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray,
+              text: Optional[Dict[int, Sequence[str]]] = None) -> None:
         if not len(time_s):
             return
         self.non_finite += int((~np.isfinite(values[:, self._used])).sum())
@@ -175,14 +180,15 @@ class SecuringVerdictSink:
 
     def verdict(self, snapshot: Dict[str, float], stop_time_s: Optional[float] = None) -> Optional[SecuringVerdict]:
         """The verdict (None without rows); ``stop_time_s``: the planned end (a shorter run is partial)."""
-        if not self.n_rows or self._max.value is None:
-            return None
+        high, low = self._max, self._min
+        if not self.n_rows or high.value is None or high.time_s is None or low.value is None or low.time_s is None:
+            return None  # (the extrema are found together: no rows, or no tension that is not NaN)
         c = self.component
         episodes = {name: counter.episodes() for name, counter in self._episodes.items()}
         return SecuringVerdict(
             component=c,
-            max_tension_N=self._max.value, max_tension_rope=self._max.index + 1, max_tension_time_s=self._max.time_s,
-            min_tension_N=self._min.value, min_tension_rope=self._min.index + 1, min_tension_time_s=self._min.time_s,
+            max_tension_N=high.value, max_tension_rope=high.index + 1, max_tension_time_s=high.time_s,
+            min_tension_N=low.value, min_tension_rope=low.index + 1, min_tension_time_s=low.time_s,
             strength_N=snapshot.get(f"{c}.strength"), required_tension_N=snapshot.get(f"{c}.required_tension"),
             slack=episodes["slack"], overload=episodes["overload"],
             max_relative_displacement_m=self._rel.value, max_relative_displacement_time_s=self._rel.time_s,

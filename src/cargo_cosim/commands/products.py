@@ -9,4 +9,4 @@ from __future__ import annotations
 
 def load() -> None:
     """Import every product package of this installation (each registers itself once, on its first import)."""
-    from .. import cargo  # noqa: F401, PLC0415 - imported for its registrations; lazy to keep `--help` cheap
+    from .. import cargo  # noqa: F401 - imported for its registrations; lazy to keep `--help` cheap

@@ -2,10 +2,10 @@
 
 Reads the system (:func:`cargo_cosim.ssp.load_system`: variant, parameter set, ``--set`` overrides), runs it with
 the master (:func:`cargo_cosim.master.simulate`), streams the rows to the output file (CSV ``"time","road.z",...``,
-or MDF 4 for a ``.mf4`` name), the statistics, the post-processors' sinks and the figure's rows (bounded memory, whatever the
-run's length), and prints a summary: min/max/RMS per recorded output and what the post-processors registered for
-the system's kinds of component conclude (:mod:`cargo_cosim.report.postprocess`; the cargo product registers the
-securing verdict). A system of unknown components (any third-party SSP) gets the statistics alone.
+or MDF 4 for a ``.mf4`` name), the statistics, the post-processors' sinks and the figure's rows (bounded memory,
+whatever the run's length), and prints a summary: min/max/RMS per recorded output and what the post-processors
+registered for the system's kinds of component conclude (:mod:`cargo_cosim.report.postprocess`; the cargo product
+registers the securing verdict). A system of unknown components (any third-party SSP) gets the statistics alone.
 The file is written to ``<output>.partial`` and renamed over ``--output`` when the run ends (completed, failed or
 interrupted): an existing file is replaced only then, and only with ``--force``.
 Exit codes (via :mod:`cargo_cosim.cli`): 0 ran, 1 the simulation failed or diverged (the rows so far are still
@@ -65,8 +65,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="record only these variables (comma separated, repeatable; default: every output)")
     parser.add_argument("--force", action="store_true", help="overwrite existing --output/--plot files")
     parser.add_argument("--quiet", action="store_true",
-                        help="no progress bar and no statistics table (post-processors' findings, e.g. the securing verdict, "
-                        "are still printed)")
+                        help="no progress bar and no statistics table (the post-processors' findings, e.g. the "
+                        "securing verdict, are still printed)")
 
 
 def _check_writable(option: str, value: Optional[str], force: bool) -> Optional[Path]:
@@ -87,7 +87,15 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace, stop: StopRequest) -> int:
-    from ..master import Algorithm, Extrapolation, FeedthroughRows, LoopBackend, SimulationSettings, build_components, simulate
+    from ..master import (
+        Algorithm,
+        Extrapolation,
+        FeedthroughRows,
+        LoopBackend,
+        SimulationSettings,
+        build_components,
+        simulate,
+    )
     from ..master.mdf_sink import sink_for
     from ..master.partial_file import check_target
     from ..master.sinks import DecimatedSink, Selected
@@ -157,7 +165,7 @@ def _run(args: argparse.Namespace, stop: StopRequest) -> int:
     result = simulate(system, settings, components=components, sinks=sinks, stop=stop)
 
     findings = [f for f in (a.finish(result.snapshot, result.stop_time_s) for a in attachments) if f is not None]
-    if figure is not None and result.n_rows:
+    if figure is not None and plot is not None and result.n_rows:
         from ..report.plots import plot_result
 
         time_s, values = figure.arrays()

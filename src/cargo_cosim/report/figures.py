@@ -19,7 +19,7 @@ writes PNG files and returns their paths.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -223,8 +223,3 @@ def convergence_figure(path: Path, steps_s: Sequence[float], errors: Mapping[str
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="upper left", fontsize=9)
     return _save(fig, path)
-
-
-def figure_list(paths: Mapping[str, Path]) -> List[Path]:
-    """The paths of a figures mapping, in key order (for the report)."""
-    return [paths[k] for k in sorted(paths)]

@@ -19,7 +19,7 @@ in-memory runs report identical numbers:
 
 from __future__ import annotations
 
-from typing import Dict, List, Optional, Sequence
+from typing import List, Optional, Sequence
 
 import numpy as np
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, Mapping, Optional, Sequence, Tuple
+from typing import Dict, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -130,7 +130,3 @@ def require_complete(run_series: Mapping[str, np.ndarray], time_s: np.ndarray, r
     for name in request.variables:
         if len(run_series[name]) != n:
             raise HostError(f"{tool}: {name} has {len(run_series[name])} samples, expected {n}")
-
-
-def as_float_series(values: Sequence[float]) -> np.ndarray:
-    return np.asarray(values, dtype=float)
