@@ -119,6 +119,12 @@ CASES = [
     Case("build-no-compiler", "cargo-cosim", ("build", "--out-dir", "{tmp}/fmus"), 1, "no C compiler",
          env={"CC": "no-such-cc"}),
     Case("build-out-dir-is-a-file", "cargo-cosim", ("build", "--out-dir", KEEP), 2, "is not a folder"),
+    Case("build-readme-missing", "cargo-cosim", ("build", "--readme", "{tmp}/NOPE.md"), 2,
+         "NOPE.md: no such file"),
+    Case("build-models-missing", "cargo-cosim", ("build", "--models", "{tmp}/no-models"), 2,
+         "no-models: no such folder"),
+    Case("build-readme-with-only", "cargo-cosim", ("build", "--readme", KEEP, "--only", "RoadProfile"), 2,
+         "--readme needs every Python FMU"),
 ]
 
 ENTRY = {

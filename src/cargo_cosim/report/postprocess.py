@@ -70,6 +70,11 @@ def register(post_processor: PostProcessor) -> None:
     _REGISTERED[post_processor.kind] = post_processor
 
 
+def unregister(kind: str) -> None:
+    """Withdraw the post-processor of ``kind`` (nothing happens if none is registered)."""
+    _REGISTERED.pop(kind, None)
+
+
 def registered() -> Tuple[PostProcessor, ...]:
     """The registered post-processors, in registration order."""
     return tuple(_REGISTERED.values())
