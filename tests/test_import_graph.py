@@ -11,6 +11,9 @@ cycle: it does not remove it). An edge ``a -> b`` means module ``a`` has an ``im
 
 A failure names the cycle as a path ``a -> b -> ... -> a``. A package importing its own submodule (its
 ``__init__``) is an edge like any other.
+
+And the generic co-simulation core knows no product: no module of :data:`GENERIC_LAYERS` imports a module of
+:data:`PRODUCT_LAYERS` (a product plugs in through registries, e.g. ``report/postprocess.py``).
 """
 
 from __future__ import annotations
@@ -30,6 +33,10 @@ PACKAGE_DIR = Path(__file__).resolve().parents[1] / "src" / PACKAGE
 ALLOWED_MODULE_CYCLES: FrozenSet[FrozenSet[str]] = frozenset({
     frozenset({f"{PACKAGE}.master.loops", f"{PACKAGE}.master.native"}),
 })
+
+#: the generic layers (any SSP system, any FMU) and the product built on them (the cargo-securing system)
+GENERIC_LAYERS = frozenset({"physics", "fmi", "ssp", "master", "report", "errors", "cache"})
+PRODUCT_LAYERS = frozenset({"cargo"})
 
 Graph = Dict[str, Set[str]]
 
@@ -221,3 +228,10 @@ def test_no_layer_cycle() -> None:
     graph = layer_graph(_without_allowed(module_graph()))
     components = strongly_connected(graph)
     assert not components, f"import cycle(s) between layers: {_describe(graph, components)}"
+
+
+def test_the_generic_core_imports_no_product() -> None:
+    graph = module_graph()
+    leaks = sorted(f"{source} -> {target}" for source, targets in graph.items() for target in targets
+                   if layer_of(source) in GENERIC_LAYERS and layer_of(target) in PRODUCT_LAYERS)
+    assert not leaks, "generic modules importing the product: " + "; ".join(leaks)

@@ -9,7 +9,8 @@ Public API::
                        extrapolation, extrapolation_per_input, progress, init_max_iterations, init_rtol,
                        init_atol, snapshot, loop, feedthrough_rows, divergence_factor)
     sinks: CsvSink(path), Mdf4Sink(path), sink_for(path) (by suffix), MemorySink, DecimatedSink, Selected, Fanout;
-        report.streaming.StatisticsSink, cargo.verdict.SecuringVerdictSink (the summary on the fly)
+        report.streaming.StatisticsSink (the statistics on the fly; a product's post-processors add their own,
+        report/postprocess.py)
     StopRequest (stop=: ends a run cleanly; signals_stop(stop) maps SIGINT/SIGTERM to it)
     Algorithm.JACOBI | Algorithm.GAUSS_SEIDEL;  Extrapolation.NONE | LINEAR | QUADRATIC | START
     LoopBackend.AUTO | NATIVE | PYTHON (who runs the stepping loop; bit-identical results)
