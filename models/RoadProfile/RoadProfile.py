@@ -21,6 +21,10 @@ from cargo_cosim.physics.road import FilteredWhiteNoiseRoad
 from cargo_cosim.physics.road_profile import RoadGenerator, RoadProfileParams, make_road
 
 
+# plain ints for the per-output branch: looking an IntEnum member up costs more than the comparison itself
+PROFILE_SINE, PROFILE_HARMONIC = int(RoadGenerator.SINE), int(RoadGenerator.HARMONIC)
+
+
 class RoadProfile(CargoSlave):
     """Road elevation z, its rate dz and the travelled distance, for a sine or an ISO 8608 road."""
 
@@ -61,13 +65,13 @@ class RoadProfile(CargoSlave):
 
     def update_outputs(self, group=""):
         t = self._t_s
-        if self.profile == RoadGenerator.SINE:
+        if self.profile == PROFILE_SINE:
             # Eq. 15 with the physics' B0 and omega, in scalar math (SineRoad.z_m works on arrays: 4x slower)
             road = self._road
             phase = road.omega_rad_per_s * t
             self.z = road.amplitude_m * math.sin(phase)
             self.dz = road.amplitude_m * road.omega_rad_per_s * math.cos(phase)
-        elif self.profile == RoadGenerator.HARMONIC:
+        elif self.profile == PROFILE_HARMONIC:
             z, slope = self._road.evaluate(self.speed * t)
             self.z, self.dz = float(z), float(slope) * self.speed
         else:
