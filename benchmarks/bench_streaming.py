@@ -126,7 +126,7 @@ def part_sinks(ssp: Path, quick: bool) -> List[str]:
     with tempfile.TemporaryDirectory() as tmp:
         makers = {
             "CSV (orjson digits, one write per block)": lambda: CsvSink(Path(tmp) / "r.csv"),
-            "MDF 4 (asammdf extend + save)": lambda: Mdf4Sink(Path(tmp) / "r.mf4"),
+            "MDF 4 (streaming writer, one write per block)": lambda: Mdf4Sink(Path(tmp) / "r.mf4"),
             "statistics (min/max/RMS)": StatisticsSink,
             "securing verdict": lambda: SecuringVerdictSink("cargo", "vehicle.z_platform"),
         }

@@ -1,38 +1,39 @@
-"""The MDF 4 sink (``--output run.mf4``): ASAM MDF 4.10 through ``asammdf``, one channel group with the time as
-master channel and one channel per recorded column, with its unit and description (the modelDescription's).
+"""The MDF 4 sink (``--output run.mf4``): ASAM MDF 4.10, one channel group with the time as master channel and
+one channel per recorded column, with its unit and description (the modelDescription's).
 
 MDF 4 is the measurement format of the automotive tool chain (CANape, CarMaker, asammdf's viewer open it): binary,
 so a long run costs neither the text formatting nor the size of a CSV. Real columns are float64, Integer and
 Enumeration int64, Boolean uint8.
 
-Blocks of rows go to asammdf in groups of :data:`_EXTEND_ROWS` (``MDF.extend``), which keeps them in its
-temporary file, so memory does not grow with the run. The file itself is written when the run ends -- completed, failed or interrupted -- into
-``<target>.partial`` and renamed over the target (:mod:`cargo_cosim.master.partial_file`). Unlike the CSV there
-is nothing to read after a kill -9 (the rows were in asammdf's temporary file): use CSV when a run must survive
-that.
+The file is written as the run goes (:mod:`cargo_cosim.master.mdf4_writer`, our streaming writer: asammdf's
+writer keeps the rows in a temporary file until ``save``, which leaves nothing after a kill -9 and costs more
+than the 1 us per row the format is for) into ``<target>.partial``: the header when the run starts, every block
+of rows with one ``write`` (in the operating system's hands at once, like the CSV's), the counts stored at every
+flush. When the run ends -- completed, failed or interrupted -- the file is finalized and renamed over the target
+(:mod:`cargo_cosim.master.partial_file`). After a kill -9 the ``.partial`` is an unfinalized MDF 4 file
+(``"UnFinMF "``, flags: last DT length and cycle count to be updated) of the whole records written, which
+asammdf finalizes when it opens it.
 """
 
 from __future__ import annotations
 
-import os
+from collections.abc import Sequence
 from pathlib import Path
-from typing import List, Sequence
 
 import numpy as np
 
-from .partial_file import partial_path
+from .csv_sink import CsvSink
+from .mdf4_writer import Channel, Mdf4Writer
+from .partial_file import PartialFile
 from .sinks import Column, Outcome
 
-#: rows collected before one ``MDF.extend`` (8192 rows of 27 columns: 1.8 MB)
-_EXTEND_ROWS = 8192
 
-
-def _dtype(column: Column):
+def _dtype(column: Column) -> np.dtype:
     if column.type == "Boolean":
-        return np.uint8
+        return np.dtype(np.uint8)
     if column.is_whole:
-        return np.int64
-    return np.float64
+        return np.dtype(np.int64)
+    return np.dtype(np.float64)
 
 
 class Mdf4Sink:
@@ -43,85 +44,51 @@ class Mdf4Sink:
         self.comment = comment
         self.columns: Sequence[Column] = ()
         self.n_rows = 0
-        self._mdf = None
-        self._dtypes: List = []
-        self._pending: List = []
-        self._pending_rows = 0
+        self._file: PartialFile | None = None
+        self._writer: Mdf4Writer | None = None
 
     def open(self, columns: Sequence[Column]) -> None:
-        from asammdf import MDF
-
         unsupported = [c.name for c in columns if c.type == "String"]
         if unsupported:  # (String channels would need variable-length signal data blocks)
             from ..errors import OptionError
 
             raise OptionError(f"--output {self.target}: String columns cannot go to MDF 4 here: "
                               f"{', '.join(unsupported)} (use .csv or --record)")
+        from .. import __version__
+
         self.columns = tuple(columns)
-        self._dtypes = [_dtype(c) for c in self.columns]
-        self._mdf = MDF(version="4.10")
-        # the placeholder file only reserves the name (a run that fails before its first block still leaves one)
-        partial_path(self.target).touch()
+        self._file = PartialFile(self.target)
+        try:
+            self._writer = Mdf4Writer(self._file.fd, [Channel(c.name, _dtype(c), c.unit or "", c.description or "")
+                                                      for c in self.columns], self.comment, __version__)
+        except BaseException:
+            self._file.discard()
+            self._file = None
+            raise
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
-        self._pending.append((np.array(time_s, dtype=np.float64), np.array(values, dtype=np.float64)))
-        self._pending_rows += len(time_s)
-        if self._pending_rows >= _EXTEND_ROWS:
-            self._extend()
-
-    def _extend(self) -> None:
-        """Hand the pending rows to asammdf in one call (its cost per call is ~1 ms: fewer, larger calls)."""
-        if not self._pending:
-            return
-        from asammdf import Signal
-
-        times = np.concatenate([t for t, _ in self._pending])
-        transposed = np.ascontiguousarray(np.concatenate([v for _, v in self._pending]).T)
-        self._pending, self._pending_rows = [], 0
-        samples = [transposed[j].astype(dt, copy=False) if dt is not np.float64 else transposed[j]
-                   for j, dt in enumerate(self._dtypes)]
-        if self.n_rows == 0:
-            signals = [Signal(s, times, name=c.name, unit=c.unit or "", comment=c.description or "")
-                       for s, c in zip(samples, self.columns)]
-            self._mdf.append(signals, comment=self.comment or "cargo-cosim run", common_timebase=True)
-        else:
-            self._mdf.extend(0, [(times, None)] + [(s, None) for s in samples])
-        self.n_rows += len(times)
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: dict[int, Sequence[str]] | None = None) -> None:
+        if self._writer is None:
+            raise RuntimeError(f"{self.target}: write before open")
+        self._writer.append(time_s, values)
+        self.n_rows = self._writer.n_records
 
     def flush(self) -> None:
-        pass  # asammdf holds the rows in its temporary file until close (module doc)
+        if self._writer is not None:  # (the records are in the file already: this is for flag-blind readers)
+            self._writer.sync_counts()
 
     def close(self, outcome: Outcome) -> None:
-        if self._mdf is None:
+        if self._file is None or self._writer is None:
             return
+        file, writer = self._file, self._writer
+        self._file = self._writer = None
         try:
-            self._extend()
-        except BaseException:
-            self._mdf.close()
-            self._mdf = None
-            raise
-        mdf, self._mdf = self._mdf, None
-        partial = partial_path(self.target)
-        try:
-            if self.n_rows == 0:  # an empty measurement still opens: one group with no samples
-                from asammdf import Signal
-
-                mdf.append([Signal(np.empty(0, dtype=dt), np.empty(0), name=c.name, unit=c.unit or "",
-                                   comment=c.description or "") for c, dt in zip(self.columns, self._dtypes)],
-                           common_timebase=True)
-            with open(partial, "wb+") as handle:
-                mdf.save(handle, overwrite=True)
-                handle.flush()
+            writer.finalize()
         finally:
-            mdf.close()
-        os.replace(partial, self.target)
+            file.commit()  # (finalized or not, the rows go to the target: an unfinalized file still opens)
 
 
-def sink_for(target: Path, comment: str = ""):
+def sink_for(target: Path, comment: str = "") -> Mdf4Sink | CsvSink:
     """The sink for ``target`` by its suffix: ``.mf4`` MDF 4, anything else CSV."""
     if Path(target).suffix.lower() == ".mf4":
         return Mdf4Sink(target, comment)
-    from .csv_sink import CsvSink
-
     return CsvSink(target)
-
