@@ -16,14 +16,18 @@ import numpy as np
 import pytest
 
 from cargo_cosim.cli import run_ssp_main
+from cargo_cosim.master.csv_sink import whole_rows
+from cargo_cosim.master.mdf4_writer import ID_FINALIZED, ID_UNFINALIZED
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 RUN_SSP = "import sys; from cargo_cosim.cli import console_run_ssp; sys.argv[0] = 'run_ssp'; console_run_ssp()"
 
 
-def read_csv(path: Path):
-    """(header names, rows as float arrays); asserts that the file holds whole rows only."""
-    text = path.read_text()
+def read_csv(path: Path, partial: bool = False):
+    """(header names, rows as float arrays); asserts that the file holds whole rows only (``partial``: the
+    ``.partial`` of a killed run, read as its readers do: up to the last newline, master/csv_sink.py)."""
+    data = path.read_bytes()
+    text = (whole_rows(data) if partial else data).decode()
     assert text.endswith("\n"), "the last row is cut"
     lines = text.split("\n")[:-1]
     names = [n.strip('"') for n in lines[0].split(",")]
@@ -115,7 +119,7 @@ def test_an_interrupt_exits_130_or_143_keeping_whole_rows(cargo_ssp, tmp_path, s
     lines = stderr.strip().splitlines()
     assert len(lines) == 1 and "interrupted" in lines[0]
     if out.exists():
-        names, rows = read_csv(out)
+        _, rows = read_csv(out)
         assert not len(rows) or f"rows up to t = {rows[-1, 0]:g} s kept in {out}" in lines[0]
         assert "verdict: SECURE" not in stdout
     assert not (tmp_path / "r.csv.partial").exists()
@@ -137,10 +141,63 @@ def test_kill_9_leaves_whole_rows_equal_to_an_uninterrupted_run_and_the_target_i
     proc.kill()
     proc.communicate(timeout=60)
     assert out.read_text() == "keep me\n"  # the target is never lost
-    names, rows = read_csv(tmp_path / "r.csv.partial")
+    names, rows = read_csv(tmp_path / "r.csv.partial", partial=True)
     assert len(rows) > 100
     # (a run that stops at the last row's time would take a last step shortened by round-off: go a bit further)
     ref = in_memory(cargo_ssp, float(rows[-1, 0]) + 0.01)
     assert np.array_equal(rows[:, 0], ref.time_s[:len(rows)])
     for j, name in enumerate(names[1:], start=1):
         assert np.array_equal(rows[:, j], ref.column(name)[:len(rows)]), name
+
+
+def read_mf4(path: Path):
+    """(the IDBLOCK's id_file as on disk, time, {channel: samples}) through asammdf (which finalizes a copy of an
+    unfinalized file)."""
+    from asammdf import MDF
+
+    ident = path.read_bytes()[:8]
+    with MDF(path) as mdf:
+        names = [ch.name for ch in mdf.groups[0].channels if ch.name != "time"]
+        signals = {n: mdf.get(n) for n in names}
+    time_s = next(iter(signals.values())).timestamps
+    assert all(np.array_equal(s.timestamps, time_s) for s in signals.values())
+    return ident, time_s, {n: s.samples for n, s in signals.items()}
+
+
+def _assert_equal_to_an_uninterrupted_run(cargo_ssp, time_s, samples) -> None:
+    ref = in_memory(cargo_ssp, float(time_s[-1]) + 0.01)  # (a bit further: see the CSV test above)
+    n = len(time_s)
+    assert np.array_equal(time_s, ref.time_s[:n])
+    assert len(samples) == 27
+    for name, values in samples.items():
+        assert np.array_equal(values.astype(float), ref.column(name)[:n]), name  # to the last bit
+
+
+@pytest.mark.slow
+def test_kill_9_leaves_an_unfinalized_mf4_that_asammdf_opens_with_the_rows_of_an_uninterrupted_run(cargo_ssp,
+                                                                                                   tmp_path):
+    out = tmp_path / "r.mf4"
+    out.write_text("keep me\n")
+    proc = start(cargo_ssp, "--stop-time", "300", "--output", out, "--force", "--quiet")
+    _wait_for_rows(tmp_path / "r.mf4.partial", proc)
+    time.sleep(random.Random(11).uniform(0.0, 0.3))
+    proc.kill()
+    proc.communicate(timeout=60)
+    assert out.read_text() == "keep me\n"
+    ident, time_s, samples = read_mf4(tmp_path / "r.mf4.partial")
+    assert ident == ID_UNFINALIZED and len(time_s) > 500
+    _assert_equal_to_an_uninterrupted_run(cargo_ssp, time_s, samples)
+
+
+@pytest.mark.slow
+def test_sigint_gives_a_finalized_mf4_with_the_rows_so_far(cargo_ssp, tmp_path):
+    out = tmp_path / "r.mf4"
+    proc = start(cargo_ssp, "--stop-time", "300", "--output", out, "--quiet")
+    _wait_for_rows(tmp_path / "r.mf4.partial", proc)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "Traceback" not in stderr, stderr
+    ident, time_s, samples = read_mf4(out)
+    assert ident == ID_FINALIZED and not (tmp_path / "r.mf4.partial").exists()
+    assert f"rows up to t = {time_s[-1]:g} s kept in {out}" in stderr
+    _assert_equal_to_an_uninterrupted_run(cargo_ssp, time_s, samples)

@@ -16,13 +16,23 @@ columns are quoted and always take the Python path.
 Durability: every block is one ``write`` to the ``.partial`` (:mod:`cargo_cosim.master.partial_file`), so the
 rows handed over are in the operating system's hands at once (a kill -9 loses nothing written); ``close`` renames
 the file over the target whatever the outcome, so the rows of a failed or interrupted run are kept.
+
+A kill -9 that lands inside the ``write`` of a block can leave that block cut: Linux stops a buffered write at a
+page (folio) boundary once a fatal signal is pending (``generic_perform_write``) and the process dies with the
+bytes copied so far in the file (seen on ext4, kernel 6.18: single 256 MB writes killed mid-way kept 4-10 MiB,
+multiples of 2 MiB, ending inside a row). No way of appending variable-length rows avoids that (a row that
+straddles a page boundary is in two pages), so it is bounded instead: every row ends with ``\n``, the cut is
+at most the text after the last ``\n`` (never a whole-looking row: the newline is written last), and the
+readers of a ``.partial`` take the lines up to the last newline (:func:`whole_rows`). The window is the time
+one block takes to copy (~0.1 ms of every ~20 ms of stepping).
 """
 
 from __future__ import annotations
 
 import ctypes
+import math
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 import orjson
@@ -31,6 +41,12 @@ from .partial_file import PartialFile
 from .sinks import Column, Outcome
 
 _NUMPY = orjson.OPT_SERIALIZE_NUMPY
+
+
+def whole_rows(data: bytes) -> bytes:
+    """The header and the whole rows of a ``.partial``'s bytes: up to and including the last newline (what
+    follows it is a row cut by a kill inside a write; module doc)."""
+    return data[: data.rfind(b"\n") + 1]
 
 
 def header_line(columns: Sequence[Column]) -> bytes:
@@ -48,11 +64,11 @@ def _real_text(column: np.ndarray) -> bytes:
 def _whole_text(column: np.ndarray) -> bytes:
     if np.isfinite(column).all():
         return orjson.dumps(column.astype(np.int64), option=_NUMPY)[1:-1]
-    return ",".join(repr(v) if v != v or v in (float("inf"), float("-inf")) else str(int(v))
+    return ",".join(repr(v) if not math.isfinite(v) else str(int(v))
                     for v in column.tolist()).encode()
 
 
-def _quoted(values: Sequence[str]) -> List[bytes]:
+def _quoted(values: Sequence[str]) -> list[bytes]:
     return [('"' + str(v).replace('"', '""') + '"').encode("utf-8") for v in values]
 
 
@@ -60,7 +76,7 @@ def _interleave(texts: Sequence[bytes], n_rows: int) -> bytes:
     """Rows from comma-separated column texts: in C when the native library is there, else in Python."""
     from .native import csv_interleave
 
-    fn = csv_interleave()
+    fn: Callable[..., int] | None = csv_interleave()  # type: ignore[no-untyped-call]  # (native.py: ctypes)
     if fn is None:
         return b"\n".join(map(b",".join, zip(*(t.split(b",") for t in texts)))) + b"\n"
     m = len(texts)
@@ -74,7 +90,7 @@ def _interleave(texts: Sequence[bytes], n_rows: int) -> bytes:
 
 
 def format_rows(columns: Sequence[Column], time_s: np.ndarray, values: np.ndarray,
-                text: Optional[Dict[int, Sequence[str]]] = None) -> bytes:
+                text: dict[int, Sequence[str]] | None = None) -> bytes:
     """The CSV lines of a block (without the header). ``text``: column index -> the String values of the block
     (the float block holds no Strings)."""
     n = len(time_s)
@@ -101,14 +117,16 @@ class CsvSink:
         self.target = Path(target)
         self.columns: Sequence[Column] = ()
         self.n_rows = 0
-        self._file: Optional[PartialFile] = None
+        self._file: PartialFile | None = None
 
     def open(self, columns: Sequence[Column]) -> None:
         self.columns = tuple(columns)
         self._file = PartialFile(self.target)
         self._file.write(header_line(self.columns))
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: dict[int, Sequence[str]] | None = None) -> None:
+        if self._file is None:
+            raise RuntimeError(f"{self.target}: write before open")
         self._file.write(format_rows(self.columns, time_s, values, text))
         self.n_rows += len(time_s)
 
