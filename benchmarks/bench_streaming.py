@@ -4,21 +4,27 @@ whole-process time and peak RSS with and without an output file, long runs, and 
     python benchmarks/bench_streaming.py                       # sinks, loop, whole (10/100/1000 s)
     python benchmarks/bench_streaming.py --quick               # shorter runs, fewer rounds
     python benchmarks/bench_streaming.py --only long,kills     # the 3600 s runs; kill -9 x20 and SIGINT x20
+    python benchmarks/bench_streaming.py --only long,kills --formats mf4   # the same for .mf4 only
 
 Parts (``--only``, comma separated):
 
-- ``sinks``: us per row of 27 columns for the CSV sink (format + write), the MDF 4 sink (extend + save), the
-  statistics and verdict sinks, on the rows of a real class-E run fed in the master's blocks of 1024 rows.
+- ``sinks``: us per row of 27 columns for the CSV sink (format + write), the MDF 4 sink (our streaming writer),
+  asammdf's writer (append/extend + save: the MDF 4 sink before) as a peer, the statistics and verdict sinks, on
+  the rows of a real class-E run fed in the master's blocks of 1024 rows, each also as a fraction of one step of
+  the stepping loop measured in the same process.
 - ``loop``: the stepping loop's us per step (``SimulationResult.loop_wall_time_s``, CPU of the process beside it)
   of this tree against ``--baseline`` (default: the commit before streaming, 0c8cd4a, unpacked with ``git
   archive``), each run in a fresh process, interleaved rounds; both keep the rows in memory (the default
   ``simulate()``), and this tree also with the rows streamed to a CSV sink.
 - ``whole``: whole-process ``run_ssp`` wall time and peak RSS (``wait4``'s ``ru_maxrss``) for 10, 100, 1000 s with
   and without ``--output`` (CSV and .mf4), and the baseline's 100 s.
-- ``long``: 3600 s with ``--output x.csv`` and ``x.mf4``: peak RSS against a 60 s run's.
-- ``kills``: kill -9 at 20 random moments of a 300 s run (every ``.partial`` parses, whole rows only, rows equal an
-  uninterrupted run's, an existing target untouched) and SIGINT at 20 random moments (exit 130, no traceback, no
-  "[fatal]", rows kept).
+- ``long``: 3600 s with ``--output x.csv`` and ``x.mf4``: peak RSS against a 60 s run's, and the file's first
+  60 001 rows (read back: the CSV's text, the .mf4 by asammdf) against the in-memory result of a 60 s run, bit
+  for bit.
+- ``kills``: a probe of what kill -9 inside one large write leaves; kill -9 at 20 random moments of a 300 s run
+  (every ``.partial`` parses -- the CSV up to its last newline, the .mf4 unfinalized, opened by asammdf --, its
+  rows equal the same rows of an uninterrupted run, an existing target untouched) and SIGINT at 20 random moments
+  (exit 130, no traceback, no "[fatal]", rows kept and equal, the .mf4 finalized).
 
 A benchmark, not a test: it prints numbers and ratios, it asserts nothing (tests/master/test_run_ssp_streaming.py
 holds the fast checks).
@@ -36,34 +42,39 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Dict, List, Optional, Tuple
 
+import numpy as np
 from bench_common import REPO, ensure_ssp
+
+from cargo_cosim.master.csv_sink import whole_rows
+from cargo_cosim.master.mdf4_writer import ID_FINALIZED, ID_UNFINALIZED
+from cargo_cosim.master.sinks import BLOCK_ROWS, Column, Outcome
 
 BASELINE = "0c8cd4a"
 PARAMETER_SET = "class-E-60kmh"
 
-LOOP_WORKER = r"""
+LOOP_WORKER = rf"""
 import json, resource, sys, time
 from cargo_cosim.master import SimulationSettings, simulate
 from cargo_cosim.ssp import load_system
 ssp, stop, mode, out = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4]
-system = load_system(ssp, parameter_set=%r)
+system = load_system(ssp, parameter_set={PARAMETER_SET!r})
 settings = SimulationSettings(stop_time_s=stop)
-kw = {}
+kw = {{}}
 if mode == "csv":
     from cargo_cosim.master.csv_sink import CsvSink
     kw["sinks"] = [CsvSink(out)]
 cpu0 = time.process_time()
 r = simulate(system, settings, **kw)
 cpu = time.process_time() - cpu0
-print(json.dumps({"loop_us": r.loop_wall_time_s / r.n_steps_done * 1e6, "wall_s": r.wall_time_s, "cpu_s": cpu,
-                  "rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
-""" % PARAMETER_SET
+print(json.dumps({{"loop_us": r.loop_wall_time_s / r.n_steps_done * 1e6, "wall_s": r.wall_time_s, "cpu_s": cpu,
+                  "rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}}))
+"""
 
 
-def _env(src: Optional[Path]) -> Dict[str, str]:
+def _env(src: Path | None) -> dict[str, str]:
     env = dict(os.environ)
     if src is not None:
         env["PYTHONPATH"] = str(src)
@@ -89,44 +100,90 @@ print(json.dumps({"wall_s": time.perf_counter() - t0, "rss_mib": usage.ru_maxrss
 """
 
 
-def run_measured(argv: List[str], env: Dict[str, str]) -> Tuple[float, float, int, str]:
+def run_measured(argv: list[str], env: dict[str, str]) -> tuple[float, float, int, str]:
     """(wall s, peak RSS MiB of that process, exit code, stderr).
 
     The process is started by a small helper process, not by this one: Linux counts in a process's peak RSS
     (``ru_maxrss``) the memory of the process it was forked from, up to its exec, so a child of a benchmark
     that has grown (an in-process reference run) would report the benchmark's size."""
-    done = subprocess.run([sys.executable, "-c", MEASURE, *argv], env=env, capture_output=True, text=True)
+    done = subprocess.run([sys.executable, "-c", MEASURE, *argv], env=env, capture_output=True, text=True, check=False)
     out = json.loads(done.stdout.strip().splitlines()[-1])
     return out["wall_s"], out["rss_mib"], out["code"], out["stderr"]
 
 
-def run_ssp_argv(ssp: Path, stop: float, *extra: str) -> List[str]:
+def run_ssp_argv(ssp: Path, stop: float, *extra: str) -> list[str]:
     return [sys.executable, "-c", "import sys; from cargo_cosim.cli import console_run_ssp; console_run_ssp()",
             str(ssp), "--parameter-set", PARAMETER_SET, "--stop-time", repr(stop), "--quiet", *extra]
 
 
 # ------------------------------------------------------------------------------------------------------- parts
-def part_sinks(ssp: Path, quick: bool) -> List[str]:
-    import numpy as np
+class AsammdfSink:
+    """The MDF 4 sink before the streaming writer, as a peer: asammdf's ``MDF.append`` then ``extend`` per 8192
+    rows, ``save`` at the end (the rows wait in asammdf's temporary file; nothing on disk before ``save``)."""
 
+    def __init__(self, target: Path) -> None:
+        self.target = target
+        self.pending: list[tuple[np.ndarray, np.ndarray]] = []
+        self.n = 0
+
+    def open(self, columns: Sequence[Column]) -> None:
+        from asammdf import MDF
+
+        self.columns = list(columns)
+        self.dtypes = [np.uint8 if c.type == "Boolean" else np.int64 if c.is_whole else np.float64 for c in columns]
+        self.mdf = MDF(version="4.10")
+
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: object = None) -> None:
+        self.pending.append((np.array(time_s), np.array(values)))
+        if sum(len(t) for t, _ in self.pending) >= 8192:
+            self._extend()
+
+    def _extend(self) -> None:
+        from asammdf import Signal
+
+        if not self.pending:
+            return
+        times = np.concatenate([t for t, _ in self.pending])
+        cols = np.ascontiguousarray(np.concatenate([v for _, v in self.pending]).T)
+        self.pending = []
+        samples = [cols[j].astype(dt) for j, dt in enumerate(self.dtypes)]
+        if self.n == 0:
+            self.mdf.append([Signal(x, times, name=c.name, unit=c.unit or "", comment=c.description or "")
+                             for x, c in zip(samples, self.columns)], common_timebase=True)
+        else:
+            self.mdf.extend(0, [(times, None)] + [(x, None) for x in samples])
+        self.n += len(times)
+
+    def flush(self) -> None:
+        pass
+
+    def close(self, outcome: Outcome) -> None:
+        self._extend()
+        self.mdf.save(self.target, overwrite=True)
+        self.mdf.close()
+
+
+def part_sinks(ssp: Path, quick: bool) -> list[str]:
     from cargo_cosim.master import SimulationSettings, simulate
     from cargo_cosim.master.csv_sink import CsvSink
     from cargo_cosim.master.mdf_sink import Mdf4Sink
-    from cargo_cosim.master.sinks import BLOCK_ROWS, Column, Outcome
     from cargo_cosim.report.streaming import SecuringVerdictSink, StatisticsSink
     from cargo_cosim.ssp import load_system
 
     r = simulate(load_system(ssp, parameter_set=PARAMETER_SET), SimulationSettings(stop_time_s=10.0))
+    step_us = r.loop_wall_time_s / r.n_steps_done * 1e6
     columns = list(r.columns)
     n_total = 50_000 if quick else 200_000
     reps = int(np.ceil(n_total / len(r.time_s)))
     time_s = np.concatenate([r.time_s + 10.0 * i for i in range(reps)])[:n_total]
     values = np.concatenate([r.values] * reps)[:n_total]
-    lines = [f"sink costs: {len(columns)} columns, {n_total} rows of a class-E run in blocks of {BLOCK_ROWS}"]
+    lines = [(f"sink costs: {len(columns)} columns, {n_total} rows of a class-E run in blocks of {BLOCK_ROWS}; "
+             f"stepping in the same process: {step_us:.2f} us/step (the 10 s run's loop)")]
     with tempfile.TemporaryDirectory() as tmp:
         makers = {
             "CSV (orjson digits, one write per block)": lambda: CsvSink(Path(tmp) / "r.csv"),
             "MDF 4 (streaming writer, one write per block)": lambda: Mdf4Sink(Path(tmp) / "r.mf4"),
+            "MDF 4 through asammdf (append/extend + save; the sink before)": lambda: AsammdfSink(Path(tmp) / "a.mf4"),
             "statistics (min/max/RMS)": StatisticsSink,
             "securing verdict": lambda: SecuringVerdictSink("cargo", "vehicle.z_platform"),
         }
@@ -140,7 +197,8 @@ def part_sinks(ssp: Path, quick: bool) -> List[str]:
                     sink.write(time_s[a:a + BLOCK_ROWS], values[a:a + BLOCK_ROWS])
                 sink.close(Outcome(n_total))
                 best = min(best, time.perf_counter() - t0)
-            lines.append(f"  {label}: {best / n_total * 1e6:.2f} us/row")
+            us = best / n_total * 1e6
+            lines.append(f"  {label}: {us:.2f} us/row ({us / step_us:.3f} x a step)")
         # the writer before streaming: csv.writer with repr, the whole array at the end
         import csv
 
@@ -151,23 +209,25 @@ def part_sinks(ssp: Path, quick: bool) -> List[str]:
                 writer.writerow([repr(t)] + [repr(v) for v in row])
         lines.append(f"  CSV before streaming (csv.writer + repr): {(time.perf_counter() - t0) / n_total * 1e6:.2f} "
                      f"us/row")
+    lines.append("  targets: CSV <= 5 us/row, MDF 4 <= 1 us/row")
     return lines
 
 
-def part_loop(ssp: Path, quick: bool, baseline_src: Path, rounds: Optional[int] = None) -> List[str]:
+def part_loop(ssp: Path, quick: bool, baseline_src: Path, rounds: int | None = None) -> list[str]:
     stop = 20.0 if quick else 100.0
     rounds = rounds or (2 if quick else 3)
-    runs: Dict[str, List[dict]] = {"before (memory)": [], "streaming (memory)": [], "streaming (CSV sink)": []}
+    runs: dict[str, list[dict]] = {"before (memory)": [], "streaming (memory)": [], "streaming (CSV sink)": []}
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(rounds):
-            for label in runs:
+            for label, done in runs.items():
                 src = baseline_src if label.startswith("before") else REPO / "src"
                 mode = "csv" if "CSV" in label else "memory"
                 out = subprocess.run([sys.executable, "-c", LOOP_WORKER, str(ssp), repr(stop), mode,
-                                      str(Path(tmp) / "r.csv")], env=_env(src), capture_output=True, text=True)
+                                      str(Path(tmp) / "r.csv")], env=_env(src), capture_output=True, text=True,
+                                     check=False)
                 if out.returncode != 0:
                     return [f"loop: {label} failed: {out.stderr.strip()[-400:]}"]
-                runs[label].append(json.loads(out.stdout.strip().splitlines()[-1]))
+                done.append(json.loads(out.stdout.strip().splitlines()[-1]))
                 os.unlink(Path(tmp) / "r.csv") if (Path(tmp) / "r.csv").exists() else None
     base = statistics.median(r["loop_us"] for r in runs["before (memory)"])
     lines = [f"stepping loop, {stop:g} s at 1 ms, {rounds} interleaved rounds (median us/step; ratio to before):"]
@@ -180,10 +240,10 @@ def part_loop(ssp: Path, quick: bool, baseline_src: Path, rounds: Optional[int] 
     return lines
 
 
-def part_whole(ssp: Path, quick: bool, baseline_src: Path) -> List[str]:
+def part_whole(ssp: Path, quick: bool, baseline_src: Path) -> list[str]:
     spans = (10.0, 100.0) if quick else (10.0, 100.0, 1000.0)
     lines = ["whole-process run_ssp (class-E-60kmh, 1 ms, --quiet): wall s / peak RSS MiB"]
-    results: Dict[Tuple[str, float], Tuple[float, float]] = {}
+    results: dict[tuple[str, float], tuple[float, float]] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for stop in spans:
             for label, extra in (("no output", ()), ("--output x.csv", ("--output", str(Path(tmp) / "x.csv"),
@@ -206,90 +266,180 @@ def part_whole(ssp: Path, quick: bool, baseline_src: Path) -> List[str]:
     return lines
 
 
-def part_long(ssp: Path, quick: bool) -> List[str]:
+def reference(ssp: Path, stop_time_s: float):
+    """The in-memory result of an uninterrupted run (what a file's rows must equal to the last bit)."""
+    from cargo_cosim.master import SimulationSettings, simulate
+    from cargo_cosim.ssp import load_system
+
+    return simulate(load_system(ssp, parameter_set=PARAMETER_SET), SimulationSettings(stop_time_s=stop_time_s))
+
+
+def csv_rows(path: Path, max_rows: int | None = None, partial: bool = False) -> tuple[bool, list[str], np.ndarray]:
+    """(whole rows only, header names, rows as floats) of a CSV (``partial``: read as its readers do, up to the
+    last newline; whole is then whether there was a cut row after it)."""
+    with open(path, "rb") as handle:
+        data = handle.read() if max_rows is None else b"".join(handle.readline() for _ in range(max_rows + 1))
+    kept = whole_rows(data) if partial else data
+    lines = kept.decode().split("\n")[:-1]
+    names = [n.strip('"') for n in lines[0].split(",")]
+    cells = [line.split(",") for line in lines[1:]]
+    whole = kept == data and all(len(c) == len(names) for c in cells)
+    return whole, names, np.array([[float(x) for x in c] for c in cells]).reshape(len(cells), len(names))
+
+
+def mf4_rows(path: Path, max_rows: int | None = None) -> tuple[bytes, list[str], np.ndarray]:
+    """(the IDBLOCK's id_file on disk, names, rows as floats: time first) of an .mf4, read by asammdf."""
+    from asammdf import MDF
+
+    with open(path, "rb") as handle:
+        ident = handle.read(8)
+    kw = {} if max_rows is None else {"record_offset": 0, "record_count": max_rows}
+    with MDF(path) as mdf:
+        names = [ch.name for ch in mdf.groups[0].channels if ch.name != "time"]
+        signals = [mdf.get(n, **kw) for n in names]
+    table = np.column_stack([signals[0].timestamps] + [s.samples.astype(float) for s in signals])
+    return ident, ["time"] + names, table
+
+
+def equal_to(ref, names: list[str], rows: np.ndarray) -> bool:
+    """The rows equal the first rows of ``ref``, every column bit for bit."""
+    n = len(rows)
+    if n == 0 or n > len(ref.time_s):
+        return n == 0
+    return bool(np.array_equal(rows[:, 0], ref.time_s[:n])) and all(
+        np.array_equal(rows[:, j], ref.column(name)[:n]) for j, name in enumerate(names) if j > 0)
+
+
+def part_long(ssp: Path, quick: bool, formats: Sequence[str] = ("csv", "mf4")) -> list[str]:
     long_s = 600.0 if quick else 3600.0
-    lines = [f"long runs: peak RSS of {long_s:g} s against 60 s (wall s / peak RSS MiB)"]
+    short_s = 60.0
+    ref = reference(ssp, short_s)
+    lines = [(f"long runs: peak RSS of {long_s:g} s against {short_s:g} s (wall s / peak RSS MiB), and the first "
+             f"{len(ref.time_s)} rows against the in-memory result of a {short_s:g} s run")]
     with tempfile.TemporaryDirectory() as tmp:
-        rss: Dict[Tuple[str, float], float] = {}
-        for suffix in ("csv", "mf4"):
-            for stop in (60.0, long_s):
+        rss: dict[tuple[str, float], float] = {}
+        for suffix in formats:
+            for stop in (short_s, long_s):
                 out = Path(tmp) / f"x.{suffix}"
                 wall, peak, code, err = run_measured(run_ssp_argv(ssp, stop, "--output", str(out), "--force"),
                                                      _env(REPO / "src"))
                 rss[(suffix, stop)] = peak
                 size = out.stat().st_size / 2 ** 20 if out.exists() else float("nan")
-                lines.append(f"  {stop:6g} s --output x.{suffix}: {wall:7.1f} s, {peak:6.0f} MiB, file {size:.0f} MiB"
-                             + ("" if code == 0 else f", exit {code}: {err[-200:]}"))
+                same = ""
+                if out.exists():
+                    if suffix == "csv":
+                        _, names, rows = csv_rows(out, max_rows=len(ref.time_s))
+                    else:
+                        ident, names, rows = mf4_rows(out, max_rows=len(ref.time_s))
+                        same = f"finalized {ident == ID_FINALIZED}, "
+                    same += f"{len(rows)} rows equal to the in-memory run to the last bit: {equal_to(ref, names, rows)}"
+                lines.append(f"  {stop:6g} s --output x.{suffix}: {wall:7.1f} s, {peak:6.0f} MiB, file {size:.0f} MiB, "
+                             f"{same}" + ("" if code == 0 else f", exit {code}: {err[-200:]}"))
                 out.unlink(missing_ok=True)
-            lines.append(f"  x.{suffix}: peak RSS {long_s:g} s / 60 s = {rss[(suffix, long_s)] / rss[(suffix, 60.0)]:.3f}"
-                         f" (target <= 1.2)")
+            lines.append(f"  x.{suffix}: peak RSS {long_s:g} s / {short_s:g} s = "
+                         f"{rss[(suffix, long_s)] / rss[(suffix, short_s)]:.3f} (target <= 1.2)")
     return lines
 
 
-def _whole_rows(path: Path) -> Tuple[bool, int, List[List[str]]]:
-    text = path.read_text()
-    lines = text.split("\n")
-    whole = text.endswith("\n") and all(len(line.split(",")) == 28 for line in lines[1:-1])
-    return whole, len(lines) - 2, [line.split(",") for line in lines[1:-1]]
+def torn_write_probe(tmp: Path) -> str:
+    """What a kill -9 inside one large write leaves (the reason readers of a CSV .partial stop at its last
+    newline): a child writes 256 MB of rows in one os.write and is killed while the file grows."""
+    path = tmp / "probe.csv"
+    child = ("import os, sys; data = b'0.123456789,1.5,2.25,3.125\\n' * 10_000_000; "
+             "fd = os.open(sys.argv[1], os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666); print(len(data), flush=True); "
+             "os.write(fd, data)")
+    proc = subprocess.Popen([sys.executable, "-c", child, str(path)], stdout=subprocess.PIPE, text=True)
+    total = int(proc.stdout.readline()) if proc.stdout is not None else 0
+    deadline = time.monotonic() + 30
+    while (not path.exists() or path.stat().st_size == 0) and time.monotonic() < deadline:
+        pass
+    proc.kill()
+    proc.wait()
+    data = path.read_bytes()
+    path.unlink()
+    cut = not data.endswith(b"\n")
+    return (f"torn-write probe: one os.write of {total} bytes killed while the file grew: kept {len(data)} bytes "
+            f"({len(data) % 4096} mod 4096), ends inside a row: {cut}")
 
 
-def part_kills(ssp: Path, quick: bool) -> List[str]:
-    import numpy as np
-
-    from cargo_cosim.master import SimulationSettings, simulate
-    from cargo_cosim.ssp import load_system
-
+def part_kills(ssp: Path, quick: bool, formats: Sequence[str] = ("csv", "mf4")) -> list[str]:
     n = 5 if quick else 20
     rng = random.Random(15)
     lines = []
-    with tempfile.TemporaryDirectory() as tmp:
-        target = Path(tmp) / "x.csv"
-        partial = Path(tmp) / "x.csv.partial"
-        longest: Optional[List[List[str]]] = None
-        kills = []
-        for i in range(n):
-            target.write_text("keep me\n")
-            partial.unlink(missing_ok=True)
-            proc = subprocess.Popen(run_ssp_argv(ssp, 300.0, "--output", str(target), "--force"), env=_env(REPO / "src"),
-                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            time.sleep(rng.uniform(0.8, 6.0))
-            proc.kill()
-            proc.wait()
-            kept = target.read_text() == "keep me\n"
-            whole, rows, cells = _whole_rows(partial) if partial.exists() else (True, 0, [])
-            kills.append((kept, whole, rows))
-            if longest is None or len(cells) > len(longest):
-                longest = cells
-        ref = simulate(load_system(ssp, parameter_set=PARAMETER_SET),
-                       SimulationSettings(stop_time_s=float(longest[-1][0]) + 0.01 if longest else 1.0))
-        ref_text = None
-        equal = True
-        if longest:
-            names = [n.strip('"') for n in ("time," + ",".join(ref.names)).split(",")]
-            got = np.array([[float(x) for x in row] for row in longest])
-            want = np.column_stack([ref.time_s[:len(got)], ref.values[:len(got)]])
-            equal = bool(np.array_equal(got, want))
-            del names, ref_text
-        lines.append(f"kill -9 x{n} at 0.8..6 s of a 300 s run: target intact {sum(k[0] for k in kills)}/{n}, "
-                     f".partial whole rows {sum(k[1] for k in kills)}/{n}, rows kept {[k[2] for k in kills]}, "
-                     f"the longest .partial ({len(longest or [])} rows) equal to an uninterrupted run: {equal}")
-        codes, bad, kept_rows = [], 0, []
-        for i in range(n):
-            target.unlink(missing_ok=True)
-            partial.unlink(missing_ok=True)
-            proc = subprocess.Popen(run_ssp_argv(ssp, 300.0, "--output", str(target)), env=_env(REPO / "src"),
-                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-            time.sleep(rng.uniform(0.05, 4.0))
-            proc.send_signal(signal.SIGINT)
-            _, err = proc.communicate()
-            codes.append(proc.returncode)
-            bad += ("Traceback" in err) or ("[fatal]" in err) or len(err.strip().splitlines()) != 1
-            whole, rows, _ = _whole_rows(target) if target.exists() else (True, -1, [])
-            bad += not whole
-            kept_rows.append(rows)
-        lines.append(f"SIGINT x{n} at 0.05..4 s: exit codes {sorted(set(codes))}, runs with a traceback/[fatal]/"
-                     f"more than one stderr line/cut row: {bad}, rows kept {kept_rows} (-1: interrupted before "
-                     f"the output was opened)")
+    with tempfile.TemporaryDirectory() as tmp_name:
+        tmp = Path(tmp_name)
+        lines.append("  " + torn_write_probe(tmp))
+        for suffix in formats:
+            target = tmp / f"x.{suffix}"
+            partial = tmp / f"x.{suffix}.partial"
+            kills: list[tuple[bool, bool, str, list[str], np.ndarray]] = []
+            for _ in range(n):
+                target.write_text("keep me\n")
+                partial.unlink(missing_ok=True)
+                proc = subprocess.Popen(run_ssp_argv(ssp, 300.0, "--output", str(target), "--force"),
+                                        env=_env(REPO / "src"), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                time.sleep(rng.uniform(0.8, 6.0))
+                proc.kill()
+                proc.wait()
+                kept = target.read_text() == "keep me\n"
+                if not partial.exists():
+                    kills.append((kept, True, "none", [], np.empty((0, 0))))
+                elif suffix == "csv":
+                    whole, names, rows = csv_rows(partial, partial=True)
+                    kills.append((kept, whole, "whole" if whole else "cut row dropped", names, rows))
+                else:
+                    try:
+                        ident, names, rows = mf4_rows(partial)
+                        state = "unfinalized" if ident == ID_UNFINALIZED else ident.decode(errors="replace")
+                        kills.append((kept, True, state, names, rows))
+                    except Exception as exc:  # noqa: BLE001 - a benchmark reports what it sees
+                        kills.append((kept, False, f"asammdf: {exc}", [], np.empty((0, 0))))
+            longest = max((len(k[4]) for k in kills), default=0)
+            ref = reference(ssp, float(max(k[4][-1, 0] for k in kills if len(k[4]))) + 0.01) if longest else None
+            with_rows = [k for k in kills if len(k[4])]
+            equal = [ref is not None and equal_to(ref, k[3], k[4]) for k in with_rows]
+            lines.append(f"kill -9 x{n} at 0.8..6 s of a 300 s run --output x.{suffix}: target intact "
+                         f"{sum(k[0] for k in kills)}/{n}, .partial opened {sum(k[1] for k in kills)}/{n} "
+                         f"({', '.join(sorted({k[2] for k in kills}))}), rows equal to an uninterrupted run's "
+                         f"{sum(equal)}/{len(with_rows)} with rows, rows kept {[len(k[4]) for k in kills]}")
+            del ref
+        for suffix in formats:
+            target = tmp / f"x.{suffix}"
+            partial = tmp / f"x.{suffix}.partial"
+            codes, bad, kept_rows, finalized, results = [], 0, [], 0, []
+            for _ in range(n):
+                target.unlink(missing_ok=True)
+                partial.unlink(missing_ok=True)
+                proc = subprocess.Popen(run_ssp_argv(ssp, 300.0, "--output", str(target)), env=_env(REPO / "src"),
+                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                time.sleep(rng.uniform(0.05, 4.0))
+                proc.send_signal(signal.SIGINT)
+                _, err = proc.communicate()
+                codes.append(proc.returncode)
+                bad += ("Traceback" in err) or ("[fatal]" in err) or len(err.strip().splitlines()) != 1
+                bad += partial.exists()
+                if not target.exists():
+                    kept_rows.append(-1)
+                    continue
+                if suffix == "csv":
+                    whole, names, rows = csv_rows(target)
+                    bad += not whole
+                else:
+                    ident, names, rows = mf4_rows(target)
+                    finalized += ident == ID_FINALIZED
+                kept_rows.append(len(rows))
+                results.append((names, rows))
+            longest = max((len(r) for _, r in results), default=0)
+            ref = reference(ssp, float(max(r[-1, 0] for _, r in results if len(r))) + 0.01) if longest else None
+            n_files = len(results)
+            results = [(names, rows) for names, rows in results if len(rows)]
+            equal = sum(ref is not None and equal_to(ref, names, rows) for names, rows in results)
+            lines.append(f"SIGINT x{n} at 0.05..4 s --output x.{suffix}: exit codes {sorted(set(codes))}, runs with a "
+                         f"traceback/[fatal]/more than one stderr line/cut row/.partial left: {bad}, "
+                         + (f"finalized {finalized}/{n_files}, " if suffix == "mf4" else "")
+                         + f"rows equal to an uninterrupted run's {equal}/{len(results)} with rows, rows kept {kept_rows} "
+                         f"(-1: interrupted before the output was opened)")
+            del ref
     return lines
 
 
@@ -298,10 +448,12 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--only", default="sinks,loop,whole", help="parts: sinks, loop, whole, long, kills")
     parser.add_argument("--baseline", default=BASELINE, help="the commit to compare the loop against")
+    parser.add_argument("--formats", default="csv,mf4", help="output formats of the long and kills parts")
     parser.add_argument("--rounds", type=int, default=None, help="rounds of the loop part (default 3, --quick 2)")
     args = parser.parse_args()
     ssp = ensure_ssp(None)
     parts = [p.strip() for p in args.only.split(",") if p.strip()]
+    formats = [f.strip() for f in args.formats.split(",") if f.strip() in ("csv", "mf4")]
     print(f"bench_streaming on {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}", flush=True)
     with tempfile.TemporaryDirectory() as tmp:
         baseline_src = baseline_tree(args.baseline, Path(tmp)) if {"loop", "whole"} & set(parts) else None
@@ -313,9 +465,9 @@ def main() -> None:
             elif part == "whole":
                 lines = part_whole(ssp, args.quick, baseline_src)
             elif part == "long":
-                lines = part_long(ssp, args.quick)
+                lines = part_long(ssp, args.quick, formats)
             elif part == "kills":
-                lines = part_kills(ssp, args.quick)
+                lines = part_kills(ssp, args.quick, formats)
             else:
                 raise SystemExit(f"unknown part {part!r}")
             print("\n".join(lines), flush=True)
