@@ -313,9 +313,13 @@ def equal_to(ref, names: list[str], rows: np.ndarray) -> bool:
 def part_long(ssp: Path, quick: bool, formats: Sequence[str] = ("csv", "mf4")) -> list[str]:
     long_s = 600.0 if quick else 3600.0
     short_s = 60.0
-    ref = reference(ssp, short_s)
+    # the reference goes a bit further: the last row of a run that stops at t lies after a last step shortened by
+    # round-off (its time is the stop time), so it is not the row at t of a longer run
+    ref = reference(ssp, short_s + 0.01)
+    same_run = reference(ssp, short_s)  # the short file, every row, against the same run in memory
+    n_compared = round(short_s / 1e-3) + 1
     lines = [(f"long runs: peak RSS of {long_s:g} s against {short_s:g} s (wall s / peak RSS MiB), and the first "
-             f"{len(ref.time_s)} rows against the in-memory result of a {short_s:g} s run")]
+             f"{n_compared} rows against the in-memory result of a {short_s:g} s run")]
     with tempfile.TemporaryDirectory() as tmp:
         rss: dict[tuple[str, float], float] = {}
         for suffix in formats:
@@ -326,13 +330,15 @@ def part_long(ssp: Path, quick: bool, formats: Sequence[str] = ("csv", "mf4")) -
                 rss[(suffix, stop)] = peak
                 size = out.stat().st_size / 2 ** 20 if out.exists() else float("nan")
                 same = ""
+                n_rows = n_compared if stop == short_s else min(n_compared, round(stop / 1e-3))
+                against = same_run if stop == short_s else ref
                 if out.exists():
                     if suffix == "csv":
-                        _, names, rows = csv_rows(out, max_rows=len(ref.time_s))
+                        _, names, rows = csv_rows(out, max_rows=n_rows)
                     else:
-                        ident, names, rows = mf4_rows(out, max_rows=len(ref.time_s))
+                        ident, names, rows = mf4_rows(out, max_rows=n_rows)
                         same = f"finalized {ident == ID_FINALIZED}, "
-                    same += f"{len(rows)} rows equal to the in-memory run to the last bit: {equal_to(ref, names, rows)}"
+                    same += f"{len(rows)} rows equal to the in-memory run to the last bit: {equal_to(against, names, rows)}"
                 lines.append(f"  {stop:6g} s --output x.{suffix}: {wall:7.1f} s, {peak:6.0f} MiB, file {size:.0f} MiB, "
                              f"{same}" + ("" if code == 0 else f", exit {code}: {err[-200:]}"))
                 out.unlink(missing_ok=True)
