@@ -42,7 +42,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -50,7 +50,8 @@ from bench_common import REPO, ensure_ssp
 
 from cargo_cosim.master.csv_sink import whole_rows
 from cargo_cosim.master.mdf4_writer import ID_FINALIZED, ID_UNFINALIZED
-from cargo_cosim.master.sinks import BLOCK_ROWS, Column, Outcome
+from cargo_cosim.master.result import SimulationResult
+from cargo_cosim.master.sinks import BLOCK_ROWS, Column, Outcome, Sink
 
 BASELINE = "0c8cd4a"
 PARAMETER_SET = "class-E-60kmh"
@@ -180,7 +181,7 @@ def part_sinks(ssp: Path, quick: bool) -> list[str]:
     lines = [(f"sink costs: {len(columns)} columns, {n_total} rows of a class-E run in blocks of {BLOCK_ROWS}; "
              f"stepping in the same process: {step_us:.2f} us/step (the 10 s run's loop)")]
     with tempfile.TemporaryDirectory() as tmp:
-        makers = {
+        makers: dict[str, Callable[[], Sink]] = {
             "CSV (orjson digits, one write per block)": lambda: CsvSink(Path(tmp) / "r.csv"),
             "MDF 4 (streaming writer, one write per block)": lambda: Mdf4Sink(Path(tmp) / "r.mf4"),
             "MDF 4 through asammdf (append/extend + save; the sink before)": lambda: AsammdfSink(Path(tmp) / "a.mf4"),
@@ -216,7 +217,7 @@ def part_sinks(ssp: Path, quick: bool) -> list[str]:
 def part_loop(ssp: Path, quick: bool, baseline_src: Path, rounds: int | None = None) -> list[str]:
     stop = 20.0 if quick else 100.0
     rounds = rounds or (2 if quick else 3)
-    runs: dict[str, list[dict]] = {"before (memory)": [], "streaming (memory)": [], "streaming (CSV sink)": []}
+    runs: dict[str, list[dict[str, float]]] = {"before (memory)": [], "streaming (memory)": [], "streaming (CSV sink)": []}
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(rounds):
             for label, done in runs.items():
@@ -266,7 +267,7 @@ def part_whole(ssp: Path, quick: bool, baseline_src: Path) -> list[str]:
     return lines
 
 
-def reference(ssp: Path, stop_time_s: float):
+def reference(ssp: Path, stop_time_s: float) -> SimulationResult:
     """The in-memory result of an uninterrupted run (what a file's rows must equal to the last bit)."""
     from cargo_cosim.master import SimulationSettings, simulate
     from cargo_cosim.ssp import load_system
@@ -293,15 +294,14 @@ def mf4_rows(path: Path, max_rows: int | None = None) -> tuple[bytes, list[str],
 
     with open(path, "rb") as handle:
         ident = handle.read(8)
-    kw = {} if max_rows is None else {"record_offset": 0, "record_count": max_rows}
     with MDF(path) as mdf:
         names = [ch.name for ch in mdf.groups[0].channels if ch.name != "time"]
-        signals = [mdf.get(n, **kw) for n in names]
+        signals = [mdf.get(n, record_offset=0, record_count=max_rows) for n in names]
     table = np.column_stack([signals[0].timestamps] + [s.samples.astype(float) for s in signals])
     return ident, ["time"] + names, table
 
 
-def equal_to(ref, names: list[str], rows: np.ndarray) -> bool:
+def equal_to(ref: SimulationResult, names: list[str], rows: np.ndarray) -> bool:
     """The rows equal the first rows of ``ref``, every column bit for bit."""
     n = len(rows)
     if n == 0 or n > len(ref.time_s):
@@ -382,11 +382,12 @@ def part_kills(ssp: Path, quick: bool, formats: Sequence[str] = ("csv", "mf4")) 
             for _ in range(n):
                 target.write_text("keep me\n")
                 partial.unlink(missing_ok=True)
-                proc = subprocess.Popen(run_ssp_argv(ssp, 300.0, "--output", str(target), "--force"),
-                                        env=_env(REPO / "src"), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                killed = subprocess.Popen(run_ssp_argv(ssp, 300.0, "--output", str(target), "--force"),
+                                          env=_env(REPO / "src"), stdout=subprocess.DEVNULL,
+                                          stderr=subprocess.DEVNULL)
                 time.sleep(rng.uniform(0.8, 6.0))
-                proc.kill()
-                proc.wait()
+                killed.kill()
+                killed.wait()
                 kept = target.read_text() == "keep me\n"
                 if not partial.exists():
                     kills.append((kept, True, "none", [], np.empty((0, 0))))
@@ -412,7 +413,10 @@ def part_kills(ssp: Path, quick: bool, formats: Sequence[str] = ("csv", "mf4")) 
         for suffix in formats:
             target = tmp / f"x.{suffix}"
             partial = tmp / f"x.{suffix}.partial"
-            codes, bad, kept_rows, finalized, results = [], 0, [], 0, []
+            codes: list[int] = []
+            kept_rows: list[int] = []
+            results: list[tuple[list[str], np.ndarray]] = []
+            bad = finalized = 0
             for _ in range(n):
                 target.unlink(missing_ok=True)
                 partial.unlink(missing_ok=True)
@@ -439,11 +443,11 @@ def part_kills(ssp: Path, quick: bool, formats: Sequence[str] = ("csv", "mf4")) 
             ref = reference(ssp, float(max(r[-1, 0] for _, r in results if len(r))) + 0.01) if longest else None
             n_files = len(results)
             results = [(names, rows) for names, rows in results if len(rows)]
-            equal = sum(ref is not None and equal_to(ref, names, rows) for names, rows in results)
+            n_equal = sum(ref is not None and equal_to(ref, names, rows) for names, rows in results)
             lines.append(f"SIGINT x{n} at 0.05..4 s --output x.{suffix}: exit codes {sorted(set(codes))}, runs with a "
                          f"traceback/[fatal]/more than one stderr line/cut row/.partial left: {bad}, "
                          + (f"finalized {finalized}/{n_files}, " if suffix == "mf4" else "")
-                         + f"rows equal to an uninterrupted run's {equal}/{len(results)} with rows, rows kept {kept_rows} "
+                         + f"rows equal to an uninterrupted run's {n_equal}/{len(results)} with rows, rows kept {kept_rows} "
                          f"(-1: interrupted before the output was opened)")
             del ref
     return lines
@@ -462,7 +466,7 @@ def main() -> None:
     formats = [f.strip() for f in args.formats.split(",") if f.strip() in ("csv", "mf4")]
     print(f"bench_streaming on {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}", flush=True)
     with tempfile.TemporaryDirectory() as tmp:
-        baseline_src = baseline_tree(args.baseline, Path(tmp)) if {"loop", "whole"} & set(parts) else None
+        baseline_src = baseline_tree(args.baseline, Path(tmp)) if {"loop", "whole"} & set(parts) else Path(tmp)
         for part in parts:
             if part == "sinks":
                 lines = part_sinks(ssp, args.quick)

@@ -4,6 +4,8 @@ file: :func:`whole_rows` drops the cut row, which never ends with a newline."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from cargo_cosim.master.csv_sink import CsvSink, whole_rows
@@ -11,7 +13,7 @@ from cargo_cosim.master.partial_file import partial_path
 from cargo_cosim.master.sinks import Column, Outcome
 
 
-def test_a_partial_cut_at_any_byte_reads_as_whole_rows_of_the_uncut_file(tmp_path):
+def test_a_partial_cut_at_any_byte_reads_as_whole_rows_of_the_uncut_file(tmp_path: Path) -> None:
     columns = (Column("a.x", "Real", "m"), Column("a.n", "Integer"), Column("b.y", "Real"))
     target = tmp_path / "r.csv"
     sink = CsvSink(target)

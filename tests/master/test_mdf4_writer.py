@@ -7,6 +7,7 @@ from __future__ import annotations
 import shutil
 import struct
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -27,9 +28,12 @@ COLUMNS = (Column("a.x", "Real", "m", "position of a"), Column("a.n", "Integer",
            Column("a.on", "Boolean", None, ""), Column("b.f", "Real", "N", "force & <more>"))
 
 
-def _blocks(n_blocks: int, rows: int = 100, seed: int = 3):
+Block = tuple[np.ndarray, np.ndarray]
+
+
+def _blocks(n_blocks: int, rows: int = 100, seed: int = 3) -> list[Block]:
     rng = np.random.default_rng(seed)
-    out = []
+    out: list[Block] = []
     for b in range(n_blocks):
         t = (np.arange(rows) + rows * b) * 1e-3
         v = np.column_stack([rng.standard_normal(rows) * 1e3, rng.integers(-2**40, 2**40, rows),
@@ -38,7 +42,7 @@ def _blocks(n_blocks: int, rows: int = 100, seed: int = 3):
     return out
 
 
-def _read(path: Path):
+def _read(path: Path) -> tuple[dict[str, Any], bytes]:
     from asammdf import MDF
 
     with MDF(path) as mdf:
@@ -47,7 +51,7 @@ def _read(path: Path):
     return signals, ident
 
 
-def _assert_rows(signals, blocks, n_rows=None):
+def _assert_rows(signals: dict[str, Any], blocks: list[Block], n_rows: int | None = None) -> None:
     t = np.concatenate([b[0] for b in blocks])[:n_rows]
     v = np.concatenate([b[1] for b in blocks])[:n_rows]
     for j, c in enumerate(COLUMNS):
@@ -56,7 +60,7 @@ def _assert_rows(signals, blocks, n_rows=None):
         assert np.array_equal(s.samples.astype(float), v[:, j]), c.name  # bit for bit (integers exact below 2**53)
 
 
-def test_a_finalized_file_has_every_row_unit_description_and_type(tmp_path):
+def test_a_finalized_file_has_every_row_unit_description_and_type(tmp_path: Path) -> None:
     target = tmp_path / "r.mf4"
     sink = Mdf4Sink(target, comment="run of <system> & co")
     sink.open(COLUMNS)
@@ -81,7 +85,7 @@ def test_a_finalized_file_has_every_row_unit_description_and_type(tmp_path):
         assert mdf.groups[0].channel_group.cycles_nr == 500
 
 
-def test_the_layout_is_what_the_standard_fixes():
+def test_the_layout_is_what_the_standard_fixes() -> None:
     channels = [Channel(c.name, np.dtype(np.float64), c.unit or "", c.description) for c in COLUMNS]
     lay = layout(channels, "x", 0, "0.1.0")
     head = lay.header
@@ -100,7 +104,7 @@ def test_the_layout_is_what_the_standard_fixes():
     assert {"FH", "DG", "CG", "TX", "MD"} <= set(kinds)
 
 
-def test_the_partial_of_a_killed_run_opens_with_its_whole_records(tmp_path):
+def test_the_partial_of_a_killed_run_opens_with_its_whole_records(tmp_path: Path) -> None:
     """What kill -9 leaves: the file as it is on disk mid-run (IDBLOCK unfinalized), with the counts of the last
     flush or none, and the last record cut short (a kill inside one large write)."""
     target = tmp_path / "r.mf4"
@@ -128,7 +132,7 @@ def test_the_partial_of_a_killed_run_opens_with_its_whole_records(tmp_path):
     _assert_rows(signals, blocks)
 
 
-def test_an_empty_run_gives_a_file_with_no_rows(tmp_path):
+def test_an_empty_run_gives_a_file_with_no_rows(tmp_path: Path) -> None:
     target = tmp_path / "r.mf4"
     sink = Mdf4Sink(target)
     sink.open(COLUMNS)
@@ -139,7 +143,7 @@ def test_an_empty_run_gives_a_file_with_no_rows(tmp_path):
         assert all(len(s.samples) == 0 for s in signals.values()), path
 
 
-def test_string_columns_are_refused_before_any_file_is_made(tmp_path):
+def test_string_columns_are_refused_before_any_file_is_made(tmp_path: Path) -> None:
     from cargo_cosim.errors import OptionError
 
     sink = Mdf4Sink(tmp_path / "r.mf4")
@@ -148,7 +152,7 @@ def test_string_columns_are_refused_before_any_file_is_made(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_failed_or_interrupted_run_is_finalized_and_renamed(tmp_path):
+def test_a_failed_or_interrupted_run_is_finalized_and_renamed(tmp_path: Path) -> None:
     for outcome in (Outcome(100, error="diverged"), Outcome(100, interrupted="SIGINT")):
         target = tmp_path / "r.mf4"
         target.write_text("the old file")

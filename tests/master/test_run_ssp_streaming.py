@@ -18,12 +18,13 @@ import pytest
 from cargo_cosim.cli import run_ssp_main
 from cargo_cosim.master.csv_sink import whole_rows
 from cargo_cosim.master.mdf4_writer import ID_FINALIZED, ID_UNFINALIZED
+from cargo_cosim.master.result import SimulationResult
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 RUN_SSP = "import sys; from cargo_cosim.cli import console_run_ssp; sys.argv[0] = 'run_ssp'; console_run_ssp()"
 
 
-def read_csv(path: Path, partial: bool = False):
+def read_csv(path: Path, partial: bool = False) -> tuple[list[str], np.ndarray]:
     """(header names, rows as float arrays); asserts that the file holds whole rows only (``partial``: the
     ``.partial`` of a killed run, read as its readers do: up to the last newline, master/csv_sink.py)."""
     data = path.read_bytes()
@@ -36,20 +37,20 @@ def read_csv(path: Path, partial: bool = False):
     return names, np.array([[float(x) for x in r] for r in rows]).reshape(len(rows), len(names))
 
 
-def start(cargo_ssp, *args):
+def start(cargo_ssp: Path, *args: object) -> subprocess.Popen[str]:
     env = dict(os.environ, PYTHONPATH=str(SRC))
     return subprocess.Popen([sys.executable, "-c", RUN_SSP, str(cargo_ssp), *map(str, args)], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-def in_memory(cargo_ssp, stop_time_s: float):
+def in_memory(cargo_ssp: Path, stop_time_s: float) -> SimulationResult:
     from cargo_cosim.master import SimulationSettings, simulate
     from cargo_cosim.ssp import load_system
 
     return simulate(load_system(cargo_ssp), SimulationSettings(stop_time_s=stop_time_s)).raise_if_failed()
 
 
-def test_csv_equals_the_in_memory_result_to_the_last_digit(cargo_ssp, tmp_path, capsys):
+def test_csv_equals_the_in_memory_result_to_the_last_digit(cargo_ssp: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "r.csv"
     assert run_ssp_main([str(cargo_ssp), "--stop-time", "2.5", "--output", str(out), "--quiet"]) == 0
     names, rows = read_csv(out)
@@ -61,7 +62,7 @@ def test_csv_equals_the_in_memory_result_to_the_last_digit(cargo_ssp, tmp_path, 
     assert not (tmp_path / "r.csv.partial").exists()
 
 
-def test_mf4_output_has_the_rows_units_and_descriptions(cargo_ssp, tmp_path, capsys):
+def test_mf4_output_has_the_rows_units_and_descriptions(cargo_ssp: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from asammdf import MDF
 
     out = tmp_path / "r.mf4"
@@ -79,7 +80,7 @@ def test_mf4_output_has_the_rows_units_and_descriptions(cargo_ssp, tmp_path, cap
     assert "wrote" in capsys.readouterr().out
 
 
-def test_a_diverging_run_exits_1_naming_the_first_diverging_variable(cargo_ssp, tmp_path, capsys):
+def test_a_diverging_run_exits_1_naming_the_first_diverging_variable(cargo_ssp: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "r.csv"
     code = run_ssp_main([str(cargo_ssp), "--parameter-set", "ropes-class-E-60kmh", "--step-size", "0.05",
                          "--output", str(out), "--quiet"])
@@ -93,7 +94,7 @@ def test_a_diverging_run_exits_1_naming_the_first_diverging_variable(cargo_ssp, 
     assert rows[-1, 0] == t_bad and abs(rows[-1, names.index("vehicle.a_platform")]) > 1e5  # the bad row is kept
 
 
-def test_an_existing_target_is_replaced_only_at_the_end_and_only_with_force(cargo_ssp, tmp_path, capsys):
+def test_an_existing_target_is_replaced_only_at_the_end_and_only_with_force(cargo_ssp: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "r.csv"
     out.write_text("keep me\n")
     (tmp_path / "r.csv.partial").write_text("rows of a killed run\n")
@@ -105,7 +106,8 @@ def test_an_existing_target_is_replaced_only_at_the_end_and_only_with_force(carg
 
 @pytest.mark.parametrize("sig, moment_s", [(signal.SIGINT, None), (signal.SIGINT, 0.0), (signal.SIGTERM, 0.0)],
                          ids=["SIGINT at a random moment", "SIGINT while stepping", "SIGTERM while stepping"])
-def test_an_interrupt_exits_130_or_143_keeping_whole_rows(cargo_ssp, tmp_path, sig, moment_s):
+def test_an_interrupt_exits_130_or_143_keeping_whole_rows(cargo_ssp: Path, tmp_path: Path, sig: signal.Signals,
+                                                          moment_s: float | None) -> None:
     out = tmp_path / "r.csv"
     proc = start(cargo_ssp, "--stop-time", "300", "--output", out, "--quiet")
     if moment_s is None:
@@ -125,14 +127,15 @@ def test_an_interrupt_exits_130_or_143_keeping_whole_rows(cargo_ssp, tmp_path, s
     assert not (tmp_path / "r.csv.partial").exists()
 
 
-def _wait_for_rows(partial: Path, proc, min_bytes: int = 200_000) -> None:
+def _wait_for_rows(partial: Path, proc: subprocess.Popen[str], min_bytes: int = 200_000) -> None:
     deadline = time.monotonic() + 60
     while not (partial.exists() and partial.stat().st_size >= min_bytes):
         assert proc.poll() is None and time.monotonic() < deadline, "no rows written"
         time.sleep(0.02)
 
 
-def test_kill_9_leaves_whole_rows_equal_to_an_uninterrupted_run_and_the_target_intact(cargo_ssp, tmp_path):
+def test_kill_9_leaves_whole_rows_equal_to_an_uninterrupted_run_and_the_target_intact(cargo_ssp: Path,
+                                                                                      tmp_path: Path) -> None:
     out = tmp_path / "r.csv"
     out.write_text("keep me\n")
     proc = start(cargo_ssp, "--stop-time", "300", "--output", out, "--force", "--quiet")
@@ -150,7 +153,7 @@ def test_kill_9_leaves_whole_rows_equal_to_an_uninterrupted_run_and_the_target_i
         assert np.array_equal(rows[:, j], ref.column(name)[:len(rows)]), name
 
 
-def read_mf4(path: Path):
+def read_mf4(path: Path) -> tuple[bytes, np.ndarray, dict[str, np.ndarray]]:
     """(the IDBLOCK's id_file as on disk, time, {channel: samples}) through asammdf (which finalizes a copy of an
     unfinalized file)."""
     from asammdf import MDF
@@ -164,7 +167,7 @@ def read_mf4(path: Path):
     return ident, time_s, {n: s.samples for n, s in signals.items()}
 
 
-def _assert_equal_to_an_uninterrupted_run(cargo_ssp, time_s, samples) -> None:
+def _assert_equal_to_an_uninterrupted_run(cargo_ssp: Path, time_s: np.ndarray, samples: dict[str, np.ndarray]) -> None:
     ref = in_memory(cargo_ssp, float(time_s[-1]) + 0.01)  # (a bit further: see the CSV test above)
     n = len(time_s)
     assert np.array_equal(time_s, ref.time_s[:n])
@@ -174,8 +177,8 @@ def _assert_equal_to_an_uninterrupted_run(cargo_ssp, time_s, samples) -> None:
 
 
 @pytest.mark.slow
-def test_kill_9_leaves_an_unfinalized_mf4_that_asammdf_opens_with_the_rows_of_an_uninterrupted_run(cargo_ssp,
-                                                                                                   tmp_path):
+def test_kill_9_leaves_an_unfinalized_mf4_that_asammdf_opens_with_the_rows_of_an_uninterrupted_run(
+        cargo_ssp: Path, tmp_path: Path) -> None:
     out = tmp_path / "r.mf4"
     out.write_text("keep me\n")
     proc = start(cargo_ssp, "--stop-time", "300", "--output", out, "--force", "--quiet")
@@ -190,7 +193,7 @@ def test_kill_9_leaves_an_unfinalized_mf4_that_asammdf_opens_with_the_rows_of_an
 
 
 @pytest.mark.slow
-def test_sigint_gives_a_finalized_mf4_with_the_rows_so_far(cargo_ssp, tmp_path):
+def test_sigint_gives_a_finalized_mf4_with_the_rows_so_far(cargo_ssp: Path, tmp_path: Path) -> None:
     out = tmp_path / "r.mf4"
     proc = start(cargo_ssp, "--stop-time", "300", "--output", out, "--quiet")
     _wait_for_rows(tmp_path / "r.mf4.partial", proc)
