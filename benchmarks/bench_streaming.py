@@ -22,6 +22,7 @@ Parts (``--only``, comma separated):
   60 001 rows (read back: the CSV's text, the .mf4 by asammdf) against the in-memory result of a 60 s run, bit
   for bit.
 - ``kills``: a probe of what kill -9 inside one large write leaves; kill -9 at 20 random moments of a 300 s run
+  (0..5 s after its ``.partial`` appeared)
   (every ``.partial`` parses -- the CSV up to its last newline, the .mf4 unfinalized, opened by asammdf --, its
   rows equal the same rows of an uninterrupted run, an existing target untouched) and SIGINT at 20 random moments
   (exit 130, no traceback, no "[fatal]", rows kept and equal, the .mf4 finalized).
@@ -385,7 +386,10 @@ def part_kills(ssp: Path, quick: bool, formats: Sequence[str] = ("csv", "mf4")) 
                 killed = subprocess.Popen(run_ssp_argv(ssp, 300.0, "--output", str(target), "--force"),
                                           env=_env(REPO / "src"), stdout=subprocess.DEVNULL,
                                           stderr=subprocess.DEVNULL)
-                time.sleep(rng.uniform(0.8, 6.0))
+                deadline = time.monotonic() + 120  # (under load the start alone can take seconds)
+                while not partial.exists() and killed.poll() is None and time.monotonic() < deadline:
+                    time.sleep(0.01)
+                time.sleep(rng.uniform(0.0, 5.0))
                 killed.kill()
                 killed.wait()
                 kept = target.read_text() == "keep me\n"
@@ -405,7 +409,7 @@ def part_kills(ssp: Path, quick: bool, formats: Sequence[str] = ("csv", "mf4")) 
             ref = reference(ssp, float(max(k[4][-1, 0] for k in kills if len(k[4]))) + 0.01) if longest else None
             with_rows = [k for k in kills if len(k[4])]
             equal = [ref is not None and equal_to(ref, k[3], k[4]) for k in with_rows]
-            lines.append(f"kill -9 x{n} at 0.8..6 s of a 300 s run --output x.{suffix}: target intact "
+            lines.append(f"kill -9 x{n} at 0..5 s after the .partial appeared, 300 s run --output x.{suffix}: target intact "
                          f"{sum(k[0] for k in kills)}/{n}, .partial opened {sum(k[1] for k in kills)}/{n} "
                          f"({', '.join(sorted({k[2] for k in kills}))}), rows equal to an uninterrupted run's "
                          f"{sum(equal)}/{len(with_rows)} with rows, rows kept {[len(k[4]) for k in kills]}")
