@@ -166,10 +166,11 @@ class AsammdfSink:
 
 
 def part_sinks(ssp: Path, quick: bool) -> list[str]:
+    from cargo_cosim.cargo.verdict import SecuringVerdictSink
     from cargo_cosim.master import SimulationSettings, simulate
     from cargo_cosim.master.csv_sink import CsvSink
     from cargo_cosim.master.mdf_sink import Mdf4Sink
-    from cargo_cosim.report.streaming import SecuringVerdictSink, StatisticsSink
+    from cargo_cosim.report.streaming import StatisticsSink
     from cargo_cosim.ssp import load_system
 
     r = simulate(load_system(ssp, parameter_set=PARAMETER_SET), SimulationSettings(stop_time_s=10.0))
