@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
+from typing import Any, Dict
 
 import pytest
 
@@ -42,7 +43,7 @@ class Extra:
     gain: float = field(default=0.5, metadata=fmu("gain", "1", "A gain of the toy.", min=0.0, max=1.0))
 
 
-def test_fields_in_order_with_starts_types_and_ranges():
+def test_fields_in_order_with_starts_types_and_ranges() -> None:
     ps = declare.parameters(Outer)
     assert ps.names() == ("mass", "length", "mode", "count")
     mass, length, mode, count = ps.parameters
@@ -54,7 +55,7 @@ def test_fields_in_order_with_starts_types_and_ranges():
     assert dict(ps.error_names) == {"mass_kg": "mass", "length_m": "length", "mode": "mode", "count": "count"}
 
 
-def test_insert_exclude_describe_and_extra_error_names():
+def test_insert_exclude_describe_and_extra_error_names() -> None:
     ps = declare.parameters(Outer, insert={"inner": Extra}, exclude=("count",), describe={"gain": "Wider gain."},
                             error_names={"theta_rad": "theta (derived)"})
     assert ps.names() == ("mass", "length", "gain", "mode")
@@ -66,14 +67,14 @@ def test_insert_exclude_describe_and_extra_error_names():
     ({"describe": {"nothing": "No such parameter."}}, "describe names no declared parameter"),
     ({"insert": {"inner": Outer}}, "declared twice"),
 ], ids=["unknown-describe", "duplicate-name"])
-def test_inconsistent_declarations_are_refused(kwargs, message):
+def test_inconsistent_declarations_are_refused(kwargs: Dict[str, Any], message: str) -> None:
     with pytest.raises(ValueError, match=message):
         declare.parameters(Outer, **kwargs)
 
 
-def test_rebuild_converts_and_keeps_undeclared_defaults():
+def test_rebuild_converts_and_keeps_undeclared_defaults() -> None:
     ps = declare.parameters(Outer, insert={"inner": Extra})
-    values = {"mass": 3.25, "length": 4.5, "mode": 3, "count": 2.0, "gain": 0.25}
+    values: Dict[str, object] = {"mass": 3.25, "length": 4.5, "mode": 3, "count": 2.0, "gain": 0.25}
     outer = ps.rebuild(Outer, values.__getitem__, derived_N=12.0)
     assert outer == Outer(mass_kg=3.25, inner=Inner(length_m=4.5, hidden_m=5.0), mode=Mode.A, count=2, derived_N=12.0)
     assert outer.mode is Mode.A and type(outer.count) is int
@@ -84,7 +85,7 @@ def test_rebuild_converts_and_keeps_undeclared_defaults():
         ps.rebuild(Inner, values.__getitem__)
 
 
-def test_cargo_declarations_rebuild_the_physics_defaults():
+def test_cargo_declarations_rebuild_the_physics_defaults() -> None:
     # the 3-DOF and 6-DOF FMUs' parameter sets, rebuilt from their own start values, give the physics defaults
     # (3-DOF) and the 6-DOF defaults with the rating's g = 9.8 and mu (the FMUs' documented choice)
     vertical = declare.parameters(CargoVerticalParams, SecuringRating, exclude=("damping_Ns_per_m",),
@@ -103,8 +104,8 @@ def test_cargo_declarations_rebuild_the_physics_defaults():
     assert names.index("c_rope") + 1 == names.index("nominal_load")  # the rating right after the rope
     starts = {p.name: p.start for p in six.parameters}
     rating = six.rebuild(SecuringRating, starts.__getitem__)
-    params = six.rebuild(Cargo6DofParams, starts.__getitem__, g_m_per_s2=rating.g_m_per_s2,
-                         friction_coefficient=rating.friction_coefficient, rope_strength_N=rating.strength_N)
-    assert params == Cargo6DofParams(g_m_per_s2=9.8)
-    assert params.geometry == default_geometry() and params.platform_vertical is PlatformVertical.ACCELERATION
+    six_dof = six.rebuild(Cargo6DofParams, starts.__getitem__, g_m_per_s2=rating.g_m_per_s2,
+                          friction_coefficient=rating.friction_coefficient, rope_strength_N=rating.strength_N)
+    assert six_dof == Cargo6DofParams(g_m_per_s2=9.8)
+    assert six_dof.geometry == default_geometry() and six_dof.platform_vertical is PlatformVertical.ACCELERATION
     assert six.error_names["g_m_per_s2"] == "g" and six.error_names["friction_coefficient"] == "mu"
