@@ -3,23 +3,25 @@
 An FMU is a zip (FMI 2.0 section 2.3)::
 
     modelDescription.xml            written by the model class itself (runtime/description.py)
-    binaries/linux64/<id>.so        the status shim (shim/fmi2_status_shim.c), compiled here with cc
-    binaries/linux64/libpythonfmu-export.so   pythonfmu's FMI library, loaded by the shim
-    binaries/win64/<id>.dll         pythonfmu's library unwrapped (no compiler for Windows here: errors are
-                                    reported as fmi2Discard there, see shim/)
-    resources/slavemodule.txt       the model module's name, read by pythonfmu
-    resources/<module>.py           one import of the model class from <module>_lib.model (pythonfmu's binary
-                                    executes this file again at every instantiation: nothing else in it)
+    binaries/linux64/<id>.so        our FMI 2.0 binary (binary/: embeds Python, builds and calls the model
+                                    through the interface of runtime/binary_interface.py), compiled here with
+                                    cc, with the FMU's GUID, model module and class compiled in
+    binaries/win64/<id>.dll         pythonfmu 0.7's prebuilt export library, as pythonfmu ships it (no Windows
+                                    build of ours yet: there a Python exception is fmi2Fatal and a logged
+                                    error does not change the status, see runtime/slave.py)
+    resources/slavemodule.txt       the model module's name (read by pythonfmu's win64 library)
+    resources/<module>.py           one import of the model class from <module>_lib.model (pythonfmu's win64
+                                    library executes this file again at every instantiation: nothing else in it)
     resources/<module>_lib/         model.py (the model script, its ``cargo_cosim.*`` imports pointing into
                                     <module>_lib), physics/ and fmi/runtime/ copied verbatim, and a private copy
-                                    of pythonfmu
+                                    of pythonfmu (the authoring API the model classes subclass)
 
 Naming (pythonfmu FMUs share one interpreter per process and Python caches modules by name): the model module
 is ``cargo_cosim_<ModelIdentifier>_<digest10>`` and everything it imports lives under
 ``cargo_cosim_<ModelIdentifier>_<digest10>_lib``, where digest10 starts the SHA-256 of all bundled sources. Two
 FMUs, or two builds of one FMU from different sources, therefore never share a module, and none of them can
 shadow the installed ``cargo_cosim`` or ``pythonfmu`` (the bundle imports its own copy of pythonfmu; nothing
-with a common name sits on the ``sys.path`` entry that pythonfmu adds for the resources folder).
+with a common name sits on the ``sys.path`` entry that the binary adds for the resources folder while it imports).
 
 We package ourselves instead of calling ``pythonfmu.FmuBuilder``: its builder puts ``resources/pythonfmu`` on
 the host's path, leaves the script folder on ``sys.path`` and the module in ``sys.modules`` of the building
@@ -58,12 +60,13 @@ MODELS: Tuple[str, ...] = ("RoadProfile", "VehicleSuspension", "CargoSecuring", 
 
 PHYSICS_DIR = PACKAGE_DIR / "physics"
 RUNTIME_DIR = PACKAGE_DIR / "fmi" / "runtime"
-SHIM_DIR = PACKAGE_DIR / "fmi" / "shim"
-SHIM_SOURCE = SHIM_DIR / "fmi2_status_shim.c"  # plus fast_calls.c/.h beside it
+BINARY_DIR = PACKAGE_DIR / "fmi" / "binary"  # the linux64 FMI 2.0 binary: cargo_fmi2.h and its sources
 PYTHONFMU_DIR = Path(pythonfmu.__file__).resolve().parent
-PYTHONFMU_BINARIES = PYTHONFMU_DIR / "resources" / "binaries"
-INNER_LIBRARY = "libpythonfmu-export.so"
-FORMAT_VERSION = "cargo-cosim-fmu-build/1"  # bump when the layout below changes
+PYTHONFMU_WIN64 = PYTHONFMU_DIR / "resources" / "binaries" / "win64" / "pythonfmu-export.dll"
+# pythonfmu versions the FMUs are built with (pyproject.toml says the same): the Fmi2Slave authoring API and
+# modelDescription writer the runtime subclasses, and the win64 library shipped as is
+PYTHONFMU_RANGE = ((0, 7, 0), (0, 8, 0))
+FORMAT_VERSION = "cargo-cosim-fmu-build/2"  # bump when the layout below changes
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 _ALLOWED_IMPORTS = ("cargo_cosim.physics", "cargo_cosim.fmi.runtime")
 _BUILD_LOCK = threading.Lock()
@@ -93,7 +96,7 @@ def _bundle_files() -> List[Tuple[str, Path]]:
 
 
 def source_digest(model_script: Path) -> str:
-    """SHA-256 (hex) of everything that determines the FMU: script, bundled sources, shim, binaries, versions."""
+    """SHA-256 (hex) of everything that determines the FMU: script, bundled sources, binary sources, versions."""
     h = hashlib.sha256()
 
     def add(label: str, data: bytes) -> None:
@@ -106,12 +109,23 @@ def source_digest(model_script: Path) -> str:
     add(f"script:{Path(model_script).name}", Path(model_script).read_bytes())
     for arcname, path in _bundle_files():
         add(arcname, path.read_bytes())
-    for source in sorted(SHIM_DIR.glob("*.[ch]")):
-        add(f"shim:{source.name}", source.read_bytes())
-    for lib in sorted(PYTHONFMU_BINARIES.rglob("*")):
-        if lib.is_file():
-            add(f"binary:{lib.relative_to(PYTHONFMU_BINARIES).as_posix()}", lib.read_bytes())
+    for source in sorted(BINARY_DIR.glob("*.[ch]")):
+        add(f"binary:{source.name}", source.read_bytes())
+    if PYTHONFMU_WIN64.is_file():
+        add("binary:win64/pythonfmu-export.dll", PYTHONFMU_WIN64.read_bytes())
     return h.hexdigest()
+
+
+def check_pythonfmu(version: str = pythonfmu.__version__) -> None:
+    """Refuse a pythonfmu outside :data:`PYTHONFMU_RANGE` (one line: what is installed, what is needed)."""
+    low, high = PYTHONFMU_RANGE
+    parts = re.match(r"(\d+)\.(\d+)\.(\d+)", version)
+    found = tuple(int(p) for p in parts.groups()) if parts else None
+    if found is None or not low <= found < high:
+        need = f">={'.'.join(map(str, low))},<{'.'.join(map(str, high[:2]))}"
+        raise FmuBuildError(f"pythonfmu {version} is installed at {PYTHONFMU_DIR}; the FMUs are built against "
+                            f"pythonfmu{need} (its authoring API and win64 binary): "
+                            f"python3 -m pip install 'pythonfmu{need}'")
 
 
 def module_names(model_identifier: str, digest: str) -> Tuple[str, str]:
@@ -216,7 +230,7 @@ def _model_description(stage: Path, module: str, bundle: str, model_identifier: 
         if cls is None:
             raise FmuBuildError(f"{model_identifier}.py defines no class {model_identifier} (the class name is the "
                                 f"model identifier and must equal the file name)")
-        instance = cls(instance_name="build", resources=str(stage))
+        instance = cls.fmi2_instantiate("build", str(stage), False)  # as the FMU binary builds it
         if instance.modelName != model_identifier:
             raise FmuBuildError(f"{model_identifier}.py: modelName {instance.modelName!r} != {model_identifier!r}")
         xml = parseString(tostring(instance.to_xml(), "UTF-8")).toprettyxml(encoding="UTF-8")
@@ -228,19 +242,21 @@ def _model_description(stage: Path, module: str, bundle: str, model_identifier: 
     return xml
 
 
-def _compile_shim(out_file: Path, guid: str) -> None:
-    """The status shim, with the FMU's GUID compiled in (``fmi2Instantiate`` refuses any other, FMI 2.0.4
-    section 2.1.5: pythonfmu's own library does not check it)."""
+def _compile_binary(out_file: Path, guid: str, module: str, model_identifier: str) -> None:
+    """Our FMI 2.0 binary for this FMU (binary/), with its GUID (``fmi2Instantiate`` refuses any other, FMI 2.0.4
+    section 2.1.5), its model module and its class compiled in."""
     include = Path(importlib.import_module("fmpy").__file__).resolve().parent / "c-code"
     cc = os.environ.get("CC", "cc")
-    cmd = [cc, "-O2", "-shared", "-fPIC", f"-I{include}", f'-DCARGO_COSIM_GUID="{guid}"', "-o", str(out_file),
-           *(str(p) for p in sorted(SHIM_DIR.glob("*.c"))), "-ldl", "-lpthread"]
+    defines = {"CARGO_COSIM_GUID": guid, "CARGO_COSIM_MODEL_MODULE": module,
+               "CARGO_COSIM_MODEL_IDENTIFIER": model_identifier}
+    cmd = [cc, "-O2", "-shared", "-fPIC", f"-I{include}", *(f'-D{k}="{v}"' for k, v in defines.items()),
+           "-o", str(out_file), *(str(p) for p in sorted(BINARY_DIR.glob("*.c"))), "-ldl", "-lpthread"]
     try:
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     except FileNotFoundError:
-        raise FmuBuildError(f"no C compiler {cc!r} to build the FMU status shim (set CC)") from None
+        raise FmuBuildError(f"no C compiler {cc!r} to build the FMU binary (set CC)") from None
     if done.returncode != 0:
-        raise FmuBuildError(f"compiling the FMU status shim failed: {' '.join(cmd)}\n{done.stderr}")
+        raise FmuBuildError(f"compiling the FMU binary failed: {' '.join(cmd)}\n{done.stderr}")
 
 
 def _write_zip(target: Path, entries: Iterable[Tuple[str, bytes]]) -> None:
@@ -262,8 +278,7 @@ def build_fmu(model_script: Path, out_dir: Path) -> Path:
     model_script = Path(model_script).resolve()
     if not model_script.is_file():
         raise FmuBuildError(f"model script not found: {model_script}")
-    if not (PYTHONFMU_BINARIES / "linux64" / INNER_LIBRARY).is_file():
-        raise FmuBuildError(f"pythonfmu at {PYTHONFMU_DIR} has no linux64 binary (is it a copy from inside an FMU?)")
+    check_pythonfmu()
     model_identifier = model_script.stem
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -273,17 +288,15 @@ def build_fmu(model_script: Path, out_dir: Path) -> Path:
         stage.mkdir()
         module, bundle = _stage(model_script, stage, digest)
         description = _model_description(stage, module, bundle, model_identifier)
-        shim = Path(tmp) / "shim.so"
+        binary = Path(tmp) / "binary.so"
         guid = re.search(rb'\sguid="([^"]+)"', description)
         if guid is None:  # pragma: no cover - _model_description always writes one
             raise FmuBuildError(f"{model_identifier}: the modelDescription has no guid")
-        _compile_shim(shim, guid.group(1).decode("ascii"))
+        _compile_binary(binary, guid.group(1).decode("ascii"), module, model_identifier)
         entries = [("modelDescription.xml", description),
-                   (f"binaries/linux64/{model_identifier}.so", shim.read_bytes()),
-                   (f"binaries/linux64/{INNER_LIBRARY}", (PYTHONFMU_BINARIES / "linux64" / INNER_LIBRARY).read_bytes())]
-        win = PYTHONFMU_BINARIES / "win64" / "pythonfmu-export.dll"
-        if win.is_file():
-            entries.append((f"binaries/win64/{model_identifier}.dll", win.read_bytes()))
+                   (f"binaries/linux64/{model_identifier}.so", binary.read_bytes())]
+        if PYTHONFMU_WIN64.is_file():
+            entries.append((f"binaries/win64/{model_identifier}.dll", PYTHONFMU_WIN64.read_bytes()))
         for path in sorted(stage.rglob("*")):
             if path.is_file() and "__pycache__" not in path.parts:
                 entries.append((f"resources/{path.relative_to(stage).as_posix()}", path.read_bytes()))

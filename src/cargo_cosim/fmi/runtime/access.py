@@ -6,9 +6,10 @@ pythonfmu's own ``get_real``/``set_real`` look each variable up, check its type 
 an ``operator.attrgetter`` of the attributes plus the lazy output groups to refresh first, a set one dict update.
 Nothing raises (pythonfmu turns an exception into fmi2Fatal): an unknown value reference, a variable of another
 type, setting an output or a calculated parameter, or a fixed parameter after initialization is logged with
-fmi2Error naming the variable (the FMU's status shim then returns fmi2Error), and the call changes nothing.
+fmi2Error naming the variable (the FMU's binary then returns fmi2Error), and the call changes nothing.
 
-The methods here are what pythonfmu's library and the shim's fast path (``shim/fast_calls.c``) call.
+The methods here are what the FMU's binary (``fmi/binary/fmi2_python.c``, through the interface declared in
+``binary_interface.py``) and pythonfmu's win64 library call.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from pythonfmu.variables import Boolean, Integer, Real
 
 # value-reference tuples whose access plan is cached per instance and FMI type (a host uses a handful)
 _MAX_PLANS = 64
-_KINDS = ((Real, 0.0), (Integer, 0), (Boolean, False))  # the shim's kind index -> (FMI type, filler value)
+_KINDS = ((Real, 0.0), (Integer, 0), (Boolean, False))  # binary_interface.KIND_* -> (FMI type, filler value)
 
 
 def _remember(plans: dict, key: tuple, plan: Any) -> Any:
@@ -88,16 +89,16 @@ class ValueAccess(metaclass=ReprOnce):
     def set_boolean(self, vrs: List[int], values: List[bool]) -> None:
         self._write(Boolean, vrs, values)
 
-    # The FMU shim's fast path (shim/fast_calls.c) asks once per value-reference array for a callable bound to its
-    # plan, so that a call skips the key and the lookup: ``_fmi_reader(kind, vrs)()`` returns the values,
-    # ``_fmi_writer(kind, vrs)(values)`` sets them. None for a plan that is an error (the shim then calls
-    # get_*/set_*, which log it on every call). kind: 0 Real, 1 Integer, 2 Boolean.
-    def _fmi_reader(self, kind_index: int, vrs: tuple):
+    # The FMU binary (fmi/binary/fmi2_python.c) asks once per value-reference array for a callable bound to its
+    # plan, so that a call skips the key and the lookup: ``fmi2_reader(kind, vrs)()`` returns the values,
+    # ``fmi2_writer(kind, vrs)(values)`` sets them. None for a plan that is an error (the binary then calls
+    # get_*/set_*, which log it on every call). kind: binary_interface.KIND_* (0 Real, 1 Integer, 2 Boolean).
+    def fmi2_reader(self, kind_index: int, vrs: tuple):
         kind, filler = _KINDS[kind_index]
         plan = self._plan(self._read_plans, self._read_plan, kind, vrs)
         return None if plan.__class__ is str else functools.partial(self._run_read, plan, kind, len(vrs), filler)
 
-    def _fmi_writer(self, kind_index: int, vrs: tuple):
+    def fmi2_writer(self, kind_index: int, vrs: tuple):
         kind, _ = _KINDS[kind_index]
         plan = self._plan(self._write_plans, self._write_plan, kind, vrs)
         return None if plan.__class__ is str else functools.partial(self._run_write, plan, kind)

@@ -16,11 +16,17 @@ place a start value is written), registers them with the helpers below, and impl
 - ``model_state()`` / ``restore_model_state(state)``: the internal state that the registered variables do not
   hold (integrator state, RNG state, grid position), for fmi2Get/SetFMUstate.
 
-Errors never leave the Python side as exceptions: pythonfmu 0.7 turns any Python exception into fmi2Fatal and
-frees the Python instance while the host still holds it. Instead the error is logged with status fmi2Error
-(naming variable, value and allowed range) and ``do_step`` returns False; the status shim compiled into the
-FMU's binary (``cargo_cosim/fmi/shim``) turns "an fmi2Error was logged during this call" into the fmi2Error
-return code that the FMI standard asks for, for initialization and doStep alike.
+Errors never leave the Python side as exceptions: the error is logged with status fmi2Error (naming variable,
+value and allowed range) and ``do_step`` returns False; the FMU's binary (``cargo_cosim/fmi/binary``) turns "an
+fmi2Error was logged during this call" into the fmi2Error return code that the FMI standard asks for, for
+initialization and doStep alike. The binary calls only the methods declared in
+:class:`~.binary_interface.Fmi2Model`, which this class implements.
+
+The win64 binary is still pythonfmu 0.7's own export library (no Windows build of ours yet): it constructs the
+class directly (``cls(instance_name=..., resources=..., logger=..., visible=...)``), reads pythonfmu's log queue
+and turns any exception into fmi2Fatal, and the model logs with fmi2Error there too (pythonfmu returns fmi2OK
+or fmi2Discard for it). The workarounds for that library's leaks (``_release_find_class_leak``, ``ReprOnce``)
+apply only to objects it created.
 """
 
 from __future__ import annotations
@@ -37,12 +43,9 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variabil
 from ...physics.errors import ParameterError
 from . import state as _state
 from .access import ValueAccess
+from .binary_interface import LogMessage
 from .description import complete_model_description
 from .variables import BooleanVariable, IntegerVariable, RealVariable
-
-# The instance built last in this bundle: the FMU's binary takes it (and sets this back to None) right after
-# pythonfmu created it, to call get_*/set_* directly (cargo_cosim/fmi/shim/fast_calls.c).
-_LAST_CREATED: Optional["CargoSlave"] = None
 
 _ROOT_PACKAGE = __name__.split(".")[0]  # "cargo_cosim", or the FMU's unique bundle package
 
@@ -99,15 +102,20 @@ class CargoSlave(ValueAccess, Fmi2Slave):
     # FMI capability flags written into <CoSimulation> (pythonfmu defaults otherwise)
     model_options = {"canGetAndSetFMUstate": True, "canSerializeFMUstate": True}
 
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, **kwargs: Any) -> None:
+        # fmi2_binary: built by our FMU binary (fmi2_instantiate), not by pythonfmu's (win64) or by a test
+        owned = bool(kwargs.pop("fmi2_binary", False))
         super().__init__(**kwargs)
-        # pythonfmu inserts the resources folder at sys.path[0] on every instantiation, before importing the
-        # model module; once imported, everything resolves through the bundle's package __path__, so take the
-        # entries out again: the host's sys.path does not grow with each instance or keep extracted folders.
-        resources = kwargs.get("resources")
-        while resources and resources in sys.path:
-            sys.path.remove(resources)
-        _release_find_class_leak(type(self))
+        # what the model logs, for our binary (binary_interface.py); None: pythonfmu's log queue is used
+        self._fmi2_messages: Optional[List[LogMessage]] = [] if owned else None
+        if not owned:
+            # pythonfmu's binary inserts the resources folder at sys.path[0] on every instantiation (ours only
+            # for its import); once imported, everything resolves through the bundle's package __path__, so take
+            # the entries out again: the host's sys.path does not grow with each instance or keep extracted folders
+            resources = kwargs.get("resources")
+            while resources and resources in sys.path:
+                sys.path.remove(resources)
+            _release_find_class_leak(type(self))
         self.version = _root_attribute("__version__", "0")
         self._finite_inputs: List[str] = []
         self._ready = False
@@ -118,8 +126,41 @@ class CargoSlave(ValueAccess, Fmi2Slave):
         self._input_names: set = set()
         self._init_access()
         self.start_time_s = 0.0
-        global _LAST_CREATED
-        _LAST_CREATED = self
+
+    # ---------------------------------------------------------------- the FMU binary's interface (binary_interface.py)
+    @classmethod
+    def fmi2_instantiate(cls, instance_name: str, resources: str, visible: bool) -> "CargoSlave":
+        return cls(instance_name=instance_name, resources=resources, visible=visible, fmi2_binary=True)
+
+    def fmi2_messages(self) -> List[LogMessage]:
+        if self._fmi2_messages is None:
+            self._fmi2_messages = []
+        return self._fmi2_messages
+
+    def log(self, msg: str, status: Fmi2Status = Fmi2Status.ok, category: Optional[str] = None,
+            debug: Optional[bool] = None) -> None:
+        """Log ``msg`` (category by default from the status, as pythonfmu does) for the FMU's binary."""
+        messages = self._fmi2_messages
+        if messages is None:
+            super().log(msg, status, category, debug)
+            return
+        if category is None:
+            category = f"logStatus{status.name.capitalize()}"
+            if category not in self.log_categories:
+                category = "logAll"
+        messages.append((int(status.value), category, msg))
+
+    def fmi2_get_state(self) -> object:
+        return self._get_fmu_state()
+
+    def fmi2_set_state(self, state: object) -> None:
+        self._set_fmu_state(state)
+
+    def fmi2_state_to_bytes(self, state: object) -> bytes:
+        return self._fmu_state_to_bytes(state)
+
+    def fmi2_state_from_bytes(self, data: bytes) -> object:
+        return self._fmu_state_from_bytes(data)
 
     # ---------------------------------------------------------------- variable registration helpers
     def real_parameter(self, name: str, unit: str, description: str, *, min: Optional[float] = None,
