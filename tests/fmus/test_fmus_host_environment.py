@@ -1,12 +1,12 @@
 """The Python FMUs in hosts with and without Python: they work where they can, and fail loudly where they cannot.
 
-pythonfmu's binary calls the Python C API without linking libpython, so in a host with no Python symbols (the
-native ``ecos`` executable) its library does not load ("undefined symbol: _Py_NoneStruct"). The status shim
-(src/cargo_cosim/fmi/shim/fmi2_status_shim.c, points 4 and 5 of its header) therefore loads libpython itself
+The FMU's binary calls the Python C API without linking libpython (a host with no Python symbols, such as the
+native ``ecos`` executable, could not load it: "undefined symbol: _Py_NoneStruct"). It therefore loads libpython
+itself (src/cargo_cosim/fmi/binary/python_embed.c; the failures: fmi2Instantiate in fmi2_python.c)
 (RTLD_GLOBAL), and when it cannot, or when the model's Python code does not import, fmi2Instantiate returns NULL
 (FMI 2.0 section 2.1.5: "If a null pointer is returned, then instantiation failed") and says why, on the host's
 logger and on stderr. ecos 0.7.2 ignores that NULL and every later status and used to write all-zero results with
-exit status 0; the shim ends such a process with status 1 at the first call on the NULL instance.
+exit status 0; the binary ends such a process with status 1 at the first call on the NULL instance.
 
 Each host runs in a subprocess with an environment built here (``env -i`` style), so the tests see exactly the
 variables they name. The ecos binary ships in the ecospy wheel without the exec bit: a copy is made executable.
@@ -78,7 +78,7 @@ def _columns(rows: list) -> dict:
 
 # ------------------------------------------------------------------------------------- ecos without LD_PRELOAD
 def test_ecos_runs_the_fmus_with_only_pythonpath_set(built_fmus, ecos, tmp_path):
-    """No LD_PRELOAD, no PATH, no HOME: the shim finds <prefix>/lib/libpython3.Y.so from PYTHONPATH."""
+    """No LD_PRELOAD, no PATH, no HOME: the binary finds <prefix>/lib/libpython3.Y.so from PYTHONPATH."""
     env = {"PYTHONPATH": _site_packages()}
     results = {}
     for model in ("RoadProfile", "VehicleSuspension", "CargoSecuring"):
@@ -103,7 +103,7 @@ def test_ecos_runs_the_fmus_with_only_pythonpath_set(built_fmus, ecos, tmp_path)
 
 
 def test_ecos_finds_the_libpython_of_python3_on_path(built_fmus, ecos, tmp_path):
-    """Only PATH (this interpreter's folder first): the shim asks that python3 for its libpython; numpy is in its
+    """Only PATH (this interpreter's folder first): the binary asks that python3 for its libpython; numpy is in its
     own site-packages."""
     python3 = Path(sys.executable).parent / "python3"
     if not python3.is_file():
@@ -160,7 +160,7 @@ def test_ecos_fails_loudly_when_libpython_cannot_be_loaded(built_fmus, ecos, tmp
 
 
 def test_ecos_fails_loudly_when_the_model_cannot_import_numpy(built_fmus, ecos, tmp_path):
-    """libpython loads, but numpy does not import: pythonfmu's instantiate fails, the reason reaches stderr."""
+    """libpython loads, but numpy does not import: fmi2Instantiate fails, the reason reaches stderr."""
     fake = _broken_package(tmp_path / "fake", "numpy")
     env = {"PYTHONPATH": os.pathsep.join([str(fake), _site_packages()])}
     done = _run_ecos(ecos, built_fmus["CargoSecuring"], tmp_path, env)
@@ -196,7 +196,7 @@ def test_fmpy_ignores_the_libpython_search(built_fmus, tmp_path):
 
 
 def test_fmpy_reports_a_model_that_cannot_import(built_fmus, tmp_path):
-    """FMPy honours the NULL: it raises, and the shim's message (cause and fix) is on stderr."""
+    """FMPy honours the NULL: it raises, and the binary's message (cause and fix) is on stderr."""
     # the vehicle's physics imports scipy (scipy.linalg.expm), FMPy does not; the road no longer needs scipy at all
     fake = _broken_package(tmp_path / "fake", "scipy")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(fake), os.environ.get("PYTHONPATH", "")]))

@@ -1,6 +1,6 @@
 """The bundled physics never shadows the installed package (or another FMU's copy), and works without it.
 
-pythonfmu FMUs share the host's interpreter and put their resources folder on sys.path, so each case runs in
+Python FMUs share the host's interpreter and import from their resources folder, so each case runs in
 a fresh interpreter (subprocess): the order of imports is the thing under test.
 """
 
@@ -38,11 +38,9 @@ PRELUDE = textwrap.dedent('''
 ''')
 
 
-# Interpreter teardown after pythonfmu FMUs were loaded has aborted now and then ("corrupted double-linked list",
-# SIGABRT) after every result was printed: a use after free in pythonfmu's library at exit(), worked around in
-# the status shim (6. in its header comment) and tested in test_fmus_process_exit.py, not what these tests check.
-# The scripts end with os._exit(0) after their output, as the console scripts do (cargo_cosim.cli.console_main).
-EPILOGUE = "\nimport os as _os\nsys.stdout.flush()\n_os._exit(0)\n"
+# The scripts end with a normal interpreter exit after their output (the teardown itself is checked in
+# test_fmus_process_exit.py).
+EPILOGUE = "\nsys.stdout.flush()\n"
 
 
 def _run(code: str, *args: str) -> dict:
@@ -68,7 +66,7 @@ def test_fmu_first_then_import_cargo_cosim_master(built_fmus):
     installed = str(Path(cargo_cosim.__file__).parent)
     assert out["cargo_cosim"].startswith(installed) and out["road"].startswith(installed)
     assert not any(out["pythonfmu"].startswith(d) for d in out["dirs"])  # the FMUs' private copy is elsewhere
-    # pythonfmu puts each instance's resources folder on sys.path; the FMU takes it out again
+    # the binary puts the resources folder on sys.path only while it imports the model module
     assert not any(entry.startswith(d) for entry in out["path"] for d in out["dirs"])
     tops = {m.split(".")[0] for m in out["modules"]}
     assert len([t for t in tops if t.endswith("_lib")]) == 3  # one private bundle per FMU, none shared

@@ -1,15 +1,14 @@
 """A Python host that loaded our FMUs ends with a normal interpreter exit, cleanly (no os._exit).
 
-The bug this guards against (fixed in the status shim, see 6. in its header comment): pythonfmu 0.7's library
-deletes the control block of its ``static std::shared_ptr<PyState>`` from the atexit list and then, from its
-``__attribute__((destructor))`` (run later by ``_dl_fini``), assigns ``nullptr`` to the destroyed shared_ptr,
-which decrements a counter inside the freed block and frees it again if that word reads 1. What the stray
-decrement hits depends on the heap (the observed symptom: "corrupted double-linked list", SIGABRT, in a few
-percent of the runs), so counting aborts would be a flaky test. Instead the subprocess runs with a tiny
-``LD_PRELOAD`` library that replaces ``operator delete(void*, size_t)`` for 128-byte blocks deleted by
-``libpythonfmu-export.so``: the block is kept (never freed) and turned into a trap (use count 1, a fake vtable
-whose every entry exits the process with status 86). Releasing such a block again, as the unpatched teardown
-does, then ends the process with 86, every time; a clean teardown never touches it.
+The bug this guarded against lived in pythonfmu 0.7's export library, which the FMUs no longer contain: it
+deleted the control block of its ``static std::shared_ptr<PyState>`` from the atexit list and then, from its
+``__attribute__((destructor))``, released it again ("corrupted double-linked list", SIGABRT, in a few percent of
+the runs). The FMU's binary now is ours (cargo_cosim/fmi/binary): it has no static C++ objects, no library
+destructor, never finalizes the interpreter and hands no C object to Python, so neither an unload (dlclose)
+after fmi2FreeInstance nor the interpreter's teardown can reach freed memory of it. Checked here: the linux64
+folder holds that one binary, and the process exits with status 0 and nothing on stderr, with the binary
+unloaded and kept loaded, under glibc's malloc checks (``MALLOC_CHECK_=3``, ``MALLOC_PERTURB_``: a double free
+or a use of freed memory aborts instead of passing silently).
 """
 
 from __future__ import annotations
@@ -18,46 +17,9 @@ import os
 import subprocess
 import sys
 import textwrap
-from pathlib import Path
+import zipfile
 
 import pytest
-
-TRAP_STATUS = 86
-
-TRAP_SOURCE = r"""
-#define _GNU_SOURCE
-#include <dlfcn.h>
-#include <stdlib.h>
-#include <string.h>
-#include <unistd.h>
-
-static void released_again(void *self) {
-    static const char text[] = "TRAP: libpythonfmu-export.so released a shared_ptr control block it had deleted\n";
-    (void)self;
-    if (write(2, text, sizeof text - 1) < 0) {}
-    _exit(86);
-}
-
-static void (*trap_vtable[8])(void *);
-
-static int in_pythonfmu(const void *address) {
-    Dl_info info;
-    return address && dladdr(address, &info) && info.dli_fname && strstr(info.dli_fname, "libpythonfmu-export.so");
-}
-
-/* operator delete(void*, unsigned long); the control block's _M_destroy reaches it by a tail call, so it is
- * recognised by its vtable (in pythonfmu's library), not by the caller */
-void _ZdlPvm(void *p, unsigned long size) {
-    if (p && size == 128 && in_pythonfmu(*(void **)p)) {
-        for (int i = 0; i < 8; i++) trap_vtable[i] = released_again;
-        ((void **)p)[0] = (void *)trap_vtable; /* _Sp_counted_base: vptr, use count, weak count */
-        ((int *)p)[2] = 1;
-        ((int *)p)[3] = 1;
-        return;
-    }
-    free(p);
-}
-"""
 
 SCRIPT = textwrap.dedent('''
     import shutil, sys
@@ -83,40 +45,34 @@ SCRIPT = textwrap.dedent('''
 ''')
 
 
-@pytest.fixture(scope="module")
-def trap_library(tmp_path_factory) -> Path:
-    folder = tmp_path_factory.mktemp("exit_trap")
-    source, library = folder / "trap.c", folder / "libtrap.so"
-    source.write_text(TRAP_SOURCE)
-    cc = os.environ.get("CC", "cc")
-    done = subprocess.run([cc, "-O1", "-shared", "-fPIC", "-o", str(library), str(source), "-ldl"],
-                          capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr
-    return library
-
-
-def _run(mode: str, fmus, preload: Path) -> subprocess.CompletedProcess:
-    env = dict(os.environ, LD_PRELOAD=str(preload))
+def _run(mode: str, fmus) -> subprocess.CompletedProcess:
+    env = dict(os.environ, MALLOC_CHECK_="3", MALLOC_PERTURB_="165")
     return subprocess.run([sys.executable, "-c", SCRIPT, mode, *map(str, fmus)], capture_output=True, text=True,
                           timeout=180, env=env)
 
 
 def _check(done: subprocess.CompletedProcess) -> None:
     assert "results written" in done.stdout, done.stderr
-    assert done.returncode != TRAP_STATUS, f"teardown released a freed PyState control block:\n{done.stderr}"
     assert done.returncode == 0, f"exit status {done.returncode}:\n{done.stderr}"
+    assert done.stderr.strip() == "", done.stderr
 
 
-linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="LD_PRELOAD, glibc's exit order")
+linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's malloc checks")
+
+
+def test_the_linux64_binary_is_ours_alone(built_fmus):
+    for model, fmu in built_fmus.items():
+        with zipfile.ZipFile(fmu) as zf:
+            assert [n for n in zf.namelist() if n.startswith("binaries/linux64/")] == [f"binaries/linux64/{model}.so"]
 
 
 @linux_only
 @pytest.mark.parametrize("mode", ["unload", "keep-loaded"])
-def test_normal_interpreter_exit_releases_pythonfmu_state_once(built_fmus, trap_library, mode):
-    _check(_run(mode, [built_fmus["RoadProfile"]], trap_library))
+def test_normal_interpreter_exit(built_fmus, mode):
+    _check(_run(mode, [built_fmus["RoadProfile"]]))
 
 
 @linux_only
-def test_every_fmu_in_one_process_exits_cleanly(built_fmus, trap_library):
-    """All five FMUs (five copies of pythonfmu's library) instantiated, stepped and freed in one process."""
-    _check(_run("unload", list(built_fmus.values()), trap_library))
+def test_every_fmu_in_one_process_exits_cleanly(built_fmus):
+    """All five FMUs (five copies of the binary) instantiated, stepped and freed in one process."""
+    _check(_run("unload", list(built_fmus.values())))

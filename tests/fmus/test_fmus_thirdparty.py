@@ -62,10 +62,8 @@ LIBCOSIM_SCRIPT = textwrap.dedent('''
     out["coupled"] = {"ok": ex.simulate_until(target_time=1_000_000_000),
                       "values": observer.last_real_values(idx["cargo"], [refs["cargo"]["z_cargo"]])}
     print(json.dumps(out), flush=True)
-    # This teardown aborted ("corrupted double-linked list", SIGABRT) in a clean-clone CI run, after every result
-    # above was printed: pythonfmu's use after free at exit(), which hit FMPy and ecos as well and is worked
-    # around in the status shim (6. in its header comment; test_fmus_process_exit.py). Teardown is still skipped
-    # here, as in verification/hosts/isolated.py: this test checks the results, not libcosim's teardown.
+    # Teardown is skipped here, as in verification/hosts/isolated.py: this test checks the results, not
+    # libcosim's teardown (the FMUs' own exit is checked in test_fmus_process_exit.py).
     import os
     os._exit(0)
 ''')

@@ -17,7 +17,7 @@ from __future__ import annotations
 import abc
 import functools
 import operator
-from typing import Any, List
+from typing import Any, Callable, List, Optional, Tuple
 
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real
@@ -93,15 +93,15 @@ class ValueAccess(metaclass=ReprOnce):
     # plan, so that a call skips the key and the lookup: ``fmi2_reader(kind, vrs)()`` returns the values,
     # ``fmi2_writer(kind, vrs)(values)`` sets them. None for a plan that is an error (the binary then calls
     # get_*/set_*, which log it on every call). kind: binary_interface.KIND_* (0 Real, 1 Integer, 2 Boolean).
-    def fmi2_reader(self, kind_index: int, vrs: tuple):
-        kind, filler = _KINDS[kind_index]
-        plan = self._plan(self._read_plans, self._read_plan, kind, vrs)
-        return None if plan.__class__ is str else functools.partial(self._run_read, plan, kind, len(vrs), filler)
+    def fmi2_reader(self, kind: int, vrs: Tuple[int, ...]) -> Optional[Callable[[], List[Any]]]:
+        fmi_type, filler = _KINDS[kind]
+        plan = self._plan(self._read_plans, self._read_plan, fmi_type, vrs)
+        return None if plan.__class__ is str else functools.partial(self._run_read, plan, fmi_type, len(vrs), filler)
 
-    def fmi2_writer(self, kind_index: int, vrs: tuple):
-        kind, _ = _KINDS[kind_index]
-        plan = self._plan(self._write_plans, self._write_plan, kind, vrs)
-        return None if plan.__class__ is str else functools.partial(self._run_write, plan, kind)
+    def fmi2_writer(self, kind: int, vrs: Tuple[int, ...]) -> Optional[Callable[[Tuple[Any, ...]], None]]:
+        fmi_type, _ = _KINDS[kind]
+        plan = self._plan(self._write_plans, self._write_plan, fmi_type, vrs)
+        return None if plan.__class__ is str else functools.partial(self._run_write, plan, fmi_type)
 
     @staticmethod
     def _plan(plans: dict, compile_plan, kind: type, vrs) -> Any:

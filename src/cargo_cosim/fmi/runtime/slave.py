@@ -264,7 +264,8 @@ class CargoSlave(ValueAccess, Fmi2Slave):
         """Inverse of :meth:`model_state` (receives a private copy)."""
 
     # ---------------------------------------------------------------- FMI entry points (called by pythonfmu)
-    def setup_experiment(self, start_time: float = 0.0, *args) -> None:
+    def setup_experiment(self, start_time: float = 0.0, stop_time: Optional[float] = None,
+                         tolerance: Optional[float] = None) -> None:
         self.start_time_s = float(start_time)
 
     def exit_initialization_mode(self) -> None:

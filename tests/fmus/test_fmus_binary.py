@@ -1,0 +1,202 @@
+"""The FMU binary (cargo_cosim/fmi/binary) and the model's declared interface (fmi/runtime/binary_interface.py).
+
+The C binary calls exactly the methods of the Protocol ``Fmi2Model`` and reads no other Python attribute; the
+names are written twice (the header's CARGO_FMI2_METHODS, the Protocol) and are held equal here. Through the
+binary a model answers bit for bit what the same model object answers when Python calls the declared methods
+directly; statuses follow the FMI 2.0 rules the binary documents (fmi2Error for errors, never fmi2Fatal).
+"""
+
+from __future__ import annotations
+
+import inspect
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any, Dict, List, Set
+
+import pytest
+
+from cargo_cosim.fmi.build import BINARY_DIR, MODELS, model_scripts
+from cargo_cosim.fmi.runtime import CargoSlave
+from cargo_cosim.fmi.runtime.binary_interface import Fmi2Model
+
+HERE = Path(__file__).resolve().parent
+HEADER = BINARY_DIR / "cargo_fmi2.h"
+
+
+def _declared_in_header() -> Set[str]:
+    text = HEADER.read_text()
+    block = text[text.index("#define CARGO_FMI2_METHODS(X)"):text.index("#define CARGO_FMI2_FACTORY")]
+    names = set(re.findall(r'X\(\w+, "(\w+)"\)', block))
+    names |= set(re.findall(r'#define CARGO_FMI2_(?:FACTORY|MESSAGES) "(\w+)"', text))
+    return names
+
+
+def _protocol_members() -> Set[str]:
+    return {name for name, value in vars(Fmi2Model).items()
+            if not name.startswith("_") and (inspect.isfunction(value) or isinstance(value, classmethod))}
+
+
+def test_the_header_and_the_protocol_declare_the_same_methods():
+    header, protocol = _declared_in_header(), _protocol_members()
+    assert len(header) == 21  # 19 methods, the factory and the message list
+    assert header == protocol, f"only in the header: {header - protocol}; only in the Protocol: {protocol - header}"
+
+
+def test_the_c_sources_read_no_other_python_attribute():
+    """Every attribute the C code looks up is a declared method, the model class (compiled in), or the
+    ``__name__`` of an exception's type (for the message)."""
+    allowed = {"METHOD_NAMES[k]", "CARGO_FMI2_FACTORY", "CARGO_FMI2_MESSAGES", "CARGO_COSIM_MODEL_IDENTIFIER",
+               '"__name__"'}
+    looked_up = set()
+    for source in sorted(BINARY_DIR.glob("*.c")):
+        looked_up |= set(re.findall(r"Object_GetAttrString\([^,]+,\s*([^)]+)\)", source.read_text()))
+    assert looked_up and looked_up <= allowed, looked_up - allowed
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_every_model_class_implements_the_interface(model):
+    """The bundled class of every FMU is a CargoSlave, and CargoSlave has every declared method with the
+    Protocol's parameters."""
+    assert f"class {model}(CargoSlave)" in model_scripts()[model].read_text()
+    for name in _protocol_members():
+        declared = inspect.signature(getattr(Fmi2Model, name))
+        implemented = inspect.signature(getattr(CargoSlave, name))
+        assert list(implemented.parameters) == list(declared.parameters), name
+
+
+def test_a_cargo_slave_built_by_the_factory_satisfies_the_protocol(tmp_path):
+    script = model_scripts()["RoadProfile"]
+    namespace: Dict[str, Any] = {}
+    exec(compile(script.read_text(), str(script), "exec"), namespace)  # noqa: S102 - the model script itself
+    model = namespace["RoadProfile"].fmi2_instantiate("probe", str(tmp_path), False)
+    assert isinstance(model, Fmi2Model)
+    messages = model.fmi2_messages()
+    model.log("hello")
+    assert messages == [(0, "logAll", "hello")] and model.fmi2_messages() is messages
+
+
+SCRIPT = r'''
+import ctypes, importlib, json, os, sys
+sys.path.insert(0, sys.argv[2])
+from fmpy.fmi1 import FMICallException
+from fmu_test_harness import Unpacked, run_steps
+out = {}
+u = Unpacked(sys.argv[1])
+PARAMETERS = {"m_cargo": 2500.0, "stiffness_model": 1}
+START = {"z_platform": 1e-3, "v_platform": -0.02}
+INPUTS = [{"z_platform": 1e-3 * k, "v_platform": 0.01} for k in range(5)]
+OUTPUTS = ("z_cargo", "F_platform", "tension_1", "tension_max", "slack", "overload", "stiffness_model")
+
+inst = u.instantiate(parameters=PARAMETERS, initialize=False)
+inst.set(**START)
+inst.slave.exitInitializationMode()
+out["rows"] = run_steps(inst, 0.0, 1e-3, 5, inputs=INPUTS, outputs=OUTPUTS)
+
+# the same model object driven from Python through the declared interface only (no binary in between)
+resources = os.path.join(u.unzip_dir, "resources")
+module = importlib.import_module(open(os.path.join(resources, "slavemodule.txt")).read().strip())
+ref = module.CargoSecuring.fmi2_instantiate("reference", resources, False)
+kinds = {"Real": (ref.set_real, ref.get_real), "Integer": (ref.set_integer, ref.get_integer),
+         "Boolean": (ref.set_boolean, ref.get_boolean)}
+def put(values):
+    for name, value in values.items():
+        vr, kind = u.variables[name]
+        kinds[kind][0]((vr,), (value,))
+ref.setup_experiment(0.0, None, None); put(PARAMETERS); ref.enter_initialization_mode(); put(START)
+ref.exit_initialization_mode()
+rows = []
+for k in range(5):
+    put(INPUTS[k])
+    assert ref.do_step(k * 1e-3, 1e-3)
+    rows.append([kinds[u.variables[n][1]][1]((u.variables[n][0],))[0] for n in OUTPUTS])
+out["python_rows"] = rows
+out["python_messages"] = ref.fmi2_messages()
+
+status = (ctypes.c_double * 1)()
+out["last_successful_time"] = [inst.slave.fmi2GetRealStatus(inst.slave.component, 2, status), status[0]]
+try:
+    out["other_real_status"] = inst.slave.fmi2GetRealStatus(inst.slave.component, 0, status)  # fmi2DoStepStatus
+except FMICallException as exc:
+    out["other_real_status"] = exc.status
+inst.set(z_platform=float("nan"))
+try:
+    inst.slave.doStep(5e-3, 1e-3)
+    out["nan_step"] = "accepted"
+except FMICallException as exc:
+    out["nan_step"] = exc.status
+inst.slave.fmi2GetRealStatus(inst.slave.component, 2, status)
+out["last_successful_time_after_refusal"] = status[0]
+inst.set(z_platform=0.0)
+try:
+    inst.slave.setReal([u.variables["F_platform"][0]], [1.0])
+    out["set_output"] = "accepted"
+except FMICallException as exc:
+    out["set_output"] = exc.status
+try:
+    inst.slave.getString([u.variables["z_cargo"][0]])
+    out["get_string"] = "accepted"
+except FMICallException as exc:
+    out["get_string"] = exc.status
+out["after_string"] = inst.get("z_cargo")  # the instance lives on
+out["log"] = inst.log_text()
+# more distinct value-reference arrays than the binary's table holds (32): the rest go through the methods
+reals = [vr for name, (vr, kind) in u.variables.items() if kind == "Real"]
+out["many_arrays"] = [inst.slave.getReal(reals[i:] + reals[:i]) for i in range(40)]
+inst.slave.reset()  # back to the start values: a new model object
+inst.set(m_cargo=2000.0)
+inst.slave.setupExperiment(startTime=0.0)
+inst.slave.enterInitializationMode()
+inst.slave.exitInitializationMode()
+out["after_reset"] = inst.get("m_cargo", "stiffness_model", "z_cargo", "strength")
+out["after_reset_rows"] = run_steps(inst, 0.0, 1e-3, 3, inputs=[{"z_platform": 2e-3, "v_platform": 0.0}] * 3,
+                                    outputs=("z_cargo", "F_platform"))
+out["path_clean"] = not any(entry.startswith(str(u.unzip_dir)) for entry in sys.path)
+print("RESULT " + json.dumps(out))
+sys.stdout.flush()
+os._exit(0)
+'''
+
+
+@pytest.fixture(scope="module")
+def run(built_fmus) -> Dict[str, Any]:
+    proc = subprocess.run([sys.executable, "-c", SCRIPT, str(built_fmus["CargoSecuring"]), str(HERE)],
+                          capture_output=True, text=True, timeout=300)
+    line = next((l for l in proc.stdout.splitlines() if l.startswith("RESULT ")), None)
+    assert line is not None, proc.stderr[-3000:]
+    result: Dict[str, Any] = json.loads(line[len("RESULT "):])
+    return result
+
+
+def test_the_binary_answers_what_the_model_answers_in_python(run):
+    assert run["rows"] == run["python_rows"]  # bit for bit (JSON of the doubles)
+    assert run["rows"][0][-1] == 1  # the Integer parameter set before initialization, read back
+    assert run["rows"][-1][0] != 0.0  # and the cargo moved
+    assert run["python_messages"] == []
+
+
+def test_statuses_and_messages(run):
+    assert run["set_output"] == 3  # fmi2Error, not fatal
+    assert "fmi2SetReal of F_platform" in run["log"]
+    assert run["get_string"] == 3 and "get_string failed: TypeError:" in run["log"]  # a model error: fmi2Error
+    assert len(run["after_string"]) == 1
+    # fmi2GetRealStatus(fmi2LastSuccessfulTime) after 5 steps of 1 ms, and after a doStep refused (NaN input)
+    assert run["last_successful_time"] == [0, 5e-3]
+    assert run["other_real_status"] == 2  # fmi2Discard: not a Real status kind
+    assert run["nan_step"] == 3
+    assert run["last_successful_time_after_refusal"] == 5e-3
+    assert run["path_clean"]  # resources/ was on sys.path only while the model module was imported
+
+
+def test_many_value_reference_arrays(run):
+    arrays: List[List[float]] = run["many_arrays"]
+    assert len(arrays) == 40
+    assert all(got == arrays[0][i:] + arrays[0][:i] for i, got in enumerate(arrays))  # the same values, rotated
+
+
+def test_reset_builds_a_new_model(run):
+    # after fmi2Reset the start values are back (stiffness_model 0) and the new m_cargo is in effect
+    assert run["after_reset"][:2] == [2000.0, 0]
+    assert run["after_reset_rows"][-1][1] != 0.0  # the new object moves: the platform is 2 mm up
