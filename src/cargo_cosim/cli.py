@@ -145,12 +145,12 @@ def run_ssp_main(argv: Optional[Sequence[str]] = None) -> int:
 def _exit_without_teardown(code: int, prog: str) -> None:
     """Flush and end the process with ``code``, skipping the interpreter's teardown.
 
-    Teardown after pythonfmu FMUs were loaded (the FMUs embed into this interpreter and are freed by the master
-    before) has now and then aborted with "corrupted double-linked list" (SIGABRT), always after every result had
-    been written; the user would see exit status -6 for a run that succeeded. The cause, a use after free in
-    pythonfmu's library at exit(), is worked around in the FMU's status shim (6. in its header comment; test:
-    tests/fmus/test_fmus_process_exit.py), so a normal exit is clean; skipping teardown stays as a guard for
-    FMUs built before that fix. Everything this process opened is closed before main() returns (try/finally in
+    Teardown after FMUs built with pythonfmu's binary were loaded (the FMUs embed into this interpreter and are
+    freed by the master before) has now and then aborted with "corrupted double-linked list" (SIGABRT), always
+    after every result had been written; the user would see exit status -6 for a run that succeeded. The cause,
+    a use after free in pythonfmu's library at exit(), is gone with the FMUs' own binary (cargo_cosim/fmi/binary;
+    test: tests/fmus/test_fmus_process_exit.py), so a normal exit is clean; skipping teardown stays as a guard
+    for FMUs built before, and for third-party FMUs. Everything this process opened is closed before main() returns (try/finally in
     every command), so nothing is lost by skipping teardown.
     """
     try:

@@ -14,7 +14,7 @@ import re
 import subprocess
 import sys
 from pathlib import Path
-from typing import Any, Dict, List, Set
+from typing import Any
 
 import pytest
 
@@ -26,7 +26,7 @@ HERE = Path(__file__).resolve().parent
 HEADER = BINARY_DIR / "cargo_fmi2.h"
 
 
-def _declared_in_header() -> Set[str]:
+def _declared_in_header() -> set[str]:
     text = HEADER.read_text()
     block = text[text.index("#define CARGO_FMI2_METHODS(X)"):text.index("#define CARGO_FMI2_FACTORY")]
     names = set(re.findall(r'X\(\w+, "(\w+)"\)', block))
@@ -34,7 +34,7 @@ def _declared_in_header() -> Set[str]:
     return names
 
 
-def _protocol_members() -> Set[str]:
+def _protocol_members() -> set[str]:
     return {name for name, value in vars(Fmi2Model).items()
             if not name.startswith("_") and (inspect.isfunction(value) or isinstance(value, classmethod))}
 
@@ -69,7 +69,7 @@ def test_every_model_class_implements_the_interface(model):
 
 def test_a_cargo_slave_built_by_the_factory_satisfies_the_protocol(tmp_path):
     script = model_scripts()["RoadProfile"]
-    namespace: Dict[str, Any] = {}
+    namespace: dict[str, Any] = {}
     exec(compile(script.read_text(), str(script), "exec"), namespace)  # noqa: S102 - the model script itself
     model = namespace["RoadProfile"].fmi2_instantiate("probe", str(tmp_path), False)
     assert isinstance(model, Fmi2Model)
@@ -161,12 +161,12 @@ os._exit(0)
 
 
 @pytest.fixture(scope="module")
-def run(built_fmus) -> Dict[str, Any]:
-    proc = subprocess.run([sys.executable, "-c", SCRIPT, str(built_fmus["CargoSecuring"]), str(HERE)],
+def run(built_fmus) -> dict[str, Any]:
+    proc = subprocess.run([sys.executable, "-c", SCRIPT, str(built_fmus["CargoSecuring"]), str(HERE)], check=False,
                           capture_output=True, text=True, timeout=300)
     line = next((l for l in proc.stdout.splitlines() if l.startswith("RESULT ")), None)
     assert line is not None, proc.stderr[-3000:]
-    result: Dict[str, Any] = json.loads(line[len("RESULT "):])
+    result: dict[str, Any] = json.loads(line[len("RESULT "):])
     return result
 
 
@@ -191,7 +191,7 @@ def test_statuses_and_messages(run):
 
 
 def test_many_value_reference_arrays(run):
-    arrays: List[List[float]] = run["many_arrays"]
+    arrays: list[list[float]] = run["many_arrays"]
     assert len(arrays) == 40
     assert all(got == arrays[0][i:] + arrays[0][:i] for i, got in enumerate(arrays))  # the same values, rotated
 
@@ -200,3 +200,29 @@ def test_reset_builds_a_new_model(run):
     # after fmi2Reset the start values are back (stiffness_model 0) and the new m_cargo is in effect
     assert run["after_reset"][:2] == [2000.0, 0]
     assert run["after_reset_rows"][-1][1] != 0.0  # the new object moves: the platform is 2 mm up
+
+
+@pytest.mark.parametrize("version, accepted", [("0.7.0", True), ("0.7.9", True), ("0.6.9", False), ("0.8.0", False),
+                                               ("1.0.0", False), ("dev", False)])
+def test_the_pythonfmu_pin_is_checked(version, accepted):
+    from cargo_cosim.errors import FmuBuildError
+    from cargo_cosim.fmi.build import check_pythonfmu
+
+    if accepted:
+        check_pythonfmu(version)
+        return
+    with pytest.raises(FmuBuildError) as info:
+        check_pythonfmu(version)
+    assert str(info.value).count("\n") == 0 and f"pythonfmu {version} is installed" in str(info.value)
+    assert "pip install 'pythonfmu>=0.7.0,<0.8'" in str(info.value)
+
+
+def test_build_refuses_a_pythonfmu_outside_the_pin(monkeypatch, tmp_path, capsys):
+    from cargo_cosim.cli import main
+    from cargo_cosim.fmi import build
+
+    monkeypatch.setattr(build.pythonfmu, "__version__", "0.8.1")
+    code = main(["build", "--only", "RoadProfile", "--no-c", "--out-dir", str(tmp_path)])
+    err = capsys.readouterr().err.strip()
+    assert code == 1 and len(err.splitlines()) == 1, err
+    assert "pythonfmu 0.8.1 is installed" in err and list(tmp_path.iterdir()) == []

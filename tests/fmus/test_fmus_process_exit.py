@@ -48,7 +48,7 @@ SCRIPT = textwrap.dedent('''
 def _run(mode: str, fmus) -> subprocess.CompletedProcess:
     env = dict(os.environ, MALLOC_CHECK_="3", MALLOC_PERTURB_="165")
     return subprocess.run([sys.executable, "-c", SCRIPT, mode, *map(str, fmus)], capture_output=True, text=True,
-                          timeout=180, env=env)
+                          check=False, timeout=180, env=env)
 
 
 def _check(done: subprocess.CompletedProcess) -> None:

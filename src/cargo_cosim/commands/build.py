@@ -29,7 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"build only this FMU (repeatable; one of {', '.join(MODELS)}); no SSP is packed")
     parser.add_argument("--no-c", action="store_true",
                         help="do not compile the native C FMUs (<Model>C.fmu, FMI 2.0; <Model>C3.fmu, FMI 3.0; the "
-                        "Python FMUs still need a C compiler for their status shim; `cargo-cosim doctor` checks)")
+                        "Python FMUs still need a C compiler for their FMI binary; `cargo-cosim doctor` checks)")
     parser.add_argument("--update-readme", action="store_true",
                         help="rewrite README.md's section 'Using the FMUs in another simulator' from the built FMUs")
     parser.add_argument("--ssp-source", type=Path, default=None,
@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
         raise OptionError(f"cargo-cosim build needs the source checkout's fmus/ and ssp/ folders, and this "
                           f"installation ({PACKAGE_DIR}) has none: in a clone of the repository run "
                           "`python3 -m pip install -e \".[all]\"` (README Quick start), then `cargo-cosim build`")
-    problem = missing_compiler()  # every FMU needs one: the pythonfmu FMUs' status shim is C
+    problem = missing_compiler()  # every FMU needs one: the Python FMUs' FMI binary is C
     if problem:
         raise FmuBuildError(problem)
     out_dir = Path(args.out_dir)

@@ -1,10 +1,10 @@
 """``cargo-cosim doctor``: check that this machine has what every command needs, and say how to get what is missing.
 
 Each check names what it is for and, when it fails, the one command that fixes it. Required: the Python packages
-of the base install and a C compiler (``cargo-cosim build`` compiles the FMUs' status shim and the native FMUs;
+of the base install and a C compiler (``cargo-cosim build`` compiles the Python FMUs' binary and the native FMUs;
 ``run_ssp`` compiles its native stepping loop, falling back to the slower Python loop without one). Optional:
 the extras of ``pip install -e ".[all]"`` (third-party hosts and MuJoCo for ``verify``, dask for ``envelope``),
-Debian's libtbb12 (the native ecos host of ``verify``), a shared libpython (pythonfmu FMUs in non-Python hosts),
+Debian's libtbb12 (the native ecos host of ``verify``), a shared libpython (the Python FMUs in non-Python hosts),
 MinGW-w64 (the native FMUs' win64 binaries) and Wine (running them in ``verify`` and the tests).
 Exit code 0 when every required check passes, 1 otherwise.
 """
@@ -63,9 +63,9 @@ def compiler_check() -> Check:
     found = next((shutil.which(n) for n in names if shutil.which(n)), None)
     fix = "apt-get install -y gcc (Debian/Ubuntu), or set CC to a C compiler"
     if not found:
-        return Check("C compiler", False, True, "build (FMU shim, C vehicle), run_ssp --loop native",
+        return Check("C compiler", False, True, "build (Python FMUs' binary, C FMUs), run_ssp --loop native",
                      f"none of {', '.join(names)} on PATH", fix)
-    return Check("C compiler", True, True, "build (FMU shim, C vehicle), run_ssp --loop native", found)
+    return Check("C compiler", True, True, "build (Python FMUs' binary, C FMUs), run_ssp --loop native", found)
 
 
 def _pythonfmu_version() -> Check:
@@ -74,7 +74,7 @@ def _pythonfmu_version() -> Check:
         return check
     if not check.detail.startswith("0.7."):
         return Check(check.name, False, True, check.used_by,
-                     f"{check.detail}: the FMU status shim is written against pythonfmu 0.7",
+                     f"{check.detail}: the FMUs are built against pythonfmu 0.7 (cargo-cosim build refuses another)",
                      'python3 -m pip install "pythonfmu>=0.7,<0.8"')
     return check
 

@@ -116,8 +116,10 @@ def source_digest(model_script: Path) -> str:
     return h.hexdigest()
 
 
-def check_pythonfmu(version: str = pythonfmu.__version__) -> None:
-    """Refuse a pythonfmu outside :data:`PYTHONFMU_RANGE` (one line: what is installed, what is needed)."""
+def check_pythonfmu(version: Optional[str] = None) -> None:
+    """Refuse a pythonfmu outside :data:`PYTHONFMU_RANGE` (one line: what is installed, what is needed);
+    ``version`` defaults to the installed one."""
+    version = pythonfmu.__version__ if version is None else version
     low, high = PYTHONFMU_RANGE
     parts = re.match(r"(\d+)\.(\d+)\.(\d+)", version)
     found = tuple(int(p) for p in parts.groups()) if parts else None

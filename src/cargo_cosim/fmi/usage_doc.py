@@ -16,18 +16,19 @@ from ..errors import UserInputError
 START, END = "<!-- fmu-usage:start -->", "<!-- fmu-usage:end -->"
 
 _HOSTS = """\
-The three FMUs (`cargo-cosim build` writes them to `fmus/build/`) are FMI 2.0 co-simulation FMUs made with
-[pythonfmu](https://github.com/NTNU-IHB/PythonFMU): their binary runs the model's Python code in the host
-process. Each FMU carries its own copy of the physics layer and of pythonfmu under a unique package name
+The Python FMUs (`cargo-cosim build` writes them to `fmus/build/`) are FMI 2.0 co-simulation FMUs made with
+[pythonfmu](https://github.com/NTNU-IHB/PythonFMU)'s authoring API: their binary runs the model's Python code in
+the host process. Each FMU carries its own copy of the physics layer and of pythonfmu under a unique package name
 (`cargo_cosim_<Model>_<digest>_lib`), so `cargo_cosim` need not be installed and two FMUs (or two versions of one)
 never share modules. (The native FMUs, `<Model>C.fmu` and `<Model>C3.fmu`, contain no Python and need none of
 the following: see "Native FMUs for other simulators" above.) What a host needs:
 
 - **Python 3 with numpy and scipy** importable (tested: CPython 3.11, numpy 2, scipy 1.17). Binaries: linux64
-  (status shim + pythonfmu) and win64 (pythonfmu only; there errors are reported as fmi2Discard, see below).
+  (cargo-cosim's own FMI 2.0 binary, `fmi/binary/`) and win64 (pythonfmu 0.7's prebuilt library as is: there a
+  model error is reported as fmi2Discard or fmi2OK with the message logged, not as the fmi2Error below).
 - **Python hosts** (FMPy, libcosimpy, PyFMI): nothing else; the FMU uses the host's interpreter.
-- **Non-Python hosts** (ecos, the cosim CLI, OMSimulator, ...): pythonfmu's library does not link libpython, so
-  the FMU loads it (globally) itself, from the first of: `$CARGO_COSIM_LIBPYTHON` (a path; nothing else is tried);
+- **Non-Python hosts** (ecos, the cosim CLI, OMSimulator, ...): the FMU's binary does not link libpython, so
+  it loads it (globally) itself, from the first of: `$CARGO_COSIM_LIBPYTHON` (a path; nothing else is tried);
   the libpython of `$CARGO_COSIM_PYTHON` (a `python3` executable; nothing else is tried);
   `<prefix>/lib/libpython3.Y.so[.1.0]` for each `PYTHONPATH` entry `<prefix>/lib/python3.Y/...`; the libpython of
   the `python3` on `PATH`; `libpython3.Y.so.1.0` on the loader's path. When the library comes from a `python3`
@@ -36,12 +37,11 @@ the following: see "Native FMUs for other simulators" above.) What a host needs:
   host is `CARGO_COSIM_PYTHON=<the python3 that has numpy and scipy>` (in a venv: `.venv/bin/python3`), or
   `PYTHONPATH=.../site-packages` where numpy and scipy are; preloading libpython
   (`LD_PRELOAD=.../libpython3.11.so`) still works and then nothing is searched. The FMU starts the interpreter
-  once per process and never finalizes it, and it releases pythonfmu 0.7's interpreter guard itself at exit
-  (pythonfmu's library otherwise uses it after freeing it, which aborted hosts at exit now and then: "corrupted
-  double-linked list").
-- **Speed**: fmi2Get/fmi2Set and fmi2DoStep go from the FMU's binary straight into the model's Python methods
-  (about 0.7 us less per call than pythonfmu's own path); `CARGO_COSIM_FAST_CALLS=0` in the host's environment
-  switches back to pythonfmu's path (same values, statuses and messages, tested).
+  once per process and never finalizes it (pythonfmu's own library did, and aborted hosts at exit now and then:
+  "corrupted double-linked list").
+- **Speed**: fmi2Get/fmi2Set and fmi2DoStep go from the FMU's binary straight into the model's Python methods,
+  through a callable bound once to each value-reference array (about 0.7 us less per call than pythonfmu's
+  library).
 - **If Python or numpy cannot be found**, `fmi2Instantiate` returns NULL and logs the cause and the fix
   ("set CARGO_COSIM_PYTHON to a python3 that has numpy and scipy (a venv's bin/python3 works), or preload
   libpython3.X.so (LD_PRELOAD) and put numpy and scipy on PYTHONPATH"), also on stderr. FMPy and libcosim then refuse the FMU. ecos 0.7.2 ignores the NULL and every

@@ -20,14 +20,15 @@ Conventions of every method the binary calls:
 
 from __future__ import annotations
 
-from typing import Any, Callable, List, Optional, Protocol, Sequence, Tuple, runtime_checkable
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol, runtime_checkable
 
 # value kinds of fmi2_reader / fmi2_writer (cargo_fmi2.h: KIND_REAL, KIND_INTEGER, KIND_BOOLEAN)
 KIND_REAL, KIND_INTEGER, KIND_BOOLEAN = 0, 1, 2
 
 # one logged message as the binary reads it: (fmi2Status as int, category, text)
-LogMessage = Tuple[int, str, str]
-ValueReferences = Tuple[int, ...]
+LogMessage = tuple[int, str, str]
+ValueReferences = tuple[int, ...]
 
 
 @runtime_checkable
@@ -35,15 +36,15 @@ class Fmi2Model(Protocol):
     """What the FMU binary calls, one method per FMI 2.0 co-simulation function that reaches the model."""
 
     @classmethod
-    def fmi2_instantiate(cls, instance_name: str, resources: str, visible: bool) -> "Fmi2Model":
+    def fmi2_instantiate(cls, instance_name: str, resources: str, visible: bool) -> Fmi2Model:
         """fmi2Instantiate and fmi2Reset: a new model object (``resources``: the resources folder, a path)."""
         ...
 
-    def fmi2_messages(self) -> List[LogMessage]:
+    def fmi2_messages(self) -> list[LogMessage]:
         """The list this object appends its log messages to (the same list object for the object's life)."""
         ...
 
-    def setup_experiment(self, start_time: float, stop_time: Optional[float], tolerance: Optional[float]) -> None:
+    def setup_experiment(self, start_time: float, stop_time: float | None, tolerance: float | None) -> None:
         """fmi2SetupExperiment (None: not defined by the host)."""
         ...
 
@@ -63,19 +64,19 @@ class Fmi2Model(Protocol):
         """fmi2Terminate."""
         ...
 
-    def get_real(self, vrs: Sequence[int]) -> List[float]:
+    def get_real(self, vrs: Sequence[int]) -> list[float]:
         """fmi2GetReal of value references without a bound reader (see :meth:`fmi2_reader`)."""
         ...
 
-    def get_integer(self, vrs: Sequence[int]) -> List[int]:
+    def get_integer(self, vrs: Sequence[int]) -> list[int]:
         """fmi2GetInteger, as :meth:`get_real`."""
         ...
 
-    def get_boolean(self, vrs: Sequence[int]) -> List[bool]:
+    def get_boolean(self, vrs: Sequence[int]) -> list[bool]:
         """fmi2GetBoolean, as :meth:`get_real`."""
         ...
 
-    def get_string(self, vrs: Sequence[int]) -> List[str]:
+    def get_string(self, vrs: Sequence[int]) -> list[str]:
         """fmi2GetString (always through this method)."""
         ...
 
@@ -95,13 +96,13 @@ class Fmi2Model(Protocol):
         """fmi2SetString (always through this method)."""
         ...
 
-    def fmi2_reader(self, kind: int, vrs: ValueReferences) -> Optional[Callable[[], List[Any]]]:
+    def fmi2_reader(self, kind: int, vrs: ValueReferences) -> Callable[[], list[Any]] | None:
         """A callable returning the values of ``vrs`` (of ``kind``, KIND_*) each time it is called, bound once
         per value-reference array; None when the array is an error (the binary then calls ``get_*``, which logs
         it on every call)."""
         ...
 
-    def fmi2_writer(self, kind: int, vrs: ValueReferences) -> Optional[Callable[[Tuple[Any, ...]], None]]:
+    def fmi2_writer(self, kind: int, vrs: ValueReferences) -> Callable[[tuple[Any, ...]], None] | None:
         """A callable setting ``vrs`` to the values it is given, as :meth:`fmi2_reader`."""
         ...
 

@@ -157,6 +157,10 @@ class CargoSlave(ValueAccess, Fmi2Slave):
         self._set_fmu_state(state)
 
     def fmi2_state_to_bytes(self, state: object) -> bytes:
+        if not isinstance(state, _state.Snapshot):
+            self.log(f"{self.instance_name}: fmi2SerializeFMUstate got a state that is not a {self.modelName} state "
+                     f"({type(state).__name__})", Fmi2Status.error)
+            return b""
         return self._fmu_state_to_bytes(state)
 
     def fmi2_state_from_bytes(self, data: bytes) -> object:
@@ -346,7 +350,7 @@ class CargoSlave(ValueAccess, Fmi2Slave):
         flags = {"ready": self._ready, "failure": self._failure}
         return _state.take(self.modelName, values, self.model_state(), flags)
 
-    def _set_fmu_state(self, snapshot: _state.Snapshot) -> None:
+    def _set_fmu_state(self, snapshot: object) -> None:
         if not isinstance(snapshot, _state.Snapshot) or snapshot.model != self.modelName:
             why = snapshot.flags.get("error", "") if isinstance(snapshot, _state.Snapshot) else ""
             self.log(f"{self.instance_name}: fmi2SetFMUstate got a state that is not a {self.modelName} state"
