@@ -230,3 +230,76 @@ def test_libcosim_reports_a_model_that_cannot_import(built_fmus, tmp_path):
     # libcosim saw the NULL from fmi2Instantiate and refused the slave (its logger also writes to stdout)
     assert done.stdout.strip().splitlines()[-1] == "REFUSED"
     assert "scipy deliberately broken for a test" in done.stderr and FIX in done.stderr
+
+
+# ------------------------------------------------------------------------------------------ a plain C host
+COUPLING = [("road", "z", "vehicle", "z_road"), ("vehicle", "z_platform", "cargo", "z_platform"),
+            ("vehicle", "v_platform", "cargo", "v_platform"), ("cargo", "F_platform", "vehicle", "F_cargo")]
+RECORDED = [("vehicle", "z_platform"), ("cargo", "z_cargo"), ("cargo", "tension_1"), ("cargo", "F_platform")]
+MODELS = {"road": "RoadProfile", "vehicle": "VehicleSuspension", "cargo": "CargoSecuring"}
+
+
+def _jacobi_in_fmpy(folders: dict, h: float, n: int) -> np.ndarray:
+    """fmi2_host.c's algorithm (verification/fmi2_host: initial propagation, Jacobi, inputs held, t_k = k h, a
+    row per point), call for call, through FMPy in this process: the reference for the C host."""
+    from fmpy.fmi2 import FMU2Slave
+
+    slaves, refs = {}, {}
+    for name, folder in folders.items():
+        md = read_model_description(str(folder / "modelDescription.xml"))
+        refs[name] = {v.name: v.valueReference for v in md.modelVariables}
+        slaves[name] = FMU2Slave(guid=md.guid, unzipDirectory=str(folder), modelIdentifier=MODELS[name],
+                                 instanceName=name)
+        slaves[name].instantiate()
+        slaves[name].setupExperiment(startTime=0.0)
+        slaves[name].enterInitializationMode()
+    for s in slaves.values():
+        s.exitInitializationMode()
+    links = [(slaves[a], refs[a][x], slaves[b], refs[b][y]) for a, x, b, y in COUPLING]
+    for _ in range(len(links) + 1):
+        for src, sv, dst, dv in links:
+            dst.setReal([dv], src.getReal([sv]))
+    rows = []
+    for k in range(n + 1):
+        if k > 0:
+            values = [src.getReal([sv]) for src, sv, _, _ in links]
+            for (_, _, dst, dv), value in zip(links, values):
+                dst.setReal([dv], value)
+            for s in slaves.values():
+                s.doStep(currentCommunicationPoint=(k - 1) * h, communicationStepSize=h)
+        rows.append([k * h] + [slaves[c].getReal([refs[c][v]])[0] for c, v in RECORDED])
+    for s in slaves.values():
+        s.terminate()
+        s.freeInstance()
+    return np.array(rows)
+
+
+def test_a_plain_c_host_runs_the_coupled_fmus_bit_for_bit(built_fmus, tmp_path):
+    """A non-Python process (verification/fmi2_host, compiled here) loads libpython through the FMUs
+    (CARGO_COSIM_PYTHON only), couples road, vehicle and cargo and gets exactly FMPy's numbers."""
+    import zipfile
+
+    from cargo_cosim.verification.windows import build_host
+
+    host = build_host("linux", tmp_path / "host")
+    folders = {}
+    for name, model in MODELS.items():
+        folders[name] = tmp_path / name
+        with zipfile.ZipFile(built_fmus[model]) as archive:
+            archive.extractall(folders[name])
+    refs = {name: {v.name: v for v in read_model_description(str(f / "modelDescription.xml")).modelVariables}
+            for name, f in folders.items()}
+    lines = [f"fmu {name} {folders[name]}/binaries/linux64/{MODELS[name]}.so "
+             f"{read_model_description(str(folders[name] / 'modelDescription.xml')).guid}" for name in MODELS]
+    lines += [f"connect {a} {refs[a][x].valueReference} {b} {refs[b][y].valueReference}" for a, x, b, y in COUPLING]
+    lines += [f"record {c} {refs[c][v].valueReference} {c}.{v}" for c, v in RECORDED]
+    lines.append("run 0.001 300")
+    (tmp_path / "config.txt").write_text("\n".join(lines) + "\n")
+    done = subprocess.run([str(host), str(tmp_path / "config.txt"), str(tmp_path / "out.csv")], capture_output=True,
+                          text=True, timeout=300, env={"CARGO_COSIM_PYTHON": sys.executable}, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    from_c = np.loadtxt(tmp_path / "out.csv", delimiter=",", skiprows=1)
+    from_fmpy = _jacobi_in_fmpy(folders, 1e-3, 300)
+    assert from_c.shape == (301, 1 + len(RECORDED))
+    assert np.array_equal(from_c, from_fmpy)  # %.17g round-trips every double
+    assert np.ptp(from_c[:, 2]) > 1e-5  # the cargo moved (sine road, 0.5 mm)

@@ -6,12 +6,17 @@
  * numbers of its linux64 binary.
  *
  * Usage: fmi2_host CONFIG OUT.csv. CONFIG, one directive per line (fields separated by single spaces):
- *   fmu NAME LIBRARY GUID            load LIBRARY (the FMU's binaries/<platform>/<id>.dll|.so) as NAME
+ *   fmu NAME LIBRARY GUID            load LIBRARY (the FMU's binaries/<platform>/<id>.dll|.so) as NAME; on Linux
+ *                                    its fmuResourceLocation is file://<unzipped FMU>/resources (two folders
+ *                                    above LIBRARY), as hosts derive it; on Windows it is empty
  *   real NAME VR VALUE | int NAME VR VALUE   start values (set in initialization mode)
  *   connect FROM VR TO VR            Real output FROM.VR feeds Real input TO.VR
  *   record NAME VR LABEL             a Real column of OUT.csv
  *   run H N                          N steps of H seconds
  * Exit status: 0 ran, 1 an FMI call failed (its message on stderr), 2 bad usage or configuration. */
+#ifndef _WIN32
+#define _XOPEN_SOURCE 700 /* realpath */
+#endif
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -93,7 +98,18 @@ static int load(const char *name, const char *path, const char *guid) {
     LOAD(do_step, fmi2DoStepTYPE, "fmi2DoStep")
     LOAD(terminate, fmi2TerminateTYPE, "fmi2Terminate")
     LOAD(free_instance, fmi2FreeInstanceTYPE, "fmi2FreeInstance")
-    f->c = f->instantiate(name, fmi2CoSimulation, guid, "", &callbacks, fmi2False, fmi2False);
+    char resources[4200] = "";
+#ifndef _WIN32
+    char absolute[4096]; /* PATH_MAX on Linux */
+    char *slash;
+    if (realpath(path, absolute) != NULL && (slash = strrchr(absolute, '/')) != NULL) { /* .../binaries/linux64/x.so */
+        *slash = '\0';
+        if ((slash = strrchr(absolute, '/')) != NULL) *slash = '\0';
+        if ((slash = strrchr(absolute, '/')) != NULL) *slash = '\0';
+        snprintf(resources, sizeof resources, "file://%s/resources", absolute);
+    }
+#endif
+    f->c = f->instantiate(name, fmi2CoSimulation, guid, resources, &callbacks, fmi2False, fmi2False);
     if (f->c == NULL) {
         fprintf(stderr, "fmi2_host: fmi2Instantiate of %s failed\n", name);
         return 1;
