@@ -1,9 +1,11 @@
-"""Instantiate/free cycles of a pythonfmu FMU in one process do not leak (issue 15).
+"""Instantiate/free cycles of a Python FMU in one process do not leak (issue 15).
 
-pythonfmu 0.7's binary leaks, per fmi2Instantiate, the MRO list of every class of the model module's namespace
-(and, with the class defined in that module, a whole copy of the class), and drops a reference to the module's
-dict that it never took (cargo_cosim/fmi/runtime/slave.py, _release_find_class_leak). Measured in a fresh
-process: RSS and the dict's reference count over many cycles.
+pythonfmu 0.7's binary (still the FMUs' win64 one) leaks, per fmi2Instantiate, the MRO list of every class of the
+model module's namespace (and, with the class defined in that module, a whole copy of the class), and drops a
+reference to the module's dict that it never took (cargo_cosim/fmi/runtime/slave.py, _release_find_class_leak);
+the model module is packed so that this does no harm. The linux64 binary is ours (cargo_cosim/fmi/binary): it
+imports the model module once and builds each instance with the model's fmi2_instantiate. Measured in a fresh
+process: RSS, the number of model classes and the module dict's reference count over many cycles.
 """
 
 from __future__ import annotations
@@ -70,8 +72,8 @@ def test_the_model_module_is_one_import_of_the_class(built_fmus):
 def test_many_instances_keep_one_class_and_the_module_dict_count(built_fmus):
     out = _cycles(built_fmus["RoadProfile"], "RoadProfile", 200)
     assert out["classes"] == 1  # no copy of the model class survives an instantiation
-    assert out["dict_refs"] == 0  # the reference pythonfmu drops is paid back each time, no more, no less
-    assert out["rss_growth_mib"] < 1.5  # ~2 KiB per cycle remain (pythonfmu's bytes of the reprs); was ~24 KiB
+    assert out["dict_refs"] == 0  # no reference taken or dropped per instance
+    assert out["rss_growth_mib"] < 1.5  # with pythonfmu's binary ~2 KiB per cycle remained; ~24 KiB unpatched
 
 
 @pytest.mark.slow
