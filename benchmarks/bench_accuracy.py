@@ -94,7 +94,6 @@ def accuracy_table(case: Case, steps_s: Sequence[float] = STEPS_S, progress=prin
     """Rows per algorithm, step and extrapolation; ``calls_per_s`` counts the master's FMI calls per step (traced,
     see :func:`bench_floors.master_step_calls`, with this table's record) over the step size."""
     from bench_floors import master_step_calls
-
     from cargo_cosim.master import Algorithm, Extrapolation, SimulationSettings, simulate
 
     system = load(case)
@@ -125,7 +124,8 @@ def accuracy_table(case: Case, steps_s: Sequence[float] = STEPS_S, progress=prin
                 if not np.allclose(t_ref[idx], result.time_s, atol=1e-9) or stride * (len(idx) - 1) != idx[-1]:
                     raise RuntimeError(f"accuracy run h={h}: rows are not on the reference grid")
                 rows.append(AccuracyRow(
-                    parameter_set=case.parameter_set, runner="run_ssp", algorithm=algorithm.value, step_size_s=h, extrapolation=extrapolation,
+                    parameter_set=case.parameter_set, runner="run_ssp", algorithm=algorithm.value, step_size_s=h,
+                    extrapolation=extrapolation,
                     z_cargo_error_m=float(np.max(np.abs(result.column("cargo.z_cargo") - z_ref[idx]))),
                     tension_error_N=float(np.max(np.abs(result.column("cargo.tension_max") - tension_ref[idx]))),
                     z_cargo_max_m=z_max, calls_per_s=calls_per_step[key] / h, wall_s=wall))
@@ -153,7 +153,8 @@ def road_information_floor(case: Case, steps_s: Sequence[float], z_ref: np.ndarr
         z = np.array([0.0] + [r[4] for r in rec])
         idx = np.arange(0, n + 1, stride)
         label = "monolithic-rk4" if stride == 1 else "road known at t_k only"
-        rows.append(AccuracyRow(parameter_set=case.parameter_set, runner=label, algorithm="RK4 1 ms", step_size_s=h, extrapolation="-",
+        rows.append(AccuracyRow(parameter_set=case.parameter_set, runner=label, algorithm="RK4 1 ms", step_size_s=h,
+                                extrapolation="-",
                                 z_cargo_error_m=float(np.max(np.abs(z[idx] - z_ref[idx]))),
                                 tension_error_N=float("nan"), z_cargo_max_m=z_max, calls_per_s=0.0, wall_s=0.0))
     return rows

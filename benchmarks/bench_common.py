@@ -53,7 +53,8 @@ class Measurement:
 
     ``loop_s`` is the stepping alone (no load, instantiation or initialization), wall clock; ``loop_cpu_s`` the
     CPU time of this process over the same span (all its threads; robust against other processes' load on a
-    shared machine); ``total_s`` the whole call of the runner in its process; ``peak_rss_mib`` the process's peak resident set size (``ru_maxrss``) at the end.
+    shared machine); ``total_s`` the whole call of the runner in its process; ``peak_rss_mib`` the process's peak
+    resident set size (``ru_maxrss``) at the end.
     ``final`` holds values at t_stop that runners which must agree can be compared by.
     """
 

@@ -64,7 +64,8 @@ def main() -> int:
     print(f"{'workers':>8s} {'wall [s]':>9s} {'per case [s]':>13s} {'speed-up':>9s} {'efficiency':>11s}")
     print(f"{1:>8d} {t1:9.2f} {statistics.median(per_case[1]):13.3f} {1.0:9.2f} {100.0:10.1f}%")
     print(f"{2:>8d} {t2:9.2f} {statistics.median(per_case[2]):13.3f} {t1 / t2:9.2f} {100 * t1 / (2 * t2):10.1f}%")
-    print(f"fixed cost of a sweep (T1 - cases x per-case time): {t1 - len(cases) * statistics.median(per_case[1]):.2f} s")
+    fixed_s = t1 - len(cases) * statistics.median(per_case[1])
+    print(f"fixed cost of a sweep (T1 - cases x per-case time): {fixed_s:.2f} s")
     print(f"parallel efficiency T1 / (2 T2) = {100 * t1 / (2 * t2):.1f} % (target >= 85 %)")
     return 0
 

@@ -25,7 +25,6 @@ from pathlib import Path
 from typing import Dict, List, Sequence, Tuple
 
 from bench_common import Case, Measurement, load
-
 from cargo_cosim.master import Algorithm, SimulationSettings, simulate
 from cargo_cosim.master.fmu2 import Fmu2Component
 from cargo_cosim.master.fmu_cache import unpacked_fmu
@@ -110,7 +109,8 @@ def stride_of(case: Case, output_interval_s=None) -> int:
         return 1
     stride = int(round(output_interval_s / case.step_size_s))
     if stride < 1 or case.n_steps % stride:
-        raise ValueError(f"output interval {output_interval_s} s: not a divisor of the run in steps of {case.step_size_s}")
+        raise ValueError(f"output interval {output_interval_s} s: not a divisor of the run in steps of "
+                         f"{case.step_size_s}")
     return stride
 
 

@@ -66,9 +66,11 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     import numpy as np
 
-    from cargo_cosim.physics import cargo6dof_analysis as new_an
-    from cargo_cosim.physics import cargo6dof_model as new_model
-    from cargo_cosim.physics import cargo6dof_params as new_params
+    from cargo_cosim.physics import (
+        cargo6dof_analysis as new_an,
+        cargo6dof_model as new_model,
+        cargo6dof_params as new_params,
+    )
 
     rev = args.old_rev or old_revision()
     with tempfile.TemporaryDirectory() as tmp:

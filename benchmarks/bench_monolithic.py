@@ -56,7 +56,7 @@ def build_rk4(system, case: Case):
     else:
         force = ["F = law(p, x4 - x2, x5 - x3)"]
         ns = {"law": securing_force_on_cargo_N, "p": p}
-    rhs = [*force, "fc = -F", *_rhs_source(A, B), f"d4 = x5", f"d5 = F * {1.0 / m3!r}"]
+    rhs = [*force, "fc = -F", *_rhs_source(A, B), "d4 = x5", f"d5 = F * {1.0 / m3!r}"]
 
     def stage(prefix: str, xs: List[str]) -> List[str]:
         out = [f"x{i} = {xs[i]}" for i in range(6)] + rhs

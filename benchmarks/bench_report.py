@@ -117,7 +117,8 @@ def accuracy_rows(rows) -> List[List[str]]:
     out = []
     for r in rows:
         tension = "-" if math.isnan(r.tension_error_N) else f"{r.tension_error_N:.3g}"
-        out.append([r.parameter_set, r.runner, r.algorithm, f"{r.step_size_s * 1e3:g}", r.extrapolation, f"{r.z_cargo_error_m * 1e6:.3g}",
+        out.append([r.parameter_set, r.runner, r.algorithm, f"{r.step_size_s * 1e3:g}", r.extrapolation,
+                    f"{r.z_cargo_error_m * 1e6:.3g}",
                     f"{r.z_cargo_error_m / r.z_cargo_max_m:.1e}", tension,
                     f"{r.calls_per_s:.0f}" if r.calls_per_s else "-", f"{r.wall_s:.2f}" if r.wall_s else "-"])
     return out
@@ -131,7 +132,8 @@ def text_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
 
 
 def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" if i == 0 else "---:" for i in range(len(header))) + "|"]
+    rule = "|".join("---" if i == 0 else "---:" for i in range(len(header)))
+    lines = ["| " + " | ".join(header) + " |", "|" + rule + "|"]
     lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
     return "\n".join(lines)
 

@@ -278,7 +278,8 @@ def evaluate_targets(stats, measurements, accuracy, startup) -> List[str]:
 
 def markdown(saved, case, stats, rows, accuracy, startup, targets) -> str:
     acc_stop = saved.get("accuracy_stop_s", 0.0)
-    lines = [f"Made by `{saved.get('command', '').strip()}` on {saved.get('date_utc', '?')} ({saved.get('python', '?')}, "
+    lines = [f"Made by `{saved.get('command', '').strip()}` on {saved.get('date_utc', '?')} "
+             f"({saved.get('python', '?')}, "
              f"{saved.get('cpus', '?')} CPUs, load average {saved.get('load_before', 0):.1f} before / "
              f"{saved.get('load_after', 0):.1f} after: a shared machine, so wall times carry other processes' load "
              f"and CPU times are shown too): class-E-60kmh, {case.stop_time_s:g} s at h = 1 ms ({case.n_steps} "

@@ -112,7 +112,7 @@ def part_sinks(ssp: Path, quick: bool) -> List[str]:
     from cargo_cosim.master import SimulationSettings, simulate
     from cargo_cosim.master.csv_sink import CsvSink
     from cargo_cosim.master.mdf_sink import Mdf4Sink
-    from cargo_cosim.master.sinks import BLOCK_ROWS, Column, Outcome
+    from cargo_cosim.master.sinks import BLOCK_ROWS, Outcome
     from cargo_cosim.report.streaming import SecuringVerdictSink, StatisticsSink
     from cargo_cosim.ssp import load_system
 
@@ -191,8 +191,8 @@ def part_whole(ssp: Path, quick: bool, baseline_src: Path) -> List[str]:
                                  ("--output x.mf4", ("--output", str(Path(tmp) / "x.mf4"), "--force"))):
                 wall, rss, code, err = run_measured(run_ssp_argv(ssp, stop, *extra), _env(REPO / "src"))
                 results[(label, stop)] = (wall, rss)
-                lines.append(f"  {stop:6g} s  {label:15s} {wall:7.2f} s  {rss:6.0f} MiB" + ("" if code == 0 else
-                                                                                          f"  exit {code}: {err[-200:]}"))
+                failed = "" if code == 0 else f"  exit {code}: {err[-200:]}"
+                lines.append(f"  {stop:6g} s  {label:15s} {wall:7.2f} s  {rss:6.0f} MiB" + failed)
         for label, extra in (("no output", ()), ("--output x.csv", ("--output", str(Path(tmp) / "b.csv"),
                                                                     "--force"))):
             wall, rss, code, err = run_measured(run_ssp_argv(ssp, 100.0, *extra), _env(baseline_src))
@@ -221,7 +221,8 @@ def part_long(ssp: Path, quick: bool) -> List[str]:
                 lines.append(f"  {stop:6g} s --output x.{suffix}: {wall:7.1f} s, {peak:6.0f} MiB, file {size:.0f} MiB"
                              + ("" if code == 0 else f", exit {code}: {err[-200:]}"))
                 out.unlink(missing_ok=True)
-            lines.append(f"  x.{suffix}: peak RSS {long_s:g} s / 60 s = {rss[(suffix, long_s)] / rss[(suffix, 60.0)]:.3f}"
+            ratio = rss[(suffix, long_s)] / rss[(suffix, 60.0)]
+            lines.append(f"  x.{suffix}: peak RSS {long_s:g} s / 60 s = {ratio:.3f}"
                          f" (target <= 1.2)")
     return lines
 
@@ -247,10 +248,11 @@ def part_kills(ssp: Path, quick: bool) -> List[str]:
         partial = Path(tmp) / "x.csv.partial"
         longest: Optional[List[List[str]]] = None
         kills = []
-        for i in range(n):
+        for _ in range(n):
             target.write_text("keep me\n")
             partial.unlink(missing_ok=True)
-            proc = subprocess.Popen(run_ssp_argv(ssp, 300.0, "--output", str(target), "--force"), env=_env(REPO / "src"),
+            proc = subprocess.Popen(run_ssp_argv(ssp, 300.0, "--output", str(target), "--force"),
+                                    env=_env(REPO / "src"),
                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             time.sleep(rng.uniform(0.8, 6.0))
             proc.kill()
@@ -274,7 +276,7 @@ def part_kills(ssp: Path, quick: bool) -> List[str]:
                      f".partial whole rows {sum(k[1] for k in kills)}/{n}, rows kept {[k[2] for k in kills]}, "
                      f"the longest .partial ({len(longest or [])} rows) equal to an uninterrupted run: {equal}")
         codes, bad, kept_rows = [], 0, []
-        for i in range(n):
+        for _ in range(n):
             target.unlink(missing_ok=True)
             partial.unlink(missing_ok=True)
             proc = subprocess.Popen(run_ssp_argv(ssp, 300.0, "--output", str(target)), env=_env(REPO / "src"),

@@ -177,7 +177,6 @@ def run_ecos(case: Case) -> Measurement:
 def run(runner: str, case: Case) -> Measurement:
     if runner in ("floor1", "floor2", "floor2-jacobi", "floor2-out10ms", "floor2-native", "floor2-native-jacobi"):
         from bench_floors import run_floor
-
         from cargo_cosim.master import Algorithm
 
         algorithm = Algorithm.JACOBI if runner.endswith("jacobi") else Algorithm.GAUSS_SEIDEL

@@ -15,6 +15,8 @@ substeps <= 0.5 ms, both independent of the communication step beyond the input 
 
 import math
 
+from pythonfmu import DefaultExperiment
+
 from cargo_cosim.fmi.runtime import CargoSlave
 from cargo_cosim.physics.cargo_vertical import (
     CargoVertical,
@@ -26,7 +28,6 @@ from cargo_cosim.physics.cargo_vertical import (
 from cargo_cosim.physics.en12195 import en12195_required_tension_N
 from cargo_cosim.physics.ropes import RopeParams, strength_N, vertical_stiffness_N_per_m
 from cargo_cosim.physics.securing_geometry import SecuringGeometry, default_geometry, rope_angles_to_platform_rad
-from pythonfmu import DefaultExperiment
 
 N_ROPES = 6
 MIDDLE_ROPES = (2, 5)  # anchored straight across (no gap_x offset), physics.securing_geometry

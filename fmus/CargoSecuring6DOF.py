@@ -32,6 +32,7 @@ a_platform = 0 would leave the cargo still while the platform moves). ``ssp/*-6d
 """
 
 import numpy as np
+from pythonfmu import DefaultExperiment
 
 from cargo_cosim.fmi.runtime import CargoSlave
 from cargo_cosim.physics.cargo6dof_analysis import (
@@ -43,7 +44,6 @@ from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, PlatformVertic
 from cargo_cosim.physics.en12195 import en12195_required_tension_N
 from cargo_cosim.physics.ropes import RopeParams, strength_N, vertical_stiffness_N_per_m
 from cargo_cosim.physics.securing_geometry import SecuringGeometry, default_geometry, rope_angles_to_platform_rad
-from pythonfmu import DefaultExperiment
 
 N_ROPES = 6
 N_CORNERS = 4

@@ -11,10 +11,11 @@ road-transport coefficients: braking c_x = 0.8 g, cornering c_y = 0.5 g. Every o
 the absolute time, so it does not depend on the communication step. Physics: ``cargo_cosim.physics.manoeuvre``.
 """
 
+from pythonfmu import DefaultExperiment
+
 from cargo_cosim.fmi.runtime import CargoSlave
 from cargo_cosim.physics.errors import ParameterError
 from cargo_cosim.physics.manoeuvre import ManoeuvreKind, ManoeuvreParams, sample
-from pythonfmu import DefaultExperiment
 
 
 class DrivingManoeuvre(CargoSlave):

@@ -13,6 +13,8 @@ t = 0, is not hit by a step; the filtered noise starts at z = 0 by itself. Physi
 
 import math
 
+from pythonfmu import DefaultExperiment
+
 from cargo_cosim.fmi.runtime import CargoSlave
 from cargo_cosim.physics.errors import ParameterError
 from cargo_cosim.physics.road import (
@@ -24,7 +26,6 @@ from cargo_cosim.physics.road import (
     Iso8608Spectrum,
     SineRoad,
 )
-from pythonfmu import DefaultExperiment
 
 PROFILE_SINE, PROFILE_HARMONIC, PROFILE_NOISE = 0, 1, 2
 

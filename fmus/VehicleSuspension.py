@@ -13,10 +13,10 @@ D_a = [0, 0, 1/m2], the road acts on the tire mass).
 import math
 
 import numpy as np
+from pythonfmu import DefaultExperiment
 
 from cargo_cosim.fmi.runtime import CargoSlave
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
-from pythonfmu import DefaultExperiment
 
 
 class VehicleSuspension(CargoSlave):

@@ -58,8 +58,14 @@ def built_native_fmus(built_fmus) -> Dict[str, Path]:
     """``{"VehicleSuspensionC": Path, "VehicleSuspensionC3": Path, ...}``: every native FMU (FMI 2.0 and 3.0),
     built once per test run beside the Python FMUs, under the same kind of lock, keyed by a digest of all
     their sources. Skips where there is no C compiler (the reason printed)."""
-    from cargo_cosim.fmi.native.build import (FMI_VERSIONS, NATIVE_MODELS, build_native_fmus, find_compiler,
-                                              native_file_name, native_sources_digest)
+    from cargo_cosim.fmi.native.build import (
+        FMI_VERSIONS,
+        NATIVE_MODELS,
+        build_native_fmus,
+        find_compiler,
+        native_file_name,
+        native_sources_digest,
+    )
 
     if find_compiler("linux") is None:
         pytest.skip("no C compiler (cc/gcc or $CC): the native FMUs cannot be built")

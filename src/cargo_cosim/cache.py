@@ -65,7 +65,8 @@ def max_bytes() -> int:
     except ValueError:
         value = -1
     if value < 0:
-        raise OptionError(f"CARGO_COSIM_CACHE_MAX_BYTES={raw!r}: expected a number of bytes (e.g. 500M, 2G, 0 = no cap)")
+        raise OptionError(f"CARGO_COSIM_CACHE_MAX_BYTES={raw!r}: expected a number of bytes "
+                          "(e.g. 500M, 2G, 0 = no cap)")
     return value
 
 

@@ -68,7 +68,7 @@ def _guarded(func: Callable[[], int], prog: str) -> int:
     except MemoryError:
         return _fail(prog, "out of memory (shorten the run, record fewer variables or use --output-interval)",
                      EXIT_FAILED)
-    except Exception as exc:  # noqa: BLE001 - last line of defence: a bug must not look like a crash dump
+    except Exception as exc:
         if os.environ.get("CARGO_COSIM_DEBUG") == "1":
             raise
         return _fail(prog, f"internal error: {type(exc).__name__}: {_one_line(str(exc))} (a bug in cargo-cosim: "

@@ -7,9 +7,10 @@ ModelStructure it declares (FMI 2.0.4 section 2.2.8).
   (parameters); for each known, a fresh instance with that known changed is initialized and its initial
   unknowns are read at the start time: those that change depend on it.
 
-The changes (:func:`_changes`) are a small and large ones, inside the declared range. A dependency that vanishes at the operating point (a coefficient
-times a zero state) is no dependency there, so the inputs are set to small non-zero values and a caller may give
-several operating points (e.g. one per mode of an Integer switch); the measured set is the union over them.
+The changes (:func:`_changes`) are a small and large ones, inside the declared range. A dependency that vanishes at
+the operating point (a coefficient times a zero state) is no dependency there, so the inputs are set to small
+non-zero values and a caller may give several operating points (e.g. one per mode of an Integer switch); the
+measured set is the union over them.
 Changes below round-off do not count (:data:`ROUND_OFF`).
 """
 

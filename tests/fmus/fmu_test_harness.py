@@ -69,7 +69,7 @@ class Unpacked:
 
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-        instance._callbacks = callbacks  # keep the ctypes callback alive as long as the instance
+        instance._callbacks = callbacks  # noqa: SLF001 - keep the ctypes callback alive as long as the instance
         slave.instantiate(callbacks=callbacks, loggingOn=logging_on)
         if parameters:
             instance.set(**parameters)

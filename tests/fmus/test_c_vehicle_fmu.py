@@ -109,9 +109,13 @@ def fmu_run(unzipped: Path, md, params, u: np.ndarray, steps: np.ndarray) -> np.
 
 def logging_callbacks():
     """FMI callbacks whose logger records (status, message); FMPy's proxy formats the printf-style message."""
-    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                           fmi2CallbackLoggerTYPE)
     from fmpy.fmi1 import calloc, free
+    from fmpy.fmi2 import (
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+    )
 
     messages: list[tuple[int, str]] = []
 
@@ -126,7 +130,7 @@ def logging_callbacks():
         from fmpy.logging import addLoggerProxy
 
         addLoggerProxy(ctypes.byref(callbacks))
-    except Exception:  # no proxy on this platform: messages arrive unformatted (they contain no '%')
+    except Exception:  # noqa: BLE001 - no proxy on this platform: messages arrive unformatted (they contain no '%')
         pass
     return callbacks, messages
 

@@ -181,4 +181,5 @@ def test_import_rewrite_touches_import_lines_only():
     source = ('from cargo_cosim.physics.road import SineRoad\nfrom pythonfmu import Fmi2Slave\n'
               'NAME = "cargo_cosim.physics"\n')
     out = rewrite_imports(source, "x.py", "B", "B._pythonfmu")
-    assert out == 'from B.physics.road import SineRoad\nfrom B._pythonfmu import Fmi2Slave\nNAME = "cargo_cosim.physics"\n'
+    assert out == ('from B.physics.road import SineRoad\nfrom B._pythonfmu import Fmi2Slave\n'
+                   'NAME = "cargo_cosim.physics"\n')

@@ -71,7 +71,7 @@ def _run(fmu: Path, fast: bool) -> dict:
     env = dict(os.environ, CARGO_COSIM_FAST_CALLS="1" if fast else "0")
     proc = subprocess.run([sys.executable, "-c", SCRIPT, str(fmu), str(HERE)], capture_output=True, text=True,
                           timeout=300, env=env)
-    line = next((l for l in proc.stdout.splitlines() if l.startswith("RESULT ")), None)
+    line = next((ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT ")), None)
     assert line is not None, proc.stderr[-3000:]
     return json.loads(line[len("RESULT "):])
 

@@ -41,11 +41,13 @@ def _site_packages() -> str:
     import scipy
 
     folders = [str(Path(m.__file__).resolve().parents[1]) for m in (numpy, scipy)]
-    return os.pathsep.join(dict.fromkeys(folders + [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]))
+    paths = sysconfig.get_paths()
+    return os.pathsep.join(dict.fromkeys(folders + [paths["purelib"], paths["platlib"]]))
 
 
 def _broken_package(folder: Path, name: str) -> Path:
-    """A folder holding a package ``name`` whose import raises ImportError (put first on PYTHONPATH to hide the real one)."""
+    """A folder holding a package ``name`` whose import raises ImportError (put first on PYTHONPATH to hide the
+    real one)."""
     package = folder / name
     package.mkdir(parents=True)
     (package / "__init__.py").write_text(f'raise ImportError("{name} deliberately broken for a test")\n')
@@ -94,8 +96,8 @@ def test_ecos_runs_the_fmus_with_only_pythonpath_set(built_fmus, ecos, tmp_path)
     assert np.max(np.abs(road["z"][1:] - sine.z_m(road["time"][1:]))) < 1e-6
     assert road["z"][-1] > 1e-4  # really moving: 0.5 mm sin(2 pi 0.33 Hz 0.099 s) = 0.1 mm
     # the symptom of the bug: every parameter read 0; now each reads its declared start value
-    starts = {v.name: float(v.start) for v in read_model_description(str(built_fmus["VehicleSuspension"])).modelVariables
-              if v.causality == "parameter"}
+    md = read_model_description(str(built_fmus["VehicleSuspension"]))
+    starts = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"}
     assert starts["k_tire"] > 0.0
     for name, start in starts.items():
         assert np.all(results["VehicleSuspension"][name] == pytest.approx(start, rel=1e-6, abs=1e-6)), name

@@ -1,4 +1,5 @@
-"""The three FMUs' interface: exactly the variables of issue 3 (names, units, causality, defaults), valid, reproducible."""
+"""The FMUs' interface: exactly the variables of their contract (names, units, causality, defaults), valid,
+reproducible."""
 
 from __future__ import annotations
 

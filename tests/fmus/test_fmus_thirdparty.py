@@ -55,7 +55,8 @@ LIBCOSIM_SCRIPT = textwrap.dedent('''
     refs = {n: {v.name.decode(): v.reference for v in ex.slave_variables(i)} for n, i in idx.items()}
     for a, av, b, bv in [("road", "z", "vehicle", "z_road"), ("road", "dz", "vehicle", "dz_road"),
                          ("vehicle", "z_platform", "cargo", "z_platform"),
-                         ("vehicle", "v_platform", "cargo", "v_platform"), ("cargo", "F_platform", "vehicle", "F_cargo")]:
+                         ("vehicle", "v_platform", "cargo", "v_platform"),
+                         ("cargo", "F_platform", "vehicle", "F_cargo")]:
         assert ex.connect_real_variables(idx[a], refs[a][av], idx[b], refs[b][bv]) == 0
     observer = CosimObserver.create_last_value()
     ex.add_observer(observer)

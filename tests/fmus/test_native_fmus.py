@@ -19,9 +19,7 @@ from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-from cargo_cosim.fmi.native.build import (FMI_VERSIONS, NATIVE_MODELS, build_native_fmu, find_compiler,
-                                          model_identifier)
-
+from cargo_cosim.fmi.native.build import FMI_VERSIONS, NATIVE_MODELS, build_native_fmu, find_compiler, model_identifier
 from cargo_cosim.verification.native_alone import CASES, H_S, Unpacked, run
 
 NATIVE = [(m, v) for m in NATIVE_MODELS for v in FMI_VERSIONS]
@@ -36,11 +34,13 @@ def native_path(built_native_fmus, model: str, version: str) -> Path:
 
 def interface(md) -> list:
     """(name, vr, type, causality, variability, unit, description, start, min, max, nominal) per variable."""
+    def number(x):
+        return None if x is None else float(x == "true") if x in ("true", "false") else float(x)
+
     rows = []
     for v in md.modelVariables:
         if v.causality == "independent":
             continue
-        number = (lambda x: None if x is None else float(x == "true") if x in ("true", "false") else float(x))
         rows.append((v.name, v.valueReference, _FMI3_TO_FMI2.get(v.type, v.type), v.causality, v.variability,
                      v.unit, v.description, *(number(x) for x in (v.start, v.min, v.max, v.nominal))))
     return rows
@@ -114,8 +114,9 @@ def test_same_sources_build_a_byte_identical_fmu(built_native_fmus, tmp_path: Pa
 
 
 def test_without_mingw_one_line_says_so_and_linux_is_still_built(tmp_path: Path) -> None:
-    from cargo_cosim.fmi.native.build import build_native_fmus
     import zipfile
+
+    from cargo_cosim.fmi.native.build import build_native_fmus
 
     result = build_native_fmus(tmp_path, versions=("2.0",), compilers={"linux": find_compiler("linux"),
                                                                         "windows": None})

@@ -12,8 +12,8 @@ from __future__ import annotations
 from typing import Callable, Dict, List, Mapping, Optional, Sequence
 
 from cargo_cosim.errors import SimulationError
-from cargo_cosim.master.component import Causality, VariableInfo, Variability
-from cargo_cosim.ssp.flat import FlatComponent, FlatConnection, FlatSystem, DefaultExperiment, VariableRef, VariableType
+from cargo_cosim.master.component import Causality, Variability, VariableInfo
+from cargo_cosim.ssp.flat import DefaultExperiment, FlatComponent, FlatConnection, FlatSystem, VariableRef, VariableType
 
 
 class FakeComponent:

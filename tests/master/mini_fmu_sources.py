@@ -22,8 +22,10 @@ class MiniRoad(Fmi2Slave):
         self.frequency = 0.33
         self.z = 0.0
         self.dz = 0.0
-        self.register_variable(Real("amplitude", causality=Fmi2Causality.parameter, variability=Fmi2Variability.tunable))
-        self.register_variable(Real("frequency", causality=Fmi2Causality.parameter, variability=Fmi2Variability.tunable))
+        self.register_variable(Real("amplitude", causality=Fmi2Causality.parameter,
+                                    variability=Fmi2Variability.tunable))
+        self.register_variable(Real("frequency", causality=Fmi2Causality.parameter,
+                                    variability=Fmi2Variability.tunable))
         self.register_variable(Real("z", causality=Fmi2Causality.output))
         self.register_variable(Real("dz", causality=Fmi2Causality.output))
 

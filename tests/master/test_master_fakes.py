@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fake_components import FakeComponent, clock, flat_system, follower
 
 from cargo_cosim.errors import OptionError, SspConnectionError
 from cargo_cosim.master import Algorithm, Extrapolation, SimulationSettings, simulate
 from cargo_cosim.ssp.flat import FlatConnection, VariableRef, VariableType
-
-from fake_components import FakeComponent, clock, flat_system, follower
 
 JAC, GS = Algorithm.JACOBI, Algorithm.GAUSS_SEIDEL
 
@@ -174,7 +173,8 @@ def test_instantiate_failure_frees_the_ones_already_instantiated():
 # -- initialization ------------------------------------------------------------------------------------------------
 def test_initialization_propagates_through_a_chain_of_feedthroughs():
     # a.y = 2 p (parameter p = 3 by start value), b.y = u + 1, c.y = 10 u: settle to 6, 7, 70 before t_start.
-    a = FakeComponent("a", parameters={"p": 0.0}, outputs=["y"], feedthrough=lambda v, t: v.__setitem__("y", 2 * v["p"]))
+    a = FakeComponent("a", parameters={"p": 0.0}, outputs=["y"],
+                      feedthrough=lambda v, t: v.__setitem__("y", 2 * v["p"]))
     b = FakeComponent("b", inputs=["u"], outputs=["y"], feedthrough=lambda v, t: v.__setitem__("y", v["u"] + 1))
     c = FakeComponent("c", inputs=["u"], outputs=["y"], feedthrough=lambda v, t: v.__setitem__("y", 10 * v["u"]))
     r = run([c, b, a], [("a.y", "b.u"), ("b.y", "c.u")], start_values={"a": {"p": 3.0}}, stop=0.1, step=0.1)

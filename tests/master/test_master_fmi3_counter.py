@@ -90,7 +90,8 @@ def test_fmi3_types_map_to_the_master_types(counter3_fmu) -> None:
     types = {name: info.type.value for name, info in comp.variables.items()}
     assert types == {"time": "Real", "u": "Real", "f_in": "Real", "y": "Real", "y32": "Real", "k_in": "Integer",
                      "count": "Integer", "n_stop": "Integer", "triple": "Integer", "b_in": "Boolean",
-                     "even": "Boolean", "label": "String", "phase": "Enumeration", "end_mode": "Integer", "offset": "Real"}
+                     "even": "Boolean", "label": "String", "phase": "Enumeration", "end_mode": "Integer",
+                     "offset": "Real"}
     assert comp.unsupported == {}
 
 

@@ -37,7 +37,8 @@ def test_paper_sine_reaches_the_frequency_response_amplitude(cargo_ssp, algorith
     # the road itself is exact: B0 (paper Eq. 15)
     assert fit_sine(r.time_s, r.column("road.z"), F_HZ, n_periods=9).amplitude == pytest.approx(B0_M, rel=1e-6)
     # DESIGN.md: |z3| = 0.749 mm for the consistent coupling
-    assert fit_sine(r.time_s, r.column("cargo.z_cargo"), F_HZ, n_periods=9).amplitude == pytest.approx(0.749e-3, abs=0.0075e-3)
+    amplitude_m = fit_sine(r.time_s, r.column("cargo.z_cargo"), F_HZ, n_periods=9).amplitude
+    assert amplitude_m == pytest.approx(0.749e-3, abs=0.0075e-3)
 
 
 @pytest.mark.slow

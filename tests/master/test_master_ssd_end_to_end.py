@@ -62,7 +62,8 @@ def test_binding_units_and_linear_transformation_reach_the_fmus(mini_fmus, tmp_p
     for name in ("MiniRoad", "MiniGain"):
         shutil.copy(mini_fmus[name], folder / "resources" / f"{name}.fmu")
     system = load_system(folder)
-    r = simulate(system, SimulationSettings(step_size_s=0.1, algorithm=Algorithm.GAUSS_SEIDEL, extrapolation=Extrapolation.NONE)).raise_if_failed()
+    settings = SimulationSettings(step_size_s=0.1, algorithm=Algorithm.GAUSS_SEIDEL, extrapolation=Extrapolation.NONE)
+    r = simulate(system, settings).raise_if_failed()
     z = 0.002 * np.sin(2 * np.pi * 0.5 * r.time_s)  # bindings amplitude 2 mm, 0.5 Hz reached MiniRoad
     np.testing.assert_allclose(r.column("road.z"), z, atol=1e-15)
     # gain bound to 3; u = factor z + offset over [t_k, t_k+1] is z(t_k+1) under Gauss-Seidel

@@ -17,10 +17,8 @@ import pytest
 from test_master_mini_fmus import gain_system
 
 from cargo_cosim.errors import OptionError
-from cargo_cosim.master import Algorithm, Extrapolation, LoopBackend, SimulationSettings, simulate
-from cargo_cosim.master import native
+from cargo_cosim.master import Algorithm, Extrapolation, LoopBackend, SimulationSettings, native, simulate
 from cargo_cosim.ssp import load_system
-
 
 
 @pytest.fixture(autouse=True)
@@ -39,7 +37,8 @@ def class_e(cargo_ssp):
 
 
 def _both(system, **settings):
-    runs = {b: simulate(system, SimulationSettings(loop=b, **settings)) for b in (LoopBackend.PYTHON, LoopBackend.NATIVE)}
+    runs = {b: simulate(system, SimulationSettings(loop=b, **settings))
+            for b in (LoopBackend.PYTHON, LoopBackend.NATIVE)}
     assert runs[LoopBackend.PYTHON].loop_backend == "python" and runs[LoopBackend.NATIVE].loop_backend == "native"
     return runs[LoopBackend.PYTHON], runs[LoopBackend.NATIVE]
 

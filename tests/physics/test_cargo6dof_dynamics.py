@@ -32,8 +32,9 @@ def test_natural_frequencies_equal_the_eigenvalues_of_the_core_stiffness() -> No
 
     K = ropes.spatial_stiffness_matrix (core, elastic + geometric) + analytic contact springs + gravity term, M the
     box's mass matrix about O' (cargo6dof_analysis). Measured by zero crossings of the modal coordinate v^T M dq
-    over 1.3 periods (>= 3 crossings), 40 steps per period. Velocity Verlet shifts a frequency by (w h)^2 / 24 (h the substep): we
-    compare with the exact discrete frequency 2 arcsin(w h / 2) / h to 2e-4 and with w itself to (w h)^2/24 + 2e-4.
+    over 1.3 periods (>= 3 crossings), 40 steps per period. Velocity Verlet shifts a frequency by (w h)^2 / 24 (h the
+    substep): we compare with the exact discrete frequency 2 arcsin(w h / 2) / h to 2e-4 and with w itself to
+    (w h)^2/24 + 2e-4.
     """
     cargo = Cargo6Dof(Cargo6DofParams(friction_coefficient=0.0, contact_damping_ratio=0.0))
     x_eq = cargo.initial_state()
@@ -172,7 +173,8 @@ def test_lateral_ramp_tips_at_the_moment_balance_when_friction_is_high() -> None
 
 
 def test_default_friction_slides_before_it_tips() -> None:
-    """mu = 0.3: a_slide = 11.9 m/s^2 << a_tip = 63.4 m/s^2 (rigid balance), so a lateral ramp makes it slide, never tip."""
+    """mu = 0.3: a_slide = 11.9 m/s^2 << a_tip = 63.4 m/s^2 (rigid balance), so a lateral ramp makes it slide,
+    never tip."""
     cargo = Cargo6Dof(Cargo6DofParams())
     a_slide = an.sliding_onset_acceleration_m_per_s2(cargo, np.array([0.0, 1.0, 0.0]))
     assert a_slide < 0.2 * an.tipping_onset_acceleration_m_per_s2(cargo, +1.0)

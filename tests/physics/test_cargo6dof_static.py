@@ -20,11 +20,11 @@ from cargo_cosim.physics.cargo6dof_params import (
     N_STATE,
     STATE_NAMES,
     Cargo6DofParams,
-    state_names,
-    state_size,
     PlatformVertical,
     box_inertia_kg_m2,
     make_inputs,
+    state_names,
+    state_size,
 )
 from cargo_cosim.physics.errors import ParameterError
 from cargo_cosim.physics.ropes import rope_tensions_N, rope_wrench_on_cargo, spatial_stiffness_matrix

@@ -3,16 +3,15 @@
 from __future__ import annotations
 
 import dataclasses
-
 import math
 
 import numpy as np
 import pytest
 
 from cargo_cosim.physics.cargo_vertical import (
-    PlatformMotion,
     CargoVertical,
     CargoVerticalParams,
+    PlatformMotion,
     StiffnessModel,
     securing_force_on_cargo_N,
 )

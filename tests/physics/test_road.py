@@ -304,8 +304,8 @@ def test_noise_long_jump_and_late_grid_points():
     # (q ~ 1e8, ulp 1.5e-8): it must still count as the grid point (frac = 0)
     late = FilteredWhiteNoiseRoad(spectrum, V, dt_internal_s=1e-3)
     assert abs(100_002_470 * 0.7e-3 / 1e-3 - 70_001_729) > 1e-9  # 1.5e-8 steps off: beyond the fixed tolerance
-    assert late._grid_position(100_002_470 * 0.7e-3) == (70_001_729, 0.0)
-    j, frac = late._grid_position(100_002_471 * 0.7e-3)
+    assert late._grid_position(100_002_470 * 0.7e-3) == (70_001_729, 0.0)  # noqa: SLF001 - white-box: the rounding
+    j, frac = late._grid_position(100_002_471 * 0.7e-3)  # noqa: SLF001
     assert j == 70_001_729 and frac == pytest.approx(0.7, abs=1e-6)
 
 
@@ -336,7 +336,8 @@ def test_noise_buffered_normals_are_the_generators_sequence():
     # is the generator's whole state)
     assert road.get_state().grid_index == 1699
     key = portable_random.stream_key(21, portable_random.STREAM_NOISE_NORMALS)
-    assert road.get_state().z_next_m == road._beta_m * portable_random.normal(key, 1700) + road._alpha * z_grid[1699]
+    beta_m, alpha = road._beta_m, road._alpha  # noqa: SLF001 - white-box: the discrete update's coefficients
+    assert road.get_state().z_next_m == beta_m * portable_random.normal(key, 1700) + alpha * z_grid[1699]
     assert road.value_at(1.7)[0] == z_grid[1700] and road.value_at(1.701)[0] == z_grid[1701]
 
 

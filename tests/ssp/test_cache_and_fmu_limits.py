@@ -25,7 +25,7 @@ def private_cache(tmp_path, monkeypatch) -> Path:
     monkeypatch.setenv("CARGO_COSIM_CACHE_DIR", str(root))
     monkeypatch.delenv("CARGO_COSIM_CACHE_MAX_BYTES", raising=False)
     yield root
-    for key in [k for k in cache._held if k[0] == str(root)]:  # this process's uses end with the test
+    for key in [k for k in cache._held if k[0] == str(root)]:  # noqa: SLF001 - this process's uses end with the test
         cache.release(key[1], key[2], root)
 
 

@@ -11,7 +11,6 @@ from cargo_cosim.errors import SspError, SspSchemaError
 from cargo_cosim.ssp import VariableRef, VariableType, load_system
 
 
-
 class _Comp:
     def __init__(self, name: str, source: str) -> None:
         self.head = f'<ssd:Component name="{name}" source="resources/{source}.fmu">'
@@ -375,7 +374,8 @@ def test_fmu_guid_expected_by_a_parameter_set_is_checked(toy_dir, bound_on):
         elif bound_on in ("system", "system-named"):
             (res / "set.ssv").write_text(ssv_with_guid(real("sink.p", 2.0), guid,
                                                        "sink" if bound_on == "system-named" else ""))
-            write(toy_dir, system("", "", "", sys_bindings=bindings('<ssd:ParameterBinding source="resources/set.ssv"/>')))
+            binding = bindings('<ssd:ParameterBinding source="resources/set.ssv"/>')
+            write(toy_dir, system("", "", "", sys_bindings=binding))
         else:
             (res / "set.ssv").write_text(ssv("set", real("P_in", 2.0)))
             mapping = ssm('<ssm:MappingEntry source="P_in" target="p"/>').replace(

@@ -2,12 +2,12 @@
 resume, a failing case, and a scheduler + worker started as separate processes on loopback."""
 
 import csv
-from pathlib import Path
 import os
 import socket
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 

@@ -8,7 +8,10 @@ import pytest
 from cargo_cosim.master import Algorithm
 from cargo_cosim.physics.reference import Coupling, ThreeDofParams, frequency_response
 from cargo_cosim.verification.analytical import (
-    analytical_check, damped_modes, estimate_frequency_hz, fit_steady_state,
+    analytical_check,
+    damped_modes,
+    estimate_frequency_hz,
+    fit_steady_state,
 )
 from cargo_cosim.verification.rows import format_rows
 

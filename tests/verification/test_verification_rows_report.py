@@ -12,7 +12,13 @@ import pytest
 from cargo_cosim.report import figures
 from cargo_cosim.report.verify_report import rows_table, write_report
 from cargo_cosim.verification.rows import (
-    abs_row, all_passed, failure_row, order_row, range_row, rel_row, status_row,
+    abs_row,
+    all_passed,
+    failure_row,
+    order_row,
+    range_row,
+    rel_row,
+    status_row,
 )
 
 

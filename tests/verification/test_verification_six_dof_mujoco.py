@@ -7,11 +7,11 @@ import pytest
 
 pytest.importorskip("mujoco", reason="MuJoCo is an optional extra (pip install 'cargo-cosim[mujoco]')")
 
-from cargo_cosim.physics import cargo6dof_analysis as an  # noqa: E402
-from cargo_cosim.physics.cargo6dof_model import Cargo6Dof  # noqa: E402
-from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, make_inputs  # noqa: E402
-from cargo_cosim.verification.mujoco_cargo import MujocoCargo, calibrate_contact, mjcf  # noqa: E402
-from cargo_cosim.verification.six_dof_mujoco import compare, params_from_fmu  # noqa: E402
+from cargo_cosim.physics import cargo6dof_analysis as an
+from cargo_cosim.physics.cargo6dof_model import Cargo6Dof
+from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, make_inputs
+from cargo_cosim.verification.mujoco_cargo import MujocoCargo, calibrate_contact, mjcf
+from cargo_cosim.verification.six_dof_mujoco import compare, params_from_fmu
 
 
 @pytest.fixture(scope="module")

@@ -7,11 +7,11 @@ import shutil
 import numpy as np
 import pytest
 
+from cargo_cosim.verification.common import load
+from cargo_cosim.verification.feedthrough import STALE_REBUILD_NEEDS, feedthrough_outputs, stale_feedthrough
 from cargo_cosim.verification.hosts import HostRequest, HostUnavailable, run_isolated
 from cargo_cosim.verification.hosts.ecos_host import parse_ecos_csv
 from cargo_cosim.verification.rows import format_rows
-from cargo_cosim.verification.common import load
-from cargo_cosim.verification.feedthrough import STALE_REBUILD_NEEDS, feedthrough_outputs, stale_feedthrough
 from cargo_cosim.verification.third_party import HOSTS, RECORDS_AFTER_INPUTS, compare_run, third_party_check
 
 pytestmark = pytest.mark.thirdparty

@@ -21,7 +21,7 @@ from ..errors import FmuBuildError, OptionError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from ..fmi.build import DEFAULT_OUT_DIR, MODELS  # noqa: PLC0415 - keep `cargo-cosim --help` cheap
+    from ..fmi.build import DEFAULT_OUT_DIR, MODELS
 
     parser.add_argument("--out-dir", type=Path, default=DEFAULT_OUT_DIR,
                         help=f"folder for the .fmu files (default: {DEFAULT_OUT_DIR})")
@@ -33,16 +33,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--update-readme", action="store_true",
                         help="rewrite README.md's section 'Using the FMUs in another simulator' from the built FMUs")
     parser.add_argument("--ssp-source", type=Path, default=None,
-                        help="folder with SystemStructure.ssd, variants and resources/ (default: the repository's ssp/)")
+                        help="folder with SystemStructure.ssd, variants and resources/ "
+                             "(default: the repository's ssp/)")
     parser.add_argument("--ssp-out", type=Path, default=None,
                         help="where to write the packed system (default: <ssp-source>/build/system.ssp)")
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..fmi.build import build_fmu, model_scripts  # noqa: PLC0415
-    from .doctor import missing_compiler  # noqa: PLC0415
-
-    from ..fmi.build import FMUS_DIR, PACKAGE_DIR  # noqa: PLC0415
+    from ..fmi.build import FMUS_DIR, PACKAGE_DIR, build_fmu, model_scripts
+    from .doctor import missing_compiler
 
     if not FMUS_DIR.is_dir():  # a non-editable install carries the package, not the checkout's fmus/ and ssp/
         raise OptionError(f"cargo-cosim build needs the source checkout's fmus/ and ssp/ folders, and this "
@@ -62,8 +61,8 @@ def run(args: argparse.Namespace) -> int:
         built[name] = build_fmu(scripts[name], out_dir)
         print(f"built {built[name]}")
     if args.update_readme:  # the variable tables come from these modelDescriptions (cargo_cosim.fmi.usage_doc)
-        from ..fmi.build import REPO_DIR  # noqa: PLC0415
-        from ..fmi.usage_doc import update_readme  # noqa: PLC0415
+        from ..fmi.build import REPO_DIR
+        from ..fmi.usage_doc import update_readme
 
         if args.only:
             raise OptionError("--update-readme needs all three Python FMUs: do not combine it with --only")
@@ -71,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"{'updated' if changed else 'unchanged'} {REPO_DIR / 'README.md'} (Using the FMUs in another simulator)")
     # -- step 2: the native FMUs (no Python inside: any FMI host on Linux or Windows loads them as they are)
     if not args.no_c and not args.only:
-        from ..fmi.native import build_native_fmus  # noqa: PLC0415
+        from ..fmi.native import build_native_fmus
 
         native = build_native_fmus(out_dir)
         for note in native.notes:
@@ -84,9 +83,9 @@ def run(args: argparse.Namespace) -> int:
         # the c-vehicle variant needs VehicleSuspensionC.fmu: an archive without it would not be self-contained
         print("ssp/build/system.ssp not packed (it needs every FMU: run without --only/--no-c)")
         return 0
-    from ..fmi.build import REPO_DIR  # noqa: PLC0415
-    from ..ssp import pack_system  # noqa: PLC0415
-    from ..ssp.cargo_system import SSP2_DIR, pack_ssp2_system  # noqa: PLC0415
+    from ..fmi.build import REPO_DIR
+    from ..ssp import pack_system
+    from ..ssp.cargo_system import SSP2_DIR, pack_ssp2_system
 
     ssp_source = Path(args.ssp_source) if args.ssp_source is not None else REPO_DIR / "ssp"
     ssp_out = Path(args.ssp_out) if args.ssp_out is not None else ssp_source / "build" / "system.ssp"

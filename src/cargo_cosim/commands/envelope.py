@@ -15,7 +15,8 @@ from ..sweep.worker import ROAD_PROFILE_FILTERED_NOISE, ROAD_PROFILE_HARMONIC, S
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("system", metavar="SYSTEM.ssp", help="the SSP system (archive, folder or .ssd)")
-    parser.add_argument("--speeds", default="30:90:15", help="km/h: a list 40,60,80 or start:stop:step (default 30:90:15)")
+    parser.add_argument("--speeds", default="30:90:15",
+                        help="km/h: a list 40,60,80 or start:stop:step (default 30:90:15)")
     parser.add_argument("--classes", default="A-H", help="ISO 8608 classes, e.g. A-H or C,E (default A-H)")
     parser.add_argument("--seeds", type=int, default=3, help="road realizations per speed x class (default 3)")
     parser.add_argument("--base-seed", type=int, default=1, help="first road seed (default 1)")

@@ -80,7 +80,15 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace, stop) -> int:
-    from ..master import Algorithm, Extrapolation, FeedthroughRows, LoopBackend, SimulationSettings, build_components, simulate
+    from ..master import (
+        Algorithm,
+        Extrapolation,
+        FeedthroughRows,
+        LoopBackend,
+        SimulationSettings,
+        build_components,
+        simulate,
+    )
     from ..master.mdf_sink import sink_for
     from ..master.partial_file import check_target
     from ..master.sinks import DecimatedSink, Selected

@@ -135,7 +135,8 @@ def rewrite_imports(source: str, filename: str, bundle: str, private_pythonfmu: 
             names = [alias.name for alias in node.names]
             for alias in node.names:
                 if alias.name.split(".")[0] in ("cargo_cosim", "pythonfmu") and "." in alias.name and not alias.asname:
-                    raise FmuBuildError(f"{filename}:{node.lineno}: write 'import {alias.name} as ...' or a from-import")
+                    raise FmuBuildError(f"{filename}:{node.lineno}: write 'import {alias.name} as ...' "
+                                        "or a from-import")
         else:
             continue
         for name in names:

@@ -44,9 +44,9 @@ the following: see "Native FMUs for other simulators" above.) What a host needs:
   switches back to pythonfmu's path (same values, statuses and messages, tested).
 - **If Python or numpy cannot be found**, `fmi2Instantiate` returns NULL and logs the cause and the fix
   ("set CARGO_COSIM_PYTHON to a python3 that has numpy and scipy (a venv's bin/python3 works), or preload
-  libpython3.X.so (LD_PRELOAD) and put numpy and scipy on PYTHONPATH"), also on stderr. FMPy and libcosim then refuse the FMU. ecos 0.7.2 ignores the NULL and every
-  status (it used to write all-zero results and exit 0); the FMU ends such a host at its first call on the NULL
-  instance, exit status 1.
+  libpython3.X.so (LD_PRELOAD) and put numpy and scipy on PYTHONPATH"), also on stderr. FMPy and libcosim then
+  refuse the FMU. ecos 0.7.2 ignores the NULL and every status (it used to write all-zero results and exit 0); the
+  FMU ends such a host at its first call on the NULL instance, exit status 1.
 
 ecos (the native executable in the `ecospy` wheel), exactly as run by `tests/fmus/test_fmus_host_environment.py`
 and (with libpython preloaded) `tests/fmus/test_fmus_thirdparty.py`:

@@ -20,14 +20,14 @@ Public API::
 """
 
 from .component import Component, Status, VariableInfo
+from .csv_sink import CsvSink
 from .engine import build_components, simulate
 from .fmu2 import Fmu2Component
 from .fmu3 import Fmu3Component
+from .mdf_sink import Mdf4Sink, sink_for
 from .order import step_order
 from .result import SimulationResult
 from .settings import Algorithm, Extrapolation, FeedthroughRows, LoopBackend, SimulationSettings, TimeGrid, resolve_grid
-from .csv_sink import CsvSink
-from .mdf_sink import Mdf4Sink, sink_for
 from .sinks import Column, DecimatedSink, Fanout, MemorySink, Outcome, Selected
 from .stop import StopRequest, signals_stop
 

@@ -58,7 +58,7 @@ def _quoted(values: Sequence[str]) -> List[bytes]:
 
 def _interleave(texts: Sequence[bytes], n_rows: int) -> bytes:
     """Rows from comma-separated column texts: in C when the native library is there, else in Python."""
-    from .native import csv_interleave
+    from .native import csv_interleave  # noqa: PLC0415 - native compiles its library on first use
 
     fn = csv_interleave()
     if fn is None:

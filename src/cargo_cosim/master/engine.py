@@ -52,26 +52,33 @@ import numpy as np
 
 from ..errors import OptionError, SimulationError, SspError
 from ..ssp.flat import FlatSystem, VariableType
-from .component import Component, Status
+from .component import Component, Status, buffer_type, fmi_type
 from .divergence import Bounds
 from .exchange import ComponentExchange, build_exchange, record_views, run_copies, string_record_reads
 from .loops import CallFailed, compile_loop, run_loop
 from .native import NativeUnavailable
 from .order import step_order
 from .result import SimulationResult
+from .settings import (
+    Algorithm,
+    Extrapolation,
+    FeedthroughRows,
+    SimulationSettings,
+    TimeGrid,
+    default_step_size,
+    resolve_grid,
+)
 from .sinks import BLOCK_ROWS, Column, Fanout, MemorySink, Outcome
 from .stop import StopRequest
-from .settings import (Algorithm, Extrapolation, FeedthroughRows, SimulationSettings, TimeGrid, default_step_size,
-                       resolve_grid)
 from .validate import Endpoint, ResolvedConnection, default_record, resolve_connections, resolve_names
 
 
 def build_components(system: FlatSystem) -> List[Component]:
     """One :class:`~cargo_cosim.master.fmu2.Fmu2Component` or :class:`~cargo_cosim.master.fmu3.Fmu3Component`
     (by the FMU's fmiVersion) per FlatComponent; each FMU file unpacked once."""
-    from ..ssp.fmuinfo import read_fmu_info
-    from .fmu2 import Fmu2Component
-    from .fmu3 import Fmu3Component
+    from ..ssp.fmuinfo import read_fmu_info  # noqa: PLC0415 - FMPy is loaded when a run opens FMUs
+    from .fmu2 import Fmu2Component  # noqa: PLC0415 - FMPy is loaded when a run opens FMUs
+    from .fmu3 import Fmu3Component  # noqa: PLC0415 - FMPy is loaded when a run opens FMUs
 
     memo: Dict = {}
     return [(Fmu3Component if read_fmu_info(fc.fmu_path).fmi_version == "3.0" else Fmu2Component)(
@@ -329,7 +336,7 @@ class _Run:
             for get in plan.gets(False):
                 self._check(ci, "fmi2Get (initialization)", get(), t0)
         s = self.settings
-        for sweep in range(1, max(1, s.init_max_iterations) + 1):
+        for _sweep in range(1, max(1, s.init_max_iterations) + 1):
             changes: List[tuple] = []
             for ci in self.order:
                 plan = plans[ci]
@@ -372,7 +379,7 @@ class _Run:
             self.components, self.dynamic, self.record, self.extrapolation, self.forward,
             late_reads=self.settings.feedthrough_rows is FeedthroughRows.EXACT,
         )
-        for rs, view, n_rec in record_views(self.plans):
+        for rs, _view, n_rec in record_views(self.plans):
             self.blocks.append(np.full((BLOCK_ROWS, n_rec), np.nan))
             self.block_names.append(rs.infos[rs.record_start:])
         self._views = [view for _, view, _ in record_views(self.plans)]
@@ -443,7 +450,7 @@ class _Run:
         grid = self.grid
         bar = None
         if self.settings.progress:
-            from tqdm import tqdm
+            from tqdm import tqdm  # noqa: PLC0415 - only with progress on
 
             bar = tqdm(total=grid.n_steps, unit="step", file=sys.stderr, delay=2.0, mininterval=0.5,
                        dynamic_ncols=True, leave=False)
@@ -530,6 +537,4 @@ class _StringStore:
 
 
 def _ctype(var_type: VariableType):
-    from .component import buffer_type, fmi_type
-
     return buffer_type(fmi_type(var_type))

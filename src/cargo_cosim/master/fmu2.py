@@ -17,7 +17,7 @@ from typing import Dict, Mapping, Optional, Sequence
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType
-from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Variability, buffer_type, fmi_type
+from .component import BoundCall, Causality, DoStep, Status, Variability, VariableInfo, buffer_type, fmi_type
 from .fmu_cache import unpacked_fmu
 
 _TYPE_BY_NAME = {t.value: t for t in VariableType}
@@ -83,7 +83,7 @@ _NEXT_LOG_KEY = [1]
 def _dispatch_log(environment, instance_name, status, category, message) -> None:
     component = _LOGGING.get(int(environment or 0))
     if component is not None:
-        component._log(environment, instance_name, status, category, message)
+        component._log(environment, instance_name, status, category, message)  # noqa: SLF001 - its own class
     elif status >= 1:  # a message from an instance already gone (or a foreign environment): do not lose it
         name = instance_name.decode("utf-8", "replace") if isinstance(instance_name, bytes) else instance_name
         text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
@@ -96,7 +96,7 @@ _SHARED_LOGGER = None
 def _shared_logger():
     global _SHARED_LOGGER
     if _SHARED_LOGGER is None:
-        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
         _SHARED_LOGGER = fmi2CallbackLoggerTYPE(_dispatch_log)
     return _SHARED_LOGGER
@@ -109,14 +109,14 @@ class Fmu2Component:
     """
 
     def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
-        from fmpy import read_model_description
+        from fmpy import read_model_description  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
         self.name = name
         self.fmu_path = Path(fmu_path)
         self._folder = unpacked_fmu(self.fmu_path, unpack_memo)
         try:
             md = read_model_description(str(self._folder))
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise SspError(f"{self.fmu_path}: cannot read modelDescription.xml: {exc}") from None
         if md.fmiVersion != "2.0":
             raise SspError(f"{self.fmu_path}: fmiVersion {md.fmiVersion!r} is not supported (expected '2.0')")
@@ -132,8 +132,8 @@ class Fmu2Component:
         self._callbacks = None
 
     def _make_callbacks(self):
-        from fmpy import calloc, free
-        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions
+        from fmpy import calloc, free  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
+        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = _shared_logger()
@@ -145,10 +145,10 @@ class Fmu2Component:
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         try:  # FMPy's proxy formats the printf-style arguments of the message
-            from fmpy.logging import addLoggerProxy
+            from fmpy.logging import addLoggerProxy  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
             addLoggerProxy(ctypes.byref(callbacks))
-        except Exception:  # pragma: no cover - without the proxy the raw message is still logged
+        except Exception:  # noqa: BLE001  # pragma: no cover - without the proxy the raw message is still logged
             pass
         self._callbacks = callbacks  # the FMU keeps a pointer to it: it must outlive the instance
         return callbacks
@@ -178,7 +178,7 @@ class Fmu2Component:
         return self.messages[-1] if self.messages else None
 
     def instantiate(self) -> None:
-        from fmpy.fmi2 import FMU2Slave
+        from fmpy.fmi2 import FMU2Slave  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
         md = self.model_description
         try:
@@ -188,12 +188,12 @@ class Fmu2Component:
                 modelIdentifier=md.coSimulation.modelIdentifier,
                 instanceName=self.name,
             )
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise SimulationError(f"component {self.name!r}: cannot load the FMU's binary: {exc}") from None
         self._slave = slave
         try:
             slave.instantiate(loggingOn=False, callbacks=self._make_callbacks())
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise self._fail("fmi2Instantiate", exc) from None
         self._instance = slave.component
         self._raw = dict(slave._functions)  # noqa: SLF001 -- the raw ctypes pointers are FMPy's documented layer
@@ -213,24 +213,25 @@ class Fmu2Component:
             status = call()
             if status > 1:
                 names = ", ".join(info.name for info, _ in items)
-                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed (status {status})")
+                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed "
+                                      f"(status {status})")
 
     def setup_experiment(self, start_time_s: float, stop_time_s: float) -> None:
         try:
             self._slave.setupExperiment(startTime=start_time_s, stopTime=stop_time_s)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise self._fail("fmi2SetupExperiment", exc) from None
 
     def enter_initialization_mode(self) -> None:
         try:
             self._slave.enterInitializationMode()
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise self._fail("fmi2EnterInitializationMode", exc) from None
 
     def exit_initialization_mode(self) -> None:
         try:
             self._slave.exitInitializationMode()
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise self._fail("fmi2ExitInitializationMode", exc) from None
 
     def terminate(self) -> None:
@@ -238,7 +239,7 @@ class Fmu2Component:
             self._terminated = True
             try:
                 self._slave.terminate()
-            except Exception as exc:
+            except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
                 raise self._fail("fmi2Terminate", exc) from None
 
     def free(self) -> None:

@@ -44,7 +44,7 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType
-from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Variability, buffer_type, fmi_type
+from .component import BoundCall, Causality, DoStep, Status, Variability, VariableInfo, buffer_type, fmi_type
 from .fmu2 import _address, _declared_float, _to_buffer_value
 from .fmu_cache import unpacked_fmu
 
@@ -123,14 +123,14 @@ class Fmu3Component:
     fmi_version = "3.0"  # the engine names the FMI 3.0 functions in its messages
 
     def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
-        from fmpy import read_model_description
+        from fmpy import read_model_description  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
         self.name = name
         self.fmu_path = Path(fmu_path)
         self._folder = unpacked_fmu(self.fmu_path, unpack_memo)
         try:
             md = read_model_description(str(self._folder))
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise SspError(f"{self.fmu_path}: cannot read modelDescription.xml: {exc}") from None
         if md.fmiVersion != "3.0":
             raise SspError(f"{self.fmu_path}: fmiVersion {md.fmiVersion!r} is not supported (expected '3.0')")
@@ -173,18 +173,18 @@ class Fmu3Component:
 
     # -- life cycle -------------------------------------------------------------------------------------------
     def instantiate(self) -> None:
-        from fmpy.fmi3 import FMU3Slave
+        from fmpy.fmi3 import FMU3Slave  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
         md = self.model_description
         try:
             slave = FMU3Slave(guid=md.instantiationToken, unzipDirectory=str(self._folder),
                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=self.name)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise SimulationError(f"component {self.name!r}: cannot load the FMU's binary: {exc}") from None
         self._slave = slave
         try:  # FMPy keeps the callback object alive on the slave (slave.logMessage)
             slave.instantiate(loggingOn=False, eventModeUsed=False, earlyReturnAllowed=False, logMessage=self._log)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise self._fail("fmi3InstantiateCoSimulation", exc) from None
         self._instance = slave.component
         self._raw = dict(slave._functions)  # noqa: SLF001 -- the raw ctypes pointers are FMPy's documented layer
@@ -205,12 +205,12 @@ class Fmu3Component:
         if structural:
             try:
                 self._slave.enterConfigurationMode()
-            except Exception as exc:
+            except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
                 raise self._fail("fmi3EnterConfigurationMode", exc) from None
             self._set_values(structural)
             try:
                 self._slave.exitConfigurationMode()
-            except Exception as exc:
+            except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
                 raise self._fail("fmi3ExitConfigurationMode", exc) from None
         self._set_values(others)
 
@@ -237,13 +237,13 @@ class Fmu3Component:
         start, stop = self._start_stop
         try:
             self._slave.enterInitializationMode(startTime=start, stopTime=stop)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise self._fail("fmi3EnterInitializationMode", exc) from None
 
     def exit_initialization_mode(self) -> None:
         try:
             self._slave.exitInitializationMode()
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise self._fail("fmi3ExitInitializationMode", exc) from None
 
     def terminate(self) -> None:
@@ -251,7 +251,7 @@ class Fmu3Component:
             self._terminated = True
             try:
                 self._slave.terminate()
-            except Exception as exc:
+            except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
                 raise self._fail("fmi3Terminate", exc) from None
 
     def free(self) -> None:

@@ -35,7 +35,7 @@ def file_sha256(path: Path) -> str:
 def unpacked_fmu(fmu_path: Path, memo: Dict[Path, Path] | None = None, limits=None) -> Path:
     """The folder holding ``fmu_path`` unpacked (an existing folder is returned as is); ``limits``: the
     :class:`~cargo_cosim.ssp.archive.ArchiveLimits` (default: those of an .ssp)."""
-    from ..ssp.archive import ArchiveLimits, extract_checked
+    from ..ssp.archive import ArchiveLimits, extract_checked  # noqa: PLC0415 - ssp.archive reads the cache settings
 
     fmu_path = Path(fmu_path)
     if memo is not None and fmu_path in memo:

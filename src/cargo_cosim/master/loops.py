@@ -317,7 +317,7 @@ def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentEx
     program = build_program(jacobi, order, plans, do_steps)
     reason = ""
     if backend != "python":
-        from . import native
+        from . import native  # noqa: PLC0415 - native imports loops (cycle)
 
         try:
             if string_stores:

@@ -6,7 +6,8 @@ so a long run costs neither the text formatting nor the size of a CSV. Real colu
 Enumeration int64, Boolean uint8.
 
 Blocks of rows go to asammdf in groups of :data:`_EXTEND_ROWS` (``MDF.extend``), which keeps them in its
-temporary file, so memory does not grow with the run. The file itself is written when the run ends -- completed, failed or interrupted -- into
+temporary file, so memory does not grow with the run. The file itself is written when the run ends -- completed,
+failed or interrupted -- into
 ``<target>.partial`` and renamed over the target (:mod:`cargo_cosim.master.partial_file`). Unlike the CSV there
 is nothing to read after a kill -9 (the rows were in asammdf's temporary file): use CSV when a run must survive
 that.
@@ -20,6 +21,8 @@ from typing import List, Sequence
 
 import numpy as np
 
+from ..errors import OptionError
+from .csv_sink import CsvSink
 from .partial_file import partial_path
 from .sinks import Column, Outcome
 
@@ -49,12 +52,10 @@ class Mdf4Sink:
         self._pending_rows = 0
 
     def open(self, columns: Sequence[Column]) -> None:
-        from asammdf import MDF
+        from asammdf import MDF  # noqa: PLC0415 - asammdf only for .mf4 output
 
         unsupported = [c.name for c in columns if c.type == "String"]
         if unsupported:  # (String channels would need variable-length signal data blocks)
-            from ..errors import OptionError
-
             raise OptionError(f"--output {self.target}: String columns cannot go to MDF 4 here: "
                               f"{', '.join(unsupported)} (use .csv or --record)")
         self.columns = tuple(columns)
@@ -73,7 +74,7 @@ class Mdf4Sink:
         """Hand the pending rows to asammdf in one call (its cost per call is ~1 ms: fewer, larger calls)."""
         if not self._pending:
             return
-        from asammdf import Signal
+        from asammdf import Signal  # noqa: PLC0415 - asammdf only for .mf4 output
 
         times = np.concatenate([t for t, _ in self._pending])
         transposed = np.ascontiguousarray(np.concatenate([v for _, v in self._pending]).T)
@@ -104,7 +105,7 @@ class Mdf4Sink:
         partial = partial_path(self.target)
         try:
             if self.n_rows == 0:  # an empty measurement still opens: one group with no samples
-                from asammdf import Signal
+                from asammdf import Signal  # noqa: PLC0415 - asammdf only for .mf4 output
 
                 mdf.append([Signal(np.empty(0, dtype=dt), np.empty(0), name=c.name, unit=c.unit or "",
                                    comment=c.description or "") for c, dt in zip(self.columns, self._dtypes)],
@@ -121,7 +122,5 @@ def sink_for(target: Path, comment: str = ""):
     """The sink for ``target`` by its suffix: ``.mf4`` MDF 4, anything else CSV."""
     if Path(target).suffix.lower() == ".mf4":
         return Mdf4Sink(target, comment)
-    from .csv_sink import CsvSink
-
     return CsvSink(target)
 

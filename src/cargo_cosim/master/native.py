@@ -10,7 +10,8 @@ care. Other Python threads wait for the end of a call (the engine asks for at mo
 
 :class:`NativeUnavailable` (with the reason) when the program cannot run natively: a call that is not a raw FMI
 function pointer (``.native`` on the bound call, see :mod:`cargo_cosim.master.fmu2`), a String copy (the C loop
-would pass on a pointer the FMU owns only until its next call), a record block that is not contiguous float64, no C compiler, or ``CARGO_COSIM_NATIVE_LOOP=0``.
+would pass on a pointer the FMU owns only until its next call), a record block that is not contiguous float64, no C
+compiler, or ``CARGO_COSIM_NATIVE_LOOP=0``.
 """
 
 from __future__ import annotations

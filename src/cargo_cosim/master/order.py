@@ -90,7 +90,7 @@ def step_order(n: int, connections: Sequence[Tuple[int, int]]) -> List[int]:
         remaining = list(sccs[ci])
         while remaining:
             def delayed_inputs(member: int) -> int:
-                return sum(weight.get((other, member), 0) for other in remaining if other != member)
+                return sum(weight.get((other, member), 0) for other in remaining if other != member)  # noqa: B023
 
             best = min(remaining, key=lambda m: (delayed_inputs(m), m))
             order.append(best)

@@ -145,11 +145,12 @@ class SimulationResult:
     def write_csv(self, path: Path) -> None:
         """The rows as CSV at ``path`` (the format of :mod:`cargo_cosim.master.csv_sink`: quoted header
         ``"time","road.z",...``; cells as :meth:`cell_texts`), written to ``path.partial`` and renamed."""
-        from .csv_sink import CsvSink
-        from .sinks import Column, Outcome
+        from .csv_sink import CsvSink  # noqa: PLC0415 - the CSV writer only when asked
+        from .sinks import Column, Outcome  # noqa: PLC0415 - the CSV writer only when asked
 
         columns = self.columns or tuple(
-            Column(n, self.types[j] if self.types else "Real", u) for j, (n, u) in enumerate(zip(self.names, self.units)))
+            Column(n, self.types[j] if self.types else "Real", u)
+            for j, (n, u) in enumerate(zip(self.names, self.units)))
         text_columns = [j for j, c in enumerate(columns) if c.type == "String"]
         sink = CsvSink(Path(path))
         sink.open(columns)

@@ -158,7 +158,7 @@ class TimeGrid:
     def row_times(self, first_row: int, n: int):
         """The times of rows ``first_row .. first_row + n - 1`` (numpy float64; the same arithmetic as
         :meth:`time`: ``t_start + k h``, t_n = t_stop exactly)."""
-        import numpy as np
+        import numpy as np  # noqa: PLC0415 - settings import without numpy
 
         ks = np.minimum(np.arange(first_row, first_row + n, dtype=np.int64) * self.stride, self.n_steps)
         t = self.start_time_s + ks * self.step_size_s

@@ -31,7 +31,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cargo6dof_body import euler_from_rotation, integrate_quaternion, quaternion_from_rotation_vector, quaternion_multiply
+from .cargo6dof_body import (
+    euler_from_rotation,
+    integrate_quaternion,
+    quaternion_from_rotation_vector,
+    quaternion_multiply,
+)
 from .cargo6dof_contact import SLIP, STICK
 from .cargo6dof_forces import Evaluation, body_load_N, evaluate, force_model
 from .cargo6dof_params import (

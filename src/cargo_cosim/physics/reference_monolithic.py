@@ -111,7 +111,7 @@ def _default_force_law(cargo: CargoLike) -> ForceLaw:
     if getattr(cargo, "stiffness_model", None) is not None:
         # A securing.CargoVerticalParams: its own law (EQUIVALENT or ROPES). Imported here, not at module level,
         # so that the reference does not need the rope model for the linear case.
-        from .securing import securing_force_on_cargo_N
+        from .securing import securing_force_on_cargo_N  # noqa: PLC0415 - see the comment above
 
         def force(z_rel_m: float, v_rel_m_per_s: float) -> float:
             return securing_force_on_cargo_N(cargo, z_rel_m, v_rel_m_per_s)

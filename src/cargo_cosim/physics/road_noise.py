@@ -15,8 +15,8 @@ Discretisation: the exact update of the process over one internal step dt (no Eu
 on the grid ``t_j = j dt_internal_s`` that is fixed by the road, not by the caller, with ``xi_j = normal(key, j + 1)``
 of the portable generator (:mod:`.portable_random`, stream 2 of the seed; ``normal(key, 0)`` is the stationary
 start): the grid values depend only on the seed, never on how often or at which times the road is queried, and
-the native C road computes the same numbers. Between grid points the road is linear: ``value_at(t)`` returns the interpolated
-elevation and the slope of the current segment, so dz/dt is consistent with z.
+the native C road computes the same numbers. Between grid points the road is linear: ``value_at(t)`` returns the
+interpolated elevation and the slope of the current segment, so dz/dt is consistent with z.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ import enum
 import math
 import sys
 from dataclasses import dataclass
+
 import numpy as np
 
 from . import portable_random
@@ -201,7 +202,7 @@ class FilteredWhiteNoiseRoad:
         by element (direct form II transposed: ``y = b0 x + state``), the arithmetic of the step-by-step path,
         so the grid values do not depend on how the stepping is split up.
         """
-        from scipy import signal  # here, not at import: an FMU that steps every grid point never needs it
+        from scipy import signal  # noqa: PLC0415 - here, not at import: an FMU that steps every grid point never needs it
 
         xi = portable_random.normals(self._key_noise, first_normal, steps)
         y, _ = signal.lfilter([self._beta_m], [1.0, -self._alpha], xi, zi=[self._alpha * z_start_m])

@@ -129,7 +129,7 @@ def estimate_psd_m3(
     Returns:
         ``(n_cycles_per_m, gd_m3)``: spatial frequencies 0 .. 1/(2 dx) (cycles/m) and ``Gd(n)`` (m^3).
     """
-    from scipy import signal  # imported here: ~2 s, and only the PSD estimate needs it
+    from scipy import signal  # noqa: PLC0415 - imported here: ~2 s, and only the PSD estimate needs it
 
     z = np.asarray(z_m, dtype=float)
     if z.ndim != 1 or z.size < 2:

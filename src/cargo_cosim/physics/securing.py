@@ -8,13 +8,13 @@ fixed-substep step, per-step outputs). Import from here or from the concept modu
 
 from __future__ import annotations
 
-from .cargo_vertical import *  # noqa: F401,F403
+from .cargo_vertical import *  # noqa: F403
 from .cargo_vertical import __all__ as _vertical_all
-from .en12195 import *  # noqa: F401,F403
+from .en12195 import *  # noqa: F403
 from .en12195 import __all__ as _en12195_all
-from .ropes import *  # noqa: F401,F403
+from .ropes import *  # noqa: F403
 from .ropes import __all__ as _ropes_all
-from .securing_geometry import *  # noqa: F401,F403
+from .securing_geometry import *  # noqa: F403
 from .securing_geometry import __all__ as _geometry_all
 
 __all__ = sorted(set(_geometry_all) | set(_ropes_all) | set(_en12195_all) | set(_vertical_all))

@@ -24,6 +24,7 @@ from ..physics.reference import (
     natural_frequencies_hz,
     simulate_monolithic,
 )
+from ..physics.road import PAPER_SINE_AMPLITUDE_M, PAPER_SINE_FREQUENCY_HZ, PAPER_SPEED_M_PER_S, SineRoad
 from ..physics.ropes import (
     RopeParams,
     polyester_modulus_Pa,
@@ -31,7 +32,6 @@ from ..physics.ropes import (
     vertical_stiffness_N_per_m,
     vertical_stiffness_paper_angles_N_per_m,
 )
-from ..physics.road import PAPER_SINE_AMPLITUDE_M, PAPER_SINE_FREQUENCY_HZ, PAPER_SPEED_M_PER_S, SineRoad
 from ..physics.securing_geometry import (
     default_geometry,
     paper_eq8_angles_rad,
@@ -173,7 +173,8 @@ def rows_as_markdown(rows: List[PaperRow]) -> str:
     lines = ["| quantity | unit | paper | ours | rel. diff | status | note |", "|---|---|---|---|---|---|---|"]
     for r in rows:
         rel = "-" if r.rel_diff is None else f"{100 * r.rel_diff:+.3g} %"
-        lines.append(f"| `{r.quantity}` | {r.unit} | {_fmt(r.paper)} | {_fmt(r.ours)} | {rel} | {r.status} | {r.note} |")
+        lines.append(f"| `{r.quantity}` | {r.unit} | {_fmt(r.paper)} | {_fmt(r.ours)} | {rel} | {r.status} "
+                     f"| {r.note} |")
     return "\n".join(lines) + "\n"
 
 

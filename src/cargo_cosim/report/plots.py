@@ -2,7 +2,8 @@
 
 With a cargo-securing component: (1) displacements in mm (road, platform, cargo: every recorded ``z*`` column),
 (2) the six rope tensions in kN with the strength S_p (Eq. 11) and the EN 12195-1 required tension (Eq. 12) as
-horizontal lines, slack/overload episodes shaded behind them, (3) the slack/overload episodes as labelled bars. Without one: up to eight recorded columns, one axis each.
+horizontal lines, slack/overload episodes shaded behind them, (3) the slack/overload episodes as labelled bars.
+Without one: up to eight recorded columns, one axis each.
 """
 
 from __future__ import annotations

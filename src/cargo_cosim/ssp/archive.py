@@ -21,7 +21,6 @@ process uses it.
 from __future__ import annotations
 
 import hashlib
-import os
 import shutil
 import stat
 import zipfile
@@ -29,6 +28,7 @@ import zlib
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
+from .. import cache
 from ..errors import SspArchiveError, SspError
 
 __all__ = ["ArchiveLimits", "cache_root", "unpack_ssp", "check_members", "extract_checked"]
@@ -48,8 +48,6 @@ class ArchiveLimits:
 
 def cache_root() -> Path:
     """The folder of the unpacked archives (``ssp`` in the cache of :mod:`cargo_cosim.cache`)."""
-    from .. import cache
-
     return cache.cache_root() / "ssp"
 
 
@@ -141,8 +139,6 @@ def unpack_ssp(path: Path, limits: ArchiveLimits = ArchiveLimits()) -> Path:
         raise SspArchiveError(f"{path}: not a file")
     if not zipfile.is_zipfile(path):
         raise SspArchiveError(f"{path}: not a zip archive (an .ssp must be a zip file)")
-    from .. import cache
-
     digest = _sha256(path)
     name = f"{_CACHE_FORMAT}-{digest}"
     root = cache_root()

@@ -82,11 +82,11 @@ def _number(text: object) -> Optional[float]:
 
 @functools.lru_cache(maxsize=64)
 def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
-    from fmpy.model_description import read_model_description
+    from fmpy.model_description import read_model_description  # noqa: PLC0415 - FMPy is loaded when an FMU is read
 
     try:
         md = read_model_description(str(path))
-    except Exception as exc:  # fmpy raises bare Exceptions for invalid FMUs
+    except Exception as exc:  # noqa: BLE001 - fmpy raises bare Exceptions for invalid FMUs
         raise SspError(f"{path}: cannot read the FMU's modelDescription.xml: {exc}") from None
     units = {}
     for u in md.unitDefinitions or ():

@@ -42,7 +42,7 @@ def _variant(folder: Path, default: Path, variant: Optional[str], shown: Path) -
     if variant is None:
         return default
     stem = variant[:-4] if variant.lower().endswith(".ssd") else variant
-    from .variants_6dof import VARIANT_ALIASES
+    from .variants_6dof import VARIANT_ALIASES  # noqa: PLC0415 - the cargo variants only for their aliases
 
     if stem in VARIANT_ALIASES and not (folder / f"{stem}.ssd").is_file():
         stem = VARIANT_ALIASES[stem]  # a former name of one of our variants (renamed without dots)

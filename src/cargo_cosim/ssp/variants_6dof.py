@@ -60,7 +60,7 @@ VARIANT_ALIASES = {"braking-0.8g-6dof": "braking-0p8g-6dof", "cornering-0.5g-6do
 ``.ssd`` suffix: tools that open a variant by name (pyssp-standard and others) split at the first dot and took
 ``.8g-6dof`` for the suffix."""
 
-R, I, B = VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN
+R, I, B = VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN  # noqa: E741 - SSP's type letters
 IN, OUT, CALC = ConnectorKind.INPUT, ConnectorKind.OUTPUT, ConnectorKind.CALCULATED_PARAMETER
 
 UNITS: Tuple[Unit, ...] = SYSTEM_UNITS + (Unit("rad", BaseUnit(rad=1)), Unit("s", BaseUnit(s=1)))

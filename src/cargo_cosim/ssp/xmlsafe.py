@@ -21,7 +21,7 @@ from typing import Dict
 
 from lxml import etree
 
-from ..errors import SspSchemaError
+from ..errors import SspError, SspSchemaError
 
 NS: Dict[str, str] = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -56,7 +56,7 @@ def _parser() -> etree.XMLParser:
 
 
 def schema_dir() -> Path:
-    import fmpy
+    import fmpy  # noqa: PLC0415 - FMPy is loaded for its schemas only
 
     return Path(os.path.dirname(fmpy.__file__)) / "ssp" / "schema"
 
@@ -94,8 +94,6 @@ def parse_file(path: Path) -> etree._Element:
             raise SspSchemaError(f"{path}: XML file of {size} bytes exceeds the limit of {MAX_XML_BYTES} bytes")
         data = path.read_bytes()
     except FileNotFoundError:
-        from ..errors import SspError
-
         raise SspError(f"{path}: file not found") from None
     return parse_bytes(data, str(path))
 

@@ -23,7 +23,7 @@ import io
 import json
 import os
 from pathlib import Path
-from typing import Dict, Iterable, List, Optional, Sequence
+from typing import Dict, Iterable, List, Sequence
 
 from ..errors import OptionError
 from .worker import CASE_FIELDS

@@ -105,7 +105,7 @@ def run_case(settings: SweepSettings, case: Case) -> Dict[str, object]:
         else:
             row.update(case_metrics(result.time_s, result.names, result.values).as_row())
             row["status"] = "ok"
-    except Exception as exc:  # a failed case is data, not a crash of the sweep
+    except Exception as exc:  # noqa: BLE001 - a failed case is data, not a crash of the sweep
         row["error"] = f"{type(exc).__name__}: {exc}"
     row["wall_time_s"] = round(time.perf_counter() - started, 3)
     row["error"] = " ".join(str(row["error"]).split())  # one line in the CSV

@@ -16,9 +16,9 @@ import numpy as np
 from ..errors import SimulationError, UserInputError
 from ..master import Algorithm, Extrapolation, SimulationResult, SimulationSettings, simulate
 from ..physics.cargo_vertical import CargoVerticalParams, StiffnessModel
+from ..physics.en12195 import en12195_required_tension_N
 from ..physics.reference import ThreeDofParams
 from ..physics.ropes import RopeParams, strength_N
-from ..physics.en12195 import en12195_required_tension_N
 from ..physics.securing_geometry import SecuringGeometry, rope_angles_to_platform_rad
 from ..physics.suspension import QuarterVehicleParams
 from ..ssp import FlatSystem, load_system
@@ -80,7 +80,8 @@ def vehicle_params(system: FlatSystem) -> QuarterVehicleParams:
 @dataclass(frozen=True)
 class CargoSetup:
     """The cargo component's physics: the vertical model's parameters, the pretension (Eq. 10), the rope strength
-    (Eq. 11) and the EN 12195-1 required tension at the corner-rope angle (Eq. 12), all in N, as the FMU computes them."""
+    (Eq. 11) and the EN 12195-1 required tension at the corner-rope angle (Eq. 12), all in N, as the FMU computes
+    them."""
 
     params: CargoVerticalParams
     strength_N: float

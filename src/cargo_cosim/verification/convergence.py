@@ -25,11 +25,11 @@ import numpy as np
 
 from ..master import Algorithm
 from ..physics.reference import Coupling, MonolithicSettings, simulate_monolithic
+from . import progress
+from .analytical import sine_road_frequency_hz
 from .common import ALGORITHM_LABEL, cargo_setup, load, run_ours, vehicle_params
 from .monolithic import monolithic_reference
-from .analytical import sine_road_frequency_hz
 from .rows import CheckRow, order_row
-from . import progress
 
 CHECK = "convergence"
 STEPS_S: Tuple[float, ...] = (0.5e-3, 1e-3, 2e-3, 5e-3, 10e-3)
@@ -56,8 +56,8 @@ class ConvergenceOutcome:
 
 
 def _sine_reference(system, t_eval: np.ndarray):
-    from ..physics.road import SineRoad
     from ..physics.reference import LinearCargoParams
+    from ..physics.road import SineRoad
 
     f_hz, b0 = sine_road_frequency_hz(system)
     setup = cargo_setup(system)
@@ -65,8 +65,8 @@ def _sine_reference(system, t_eval: np.ndarray):
     cargo = LinearCargoParams(setup.params.m_cargo_kg, setup.params.k_securing_N_per_m,
                               setup.params.c_securing_Ns_per_m)
     with progress.step("monolithic reference (LSODA)"):
-        return simulate_monolithic(vehicle_params(system), cargo, road.z_m, road.dz_m_per_s, t_eval, Coupling.RECIPROCAL,
-                                   settings=MonolithicSettings())
+        return simulate_monolithic(vehicle_params(system), cargo, road.z_m, road.dz_m_per_s, t_eval,
+                                   Coupling.RECIPROCAL, settings=MonolithicSettings())
 
 
 def convergence_check(ssp_path: Path, *, parameter_set: str = "paper-sine", stop_time_s: float = 5.0,

@@ -23,9 +23,9 @@ import numpy as np
 from ..physics.cargo_vertical import CargoVertical
 from ..physics.road import SineRoad
 from ..physics.suspension import QuarterVehicle
+from . import progress
 from .common import cargo_setup, component_values, load, signal_range, vehicle_params
 from .rows import CheckRow, range_row
-from . import progress
 
 CHECK = "FMU alone"
 RANGE_TOL = 1e-9

@@ -39,9 +39,9 @@ from ..master import Algorithm, Extrapolation, SimulationResult
 from ..physics.cargo_vertical import CargoVertical, StiffnessModel
 from ..physics.reference import Coupling, MonolithicResult, MonolithicSettings, simulate_monolithic
 from ..physics.road import FilteredWhiteNoiseRoad, Iso8608Spectrum
+from . import progress
 from .common import ALGORITHM_LABEL, CargoSetup, cargo_setup, component_values, load, run_ours, vehicle_params
 from .rows import CheckRow, abs_row, rel_row
-from . import progress
 
 CHECK = "monolithic"
 DISPLACEMENT_REL_TOL = 1e-2

@@ -18,14 +18,15 @@ from typing import List
 import numpy as np
 
 from ..errors import SimulationError
-from .rows import CheckRow, abs_row
 from . import progress
+from .rows import CheckRow, abs_row
 
 CHECK = "six-dof"
 # variant -> (manoeuvre output that drives it, onset parameters: (flag, calculated parameter))
 MANOEUVRES = {
     "braking-0p8g-6dof": ("manoeuvre.a_longitudinal", (("sliding", "a_sliding_longitudinal"),)),
-    "cornering-0p5g-6dof": ("manoeuvre.a_lateral", (("sliding", "a_sliding_lateral"), ("tipping", "a_tipping_lateral"))),
+    "cornering-0p5g-6dof": ("manoeuvre.a_lateral",
+                            (("sliding", "a_sliding_lateral"), ("tipping", "a_tipping_lateral"))),
 }
 RECORD = ("cargo.sliding", "cargo.tipping", "cargo.lift_off", "cargo.utilization", "cargo.sliding_distance")
 

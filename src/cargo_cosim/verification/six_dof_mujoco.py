@@ -226,7 +226,8 @@ def compare(ssp_path: Path, quick: bool = False, only: Optional[Tuple[str, ...]]
     out.details.append(
         f"Parameters of the {variant} variant's cargo ({fmu.name}): m = {params.m_cargo_kg:g} kg, mu = "
         f"{params.friction_coefficient:g}, g = {params.g_m_per_s2:g} m/s2, deck k = "
-        f"{params.contact_stiffness_N_per_m:.3g} N/m, stick k_t = {params.stick_stiffness_N_per_m:.3g} N/m; a* = {a_star:.4f} m/s2. MuJoCo solref scale "
+        f"{params.contact_stiffness_N_per_m:.3g} N/m, stick k_t = {params.stick_stiffness_N_per_m:.3g} N/m; "
+        f"a* = {a_star:.4f} m/s2. MuJoCo solref scale "
         f"{cargo.contact_scale:.6g} (calibrated: each corner {params.contact_stiffness_N_per_m / 4:.4g} N/m).")
     rest = None
     for case in cases(a_star, quick):

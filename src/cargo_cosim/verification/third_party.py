@@ -34,11 +34,10 @@ import numpy as np
 
 from ..master import Algorithm, SimulationResult
 from ..ssp import FlatSystem
+from . import progress
 from .common import load, run_ours, signal_range
 from .feedthrough import AFTER_INPUT_NOTE, STALE_NOTE, STALE_REBUILD_NEEDS, feedthrough_outputs, stale_feedthrough
-from . import progress
-from .hosts import (CSV_RESOLUTION, HostError, HostRequest, HostRun, HostUnavailable, run_fmpy_ssp,
-                    run_isolated)
+from .hosts import CSV_RESOLUTION, HostError, HostRequest, HostRun, HostUnavailable, run_fmpy_ssp, run_isolated
 from .rows import CheckRow, failure_row, range_row
 
 CHECK = "third-party"

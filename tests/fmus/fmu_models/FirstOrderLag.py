@@ -9,10 +9,10 @@ RNG state and the step counter live outside the registered variables, so a state
 import math
 
 import numpy as np
+from pythonfmu import DefaultExperiment
 
 from cargo_cosim.fmi.runtime import CargoSlave
 from cargo_cosim.physics.errors import ParameterError
-from pythonfmu import DefaultExperiment
 
 
 class FirstOrderLag(CargoSlave):

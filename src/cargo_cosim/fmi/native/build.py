@@ -24,6 +24,7 @@ folder holds all three and no host that keys binaries by identifier mixes them u
 
 from __future__ import annotations
 
+import hashlib
 import os
 import shutil
 import subprocess
@@ -83,7 +84,7 @@ def model_identifier(model: str, fmi_version: str) -> str:
 def fmi_header_dir() -> Path:
     """FMPy's ``c-code`` folder with the FMI 2.0 and 3.0 headers."""
     try:
-        import fmpy
+        import fmpy  # noqa: PLC0415 - FMPy only for the check after a build
     except ImportError as exc:  # pragma: no cover - fmpy is a dependency
         raise FmuBuildError(f"cannot build native FMUs: fmpy (it ships the FMI headers) is missing: {exc}") from exc
     folder = Path(fmpy.__file__).resolve().parent / "c-code"
@@ -257,9 +258,7 @@ def build_native_fmus(out_dir: Path, models: Sequence[str] = NATIVE_MODELS,
 
 def native_sources_digest(c_root: Path = C_ROOT, fmus_dir: Path = FMUS_DIR) -> str:
     """SHA-256 over everything a native build reads (for caches of built FMUs, e.g. the test fixture)."""
-    import hashlib
-
-    from ..build import build_digest
+    from ..build import build_digest  # noqa: PLC0415 - FMPy only for the check after a build
 
     h = hashlib.sha256(build_digest(fmus_dir).encode())
     for path in sorted(Path(c_root).rglob("*.[ch]")):

@@ -97,7 +97,7 @@ def fmi2_model_description(contract: Contract, model_identifier: str, source_fil
 
 
 def _unit_element(name: str) -> Element:
-    from ..runtime.units import BASE_UNIT_ATTRIBUTES, base_unit_exponents
+    from ..runtime.units import BASE_UNIT_ATTRIBUTES, base_unit_exponents  # noqa: PLC0415 - fmi.runtime imports pythonfmu
 
     unit = Element("Unit", {"name": name})
     exponents = base_unit_exponents(name)

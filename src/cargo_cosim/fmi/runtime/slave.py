@@ -71,7 +71,7 @@ def _release_find_class_leak(cls: type) -> None:
     findClass, the leaked MRO list of the model class -- a list equal to its MRO that nothing else holds -- is
     emptied. What stays is the reprs' strings (~1 KiB per instance), which nothing can reach.
     """
-    import gc
+    import gc  # noqa: PLC0415 - once per instance, not at FMU load
 
     mro = list(cls.__mro__)
     # the list was made a moment ago: it is among the youngest objects (a full scan, gc.get_referrers, would

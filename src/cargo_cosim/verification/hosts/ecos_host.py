@@ -264,7 +264,7 @@ def run_ecos_library(request: HostRequest) -> HostRun:
     started = time.perf_counter()
     try:
         sim = EcosSimulation(step_size=request.step_size_s, ssp_path=str(Path(request.ssp_path).resolve()))
-    except Exception as exc:  # ecospy raises a bare Exception with the engine's message
+    except Exception as exc:  # noqa: BLE001 - ecospy raises a bare Exception with the engine's message
         raise HostError(f"{TOOL_LIB}: cannot load {request.ssp_path}: {exc}") from None
     try:
         for name, value in request.start_values.items():
@@ -301,7 +301,7 @@ def _set_value(sim, identifier: str, value) -> None:
             sim.set_integer(identifier, value)
         else:
             sim.set_real(identifier, float(value))
-    except Exception as exc:  # ecospy raises a bare Exception
+    except Exception as exc:  # noqa: BLE001 - ecospy raises a bare Exception
         raise HostError(f"{TOOL_LIB}: setting {identifier} = {value!r} failed: {exc}") from None
 
 
@@ -310,7 +310,7 @@ def _read(sim, identifiers) -> List[float]:
     for identifier in identifiers:
         try:
             out.append(sim.get_real(identifier))
-        except Exception:  # not a Real: ecos keeps integers apart
+        except Exception:  # noqa: BLE001 - not a Real: ecos keeps integers apart
             try:
                 out.append(float(sim.get_integer(identifier)))
             except Exception as exc:  # noqa: BLE001

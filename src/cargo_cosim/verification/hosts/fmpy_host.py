@@ -53,7 +53,7 @@ def run_fmpy_ssp(request: HostRequest) -> HostRun:
     try:
         rows = simulate_ssp(str(request.ssp_path), start_time=request.start_time_s, stop_time=request.stop_time_s,
                             step_size=request.step_size_s, parameter_set=parameter_set)
-    except Exception as exc:  # FMPy raises bare Exceptions (schema, FMI status)
+    except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exceptions (schema, FMI status)
         raise HostError(f"{TOOL}: {type(exc).__name__}: {exc}") from None
     wall = time.perf_counter() - started
     # FMPy's `while time < stop_time: ... time += step_size` may do one extra step when the sum drifts below T1.

@@ -19,8 +19,8 @@ from typing import Callable, Dict
 
 import numpy as np
 
-from .base import HostError, HostRequest, HostRun, HostUnavailable
 from .. import progress
+from .base import HostError, HostRequest, HostRun, HostUnavailable
 
 TIMEOUT_S = 1800.0
 

@@ -45,10 +45,10 @@ def _import():
     try:
         from libcosimpy import CosimLogging
         from libcosimpy.__about__ import __version__
+        from libcosimpy._internal import get_last_error_message
         from libcosimpy.CosimEnums import CosimVariableType
         from libcosimpy.CosimExecution import CosimExecution
         from libcosimpy.CosimObserver import CosimObserver
-        from libcosimpy._internal import get_last_error_message
     except (ImportError, OSError) as exc:  # OSError: libcosimc.so cannot be loaded
         raise HostUnavailable(f"{TOOL}: libcosimpy is not usable here: {exc}") from exc
     return CosimLogging, __version__, CosimVariableType, CosimExecution, CosimObserver, get_last_error_message
