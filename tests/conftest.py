@@ -1,4 +1,5 @@
-"""Project-wide fixtures. ``built_fmus``: the three Python FMUs, built once per test run.
+"""Project-wide fixtures. ``built_fmus``: every Python FMU of ``cargo_cosim.fmi.build.MODELS``, built once per test
+run; ``built_native_fmus``: the native C FMUs beside them.
 
 Under pytest-xdist every worker is its own session; the FMUs are built into one folder shared by all workers
 (the parent of the workers' base temp folders), named by a digest of all their sources, under a file lock:
@@ -31,9 +32,20 @@ def _file_lock(path: Path) -> Iterator[None]:
             fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
 
 
+#: Fixtures that build the native FMUs (C compiler, linux64 and win64, ~25 s from a fresh cache on one core): a test
+#: that uses one is ``slow`` by that alone, so the fast tier (``pytest -m "not slow"``) never pays for the build.
+NATIVE_BUILD_FIXTURES = frozenset({"built_native_fmus", "built_c_vehicle", "system_ssp", "cargo_ssp"})
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    for item in items:
+        if NATIVE_BUILD_FIXTURES.intersection(item.fixturenames) and item.get_closest_marker("slow") is None:
+            item.add_marker(pytest.mark.slow)
+
+
 @pytest.fixture(scope="session")
 def built_fmus(tmp_path_factory) -> Dict[str, Path]:
-    """``{"RoadProfile": Path, "VehicleSuspension": Path, "CargoSecuring": Path}`` of freshly built FMUs.
+    """``{model name: Path}`` of freshly built FMUs, one per entry of ``cargo_cosim.fmi.build.MODELS``.
 
     Treat the files as read-only (they are shared between xdist workers); copy one before modifying it.
     """

@@ -28,6 +28,9 @@ from cargo_cosim.errors import FmuBuildError
 from cargo_cosim.fmi import c_fmu
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
 
+# Every test here needs the C vehicle built by cc (~5 s from a fresh cache) or its Python twin: the full suite's.
+pytestmark = pytest.mark.slow
+
 H_S = 1e-3  # communication step of most tests (the FMU's DefaultExperiment stepSize)
 PARAMS = {"m_tire": 30.0, "k_tire": 400e3, "c_tire": 0.0, "m_platform": 4000.0, "k_suspension": 265e3,
           "c_suspension": 4.2e3, "k_ground": 0.0, "c_ground": 0.0}  # issue 3 / paper Table 3

@@ -44,6 +44,7 @@ def _variables(fmu: Path):
     return {v.name: v for v in read_model_description(str(fmu)).modelVariables}
 
 
+@pytest.mark.slow
 def test_validates(cargo6_fmu):
     assert validate_fmu(str(cargo6_fmu)) == []
     assert read_model_description(str(cargo6_fmu)).coSimulation.canGetAndSetFMUstate
@@ -81,6 +82,7 @@ def test_interface_contains_the_3dof_interface(cargo6_fmu, built_fmus):
         assert (six[name].type, six[name].causality) == ("Boolean", "output")
 
 
+@pytest.mark.slow
 def test_calculated_parameters_equal_the_3dof_fmu(unpacked, built_fmus):
     """Pretension T0 = EA eps0 = 22.31 kN (Eq. 10), S_p = 24.5 kN (Eq. 11), Eq. 12 15.39 kN, K_zz = 4.687e6 N/m:
     the same numbers as the 3-DOF FMU's; the onsets are cargo6dof_analysis's balances with g = 9.8."""
@@ -115,6 +117,7 @@ OUT = ("z_cargo", "v_cargo", "F_platform", "tension_1", "tension_4", "length_2",
        "normal_force_1", "normal_force_3", "lift_max", "sliding_distance", "kinetic_energy", "utilization")
 
 
+@pytest.mark.slow
 def test_outputs_equal_the_physics(unpacked):
     """The FMU is a thin wrapper: its outputs after each 2 ms step are Cargo6Dof's (g = 9.8), to 1e-12."""
     cargo = Cargo6Dof(Cargo6DofParams(g_m_per_s2=G_PAPER))
@@ -160,6 +163,7 @@ def test_corner_outputs_pick_the_corners_of_a_finer_contact_grid(unpacked):
     free(inst)
 
 
+@pytest.mark.slow
 def test_result_does_not_depend_on_the_communication_step(unpacked):
     """Inputs held constant: 1 ms and 4 ms steps run the same 0.1 ms substeps, so the outputs agree to round-off."""
     held = {"a_longitudinal": -7.848, "a_lateral": 2.0, "a_platform": 0.3}
@@ -187,6 +191,7 @@ def test_state_round_trip(unpacked):
     free(inst)
 
 
+@pytest.mark.slow
 def test_two_instances_in_one_process_are_independent(unpacked):
     """pythonfmu runs every instance in one interpreter: interleaved instances with different loads each give
     exactly what a lone instance gives."""
@@ -243,6 +248,7 @@ def test_nan_input_fails_do_step(unpacked, name):
     free(inst)
 
 
+@pytest.mark.slow
 def test_braking_below_the_onset_holds_and_loads_the_platform(unpacked):
     """EN 12195-1 c_x = 0.8 g braking (ramped in over 0.1 s, held 0.2 s) is below the 11.9 m/s^2 sliding onset:
     the cargo stays (no sliding flag, < 0.5 mm), and at rest relative to the platform the force it puts on the
@@ -261,6 +267,7 @@ def test_braking_below_the_onset_holds_and_loads_the_platform(unpacked):
     free(inst)
 
 
+@pytest.mark.slow
 def test_braking_above_the_onset_slides(unpacked):
     """1.3 x the calculated sliding onset (stepped in): the sliding flag rises and the slip path grows."""
     inst = unpacked.instantiate()
@@ -273,6 +280,7 @@ def test_braking_above_the_onset_slides(unpacked):
     free(inst)
 
 
+@pytest.mark.slow
 def test_state_round_trip_keeps_the_friction_state(unpacked):
     """Issue 17: the stick anchors and contact states are part of the FMU state. Saved while sliding (1.3 x the
     onset), restored after the run went on and stuck again under a smaller load: the run from the saved state

@@ -74,12 +74,14 @@ def test_unknown_unit_is_refused():
     assert "furlong" not in UNITS
 
 
+@pytest.mark.slow
 def test_same_sources_build_byte_identical_fmus(lag_fmu, tmp_path):
     again = build_fmu(LAG, tmp_path)
     assert zipfile.ZipFile(again).read("modelDescription.xml") == zipfile.ZipFile(lag_fmu).read("modelDescription.xml")
     assert again.read_bytes() == lag_fmu.read_bytes()
 
 
+@pytest.mark.slow
 def test_changed_source_changes_guid_and_module_names(lag_fmu, tmp_path):
     changed = tmp_path / "src" / "FirstOrderLag.py"
     changed.parent.mkdir()
@@ -90,6 +92,7 @@ def test_changed_source_changes_guid_and_module_names(lag_fmu, tmp_path):
     assert module_names("FirstOrderLag", source_digest(changed)) != module_names("FirstOrderLag", source_digest(LAG))
 
 
+@pytest.mark.slow
 def test_two_builds_of_one_model_coexist_in_one_process(lag_fmu, tmp_path):
     # Different sources => different module names, so the second FMU does not reuse the first one's class.
     changed = tmp_path / "src" / "FirstOrderLag.py"

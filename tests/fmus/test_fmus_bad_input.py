@@ -23,6 +23,7 @@ BAD_PARAMETERS = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model, parameters, message", BAD_PARAMETERS,
                          ids=[f"{m}-{'-'.join(p)}" for m, p, _ in BAD_PARAMETERS])
 def test_out_of_range_parameter(built_fmus, model, parameters, message):

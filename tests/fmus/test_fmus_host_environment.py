@@ -79,6 +79,7 @@ def _columns(rows: list) -> dict:
 
 
 # ------------------------------------------------------------------------------------- ecos without LD_PRELOAD
+@pytest.mark.slow
 def test_ecos_runs_the_fmus_with_only_pythonpath_set(built_fmus, ecos, tmp_path):
     """No LD_PRELOAD, no PATH, no HOME: the shim finds <prefix>/lib/libpython3.Y.so from PYTHONPATH."""
     env = {"PYTHONPATH": _site_packages()}
@@ -104,6 +105,7 @@ def test_ecos_runs_the_fmus_with_only_pythonpath_set(built_fmus, ecos, tmp_path)
     assert np.all(np.abs(results["CargoSecuring"]["tension_1"] - 22314.6) < 1e-6)  # at rest: T0 (paper Eq. 10)
 
 
+@pytest.mark.slow
 def test_ecos_finds_the_libpython_of_python3_on_path(built_fmus, ecos, tmp_path):
     """Only PATH (this interpreter's folder first): the shim asks that python3 for its libpython; numpy is in its
     own site-packages."""
@@ -117,6 +119,7 @@ def test_ecos_finds_the_libpython_of_python3_on_path(built_fmus, ecos, tmp_path)
     assert np.all(data["k_tire"] > 0.0)
 
 
+@pytest.mark.slow
 def test_ecos_uses_an_explicit_libpython(built_fmus, ecos, tmp_path):
     """CARGO_COSIM_LIBPYTHON names the library; numpy comes from that Python's own site-packages, or, when this
     interpreter is a virtual environment's (whose numpy the base Python does not see), from PYTHONPATH."""
@@ -133,6 +136,7 @@ def test_ecos_uses_an_explicit_libpython(built_fmus, ecos, tmp_path):
     assert np.all(data["k_tire"] > 0.0)
 
 
+@pytest.mark.slow
 def test_ecos_runs_in_the_environment_of_cargo_cosim_python(built_fmus, ecos, tmp_path):
     """CARGO_COSIM_PYTHON names a python3 (this one, a venv's in a plain venv): its libpython is loaded and its
     sys.path used, so numpy comes from where that python3 has it, with no PATH and no PYTHONPATH."""
@@ -161,6 +165,7 @@ def test_ecos_fails_loudly_when_libpython_cannot_be_loaded(built_fmus, ecos, tmp
     assert len(_csv_rows(tmp_path / "VehicleSuspension.csv")) <= 1  # a header at most: not one row of results
 
 
+@pytest.mark.slow
 def test_ecos_fails_loudly_when_the_model_cannot_import_numpy(built_fmus, ecos, tmp_path):
     """libpython loads, but numpy does not import: pythonfmu's instantiate fails, the reason reaches stderr."""
     fake = _broken_package(tmp_path / "fake", "numpy")
@@ -187,6 +192,7 @@ FMPY_SCRIPT = textwrap.dedent('''
 ''')
 
 
+@pytest.mark.slow
 def test_fmpy_ignores_the_libpython_search(built_fmus, tmp_path):
     """In a Python host libpython is already global: CARGO_COSIM_LIBPYTHON (here bogus) is never looked at."""
     env = dict(os.environ, CARGO_COSIM_LIBPYTHON=str(tmp_path / "bogus.so"))
@@ -197,6 +203,7 @@ def test_fmpy_ignores_the_libpython_search(built_fmus, tmp_path):
     assert z == pytest.approx(SineRoad.from_frequency(0.5e-3, 0.33, 60 / 3.6).z_m(0.1), abs=1e-12)
 
 
+@pytest.mark.slow
 def test_fmpy_reports_a_model_that_cannot_import(built_fmus, tmp_path):
     """FMPy honours the NULL: it raises, and the shim's message (cause and fix) is on stderr."""
     # the vehicle's physics imports scipy (scipy.linalg.expm), FMPy does not; the road no longer needs scipy at all

@@ -67,6 +67,7 @@ def test_the_model_module_is_one_import_of_the_class(built_fmus):
     assert code[-1] == f"from {module}_lib.model import RoadProfile  # noqa: E402,F401"
 
 
+@pytest.mark.slow
 def test_many_instances_keep_one_class_and_the_module_dict_count(built_fmus):
     out = _cycles(built_fmus["RoadProfile"], "RoadProfile", 200)
     assert out["classes"] == 1  # no copy of the model class survives an instantiation

@@ -109,6 +109,7 @@ def test_direct_feedthrough_is_declared(built_fmus):
     assert deps["F_platform"] == ["v_platform", "z_platform"]
 
 
+@pytest.mark.slow
 def test_same_sources_give_byte_identical_model_descriptions(built_fmus, tmp_path):
     for model, script in model_scripts().items():
         again = build_fmu(script, tmp_path)

@@ -12,6 +12,8 @@ import sys
 import textwrap
 from pathlib import Path
 
+import pytest
+
 import cargo_cosim
 
 PRELUDE = textwrap.dedent('''
@@ -56,6 +58,7 @@ def _paths(built_fmus) -> list:
     return [str(built_fmus[m]) for m in ("RoadProfile", "VehicleSuspension", "CargoSecuring")]
 
 
+@pytest.mark.slow
 def test_fmu_first_then_import_cargo_cosim_master(built_fmus):
     out = _run('''
         dirs = [run(p, f"i{i}")[0] for i, p in enumerate(sys.argv[1:])]
@@ -74,6 +77,7 @@ def test_fmu_first_then_import_cargo_cosim_master(built_fmus):
     assert len([t for t in tops if t.endswith("_lib")]) == 3  # one private bundle per FMU, none shared
 
 
+@pytest.mark.slow
 def test_cargo_cosim_first_then_fmus(built_fmus):
     out = _run('''
         import cargo_cosim.master, cargo_cosim.physics.road, pythonfmu
@@ -89,6 +93,7 @@ def test_cargo_cosim_first_then_fmus(built_fmus):
         assert any(module_file.startswith(d) for d in out["dirs"])
 
 
+@pytest.mark.slow
 def test_fmus_run_without_cargo_cosim_or_pythonfmu_installed(built_fmus):
     out = _run('''
         import importlib.abc

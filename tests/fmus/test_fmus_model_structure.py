@@ -29,6 +29,7 @@ OPERATING_POINTS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", sorted(OPERATING_POINTS))
 def test_declared_dependencies_are_the_measured_ones(built_fmus, model):
     fmu = built_fmus[model]

@@ -116,6 +116,7 @@ def test_normal_interpreter_exit_releases_pythonfmu_state_once(built_fmus, trap_
     _check(_run(mode, [built_fmus["RoadProfile"]], trap_library))
 
 
+@pytest.mark.slow
 @linux_only
 def test_every_fmu_in_one_process_exits_cleanly(built_fmus, trap_library):
     """All five FMUs (five copies of pythonfmu's library) instantiated, stepped and freed in one process."""

@@ -72,6 +72,7 @@ LIBCOSIM_SCRIPT = textwrap.dedent('''
 ''')
 
 
+@pytest.mark.slow
 def test_libcosim_loads_and_steps_each_fmu(built_fmus):
     if importlib.util.find_spec("libcosimpy") is None:
         pytest.skip("libcosimpy is not installed (pip install libcosimpy)")
@@ -131,6 +132,7 @@ def _read_csv(path: Path) -> dict:
     return {name: np.array([float(r[i]) for r in rows[1:]]) for i, name in enumerate(header)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", MODELS)
 def test_ecos_loads_and_steps_each_fmu(built_fmus, ecos, tmp_path, model):
     cmd, env = ecos_command(ecos, built_fmus[model], 0.1, 1e-3)

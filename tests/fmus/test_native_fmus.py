@@ -113,6 +113,7 @@ def test_same_sources_build_a_byte_identical_fmu(built_native_fmus, tmp_path: Pa
     assert again.read_bytes() == native_path(built_native_fmus, model, version).read_bytes()
 
 
+@pytest.mark.slow
 def test_without_mingw_one_line_says_so_and_linux_is_still_built(tmp_path: Path) -> None:
     import zipfile
 
@@ -310,6 +311,7 @@ int main(void) {
 """
 
 
+@pytest.mark.slow
 def test_6dof_fused_multiply_add_is_correctly_rounded(tmp_path: Path) -> None:
     """The 6-DOF model's own fma (MinGW-w64's libm fma rounds twice) equals glibc's correctly rounded fma on
     10^6 random and cancelling cases."""

@@ -214,6 +214,7 @@ def test_check_target_refuses_existing_files_and_leftover_partials_without_force
         check_target(tmp_path / "no" / "r.csv", force=True)
 
 
+@pytest.mark.slow
 def test_mdf4_sink_channels_with_units_descriptions_and_values(tmp_path):
     from asammdf import MDF
 

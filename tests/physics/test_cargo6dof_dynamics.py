@@ -27,6 +27,7 @@ def _pose_coordinates(cargo: Cargo6Dof, x: np.ndarray, p_ref: np.ndarray, r_ref:
     return np.concatenate([p - p_ref, 0.5 * np.array([d[2, 1] - d[1, 2], d[0, 2] - d[2, 0], d[1, 0] - d[0, 1]])])
 
 
+@pytest.mark.slow
 def test_natural_frequencies_equal_the_eigenvalues_of_the_core_stiffness() -> None:
     """Contact closed, mu = 0, no damping: each linear mode of K v = w^2 M v, excited alone (1 um), oscillates at w.
 
@@ -67,6 +68,7 @@ def test_natural_frequencies_equal_the_eigenvalues_of_the_core_stiffness() -> No
         assert np.min(cargo.outputs(x, u).contact_normal_N) > 0.0  # contact stayed closed
 
 
+@pytest.mark.slow
 def test_energy_is_conserved_without_damping_friction_and_contact_changes() -> None:
     """Ropes only (contact off, g = 0, no damping); the ropes' net pull (-90.09 kN, z) is balanced by a constant
     platform acceleration (inertial force -m a_z), so the nominal pose is an equilibrium. Kick it (mm/s, mrad/s) and
@@ -99,6 +101,7 @@ def _ramp(t: float, target: float, t_fast: float, t_end: float) -> float:
     return target * (0.9 + 0.2 * (t - t_fast) / (t_end - t_fast))
 
 
+@pytest.mark.slow
 def test_braking_ramp_starts_sliding_at_the_friction_and_lashing_balance() -> None:
     """EN 12195-1 balance with the model's own rope forces and mu: sliding starts when
     m a = mu (m g + sum T_i u_iz) - sum T_i u_ix (the ropes' vertical components press the cargo on the deck; their
@@ -132,6 +135,7 @@ def test_braking_ramp_starts_sliding_at_the_friction_and_lashing_balance() -> No
     assert not out.tipping
 
 
+@pytest.mark.slow
 def test_lateral_ramp_tips_at_the_moment_balance_when_friction_is_high() -> None:
     """mu = 3 (no sliding: a_slide = 119 m/s^2): a left-turn ramp tips the cargo over its bottom edge y = -d/2 when
     m a (z_c - z_E) equals the restoring moment of weight and rope forces about that edge.
@@ -172,6 +176,7 @@ def test_lateral_ramp_tips_at_the_moment_balance_when_friction_is_high() -> None
     assert out.roll_rad > 0.0 and out.max_corner_lift_m > cargo.params.lift_threshold_m
 
 
+@pytest.mark.slow
 def test_default_friction_slides_before_it_tips() -> None:
     """mu = 0.3: a_slide = 11.9 m/s^2 << a_tip = 63.4 m/s^2 (rigid balance), so a lateral ramp makes it slide,
     never tip."""
@@ -192,6 +197,7 @@ def test_default_friction_slides_before_it_tips() -> None:
     assert out.slip_path_m >= out.sliding_distance_m * 0.99
 
 
+@pytest.mark.slow
 def test_paper_sine_vertical_motion_agrees_with_the_3dof_ropes_model() -> None:
     """Paper-sine road (Eq. 15, B0 = 0.5 mm, 0.33 Hz), vertical excitation only, platform motion = the 3-DOF steady
     state (reference.frequency_response with k3 = K_zz of the ropes, 4.687e6 N/m): |z_platform| = 0.6167 mm.
@@ -249,6 +255,7 @@ def test_paper_sine_vertical_motion_agrees_with_the_3dof_ropes_model() -> None:
     assert np.max(np.abs(z6_a - z3_a)) == pytest.approx(bounce_3dof, rel=0.05)
 
 
+@pytest.mark.slow
 def test_two_way_coupling_with_the_quarter_vehicle_at_1ms_is_stable_and_matches_the_3dof_steady_state() -> None:
     """Quarter vehicle (physics.suspension, Table 3) and the 6-DOF cargo exchanging values every 1 ms like the
     co-simulation (Jacobi: the vehicle gets the cargo's force on the platform of t_k, the cargo the platform's

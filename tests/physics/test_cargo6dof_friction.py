@@ -74,6 +74,7 @@ def _settle(cargo: Cargo6Dof, u: np.ndarray, ramp_s: float = 0.1, settle_s: floa
     return x
 
 
+@pytest.mark.slow
 def test_braking_at_0_8_g_holds_without_creep() -> None:
     """EN 12195-1 c_x = 0.8 g braking, mu = 0.3: below the friction limit (utilisation 7.85 / 11.92 = 0.66). Once
     the start transient has died (0.3 s), over the next 0.5 s: no slip at all (anchors untouched, slip path constant
@@ -119,6 +120,7 @@ def _grade_run(cargo: Cargo6Dof, duration_s: float, dt: float) -> tuple[float, f
             float(np.max(np.abs(out.rope_tensions_N - out0.rope_tensions_N))))
 
 
+@pytest.mark.slow
 def test_at_rest_on_a_5_percent_grade_nothing_moves() -> None:
     """Issue 17 check, short form (0.5 s; the 60 s form is the slow test below): slip 0, no displacement or tension
     drift (1e-12 m, 1e-6 N)."""
@@ -152,6 +154,7 @@ def _ramp_onset(cargo: Cargo6Dof, jerk_m_per_s3: float, start_fraction: float) -
     raise AssertionError(f"no sliding up to {a:.3f} m/s2 (a* = {a_star:.3f})")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("jerk", "start_fraction"),
     [pytest.param(15.0, 0.0, id="15 m/s3 from rest"), pytest.param(1.5, 0.95, id="1.5 m/s3 from 0.95 a*"),
@@ -169,6 +172,7 @@ def test_ramps_of_any_slope_start_sliding_within_half_a_percent_of_the_friction_
     assert onset >= a_star * (1.0 - 1e-4)  # never before the friction limit
 
 
+@pytest.mark.slow
 def test_sliding_is_coulomb_and_the_cargo_sticks_again_when_the_load_drops() -> None:
     """Step to 1.3 a* and hold: every corner slips, the friction resultant is mu sum N_j (Coulomb, 1e-9) against the
     motion; back to 0.5 a*: the corners stick again (no slip over the next 0.5 s, anchors fixed), the cargo held

@@ -100,6 +100,7 @@ def test_quaternion_kinematics_match_the_geometry_convention() -> None:
     assert euler_from_rotation(rotation_from_quaternion(q1))[2] == pytest.approx(0.7, abs=1e-14)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("grid", [(2, 2), (3, 4)], ids=["corners", "grid3x4"])
 def test_static_equilibrium_equals_the_analytic_force_balance(grid: tuple[int, int]) -> None:
     """Gravity + pretension: the deck carries m g + sum T_i u_iz, shared equally by the contact points (symmetry:
@@ -250,6 +251,7 @@ def test_platform_tilt_tilts_gravity() -> None:
     assert load == pytest.approx([6000.0, -g * math.sin(0.05), -g * math.cos(0.05)], rel=1e-14)
 
 
+@pytest.mark.slow
 def test_whole_cargo_lifts_off_when_the_platform_drops_faster_than_the_rope_pull_holds_it() -> None:
     """The deck pushes only (unilateral): with the platform accelerating down at 60 m/s^2 > g + sum T u_z / m =
     39.7 m/s^2, the ropes alone hold the cargo and it leaves the deck: all normal forces 0, lift_off set, tipping
@@ -268,6 +270,7 @@ def test_whole_cargo_lifts_off_when_the_platform_drops_faster_than_the_rope_pull
     assert back.normal_force_total_N > 0.0 and not back.lift_off
 
 
+@pytest.mark.slow
 def test_reaction_on_the_platform_balances_the_load_in_quasi_static_cornering() -> None:
     """Newton's third law + equilibrium: once the cargo is at rest relative to the platform under a constant
     lateral acceleration (a_y = 3 m/s^2, friction holds: utilisation 0.25), ropes and deck load the platform with

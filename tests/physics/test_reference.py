@@ -227,6 +227,7 @@ def _run_table3(coupling: Coupling, **kwargs) -> MonolithicResult:
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("coupling", BOTH, ids=BOTH_IDS)
 def test_monolithic_steady_state_equals_frequency_response(coupling: Coupling) -> None:
     # Issue 2: the time-domain steady-state amplitude equals the frequency response within 0.5 % (all three DOFs);
@@ -256,6 +257,7 @@ def test_monolithic_literal_platform_ignores_the_cargo() -> None:
     assert np.max(np.abs(light.z_cargo_m - heavy.z_cargo_m)) > 0.1 * B0_M
 
 
+@pytest.mark.slow
 def test_monolithic_uses_the_given_force_law() -> None:
     # A callable securing law replaces k3/c3: twice the stiffness must reproduce the frequency response of k3' = 2 k3.
     stiff = ThreeDofParams(k3=2 * TABLE3.k3)
@@ -268,6 +270,7 @@ def test_monolithic_uses_the_given_force_law() -> None:
     np.testing.assert_allclose(result.rope_tensions_N[:, 0], 1e4 + result.z_rel_m, rtol=1e-15)
 
 
+@pytest.mark.slow
 def test_monolithic_nonlinear_rope_securing_matches_its_linearisation() -> None:
     # The securing engineer's tension-only rope law (CargoVerticalParams ROPES, taken by default). The cargo moves
     # < 0.1 mm against ~0.9 m ropes (geometric nonlinearity ~1e-4), so the steady state equals the frequency

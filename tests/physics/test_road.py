@@ -120,6 +120,7 @@ def test_sine_road_paper_case_from_frequency():
 
 
 # --- harmonic road -------------------------------------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("road_class", list(CLASS_SEEDS))
 def test_harmonic_psd_matches_iso8608(road_class):
     road, z = harmonic_record(road_class, CLASS_SEEDS[road_class])
@@ -226,6 +227,7 @@ def test_noise_sigma_class_e_is_76_5_mm():
     assert road.a_per_s == pytest.approx(2 * math.pi * 0.011 * V, rel=1e-15)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("road_class", list(CLASS_SEEDS))
 def test_noise_psd_matches_its_target(road_class):
     road, z = noise_record(road_class, CLASS_SEEDS[road_class])
@@ -240,6 +242,7 @@ def test_noise_psd_matches_its_target(road_class):
     assert np.mean(gd[band] / road.spectrum.psd_m3(n[band])) == pytest.approx(1.0, rel=0.10)
 
 
+@pytest.mark.slow
 def test_noise_rms_is_its_stationary_sigma():
     # 100 km = 6900 correlation lengths 1/(2 pi n00) = 14.5 m: the sample RMS has a relative spread ~ 0.9 %.
     # The exact update keeps the stationary variance for any dt, so a 10 ms grid is enough for the RMS.
@@ -294,6 +297,7 @@ def test_noise_grid_values_do_not_depend_on_the_callers_step(step_s):
     np.testing.assert_allclose(values[:, 1], np.diff(z_grid)[segment] / 1e-3, rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_noise_long_jump_and_late_grid_points():
     spectrum = Iso8608Spectrum.from_class("E")
     # a jump over 600 000 grid steps (generated in chunks) lands on the same values as sample_profile

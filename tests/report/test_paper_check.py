@@ -68,6 +68,7 @@ def test_numbers_the_paper_does_not_reproduce(rows):
     assert rows["cargo_frequency_sine"].ours == pytest.approx(0.33, rel=1e-3)
 
 
+@pytest.mark.slow
 def test_cli_json(capsys):
     assert main(["paper-check", "--json"]) == 0
     payload = json.loads(capsys.readouterr().out)
@@ -75,12 +76,14 @@ def test_cli_json(capsys):
     assert set(payload["rows"][0]) >= {"quantity", "unit", "paper", "ours", "rel_diff", "note"}
 
 
+@pytest.mark.slow
 def test_console_script_text():
     out = subprocess.run([sys.executable, "-m", "cargo_cosim.cli", "paper-check"], capture_output=True, text=True,
                          check=True).stdout
     assert "required_tension_EN12195" in out and "not reproducible" in out
 
 
+@pytest.mark.slow
 def test_readme_table_is_generated():
     text = (REPO / "README.md").read_text()
     expected = GENERATORS["paper-check"]()

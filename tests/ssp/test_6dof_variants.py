@@ -184,6 +184,7 @@ def test_class_e_variant_carries_the_cargo_on_the_platform(variants_ssp, tmp_pat
     assert np.max(np.abs(default["vehicle.z_platform"] - z_p)) < 0.02 * np.max(np.abs(z_p))
 
 
+@pytest.mark.slow
 def test_braking_figure_refuses_mismatched_arrays(tmp_path):
     t = np.linspace(0.0, 1.0, 11)
     good = dict(a_longitudinal_m_per_s2=np.zeros(11), displacement_m=np.zeros((11, 3)), pitch_rad=np.zeros(11),

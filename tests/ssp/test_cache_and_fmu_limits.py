@@ -106,6 +106,7 @@ print("still there" if (folder / "modelDescription.xml").is_file() else "gone", 
 """
 
 
+@pytest.mark.slow
 def test_clear_in_another_process_skips_an_entry_a_running_process_uses(private_cache, tmp_path):
     fmu = fake_fmu(tmp_path / "Shared.fmu")
     other = fake_fmu(tmp_path / "Unused.fmu")
@@ -123,6 +124,7 @@ def test_clear_in_another_process_skips_an_entry_a_running_process_uses(private_
     assert [e.name for e in cache.entries()] == [file_sha256(fmu)]
 
 
+@pytest.mark.slow
 def test_concurrent_unpacks_of_the_same_fmu_agree(private_cache, tmp_path):
     fmu = fake_fmu(tmp_path / "Race.fmu", payload_bytes=2_000_000)
     env = dict(os.environ, PYTHONPATH=str(SRC))

@@ -52,6 +52,7 @@ def test_status_and_failure_rows_and_all_passed():
     assert all_passed([ok]) and not all_passed([ok, bad]) and not all_passed([])
 
 
+@pytest.mark.slow
 def test_report_has_a_table_per_section_and_links_figures(tmp_path):
     fig = figures.displacement_figure(tmp_path / "figures" / "f.png", np.linspace(0, 1, 50),
                                       {"a": np.sin(np.linspace(0, 6, 50)) * 1e-3}, "title")
@@ -71,6 +72,7 @@ def test_report_has_a_table_per_section_and_links_figures(tmp_path):
         assert f" {column} " in header
 
 
+@pytest.mark.slow
 def test_figures_write_pngs_with_axes(tmp_path):
     t = np.linspace(0.0, 5.0, 501)
     z = 1e-3 * np.sin(2 * np.pi * 0.33 * t)

@@ -37,6 +37,7 @@ def test_mujoco_cargo_is_built_from_the_parameter_table(params):
     assert scale == pytest.approx(0.99 / 3000.0, rel=1e-6)  # (1 - d) A_ii, A_ii = 1 / m for a corner's normal
 
 
+@pytest.mark.slow
 def test_mujoco_alone_rests_and_slides_where_the_physics_does(params):
     """MuJoCo from the nominal pose finds the physics' static equilibrium (tensions 1e-4, normal force 1e-6 once the
     bounce has died: 0.3 s with raised contact damping, 0.2 s without) and a

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from cargo_cosim.verification.fmu_alone import fmu_alone_check
 from cargo_cosim.verification.paper import paper_check_rows
 from cargo_cosim.verification.rows import format_rows
@@ -46,6 +48,7 @@ def test_each_fmu_alone_matches_its_physics(system_ssp):
     assert len(rows) == 7 and all(r.passed for r in rows), format_rows(rows)
 
 
+@pytest.mark.slow
 def test_every_paper_row_is_reproduced_or_documented():
     rows = paper_check_rows()
     print(format_rows(rows))
