@@ -13,11 +13,12 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
-from fmu_test_harness import Unpacked, free, run_steps
 
 from cargo_cosim.physics import cargo6dof_analysis as an
 from cargo_cosim.physics.cargo6dof_model import Cargo6Dof
 from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, make_inputs
+
+from support.fmu_test_harness import Unpacked, free, run_steps
 
 FMI2_ERROR = 3
 G_PAPER = 9.8  # the FMU's default g (the paper's, Eq. 11: S_p = 24.5 kN), as the 3-DOF FMU

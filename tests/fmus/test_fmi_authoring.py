@@ -1,4 +1,4 @@
-"""The FMU authoring layer (cargo_cosim.fmi) on a tiny model of its own: tests/fmus/fmu_models/FirstOrderLag.py."""
+"""The FMU authoring layer (cargo_cosim.fmi) on a tiny model of its own: tests/support/fmu_models/FirstOrderLag.py."""
 
 from __future__ import annotations
 
@@ -11,13 +11,14 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
-from fmu_test_harness import Unpacked, free, run_steps
 
 from cargo_cosim.errors import FmuBuildError
 from cargo_cosim.fmi.build import build_fmu, module_names, rewrite_imports, source_digest
 from cargo_cosim.fmi.runtime.units import UNITS, base_unit_exponents
 
-LAG = Path(__file__).parent / "fmu_models" / "FirstOrderLag.py"
+from support.fmu_test_harness import Unpacked, free, run_steps
+
+LAG = Path(__file__).resolve().parents[1] / "support" / "fmu_models" / "FirstOrderLag.py"
 
 
 @pytest.fixture(scope="module")

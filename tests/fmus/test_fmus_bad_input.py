@@ -7,7 +7,8 @@ import math
 
 import pytest
 from fmpy.fmi1 import FMICallException
-from fmu_test_harness import Unpacked, free, run_steps
+
+from support.fmu_test_harness import Unpacked, free, run_steps
 
 FMI2_ERROR = 3
 

@@ -20,7 +20,6 @@ import os
 import subprocess
 import sys
 import sysconfig
-import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +27,8 @@ import pytest
 from fmpy import read_model_description
 
 from cargo_cosim.physics.road import SineRoad
+
+from support import SCRIPTS
 
 pytestmark = pytest.mark.thirdparty
 FIX = ("set CARGO_COSIM_PYTHON to a python3 that has numpy and scipy (a venv's bin/python3 works), or preload "
@@ -178,26 +179,14 @@ def test_ecos_fails_loudly_when_the_model_cannot_import_numpy(built_fmus, ecos, 
 
 
 # ------------------------------------------------------------------------------------------ Python hosts
-FMPY_SCRIPT = textwrap.dedent('''
-    import sys
-    from fmpy import simulate_fmu
-    try:
-        result = simulate_fmu(sys.argv[1], stop_time=0.1, output_interval=1e-3, output=["z"])
-    except Exception as exc:
-        print("REFUSED", exc, flush=True)
-        sys.exit(3)
-    print("Z", repr(float(result["z"][-1])), flush=True)
-    import os
-    os._exit(0)  # skip interpreter teardown: see tests/fmus/test_fmus_isolation.py (EPILOGUE)
-''')
 
 
 @pytest.mark.slow
 def test_fmpy_ignores_the_libpython_search(built_fmus, tmp_path):
     """In a Python host libpython is already global: CARGO_COSIM_LIBPYTHON (here bogus) is never looked at."""
     env = dict(os.environ, CARGO_COSIM_LIBPYTHON=str(tmp_path / "bogus.so"))
-    done = subprocess.run([sys.executable, "-c", FMPY_SCRIPT, str(built_fmus["RoadProfile"])], capture_output=True,
-                          text=True, timeout=180, env=env)
+    done = subprocess.run([sys.executable, str(SCRIPTS / "fmpy_simulate_one.py"), str(built_fmus["RoadProfile"])],
+                          capture_output=True, text=True, timeout=180, env=env)
     assert done.returncode == 0, done.stderr[-2000:]
     z = float(done.stdout.split("Z", 1)[1])
     assert z == pytest.approx(SineRoad.from_frequency(0.5e-3, 0.33, 60 / 3.6).z_m(0.1), abs=1e-12)
@@ -209,23 +198,12 @@ def test_fmpy_reports_a_model_that_cannot_import(built_fmus, tmp_path):
     # the vehicle's physics imports scipy (scipy.linalg.expm), FMPy does not; the road no longer needs scipy at all
     fake = _broken_package(tmp_path / "fake", "scipy")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(fake), os.environ.get("PYTHONPATH", "")]))
-    done = subprocess.run([sys.executable, "-c", FMPY_SCRIPT.replace('"z"', '"z_platform"'),
-                           str(built_fmus["VehicleSuspension"])], capture_output=True, text=True, timeout=180, env=env)
+    done = subprocess.run([sys.executable, str(SCRIPTS / "fmpy_simulate_one.py"),
+                           str(built_fmus["VehicleSuspension"]), "z_platform"],
+                          capture_output=True, text=True, timeout=180, env=env)
     assert done.returncode == 3, f"{done.stdout}\n{done.stderr[-2000:]}"
     assert "REFUSED" in done.stdout
     assert "scipy deliberately broken for a test" in done.stderr and FIX in done.stderr
-
-
-LIBCOSIM_SCRIPT = textwrap.dedent('''
-    import os, sys
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimSlave import CosimLocalSlave
-    log_output_level(CosimLogLevel.ERROR)
-    slave = CosimLocalSlave(fmu_path=sys.argv[1], instance_name="road")
-    # libcosimpy does not check for a failed creation (adding the NULL slave segfaults in libcosimc): check here
-    print("CREATED" if slave.ptr() else "REFUSED", flush=True)
-    os._exit(0)
-''')
 
 
 def test_libcosim_reports_a_model_that_cannot_import(built_fmus, tmp_path):
@@ -233,7 +211,7 @@ def test_libcosim_reports_a_model_that_cannot_import(built_fmus, tmp_path):
         pytest.skip("libcosimpy is not installed (pip install libcosimpy)")
     fake = _broken_package(tmp_path / "fake", "scipy")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(fake), os.environ.get("PYTHONPATH", "")]))
-    done = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, str(built_fmus["VehicleSuspension"])],
+    done = subprocess.run([sys.executable, str(SCRIPTS / "libcosim_create.py"), str(built_fmus["VehicleSuspension"])],
                           capture_output=True, text=True, timeout=180, env=env)
     assert done.returncode == 0, done.stderr[-2000:]
     # libcosim saw the NULL from fmi2Instantiate and refused the slave (its logger also writes to stdout)

@@ -14,7 +14,8 @@ inside the declared one and the declared one to be the rule's.
 from __future__ import annotations
 
 import pytest
-from dependency_probe import START_TIME, declared, measure
+
+from support.dependency_probe import START_TIME, declared, measure
 
 ROPES = [f"tension_{i}" for i in range(1, 7)]
 FLAG_RULES = {"slack": ROPES, "overload": ["tension_max", "strength"]}  # flag -> the quantities it compares

@@ -17,10 +17,11 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import textwrap
 from pathlib import Path
 
 import pytest
+
+from support import SCRIPTS
 
 TRAP_STATUS = 86
 
@@ -59,29 +60,6 @@ void _ZdlPvm(void *p, unsigned long size) {
 }
 """
 
-SCRIPT = textwrap.dedent('''
-    import shutil, sys
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
-
-    unload = sys.argv[1] == "unload"
-    for path in sys.argv[2:]:
-        md = read_model_description(path)
-        folder = extract(path)
-        s = FMU2Slave(guid=md.guid, unzipDirectory=folder, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="exit")
-        s.instantiate(); s.setupExperiment(startTime=0.0); s.enterInitializationMode(); s.exitInitializationMode()
-        s.doStep(0.0, 1e-3)
-        s.terminate()
-        if unload:
-            s.freeInstance()                    # fmi2FreeInstance and dlclose of the FMU's binary
-        else:
-            s.fmi2FreeInstance(s.component)     # the binary stays loaded until the process exits
-        shutil.rmtree(folder, ignore_errors=True)
-    print("results written", flush=True)
-    # no os._exit: the interpreter and the C runtime tear down normally
-''')
-
 
 @pytest.fixture(scope="module")
 def trap_library(tmp_path_factory) -> Path:
@@ -97,8 +75,8 @@ def trap_library(tmp_path_factory) -> Path:
 
 def _run(mode: str, fmus, preload: Path) -> subprocess.CompletedProcess:
     env = dict(os.environ, LD_PRELOAD=str(preload))
-    return subprocess.run([sys.executable, "-c", SCRIPT, mode, *map(str, fmus)], capture_output=True, text=True,
-                          timeout=180, env=env)
+    return subprocess.run([sys.executable, str(SCRIPTS / "process_exit.py"), mode, *map(str, fmus)],
+                          capture_output=True, text=True, timeout=180, env=env)
 
 
 def _check(done: subprocess.CompletedProcess) -> None:

@@ -6,11 +6,12 @@ import math
 
 import numpy as np
 import pytest
-from fmu_test_harness import Unpacked, free, run_steps
 
 from cargo_cosim.physics.cargo_vertical import CargoVertical, CargoVerticalParams
 from cargo_cosim.physics.road import SineRoad
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
+
+from support.fmu_test_harness import Unpacked, free, run_steps
 
 # model, parameters, inputs(t) for each step, outputs compared
 CASES = {

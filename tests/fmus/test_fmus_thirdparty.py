@@ -15,7 +15,6 @@ import os
 import subprocess
 import sys
 import sysconfig
-import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -25,58 +24,17 @@ from cargo_cosim.physics.cargo_vertical import CargoVertical, CargoVerticalParam
 from cargo_cosim.physics.road import SineRoad
 from cargo_cosim.physics.suspension import QuarterVehicle
 
+from support import SCRIPTS
+
 pytestmark = pytest.mark.thirdparty
 MODELS = ("RoadProfile", "VehicleSuspension", "CargoSecuring")
-
-LIBCOSIM_SCRIPT = textwrap.dedent('''
-    import json, sys
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimObserver import CosimObserver
-    from libcosimpy.CosimSlave import CosimLocalSlave
-    log_output_level(CosimLogLevel.ERROR)
-    paths = dict(zip(["road", "vehicle", "cargo"], sys.argv[1:4]))
-    initial = {"road": {}, "vehicle": {"z_road": 0.01}, "cargo": {"z_platform": 1e-3}}
-    watch = {"road": ["z", "distance"], "vehicle": ["z_platform", "a_platform"], "cargo": ["z_cargo", "tension_1"]}
-    out = {}
-    for name, path in paths.items():   # each FMU alone: 1 s with 1 ms steps
-        ex = CosimExecution.from_step_size(step_size=1_000_000)
-        index = ex.add_local_slave(CosimLocalSlave(fmu_path=path, instance_name=name))
-        refs = {v.name.decode(): v.reference for v in ex.slave_variables(index)}
-        for var, value in initial[name].items():
-            ex.real_initial_value(index, refs[var], value)
-        observer = CosimObserver.create_last_value()
-        ex.add_observer(observer)
-        ok = ex.simulate_until(target_time=1_000_000_000)
-        out[name] = {"ok": ok, "time": ex.status().current_time,
-                     "values": observer.last_real_values(index, [refs[v] for v in watch[name]])}
-    ex = CosimExecution.from_step_size(step_size=1_000_000)   # all three connected
-    idx = {n: ex.add_local_slave(CosimLocalSlave(fmu_path=p, instance_name=n)) for n, p in paths.items()}
-    refs = {n: {v.name.decode(): v.reference for v in ex.slave_variables(i)} for n, i in idx.items()}
-    for a, av, b, bv in [("road", "z", "vehicle", "z_road"), ("road", "dz", "vehicle", "dz_road"),
-                         ("vehicle", "z_platform", "cargo", "z_platform"),
-                         ("vehicle", "v_platform", "cargo", "v_platform"),
-                         ("cargo", "F_platform", "vehicle", "F_cargo")]:
-        assert ex.connect_real_variables(idx[a], refs[a][av], idx[b], refs[b][bv]) == 0
-    observer = CosimObserver.create_last_value()
-    ex.add_observer(observer)
-    out["coupled"] = {"ok": ex.simulate_until(target_time=1_000_000_000),
-                      "values": observer.last_real_values(idx["cargo"], [refs["cargo"]["z_cargo"]])}
-    print(json.dumps(out), flush=True)
-    # This teardown aborted ("corrupted double-linked list", SIGABRT) in a clean-clone CI run, after every result
-    # above was printed: pythonfmu's use after free at exit(), which hit FMPy and ecos as well and is worked
-    # around in the status shim (6. in its header comment; test_fmus_process_exit.py). Teardown is still skipped
-    # here, as in verification/hosts/isolated.py: this test checks the results, not libcosim's teardown.
-    import os
-    os._exit(0)
-''')
 
 
 @pytest.mark.slow
 def test_libcosim_loads_and_steps_each_fmu(built_fmus):
     if importlib.util.find_spec("libcosimpy") is None:
         pytest.skip("libcosimpy is not installed (pip install libcosimpy)")
-    args = [sys.executable, "-c", LIBCOSIM_SCRIPT] + [str(built_fmus[m]) for m in MODELS]
+    args = [sys.executable, str(SCRIPTS / "libcosim_steps.py")] + [str(built_fmus[m]) for m in MODELS]
     done = subprocess.run(args, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     out = json.loads(done.stdout.strip().splitlines()[-1])

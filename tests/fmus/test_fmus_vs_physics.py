@@ -132,7 +132,7 @@ def test_cargo_with_input_signals(built_fmus, model):
 
 
 def test_cargo_calculated_parameters(built_fmus):
-    from fmu_test_harness import Unpacked, free
+    from support.fmu_test_harness import Unpacked, free
     unpacked = Unpacked(built_fmus["CargoSecuring"])
     try:
         inst = unpacked.instantiate()

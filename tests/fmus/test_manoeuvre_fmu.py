@@ -10,9 +10,10 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
-from fmu_test_harness import Unpacked, free, run_steps
 
 from cargo_cosim.physics.manoeuvre import ManoeuvreKind, ManoeuvreParams, sample
+
+from support.fmu_test_harness import Unpacked, free, run_steps
 
 FMI2_ERROR = 3
 OUTPUTS = ("a_longitudinal", "a_lateral", "speed", "distance", "lateral_offset")

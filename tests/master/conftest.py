@@ -5,7 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from mini_fmu_sources import SOURCES
+
+from support.mini_fmu_sources import SOURCES
 
 
 @pytest.fixture(scope="session")
@@ -38,10 +39,7 @@ def cargo_ssp(system_ssp) -> Path:
 def string_counter_fmu(tmp_path_factory) -> Path:
     """``tests/support/StringCounter`` (a C FMU of our own that ends the run the FMI 2.0 way and has
     Real/Integer/Boolean/String/Enumeration variables), compiled with ``cc`` once per session."""
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
-    from string_counter_fmu import build_string_counter
+    from support.string_counter_fmu import build_string_counter
 
     return build_string_counter(tmp_path_factory.mktemp("string_counter"))
 
@@ -50,9 +48,6 @@ def string_counter_fmu(tmp_path_factory) -> Path:
 def counter3_fmu(tmp_path_factory) -> Path:
     """``tests/support/Counter3`` (a C FMU of our own that ends the run the FMI 3.0 way and has Float64, Float32,
     Int32, Int8, UInt16, Boolean, String and Enumeration variables), compiled with ``cc`` once per session."""
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
-    from counter3_fmu import build_counter3
+    from support.counter3_fmu import build_counter3
 
     return build_counter3(tmp_path_factory.mktemp("counter3"))

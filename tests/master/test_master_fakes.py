@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fake_components import FakeComponent, clock, flat_system, follower
 
 from cargo_cosim.errors import OptionError, SspConnectionError
 from cargo_cosim.master import Algorithm, Extrapolation, SimulationSettings, simulate
 from cargo_cosim.ssp.flat import FlatConnection, VariableRef, VariableType
+
+from support.fake_components import FakeComponent, clock, flat_system, follower
 
 JAC, GS = Algorithm.JACOBI, Algorithm.GAUSS_SEIDEL
 

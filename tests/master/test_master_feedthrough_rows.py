@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fake_components import FakeComponent, clock, flat_system
 
 from cargo_cosim.master import Algorithm, Extrapolation, FeedthroughRows, SimulationSettings, simulate
+
+from support.fake_components import FakeComponent, clock, flat_system
 
 JAC, GS = Algorithm.JACOBI, Algorithm.GAUSS_SEIDEL
 FACTOR, OFFSET = 1000.0, 5.0  # the connection's transformation (e.g. m -> mm plus an offset)

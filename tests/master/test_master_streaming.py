@@ -8,7 +8,6 @@ import math
 
 import numpy as np
 import pytest
-from fake_components import FakeComponent, clock, flat_system, follower
 
 from cargo_cosim.errors import OptionError
 from cargo_cosim.master import SimulationSettings, simulate
@@ -18,6 +17,8 @@ from cargo_cosim.master.partial_file import check_target, partial_path
 from cargo_cosim.master.settings import Extrapolation
 from cargo_cosim.master.sinks import BLOCK_ROWS, Column, DecimatedSink, MemorySink, Outcome, Selected
 from cargo_cosim.master.stop import StopRequest
+
+from support.fake_components import FakeComponent, clock, flat_system, follower
 
 
 class Recorder:

@@ -14,11 +14,13 @@ import sys
 
 import numpy as np
 import pytest
-from test_master_mini_fmus import gain_system
 
 from cargo_cosim.errors import OptionError
 from cargo_cosim.master import Algorithm, Extrapolation, LoopBackend, SimulationSettings, native, simulate
 from cargo_cosim.ssp import load_system
+
+from support import SCRIPTS
+from support.mini_systems import gain_system
 
 
 @pytest.fixture(autouse=True)
@@ -80,7 +82,7 @@ def test_failure_midway_is_reported_alike_and_keeps_the_rows(mini_fmus):
 
 def test_auto_picks_native_and_falls_back_for_python_components(class_e, mini_fmus):
     assert simulate(class_e, SimulationSettings(stop_time_s=0.01, step_size_s=1e-3)).loop_backend == "native"
-    from fake_components import clock, flat_system, follower  # components in Python: no raw FMI calls
+    from support.fake_components import clock, flat_system, follower  # components in Python: no raw FMI calls
 
     components = [clock(), follower()]
     system = flat_system(components, [("clock.y", "follower.u")])
@@ -92,15 +94,7 @@ def test_auto_picks_native_and_falls_back_for_python_components(class_e, mini_fm
 
 
 def test_switched_off_by_the_environment(cargo_ssp, tmp_path):
-    script = (
-        "import os, sys\n"
-        "from cargo_cosim.master import SimulationSettings, simulate, native\n"
-        "from cargo_cosim.ssp import load_system\n"
-        f"r = simulate(load_system({str(cargo_ssp)!r}), SimulationSettings(stop_time_s=0.01, step_size_s=1e-3))\n"
-        "print(native.available(), '|', r.loop_backend, '|', r.error)\n"
-        "sys.stdout.flush(); os._exit(0)\n"
-    )
     env_off = {"CARGO_COSIM_NATIVE_LOOP": "0", "CARGO_COSIM_CACHE_DIR": str(tmp_path)}
-    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
-                         env={**__import__("os").environ, **env_off})
+    out = subprocess.run([sys.executable, str(SCRIPTS / "simulate_briefly.py"), str(cargo_ssp)], capture_output=True,
+                         text=True, timeout=300, env={**__import__("os").environ, **env_off})
     assert out.stdout.strip() == "switched off by CARGO_COSIM_NATIVE_LOOP=0 | python | None", out.stderr[-2000:]

@@ -1,11 +1,12 @@
-"""Fixtures of the SSP reader tests (helpers live in ssp_toys.py)."""
+"""Fixtures of the SSP reader tests (helpers live in support/ssp_toys.py)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
-from ssp_toys import make_toy_dir
+
+from support.ssp_toys import make_toy_dir
 
 
 @pytest.fixture

@@ -16,6 +16,8 @@ from cargo_cosim import cache
 from cargo_cosim.errors import SspArchiveError
 from cargo_cosim.master.fmu_cache import file_sha256, unpacked_fmu
 
+from support import SCRIPTS
+
 SRC = Path(__file__).resolve().parents[2] / "src"
 
 
@@ -95,17 +97,6 @@ def test_the_cap_is_validated(monkeypatch):
         cache.max_bytes()
 
 
-USER = r"""
-import sys, time
-from pathlib import Path
-from cargo_cosim.master.fmu_cache import unpacked_fmu
-folder = unpacked_fmu(Path(sys.argv[1]))
-print("using", flush=True)
-time.sleep(float(sys.argv[2]))  # the injected pause: a clear/evict in another process runs now
-print("still there" if (folder / "modelDescription.xml").is_file() else "gone", flush=True)
-"""
-
-
 @pytest.mark.slow
 def test_clear_in_another_process_skips_an_entry_a_running_process_uses(private_cache, tmp_path):
     fmu = fake_fmu(tmp_path / "Shared.fmu")
@@ -113,8 +104,8 @@ def test_clear_in_another_process_skips_an_entry_a_running_process_uses(private_
     unpacked_fmu(other)
     cache.release("fmu", file_sha256(other))
     env = dict(os.environ, PYTHONPATH=str(SRC))
-    user = subprocess.Popen([sys.executable, "-c", USER, str(fmu), "2.0"], env=env, stdout=subprocess.PIPE,
-                            text=True)
+    user = subprocess.Popen([sys.executable, str(SCRIPTS / "cache_user.py"), str(fmu), "2.0"], env=env,
+                            stdout=subprocess.PIPE, text=True)
     assert user.stdout.readline().strip() == "using"
     clearer = subprocess.run([sys.executable, "-c", "from cargo_cosim.cli import main; raise SystemExit(main())",
                               "cache", "--clear"], env=env, capture_output=True, text=True, timeout=60)
@@ -128,8 +119,8 @@ def test_clear_in_another_process_skips_an_entry_a_running_process_uses(private_
 def test_concurrent_unpacks_of_the_same_fmu_agree(private_cache, tmp_path):
     fmu = fake_fmu(tmp_path / "Race.fmu", payload_bytes=2_000_000)
     env = dict(os.environ, PYTHONPATH=str(SRC))
-    users = [subprocess.Popen([sys.executable, "-c", USER, str(fmu), "0.2"], env=env, stdout=subprocess.PIPE,
-                              text=True) for _ in range(3)]
+    users = [subprocess.Popen([sys.executable, str(SCRIPTS / "cache_user.py"), str(fmu), "0.2"], env=env,
+                              stdout=subprocess.PIPE, text=True) for _ in range(3)]
     outs = [u.communicate(timeout=60)[0].split() for u in users]
     assert all(u.returncode == 0 for u in users) and all(o[-2:] == ["still", "there"] for o in outs)
     assert len(cache.entries()) == 1 and not [p for p in (private_cache / "fmu").iterdir() if p.name.startswith(".")]

@@ -8,12 +8,13 @@ import zipfile
 from pathlib import Path
 
 import pytest
-from ssp_toys import connector, real, ssd, ssv, units_xml
 
 from cargo_cosim.errors import SspArchiveError, SspError
 from cargo_cosim.ssp import ArchiveLimits, load_system, pack_system, read_ssd, read_ssv, unpack_ssp
 from cargo_cosim.ssp.archive import cache_root
 from cargo_cosim.ssp.writer import ssd_to_xml, ssv_to_xml
+
+from support.ssp_toys import connector, real, ssd, ssv, units_xml
 
 SYSTEM = ssd('<ssd:System name="top"><ssd:Elements><ssd:Component name="src" source="resources/Source.fmu">'
              f'<ssd:Connectors>{connector("y", "output", unit="mm")}</ssd:Connectors></ssd:Component>'

@@ -7,10 +7,11 @@ import zipfile
 from pathlib import Path
 
 import pytest
-from ssp_toys import connector, real, ssd, ssv, typed, units_xml
 
 from cargo_cosim.errors import OptionError, SspArchiveError, SspConnectionError, SspError, SspSchemaError
 from cargo_cosim.ssp import load_system
+
+from support.ssp_toys import connector, real, ssd, ssv, typed, units_xml
 
 COMPONENTS = ('<ssd:Component name="src" source="resources/Source.fmu"><ssd:Connectors>{src}</ssd:Connectors>'
               '</ssd:Component><ssd:Component name="sink" source="resources/{sink_fmu}.fmu"><ssd:Connectors>{sink}'

@@ -5,10 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from ssp_toys import connector, real, ssd, ssm, ssv, typed, units_xml
 
 from cargo_cosim.errors import SspError, SspSchemaError
 from cargo_cosim.ssp import VariableRef, VariableType, load_system
+
+from support.ssp_toys import connector, real, ssd, ssm, ssv, typed, units_xml
 
 
 class _Comp:

@@ -19,7 +19,8 @@ from __future__ import annotations
 from typing import Dict, Iterable, List, Mapping, Optional, Set, Tuple
 
 from fmpy import read_model_description
-from fmu_test_harness import Unpacked, free
+
+from support.fmu_test_harness import Unpacked, free
 
 Dependencies = Dict[str, Set[str]]
 

@@ -23,16 +23,17 @@ class FakeComponent:
         *,
         inputs: Sequence[str] = (),
         outputs: Sequence[str] = (),
-        parameters: Mapping[str, float] = {},
-        types: Mapping[str, VariableType] = {},
+        parameters: Optional[Mapping[str, float]] = None,
+        types: Optional[Mapping[str, VariableType]] = None,
         step: Optional[Callable[[Dict[str, float], float, float], None]] = None,
         feedthrough: Optional[Callable[[Dict[str, float], float], None]] = None,
         log: Optional[List[tuple]] = None,
         fail_do_step_at: Optional[float] = None,
         fail_status: int = 3,
         fail_instantiate: bool = False,
-        depends: Mapping[str, Sequence[str]] = {},
+        depends: Optional[Mapping[str, Sequence[str]]] = None,
     ) -> None:
+        parameters, types, depends = parameters or {}, types or {}, depends or {}  # no shared mutable defaults
         self.name = name
         self.log = log if log is not None else []
         self.values: Dict[str, object] = {}
