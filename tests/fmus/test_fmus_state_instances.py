@@ -1,4 +1,5 @@
-"""State round trips, two instances of each FMU in one process, and all three FMUs coupled in one process."""
+"""State round trips, two instances of each FMU in one process, and the road, vehicle and cargo FMUs coupled in
+one process."""
 
 from __future__ import annotations
 

@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
         from ..fmi.usage_doc import update_readme
 
         if args.only:
-            raise OptionError("--update-readme needs all three Python FMUs: do not combine it with --only")
+            raise OptionError("--update-readme needs every Python FMU: do not combine it with --only")
         changed = update_readme(REPO_DIR / "README.md", built)
         print(f"{'updated' if changed else 'unchanged'} {REPO_DIR / 'README.md'} (Using the FMUs in another simulator)")
     # -- step 2: the native FMUs (no Python inside: any FMI host on Linux or Windows loads them as they are)

@@ -71,7 +71,8 @@ _BUILD_LOCK = threading.Lock()
 
 
 def model_scripts(fmus_dir: Path = FMUS_DIR) -> Dict[str, Path]:
-    """``{model identifier: fmus/<id>.py}`` for the three models; raises FmuBuildError if one is missing."""
+    """``{model identifier: fmus/<id>.py}`` for every model of :data:`MODELS`; raises FmuBuildError if one is
+    missing."""
     scripts = {name: Path(fmus_dir) / f"{name}.py" for name in MODELS}
     missing = [str(p) for p in scripts.values() if not p.is_file()]
     if missing:
@@ -294,13 +295,13 @@ def build_fmu(model_script: Path, out_dir: Path) -> Path:
 
 
 def build_all(out_dir: Optional[Path] = None, fmus_dir: Path = FMUS_DIR) -> Dict[str, Path]:
-    """Build RoadProfile, VehicleSuspension and CargoSecuring into ``out_dir`` (default fmus/build)."""
+    """Build every model of :data:`MODELS` into ``out_dir`` (default fmus/build)."""
     out = Path(out_dir) if out_dir is not None else DEFAULT_OUT_DIR
     return {name: build_fmu(script, out) for name, script in model_scripts(fmus_dir).items()}
 
 
 def build_digest(fmus_dir: Path = FMUS_DIR) -> str:
-    """One digest over the three FMUs' sources (for caches of built FMUs, e.g. the test fixture)."""
+    """One digest over the sources of every FMU of :data:`MODELS` (for caches of built FMUs, e.g. the test fixture)."""
     h = hashlib.sha256()
     for name, script in model_scripts(fmus_dir).items():
         h.update(f"{name}={source_digest(script)}\n".encode())

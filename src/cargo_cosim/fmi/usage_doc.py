@@ -16,7 +16,7 @@ from ..errors import UserInputError
 START, END = "<!-- fmu-usage:start -->", "<!-- fmu-usage:end -->"
 
 _HOSTS = """\
-The three FMUs (`cargo-cosim build` writes them to `fmus/build/`) are FMI 2.0 co-simulation FMUs made with
+The Python FMUs (`cargo-cosim build` writes them to `fmus/build/`) are FMI 2.0 co-simulation FMUs made with
 [pythonfmu](https://github.com/NTNU-IHB/PythonFMU): their binary runs the model's Python code in the host
 process. Each FMU carries its own copy of the physics layer and of pythonfmu under a unique package name
 (`cargo_cosim_<Model>_<digest>_lib`), so `cargo_cosim` need not be installed and two FMUs (or two versions of one)

@@ -5,13 +5,13 @@ first; Real values in shortest round-trip text (the fewest digits that read back
 of Python's ``repr``; exponents without padding: ``2.5e-7``), Integer/Enumeration/Boolean values as integers,
 String values quoted; not-a-number and infinities as ``nan``, ``inf``, ``-inf``.
 
-Speed: the digits come from ``orjson`` (a Ryu-class shortest round-trip formatter in compiled code, ~40 ns per
-value, against ~0.5 us for ``repr``), one call per column of the block ("a,b,c,..."); the native library of the
+Speed: the digits come from ``orjson`` (a Ryu-class shortest round-trip formatter in compiled code, an order of
+magnitude faster than ``repr``), one call per column of the block ("a,b,c,..."); the native library of the
 stepping loop (:mod:`cargo_cosim.master.native`) then interleaves the column texts into rows in one pass
-(``cc_csv_interleave``), so no Python object is made per value: ~1.5 us per row of 27 columns
-(benchmarks/bench_streaming.py; splitting the texts and joining them in Python, the fallback without a C
-compiler, ~5 us). Columns with a non-finite value take ``repr`` (orjson writes JSON ``null`` for them), String
-columns are quoted and always take the Python path.
+(``cc_csv_interleave``), so no Python object is made per value (benchmarks/bench_streaming.py measures it;
+splitting the texts and joining them in Python is the fallback without a C compiler). Columns with a non-finite
+value take ``repr`` (orjson writes JSON ``null`` for them), String columns are quoted and always take the Python
+path.
 
 Durability: every block is one ``write`` to the ``.partial`` (:mod:`cargo_cosim.master.partial_file`), so the
 rows handed over are in the operating system's hands at once (a kill -9 loses nothing written); ``close`` renames

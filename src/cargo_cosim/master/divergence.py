@@ -1,7 +1,7 @@
 """Divergence: recorded values that no working run produces end the run, naming the variable, value and time.
 
-A row is checked when it reaches the sinks (at output points, the whole block at once with numpy: ~0.05 us per
-value, nothing added to the stepping loop). A value diverges when it is
+A row is checked when it reaches the sinks (at output points, the whole block at once with numpy: nothing added
+to the stepping loop). A value diverges when it is
 
 - not finite (NaN or an infinity): the arithmetic has already broken down;
 - above the ``max`` its modelDescription declares (FMI 2.0.4 section 2.2.7: the value is not allowed above it);

@@ -5,15 +5,15 @@ with their status checks, element copies ``in_c[i] = out_p[j] * factor + offset`
 blocks that run only at output points), and then run by one of two backends:
 
 - ``native`` (:mod:`cargo_cosim.master.native`): a small C interpreter of the program that calls the FMUs'
-  function pointers directly: no ctypes call and no Python per step (~1 us per FMI call and ~9 us per step less
-  on the cargo system). Used when every call is a raw FMI function pointer (``.native`` on the bound call, see
+  function pointers directly: no ctypes call and no Python per step (benchmarks/bench_native.py measures the
+  difference). Used when every call is a raw FMI function pointer (``.native`` on the bound call, see
   :mod:`cargo_cosim.master.fmu2`), every copy is between double/int buffers, no String is recorded, and a C
   compiler is available (the library is compiled once and cached). A system with String copies or recorded
   Strings runs in the Python backend (``loop.fallback_reason`` says so): a ``fmi2GetString`` result is a pointer
   the FMU owns only until its next call, so the text must be copied at once, which ctypes' ``c_char_p`` does.
 - ``python``: the program written out as straight-line Python -- every bound call, every copy and every status
   check, with the buffers and calls bound as closure variables -- instead of interpreting lists of tuples per
-  step (which costs ~2 us per step on a 3-FMU system). The generated source is kept (``loop.source``); it
+  step. The generated source is kept (``loop.source``); it
   contains only names and numeric literals made here (``repr`` of floats, indices), never text from the system
   or the user.
 

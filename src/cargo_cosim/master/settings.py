@@ -72,12 +72,11 @@ class Extrapolation(enum.Enum):
     u_k+1; delayed: ``2 u_k - u_k-1``, quadratic ``3 u_k - 3 u_k-1 + u_k-2``), but only when a read output
     depends on them (ModelStructure): otherwise a direct-feedthrough output (the cargo's F_platform depends on
     z_platform) would be evaluated with the midpoint value and carry an O(h) error back into the loop. That costs
-    one more set call per step for such a consumer. Measured on the paper-sine system against the monolithic
-    solution (10 s), max |z_cargo error|: CargoSecuring holding its inputs (PlatformMotion.HELD, the default):
-    1 ms without extrapolation 4.3 um, 10 ms LINEAR 0.45-0.51 um. CargoSecuring moving z_platform itself
-    (EXTRAPOLATED), LINEAR everywhere but ``cargo.z_platform`` = START: 1 ms plain 1.68 um (Jacobi) / 10.1 um
-    (Gauss-Seidel), 10 ms 1.35 / 0.49 um, second order (2 ms: 0.054 / 0.019 um); LINEAR on z_platform as well
-    would extrapolate it twice (64 um at 10 ms).
+    one more set call per step for such a consumer. With CargoSecuring holding its inputs
+    (PlatformMotion.HELD, the default) LINEAR at 10 ms beats no extrapolation at 1 ms against the monolithic
+    solution; with CargoSecuring moving z_platform itself (EXTRAPOLATED), ``cargo.z_platform`` takes START and
+    the rest LINEAR (second order), since LINEAR on z_platform as well would extrapolate it twice. The errors
+    per case are in benchmarks/bench_accuracy.py's results and the README's accuracy table.
     """
 
     NONE = "none"
@@ -98,9 +97,10 @@ class SimulationSettings:
     - ``record``: ``component.variable`` names to record; default every output of every component.
     - ``extrapolation``: for every continuous Real coupling input, overridden per input ``component.variable`` by
       ``extrapolation_per_input``. Default LINEAR: second-order coupling. Without it a held input lags by h/2,
-      which on this system costs more than it saves: class-E at 1 ms, max |z_cargo error| 2.9 mm with NONE vs
-      4 um with LINEAR (the road's rate is rough), and on the stiff rope securing the lag acts as negative
-      damping that makes the run drift from the monolithic answer (benchmarks/, verification/monolithic.py).
+      which on this system costs more than it saves: on class E at 1 ms the cargo's error with NONE is orders of
+      magnitude above LINEAR's (the road's rate is rough), and on the stiff rope securing the lag acts as negative
+      damping that makes the run drift from the monolithic answer (benchmarks/bench_accuracy.py,
+      verification/monolithic.py).
       NONE is the plain fixed-step Jacobi of libcosim/ecos/FMPy, which the cross-tool checks choose explicitly.
     - ``init_max_iterations``, ``init_rtol``, ``init_atol``: initialization propagates connected values until no
       value changes by more than ``atol + rtol |value|`` over one sweep.

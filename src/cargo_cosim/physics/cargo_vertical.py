@@ -28,17 +28,16 @@ start of the step. How the platform moves inside the step is :class:`PlatformMot
   the paper's sine road: platform amplitude 4.7 % off the analytic one).
 * ``EXTRAPOLATED``: ``z_p(tau) = z_p + v_p tau``, ``v_p(tau) = v_p`` -- the displacement follows the velocity it
   comes with (first-order hold), for masters that do not extrapolate (e.g. a plain fixed-step host). Do not combine
-  it with a master that already extrapolates z_platform: the lead would be counted twice (measured: the 10 ms
-  linear-extrapolation error of run_ssp grows from 0.45 um to 64 um on the class-E system).
+  it with a master that already extrapolates z_platform: the lead would be counted twice (the error of a 10 ms
+  run_ssp run with linear extrapolation grows by two orders of magnitude; benchmarks/bench_accuracy.py).
 
 EQUIVALENT is integrated exactly for either motion (matrix exponential of the system augmented with the platform
 state, cached per step size). ROPES uses classical RK4 on ``ceil(dt / max_substep_s)`` equal substeps (<= 0.5 ms
 by default): at the rope model's 6.3 Hz (omega h = 0.02) the local truncation error is ~(omega h)^5 / 120 = 3e-11
 relative, so the result does not depend on the caller's step beyond the platform motion assumed inside it.
-Measured on ropes-class-E-60kmh (20 s of a run_ssp platform motion, overloaded and slack ropes included), max
-|z_cargo| 453 mm, against 0.01 ms substeps: 8e-14 m at 0.1 ms, 3.1e-12 m at 0.25 ms, 4.9e-11 m at 0.5 ms,
-7.8e-10 m at 1 ms, at 198 / 89 / 43 / 23 us per 1 ms step; 0.5 ms (was 0.1 ms) costs nothing that any coupling
-error (4 um at 1 ms) could show.
+The default 0.5 ms was chosen against 0.01 ms substeps on ropes-class-E-60kmh (overloaded and slack ropes
+included): its substep error there stays orders of magnitude below the coupling error of a 1 ms communication
+step, at a fraction of the cost of finer substeps.
 """
 
 from __future__ import annotations

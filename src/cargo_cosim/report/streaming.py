@@ -8,8 +8,8 @@ report identical numbers:
 - min / max: exact (running minimum and maximum of the finite values).
 - RMS ``sqrt(sum(x^2) / n)`` over the finite values: the sum of squares is accumulated strictly in row order
   (``numpy.add.accumulate``), the same additions whatever the block size (relative error below n x 1.1e-16 for
-  n rows, ~1e-13 typically for a million rows: far below the 5 digits printed; extended precision cost 1.3 us
-  per row of 27 columns against 0.2).
+  n rows, ~1e-13 typically for a million rows: far below the 5 digits printed; extended precision would cost
+  several times as much per row).
 - tension extrema and their times, the largest cargo-platform displacement, 6-DOF extents: the first row (and
   rope) where the running extremum is reached, as ``nanargmax`` of the whole series would find it.
 - flag episodes: an episode starting at row i and ending at row j (sample and hold) lasts ``t[j+1] - t[i]``

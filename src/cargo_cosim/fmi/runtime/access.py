@@ -1,7 +1,7 @@
 """fmi2Get*/fmi2Set* of the cargo-cosim FMUs: each value-reference tuple compiled once into an access plan.
 
 pythonfmu's own ``get_real``/``set_real`` look each variable up, check its type and call one closure per value
-(~0.35 us per value, 6 us for the 18 cargo outputs). :class:`ValueAccess` (a mixin of
+on every call. :class:`ValueAccess` (a mixin of
 :class:`~cargo_cosim.fmi.runtime.slave.CargoSlave`) compiles each (FMI type, value references) once: a get becomes
 an ``operator.attrgetter`` of the attributes plus the lazy output groups to refresh first, a set one dict update.
 Nothing raises (pythonfmu turns an exception into fmi2Fatal): an unknown value reference, a variable of another
