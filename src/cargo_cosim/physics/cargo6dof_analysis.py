@@ -238,6 +238,7 @@ def tipping_onset_acceleration_m_per_s2(
     else:
         x = cargo.initial_state() if x is None else x
         ev = evaluate(model, x[POS], x[QUAT], np.zeros(3), np.zeros(3), np.zeros(3), contact=False)
+    assert x is not None  # both branches set the state (the loop above runs at least once)
     r = rotation_from_quaternion(x[QUAT])
     corners = x[POS] + model.corners_m @ r.T
     edge = corners[np.argmin(sign * corners[:, 1])].copy()
@@ -246,6 +247,7 @@ def tipping_onset_acceleration_m_per_s2(
     moment = float(np.sum(np.cross(anchors - edge, ev.rope_forces_N)[:, 0]))
     moment += float(np.cross(x[POS] - edge, weight)[0])
     if compliant:
+        assert model.contact_law is not None  # checked above
         contact_points = x[POS] + model.contact_points_m @ r.T
         normal = model.contact_law.k_point_N_per_m * np.maximum(-contact_points[:, 2], 0.0)
         forces = np.zeros_like(contact_points)

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -148,7 +149,7 @@ def _skew3(v: np.ndarray) -> np.ndarray:
 
 
 def _friction_by_point(law: ContactLaw, normal: np.ndarray, p_t: np.ndarray, anchors: np.ndarray,
-                       v_points: np.ndarray, map_anchors: bool):
+                       v_points: np.ndarray, map_anchors: bool) -> tuple[Any, ...]:
     """The return map (if ``map_anchors``) and the friction of each point with the float functions of
     ``cargo6dof_contact`` (same results as the vectorised ones, cheaper for a few points). Returns
     (anchors (n, 2), states (n,), mean slip, f_t (n, 2), e1 (n, 2), w1 (n,), w2 (n,), at_cone (n,))."""

@@ -134,7 +134,7 @@ class _VerticalRopes:
 
     def __post_init__(self) -> None:
         rows = tuple(zip(self.horizontal_sq_m2, self.vertical_m, self.rest_lengths_m, self.axial_stiffness_N_per_m))
-        counts: dict = {}
+        counts: dict[tuple[float, float, float, float], int] = {}
         for row in rows:
             counts[row] = counts.get(row, 0) + 1
         object.__setattr__(self, "_rows", rows)
@@ -238,7 +238,7 @@ class CargoVertical:
             raise ParameterError("params", params, "a CargoVerticalParams")
         self.params = params
         self._ropes = _vertical_ropes(params.geometry, params.rope)
-        self._discrete_cache: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        self._discrete_cache: dict[float, tuple[float, ...]] = {}
 
     def force_on_cargo_N(self, z_rel_m: float, v_rel_m_per_s: float) -> float:
         """:func:`securing_force_on_cargo_N` of this model for floats the caller has checked to be finite (hot path)."""

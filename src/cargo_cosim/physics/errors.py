@@ -6,6 +6,8 @@ imports with numpy/scipy alone.
 
 from __future__ import annotations
 
+from typing import SupportsFloat
+
 
 class ParameterError(ValueError):
     """A physical parameter is outside its allowed range.
@@ -28,7 +30,7 @@ class MonolithicSolveError(RuntimeError):
     non-finite value. A failed run, not bad input: the CLI exits with 1."""
 
 
-def require_positive(name: str, value: float, unit: str = "") -> float:
+def require_positive(name: str, value: SupportsFloat, unit: str = "") -> float:
     """Return ``value`` as float if it is finite and > 0, else raise :class:`ParameterError`."""
     v = float(value)
     if not (v > 0.0 and v < float("inf")):
@@ -36,7 +38,7 @@ def require_positive(name: str, value: float, unit: str = "") -> float:
     return v
 
 
-def require_non_negative(name: str, value: float, unit: str = "") -> float:
+def require_non_negative(name: str, value: SupportsFloat, unit: str = "") -> float:
     """Return ``value`` as float if it is finite and >= 0, else raise :class:`ParameterError`."""
     v = float(value)
     if not (v >= 0.0 and v < float("inf")):

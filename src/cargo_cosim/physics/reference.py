@@ -23,14 +23,13 @@ from typing import NamedTuple
 import numpy as np
 import scipy.linalg
 
-from .errors import ParameterError, require_positive
+from .errors import MonolithicSolveError, ParameterError, require_positive
 from .reference_model import Coupling, LinearCargoParams, ThreeDofParams, coupling_from, matrices
 from .reference_monolithic import (
     CargoLike,
     ForceLaw,
     MonolithicResult,
     MonolithicSettings,
-    MonolithicSolveError,
     linear_force_law,
     simulate_monolithic,
 )

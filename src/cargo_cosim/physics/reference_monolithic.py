@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Protocol
+from typing import TYPE_CHECKING, Callable, Protocol, cast
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -26,6 +26,9 @@ from scipy.integrate import solve_ivp
 from .errors import MonolithicSolveError, ParameterError, require_non_negative, require_positive
 from .reference_model import Coupling, coupling_from
 from .suspension import QuarterVehicle, QuarterVehicleParams
+
+if TYPE_CHECKING:
+    from .cargo_vertical import CargoVerticalParams
 
 ForceLaw = Callable[[float, float], float]
 """``force_on_cargo(z_rel_m, v_rel_m_per_s) -> N``: the securing's force on the cargo, + up."""
@@ -114,7 +117,7 @@ def _default_force_law(cargo: CargoLike) -> ForceLaw:
         from .securing import securing_force_on_cargo_N  # noqa: PLC0415 - see the comment above
 
         def force(z_rel_m: float, v_rel_m_per_s: float) -> float:
-            return securing_force_on_cargo_N(cargo, z_rel_m, v_rel_m_per_s)
+            return securing_force_on_cargo_N(cast("CargoVerticalParams", cargo), z_rel_m, v_rel_m_per_s)
 
         return force
     try:

@@ -27,6 +27,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -186,13 +187,13 @@ class HarmonicRoad:
         z, dz = self._evaluate(x_m, want_slope=True)
         return z, dz
 
-    def _evaluate(self, x_m: float | np.ndarray, want_slope: bool) -> tuple:
+    def _evaluate(self, x_m: float | np.ndarray, want_slope: bool) -> tuple[Any, Any]:
         x = np.asarray(x_m, dtype=float)
         if not np.all(np.isfinite(x)):
             raise ParameterError("x_m", "a value that is not finite", "finite distances", "m")
         flat = x.reshape(-1)
         z = np.empty(flat.shape)
-        dz = np.empty(flat.shape) if want_slope else None
+        dz = np.empty(flat.shape) if want_slope else z  # without want_slope an alias that is never written
         slope_amplitude = -self._amplitude_m * self._omega_rad_per_m
         for start in range(0, flat.size, _ROWS_PER_CHUNK):
             rows = flat[start : start + _ROWS_PER_CHUNK]

@@ -64,7 +64,7 @@ class FilteredWhiteNoiseState:
     z_m: float
     z_next_m: float
     last_time_s: float
-    road_key: tuple
+    road_key: tuple[object, ...]
 
 
 class FilteredWhiteNoiseRoad:
@@ -183,6 +183,9 @@ class FilteredWhiteNoiseRoad:
             self._j += chunk
             steps -= chunk
 
+    _buffer: list[float]  # the normals from _buffer_start on (_drop_buffer empties it)
+    _buffer_start: int
+
     def _normal(self, index: int) -> float:
         """``normal(key, index)``, from a block computed ahead (the co-simulation's every-step case)."""
         offset = index - self._buffer_start
@@ -193,7 +196,7 @@ class FilteredWhiteNoiseRoad:
         return self._buffer[offset]
 
     def _drop_buffer(self) -> None:
-        self._buffer: list[float] = []
+        self._buffer = []
         self._buffer_start = 0
 
     def _advance(self, z_start_m: float, first_normal: int, steps: int) -> np.ndarray:
@@ -209,7 +212,7 @@ class FilteredWhiteNoiseRoad:
         return y
 
     # --- FMU get/set state ---------------------------------------------------------------------------------------
-    def _key(self) -> tuple:
+    def _key(self) -> tuple[object, ...]:
         return (
             self.spectrum.gd_n0_m3, self.spectrum.n0_cycles_per_m, self.speed_m_per_s, self.n00_cycles_per_m,
             self.seed, self.dt_internal_s, self.initial.value,

@@ -176,7 +176,8 @@ def nominal_rest_lengths_m(geometry: SecuringGeometry) -> np.ndarray:
     return np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
 
 
-def _rope_state(geometry, transform, rope, rest_lengths_m):
+def _rope_state(geometry: SecuringGeometry, transform: np.ndarray, rope: RopeParams, rest_lengths_m: np.ndarray | None,
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     vectors = rope_vectors_m(geometry, transform)
     lengths = np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
     rest = nominal_rest_lengths_m(geometry) if rest_lengths_m is None else _as_lengths("rest_lengths_m", rest_lengths_m)
