@@ -33,6 +33,8 @@ class SspSchemaError(SspError):
 class SspConnectionError(SspError):
     """A connection does not fit the components' model descriptions (unknown variable, causality, type)."""
 
+    problems: tuple[str, ...] = ()  # every problem found, one line each (the message joins them)
+
 
 class OptionError(UserInputError, ValueError):
     """A command-line option is invalid (unknown variable in --set, value that does not parse, ...)."""

@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Mapping, Optional, Tuple
 
 from ..errors import SspError
 from .connect import Feed
@@ -46,7 +46,10 @@ from .model import (
     MappingEntry,
     MappingTransformation,
     Parameter,
+    ParameterBinding,
+    ParameterMapping,
     ParameterSet,
+    Unit,
 )
 from .reader import read_ssm, read_ssv
 from .tree import Tree, resolve_source
@@ -65,7 +68,8 @@ class Assignment:
 
 
 def coerce(param: Parameter, vtype: VariableType, unit_name: Optional[str], enum_items: Dict[str, int],
-           unit_tables: tuple, target_units: dict, entry: Optional[MappingEntry]) -> ScalarValue:
+           unit_tables: Tuple[Mapping[str, Unit], ...], target_units: Mapping[str, Unit],
+           entry: Optional[MappingEntry]) -> ScalarValue:
     """Type ``param.value`` as ``vtype``; ValueError with a reason when it does not fit."""
     tr = entry.transformation if entry is not None else None
     value = param.value
@@ -124,14 +128,14 @@ class _Collector:
                 if node is None or not node.is_component:
                     raise SspError(f"{label}: annotation {FMU_GUID_ANNOTATION!r} names component {component!r}, "
                                    f"which {owner or 'the system'!r} does not have")
-                paths = [path]
+                paths = [node.path]
             elif self.tree.nodes[owner].is_component:
                 paths = [owner]
             else:
                 paths = sorted({hit for p in pset.parameters
                                 if (hit := self.addressed_component(owner, prefix + p.name)) is not None})
             for path in paths:
-                fmu = self.tree.nodes[path].fmu
+                fmu = self.tree.nodes[path].info
                 if fmu.guid != guid:
                     raise SspError(f"{label}: annotation {FMU_GUID_ANNOTATION!r} expects FMU guid {guid!r} for "
                                    f"component {path!r}, but its FMU {fmu.path.name} has guid {fmu.guid!r}")
@@ -142,7 +146,7 @@ class _Collector:
         node = self.tree.nodes[owner]
         if node.is_component:
             return owner
-        for el in sorted(node.element.elements, key=lambda e: -len(e.name)):
+        for el in sorted(node.system.elements, key=lambda e: -len(e.name)):
             if name.startswith(el.name + "."):
                 return self.addressed_component(f"{owner}.{el.name}" if owner else el.name, name[len(el.name) + 1:])
         return None
@@ -150,8 +154,8 @@ class _Collector:
     def resolve(self, owner: str, name: str) -> Optional[Target]:
         node = self.tree.nodes[owner]
         if node.is_component:
-            return ("var", owner, name) if name in node.fmu.variables else None
-        system = node.element
+            return ("var", owner, name) if name in node.info.variables else None
+        system = node.system
         if system.connector(name) is not None:
             return ("sys", owner, name)
         for el in sorted(system.elements, key=lambda e: -len(e.name)):
@@ -161,21 +165,22 @@ class _Collector:
                     return hit
         return None
 
-    def load_set(self, binding, where: str) -> ParameterSet:
+    def load_set(self, binding: ParameterBinding, where: str) -> ParameterSet:
         if binding.values is not None:
             return binding.values
         if binding.source is None:
             return ParameterSet("", ())
         return read_ssv(resolve_source(binding.source, self.base_dir, self.root, where))
 
-    def load_mapping(self, binding, where: str):
+    def load_mapping(self, binding: ParameterBinding, where: str) -> Optional[ParameterMapping]:
         if binding.mapping is not None:
             return binding.mapping
         if binding.mapping_source:
             return read_ssm(resolve_source(binding.mapping_source, self.base_dir, self.root, where))
         return None
 
-    def apply_set(self, owner: str, pset: ParameterSet, prefix: str, mapping, priority: Tuple[int, ...],
+    def apply_set(self, owner: str, pset: ParameterSet, prefix: str, mapping: Optional[ParameterMapping],
+                  priority: Tuple[int, ...],
                   where: str) -> None:
         entries: Dict[str, List[MappingEntry]] = {}
         for e in (mapping.entries if mapping is not None else ()):
@@ -202,23 +207,26 @@ class _Collector:
                     renamed = f" (mapped from {name!r})" if entry is not None else ""
                     node = self.tree.nodes[addressed]
                     self.unknown.append(f"{label}: parameter {target_name!r}{renamed} = {param.value!r}: component "
-                                        f"{addressed!r} (FMU {node.fmu.path.name}) has no variable "
+                                        f"{addressed!r} (FMU {node.info.path.name}) has no variable "
                                         f"{target_name[len(addressed) - len(owner):].lstrip('.')!r}")
                     continue
                 self.assign(target, param, entry, priority + (i,), origin, set_units, set_enums)
 
-    def assign(self, target: Target, param: Parameter, entry, priority, origin, set_units, set_enums) -> None:
+    def assign(self, target: Target, param: Parameter, entry: Optional[MappingEntry], priority: Tuple[int, ...],
+               origin: str, set_units: Mapping[str, Unit], set_enums: Mapping[str, Dict[str, int]]) -> None:
         kind, owner, name = target
         label = f"{owner}.{name}" if owner else name
         if kind == "var":
             node = self.tree.nodes[owner]
-            var = node.fmu.variables[name]
+            var = node.info.variables[name]
             if not var.settable_before_init:
                 raise SspError(f"{origin}: parameter {param.name!r} -> {label}: the FMU variable has causality "
                                f"{var.causality!r}, variability {var.variability!r} and cannot be set")
-            vtype, unit, items, fmu_units = var.type, var.unit, dict(var.enum_items), node.fmu.units
+            vtype, unit, items, fmu_units = var.type, var.unit, dict(var.enum_items), node.info.units
         else:
             conn = self.tree.connector(owner, name)
+            if conn is None:  # resolve() returned it as a connector of that system
+                raise SspError(f"{origin}: parameter {param.name!r} -> {label}: no such connector")
             vtype = conn.type or param.type
             unit, fmu_units = conn.unit, {}
             items = dict(next((e.items for e in self.tree.ssd.enumerations if e.name == conn.enumeration), ()))

@@ -20,7 +20,7 @@ to that system connector is later written, transformed, into the target's start 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Optional, Tuple, cast
 
 from ..errors import SspConnectionError
 from .flat import FlatConnection, ScalarValue, VariableRef, VariableType
@@ -93,7 +93,7 @@ class _Checker:
             return self.tree.units.get(conn.unit, Unit(conn.unit))
         var = self.tree.fmu_variable(*ep)
         if var is not None and var.unit is not None:
-            return maybe_unit(var.unit, self.tree.nodes[ep[0]].fmu.units)
+            return maybe_unit(var.unit, self.tree.nodes[ep[0]].info.units)
         return None
 
     def enum_items(self, ep: Endpoint) -> Dict[str, int]:
@@ -112,9 +112,9 @@ class _Checker:
         for node in self.tree.components:
             for c in node.element.connectors:
                 where = f"{self.origin}: connector {join(node.path, c.name)!r}"
-                var = node.fmu.variables.get(c.name)
+                var = node.info.variables.get(c.name)
                 if var is None:
-                    self.problem(f"{where}: FMU {node.fmu.path.name} has no variable {c.name!r}")
+                    self.problem(f"{where}: FMU {node.info.path.name} has no variable {c.name!r}")
                     continue
                 if _KIND_FOR_CAUSALITY.get(var.causality) is not c.kind:
                     self.problem(f"{where}: kind {c.kind.value!r} does not match the FMU variable's causality "
@@ -132,7 +132,7 @@ class _Checker:
                     if c.unit not in self.tree.units:
                         self.problem(f"{where}: unit {c.unit!r} is not defined in the SSD's Units")
                     elif var.unit is not None:
-                        fmu_unit = maybe_unit(var.unit, node.fmu.units)
+                        fmu_unit = maybe_unit(var.unit, node.info.units)
                         if not equivalent(self.tree.units[c.unit], fmu_unit):
                             self.problem(f"{where}: unit {c.unit!r} differs from the FMU variable's unit "
                                          f"{var.unit!r}")
@@ -140,7 +140,7 @@ class _Checker:
     # ---- connections ---------------------------------------------------------------------------------------
     def _end(self, system_path: str, element: Optional[str], connector: str, where: str,
              as_start: bool) -> Optional[Endpoint]:
-        system = self.tree.nodes[system_path].element
+        system = self.tree.nodes[system_path].system
         if element and system.element(element) is None:
             self.problem(f"{where}: unknown element {element!r} in system {system.name!r}")
             return None
@@ -151,7 +151,7 @@ class _Checker:
             self.problem(f"{where}: element {element or system.name!r} has no connector {connector!r}")
             return None
         inner = not element  # the system's own connector, seen from inside
-        if node.is_component and conn.name not in node.fmu.variables:
+        if node.is_component and conn.name not in node.info.variables:
             return None  # reported by check_component_connectors
         kind = conn.kind
         if as_start:
@@ -173,7 +173,7 @@ class _Checker:
             node = self.tree.nodes[path]
             if node.is_component:
                 continue
-            for c in node.element.connections:
+            for c in node.system.connections:
                 where = f"{self.origin}: connection {c.describe()} in system {node.element.name!r}"
                 start = self._end(path, c.start_element, c.start_connector, where, True)
                 end = self._end(path, c.end_element, c.end_connector, where, False)
@@ -185,7 +185,7 @@ class _Checker:
                     continue
                 t = ts or te
                 tr = c.transformation
-                if isinstance(tr, LinearTransformation) and t not in (None, VariableType.REAL):
+                if isinstance(tr, LinearTransformation) and t is not None and t is not VariableType.REAL:
                     self.problem(f"{where}: LinearTransformation needs Real connectors, not {t.value}")
                     continue
                 if isinstance(tr, MappingTransformation) and t is not None and not (
@@ -198,6 +198,7 @@ class _Checker:
 
     def mapping_of(self, hop: _Hop) -> Dict[ScalarValue, ScalarValue]:
         tr = hop.connection.transformation
+        assert isinstance(tr, MappingTransformation)  # only hops with a mapping get here
         if tr.type is not VariableType.ENUMERATION:
             return dict(tr.entries)
         src, dst = self.enum_items(hop.start), self.enum_items(hop.end)
@@ -210,7 +211,8 @@ class _Checker:
             out[src[s]] = dst[t]
         return out
 
-    def chain_maps(self, chain: List[_Hop], vtype: Optional[VariableType]):
+    def chain_maps(self, chain: List[_Hop], vtype: Optional[VariableType],
+                   ) -> Tuple[Affine, Optional[Dict[ScalarValue, ScalarValue]]]:
         affine: Affine = (1.0, 0.0)
         mapping: Optional[Dict[ScalarValue, ScalarValue]] = None
         unit = self.eunit(chain[0].start)
@@ -263,7 +265,8 @@ def flatten_connections(tree: Tree) -> FlattenResult:
             seen.add(chain[0].start)
             chain.insert(0, up[0])
         source = chain[0].start
-        vtype = ck.etype(end) or ck.etype(source)
+        # None only when neither end declares a type: passed on unchanged, as before the annotation
+        vtype = cast(VariableType, ck.etype(end) or ck.etype(source))
         affine, mapping = ck.chain_maps(chain, vtype)
         target = VariableRef(*end)
         target_var = tree.fmu_variable(*end)

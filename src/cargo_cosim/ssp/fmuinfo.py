@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Dict, Optional, Tuple
 
 from ..errors import SspError
-from .flat import VariableType
+from .flat import ScalarValue, VariableType
 from .model import BaseUnit, Unit
 
 __all__ = ["FmuVariable", "FmuInfo", "read_fmu_info"]
@@ -36,7 +36,7 @@ class FmuVariable:
     max: Optional[float] = None
     fmi_type: Optional[str] = None  # the modelDescription's type element ("Real", "Float64", "Int8", ...)
 
-    def out_of_range(self, value: object) -> Optional[str]:
+    def out_of_range(self, value: ScalarValue) -> Optional[str]:
         """A phrase like ``"below the minimum 0.001"`` if ``value`` is outside [min, max], else None."""
         if self.type not in (VariableType.REAL, VariableType.INTEGER) or isinstance(value, (bool, str)):
             return None
@@ -73,7 +73,7 @@ def _fmt(bound: Optional[float], unbounded: str) -> str:
     return unbounded if bound is None else f"{bound:g}"
 
 
-def _number(text: object) -> Optional[float]:
+def _number(text: Optional[str]) -> Optional[float]:
     try:
         return None if text is None else float(text)
     except (TypeError, ValueError):

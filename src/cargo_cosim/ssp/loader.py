@@ -96,8 +96,9 @@ def parse_override(tree: Tree, text: str) -> Tuple[str, str, ScalarValue]:
     bad = OptionError(f"--set {text!r}: {raw!r} is not a valid {var.type.value} value for {name}")
     try:
         if var.type is VariableType.REAL:
-            value: ScalarValue = float(raw)
-            if not math.isfinite(value):
+            number = float(raw)
+            value: ScalarValue = number
+            if not math.isfinite(number):
                 raise bad
         elif var.type is VariableType.INTEGER:
             value = int(raw)
@@ -130,7 +131,7 @@ def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_
         values[comp][var] = value
     _check_ranges(tree, values, ssd.source_file)
     components = tuple(
-        FlatComponent(node.path, node.fmu.path, dict(values[node.path])) for node in tree.components
+        FlatComponent(node.path, node.info.path, dict(values[node.path])) for node in tree.components
     )
     return FlatSystem(name=ssd.name, components=components, connections=flat.connections,
                       default_experiment=ssd.default_experiment or DefaultExperiment(),

@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import List, Optional, Tuple
+from typing import Callable, Dict, List, Optional, Tuple
 
 from lxml import etree
 
 from ..errors import SspSchemaError
-from .flat import DefaultExperiment, VariableType
+from .flat import DefaultExperiment, ScalarValue, VariableType
 from .model import (
     FMU_GUID_ANNOTATION,
     OSP_ANNOTATION,
@@ -25,6 +25,7 @@ from .model import (
     Connection,
     Connector,
     ConnectorKind,
+    Element,
     EnumerationType,
     LinearTransformation,
     MappingEntry,
@@ -152,9 +153,12 @@ def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
 
 def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet:
     params: List[Parameter] = []
-    for p in root.find("ssv:Parameters", NS).findall("ssv:Parameter", NS):
+    parameters = root.find("ssv:Parameters", NS)  # required by the schema, validated before this runs
+    for p in (parameters.findall("ssv:Parameter", NS) if parameters is not None else ()):
         typed = next((ch for ch in p if isinstance(ch.tag, str) and etree.QName(ch).namespace == NS["ssv"]
                       and etree.QName(ch).localname != "Annotations"), None)
+        if typed is None:  # the schema requires one
+            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r} has no typed value")
         local = etree.QName(typed).localname
         if local in _REFUSED_TYPES:
             raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: {_REFUSED_TYPES[local]}")
@@ -163,13 +167,14 @@ def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet
         if raw is None or p.find("ssc:Dimension", NS) is not None:  # SSP 2.0: Value elements / Dimension
             raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: array parameters (Value or Dimension "
                                  "elements) are not supported yet")
-        value = {
+        converters: Dict[VariableType, Callable[[str], ScalarValue]] = {
             VariableType.REAL: float,
             VariableType.INTEGER: int,
             VariableType.BOOLEAN: _bool,
             VariableType.STRING: str,
             VariableType.ENUMERATION: str,
-        }[vtype](raw)
+        }
+        value = converters[vtype](raw)
         params.append(Parameter(p.get("name"), vtype, value, typed.get("unit")))
     return ParameterSet(
         name=root.get("name"), parameters=tuple(params), units=_units(root.find("ssv:Units", NS)),
@@ -263,7 +268,7 @@ def _connections(system: etree._Element, where: str) -> Tuple[Connection, ...]:
 def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:
     name = el.get("name")
     where = f"{ssd_path}: system {path or name!r}"
-    elements = []
+    elements: List[Element] = []
     container = el.find("ssd:Elements", NS)
     for child in (container if container is not None else ()):
         if not isinstance(child.tag, str):

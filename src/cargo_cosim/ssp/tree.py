@@ -36,6 +36,20 @@ class Node:
     def is_component(self) -> bool:
         return isinstance(self.element, Component)
 
+    @property
+    def info(self) -> FmuInfo:
+        """The FMU of a component node (``build_tree`` reads one for every component it keeps)."""
+        if self.fmu is None:
+            raise SspError(f"{self.path or 'the system'}: not a component with an FMU")
+        return self.fmu
+
+    @property
+    def system(self) -> System:
+        """The element of a system node."""
+        if not isinstance(self.element, System):
+            raise SspError(f"{self.path}: not a system")
+        return self.element
+
 
 @dataclass(frozen=True)
 class Tree:

@@ -12,7 +12,7 @@ BaseUnit; units of different names need a BaseUnit on both sides.
 
 from __future__ import annotations
 
-from typing import Optional, Tuple
+from typing import Mapping, Optional, Tuple, overload
 
 from .model import Unit
 
@@ -62,7 +62,15 @@ def apply(affine: Affine, value: float) -> float:
     return affine[0] * value + affine[1]
 
 
-def maybe_unit(name: Optional[str], *tables) -> Optional[Unit]:
+@overload
+def maybe_unit(name: str, *tables: Mapping[str, Unit]) -> Unit: ...
+@overload
+def maybe_unit(name: None, *tables: Mapping[str, Unit]) -> None: ...
+@overload
+def maybe_unit(name: Optional[str], *tables: Mapping[str, Unit]) -> Optional[Unit]: ...
+
+
+def maybe_unit(name: Optional[str], *tables: Mapping[str, Unit]) -> Optional[Unit]:
     """Look ``name`` up in the given unit tables (mappings name -> Unit); a name-only Unit when not found."""
     if name is None:
         return None

@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import zipfile
 from pathlib import Path
-from typing import Iterable, Mapping, Optional
+from typing import Iterable, Iterator, Mapping, Optional
 
 from lxml import etree
 
 from ..errors import SspError
-from .flat import DefaultExperiment, VariableType
+from .flat import DefaultExperiment, ScalarValue, VariableType
 from .model import (
     OSP_ANNOTATION,
     STEP_SIZE_ANNOTATION,
@@ -32,6 +32,7 @@ from .model import (
     ParameterSet,
     System,
     SystemStructure,
+    Transformation,
     Unit,
 )
 from .reader import read_ssd
@@ -42,11 +43,11 @@ __all__ = ["ssd_to_xml", "ssv_to_xml", "write_ssd", "write_ssv", "pack_system"]
 _ZIP_TIME = (2020, 1, 1, 0, 0, 0)
 
 
-def _fmt(v: float) -> str:
+def _fmt(v: ScalarValue) -> str:
     return repr(float(v))
 
 
-def _el(parent: Optional[etree._Element], ns: str, local: str, **attrs) -> etree._Element:
+def _el(parent: Optional[etree._Element], ns: str, local: str, **attrs: object) -> etree._Element:
     clean = {k: str(v) for k, v in attrs.items() if v is not None}
     if parent is None:
         keys = ("ssd", "ssc", "ssv", "osp", "cc") if ns == "ssd" else (ns, "ssc")
@@ -115,7 +116,7 @@ def _bindings(parent: etree._Element, bindings: Iterable[ParameterBinding]) -> N
             raise SspError("writing inline ParameterMappings is not supported; reference an .ssm file")
 
 
-def _transformation(parent: etree._Element, tr) -> None:
+def _transformation(parent: etree._Element, tr: Optional[Transformation]) -> None:
     if isinstance(tr, LinearTransformation):
         _el(parent, "ssc", "LinearTransformation", factor=_fmt(tr.factor), offset=_fmt(tr.offset))
     elif isinstance(tr, MappingTransformation):
@@ -247,7 +248,7 @@ def pack_system(ssp_source_dir: Path, fmu_paths: Mapping[str, Path], out: Path) 
     return out
 
 
-def _components(system: System):
+def _components(system: System) -> Iterator[Component]:
     for e in system.elements:
         if isinstance(e, System):
             yield from _components(e)
