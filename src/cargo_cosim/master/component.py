@@ -15,7 +15,7 @@ from __future__ import annotations
 import ctypes
 import enum
 from dataclasses import dataclass
-from typing import Callable, Mapping, Optional, Protocol, Sequence, Tuple, runtime_checkable
+from typing import Any, Callable, Mapping, Optional, Protocol, Sequence, Tuple, runtime_checkable
 
 from ..ssp.flat import ScalarValue, VariableType
 
@@ -85,7 +85,7 @@ class VariableInfo:
         )
 
 
-def buffer_type(var_type: VariableType):
+def buffer_type(var_type: VariableType) -> Any:
     """The ctypes element type of a value buffer for ``var_type`` (fmi2Real, fmi2Integer, fmi2Boolean, fmi2String)."""
     if var_type is VariableType.REAL:
         return ctypes.c_double
@@ -120,9 +120,9 @@ class Component(Protocol):
 
     def exit_initialization_mode(self) -> None: ...
 
-    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall: ...
+    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall: ...
 
-    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall: ...
+    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall: ...
 
     def bind_do_step(self) -> DoStep: ...
 

@@ -109,6 +109,7 @@ class CsvSink:
         self._file.write(header_line(self.columns))
 
     def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None) -> None:
+        assert self._file is not None, "write before open"
         self._file.write(format_rows(self.columns, time_s, values, text))
         self.n_rows += len(time_s)
 

@@ -24,11 +24,11 @@ not depend on the output interval.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
-from ..ssp.flat import VariableType
+from ..ssp.flat import ScalarValue, VariableType
 from .component import BoundCall, Component, VariableInfo, buffer_type, fmi_type
 from .settings import Extrapolation
 from .validate import Endpoint, ResolvedConnection
@@ -44,10 +44,10 @@ class ReadSet:
     infos: List[VariableInfo] = field(default_factory=list)
     n_coupling: int = 0  # infos[:n_coupling] are read every step
     record_start: int = 0  # infos[record_start:] are recorded
-    buffer: object = None
+    buffer: Any = None
     get_coupling: Optional[BoundCall] = None  # None when no coupling values
     get_all: Optional[BoundCall] = None  # coupling + recorded, None when nothing at all
-    late_buffer: object = None  # the recorded values read after the inputs of t_k are set (see module doc)
+    late_buffer: Any = None  # the recorded values read after the inputs of t_k are set (see module doc)
     get_late: Optional[BoundCall] = None  # None unless the recorded part is read late
 
     def slot(self, name: str) -> int:
@@ -61,7 +61,7 @@ class ReadSet:
 class WriteSet:
     var_type: VariableType
     infos: List[VariableInfo] = field(default_factory=list)
-    buffer: object = None
+    buffer: Any = None
     set_call: Optional[BoundCall] = None
 
 
@@ -75,8 +75,8 @@ class ExtrapolatedCopy:
 
     __slots__ = ("dst", "di", "src", "si", "factor", "offset", "forward", "quadratic", "start", "history", "target")
 
-    def __init__(self, dst, di, src, si, factor, offset, forward: bool, quadratic: bool, target: str = "",
-                 start: bool = False) -> None:
+    def __init__(self, dst: Any, di: int, src: Any, si: int, factor: float, offset: float, forward: bool,
+                 quadratic: bool, target: str = "", start: bool = False) -> None:
         self.dst, self.di, self.src, self.si, self.target, self.start = dst, di, src, si, target, start
         self.factor, self.offset = factor, offset
         self.forward, self.quadratic = forward, quadratic
@@ -139,8 +139,8 @@ class ExtrapolatedCopy:
 class ComponentExchange:
     reads: Dict[VariableType, ReadSet]
     writes: Dict[VariableType, WriteSet]
-    real_copies: List[Tuple] = field(default_factory=list)  # (dst, di, src, si, factor, offset)
-    other_copies: List[Tuple] = field(default_factory=list)  # (dst, di, src, si, mapping | None)
+    real_copies: List[Tuple[Any, ...]] = field(default_factory=list)  # (dst, di, src, si, factor, offset)
+    other_copies: List[Tuple[Any, ...]] = field(default_factory=list)  # (dst, di, src, si, mapping | None)
     extrapolated: List[ExtrapolatedCopy] = field(default_factory=list)
 
     def gets(self, with_record: bool) -> Tuple[BoundCall, ...]:
@@ -160,7 +160,8 @@ class ComponentExchange:
         return tuple(ws.set_call for ws in self.writes.values() if ws.set_call is not None)
 
 
-def _normalize_mapping(var_type: VariableType, mapping):
+def _normalize_mapping(var_type: VariableType, mapping: Optional[Mapping[ScalarValue, ScalarValue]],
+                       ) -> Optional[Dict[Any, Any]]:
     if mapping is None:
         return None
     if fmi_type(var_type) is VariableType.BOOLEAN:
@@ -228,7 +229,7 @@ def build_exchange(
                 writes[t] = ws
         plans.append(ComponentExchange(reads, writes))
 
-    stale: List[set] = [set() for _ in range(n)]  # per component: inputs not yet at t_k when the coupling is read
+    stale: List[Set[str]] = [set() for _ in range(n)]  # per component: inputs not yet at t_k when the coupling is read
     if record and late_reads:
         for rc in connections:
             if not (forward or {}).get(rc.target_name, False):
@@ -269,7 +270,7 @@ def build_exchange(
     return plans
 
 
-def _reads_stale(info: VariableInfo, stale: set) -> bool:
+def _reads_stale(info: VariableInfo, stale: Set[str]) -> bool:
     """Whether the value of ``info`` depends on one of the ``stale`` inputs (ModelStructure; unknown = yes)."""
     if not stale:
         return False

@@ -13,7 +13,7 @@ import ctypes
 import functools
 import sys
 from pathlib import Path
-from typing import Dict, Mapping, Optional, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, cast
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType
@@ -32,10 +32,10 @@ _RAW_NAMES = {
 }
 
 
-def read_variables(model_description) -> Dict[str, VariableInfo]:
+def read_variables(model_description: Any) -> Dict[str, VariableInfo]:
     """Map FMU variable name -> :class:`VariableInfo` from an ``fmpy`` model description."""
     out: Dict[str, VariableInfo] = {}
-    depends: Dict[str, Optional[tuple]] = {}
+    depends: Dict[str, Optional[Tuple[str, ...]]] = {}
     for unknown in getattr(model_description, "outputs", None) or ():
         deps = unknown.dependencies
         depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
@@ -61,7 +61,7 @@ def read_variables(model_description) -> Dict[str, VariableInfo]:
     return out
 
 
-def _declared_float(mv, attribute: str) -> Optional[float]:
+def _declared_float(mv: Any, attribute: str) -> Optional[float]:
     """``nominal``/``max`` of a Real/Integer variable as declared on it or on its declared type, else None."""
     for source in (mv, mv.declaredType):
         value = getattr(source, attribute, None) if source is not None else None
@@ -80,7 +80,7 @@ _LOGGING: Dict[int, "Fmu2Component"] = {}
 _NEXT_LOG_KEY = [1]
 
 
-def _dispatch_log(environment, instance_name, status, category, message) -> None:
+def _dispatch_log(environment: Any, instance_name: Any, status: int, category: Any, message: Any) -> None:
     component = _LOGGING.get(int(environment or 0))
     if component is not None:
         component._log(environment, instance_name, status, category, message)  # noqa: SLF001 - its own class
@@ -90,10 +90,10 @@ def _dispatch_log(environment, instance_name, status, category, message) -> None
         print(f"[{Status.label(status)}] {name}: {text}", file=sys.stderr)
 
 
-_SHARED_LOGGER = None
+_SHARED_LOGGER: Any = None
 
 
-def _shared_logger():
+def _shared_logger() -> Any:
     global _SHARED_LOGGER
     if _SHARED_LOGGER is None:
         from fmpy.fmi2 import fmi2CallbackLoggerTYPE  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
@@ -124,14 +124,14 @@ class Fmu2Component:
             raise SspError(f"{self.fmu_path}: the FMU does not support co-simulation (no <CoSimulation>)")
         self.model_description = md
         self.variables: Mapping[str, VariableInfo] = read_variables(md)
-        self._slave = None
-        self._instance = None
-        self._raw: Dict[str, object] = {}
+        self._slave: Any = None  # FMPy's FMU2Slave from instantiate() on
+        self._instance: Any = None
+        self._raw: Dict[str, Any] = {}
         self._terminated = False
-        self.messages: list = []
-        self._callbacks = None
+        self.messages: List[str] = []
+        self._callbacks: Any = None
 
-    def _make_callbacks(self):
+    def _make_callbacks(self) -> Any:
         from fmpy import calloc, free  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
         from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
@@ -156,11 +156,12 @@ class Fmu2Component:
     # -- life cycle -------------------------------------------------------------------------------------------
     def _fail(self, call: str, exc: BaseException) -> SimulationError:
         status = getattr(exc, "status", None)
-        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(exc))
+        labels: Dict[Any, str] = {2: "discard", 3: "error", 4: "fatal"}
+        label = labels.get(status, str(exc))
         said = self.last_message()
         return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
 
-    def _log(self, component, instance_name, status, category, message) -> None:
+    def _log(self, component: Any, instance_name: Any, status: int, category: Any, message: Any) -> None:
         """fmi2CallbackLogger: keep warnings and errors (the failure's message quotes the last one) and echo
         warnings and discards to stderr as they come; an error or fatal message reaches the user once, in the
         one line of the failed call it explains (``_fail``)."""
@@ -199,7 +200,7 @@ class Fmu2Component:
         self._raw = dict(slave._functions)  # noqa: SLF001 -- the raw ctypes pointers are FMPy's documented layer
 
     def set_start_values(self, values: Mapping[str, ScalarValue]) -> None:
-        groups: Dict[VariableType, list] = {}
+        groups: Dict[VariableType, List[Tuple[VariableInfo, ScalarValue]]] = {}
         for var_name, value in values.items():
             info = self.variables.get(var_name)
             if info is None:
@@ -258,7 +259,7 @@ class Fmu2Component:
             slave.freeLibrary()
 
     # -- bound calls for the loop -----------------------------------------------------------------------------
-    def _bind(self, raw_name: str, value_references: Sequence[int], buffer) -> BoundCall:
+    def _bind(self, raw_name: str, value_references: Sequence[int], buffer: Any) -> BoundCall:
         n = len(value_references)
         vr_array = (ctypes.c_uint * n)(*value_references)
         raw = self._raw[raw_name]
@@ -269,10 +270,10 @@ class Fmu2Component:
                        ctypes.addressof(buffer))
         return call
 
-    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][0], value_references, buffer)
 
-    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][1], value_references, buffer)
 
     # -- termination (FMI 2.0.4 section 4.2.3: fmi2DoStep returned fmi2Discard; fmi2GetBooleanStatus) -----------
@@ -303,14 +304,14 @@ class Fmu2Component:
         return call
 
 
-def _address(pointer) -> int:
+def _address(pointer: Any) -> int:
     """The C address of a ctypes function pointer, of a c_void_p, or an int address itself (FMPy's instance)."""
     if isinstance(pointer, int):
         return pointer
-    return ctypes.cast(pointer, ctypes.c_void_p).value
+    return cast(int, ctypes.cast(pointer, ctypes.c_void_p).value)  # None for NULL, passed on as before
 
 
-def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str):
+def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str) -> Any:
     """Convert a typed start value to what the ctypes buffer of ``var_type`` holds; bad types name the variable."""
     try:
         if var_type is VariableType.REAL:

@@ -40,7 +40,7 @@ import ctypes
 import functools
 import sys
 from pathlib import Path
-from typing import Dict, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType
@@ -49,7 +49,7 @@ from .fmu2 import _address, _declared_float, _to_buffer_value
 from .fmu_cache import unpacked_fmu
 
 # FMI 3.0 type -> (master type, raw call family, element type of the FMU's buffer, bound directly?)
-_FMI3_TYPES: Dict[str, Tuple[VariableType, str, object, bool]] = {
+_FMI3_TYPES: Dict[str, Tuple[VariableType, str, Any, bool]] = {
     "Float64": (VariableType.REAL, "Float64", ctypes.c_double, True),
     "Float32": (VariableType.REAL, "Float32", ctypes.c_float, False),
     "Int32": (VariableType.INTEGER, "Int32", ctypes.c_int32, True),
@@ -83,11 +83,11 @@ class StepOutputs(ctypes.Structure):
                 ("early_return", ctypes.c_bool), ("last_successful_time_s", ctypes.c_double)]
 
 
-def read_variables3(model_description) -> Tuple[Dict[str, VariableInfo], Dict[str, str]]:
+def read_variables3(model_description: Any) -> Tuple[Dict[str, VariableInfo], Dict[str, str]]:
     """(name -> :class:`VariableInfo`, name -> why it is not exchanged) from an FMI 3.0 ``fmpy`` description."""
     out: Dict[str, VariableInfo] = {}
     unsupported: Dict[str, str] = {}
-    depends: Dict[str, Optional[tuple]] = {}
+    depends: Dict[str, Optional[Tuple[str, ...]]] = {}
     for unknown in getattr(model_description, "outputs", None) or ():
         deps = unknown.dependencies
         depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
@@ -143,22 +143,23 @@ class Fmu3Component:
         # FMI 3.0 value references are unique within an FMU (section 2.4.7), so one map finds each one's type
         # (the master asks Enumeration values with the Integer family: fmi_type)
         self._by_vr = {info.value_reference: self._fmi3_type[info.name] for info in self.variables.values()}
-        self._slave = None
-        self._instance = None
-        self._raw: Dict[str, object] = {}
+        self._slave: Any = None  # FMPy's FMU3Slave from instantiate() on
+        self._instance: Any = None
+        self._raw: Dict[str, Any] = {}
         self._terminated = False
         self._start_stop: Tuple[float, Optional[float]] = (0.0, None)
         self._outputs = StepOutputs()
-        self.messages: list = []
+        self.messages: List[str] = []
 
     # -- messages ---------------------------------------------------------------------------------------------
     def _fail(self, call: str, exc: BaseException) -> SimulationError:
         status = getattr(exc, "status", None)
-        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(exc))
+        labels: Dict[Any, str] = {2: "discard", 3: "error", 4: "fatal"}
+        label = labels.get(status, str(exc))
         said = self.last_message()
         return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
 
-    def _log(self, environment, status, category, message) -> None:
+    def _log(self, environment: Any, status: int, category: Any, message: Any) -> None:
         """fmi3LogMessageCallback: as :meth:`Fmu2Component._log` (warnings echoed, errors kept for the failure)."""
         if status >= 1:
             text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
@@ -215,7 +216,7 @@ class Fmu3Component:
         self._set_values(others)
 
     def _set_values(self, values: Mapping[str, ScalarValue]) -> None:
-        groups: Dict[VariableType, list] = {}
+        groups: Dict[VariableType, List[Tuple[VariableInfo, ScalarValue]]] = {}
         for var_name, value in values.items():
             info = self.variables[var_name]
             groups.setdefault(fmi_type(info.type), []).append((info, value))
@@ -267,7 +268,8 @@ class Fmu3Component:
             slave.freeLibrary()
 
     # -- bound calls for the loop -----------------------------------------------------------------------------
-    def _bind(self, direction: str, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def _bind(self, direction: str, var_type: VariableType, value_references: Sequence[int], buffer: Any,
+              ) -> BoundCall:
         kinds = [self._by_vr[int(vr)] for vr in value_references]
         if len(set(kinds)) > 1:  # mixed FMI 3.0 types behind one master type: one call per element
             calls = [self._bind_one(direction, kinds[i], [vr], buffer, i) for i, vr in enumerate(value_references)]
@@ -282,7 +284,7 @@ class Fmu3Component:
             return mixed
         return self._bind_one(direction, kinds[0], value_references, buffer, 0)
 
-    def _bind_one(self, direction: str, fmi3_type: str, value_references: Sequence[int], buffer,
+    def _bind_one(self, direction: str, fmi3_type: str, value_references: Sequence[int], buffer: Any,
                   offset: int) -> BoundCall:
         _, family, element, direct = _FMI3_TYPES[fmi3_type]
         n = len(value_references)
@@ -291,6 +293,7 @@ class Fmu3Component:
         # as the doStep (bind_do_step): the function with every pointer argument an address, bound once
         by_address = _GET_SET_BY_ADDRESS(_address(raw))
         inst, vrs = _address(self._instance), ctypes.addressof(vr_array)
+        call: Callable[[], int]
         if direct and offset == 0:
             call = functools.partial(by_address, inst, vrs, n, ctypes.addressof(buffer), n)
             call.keepalive = (vr_array, buffer)  # type: ignore[attr-defined]
@@ -326,10 +329,10 @@ class Fmu3Component:
             call.native3 = native3  # type: ignore[attr-defined]
         return call
 
-    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind("Get", var_type, value_references, buffer)
 
-    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind("Set", var_type, value_references, buffer)
 
     # -- stepping and termination (module doc) ----------------------------------------------------------------

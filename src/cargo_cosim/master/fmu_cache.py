@@ -12,7 +12,10 @@ from __future__ import annotations
 import hashlib
 import shutil
 from pathlib import Path
-from typing import Dict
+from typing import TYPE_CHECKING, Dict
+
+if TYPE_CHECKING:
+    from ..ssp.archive import ArchiveLimits
 
 from .. import cache
 from ..errors import SspError
@@ -32,7 +35,8 @@ def file_sha256(path: Path) -> str:
     return digest.hexdigest()
 
 
-def unpacked_fmu(fmu_path: Path, memo: Dict[Path, Path] | None = None, limits=None) -> Path:
+def unpacked_fmu(fmu_path: Path, memo: Dict[Path, Path] | None = None, limits: ArchiveLimits | None = None,
+                 ) -> Path:
     """The folder holding ``fmu_path`` unpacked (an existing folder is returned as is); ``limits``: the
     :class:`~cargo_cosim.ssp.archive.ArchiveLimits` (default: those of an .ssp)."""
     from ..ssp.archive import ArchiveLimits, extract_checked  # noqa: PLC0415 - ssp.archive reads the cache settings

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import List, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -30,7 +30,7 @@ from .sinks import Column, Outcome
 _EXTEND_ROWS = 8192
 
 
-def _dtype(column: Column):
+def _dtype(column: Column) -> Any:
     if column.type == "Boolean":
         return np.uint8
     if column.is_whole:
@@ -46,9 +46,9 @@ class Mdf4Sink:
         self.comment = comment
         self.columns: Sequence[Column] = ()
         self.n_rows = 0
-        self._mdf = None
-        self._dtypes: List = []
-        self._pending: List = []
+        self._mdf: Any = None  # an asammdf MDF from open() on
+        self._dtypes: List[Any] = []
+        self._pending: List[Tuple[np.ndarray, np.ndarray]] = []
         self._pending_rows = 0
 
     def open(self, columns: Sequence[Column]) -> None:
@@ -64,7 +64,7 @@ class Mdf4Sink:
         # the placeholder file only reserves the name (a run that fails before its first block still leaves one)
         partial_path(self.target).touch()
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None) -> None:
         self._pending.append((np.array(time_s, dtype=np.float64), np.array(values, dtype=np.float64)))
         self._pending_rows += len(time_s)
         if self._pending_rows >= _EXTEND_ROWS:
@@ -118,7 +118,7 @@ class Mdf4Sink:
         os.replace(partial, self.target)
 
 
-def sink_for(target: Path, comment: str = ""):
+def sink_for(target: Path, comment: str = "") -> Mdf4Sink | CsvSink:
     """The sink for ``target`` by its suffix: ``.mf4`` MDF 4, anything else CSV."""
     if Path(target).suffix.lower() == ".mf4":
         return Mdf4Sink(target, comment)

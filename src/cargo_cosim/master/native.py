@@ -23,7 +23,7 @@ import os
 import subprocess
 import tempfile
 from pathlib import Path
-from typing import Callable, Dict, List, Sequence
+from typing import Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -108,7 +108,7 @@ def _library():
     return lib
 
 
-def csv_interleave():
+def csv_interleave() -> Optional[Callable[..., int]]:
     """The C function that interleaves column texts into CSV rows (``native/step_loop.c``), or None."""
     lib = _library()
     return None if isinstance(lib, str) else lib.cc_csv_interleave

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, Optional, Tuple
+from typing import TYPE_CHECKING, Any, Dict, Iterator, List, Optional, Sequence, Tuple
+
+if TYPE_CHECKING:
+    from .sinks import Column
 
 import numpy as np
 
@@ -65,7 +68,7 @@ class SimulationResult:
     n_rows: int = 0
     end_time_s: Optional[float] = None
     interrupted: Optional[str] = None
-    columns: Tuple = ()
+    columns: Tuple[Column, ...] = ()
 
     def type_of(self, name: str) -> str:
         """The FMI type of column ``name`` ("Real" when the result carries no types)."""
@@ -98,8 +101,8 @@ class SimulationResult:
         as integers (``97``, ``1``), String quoted (``"text"``, inner quotes doubled, RFC 4180)."""
         return next(self._rows_as_text(row, row + 1))
 
-    def _rows_as_text(self, first: int, stop: int):
-        formats = []
+    def _rows_as_text(self, first: int, stop: int) -> Iterator[Tuple[str, ...]]:
+        formats: List[Tuple[str, Any]] = []
         for j, name in enumerate(self.names):
             kind = self.types[j] if self.types else "Real"
             if kind == "String":
@@ -125,7 +128,7 @@ class SimulationResult:
             raise SimulationError(self.error)
         return self
 
-    def select(self, names) -> "SimulationResult":
+    def select(self, names: Sequence[str]) -> "SimulationResult":
         """A result with only ``names`` (in that order)."""
         idx = [self._index(n) for n in names]
         return SimulationResult(
@@ -156,6 +159,6 @@ class SimulationResult:
         sink.open(columns)
         for start in range(0, len(self.time_s), 65536):
             stop = min(start + 65536, len(self.time_s))
-            text = {j: self.strings[self.names[j]][start:stop] for j in text_columns}
+            text: Dict[int, Sequence[str]] = {j: self.strings[self.names[j]][start:stop] for j in text_columns}
             sink.write(self.time_s[start:stop], self.values[start:stop], text or None)
         sink.close(Outcome(len(self.time_s), self.error, self.interrupted))

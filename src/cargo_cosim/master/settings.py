@@ -11,7 +11,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
-from typing import Optional, Sequence, Tuple
+from typing import Any, Optional, Sequence, Tuple
 
 from ..errors import OptionError
 from ..ssp.flat import DefaultExperiment
@@ -155,7 +155,7 @@ class TimeGrid:
         """The step index k of row ``row``: ``min(row stride, n)``."""
         return min(row * self.stride, self.n_steps)
 
-    def row_times(self, first_row: int, n: int):
+    def row_times(self, first_row: int, n: int) -> Any:
         """The times of rows ``first_row .. first_row + n - 1`` (numpy float64; the same arithmetic as
         :meth:`time`: ``t_start + k h``, t_n = t_stop exactly)."""
         import numpy as np  # noqa: PLC0415 - settings import without numpy
@@ -171,7 +171,7 @@ class TimeGrid:
         return tuple(self.row_step(r) for r in range(self.n_rows))
 
 
-def _finite(name: str, value) -> float:
+def _finite(name: str, value: Any) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -182,7 +182,7 @@ def _finite(name: str, value) -> float:
 
 
 def default_step_size(settings: SimulationSettings, experiment: DefaultExperiment,
-                      components: Sequence) -> Tuple[DefaultExperiment, Optional[str]]:
+                      components: Sequence[Any]) -> Tuple[DefaultExperiment, Optional[str]]:
     """The experiment with a step size when neither ``settings`` nor the SSD's annotation gives one: the smallest
     DefaultExperiment stepSize of ``components`` (``default_step_size_s``), so that no component is stepped
     coarser than its author asks; and the one-line note saying so (None when nothing was filled in).

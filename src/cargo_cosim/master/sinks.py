@@ -22,7 +22,7 @@ File sinks: :mod:`cargo_cosim.master.csv_sink`, :mod:`cargo_cosim.master.mdf_sin
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Protocol, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
 
@@ -127,7 +127,7 @@ class DecimatedSink:
         self._time = np.empty(self.max_rows)
         self._values = np.empty((self.max_rows, len(columns)))
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None) -> None:
         # kept rows are exactly the rows whose index in the run is a multiple of `every` (stored row j is run
         # row j * every), so halving keeps the stored rows 0, 2, 4, ...
         while True:
@@ -158,7 +158,7 @@ class Selected:
     """Pass only the columns ``names`` (in that order) on to ``sink``; ``names`` may also be a function of the
     columns (e.g. a filter), called at ``open``."""
 
-    def __init__(self, sink, names) -> None:
+    def __init__(self, sink: Sink, names: Sequence[str] | Callable[[Sequence[Column]], Sequence[str]]) -> None:
         self.sink, self.names = sink, names if callable(names) else tuple(names)
         self._index: Optional[np.ndarray] = None
 
@@ -173,7 +173,7 @@ class Selected:
         self._index = None if index == list(range(len(columns))) else np.array(index, dtype=np.intp)
         self.sink.open([columns[i] for i in index])
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None) -> None:
         if text:
             where = {int(j): i for i, j in enumerate(self._index)} if self._index is not None else None
             text = {(where[j] if where is not None else j): t for j, t in text.items()
@@ -191,14 +191,14 @@ class Fanout:
     """Several sinks as one; ``close`` reaches every sink even when one of them raises (the first error is
     raised after)."""
 
-    def __init__(self, sinks: Sequence) -> None:
+    def __init__(self, sinks: Sequence[Sink]) -> None:
         self.sinks = list(sinks)
 
     def open(self, columns: Sequence[Column]) -> None:
         for s in self.sinks:
             s.open(columns)
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None) -> None:
         for s in self.sinks:
             s.write(time_s, values, text)
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import contextlib
 import signal
 import threading
-from typing import Iterator, Optional
+from typing import Iterator, Optional, Sequence
 
 
 class StopRequest:
@@ -38,7 +38,8 @@ class StopRequest:
 
 
 @contextlib.contextmanager
-def signals_stop(stop: StopRequest, signals=(signal.SIGINT, signal.SIGTERM)) -> Iterator[StopRequest]:
+def signals_stop(stop: StopRequest, signals: Sequence[int] = (signal.SIGINT, signal.SIGTERM),
+                 ) -> Iterator[StopRequest]:
     """While inside: SIGINT/SIGTERM set ``stop`` instead of raising/ending the process (main thread only;
     elsewhere nothing is installed). The previous handlers come back on exit."""
     if threading.current_thread() is not threading.main_thread():
@@ -46,7 +47,7 @@ def signals_stop(stop: StopRequest, signals=(signal.SIGINT, signal.SIGTERM)) -> 
         return
     previous = {}
 
-    def handler(signum, frame) -> None:
+    def handler(signum: int, frame: object) -> None:
         stop.request(signal.Signals(signum).name, signum)
 
     for sig in signals:

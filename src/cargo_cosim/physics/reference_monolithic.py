@@ -37,9 +37,13 @@ ForceLaw = Callable[[float, float], float]
 class CargoLike(Protocol):
     """What the monolithic solve reads from the cargo parameters (``LinearCargoParams`` or ``CargoVerticalParams``)."""
 
-    m_cargo_kg: float
-    k_securing_N_per_m: float
-    c_securing_Ns_per_m: float
+    # read-only (properties), so that frozen dataclasses satisfy the protocol
+    @property
+    def m_cargo_kg(self) -> float: ...
+    @property
+    def k_securing_N_per_m(self) -> float: ...
+    @property
+    def c_securing_Ns_per_m(self) -> float: ...
 
 
 @dataclass(frozen=True)
