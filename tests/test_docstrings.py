@@ -5,6 +5,7 @@ and the README's generated sections, not in docstrings; counts of models are der
 from __future__ import annotations
 
 import ast
+import functools
 import re
 from pathlib import Path
 
@@ -21,15 +22,18 @@ MODEL_COUNT = re.compile(r"\b(?:all|the|every one of the)\s+(\w+)\s+(?:Python\s+
 DURATION = re.compile(r"\b\d+(?:\.\d+)?\s?(?:us|µs|ns)\b")
 
 
-def docstrings(path: Path):
-    """(line, text) of the module's, classes' and functions' docstrings."""
+@functools.lru_cache(maxsize=None)
+def docstrings(path: Path) -> tuple:
+    """(line, text) of the module's, classes' and functions' docstrings (each file parsed once per run)."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
+    found = []
     for node in ast.walk(tree):
         if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
             body = node.body
             if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
                     and isinstance(body[0].value.value, str):
-                yield body[0].lineno, body[0].value.value
+                found.append((body[0].lineno, body[0].value.value))
+    return tuple(found)
 
 
 def findings(paths, pattern: re.Pattern, keep) -> list:

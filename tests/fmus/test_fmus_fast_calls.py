@@ -18,6 +18,8 @@ import pytest
 from support import SCRIPTS
 
 HERE = Path(__file__).resolve().parent
+# Two fresh interpreters running the cargo FMU once each (fast calls on, off): ~4 s from a fresh cache.
+pytestmark = pytest.mark.slow
 
 
 def _run(fmu: Path, fast: bool) -> dict:
