@@ -109,11 +109,12 @@ def run_ssp_argv(ssp: Path, stop: float, *extra: str) -> List[str]:
 def part_sinks(ssp: Path, quick: bool) -> List[str]:
     import numpy as np
 
+    from cargo_cosim.cargo.verdict import SecuringVerdictSink
     from cargo_cosim.master import SimulationSettings, simulate
     from cargo_cosim.master.csv_sink import CsvSink
     from cargo_cosim.master.mdf_sink import Mdf4Sink
     from cargo_cosim.master.sinks import BLOCK_ROWS, Outcome
-    from cargo_cosim.report.streaming import SecuringVerdictSink, StatisticsSink
+    from cargo_cosim.report.streaming import StatisticsSink
     from cargo_cosim.ssp import load_system
 
     r = simulate(load_system(ssp, parameter_set=PARAMETER_SET), SimulationSettings(stop_time_s=10.0))

@@ -7,7 +7,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 SOURCES = [*(REPO / "src" / "cargo_cosim").rglob("*.py"), *(REPO / "src" / "cargo_cosim").rglob("*.c"),
-           *(REPO / "fmus").rglob("*.py"), *(REPO / "fmus").rglob("*.c")]
+           *(REPO / "models").rglob("*.py"), *(REPO / "models").rglob("*.c")]
 # os.environ.get("X"), os.environ["X"], os.getenv("X"), getenv("X") (C)
 READ = re.compile(r"""(?:environ(?:\.get)?\s*[\[(]|getenv\s*\()\s*["'](CARGO_COSIM_[A-Z0-9_]+)["']""")
 

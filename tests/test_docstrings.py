@@ -12,7 +12,7 @@ from pathlib import Path
 from cargo_cosim.fmi.build import MODELS
 
 REPO = Path(__file__).resolve().parents[1]
-SOURCES = sorted([*(REPO / "src" / "cargo_cosim").rglob("*.py"), *(REPO / "fmus").glob("*.py")])
+SOURCES = sorted([*(REPO / "src" / "cargo_cosim").rglob("*.py"), *(REPO / "models").glob("*/*.py")])
 TESTS = sorted((REPO / "tests").rglob("*.py"))
 WORDS = {"one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8, "nine": 9}
 # "all three FMUs", "the five Python FMUs", "every one of the 3 models", "for the three models"

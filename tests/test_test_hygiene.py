@@ -38,8 +38,9 @@ def test_every_helper_module_is_in_tests_support():
 
 
 def test_no_module_imports_a_test_module():
-    # a top-level name a module could import by sys.path tricks: any module of tests/ outside the support package
-    local = {p.stem for p in MODULES if SUPPORT not in p.parents and p.name != "__init__.py"}
+    # a top-level name a module could import by sys.path tricks: any module of tests/ (support's modules are
+    # imported as support.<name>, whose top-level name is the package)
+    local = {p.stem for p in MODULES if p.name != "__init__.py"}
     offenders = []
     for path in MODULES:
         for name in _imported(ast.parse(path.read_text(encoding="utf-8"))):

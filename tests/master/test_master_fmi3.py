@@ -4,7 +4,7 @@ system-ssp2.ssp, default and ``mixed`` variant), gives the numbers of the FMI 2.
 stepping loops.
 
 References: the native FMUs of one model share one C core between their FMI 2.0 and FMI 3.0 wrappers
-(fmus/c/<Model>, cargo_cosim.fmi.native), so the FMI 3.0 system must equal the FMI 2.0 native system bit for bit;
+(models/<Model>, cargo_cosim.fmi.native), so the FMI 3.0 system must equal the FMI 2.0 native system bit for bit;
 against the pythonfmu FMUs (numpy physics, another order of operations) the bound is 1e-12 of each output's range,
 as issue 13's check states.
 """
@@ -19,11 +19,11 @@ from typing import Dict
 import numpy as np
 import pytest
 
+from cargo_cosim.cargo.system import generated_files_ssp2, pack_ssp2_system, system_structure, write_system_files
 from cargo_cosim.master import Algorithm, SimulationSettings, simulate
 from cargo_cosim.master.fmu3 import Fmu3Component
 from cargo_cosim.master.settings import LoopBackend
 from cargo_cosim.ssp import load_system
-from cargo_cosim.ssp.cargo_system import generated_files_ssp2, pack_ssp2_system, system_structure, write_system_files
 from cargo_cosim.ssp.writer import ssd_to_xml
 
 STOP_S = 2.0  # 2000 steps of 1 ms: every coupling has acted many times, short enough for the suite

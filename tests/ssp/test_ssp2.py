@@ -2,7 +2,7 @@
 mapped to the master's types, round trip through the writer, and bad input refused in one line (exit 2).
 
 Sources: the SSP 2.0 schemas (modelica/ssp-standard tag v2.0, src/cargo_cosim/ssp/schema/ssp2); the FMI 3.0
-native FMUs of this repository (fmus/c, built by the ``built_native_fmus`` fixture).
+native FMUs of this repository (models/<Model>/, built by the ``built_native_fmus`` fixture).
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ from pathlib import Path
 
 import pytest
 
+from cargo_cosim.cargo.system import PARAMETER_SETS, SSP2_DIR
 from cargo_cosim.errors import SspSchemaError
 from cargo_cosim.ssp import read_ssd, read_ssv
-from cargo_cosim.ssp.cargo_system import PARAMETER_SETS, SSP2_DIR
 from cargo_cosim.ssp.flat import VariableType
 from cargo_cosim.ssp.reader import parse_ssd
 from cargo_cosim.ssp.writer import ssd_to_xml

@@ -1,6 +1,6 @@
 """The cargo-securing SSP system (``ssp/`` in the repository), defined once here and written with the writer.
 
-``python -m cargo_cosim.ssp.cargo_system ssp`` regenerates ``ssp/SystemStructure.ssd``, ``ssp/literal-eq13.ssd``,
+``python -m cargo_cosim.cargo.system ssp`` regenerates ``ssp/SystemStructure.ssd``, ``ssp/literal-eq13.ssd``,
 ``ssp/c-vehicle.ssd`` (the same system with the C VehicleSuspension FMU), ``ssp/native.ssd``,
 ``ssp/resources/*.ssv`` and the SSP 2.0 system in ``ssp/ssp2/`` (below); a test checks that the committed files
 equal the generated ones.
@@ -38,8 +38,8 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Dict, List, Tuple
 
-from .flat import DefaultExperiment, VariableType
-from .model import (
+from ..ssp.flat import DefaultExperiment, VariableType
+from ..ssp.model import (
     BaseUnit,
     Component,
     Connection,
@@ -52,8 +52,8 @@ from .model import (
     SystemStructure,
     Unit,
 )
-from .reader import read_ssd
-from .writer import pack_system, ssd_to_xml, ssv_to_xml
+from ..ssp.reader import read_ssd
+from ..ssp.writer import pack_system, ssd_to_xml, ssv_to_xml
 
 __all__ = ["UNITS", "PARAMETER_SETS", "system_structure", "system_structure_ssp2", "write_system_files"]
 
@@ -137,12 +137,12 @@ def _c(name, kind, vtype, unit=None) -> Connector:
 
 
 PYTHON_VEHICLE_SOURCE = "resources/VehicleSuspension.fmu"
-# The independent C implementation of the same contract (fmus/c/VehicleSuspension): the ``c-vehicle`` variant
+# The independent C implementation of the same contract (models/VehicleSuspension): the ``c-vehicle`` variant
 # differs from SystemStructure.ssd only in this component source (issue 6: swapping a model through SSP).
 C_VEHICLE_SOURCE = "resources/VehicleSuspensionC.fmu"
 
 
-# The native C FMUs (FMI 2.0, fmus/c/<Model>, no Python inside) of the same contracts: the ``native`` variant is
+# The native C FMUs (FMI 2.0, models/<Model>, no Python inside) of the same contracts: the ``native`` variant is
 # SystemStructure.ssd with every component source pointing at them, nothing else changed (issue 12).
 NATIVE_SOURCES = {"road": "resources/RoadProfileC.fmu", "vehicle": "resources/VehicleSuspensionC.fmu",
                   "cargo": "resources/CargoSecuringC.fmu"}
