@@ -68,7 +68,7 @@ def _guarded(func: Callable[[], int], prog: str) -> int:
     except MemoryError:
         return _fail(prog, "out of memory (shorten the run, record fewer variables or use --output-interval)",
                      EXIT_FAILED)
-    except Exception as exc:
+    except Exception as exc:  # last line of defence: a bug must not look like a crash dump
         if os.environ.get("CARGO_COSIM_DEBUG") == "1":
             raise
         return _fail(prog, f"internal error: {type(exc).__name__}: {_one_line(str(exc))} (a bug in cargo-cosim: "
