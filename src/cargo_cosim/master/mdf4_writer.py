@@ -2,12 +2,11 @@
 records appended to one DTBLOCK as they come, the counts patched in place when the file is finalized.
 
 Why not asammdf's writer (``MDF.append``/``extend``/``save``): it keeps the rows in a temporary file and writes
-the measurement file only at ``save``, so a run killed with SIGKILL leaves nothing, and the extend + save path
-costs 1.1 us per row of 27 columns idle, 3.7 at load average 7.7 (benchmarks/bench_streaming.py). Here a block of
-rows is a few 2-D ``numpy`` copies into a packed record array (one per run of neighbouring channels of one type)
-and one ``write``: 0.52 us per row in the same benchmark run, 7.2x less; and the file is a readable MDF 4 file
-at every moment after its header. asammdf remains the independent reader of everything written here
-(tests/master/test_mdf4_writer.py).
+the measurement file only at ``save``, so a run killed with SIGKILL leaves nothing, and its extend + save path
+costs several times more per row (benchmarks/bench_streaming.py measures both in one run). Here a block of rows
+is a few 2-D ``numpy`` copies into a packed record array (one per run of neighbouring channels of one type) and
+one ``write``; and the file is a readable MDF 4 file at every moment after its header. asammdf remains the
+independent reader of everything written here (tests/master/test_mdf4_writer.py).
 
 The layout, one sorted data group (ASAM MDF 4.1.1; block and field names as in the standard):
 

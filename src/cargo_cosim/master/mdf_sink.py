@@ -6,8 +6,8 @@ so a long run costs neither the text formatting nor the size of a CSV. Real colu
 Enumeration int64, Boolean uint8.
 
 The file is written as the run goes (:mod:`cargo_cosim.master.mdf4_writer`, our streaming writer: asammdf's
-writer keeps the rows in a temporary file until ``save``, which leaves nothing after a kill -9 and costs more
-than the 1 us per row the format is for) into ``<target>.partial``: the header when the run starts, every block
+writer keeps the rows in a temporary file until ``save``, which leaves nothing after a kill -9 and costs more per
+row; benchmarks/bench_streaming.py compares them) into ``<target>.partial``: the header when the run starts, every block
 of rows with one ``write`` (in the operating system's hands at once, like the CSV's), the counts stored at every
 flush. When the run ends -- completed, failed or interrupted -- the file is finalized and renamed over the target
 (:mod:`cargo_cosim.master.partial_file`). After a kill -9 the ``.partial`` is an unfinalized MDF 4 file
