@@ -47,8 +47,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
-from bench_common import REPO, ensure_ssp
 
+from bench_common import REPO, ensure_ssp
 from cargo_cosim.master.csv_sink import whole_rows
 from cargo_cosim.master.mdf4_writer import ID_FINALIZED, ID_UNFINALIZED
 from cargo_cosim.master.result import SimulationResult
@@ -219,7 +219,8 @@ def part_sinks(ssp: Path, quick: bool) -> list[str]:
 def part_loop(ssp: Path, quick: bool, baseline_src: Path, rounds: int | None = None) -> list[str]:
     stop = 20.0 if quick else 100.0
     rounds = rounds or (2 if quick else 3)
-    runs: dict[str, list[dict[str, float]]] = {"before (memory)": [], "streaming (memory)": [], "streaming (CSV sink)": []}
+    runs: dict[str, list[dict[str, float]]] = {"before (memory)": [], "streaming (memory)": [],
+                                               "streaming (CSV sink)": []}
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(rounds):
             for label, done in runs.items():
@@ -254,8 +255,8 @@ def part_whole(ssp: Path, quick: bool, baseline_src: Path) -> list[str]:
                                  ("--output x.mf4", ("--output", str(Path(tmp) / "x.mf4"), "--force"))):
                 wall, rss, code, err = run_measured(run_ssp_argv(ssp, stop, *extra), _env(REPO / "src"))
                 results[(label, stop)] = (wall, rss)
-                lines.append(f"  {stop:6g} s  {label:15s} {wall:7.2f} s  {rss:6.0f} MiB" + ("" if code == 0 else
-                                                                                          f"  exit {code}: {err[-200:]}"))
+                failed = "" if code == 0 else f"  exit {code}: {err[-200:]}"
+                lines.append(f"  {stop:6g} s  {label:15s} {wall:7.2f} s  {rss:6.0f} MiB" + failed)
         for label, extra in (("no output", ()), ("--output x.csv", ("--output", str(Path(tmp) / "b.csv"),
                                                                     "--force"))):
             wall, rss, code, err = run_measured(run_ssp_argv(ssp, 100.0, *extra), _env(baseline_src))
@@ -340,7 +341,8 @@ def part_long(ssp: Path, quick: bool, formats: Sequence[str] = ("csv", "mf4")) -
                     else:
                         ident, names, rows = mf4_rows(out, max_rows=n_rows)
                         same = f"finalized {ident == ID_FINALIZED}, "
-                    same += f"{len(rows)} rows equal to the in-memory run to the last bit: {equal_to(against, names, rows)}"
+                    same += (f"{len(rows)} rows equal to the in-memory run to the last bit: "
+                             f"{equal_to(against, names, rows)}")
                 lines.append(f"  {stop:6g} s --output x.{suffix}: {wall:7.1f} s, {peak:6.0f} MiB, file {size:.0f} MiB, "
                              f"{same}" + ("" if code == 0 else f", exit {code}: {err[-200:]}"))
                 out.unlink(missing_ok=True)
@@ -410,7 +412,8 @@ def part_kills(ssp: Path, quick: bool, formats: Sequence[str] = ("csv", "mf4")) 
             ref = reference(ssp, float(max(k[4][-1, 0] for k in kills if len(k[4]))) + 0.01) if longest else None
             with_rows = [k for k in kills if len(k[4])]
             equal = [ref is not None and equal_to(ref, k[3], k[4]) for k in with_rows]
-            lines.append(f"kill -9 x{n} at 0..5 s after the .partial appeared, 300 s run --output x.{suffix}: target intact "
+            lines.append(f"kill -9 x{n} at 0..5 s after the .partial appeared, 300 s run --output x.{suffix}: "
+                         "target intact "
                          f"{sum(k[0] for k in kills)}/{n}, .partial opened {sum(k[1] for k in kills)}/{n} "
                          f"({', '.join(sorted({k[2] for k in kills}))}), rows equal to an uninterrupted run's "
                          f"{sum(equal)}/{len(with_rows)} with rows, rows kept {[len(k[4]) for k in kills]}")
@@ -452,7 +455,8 @@ def part_kills(ssp: Path, quick: bool, formats: Sequence[str] = ("csv", "mf4")) 
             lines.append(f"SIGINT x{n} at 0.05..4 s --output x.{suffix}: exit codes {sorted(set(codes))}, runs with a "
                          f"traceback/[fatal]/more than one stderr line/cut row/.partial left: {bad}, "
                          + (f"finalized {finalized}/{n_files}, " if suffix == "mf4" else "")
-                         + f"rows equal to an uninterrupted run's {n_equal}/{len(results)} with rows, rows kept {kept_rows} "
+                         + f"rows equal to an uninterrupted run's {n_equal}/{len(results)} with rows, "
+                         f"rows kept {kept_rows} "
                          f"(-1: interrupted before the output was opened)")
             del ref
     return lines

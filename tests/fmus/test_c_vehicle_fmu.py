@@ -24,9 +24,12 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-from cargo_cosim.errors import FmuBuildError
 from cargo_cosim.cargo import c_vehicle as c_fmu
+from cargo_cosim.errors import FmuBuildError
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
+
+# Every test here needs the C vehicle built by cc (~5 s from a fresh cache) or its Python twin: the full suite's.
+pytestmark = pytest.mark.slow
 
 H_S = 1e-3  # communication step of most tests (the FMU's DefaultExperiment stepSize)
 PARAMS = {"m_tire": 30.0, "k_tire": 400e3, "c_tire": 0.0, "m_platform": 4000.0, "k_suspension": 265e3,
@@ -109,9 +112,13 @@ def fmu_run(unzipped: Path, md, params, u: np.ndarray, steps: np.ndarray) -> np.
 
 def logging_callbacks():
     """FMI callbacks whose logger records (status, message); FMPy's proxy formats the printf-style message."""
-    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                           fmi2CallbackLoggerTYPE)
     from fmpy.fmi1 import calloc, free
+    from fmpy.fmi2 import (
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+    )
 
     messages: list[tuple[int, str]] = []
 
@@ -126,7 +133,7 @@ def logging_callbacks():
         from fmpy.logging import addLoggerProxy
 
         addLoggerProxy(ctypes.byref(callbacks))
-    except Exception:  # no proxy on this platform: messages arrive unformatted (they contain no '%')
+    except Exception:  # noqa: BLE001 - no proxy on this platform: messages arrive unformatted (they contain no '%')
         pass
     return callbacks, messages
 

@@ -20,7 +20,6 @@ import os
 import subprocess
 import sys
 import sysconfig
-import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +27,8 @@ import pytest
 from fmpy import read_model_description
 
 from cargo_cosim.physics.road import SineRoad
+
+from support import SCRIPTS
 
 pytestmark = pytest.mark.thirdparty
 FIX = ("set CARGO_COSIM_PYTHON to a python3 that has numpy and scipy (a venv's bin/python3 works), or preload "
@@ -41,11 +42,13 @@ def _site_packages() -> str:
     import scipy
 
     folders = [str(Path(m.__file__).resolve().parents[1]) for m in (numpy, scipy)]
-    return os.pathsep.join(dict.fromkeys(folders + [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]))
+    paths = sysconfig.get_paths()
+    return os.pathsep.join(dict.fromkeys(folders + [paths["purelib"], paths["platlib"]]))
 
 
 def _broken_package(folder: Path, name: str) -> Path:
-    """A folder holding a package ``name`` whose import raises ImportError (put first on PYTHONPATH to hide the real one)."""
+    """A folder holding a package ``name`` whose import raises ImportError (put first on PYTHONPATH to hide the
+    real one)."""
     package = folder / name
     package.mkdir(parents=True)
     (package / "__init__.py").write_text(f'raise ImportError("{name} deliberately broken for a test")\n')
@@ -77,6 +80,7 @@ def _columns(rows: list) -> dict:
 
 
 # ------------------------------------------------------------------------------------- ecos without LD_PRELOAD
+@pytest.mark.slow
 def test_ecos_runs_the_fmus_with_only_pythonpath_set(built_fmus, ecos, tmp_path):
     """No LD_PRELOAD, no PATH, no HOME: the binary finds <prefix>/lib/libpython3.Y.so from PYTHONPATH."""
     env = {"PYTHONPATH": _site_packages()}
@@ -94,14 +98,15 @@ def test_ecos_runs_the_fmus_with_only_pythonpath_set(built_fmus, ecos, tmp_path)
     assert np.max(np.abs(road["z"][1:] - sine.z_m(road["time"][1:]))) < 1e-6
     assert road["z"][-1] > 1e-4  # really moving: 0.5 mm sin(2 pi 0.33 Hz 0.099 s) = 0.1 mm
     # the symptom of the bug: every parameter read 0; now each reads its declared start value
-    starts = {v.name: float(v.start) for v in read_model_description(str(built_fmus["VehicleSuspension"])).modelVariables
-              if v.causality == "parameter"}
+    md = read_model_description(str(built_fmus["VehicleSuspension"]))
+    starts = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"}
     assert starts["k_tire"] > 0.0
     for name, start in starts.items():
         assert np.all(results["VehicleSuspension"][name] == pytest.approx(start, rel=1e-6, abs=1e-6)), name
     assert np.all(np.abs(results["CargoSecuring"]["tension_1"] - 22314.6) < 1e-6)  # at rest: T0 (paper Eq. 10)
 
 
+@pytest.mark.slow
 def test_ecos_finds_the_libpython_of_python3_on_path(built_fmus, ecos, tmp_path):
     """Only PATH (this interpreter's folder first): the binary asks that python3 for its libpython; numpy is in its
     own site-packages."""
@@ -115,6 +120,7 @@ def test_ecos_finds_the_libpython_of_python3_on_path(built_fmus, ecos, tmp_path)
     assert np.all(data["k_tire"] > 0.0)
 
 
+@pytest.mark.slow
 def test_ecos_uses_an_explicit_libpython(built_fmus, ecos, tmp_path):
     """CARGO_COSIM_LIBPYTHON names the library; numpy comes from that Python's own site-packages, or, when this
     interpreter is a virtual environment's (whose numpy the base Python does not see), from PYTHONPATH."""
@@ -131,6 +137,7 @@ def test_ecos_uses_an_explicit_libpython(built_fmus, ecos, tmp_path):
     assert np.all(data["k_tire"] > 0.0)
 
 
+@pytest.mark.slow
 def test_ecos_runs_in_the_environment_of_cargo_cosim_python(built_fmus, ecos, tmp_path):
     """CARGO_COSIM_PYTHON names a python3 (this one, a venv's in a plain venv): its libpython is loaded and its
     sys.path used, so numpy comes from where that python3 has it, with no PATH and no PYTHONPATH."""
@@ -159,6 +166,7 @@ def test_ecos_fails_loudly_when_libpython_cannot_be_loaded(built_fmus, ecos, tmp
     assert len(_csv_rows(tmp_path / "VehicleSuspension.csv")) <= 1  # a header at most: not one row of results
 
 
+@pytest.mark.slow
 def test_ecos_fails_loudly_when_the_model_cannot_import_numpy(built_fmus, ecos, tmp_path):
     """libpython loads, but numpy does not import: fmi2Instantiate fails, the reason reaches stderr."""
     fake = _broken_package(tmp_path / "fake", "numpy")
@@ -171,52 +179,31 @@ def test_ecos_fails_loudly_when_the_model_cannot_import_numpy(built_fmus, ecos, 
 
 
 # ------------------------------------------------------------------------------------------ Python hosts
-FMPY_SCRIPT = textwrap.dedent('''
-    import sys
-    from fmpy import simulate_fmu
-    try:
-        result = simulate_fmu(sys.argv[1], stop_time=0.1, output_interval=1e-3, output=["z"])
-    except Exception as exc:
-        print("REFUSED", exc, flush=True)
-        sys.exit(3)
-    print("Z", repr(float(result["z"][-1])), flush=True)
-    import os
-    os._exit(0)  # skip interpreter teardown: see tests/fmus/test_fmus_isolation.py (EPILOGUE)
-''')
 
 
+@pytest.mark.slow
 def test_fmpy_ignores_the_libpython_search(built_fmus, tmp_path):
     """In a Python host libpython is already global: CARGO_COSIM_LIBPYTHON (here bogus) is never looked at."""
     env = dict(os.environ, CARGO_COSIM_LIBPYTHON=str(tmp_path / "bogus.so"))
-    done = subprocess.run([sys.executable, "-c", FMPY_SCRIPT, str(built_fmus["RoadProfile"])], capture_output=True,
-                          text=True, timeout=180, env=env)
+    done = subprocess.run([sys.executable, str(SCRIPTS / "fmpy_simulate_one.py"), str(built_fmus["RoadProfile"])],
+                          capture_output=True, text=True, timeout=180, env=env)
     assert done.returncode == 0, done.stderr[-2000:]
     z = float(done.stdout.split("Z", 1)[1])
     assert z == pytest.approx(SineRoad.from_frequency(0.5e-3, 0.33, 60 / 3.6).z_m(0.1), abs=1e-12)
 
 
+@pytest.mark.slow
 def test_fmpy_reports_a_model_that_cannot_import(built_fmus, tmp_path):
     """FMPy honours the NULL: it raises, and the binary's message (cause and fix) is on stderr."""
     # the vehicle's physics imports scipy (scipy.linalg.expm), FMPy does not; the road no longer needs scipy at all
     fake = _broken_package(tmp_path / "fake", "scipy")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(fake), os.environ.get("PYTHONPATH", "")]))
-    done = subprocess.run([sys.executable, "-c", FMPY_SCRIPT.replace('"z"', '"z_platform"'),
-                           str(built_fmus["VehicleSuspension"])], capture_output=True, text=True, timeout=180, env=env)
+    done = subprocess.run([sys.executable, str(SCRIPTS / "fmpy_simulate_one.py"),
+                           str(built_fmus["VehicleSuspension"]), "z_platform"],
+                          capture_output=True, text=True, timeout=180, env=env)
     assert done.returncode == 3, f"{done.stdout}\n{done.stderr[-2000:]}"
     assert "REFUSED" in done.stdout
     assert "scipy deliberately broken for a test" in done.stderr and FIX in done.stderr
-
-
-LIBCOSIM_SCRIPT = textwrap.dedent('''
-    import os, sys
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimSlave import CosimLocalSlave
-    log_output_level(CosimLogLevel.ERROR)
-    slave = CosimLocalSlave(fmu_path=sys.argv[1], instance_name="road")
-    # libcosimpy does not check for a failed creation (adding the NULL slave segfaults in libcosimc): check here
-    print("CREATED" if slave.ptr() else "REFUSED", flush=True)
-    os._exit(0)
-''')
 
 
 def test_libcosim_reports_a_model_that_cannot_import(built_fmus, tmp_path):
@@ -224,7 +211,7 @@ def test_libcosim_reports_a_model_that_cannot_import(built_fmus, tmp_path):
         pytest.skip("libcosimpy is not installed (pip install libcosimpy)")
     fake = _broken_package(tmp_path / "fake", "scipy")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(fake), os.environ.get("PYTHONPATH", "")]))
-    done = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, str(built_fmus["VehicleSuspension"])],
+    done = subprocess.run([sys.executable, str(SCRIPTS / "libcosim_create.py"), str(built_fmus["VehicleSuspension"])],
                           capture_output=True, text=True, timeout=180, env=env)
     assert done.returncode == 0, done.stderr[-2000:]
     # libcosim saw the NULL from fmi2Instantiate and refused the slave (its logger also writes to stdout)

@@ -16,39 +16,17 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import textwrap
 import zipfile
 
 import pytest
 
-SCRIPT = textwrap.dedent('''
-    import shutil, sys
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
-
-    unload = sys.argv[1] == "unload"
-    for path in sys.argv[2:]:
-        md = read_model_description(path)
-        folder = extract(path)
-        s = FMU2Slave(guid=md.guid, unzipDirectory=folder, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="exit")
-        s.instantiate(); s.setupExperiment(startTime=0.0); s.enterInitializationMode(); s.exitInitializationMode()
-        s.doStep(0.0, 1e-3)
-        s.terminate()
-        if unload:
-            s.freeInstance()                    # fmi2FreeInstance and dlclose of the FMU's binary
-        else:
-            s.fmi2FreeInstance(s.component)     # the binary stays loaded until the process exits
-        shutil.rmtree(folder, ignore_errors=True)
-    print("results written", flush=True)
-    # no os._exit: the interpreter and the C runtime tear down normally
-''')
+from support import SCRIPTS
 
 
 def _run(mode: str, fmus) -> subprocess.CompletedProcess:
     env = dict(os.environ, MALLOC_CHECK_="3", MALLOC_PERTURB_="165")
-    return subprocess.run([sys.executable, "-c", SCRIPT, mode, *map(str, fmus)], capture_output=True, text=True,
-                          check=False, timeout=180, env=env)
+    return subprocess.run([sys.executable, str(SCRIPTS / "process_exit.py"), mode, *map(str, fmus)],
+                          capture_output=True, text=True, check=False, timeout=180, env=env)
 
 
 def _check(done: subprocess.CompletedProcess) -> None:
@@ -72,6 +50,7 @@ def test_normal_interpreter_exit(built_fmus, mode):
     _check(_run(mode, [built_fmus["RoadProfile"]]))
 
 
+@pytest.mark.slow
 @linux_only
 def test_every_fmu_in_one_process_exits_cleanly(built_fmus):
     """All five FMUs (five copies of the binary) instantiated, stepped and freed in one process."""

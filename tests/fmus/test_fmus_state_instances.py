@@ -1,4 +1,5 @@
-"""State round trips, two instances of each FMU in one process, and all three FMUs coupled in one process."""
+"""State round trips, two instances of each FMU in one process, and the road, vehicle and cargo FMUs coupled in
+one process."""
 
 from __future__ import annotations
 
@@ -6,11 +7,12 @@ import math
 
 import numpy as np
 import pytest
-from fmu_test_harness import Unpacked, free, run_steps
 
 from cargo_cosim.physics.cargo_vertical import CargoVertical, CargoVerticalParams
 from cargo_cosim.physics.road import SineRoad
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
+
+from support.fmu_test_harness import Unpacked, free, run_steps
 
 # model, parameters, inputs(t) for each step, outputs compared
 CASES = {

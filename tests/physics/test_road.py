@@ -120,6 +120,7 @@ def test_sine_road_paper_case_from_frequency():
 
 
 # --- harmonic road -------------------------------------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("road_class", list(CLASS_SEEDS))
 def test_harmonic_psd_matches_iso8608(road_class):
     road, z = harmonic_record(road_class, CLASS_SEEDS[road_class])
@@ -226,6 +227,7 @@ def test_noise_sigma_class_e_is_76_5_mm():
     assert road.a_per_s == pytest.approx(2 * math.pi * 0.011 * V, rel=1e-15)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("road_class", list(CLASS_SEEDS))
 def test_noise_psd_matches_its_target(road_class):
     road, z = noise_record(road_class, CLASS_SEEDS[road_class])
@@ -240,6 +242,7 @@ def test_noise_psd_matches_its_target(road_class):
     assert np.mean(gd[band] / road.spectrum.psd_m3(n[band])) == pytest.approx(1.0, rel=0.10)
 
 
+@pytest.mark.slow
 def test_noise_rms_is_its_stationary_sigma():
     # 100 km = 6900 correlation lengths 1/(2 pi n00) = 14.5 m: the sample RMS has a relative spread ~ 0.9 %.
     # The exact update keeps the stationary variance for any dt, so a 10 ms grid is enough for the RMS.
@@ -294,6 +297,7 @@ def test_noise_grid_values_do_not_depend_on_the_callers_step(step_s):
     np.testing.assert_allclose(values[:, 1], np.diff(z_grid)[segment] / 1e-3, rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_noise_long_jump_and_late_grid_points():
     spectrum = Iso8608Spectrum.from_class("E")
     # a jump over 600 000 grid steps (generated in chunks) lands on the same values as sample_profile
@@ -304,8 +308,8 @@ def test_noise_long_jump_and_late_grid_points():
     # (q ~ 1e8, ulp 1.5e-8): it must still count as the grid point (frac = 0)
     late = FilteredWhiteNoiseRoad(spectrum, V, dt_internal_s=1e-3)
     assert abs(100_002_470 * 0.7e-3 / 1e-3 - 70_001_729) > 1e-9  # 1.5e-8 steps off: beyond the fixed tolerance
-    assert late._grid_position(100_002_470 * 0.7e-3) == (70_001_729, 0.0)
-    j, frac = late._grid_position(100_002_471 * 0.7e-3)
+    assert late._grid_position(100_002_470 * 0.7e-3) == (70_001_729, 0.0)  # noqa: SLF001 - white-box: the rounding
+    j, frac = late._grid_position(100_002_471 * 0.7e-3)  # noqa: SLF001
     assert j == 70_001_729 and frac == pytest.approx(0.7, abs=1e-6)
 
 
@@ -336,7 +340,8 @@ def test_noise_buffered_normals_are_the_generators_sequence():
     # is the generator's whole state)
     assert road.get_state().grid_index == 1699
     key = portable_random.stream_key(21, portable_random.STREAM_NOISE_NORMALS)
-    assert road.get_state().z_next_m == road._beta_m * portable_random.normal(key, 1700) + road._alpha * z_grid[1699]
+    beta_m, alpha = road._beta_m, road._alpha  # noqa: SLF001 - white-box: the discrete update's coefficients
+    assert road.get_state().z_next_m == beta_m * portable_random.normal(key, 1700) + alpha * z_grid[1699]
     assert road.value_at(1.7)[0] == z_grid[1700] and road.value_at(1.701)[0] == z_grid[1701]
 
 

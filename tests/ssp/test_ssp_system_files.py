@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from cargo_cosim.ssp import load_system, read_ssd, read_ssv, unpack_ssp
 from cargo_cosim.cargo.system import PARAMETER_SETS, generated_files
+from cargo_cosim.ssp import load_system, read_ssd, read_ssv, unpack_ssp
 
 REPO = Path(__file__).resolve().parents[2]
 SSP_DIR = REPO / "ssp"

@@ -157,7 +157,8 @@ def rewrite_imports(source: str, filename: str, bundle: str, private_pythonfmu: 
             names = [alias.name for alias in node.names]
             for alias in node.names:
                 if alias.name.split(".")[0] in ("cargo_cosim", "pythonfmu") and "." in alias.name and not alias.asname:
-                    raise FmuBuildError(f"{filename}:{node.lineno}: write 'import {alias.name} as ...' or a from-import")
+                    raise FmuBuildError(f"{filename}:{node.lineno}: write 'import {alias.name} as ...' "
+                                        "or a from-import")
         else:
             continue
         for name in names:
@@ -320,7 +321,7 @@ def build_all(out_dir: Optional[Path] = None, models_dir: Path = MODELS_DIR) -> 
 
 
 def build_digest(models_dir: Path = MODELS_DIR) -> str:
-    """One digest over the three FMUs' sources (for caches of built FMUs, e.g. the test fixture)."""
+    """One digest over the sources of every FMU of ``MODELS`` (for caches of built FMUs, e.g. the test fixture)."""
     h = hashlib.sha256()
     for name, script in model_scripts(models_dir).items():
         h.update(f"{name}={source_digest(script)}\n".encode())

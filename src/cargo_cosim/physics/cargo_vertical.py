@@ -28,17 +28,16 @@ start of the step. How the platform moves inside the step is :class:`PlatformMot
   the paper's sine road: platform amplitude 4.7 % off the analytic one).
 * ``EXTRAPOLATED``: ``z_p(tau) = z_p + v_p tau``, ``v_p(tau) = v_p`` -- the displacement follows the velocity it
   comes with (first-order hold), for masters that do not extrapolate (e.g. a plain fixed-step host). Do not combine
-  it with a master that already extrapolates z_platform: the lead would be counted twice (measured: the 10 ms
-  linear-extrapolation error of run_ssp grows from 0.45 um to 64 um on the class-E system).
+  it with a master that already extrapolates z_platform: the lead would be counted twice (the error of a 10 ms
+  run_ssp run with linear extrapolation grows by two orders of magnitude; benchmarks/bench_accuracy.py).
 
 EQUIVALENT is integrated exactly for either motion (matrix exponential of the system augmented with the platform
 state, cached per step size). ROPES uses classical RK4 on ``ceil(dt / max_substep_s)`` equal substeps (<= 0.5 ms
 by default): at the rope model's 6.3 Hz (omega h = 0.02) the local truncation error is ~(omega h)^5 / 120 = 3e-11
 relative, so the result does not depend on the caller's step beyond the platform motion assumed inside it.
-Measured on ropes-class-E-60kmh (20 s of a run_ssp platform motion, overloaded and slack ropes included), max
-|z_cargo| 453 mm, against 0.01 ms substeps: 8e-14 m at 0.1 ms, 3.1e-12 m at 0.25 ms, 4.9e-11 m at 0.5 ms,
-7.8e-10 m at 1 ms, at 198 / 89 / 43 / 23 us per 1 ms step; 0.5 ms (was 0.1 ms) costs nothing that any coupling
-error (4 um at 1 ms) could show.
+The default 0.5 ms was chosen against 0.01 ms substeps on ropes-class-E-60kmh (overloaded and slack ropes
+included): its substep error there stays orders of magnitude below the coupling error of a 1 ms communication
+step, at a fraction of the cost of finer substeps.
 """
 
 from __future__ import annotations
@@ -135,7 +134,7 @@ class _VerticalRopes:
 
     def __post_init__(self) -> None:
         rows = tuple(zip(self.horizontal_sq_m2, self.vertical_m, self.rest_lengths_m, self.axial_stiffness_N_per_m))
-        counts: dict = {}
+        counts: dict[tuple[float, float, float, float], int] = {}
         for row in rows:
             counts[row] = counts.get(row, 0) + 1
         object.__setattr__(self, "_rows", rows)
@@ -239,7 +238,7 @@ class CargoVertical:
             raise ParameterError("params", params, "a CargoVerticalParams")
         self.params = params
         self._ropes = _vertical_ropes(params.geometry, params.rope)
-        self._discrete_cache: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        self._discrete_cache: dict[float, tuple[float, ...]] = {}
 
     def force_on_cargo_N(self, z_rel_m: float, v_rel_m_per_s: float) -> float:
         """:func:`securing_force_on_cargo_N` of this model for floats the caller has checked to be finite (hot path)."""
