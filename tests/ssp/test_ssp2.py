@@ -82,12 +82,21 @@ def test_the_schema_follows_the_document_version() -> None:
         parse_ssd(parse_bytes(_ssd("1.0", "<ssc:Float64/>"), "v1"), None)
 
 
+@pytest.mark.parametrize("element, master_type", [
+    ("<ssc:Int64/>", VariableType.INT64), ("<ssc:UInt32/>", VariableType.INT64),
+    ("<ssc:UInt64/>", VariableType.UINT64), ("<ssc:Binary/>", VariableType.BINARY),
+], ids=["int64", "uint32", "uint64", "binary"])
+def test_ssp2_wide_integer_and_binary_connectors_keep_their_type(element: str, master_type: VariableType) -> None:
+    # each travels in a master type that holds it exactly (VariableType's doc); the element name is kept
+    connector = parse_ssd(parse_bytes(_ssd("2.0", element), "t.ssd"), None).system.connectors[0]
+    assert connector.type is master_type
+    assert connector.declared_type == element[5:-2]
+
+
 @pytest.mark.parametrize("element, says", [
     ("<ssc:Clock/>", "clocks are not supported"),
-    ("<ssc:Int64/>", "Int64 values are not supported"),
-    ("<ssc:UInt64/>", "UInt64 values are not supported"),
     ('<ssc:Float64/><ssc:Dimension size="3"/>', "array connectors"),
-], ids=["clock", "int64", "uint64", "array"])
+], ids=["clock", "array"])
 def test_unsupported_ssp2_connectors_are_refused_naming_the_connector(element: str, says: str) -> None:
     with pytest.raises(SspSchemaError, match=says) as info:
         parse_ssd(parse_bytes(_ssd("2.0", element), "t.ssd"), None)

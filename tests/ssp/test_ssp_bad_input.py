@@ -265,7 +265,8 @@ def test_unsupported_component_kinds_listed_together(toy_dir):
         load_system(toy_dir)
 
 
-def test_binary_connector_refused_with_file_and_component(toy_dir):
+def test_binary_connector_on_a_real_variable_refused_with_file_and_connector(toy_dir):
     put(toy_dir, system(src='<ssd:Connector name="y" kind="output"><ssc:Binary/></ssd:Connector>'))
-    with pytest.raises(SspSchemaError, match=r"SystemStructure.ssd: component 'src': connector 'y': Binary"):
+    with pytest.raises(SspError, match=r"SystemStructure.ssd: connector 'src.y': type Binary does not match the "
+                                       r"FMU variable's type Real"):
         load_system(toy_dir)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import ctypes
 import enum
 from dataclasses import dataclass
-from typing import Callable, Mapping, Optional, Protocol, Sequence, Tuple, runtime_checkable
+from typing import Any, Callable, Mapping, Optional, Protocol, Sequence, Tuple, runtime_checkable
 
 from ..ssp.flat import ScalarValue, VariableType
 
@@ -85,13 +85,18 @@ class VariableInfo:
         )
 
 
-def buffer_type(var_type: VariableType):
-    """The ctypes element type of a value buffer for ``var_type`` (fmi2Real, fmi2Integer, fmi2Boolean, fmi2String)."""
-    if var_type is VariableType.REAL:
-        return ctypes.c_double
-    if var_type is VariableType.STRING:
-        return ctypes.c_char_p
-    return ctypes.c_int  # Integer, Enumeration, Boolean (fmi2Boolean is an int)
+_BUFFER_TYPES: Mapping[VariableType, Any] = {
+    VariableType.REAL: ctypes.c_double, VariableType.STRING: ctypes.c_char_p,
+    VariableType.INT64: ctypes.c_int64, VariableType.UINT64: ctypes.c_uint64,
+    # Binary values are Python bytes (an FMU's fmi3Binary pointers are valid only until its next call)
+    VariableType.BINARY: ctypes.py_object,
+}
+
+
+def buffer_type(var_type: VariableType) -> Any:
+    """The ctypes element type of a value buffer for ``var_type``: fmi2Real (double), fmi2Integer, fmi2Boolean
+    (both int), fmi2String (char*), and the FMI 3.0 types no FMI 2.0 one holds (``VariableType``'s doc)."""
+    return _BUFFER_TYPES.get(var_type, ctypes.c_int)  # Integer, Enumeration, Boolean (fmi2Boolean is an int)
 
 
 def fmi_type(var_type: VariableType) -> VariableType:

@@ -28,12 +28,16 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..errors import OptionError
 from ..ssp.flat import VariableType
 from .component import BoundCall, Component, VariableInfo, buffer_type, fmi_type
 from .settings import Extrapolation
 from .validate import Endpoint, ResolvedConnection
 
-_TYPES = (VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN, VariableType.STRING)
+_TYPES = (VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN, VariableType.STRING, VariableType.INT64,
+          VariableType.UINT64, VariableType.BINARY)
+# numpy view of a recorded read buffer per value type (the others hold int: Integer, Enumeration, Boolean)
+_RECORD_DTYPES = {VariableType.REAL: np.float64, VariableType.INT64: np.int64, VariableType.UINT64: np.uint64}
 
 
 @dataclass
@@ -192,6 +196,10 @@ def build_exchange(
         if rc.source.info not in lst:
             lst.append(rc.source.info)
         inputs[rc.target.component].setdefault(fmi_type(rc.target.info.type), []).append(rc.target.info)
+    binary = [ep.info.name for ep in record if ep.info.type is VariableType.BINARY]
+    if binary:  # no result column holds bytes (the rows are numbers, Strings kept as text)
+        raise OptionError(f"record: Binary variable(s) {', '.join(binary)} cannot be recorded (a result row holds "
+                          "numbers and text; a Binary value can still be connected)")
     for ep in record:
         lst = recorded[ep.component].setdefault(fmi_type(ep.info.type), [])
         if ep.info not in lst:
@@ -242,7 +250,8 @@ def build_exchange(
 
     for rc in connections:
         t = fmi_type(rc.target.info.type)
-        rs = plans[rc.source.component].reads[t]
+        # the source's own type: an Integer source may feed an Int64 target (validate: exact widening)
+        rs = plans[rc.source.component].reads[fmi_type(rc.source.info.type)]
         src_buf = rs.buffer
         si = rs.slot(rc.source.info.name)
         ws = plans[rc.target.component].writes[t]
@@ -317,7 +326,7 @@ def record_views(plans: Sequence[ComponentExchange]) -> List[Tuple[ReadSet, np.n
         for rs in plan.reads.values():
             n_rec = len(rs.infos) - rs.record_start
             if n_rec and rs.var_type is not VariableType.STRING:
-                dtype = np.float64 if rs.var_type is VariableType.REAL else np.intc
+                dtype = _RECORD_DTYPES.get(rs.var_type, np.intc)
                 if rs.get_late is not None:
                     out.append((rs, np.frombuffer(rs.late_buffer, dtype=dtype), n_rec))
                     continue

@@ -13,14 +13,14 @@ import ctypes
 import functools
 import sys
 from pathlib import Path
-from typing import Dict, Mapping, Optional, Sequence
+from typing import Any, Dict, Mapping, Optional, Sequence, Union
 
 from ..errors import SimulationError, SspError
-from ..ssp.flat import ScalarValue, VariableType
+from ..ssp.flat import SSP1_TYPE_NAMES, ScalarValue, VariableType
 from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Variability, buffer_type, fmi_type
-from .fmu_cache import unpacked_fmu
+from .fmu_base import FmuComponentBase
 
-_TYPE_BY_NAME = {t.value: t for t in VariableType}
+_TYPE_BY_NAME = {t.value: t for t in VariableType if t.value in SSP1_TYPE_NAMES}
 _FMI2_LAST_SUCCESSFUL_TIME, _FMI2_TERMINATED = 2, 3  # fmi2StatusKind (FMI 2.0.4 section 4.2.3)
 
 # FMI call family per variable type: (getter, setter) names of the raw functions in FMU2Slave._functions
@@ -102,38 +102,26 @@ def _shared_logger():
     return _SHARED_LOGGER
 
 
-class Fmu2Component:
-    """One instance of an FMI 2.0 co-simulation FMU.
+class Fmu2Component(FmuComponentBase):
+    """One instance of an FMI 2.0 co-simulation FMU (life cycle and FMU state: :mod:`.fmu_base`).
 
     ``unpack_memo`` maps FMU file -> unpacked folder so that several instances of one file share one unpack.
     """
 
+    fmi_version = "2.0"
+
     def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
-        from fmpy import read_model_description
+        super().__init__(name, fmu_path, unpack_memo)
+        self.variables: Mapping[str, VariableInfo] = read_variables(self.model_description)
+        self._callbacks: Any = None
 
-        self.name = name
-        self.fmu_path = Path(fmu_path)
-        self._folder = unpacked_fmu(self.fmu_path, unpack_memo)
-        try:
-            md = read_model_description(str(self._folder))
-        except Exception as exc:
-            raise SspError(f"{self.fmu_path}: cannot read modelDescription.xml: {exc}") from None
-        if md.fmiVersion != "2.0":
-            raise SspError(f"{self.fmu_path}: fmiVersion {md.fmiVersion!r} is not supported (expected '2.0')")
-        if md.coSimulation is None:
-            raise SspError(f"{self.fmu_path}: the FMU does not support co-simulation (no <CoSimulation>)")
-        self.model_description = md
-        self.variables: Mapping[str, VariableInfo] = read_variables(md)
-        self._slave = None
-        self._instance = None
-        self._raw: Dict[str, object] = {}
-        self._terminated = False
-        self.messages: list = []
-        self._callbacks = None
-
-    def _make_callbacks(self):
-        from fmpy import calloc, free
-        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions
+    def _make_callbacks(self) -> Any:
+        from fmpy import calloc, free  # noqa: PLC0415 -- FMPy is loaded only when an FMU is opened
+        from fmpy.fmi2 import (  # noqa: PLC0415
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+        )
 
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = _shared_logger()
@@ -145,37 +133,18 @@ class Fmu2Component:
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         try:  # FMPy's proxy formats the printf-style arguments of the message
-            from fmpy.logging import addLoggerProxy
+            from fmpy.logging import addLoggerProxy  # noqa: PLC0415
 
             addLoggerProxy(ctypes.byref(callbacks))
-        except Exception:  # pragma: no cover - without the proxy the raw message is still logged
+        except Exception:  # noqa: BLE001  # pragma: no cover - without the proxy the raw message is still logged
             pass
         self._callbacks = callbacks  # the FMU keeps a pointer to it: it must outlive the instance
         return callbacks
 
-    # -- life cycle -------------------------------------------------------------------------------------------
-    def _fail(self, call: str, exc: BaseException) -> SimulationError:
-        status = getattr(exc, "status", None)
-        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(exc))
-        said = self.last_message()
-        return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
-
-    def _log(self, component, instance_name, status, category, message) -> None:
-        """fmi2CallbackLogger: keep warnings and errors (the failure's message quotes the last one) and echo
-        warnings and discards to stderr as they come; an error or fatal message reaches the user once, in the
-        one line of the failed call it explains (``_fail``)."""
-        if status >= 1:
-            text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
-            self.messages.append(text)
-            del self.messages[:-20]
-            if status < Status.ERROR:
-                # our FMUs start their messages with the instance name already
-                shown = text if text.startswith(f"{self.name}: ") else f"{self.name}: {text}"
-                print(f"[{Status.label(status)}] {shown}", file=sys.stderr)
-
-    def last_message(self) -> Optional[str]:
-        """The FMU's last warning/error log message, if any."""
-        return self.messages[-1] if self.messages else None
+    def _log(self, component: object, instance_name: object, status: int, category: object,
+             message: object) -> None:
+        """fmi2CallbackLogger: :meth:`FmuComponentBase._keep_message`."""
+        self._keep_message(status, message)
 
     def instantiate(self) -> None:
         from fmpy.fmi2 import FMU2Slave
@@ -227,34 +196,16 @@ class Fmu2Component:
         except Exception as exc:
             raise self._fail("fmi2EnterInitializationMode", exc) from None
 
-    def exit_initialization_mode(self) -> None:
-        try:
-            self._slave.exitInitializationMode()
-        except Exception as exc:
-            raise self._fail("fmi2ExitInitializationMode", exc) from None
-
-    def terminate(self) -> None:
-        if self._slave is not None and self._instance is not None and not self._terminated:
-            self._terminated = True
-            try:
-                self._slave.terminate()
-            except Exception as exc:
-                raise self._fail("fmi2Terminate", exc) from None
-
-    def free(self) -> None:
-        """fmi2FreeInstance. The shared library stays loaded until :meth:`unload`."""
-        if self._slave is not None and self._instance is not None:
-            instance, self._instance = self._instance, None
-            self._raw = {}
-            self._slave.fmi2FreeInstance(instance)
-
     def unload(self) -> None:
-        """Unload the shared library; the master calls it only after *every* instance of the run is freed
-        (unloading one pythonfmu library while another pythonfmu FMU is still live crashes the process)."""
-        slave, self._slave = self._slave, None
-        _LOGGING.pop(getattr(self, "_log_key", 0), None)  # no instance of ours is left to log
-        if slave is not None:
-            slave.freeLibrary()
+        """:meth:`FmuComponentBase.unload`, and no instance of ours is left to log."""
+        _LOGGING.pop(getattr(self, "_log_key", 0), None)
+        super().unload()
+
+    def _free_instance(self, instance: Any) -> None:
+        self._slave.fmi2FreeInstance(instance)
+
+    def _deserialize(self, data: bytes) -> ctypes.c_void_p:
+        return self._slave.deSerializeFMUstate(data)  # type: ignore[no-any-return]
 
     # -- bound calls for the loop -----------------------------------------------------------------------------
     def _bind(self, raw_name: str, value_references: Sequence[int], buffer) -> BoundCall:
@@ -275,13 +226,6 @@ class Fmu2Component:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][1], value_references, buffer)
 
     # -- termination (FMI 2.0.4 section 4.2.3: fmi2DoStep returned fmi2Discard; fmi2GetBooleanStatus) -----------
-    @property
-    def default_step_size_s(self) -> Optional[float]:
-        """The FMU's ``DefaultExperiment stepSize`` [s], None when it declares none."""
-        de = self.model_description.defaultExperiment
-        step = getattr(de, "stepSize", None) if de is not None else None
-        return None if step is None else float(step)
-
     def terminated(self) -> bool:
         """``fmi2GetBooleanStatus(fmi2Terminated)``: the FMU asks to end the simulation (after fmi2Discard).
         False when the FMU does not answer with a status of ok/warning."""
@@ -309,9 +253,15 @@ def _address(pointer) -> int:
     return ctypes.cast(pointer, ctypes.c_void_p).value
 
 
-def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str):
+def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str) -> Union[float, int, bytes]:
     """Convert a typed start value to what the ctypes buffer of ``var_type`` holds; bad types name the variable."""
     try:
+        if var_type is VariableType.BINARY:  # (FMI 3.0 only)
+            if not isinstance(value, (bytes, bytearray)):
+                raise TypeError
+            return bytes(value)
+        if isinstance(value, (bytes, bytearray)):  # Binary values fit no other type
+            raise TypeError
         if var_type is VariableType.REAL:
             if isinstance(value, str):
                 raise TypeError

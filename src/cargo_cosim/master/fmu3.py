@@ -11,14 +11,18 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   Real = Float64 (a ``double`` buffer, bound directly) or Float32 (through a ``float`` scratch buffer: widening is
   exact, a set rounds to the FMU's Float32 as the FMU would store it); Integer = Int32 (an ``int`` buffer, bound
   directly) or Int8/UInt8/Int16/UInt16 (through a scratch buffer of that type, every value fits an ``int``
-  exactly); Boolean (``fmi3Boolean`` is a one-byte C ``bool``, the master's Boolean buffers hold ``int``: through
-  a ``bool`` scratch buffer, converted 0/1 both ways); String (``fmi3String``, bound directly); Enumeration
-  (FMI 3.0 enumerations travel as Int64: through an ``int64`` scratch buffer). Int64, UInt32 and UInt64 do not fit
-  the master's ``int`` buffers exactly; Binary and Clock variables and arrays (``<Dimension>``) are not exchanged:
-  such variables are listed in :attr:`Fmu3Component.unsupported` with the reason and refused by the checks that
-  name them.
+  exactly); Int64 = Int64 (an ``int64`` buffer, bound directly) or UInt32 (through a ``uint32`` scratch buffer,
+  every value fits an int64 exactly); UInt64 = UInt64 (a ``uint64`` buffer, bound directly): 64-bit values never
+  pass through a double; Boolean (``fmi3Boolean`` is a one-byte C ``bool``, the master's Boolean buffers hold
+  ``int``: through a ``bool`` scratch buffer, converted 0/1 both ways); String (``fmi3String``, bound directly);
+  Enumeration (FMI 3.0 enumerations travel as Int64: through an ``int64`` scratch buffer); Binary
+  (``fmi3GetBinary`` gives a size and a pointer per value, valid until the FMU's next call: copied into Python
+  ``bytes`` at once; ``fmi3SetBinary`` gets pointers into ``bytes`` the master keeps alive for the call).
+  Clock variables and arrays (``<Dimension>``) are not exchanged: such variables are listed in
+  :attr:`Fmu3Component.unsupported` with the reason and refused by the checks that name them.
   The converting calls have no raw form for the native loop except Boolean (``native3`` with the scratch buffer:
-  the C loop converts the same way); the others make the loop fall back to the Python backend, with the reason.
+  the C loop converts the same way); the others (and the 64-bit and Binary ones, whose copies the C loop does not
+  do) make the loop fall back to the Python backend, with the reason.
 - ``fmi3DoStep(instance, t, h, noSetFMUStatePriorToCurrentPoint, &eventHandlingNeeded, &terminateSimulation,
   &earlyReturn, &lastSuccessfulTime)``: the four outputs land in one :class:`StepOutputs` struct per instance.
   The FMU is instantiated with ``eventModeUsed = false`` and ``earlyReturnAllowed = false``: without Event Mode
@@ -32,24 +36,24 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   ``earlyReturn`` true although not allowed: the step returns discard with a message, the run fails (exit 1).
 - Structural parameters (causality ``structuralParameter``) among the start values are set first, between
   ``fmi3EnterConfigurationMode`` and ``fmi3ExitConfigurationMode`` (:meth:`Fmu3Component.set_start_values`).
+- Life cycle and FMU state (``fmi3GetFMUState`` & co.): :mod:`cargo_cosim.master.fmu_base`, shared with FMI 2.0.
 """
 
 from __future__ import annotations
 
 import ctypes
 import functools
-import sys
 from pathlib import Path
-from typing import Dict, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType
 from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Variability, buffer_type, fmi_type
 from .fmu2 import _address, _declared_float, _to_buffer_value
-from .fmu_cache import unpacked_fmu
+from .fmu_base import FmuComponentBase
 
 # FMI 3.0 type -> (master type, raw call family, element type of the FMU's buffer, bound directly?)
-_FMI3_TYPES: Dict[str, Tuple[VariableType, str, object, bool]] = {
+_FMI3_TYPES: Dict[str, Tuple[VariableType, str, Any, bool]] = {
     "Float64": (VariableType.REAL, "Float64", ctypes.c_double, True),
     "Float32": (VariableType.REAL, "Float32", ctypes.c_float, False),
     "Int32": (VariableType.INTEGER, "Int32", ctypes.c_int32, True),
@@ -57,15 +61,15 @@ _FMI3_TYPES: Dict[str, Tuple[VariableType, str, object, bool]] = {
     "UInt16": (VariableType.INTEGER, "UInt16", ctypes.c_uint16, False),
     "Int8": (VariableType.INTEGER, "Int8", ctypes.c_int8, False),
     "UInt8": (VariableType.INTEGER, "UInt8", ctypes.c_uint8, False),
+    "Int64": (VariableType.INT64, "Int64", ctypes.c_int64, True),
+    "UInt32": (VariableType.INT64, "UInt32", ctypes.c_uint32, False),
+    "UInt64": (VariableType.UINT64, "UInt64", ctypes.c_uint64, True),
     "Boolean": (VariableType.BOOLEAN, "Boolean", ctypes.c_bool, False),
     "String": (VariableType.STRING, "String", ctypes.c_char_p, True),
     "Enumeration": (VariableType.ENUMERATION, "Int64", ctypes.c_int64, False),
+    "Binary": (VariableType.BINARY, "Binary", ctypes.c_void_p, False),
 }
-_NOT_EXCHANGED = {"Int64": "Int64 values do not fit the master's 32-bit Integer exactly",
-                  "UInt32": "UInt32 values do not fit the master's 32-bit Integer exactly",
-                  "UInt64": "UInt64 values do not fit the master's 32-bit Integer exactly",
-                  "Binary": "Binary variables are not exchanged by the master",
-                  "Clock": "clocks are not supported (scheduled execution and clocked partitions)"}
+_NOT_EXCHANGED = {"Clock": "clocks are not supported (scheduled execution and clocked partitions)"}
 
 
 # fmi3GetFloat64TYPE & co. (instance, valueReferences, nValueReferences, values, nValues) with addresses
@@ -74,6 +78,9 @@ _GET_SET_BY_ADDRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_v
 # fmi3DoStepTYPE (fmi3FunctionTypes.h) with the instance and the output pointers as addresses
 _DO_STEP_BY_ADDRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_bool,
                                        ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p)
+# fmi3GetBinaryTYPE / fmi3SetBinaryTYPE (instance, vr, nvr, valueSizes, values, nValues) with addresses
+_BINARY_BY_ADDRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t,
+                                      ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t)
 
 
 class StepOutputs(ctypes.Structure):
@@ -83,11 +90,11 @@ class StepOutputs(ctypes.Structure):
                 ("early_return", ctypes.c_bool), ("last_successful_time_s", ctypes.c_double)]
 
 
-def read_variables3(model_description) -> Tuple[Dict[str, VariableInfo], Dict[str, str]]:
+def read_variables3(model_description: Any) -> Tuple[Dict[str, VariableInfo], Dict[str, str]]:
     """(name -> :class:`VariableInfo`, name -> why it is not exchanged) from an FMI 3.0 ``fmpy`` description."""
     out: Dict[str, VariableInfo] = {}
     unsupported: Dict[str, str] = {}
-    depends: Dict[str, Optional[tuple]] = {}
+    depends: Dict[str, Optional[Tuple[str, ...]]] = {}
     for unknown in getattr(model_description, "outputs", None) or ():
         deps = unknown.dependencies
         depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
@@ -117,74 +124,41 @@ def read_variables3(model_description) -> Tuple[Dict[str, VariableInfo], Dict[st
     return out, unsupported
 
 
-class Fmu3Component:
+class Fmu3Component(FmuComponentBase):
     """One instance of an FMI 3.0 co-simulation FMU (module doc for the type mapping and ``fmi3DoStep``)."""
 
     fmi_version = "3.0"  # the engine names the FMI 3.0 functions in its messages
 
     def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
-        from fmpy import read_model_description
-
-        self.name = name
-        self.fmu_path = Path(fmu_path)
-        self._folder = unpacked_fmu(self.fmu_path, unpack_memo)
-        try:
-            md = read_model_description(str(self._folder))
-        except Exception as exc:
-            raise SspError(f"{self.fmu_path}: cannot read modelDescription.xml: {exc}") from None
-        if md.fmiVersion != "3.0":
-            raise SspError(f"{self.fmu_path}: fmiVersion {md.fmiVersion!r} is not supported (expected '3.0')")
-        if md.coSimulation is None:
-            raise SspError(f"{self.fmu_path}: the FMU does not support co-simulation (no <CoSimulation>)")
-        self.model_description = md
+        super().__init__(name, fmu_path, unpack_memo)
+        md = self.model_description
         self.variables: Mapping[str, VariableInfo]
         self.variables, self.unsupported = read_variables3(md)
         self._fmi3_type = {mv.name: mv.type for mv in md.modelVariables if mv.name in self.variables}
         # FMI 3.0 value references are unique within an FMU (section 2.4.7), so one map finds each one's type
         # (the master asks Enumeration values with the Integer family: fmi_type)
         self._by_vr = {info.value_reference: self._fmi3_type[info.name] for info in self.variables.values()}
-        self._slave = None
-        self._instance = None
-        self._raw: Dict[str, object] = {}
-        self._terminated = False
         self._start_stop: Tuple[float, Optional[float]] = (0.0, None)
         self._outputs = StepOutputs()
-        self.messages: list = []
 
-    # -- messages ---------------------------------------------------------------------------------------------
-    def _fail(self, call: str, exc: BaseException) -> SimulationError:
-        status = getattr(exc, "status", None)
-        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(exc))
-        said = self.last_message()
-        return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
-
-    def _log(self, environment, status, category, message) -> None:
-        """fmi3LogMessageCallback: as :meth:`Fmu2Component._log` (warnings echoed, errors kept for the failure)."""
-        if status >= 1:
-            text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
-            self.messages.append(text)
-            del self.messages[:-20]
-            if status < Status.ERROR:
-                shown = text if text.startswith(f"{self.name}: ") else f"{self.name}: {text}"
-                print(f"[{Status.label(status)}] {shown}", file=sys.stderr)
-
-    def last_message(self) -> Optional[str]:
-        return self.messages[-1] if self.messages else None
+    def _log(self, environment: object, status: int, category: object, message: object) -> None:
+        """fmi3LogMessageCallback: :meth:`FmuComponentBase._keep_message`."""
+        self._keep_message(status, message)
 
     # -- life cycle -------------------------------------------------------------------------------------------
     def instantiate(self) -> None:
-        from fmpy.fmi3 import FMU3Slave
+        from fmpy.fmi3 import FMU3Slave  # noqa: PLC0415 -- FMPy is loaded only when an FMU is opened
 
         md = self.model_description
         try:
             slave = FMU3Slave(guid=md.instantiationToken, unzipDirectory=str(self._folder),
                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=self.name)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises bare Exceptions (or OSError) for a bad binary
             raise SimulationError(f"component {self.name!r}: cannot load the FMU's binary: {exc}") from None
         self._slave = slave
         try:  # FMPy keeps the callback object alive on the slave (slave.logMessage)
             slave.instantiate(loggingOn=False, eventModeUsed=False, earlyReturnAllowed=False, logMessage=self._log)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
             raise self._fail("fmi3InstantiateCoSimulation", exc) from None
         self._instance = slave.component
         self._raw = dict(slave._functions)  # noqa: SLF001 -- the raw ctypes pointers are FMPy's documented layer
@@ -205,12 +179,12 @@ class Fmu3Component:
         if structural:
             try:
                 self._slave.enterConfigurationMode()
-            except Exception as exc:
+            except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
                 raise self._fail("fmi3EnterConfigurationMode", exc) from None
             self._set_values(structural)
             try:
                 self._slave.exitConfigurationMode()
-            except Exception as exc:
+            except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
                 raise self._fail("fmi3ExitConfigurationMode", exc) from None
         self._set_values(others)
 
@@ -237,37 +211,17 @@ class Fmu3Component:
         start, stop = self._start_stop
         try:
             self._slave.enterInitializationMode(startTime=start, stopTime=stop)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
             raise self._fail("fmi3EnterInitializationMode", exc) from None
 
-    def exit_initialization_mode(self) -> None:
-        try:
-            self._slave.exitInitializationMode()
-        except Exception as exc:
-            raise self._fail("fmi3ExitInitializationMode", exc) from None
+    def _free_instance(self, instance: Any) -> None:
+        self._slave.fmi3FreeInstance(instance)
 
-    def terminate(self) -> None:
-        if self._slave is not None and self._instance is not None and not self._terminated:
-            self._terminated = True
-            try:
-                self._slave.terminate()
-            except Exception as exc:
-                raise self._fail("fmi3Terminate", exc) from None
-
-    def free(self) -> None:
-        """fmi3FreeInstance. The shared library stays loaded until :meth:`unload`."""
-        if self._slave is not None and self._instance is not None:
-            instance, self._instance = self._instance, None
-            self._raw = {}
-            self._slave.fmi3FreeInstance(instance)
-
-    def unload(self) -> None:
-        slave, self._slave = self._slave, None
-        if slave is not None:
-            slave.freeLibrary()
+    def _deserialize(self, data: bytes) -> ctypes.c_void_p:
+        return self._slave.deserializeFMUState(data)  # type: ignore[no-any-return]
 
     # -- bound calls for the loop -----------------------------------------------------------------------------
-    def _bind(self, direction: str, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def _bind(self, direction: str, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         kinds = [self._by_vr[int(vr)] for vr in value_references]
         if len(set(kinds)) > 1:  # mixed FMI 3.0 types behind one master type: one call per element
             calls = [self._bind_one(direction, kinds[i], [vr], buffer, i) for i, vr in enumerate(value_references)]
@@ -275,45 +229,54 @@ class Fmu3Component:
             def mixed() -> int:
                 return max(call() for call in calls)
 
-            reason = next((c.no_native for c in calls if hasattr(c, "no_native")),
+            reason = next((c.no_native for c in calls if hasattr(c, "no_native")),  # type: ignore[attr-defined]
                           f"component {self.name!r}: FMI 3.0 types {' and '.join(sorted(set(kinds)))} in one batch "
                           "are exchanged one by one in Python")
             mixed.no_native = reason  # type: ignore[attr-defined]
             return mixed
         return self._bind_one(direction, kinds[0], value_references, buffer, 0)
 
-    def _bind_one(self, direction: str, fmi3_type: str, value_references: Sequence[int], buffer,
+    def _bind_one(self, direction: str, fmi3_type: str, value_references: Sequence[int], buffer: Any,
                   offset: int) -> BoundCall:
         _, family, element, direct = _FMI3_TYPES[fmi3_type]
         n = len(value_references)
         vr_array = (ctypes.c_uint32 * n)(*value_references)
         raw = self._raw[f"fmi3{direction}{family}"]
+        if fmi3_type == "Binary":
+            return self._bind_binary(direction, raw, vr_array, buffer, offset)
         # as the doStep (bind_do_step): the function with every pointer argument an address, bound once
         by_address = _GET_SET_BY_ADDRESS(_address(raw))
         inst, vrs = _address(self._instance), ctypes.addressof(vr_array)
+        wide = fmi3_type in ("Int64", "UInt64")  # the C loop copies 32-bit ints only (module doc)
         if direct and offset == 0:
-            call = functools.partial(by_address, inst, vrs, n, ctypes.addressof(buffer), n)
-            call.keepalive = (vr_array, buffer)  # type: ignore[attr-defined]
-            # the native loop: fn(inst, vr, n, buffer, n); no conversion (mode 0)
-            native3 = (_address(raw), _address(self._instance), ctypes.addressof(vr_array), n,
-                       ctypes.addressof(buffer), 0, 0)
-            call.native3 = native3  # type: ignore[attr-defined]
-            return call
+            partial = functools.partial(by_address, inst, vrs, n, ctypes.addressof(buffer), n)
+            partial.keepalive = (vr_array, buffer)  # type: ignore[attr-defined]
+            if wide:
+                partial.no_native = (  # type: ignore[attr-defined]
+                    f"component {self.name!r}: FMI 3.0 {fmi3_type} values are exchanged in Python "
+                    "(the C loop copies 32-bit Integers)")
+            else:
+                # the native loop: fn(inst, vr, n, buffer, n); no conversion (mode 0)
+                partial.native3 = (_address(raw), inst, vrs, n,  # type: ignore[attr-defined]
+                                   ctypes.addressof(buffer), 0, 0)
+            return partial
         scratch = (element * n)()
         instance = self._instance
         stop = offset + n
         into = ctypes.addressof(scratch)
+        call: BoundCall
         # slices of ctypes arrays are Python lists: bool -> int and int -> bool convert on assignment (0/1)
         if direction == "Get":
             def get() -> int:
-                status = by_address(inst, vrs, n, into, n)
+                status: int = by_address(inst, vrs, n, into, n)
                 buffer[offset:stop] = scratch[:]
                 return status
             call = get
         else:
             def put() -> int:
                 scratch[:] = buffer[offset:stop]
-                return by_address(inst, vrs, n, into, n)
+                status: int = by_address(inst, vrs, n, into, n)
+                return status
             call = put
         call.keepalive = (vr_array, scratch)  # type: ignore[attr-defined]
         reason = (f"component {self.name!r}: FMI 3.0 {fmi3_type} values are converted in Python "
@@ -326,19 +289,51 @@ class Fmu3Component:
             call.native3 = native3  # type: ignore[attr-defined]
         return call
 
-    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def _bind_binary(self, direction: str, raw: Any, vr_array: Any, buffer: Any, offset: int) -> BoundCall:
+        """``fmi3GetBinary``/``fmi3SetBinary`` on ``buffer[offset:offset + n]`` (Python ``bytes``; module doc)."""
+        n = len(vr_array)
+        fn = _BINARY_BY_ADDRESS(_address(raw))
+        inst, vrs = _address(self._instance), ctypes.addressof(vr_array)
+        sizes = (ctypes.c_size_t * n)()
+        pointers = (ctypes.c_void_p * n)()
+        at_sizes, at_pointers = ctypes.addressof(sizes), ctypes.addressof(pointers)
+        call: BoundCall
+        if direction == "Get":
+            def get() -> int:
+                status: int = fn(inst, vrs, n, at_sizes, at_pointers, n)
+                if status <= Status.WARNING:  # copy now: the FMU owns the memory only until its next call
+                    for i in range(n):
+                        buffer[offset + i] = ctypes.string_at(pointers[i], sizes[i]) if sizes[i] else b""
+                return status
+            call = get
+        else:
+            def put() -> int:
+                values: List[bytes] = []
+                for i in range(n):
+                    try:
+                        value = buffer[offset + i]
+                    except ValueError:  # a py_object slot never written (no value yet): the empty value
+                        value = b""
+                    values.append(bytes(value))
+                    sizes[i] = len(value)
+                # ctypes.c_char_p of bytes points into the bytes object itself, alive in `values` for the call
+                for i, value in enumerate(values):
+                    pointers[i] = ctypes.cast(ctypes.c_char_p(value), ctypes.c_void_p).value
+                status: int = fn(inst, vrs, n, at_sizes, at_pointers, n)
+                return status
+            call = put
+        call.keepalive = (vr_array, sizes, pointers)  # type: ignore[attr-defined]
+        call.no_native = (f"component {self.name!r}: FMI 3.0 Binary values are exchanged in Python "  # type: ignore[attr-defined]
+                          "(the C loop has no Binary copy)")
+        return call
+
+    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind("Get", var_type, value_references, buffer)
 
-    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind("Set", var_type, value_references, buffer)
 
     # -- stepping and termination (module doc) ----------------------------------------------------------------
-    @property
-    def default_step_size_s(self) -> Optional[float]:
-        de = self.model_description.defaultExperiment
-        step = getattr(de, "stepSize", None) if de is not None else None
-        return None if step is None else float(step)
-
     def terminated(self) -> bool:
         """``terminateSimulation`` of the last ``fmi3DoStep``: the FMU asks to end the simulation."""
         return bool(self._outputs.terminate_simulation)

@@ -2,7 +2,8 @@
 
 A connection is accepted when both ends exist, the target is an input (FMI 2.0 co-simulation lets a master set
 inputs during stepping), the source is an output, parameter or calculated parameter, both ends have the same FMI
-type family (Enumeration travels as Integer) and no input has two sources. Real connections carry factor/offset,
+type family (Enumeration travels as Integer; an Integer may feed an Int64, which holds it exactly) and no input
+has two sources. Real connections carry factor/offset,
 Integer/Boolean/Enumeration connections an optional mapping.
 """
 
@@ -71,14 +72,15 @@ def resolve_connections(system: FlatSystem, components: Sequence[Component]) -> 
                 "calculatedParameter"
             )
             ok = False
-        if fmi_type(src.info.type) is not fmi_type(dst.info.type):
+        if not _carries(fmi_type(src.info.type), fmi_type(dst.info.type)):
             problems.append(f"{where}: type mismatch, source is {src.info.type.value}, target {dst.info.type.value}")
             ok = False
-        elif fmi_type(conn.type) is not fmi_type(dst.info.type):
+        elif not _carries(fmi_type(conn.type), fmi_type(dst.info.type)):
             problems.append(f"{where}: connection type {conn.type.value} but the variables are {dst.info.type.value}")
             ok = False
-        if conn.mapping is not None and fmi_type(dst.info.type) in (VariableType.REAL, VariableType.STRING):
-            problems.append(f"{where}: a value mapping is only allowed on Integer/Boolean/Enumeration connections")
+        if conn.mapping is not None and fmi_type(dst.info.type) in (VariableType.REAL, VariableType.STRING,
+                                                                    VariableType.BINARY):
+            problems.append(f"{where}: a value mapping is only allowed on integer, Boolean and Enumeration connections")
             ok = False
         if (conn.factor != 1.0 or conn.offset != 0.0) and fmi_type(dst.info.type) is not VariableType.REAL:
             problems.append(f"{where}: factor/offset are only allowed on Real connections")
@@ -94,6 +96,15 @@ def resolve_connections(system: FlatSystem, components: Sequence[Component]) -> 
     if problems:
         raise SspConnectionError(f"{len(problems)} connection problem(s): " + "; ".join(problems))
     return resolved
+
+
+# (source, target) value types of different master types that a connection carries exactly: every 32-bit Integer
+# is an Int64 (FMI 2.0 Integer or FMI 3.0 Int32/Int16/... into an FMI 3.0 Int64/UInt32's buffer)
+_WIDENING = {(VariableType.INTEGER, VariableType.INT64)}
+
+
+def _carries(source: VariableType, target: VariableType) -> bool:
+    return source is target or (source, target) in _WIDENING
 
 
 def resolve_names(names: Sequence[str], components: Sequence[Component], what: str) -> List[Endpoint]:
@@ -126,10 +137,11 @@ def _split_name(name: str, components: Sequence[Component]) -> Optional[Endpoint
 
 
 def default_record(components: Sequence[Component]) -> List[Endpoint]:
-    """Every output (Real/Integer/Boolean/Enumeration/String) of every component, in system and model order."""
+    """Every output of every component, in system and model order, except Binary ones (no result column holds
+    bytes: :func:`cargo_cosim.master.exchange.build_exchange`)."""
     out: List[Endpoint] = []
     for ci, comp in enumerate(components):
         for info in comp.variables.values():
-            if info.causality is Causality.OUTPUT:
+            if info.causality is Causality.OUTPUT and info.type is not VariableType.BINARY:
                 out.append(Endpoint(ci, info))
     return out

@@ -39,7 +39,7 @@ from typing import Dict, List, Optional, Tuple
 
 from ..errors import SspError
 from .connect import Feed
-from .flat import ScalarValue, VariableType
+from .flat import INTEGER_RANGES, ScalarValue, VariableType
 from .model import (FMU_GUID_ANNOTATION, LinearTransformation, MappingEntry, MappingTransformation, Parameter,
                     ParameterSet)
 from .reader import read_ssm, read_ssv
@@ -89,10 +89,28 @@ def coerce(param: Parameter, vtype: VariableType, unit_name: Optional[str], enum
                 raise ValueError(f"{value!r} is not the value of an enumeration item")
             return int(value)
         raise ValueError(f"{param.type.value} value {value!r} for an Enumeration variable")
-    expected = {VariableType.INTEGER: int, VariableType.BOOLEAN: bool, VariableType.STRING: str}[vtype]
+    if vtype in _INTEGERS:  # any integer value; its range is checked against the variable's type (assign)
+        if param.type not in _INTEGERS or isinstance(value, bool):
+            raise ValueError(f"{param.type.value} value {value!r} for a {vtype.value} variable")
+        return int(value)
+    expected = {VariableType.BOOLEAN: bool, VariableType.STRING: str, VariableType.BINARY: bytes}[vtype]
     if param.type is not vtype:
         raise ValueError(f"{param.type.value} value {value!r} for a {vtype.value} variable")
     return expected(value)
+
+
+_INTEGERS = (VariableType.INTEGER, VariableType.INT64, VariableType.UINT64)
+
+
+def _outside_type(value: ScalarValue, fmi_type: Optional[str]) -> Optional[str]:
+    """Why an integer ``value`` does not fit the variable's FMI type (``INTEGER_RANGES``), or None."""
+    bounds = INTEGER_RANGES.get(fmi_type or "")
+    if bounds is None or not isinstance(value, int) or isinstance(value, bool):
+        return None
+    low, high = bounds
+    if low <= value <= high:
+        return None
+    return f"outside the range of the variable's type {fmi_type} [{low}, {high}]"
 
 
 class _Collector:
@@ -220,6 +238,9 @@ class _Collector:
             items = set_enums.get(param.unit or "", {})
         try:
             value = coerce(param, vtype, unit, items, (set_units, self.tree.units), fmu_units, entry)
+            outside = _outside_type(value, var.fmi_type or var.type.value) if kind == "var" else None
+            if outside:
+                raise ValueError(outside)
         except ValueError as exc:
             raise SspError(f"{origin}: parameter {param.name!r} = {param.value!r} -> {label}: {exc}") from None
         old = self.assignments.get(target)

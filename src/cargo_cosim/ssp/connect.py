@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from typing import Dict, List, Optional, Tuple
 
 from ..errors import SspConnectionError
-from .flat import FlatConnection, ScalarValue, VariableRef, VariableType
+from .flat import INTEGER_RANGES, FlatConnection, ScalarValue, VariableRef, VariableType
 from .model import Connection, ConnectorKind, LinearTransformation, MappingTransformation, Unit
 from .tree import Tree, join
 from .units import Affine, compose, conversion, equivalent, maybe_unit
@@ -32,6 +32,20 @@ __all__ = ["Endpoint", "Feed", "FlattenResult", "flatten_connections"]
 
 Endpoint = Tuple[str, str]  # (owner path, connector name)
 _SSP1_NAME = {"Float64": "Real", "Int32": "Integer"}  # FMI 2.0 types that carry the FMI 3.0 ones exactly
+
+# value types of different master types that a connection carries exactly (cargo_cosim.master.validate)
+_WIDENING = {(VariableType.INTEGER, VariableType.INT64)}
+
+
+def _narrows(source: str, target: str) -> Optional[str]:
+    """Why an integer connection ``source`` -> ``target`` (FMI type names) is not exact, or None: every value of
+    the source type must fit the target type (``INTEGER_RANGES``), else a value would wrap silently."""
+    src, dst = INTEGER_RANGES.get(source), INTEGER_RANGES.get(target)
+    if src is None or dst is None or (dst[0] <= src[0] and src[1] <= dst[1]):
+        return None
+    return (f"type mismatch {source} -> {target}: {source} values outside [{dst[0]}, {dst[1]}] do not fit "
+            f"{target} (connect types whose range contains the source's)")
+
 
 _KIND_FOR_CAUSALITY = {"input": ConnectorKind.INPUT, "output": ConnectorKind.OUTPUT,
                        "parameter": ConnectorKind.PARAMETER, "calculatedParameter": ConnectorKind.CALCULATED_PARAMETER}
@@ -180,10 +194,15 @@ class _Checker:
                 if start is None or end is None:
                     continue
                 ts, te = self.etype(start), self.etype(end)
-                if ts is not None and te is not None and ts is not te:
+                if ts is not None and te is not None and ts is not te and (ts, te) not in _WIDENING:
                     self.problem(f"{where}: type mismatch {self.type_name(start, ts)} -> {self.type_name(end, te)}")
                     continue
-                t = ts or te
+                if ts is not None and te is not None:
+                    narrows = _narrows(self.type_name(start, ts), self.type_name(end, te))
+                    if narrows:
+                        self.problem(f"{where}: {narrows}")
+                        continue
+                t = te or ts
                 tr = c.transformation
                 if isinstance(tr, LinearTransformation) and t not in (None, VariableType.REAL):
                     self.problem(f"{where}: LinearTransformation needs Real connectors, not {t.value}")

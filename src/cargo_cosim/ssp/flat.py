@@ -13,17 +13,41 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping, Optional, Tuple, Union
 
-ScalarValue = Union[float, int, bool, str]
+ScalarValue = Union[float, int, bool, str, bytes]
 
 
 class VariableType(enum.Enum):
-    """FMI 2.0 scalar variable types (an SSP Enumeration connector maps to FMI Enumeration = Integer values)."""
+    """The master's value types: the FMI 2.0 scalar types (an SSP Enumeration connector maps to FMI Enumeration =
+    Integer values) and the FMI 3.0 / SSP 2.0 types that none of them holds exactly.
+
+    Each is one buffer element type of the master (:func:`cargo_cosim.master.component.buffer_type`). FMI 3.0
+    Float64/Float32 travel as REAL (a double holds every Float32 exactly), Int32/Int16/UInt16/Int8/UInt8 as
+    INTEGER (a 32-bit int holds each exactly); INT64 carries Int64 and UInt32 (a 64-bit int holds every UInt32),
+    UINT64 carries UInt64, BINARY carries Binary values as bytes. So a 64-bit value never passes through a
+    double on its way between components.
+    """
 
     REAL = "Real"
     INTEGER = "Integer"
     BOOLEAN = "Boolean"
     STRING = "String"
     ENUMERATION = "Enumeration"
+    INT64 = "Int64"
+    UINT64 = "UInt64"
+    BINARY = "Binary"
+
+
+#: The SSP 1.0 / FMI 2.0 type names (the others are SSP 2.0 / FMI 3.0 only).
+SSP1_TYPE_NAMES = frozenset(("Real", "Integer", "Boolean", "String", "Enumeration"))
+
+#: Inclusive value range of each integer type by its FMI name (FMI 3.0.2 section 2.4.7.4 "fmi3Int8 ... fmi3UInt64"
+#: are the C99 exact-width types; FMI 2.0's Integer is a 32-bit int): a connection or a start value is exact
+#: only when every value of the source fits the target's range.
+INTEGER_RANGES = {
+    "Int8": (-2**7, 2**7 - 1), "UInt8": (0, 2**8 - 1), "Int16": (-2**15, 2**15 - 1), "UInt16": (0, 2**16 - 1),
+    "Int32": (-2**31, 2**31 - 1), "Integer": (-2**31, 2**31 - 1), "UInt32": (0, 2**32 - 1),
+    "Int64": (-2**63, 2**63 - 1), "UInt64": (0, 2**64 - 1),
+}
 
 
 @dataclass(frozen=True)

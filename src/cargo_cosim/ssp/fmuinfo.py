@@ -15,12 +15,14 @@ __all__ = ["FmuVariable", "FmuInfo", "read_fmu_info"]
 
 _FMI_TYPES = {"Real": VariableType.REAL, "Integer": VariableType.INTEGER, "Boolean": VariableType.BOOLEAN,
               "String": VariableType.STRING, "Enumeration": VariableType.ENUMERATION,
-              # FMI 3.0 types as the master exchanges them (cargo_cosim.master.fmu3: Float32 widens to a double
-              # exactly, the small integers fit a 32-bit Integer exactly); Int64/UInt32/UInt64, Binary, Clock and
-              # arrays are not exchanged and stay out (a connector naming one is "not a variable of the FMU")
+              # FMI 3.0 types as the master exchanges them (cargo_cosim.master.fmu3 and VariableType's doc);
+              # Clock variables and arrays are not exchanged and stay out (a connector naming one is "not a
+              # variable of the FMU")
               "Float64": VariableType.REAL, "Float32": VariableType.REAL, "Int32": VariableType.INTEGER,
               "Int16": VariableType.INTEGER, "UInt16": VariableType.INTEGER, "Int8": VariableType.INTEGER,
-              "UInt8": VariableType.INTEGER}
+              "UInt8": VariableType.INTEGER, "Int64": VariableType.INT64, "UInt32": VariableType.INT64,
+              "UInt64": VariableType.UINT64, "Binary": VariableType.BINARY}
+_NUMERIC = (VariableType.REAL, VariableType.INTEGER, VariableType.INT64, VariableType.UINT64)
 
 
 @dataclass(frozen=True)
@@ -38,7 +40,7 @@ class FmuVariable:
 
     def out_of_range(self, value: object) -> Optional[str]:
         """A phrase like ``"below the minimum 0.001"`` if ``value`` is outside [min, max], else None."""
-        if self.type not in (VariableType.REAL, VariableType.INTEGER) or isinstance(value, (bool, str)):
+        if self.type not in _NUMERIC or isinstance(value, (bool, str, bytes)):
             return None
         allowed = f"allowed [{_fmt(self.min, '-inf')}, {_fmt(self.max, 'inf')}]"
         if self.min is not None and value < self.min:
@@ -74,9 +76,16 @@ def _fmt(bound: Optional[float], unbounded: str) -> str:
 
 
 def _number(text: object) -> Optional[float]:
+    """A declared min/max: an int where the text is one (a 64-bit bound stays exact), else a float."""
+    if text is None:
+        return None
     try:
-        return None if text is None else float(text)
-    except (TypeError, ValueError):
+        return int(str(text))
+    except ValueError:
+        pass
+    try:
+        return float(str(text))
+    except ValueError:
         return None
 
 

@@ -10,7 +10,7 @@ from ..errors import OptionError, SspError
 from .archive import unpack_ssp
 from .bindings import collect_bindings
 from .connect import flatten_connections
-from .flat import DefaultExperiment, FlatComponent, FlatSystem, ScalarValue, VariableType
+from .flat import INTEGER_RANGES, DefaultExperiment, FlatComponent, FlatSystem, ScalarValue, VariableType
 from .model import ParameterSet, SystemStructure
 from .reader import read_ssd, read_ssv
 from .tree import Tree, build_tree
@@ -99,8 +99,14 @@ def parse_override(tree: Tree, text: str) -> Tuple[str, str, ScalarValue]:
             value: ScalarValue = float(raw)
             if not math.isfinite(value):
                 raise bad
-        elif var.type is VariableType.INTEGER:
-            value = int(raw)
+        elif var.type in (VariableType.INTEGER, VariableType.INT64, VariableType.UINT64):
+            value = int(raw)  # exact for any width (a Python int), the range is checked below
+            bounds = INTEGER_RANGES.get(var.fmi_type or var.type.value)
+            if bounds is not None and not bounds[0] <= value <= bounds[1]:
+                raise OptionError(f"--set {text!r}: {name} = {value} is outside the range of its type "
+                                  f"{var.fmi_type} [{bounds[0]}, {bounds[1]}]")
+        elif var.type is VariableType.BINARY:
+            value = bytes.fromhex(raw)  # as an SSV file writes it (xs:hexBinary)
         elif var.type is VariableType.BOOLEAN:
             if raw.lower() not in _TRUE | _FALSE:
                 raise bad

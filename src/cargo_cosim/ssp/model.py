@@ -144,12 +144,16 @@ class Connection:
 
 @dataclass(frozen=True)
 class Parameter:
-    """One ``ssv:Parameter``; ``value`` typed by ``type`` (Enumeration: the item name as str)."""
+    """One ``ssv:Parameter``; ``value`` typed by ``type`` (Enumeration: the item name as str; Binary: bytes).
+
+    ``declared_type`` the SSP 2.0 type element when it is not an SSP 1.0 one ("Float64", "UInt32", ...), as on
+    :class:`Connector`, so that a written set names the type it was read with."""
 
     name: str
     type: VariableType
     value: ScalarValue
     unit: Optional[str] = None
+    declared_type: Optional[str] = None
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from typing import List, Optional, Tuple
 from lxml import etree
 
 from ..errors import SspSchemaError
-from .flat import DefaultExperiment, VariableType
+from .flat import SSP1_TYPE_NAMES, DefaultExperiment, VariableType
 from .model import (
     FMU_GUID_ANNOTATION,
     OSP_ANNOTATION,
@@ -45,16 +45,19 @@ __all__ = ["read_ssd", "read_ssv", "read_ssm", "parse_ssd", "parse_ssv", "parse_
 _TYPES = {t.value: t for t in VariableType}
 # SSP 2.0 (SystemStructureCommon.xsd, GTypeChoice) adds the FMI 3.0 types; they map to the master's value types
 # as cargo_cosim.master.fmu3 exchanges them: every Float32 is a double exactly, every Int8..Int32/UInt8/UInt16 an
-# int32 exactly. The element name itself is kept on the connector (``Connector.declared_type``).
+# int32 exactly, every UInt32 an int64 exactly (VariableType's doc). The element name itself is kept on the
+# connector and the parameter (``declared_type``).
 _TYPES.update({"Float64": VariableType.REAL, "Float32": VariableType.REAL, "Int32": VariableType.INTEGER,
                "Int16": VariableType.INTEGER, "UInt16": VariableType.INTEGER, "Int8": VariableType.INTEGER,
-               "UInt8": VariableType.INTEGER})
+               "UInt8": VariableType.INTEGER, "UInt32": VariableType.INT64})
 _REFUSED_TYPES = {
-    "Binary": "Binary values are not supported",
-    "Int64": "Int64 values are not supported (they do not fit the master's 32-bit Integer exactly)",
-    "UInt32": "UInt32 values are not supported (they do not fit the master's 32-bit Integer exactly)",
-    "UInt64": "UInt64 values are not supported (they do not fit the master's 32-bit Integer exactly)",
     "Clock": "clocks are not supported (run_ssp runs no clocked or scheduled-execution systems)",
+}
+# a parameter's value attribute as the schema types it (xs:double, xs:long, xs:unsignedLong, xs:hexBinary, ...)
+_VALUE_PARSERS = {
+    VariableType.REAL: float, VariableType.INTEGER: int, VariableType.INT64: int, VariableType.UINT64: int,
+    VariableType.BOOLEAN: lambda text: text.strip() in ("true", "1"), VariableType.STRING: str,
+    VariableType.ENUMERATION: str, VariableType.BINARY: bytes.fromhex,
 }
 _KINDS = {k.value for k in ConnectorKind}
 
@@ -143,7 +146,7 @@ def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
                                      "supported yet")
             if local in _TYPES:
                 vtype = _TYPES[local]
-                declared = local if local not in VariableType._value2member_map_ else None
+                declared = local if local not in SSP1_TYPE_NAMES else None
                 unit = child.get("unit")
                 enum = child.get("name") if local == "Enumeration" else None
         out.append(Connector(name, ConnectorKind(c.get("kind")), vtype, unit, enum, declared))
@@ -163,14 +166,12 @@ def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet
         if raw is None or p.find("ssc:Dimension", NS) is not None:  # SSP 2.0: Value elements / Dimension
             raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: array parameters (Value or Dimension "
                                  "elements) are not supported yet")
-        value = {
-            VariableType.REAL: float,
-            VariableType.INTEGER: int,
-            VariableType.BOOLEAN: _bool,
-            VariableType.STRING: str,
-            VariableType.ENUMERATION: str,
-        }[vtype](raw)
-        params.append(Parameter(p.get("name"), vtype, value, typed.get("unit")))
+        if vtype is not VariableType.STRING and len(raw.split()) != 1:  # SSP 2.0: a list is an array value
+            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: {local} value {raw!r} is a list "
+                                 "(array parameters are not supported yet)")
+        value = _VALUE_PARSERS[vtype](raw)
+        params.append(Parameter(p.get("name"), vtype, value, typed.get("unit"),
+                                local if local not in SSP1_TYPE_NAMES else None))
     return ParameterSet(
         name=root.get("name"), parameters=tuple(params), units=_units(root.find("ssv:Units", NS)),
         enumerations=_enumerations(root.find("ssv:Enumerations", NS)), source_file=origin,

@@ -81,9 +81,12 @@ def _parameter_set(parent: Optional[etree._Element], pset: ParameterSet) -> etre
             value = _fmt(p.value)
         elif p.type is VariableType.BOOLEAN:
             value = "true" if p.value else "false"
+        elif isinstance(p.value, bytes):  # Binary: xs:hexBinary
+            value = p.value.hex().upper()
         else:
             value = str(p.value)
-        _el(pe, "ssv", p.type.value, value=value, unit=p.unit if p.type is VariableType.REAL else None)
+        _el(pe, "ssv", p.declared_type or p.type.value, value=value,
+            unit=p.unit if p.type is VariableType.REAL else None)
     _units(root, "ssv", pset.units)
     return root
 
