@@ -57,3 +57,15 @@ def counter3_fmu(tmp_path_factory) -> Path:
     from counter3_fmu import build_counter3
 
     return build_counter3(tmp_path_factory.mktemp("counter3"))
+
+
+@pytest.fixture(scope="session")
+def wide3_fmu(tmp_path_factory) -> Path:
+    """``tests/support/Wide3`` (a C FMU of our own with Int64, UInt32, UInt64 and Binary variables), compiled with
+    ``cc`` once per session."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
+    from counter3_fmu import build_wide3
+
+    return build_wide3(tmp_path_factory.mktemp("wide3"))

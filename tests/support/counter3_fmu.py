@@ -1,7 +1,8 @@
-"""Build ``tests/support/Counter3`` (a C FMU of our own, see its ``counter3.c``) into an FMI 3.0 FMU.
+"""Build the FMI 3.0 test FMUs of our own in ``tests/support`` (C, see their sources): ``Counter3``
+(``Counter3/counter3.c``) and ``Wide3`` (``Wide3/wide3.c``).
 
 ``cc -shared -fPIC`` against the FMI 3.0 headers that FMPy ships; the zip holds ``modelDescription.xml`` and
-``binaries/x86_64-linux/Counter3.so``. Used by a session fixture: no network, only a C compiler.
+``binaries/x86_64-linux/<Model>.so``. Used by session fixtures: no network, only a C compiler.
 """
 
 from __future__ import annotations
@@ -14,19 +15,31 @@ from pathlib import Path
 
 from cargo_cosim.fmi.native.build import fmi_header_dir
 
-SOURCE_DIR = Path(__file__).resolve().parent / "Counter3"
+SUPPORT_DIR = Path(__file__).resolve().parent
+SOURCE_DIR = SUPPORT_DIR / "Counter3"
 MODEL_IDENTIFIER = "Counter3"
 
 
-def build_counter3(out_dir: Path) -> Path:
-    """Compile and zip the FMU into ``out_dir``; return the .fmu path."""
+def build_fmu3(model: str, out_dir: Path) -> Path:
+    """Compile ``tests/support/<model>/<model lower case>.c`` and zip the FMU into ``out_dir``; the .fmu path."""
+    source_dir = SUPPORT_DIR / model
     out_dir.mkdir(parents=True, exist_ok=True)
-    library = out_dir / f"{MODEL_IDENTIFIER}.so"
+    library = out_dir / f"{model}.so"
     subprocess.run([os.environ.get("CC", "cc"), "-shared", "-fPIC", "-O2", "-std=c99", "-Wall", "-Werror",
-                    "-I", str(fmi_header_dir()), "-o", str(library), str(SOURCE_DIR / "counter3.c")],
+                    "-I", str(fmi_header_dir()), "-o", str(library), str(source_dir / f"{model.lower()}.c")],
                    check=True, capture_output=True, text=True)
-    fmu = out_dir / f"{MODEL_IDENTIFIER}.fmu"
+    fmu = out_dir / f"{model}.fmu"
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as zf:
-        zf.write(SOURCE_DIR / "modelDescription.xml", "modelDescription.xml")
-        zf.write(library, f"binaries/{platform.machine()}-linux/{MODEL_IDENTIFIER}.so")
+        zf.write(source_dir / "modelDescription.xml", "modelDescription.xml")
+        zf.write(library, f"binaries/{platform.machine()}-linux/{model}.so")
     return fmu
+
+
+def build_counter3(out_dir: Path) -> Path:
+    """Compile and zip Counter3 into ``out_dir``; return the .fmu path."""
+    return build_fmu3(MODEL_IDENTIFIER, out_dir)
+
+
+def build_wide3(out_dir: Path) -> Path:
+    """Compile and zip Wide3 into ``out_dir``; return the .fmu path."""
+    return build_fmu3("Wide3", out_dir)

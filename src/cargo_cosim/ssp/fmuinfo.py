@@ -69,6 +69,8 @@ class FmuInfo:
     variables: Dict[str, FmuVariable]
     units: Dict[str, Unit]
     guid: Optional[str] = None
+    #: the FMI 3.0 interfaces other than co-simulation it declares ("ModelExchange", "ScheduledExecution")
+    other_interfaces: Tuple[str, ...] = ()
 
 
 def _fmt(bound: Optional[float], unbounded: str) -> str:
@@ -117,7 +119,11 @@ def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
         high = v.max if v.max is not None else (declared.max if declared is not None else None)
         variables[v.name] = FmuVariable(v.name, vtype, v.causality or "local", v.variability or "continuous",
                                         v.initial, unit, items, _number(low), _number(high), v.type)
-    return FmuInfo(path, md.modelName, md.fmiVersion, md.coSimulation is not None, variables, units, md.guid)
+    others = tuple(name for name, kind in (("ModelExchange", md.modelExchange),
+                                           ("ScheduledExecution", getattr(md, "scheduledExecution", None)))
+                   if kind is not None)
+    return FmuInfo(path, md.modelName, md.fmiVersion, md.coSimulation is not None, variables, units, md.guid,
+                   others)
 
 
 def read_fmu_info(path: Path) -> FmuInfo:

@@ -103,7 +103,11 @@ def build_tree(ssd: SystemStructure, base_dir: Path, root: Optional[Path] = None
                     else:
                         fmu = read_fmu_info(fmu_path)
                         if not fmu.co_simulation:
-                            problems.append(f"{where}: FMU {element.source!r} has no CoSimulation interface")
+                            has = (f" (it has {' and '.join(fmu.other_interfaces)} only"
+                                   + ("; clocks and scheduled execution are not supported"
+                                      if "ScheduledExecution" in fmu.other_interfaces else "") + ")"
+                                   if fmu.other_interfaces else "")
+                            problems.append(f"{where}: FMU {element.source!r} has no CoSimulation interface{has}")
                         elif fmu.fmi_version not in ("2.0", "3.0"):
                             problems.append(f"{where}: FMU {element.source!r} is FMI {fmu.fmi_version}, "
                                             "only FMI 2.0 and 3.0 are supported")
