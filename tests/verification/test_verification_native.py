@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from cargo_cosim.verification.native import (PARAMETER_SETS, SIX_DOF_VARIANT, VARIANT, native_6dof_check,
                                              native_6dof_text, native_variant_check, native_variant_text)
 from cargo_cosim.ssp.variants_6dof import NATIVE_PREFIX, VARIANTS
@@ -49,20 +51,23 @@ def test_native_6dof_braking_equals_the_pythonfmu_system(system_ssp):
     assert len(compared) >= 50 and compared["cargo.slip_path"].reference > 1e-4  # every output; it slides
 
 
+@pytest.mark.slow  # 44 pairs of 1 s runs (about 2 min on a loaded 2-CPU machine)
 def test_ssp2_system_equals_the_ssp1_system(system_ssp, built_fmus, built_native_fmus, tmp_path):
-    """Issue 13: ``system-ssp2.ssp`` (packed beside ``system.ssp`` as `cargo-cosim build` packs it) against
-    ``system.ssp``, both algorithms, default / mixed / literal-eq13."""
+    """Issue 13: ``system-ssp2.ssp`` (packed beside ``system.ssp`` as `cargo-cosim build` packs it) and each of
+    its variants against ``system.ssp``'s variant of the same name (``mixed``: its default), both algorithms, both
+    stepping loops, every recorded output within 1e-12 of its range."""
     import shutil
 
     from cargo_cosim.ssp.cargo_system import SSP2_DIR, pack_ssp2_system
-    from cargo_cosim.verification.ssp2 import PAIRS, ssp2_archive, ssp2_check
+    from cargo_cosim.verification.ssp2 import LOOPS, PAIRS, ssp2_archive, ssp2_check
 
     archive = shutil.copy(system_ssp, tmp_path / "system.ssp")
     assert [r.passed for r in ssp2_check(archive, stop_time_s=0.1)] == [False]  # no system-ssp2.ssp yet: one row
     fmus = {p.name: p for p in list(built_fmus.values()) + list(built_native_fmus.values())}
     pack_ssp2_system(REPO / "ssp" / SSP2_DIR, fmus, ssp2_archive(archive))
-    rows = ssp2_check(archive, stop_time_s=1.0)
+    rows = ssp2_check(archive, stop_time_s=1.0)  # (shorter runs have ranges where one ulp is above 1e-12)
     failed = [r for r in rows if not r.passed]
     assert not failed, format_rows(failed)
-    assert len({r.tool for r in rows}) == 2 * len(PAIRS)
-    assert len(rows) >= 2 * len(PAIRS) * 25  # every output of the three components
+    assert len(PAIRS) == 11 and len(LOOPS) == 2  # default, mixed, literal-eq13, c-vehicle, native, 2 x 3 6-DOF
+    assert len({r.tool for r in rows}) == 2 * len(LOOPS) * len(PAIRS)
+    assert len(rows) >= 2 * len(LOOPS) * len(PAIRS) * 25  # every output of every component

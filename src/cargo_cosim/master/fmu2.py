@@ -13,11 +13,11 @@ import ctypes
 import functools
 import sys
 from pathlib import Path
-from typing import Any, Dict, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import SSP1_TYPE_NAMES, ScalarValue, VariableType
-from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Variability, buffer_type, fmi_type
+from .component import BoundCall, Causality, DoStep, Status, Variability, VariableInfo, buffer_type, fmi_type
 from .fmu_base import FmuComponentBase
 
 _TYPE_BY_NAME = {t.value: t for t in VariableType if t.value in SSP1_TYPE_NAMES}
@@ -32,10 +32,10 @@ _RAW_NAMES = {
 }
 
 
-def read_variables(model_description) -> Dict[str, VariableInfo]:
+def read_variables(model_description: Any) -> Dict[str, VariableInfo]:
     """Map FMU variable name -> :class:`VariableInfo` from an ``fmpy`` model description."""
     out: Dict[str, VariableInfo] = {}
-    depends: Dict[str, Optional[tuple]] = {}
+    depends: Dict[str, Optional[Tuple[str, ...]]] = {}
     for unknown in getattr(model_description, "outputs", None) or ():
         deps = unknown.dependencies
         depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
@@ -61,7 +61,7 @@ def read_variables(model_description) -> Dict[str, VariableInfo]:
     return out
 
 
-def _declared_float(mv, attribute: str) -> Optional[float]:
+def _declared_float(mv: Any, attribute: str) -> Optional[float]:
     """``nominal``/``max`` of a Real/Integer variable as declared on it or on its declared type, else None."""
     for source in (mv, mv.declaredType):
         value = getattr(source, attribute, None) if source is not None else None
@@ -80,23 +80,23 @@ _LOGGING: Dict[int, "Fmu2Component"] = {}
 _NEXT_LOG_KEY = [1]
 
 
-def _dispatch_log(environment, instance_name, status, category, message) -> None:
+def _dispatch_log(environment: Any, instance_name: Any, status: int, category: Any, message: Any) -> None:
     component = _LOGGING.get(int(environment or 0))
     if component is not None:
-        component._log(environment, instance_name, status, category, message)
+        component._log(environment, instance_name, status, category, message)  # noqa: SLF001 -- our own class
     elif status >= 1:  # a message from an instance already gone (or a foreign environment): do not lose it
         name = instance_name.decode("utf-8", "replace") if isinstance(instance_name, bytes) else instance_name
         text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
         print(f"[{Status.label(status)}] {name}: {text}", file=sys.stderr)
 
 
-_SHARED_LOGGER = None
+_SHARED_LOGGER: Any = None
 
 
-def _shared_logger():
+def _shared_logger() -> Any:
     global _SHARED_LOGGER
     if _SHARED_LOGGER is None:
-        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE  # noqa: PLC0415 -- FMPy is loaded only when an FMU is opened
 
         _SHARED_LOGGER = fmi2CallbackLoggerTYPE(_dispatch_log)
     return _SHARED_LOGGER
@@ -147,7 +147,7 @@ class Fmu2Component(FmuComponentBase):
         self._keep_message(status, message)
 
     def instantiate(self) -> None:
-        from fmpy.fmi2 import FMU2Slave
+        from fmpy.fmi2 import FMU2Slave  # noqa: PLC0415 -- as above
 
         md = self.model_description
         try:
@@ -157,18 +157,18 @@ class Fmu2Component(FmuComponentBase):
                 modelIdentifier=md.coSimulation.modelIdentifier,
                 instanceName=self.name,
             )
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises bare Exceptions (or OSError) for a bad binary
             raise SimulationError(f"component {self.name!r}: cannot load the FMU's binary: {exc}") from None
         self._slave = slave
         try:
             slave.instantiate(loggingOn=False, callbacks=self._make_callbacks())
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
             raise self._fail("fmi2Instantiate", exc) from None
         self._instance = slave.component
         self._raw = dict(slave._functions)  # noqa: SLF001 -- the raw ctypes pointers are FMPy's documented layer
 
     def set_start_values(self, values: Mapping[str, ScalarValue]) -> None:
-        groups: Dict[VariableType, list] = {}
+        groups: Dict[VariableType, List[Tuple[VariableInfo, ScalarValue]]] = {}
         for var_name, value in values.items():
             info = self.variables.get(var_name)
             if info is None:
@@ -182,18 +182,19 @@ class Fmu2Component(FmuComponentBase):
             status = call()
             if status > 1:
                 names = ", ".join(info.name for info, _ in items)
-                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed (status {status})")
+                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed "
+                                      f"(status {status})")
 
     def setup_experiment(self, start_time_s: float, stop_time_s: float) -> None:
         try:
             self._slave.setupExperiment(startTime=start_time_s, stopTime=stop_time_s)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
             raise self._fail("fmi2SetupExperiment", exc) from None
 
     def enter_initialization_mode(self) -> None:
         try:
             self._slave.enterInitializationMode()
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
             raise self._fail("fmi2EnterInitializationMode", exc) from None
 
     def unload(self) -> None:
@@ -208,7 +209,7 @@ class Fmu2Component(FmuComponentBase):
         return self._slave.deSerializeFMUstate(data)  # type: ignore[no-any-return]
 
     # -- bound calls for the loop -----------------------------------------------------------------------------
-    def _bind(self, raw_name: str, value_references: Sequence[int], buffer) -> BoundCall:
+    def _bind(self, raw_name: str, value_references: Sequence[int], buffer: Any) -> BoundCall:
         n = len(value_references)
         vr_array = (ctypes.c_uint * n)(*value_references)
         raw = self._raw[raw_name]
@@ -219,10 +220,10 @@ class Fmu2Component(FmuComponentBase):
                        ctypes.addressof(buffer))
         return call
 
-    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][0], value_references, buffer)
 
-    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][1], value_references, buffer)
 
     # -- termination (FMI 2.0.4 section 4.2.3: fmi2DoStep returned fmi2Discard; fmi2GetBooleanStatus) -----------
@@ -246,11 +247,11 @@ class Fmu2Component(FmuComponentBase):
         return call
 
 
-def _address(pointer) -> int:
+def _address(pointer: Any) -> int:
     """The C address of a ctypes function pointer, of a c_void_p, or an int address itself (FMPy's instance)."""
     if isinstance(pointer, int):
         return pointer
-    return ctypes.cast(pointer, ctypes.c_void_p).value
+    return ctypes.cast(pointer, ctypes.c_void_p).value or 0
 
 
 def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str) -> Union[float, int, bytes]:

@@ -48,7 +48,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType
-from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Variability, buffer_type, fmi_type
+from .component import BoundCall, Causality, DoStep, Status, Variability, VariableInfo, buffer_type, fmi_type
 from .fmu2 import _address, _declared_float, _to_buffer_value
 from .fmu_base import FmuComponentBase
 
@@ -189,7 +189,7 @@ class Fmu3Component(FmuComponentBase):
         self._set_values(others)
 
     def _set_values(self, values: Mapping[str, ScalarValue]) -> None:
-        groups: Dict[VariableType, list] = {}
+        groups: Dict[VariableType, List[Tuple[VariableInfo, ScalarValue]]] = {}
         for var_name, value in values.items():
             info = self.variables[var_name]
             groups.setdefault(fmi_type(info.type), []).append((info, value))
@@ -229,7 +229,7 @@ class Fmu3Component(FmuComponentBase):
             def mixed() -> int:
                 return max(call() for call in calls)
 
-            reason = next((c.no_native for c in calls if hasattr(c, "no_native")),  # type: ignore[attr-defined]
+            reason = next((getattr(c, "no_native") for c in calls if hasattr(c, "no_native")),  # noqa: B009
                           f"component {self.name!r}: FMI 3.0 types {' and '.join(sorted(set(kinds)))} in one batch "
                           "are exchanged one by one in Python")
             mixed.no_native = reason  # type: ignore[attr-defined]
@@ -303,7 +303,8 @@ class Fmu3Component(FmuComponentBase):
                 status: int = fn(inst, vrs, n, at_sizes, at_pointers, n)
                 if status <= Status.WARNING:  # copy now: the FMU owns the memory only until its next call
                     for i in range(n):
-                        buffer[offset + i] = ctypes.string_at(pointers[i], sizes[i]) if sizes[i] else b""
+                        at = pointers[i]
+                        buffer[offset + i] = ctypes.string_at(at, sizes[i]) if sizes[i] and at else b""
                 return status
             call = get
         else:
@@ -362,7 +363,7 @@ class Fmu3Component(FmuComponentBase):
         refs = (raw, step)
 
         def do_step(t: float, h: float, no_set_prior: int) -> int:
-            status = step(inst, t, h, no_set_prior, event, terminate, early, last)  # c_bool takes the int
+            status: int = step(inst, t, h, no_set_prior, event, terminate, early, last)  # c_bool takes the int
             if status <= 1 and (out.terminate_simulation or out.early_return):
                 if out.early_return and not out.terminate_simulation:
                     messages.append("fmi3DoStep returned earlyReturn = true although the master instantiated the "

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
 from ..errors import OptionError, SspConnectionError
-from ..ssp.flat import FlatConnection, FlatSystem, VariableType
+from ..ssp.flat import FlatConnection, FlatSystem, VariableRef, VariableType
 from .component import Causality, Component, VariableInfo, fmi_type
 
 _SOURCE_CAUSALITIES = (Causality.OUTPUT, Causality.PARAMETER, Causality.CALCULATED_PARAMETER)
@@ -45,7 +45,7 @@ def resolve_connections(system: FlatSystem, components: Sequence[Component]) -> 
     resolved: List[ResolvedConnection] = []
     seen_targets: Dict[Tuple[str, str], str] = {}
 
-    def lookup(ref, role: str) -> Optional[Endpoint]:
+    def lookup(ref: VariableRef, role: str) -> Optional[Endpoint]:
         ci = index.get(ref.component)
         if ci is None:
             problems.append(f"{role} {ref}: no component {ref.component!r}")

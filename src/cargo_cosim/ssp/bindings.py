@@ -40,8 +40,14 @@ from typing import Dict, List, Optional, Tuple
 from ..errors import SspError
 from .connect import Feed
 from .flat import INTEGER_RANGES, ScalarValue, VariableType
-from .model import (FMU_GUID_ANNOTATION, LinearTransformation, MappingEntry, MappingTransformation, Parameter,
-                    ParameterSet)
+from .model import (
+    FMU_GUID_ANNOTATION,
+    LinearTransformation,
+    MappingEntry,
+    MappingTransformation,
+    Parameter,
+    ParameterSet,
+)
 from .reader import read_ssm, read_ssv
 from .tree import Tree, resolve_source
 from .units import apply, conversion, maybe_unit

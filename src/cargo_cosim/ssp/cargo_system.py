@@ -186,8 +186,11 @@ def system_structure(literal_eq13: bool = False, vehicle_source: str = PYTHON_VE
 # FMI 3.0 FMUs (``<Model>C3.fmu``: the same C cores as the FMI 2.0 native FMUs), packed by ``cargo-cosim build``
 # as ``ssp/build/system-ssp2.ssp``. Connectors of FMI 3.0 components carry the FMI 3.0 types (Float64 for the
 # FMUs' Float64 variables); those of FMI 2.0 components keep Real. Variants: ``literal-eq13`` (as in ssp/) and
-# ``mixed`` (the pythonfmu FMI 2.0 VehicleSuspension between the FMI 3.0 road and cargo). The parameter sets are
-# those of ssp/ written as SSP 2.0 files.
+# ``mixed`` (the pythonfmu FMI 2.0 VehicleSuspension between the FMI 3.0 road and cargo), and the variants of
+# ssp/ under their names: ``c-vehicle`` (the FMI 2.0 C vehicle between the FMI 3.0 road and cargo), ``native``
+# (every component on its FMI 2.0 C FMU, in an SSP 2.0 document), the 6-DOF variants on the FMI 3.0 C FMUs and
+# their ``native-`` twins on the FMI 2.0 C FMUs (variants_6dof). The parameter sets are those of ssp/ written as
+# SSP 2.0 files.
 SSP2_DIR = "ssp2"
 FMI3_SOURCES = {"road": "resources/RoadProfileC3.fmu", "vehicle": "resources/VehicleSuspensionC3.fmu",
                 "cargo": "resources/CargoSecuringC3.fmu"}
@@ -216,11 +219,31 @@ def system_structure_ssp2(literal_eq13: bool = False, mixed: bool = False) -> Sy
                                      cargo_source=FMI3_SOURCES["cargo"]))
 
 
+def _on_fmi3(structure: SystemStructure) -> SystemStructure:
+    """``structure`` with every native FMI 2.0 C FMU (``resources/<Model>C.fmu``) swapped for its FMI 3.0 twin."""
+    def swap(comp: Component) -> Component:
+        return replace(comp, source=comp.source[:-4] + "3.fmu") if comp.source.endswith("C.fmu") else comp
+
+    return replace(structure, system=replace(structure.system,
+                                             elements=tuple(swap(c) for c in structure.system.elements)))
+
+
 def generated_files_ssp2() -> Dict[str, bytes]:
     """``ssp/ssp2/``: relative path -> content."""
+    from .variants_6dof import NATIVE_PREFIX, VARIANTS, variant_structure  # noqa: PLC0415 -- it imports this
+
     files = {"SystemStructure.ssd": ssd_to_xml(system_structure_ssp2()),
              "literal-eq13.ssd": ssd_to_xml(system_structure_ssp2(literal_eq13=True)),
-             "mixed.ssd": ssd_to_xml(system_structure_ssp2(mixed=True))}
+             "mixed.ssd": ssd_to_xml(system_structure_ssp2(mixed=True)),
+             "c-vehicle.ssd": ssd_to_xml(_as_ssp2(system_structure(
+                 vehicle_source=C_VEHICLE_SOURCE, road_source=FMI3_SOURCES["road"],
+                 cargo_source=FMI3_SOURCES["cargo"]))),
+             "native.ssd": ssd_to_xml(_as_ssp2(system_structure(
+                 vehicle_source=NATIVE_SOURCES["vehicle"], road_source=NATIVE_SOURCES["road"],
+                 cargo_source=NATIVE_SOURCES["cargo"])))}
+    for name in VARIANTS:
+        files[f"{name}.ssd"] = ssd_to_xml(_as_ssp2(_on_fmi3(variant_structure(name, native=True))))
+        files[f"{NATIVE_PREFIX}{name}.ssd"] = ssd_to_xml(_as_ssp2(variant_structure(name, native=True)))
     for name in PARAMETER_SETS:
         files[f"resources/{name}.ssv"] = ssv_to_xml(replace(parameter_set(name), version="2.0"))
     return files

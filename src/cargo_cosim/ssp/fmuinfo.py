@@ -40,7 +40,7 @@ class FmuVariable:
 
     def out_of_range(self, value: object) -> Optional[str]:
         """A phrase like ``"below the minimum 0.001"`` if ``value`` is outside [min, max], else None."""
-        if self.type not in _NUMERIC or isinstance(value, (bool, str, bytes)):
+        if self.type not in _NUMERIC or isinstance(value, bool) or not isinstance(value, (int, float)):
             return None
         allowed = f"allowed [{_fmt(self.min, '-inf')}, {_fmt(self.max, 'inf')}]"
         if self.min is not None and value < self.min:
@@ -93,11 +93,11 @@ def _number(text: object) -> Optional[float]:
 
 @functools.lru_cache(maxsize=64)
 def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
-    from fmpy.model_description import read_model_description
+    from fmpy.model_description import read_model_description  # noqa: PLC0415 -- FMPy only when an FMU is read
 
     try:
         md = read_model_description(str(path))
-    except Exception as exc:  # fmpy raises bare Exceptions for invalid FMUs
+    except Exception as exc:  # noqa: BLE001 -- fmpy raises bare Exceptions for invalid FMUs
         raise SspError(f"{path}: cannot read the FMU's modelDescription.xml: {exc}") from None
     units = {}
     for u in md.unitDefinitions or ():

@@ -13,7 +13,8 @@ from .connect import flatten_connections
 from .flat import INTEGER_RANGES, DefaultExperiment, FlatComponent, FlatSystem, ScalarValue, VariableType
 from .model import ParameterSet, SystemStructure
 from .reader import read_ssd, read_ssv
-from .tree import Tree, build_tree
+from .fmuinfo import FmuInfo
+from .tree import Node, Tree, build_tree
 
 __all__ = ["load_system", "locate", "parse_override"]
 
@@ -42,7 +43,7 @@ def _variant(folder: Path, default: Path, variant: Optional[str], shown: Path) -
     if variant is None:
         return default
     stem = variant[:-4] if variant.lower().endswith(".ssd") else variant
-    from .variants_6dof import VARIANT_ALIASES
+    from .variants_6dof import VARIANT_ALIASES  # noqa: PLC0415 -- kept off the import of the SSP layer
 
     if stem in VARIANT_ALIASES and not (folder / f"{stem}.ssd").is_file():
         stem = VARIANT_ALIASES[stem]  # a former name of one of our variants (renamed without dots)
@@ -96,8 +97,9 @@ def parse_override(tree: Tree, text: str) -> Tuple[str, str, ScalarValue]:
     bad = OptionError(f"--set {text!r}: {raw!r} is not a valid {var.type.value} value for {name}")
     try:
         if var.type is VariableType.REAL:
-            value: ScalarValue = float(raw)
-            if not math.isfinite(value):
+            number = float(raw)
+            value: ScalarValue = number
+            if not math.isfinite(number):
                 raise bad
         elif var.type in (VariableType.INTEGER, VariableType.INT64, VariableType.UINT64):
             value = int(raw)  # exact for any width (a Python int), the range is checked below
@@ -126,6 +128,13 @@ def parse_override(tree: Tree, text: str) -> Tuple[str, str, ScalarValue]:
     return comp, var_name, value
 
 
+def _fmu(node: Node) -> FmuInfo:
+    """A component node's FMU (build_tree refuses a tree where one is missing)."""
+    if node.fmu is None:  # pragma: no cover - build_tree raises for it first
+        raise SspError(f"component {node.path!r}: no FMU")
+    return node.fmu
+
+
 def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_set: Optional[ParameterSet],
             overrides: Sequence[str]) -> FlatSystem:
     tree = build_tree(ssd, folder, root)
@@ -136,7 +145,7 @@ def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_
         values[comp][var] = value
     _check_ranges(tree, values, ssd.source_file)
     components = tuple(
-        FlatComponent(node.path, node.fmu.path, dict(values[node.path])) for node in tree.components
+        FlatComponent(node.path, _fmu(node).path, dict(values[node.path])) for node in tree.components
     )
     return FlatSystem(name=ssd.name, components=components, connections=flat.connections,
                       default_experiment=ssd.default_experiment or DefaultExperiment(),

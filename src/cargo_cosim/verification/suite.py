@@ -377,8 +377,8 @@ SECTIONS = (
      "class E sets, and `--variant native-braking-0p8g-6dof` vs `braking-0p8g-6dof`; every native FMI 2.0 FMU in "
      "the native ecos with no Python in the process; libcosim on the native variant against our Jacobi run (1e-9, "
      "as section 4); the win64 binaries of the native variant and of the 6-DOF braking twin under Wine vs linux64; the SSP 2.0 "
-     "system (`system-ssp2.ssp`, FMI 3.0 native FMUs, and its `mixed` and `literal-eq13` variants) vs the SSP 1.0 "
-     "system in run_ssp, both algorithms (modules `cargo_cosim.verification.native`, `native_alone`, `windows`, "
+     "system (`system-ssp2.ssp`, FMI 3.0 native FMUs, and each of its variants) vs the SSP 1.0 "
+     "system's variant of the same name in run_ssp, both algorithms, both stepping loops (modules `cargo_cosim.verification.native`, `native_alone`, `windows`, "
      "`ssp2`). Tolerance 1e-12 of each signal's range."),
 )
 
