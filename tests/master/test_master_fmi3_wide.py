@@ -55,6 +55,10 @@ CONNECTORS = "".join(f'<ssd:Connector name="{n}" kind="{k}"><ssc:{t}/></ssd:Conn
     ("u32_out", "output", "UInt32"), ("u64_in", "input", "UInt64"), ("u64_out", "output", "UInt64"),
     ("bin_in", "input", "Binary"), ("bin_out", "output", "Binary"), ("i64_low", "output", "Int32"),
     ("u64_low", "output", "Int32"), ("bin_len", "output", "Int32"), ("bin_sum", "output", "Int32")))
+ARRAY_CONNECTORS = "".join(
+    f'<ssd:Connector name="{n}" kind="{k}"><ssc:{t}/><ssc:Dimension size="{{{n}}}"/></ssd:Connector>'
+    for n, k, t in (("vec_in", "input", "Float64"), ("vec_out", "output", "Float64"),
+                    ("gains", "parameter", "Int32")))
 STARTS = (f'<ssv:Parameter name="a.i64_in"><ssv:Int64 value="{I64_START}"/></ssv:Parameter>'
           f'<ssv:Parameter name="a.u32_in"><ssv:UInt32 value="{U32_START}"/></ssv:Parameter>'
           f'<ssv:Parameter name="a.u64_in"><ssv:UInt64 value="{U64_START}"/></ssv:Parameter>'
@@ -67,11 +71,13 @@ def _connections(pairs=PAIRS) -> str:
                    for s, t in pairs)
 
 
-def _system(folder: Path, wide3_fmu: Path, connections: str = "", parameters: str = STARTS) -> Path:
+def _system(folder: Path, wide3_fmu: Path, connections: str = "", parameters: str = STARTS,
+            sizes: Dict[str, int] = {"vec_in": 3, "vec_out": 3, "gains": 3}) -> Path:  # noqa: B006 -- read only
     (folder / "resources").mkdir(parents=True)
     shutil.copy(wide3_fmu, folder / "resources" / "Wide3.fmu")
+    connectors = CONNECTORS + ARRAY_CONNECTORS.format(**sizes)
     (folder / "SystemStructure.ssd").write_text(SSD.format(
-        parameters=parameters, connectors=CONNECTORS, connections=connections or _connections(), stop=STOP_S))
+        parameters=parameters, connectors=connectors, connections=connections or _connections(), stop=STOP_S))
     return folder
 
 
@@ -203,3 +209,49 @@ def test_fmu_state_refused_when_the_fmu_does_not_declare_it(counter3_fmu) -> Non
         component.terminate()
         component.free()
         component.unload()
+
+
+# -- arrays ----------------------------------------------------------------------------------------------------
+GAINS = '<ssv:Parameter name="a.gains"><ssv:Int32 value="1 -2 5"/><ssc:Dimension size="3"/></ssv:Parameter>'
+
+
+@pytest.mark.parametrize("algorithm", [Algorithm.GAUSS_SEIDEL, Algorithm.JACOBI], ids=["gauss-seidel", "jacobi"])
+def test_array_connectors_connections_and_parameters_element_by_element(wide3_fmu, tmp_path, algorithm) -> None:
+    # a.vec_out (Float64[3]) -> b.vec_in, a.gains (Int32[3]) = 1 -2 5 from the .ssv value list; vec_in starts at
+    # 1 2 3 (the FMU's start values), b's gains at 1 1 1. vec_out[i] = vec_in[i] + k gains[i] after step k.
+    system = load_system(_system(tmp_path / "arrays", wide3_fmu, _connections((("vec_out", "vec_in"),)),
+                                 parameters=GAINS))
+    assert [str(c.source) + " -> " + str(c.target) for c in system.connections] == [
+        f"a.vec_out[{i}] -> b.vec_in[{i}]" for i in (1, 2, 3)]
+    assert {k: v for k, v in system.component("a").start_values.items()} == {
+        "gains[1]": 1, "gains[2]": -2, "gains[3]": 5}
+    result = simulate(system, SimulationSettings(step_size_s=STEP_S, algorithm=algorithm))
+    assert result.error is None
+    gains_a, start = (1, -2, 5), (1.0, 2.0, 3.0)
+    for k in range(len(result.time_s)):
+        a_out = [start[i] + k * gains_a[i] for i in range(3)] if k else [0.0] * 3
+        j = k if algorithm is Algorithm.GAUSS_SEIDEL else k - 1  # the step of a's output that b stepped on
+        b_in = [start[i] + j * gains_a[i] for i in range(3)] if j >= 1 else [0.0] * 3
+        b_out = [b_in[i] + k for i in range(3)] if k else [0.0] * 3
+        assert [result.column(f"a.vec_out[{i}]")[k] for i in (1, 2, 3)] == a_out
+        assert [result.column(f"b.vec_out[{i}]")[k] for i in (1, 2, 3)] == b_out
+
+
+@pytest.mark.parametrize("change, says", [
+    ({"sizes": {"vec_in": 2, "vec_out": 3, "gains": 3}},
+     r"connector 'b\.vec_in': array size mismatch: the connector has dimensions 2, the FMU variable 3"),
+    ({"parameters": '<ssv:Parameter name="a.gains"><ssv:Int32 value="1 2"/><ssc:Dimension size="2"/>'
+                    '</ssv:Parameter>'},
+     r"parameter 'a\.gains' -> a\.gains: array size mismatch: the parameter has dimensions 2, the FMU variable 3"),
+    ({"parameters": '<ssv:Parameter name="a.gains"><ssv:Int32 value="1 2"/><ssc:Dimension size="3"/>'
+                    '</ssv:Parameter>'},
+     r"parameter 'a\.gains': array size mismatch: 2 values for dimensions 3 \(3 elements\)"),
+], ids=["connector", "parameter-dimensions", "parameter-values"])
+def test_array_size_mismatch_refused_in_one_line_naming_the_element(wide3_fmu, tmp_path, change, says) -> None:
+    folder = _system(tmp_path / "bad", wide3_fmu, _connections((("vec_out", "vec_in"),)), **change)
+    with pytest.raises(SspError, match=says):
+        load_system(folder)
+    done = subprocess.run([sys.executable, "-c", "from cargo_cosim.cli import console_run_ssp as m; m()",
+                           str(folder), "--quiet"], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    assert done.returncode == 2 and len(lines) == 1, done.stderr

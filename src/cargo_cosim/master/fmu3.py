@@ -43,11 +43,13 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import math
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ..errors import SimulationError, SspError
-from ..ssp.flat import ScalarValue, VariableType
+from ..ssp.flat import ScalarValue, VariableType, element_names
 from .component import BoundCall, Causality, DoStep, Status, Variability, VariableInfo, buffer_type, fmi_type
 from .fmu2 import _address, _declared_float, _to_buffer_value
 from .fmu_base import FmuComponentBase
@@ -90,26 +92,64 @@ class StepOutputs(ctypes.Structure):
                 ("early_return", ctypes.c_bool), ("last_successful_time_s", ctypes.c_double)]
 
 
-def read_variables3(model_description: Any) -> Tuple[Dict[str, VariableInfo], Dict[str, str]]:
-    """(name -> :class:`VariableInfo`, name -> why it is not exchanged) from an FMI 3.0 ``fmpy`` description."""
+@dataclass(frozen=True)
+class ArrayElement:
+    """One element of an FMI 3.0 array variable, which the master exchanges as a variable of its own (named by
+    :func:`~cargo_cosim.ssp.flat.element_names`) under a value reference of the adapter's (:data:`ELEMENT_BASE`
+    and up: FMI value references are 32-bit, so these never meet an FMU's)."""
+
+    value_reference: int  # the array's
+    index: int  # row-major position in the array
+    n_values: int  # the array's element count
+    fmi3_type: str
+    start: Tuple[ScalarValue, ...]  # the array's start values (zeros where it declares none)
+
+
+ELEMENT_BASE = 1 << 32
+
+
+def _starts(mv: Any, n: int, master_type: VariableType) -> Tuple[ScalarValue, ...]:
+    """The start values of an array (FMI 3.0: the ``start`` attribute lists them row-major), else n zeros."""
+    texts = str(mv.start).split() if getattr(mv, "start", None) not in (None, "") else []
+    if len(texts) != n:
+        texts = texts[:1] * n if len(texts) == 1 else ["0"] * n  # FMI 3.0: one start value sets every element
+    if master_type is VariableType.REAL:
+        return tuple(float(t) for t in texts)
+    if master_type is VariableType.BOOLEAN:
+        return tuple(t in ("true", "1") for t in texts)
+    return tuple(int(t) for t in texts)
+
+
+def read_variables3(model_description: Any) -> Tuple[Dict[str, VariableInfo], Dict[str, str],
+                                                      Dict[int, ArrayElement]]:
+    """(name -> :class:`VariableInfo`, name -> why it is not exchanged, element value reference ->
+    :class:`ArrayElement`) from an FMI 3.0 ``fmpy`` description; an array is listed element by element."""
     out: Dict[str, VariableInfo] = {}
     unsupported: Dict[str, str] = {}
+    elements: Dict[int, ArrayElement] = {}
+    shapes = {mv.name: tuple(int(n) for n in getattr(mv, "shape", None) or ())
+              for mv in model_description.modelVariables}
+
+    def names(name: str) -> List[str]:  # a dependency on an array is one on each of its elements
+        return element_names(name, shapes.get(name, ()))
+
     depends: Dict[str, Optional[Tuple[str, ...]]] = {}
     for unknown in getattr(model_description, "outputs", None) or ():
         deps = unknown.dependencies
-        depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
+        depends[unknown.variable.name] = None if deps is None else tuple(e for v in deps for e in names(v.name))
     for mv in model_description.modelVariables:
-        if getattr(mv, "dimensions", None):
-            unsupported[mv.name] = "array variables (<Dimension>) are not exchanged by the master yet"
-            continue
         entry = _FMI3_TYPES.get(mv.type)
         if entry is None:
             unsupported[mv.name] = _NOT_EXCHANGED.get(mv.type, f"FMI 3.0 type {mv.type} is not supported")
             continue
+        shape = shapes[mv.name]
+        if shape and mv.type in ("String", "Binary"):
+            unsupported[mv.name] = f"{mv.type} arrays are not exchanged by the master"
+            continue
         unit = mv.unit
         if unit is None and mv.declaredType is not None:
             unit = getattr(mv.declaredType, "unit", None)
-        out[mv.name] = VariableInfo(
+        info = VariableInfo(
             name=mv.name,
             value_reference=int(mv.valueReference),
             type=entry[0],
@@ -121,7 +161,16 @@ def read_variables3(model_description: Any) -> Tuple[Dict[str, VariableInfo], Di
             nominal=_declared_float(mv, "nominal"),
             max=_declared_float(mv, "max"),
         )
-    return out, unsupported
+        if not shape:
+            out[mv.name] = info
+            continue
+        n = math.prod(shape)
+        start = _starts(mv, n, entry[0])
+        for index, element in enumerate(element_names(mv.name, shape)):
+            vr = ELEMENT_BASE + len(elements)
+            elements[vr] = ArrayElement(int(mv.valueReference), index, n, mv.type, start)
+            out[element] = replace(info, name=element, value_reference=vr)
+    return out, unsupported, elements
 
 
 class Fmu3Component(FmuComponentBase):
@@ -133,11 +182,14 @@ class Fmu3Component(FmuComponentBase):
         super().__init__(name, fmu_path, unpack_memo)
         md = self.model_description
         self.variables: Mapping[str, VariableInfo]
-        self.variables, self.unsupported = read_variables3(md)
-        self._fmi3_type = {mv.name: mv.type for mv in md.modelVariables if mv.name in self.variables}
+        self.variables, self.unsupported, self._elements = read_variables3(md)
+        fmi3_type = {mv.name: mv.type for mv in md.modelVariables}
         # FMI 3.0 value references are unique within an FMU (section 2.4.7), so one map finds each one's type
         # (the master asks Enumeration values with the Integer family: fmi_type)
-        self._by_vr = {info.value_reference: self._fmi3_type[info.name] for info in self.variables.values()}
+        self._by_vr = {info.value_reference: fmi3_type[info.name] for info in self.variables.values()
+                       if info.value_reference < ELEMENT_BASE}
+        self._by_vr.update({vr: element.fmi3_type for vr, element in self._elements.items()})
+        self._shadows: Dict[int, Any] = {}  # array value reference -> all its values (see _bind_element)
         self._start_stop: Tuple[float, Optional[float]] = (0.0, None)
         self._outputs = StepOutputs()
 
@@ -223,8 +275,10 @@ class Fmu3Component(FmuComponentBase):
     # -- bound calls for the loop -----------------------------------------------------------------------------
     def _bind(self, direction: str, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         kinds = [self._by_vr[int(vr)] for vr in value_references]
-        if len(set(kinds)) > 1:  # mixed FMI 3.0 types behind one master type: one call per element
-            calls = [self._bind_one(direction, kinds[i], [vr], buffer, i) for i, vr in enumerate(value_references)]
+        arrays = any(int(vr) >= ELEMENT_BASE for vr in value_references)
+        if len(set(kinds)) > 1 or arrays:  # mixed FMI 3.0 types behind one master type, or array elements
+            calls = [self._bind_element(direction, int(vr), buffer, i) if int(vr) >= ELEMENT_BASE
+                     else self._bind_one(direction, kinds[i], [vr], buffer, i) for i, vr in enumerate(value_references)]
 
             def mixed() -> int:
                 return max(call() for call in calls)
@@ -287,6 +341,37 @@ class Fmu3Component(FmuComponentBase):
             native3 = (_address(raw), _address(instance), ctypes.addressof(vr_array), n,
                        ctypes.addressof(buffer), ctypes.addressof(scratch), 1 if direction == "Get" else 2)
             call.native3 = native3  # type: ignore[attr-defined]
+        return call
+
+    def _bind_element(self, direction: str, element_vr: int, buffer: Any, offset: int) -> BoundCall:
+        """One array element at ``buffer[offset]``. FMI 3.0 gets and sets an array whole (``nValues`` = its size):
+        the adapter keeps the array's values (from its start values, refreshed by every get) and sets them all
+        with the one element changed. Converted in Python (no native form)."""
+        element = self._elements[element_vr]
+        _, family, ctype, _ = _FMI3_TYPES[element.fmi3_type]
+        fn = _GET_SET_BY_ADDRESS(_address(self._raw[f"fmi3{direction}{family}"]))
+        shadow = self._shadows.get(element.value_reference)
+        if shadow is None:
+            shadow = self._shadows[element.value_reference] = (ctype * element.n_values)(*element.start)
+        vr_array = (ctypes.c_uint32 * 1)(element.value_reference)
+        inst, vrs, values, n, index = (_address(self._instance), ctypes.addressof(vr_array),
+                                       ctypes.addressof(shadow), element.n_values, element.index)
+        call: BoundCall
+        if direction == "Get":
+            def get() -> int:
+                status: int = fn(inst, vrs, 1, values, n)
+                buffer[offset] = shadow[index]
+                return status
+            call = get
+        else:
+            def put() -> int:
+                shadow[index] = buffer[offset]
+                status: int = fn(inst, vrs, 1, values, n)
+                return status
+            call = put
+        call.keepalive = (vr_array, shadow)  # type: ignore[attr-defined]
+        call.no_native = (f"component {self.name!r}: FMI 3.0 array elements are exchanged in Python "  # type: ignore[attr-defined]
+                          "(the C loop has no array access)")
         return call
 
     def _bind_binary(self, direction: str, raw: Any, vr_array: Any, buffer: Any, offset: int) -> BoundCall:

@@ -33,13 +33,13 @@ that connector's connections into the component variables it feeds.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Dict, List, Optional, Tuple
 
 from ..errors import SspError
 from .connect import Feed
-from .flat import INTEGER_RANGES, ScalarValue, VariableType
+from .flat import INTEGER_RANGES, ScalarValue, VariableType, element_names
 from .model import (
     FMU_GUID_ANNOTATION,
     LinearTransformation,
@@ -106,6 +106,10 @@ def coerce(param: Parameter, vtype: VariableType, unit_name: Optional[str], enum
 
 
 _INTEGERS = (VariableType.INTEGER, VariableType.INT64, VariableType.UINT64)
+
+
+def _dims(shape: Tuple[int, ...]) -> str:
+    return "x".join(map(str, shape)) if shape else "scalar"
 
 
 def _outside_type(value: ScalarValue, fmi_type: Optional[str]) -> Optional[str]:
@@ -235,6 +239,15 @@ class _Collector:
                 raise SspError(f"{origin}: parameter {param.name!r} -> {label}: the FMU variable has causality "
                                f"{var.causality!r}, variability {var.variability!r} and cannot be set")
             vtype, unit, items, fmu_units = var.type, var.unit, dict(var.enum_items), node.fmu.units
+            if var.shape or param.dimensions:  # SSP 2.0 arrays: one start value per element, row-major
+                if param.dimensions != var.shape:
+                    raise SspError(f"{origin}: parameter {param.name!r} -> {label}: array size mismatch: the "
+                                   f"parameter has dimensions {_dims(param.dimensions)}, the FMU variable "
+                                   f"{_dims(var.shape)}")
+                for element, value in zip(element_names(name, var.shape), param.elements):
+                    self.assign(("var", owner, element), replace(param, value=value, dimensions=(), elements=()),
+                                entry, priority, origin, set_units, set_enums)
+                return
         else:
             conn = self.tree.connector(owner, name)
             vtype = conn.type or param.type

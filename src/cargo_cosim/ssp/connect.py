@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from typing import Dict, List, Optional, Tuple
 
 from ..errors import SspConnectionError
-from .flat import INTEGER_RANGES, FlatConnection, ScalarValue, VariableRef, VariableType
+from .flat import INTEGER_RANGES, FlatConnection, ScalarValue, VariableRef, VariableType, element_names
 from .model import Connection, ConnectorKind, LinearTransformation, MappingTransformation, Unit
 from .tree import Tree, join
 from .units import Affine, compose, conversion, equivalent, maybe_unit
@@ -35,6 +35,11 @@ _SSP1_NAME = {"Float64": "Real", "Int32": "Integer"}  # FMI 2.0 types that carry
 
 # value types of different master types that a connection carries exactly (cargo_cosim.master.validate)
 _WIDENING = {(VariableType.INTEGER, VariableType.INT64)}
+
+
+def _dims(shape: Tuple[int, ...]) -> str:
+    """``3``, ``2x3``, or ``scalar``."""
+    return "x".join(map(str, shape)) if shape else "scalar"
 
 
 def _narrows(source: str, target: str) -> Optional[str]:
@@ -101,6 +106,14 @@ class _Checker:
         var = self.tree.fmu_variable(*ep)
         return (var.fmi_type if var is not None and var.fmi_type else None) or vtype.value
 
+    def eshape(self, ep: Endpoint) -> Tuple[int, ...]:
+        """The endpoint's array dimensions: the connector's ``ssc:Dimension`` sizes, else the FMU variable's."""
+        conn = self.tree.connector(*ep)
+        if conn is not None and conn.dimensions:
+            return conn.dimensions
+        var = self.tree.fmu_variable(*ep)
+        return var.shape if var is not None else ()
+
     def eunit(self, ep: Endpoint) -> Optional[Unit]:
         conn = self.tree.connector(*ep)
         if conn is not None and conn.unit is not None:
@@ -130,6 +143,9 @@ class _Checker:
                 if var is None:
                     self.problem(f"{where}: FMU {node.fmu.path.name} has no variable {c.name!r}")
                     continue
+                if c.dimensions != var.shape:  # SSP 2.0: no ssc:Dimension = a scalar connector
+                    self.problem(f"{where}: array size mismatch: the connector has dimensions "
+                                 f"{_dims(c.dimensions)}, the FMU variable {_dims(var.shape)}")
                 if _KIND_FOR_CAUSALITY.get(var.causality) is not c.kind:
                     self.problem(f"{where}: kind {c.kind.value!r} does not match the FMU variable's causality "
                                  f"{var.causality!r}")
@@ -196,6 +212,10 @@ class _Checker:
                 ts, te = self.etype(start), self.etype(end)
                 if ts is not None and te is not None and ts is not te and (ts, te) not in _WIDENING:
                     self.problem(f"{where}: type mismatch {self.type_name(start, ts)} -> {self.type_name(end, te)}")
+                    continue
+                if self.eshape(start) != self.eshape(end):
+                    self.problem(f"{where}: array size mismatch {_dims(self.eshape(start))} -> "
+                                 f"{_dims(self.eshape(end))}")
                     continue
                 if ts is not None and te is not None:
                     narrows = _narrows(self.type_name(start, ts), self.type_name(end, te))
@@ -286,12 +306,19 @@ def flatten_connections(tree: Tree) -> FlattenResult:
         affine, mapping = ck.chain_maps(chain, vtype)
         target = VariableRef(*end)
         target_var = tree.fmu_variable(*end)
+        shape = ck.eshape(end)
         if tree.nodes[source[0]].is_component:
             if target_var is not None and target_var.causality == "parameter":
                 ck.problem(f"{chain[-1].where}: FMU output {join(*source)!r} cannot drive parameter "
                            f"{join(*end)!r} (only inputs can be connected to outputs)")
                 continue
-            connections.append(FlatConnection(VariableRef(*source), target, vtype, affine[0], affine[1], mapping))
+            # an array connection is one connection per element, in row-major order on both sides
+            for src_name, dst_name in zip(element_names(source[1], shape), element_names(end[1], shape)):
+                connections.append(FlatConnection(VariableRef(source[0], src_name), VariableRef(end[0], dst_name),
+                                                  vtype, affine[0], affine[1], mapping))
+        elif shape:
+            ck.problem(f"{chain[-1].where}: the array system connector {join(*source)!r} holds no value to feed "
+                       f"{join(*end)!r} (array values through system parameters are not supported)")
         else:
             feeds.append(Feed(source, target, vtype, affine, mapping))
     if ck.problems:

@@ -11,7 +11,8 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping, Optional, Tuple, Union
+import itertools
+from typing import List, Mapping, Optional, Tuple, Union
 
 ScalarValue = Union[float, int, bool, str, bytes]
 
@@ -48,6 +49,17 @@ INTEGER_RANGES = {
     "Int32": (-2**31, 2**31 - 1), "Integer": (-2**31, 2**31 - 1), "UInt32": (0, 2**32 - 1),
     "Int64": (-2**63, 2**63 - 1), "UInt64": (0, 2**64 - 1),
 }
+
+
+def element_names(name: str, shape: Tuple[int, ...]) -> List[str]:
+    """The names of the elements of an array variable of ``shape``, in FMI's row-major order (FMI 3.0.2 section
+    2.4.7.6 "serialized in row major order"), 1-based as FMI's structured names write them: ``x[1]``, ``x[2]`` or
+    ``m[1,1]``, ``m[1,2]``, ... The master and the SSP layer exchange an array element by element under these
+    names; ``name`` itself for a scalar (``shape == ()``)."""
+    if not shape:
+        return [name]
+    return [f"{name}[{','.join(str(i + 1) for i in index)}]"
+            for index in itertools.product(*(range(n) for n in shape))]
 
 
 @dataclass(frozen=True)

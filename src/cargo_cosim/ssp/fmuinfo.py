@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Dict, Optional, Tuple
 
 from ..errors import SspError
-from .flat import VariableType
+from .flat import VariableType, element_names
 from .model import BaseUnit, Unit
 
 __all__ = ["FmuVariable", "FmuInfo", "read_fmu_info"]
@@ -23,6 +23,8 @@ _FMI_TYPES = {"Real": VariableType.REAL, "Integer": VariableType.INTEGER, "Boole
               "UInt8": VariableType.INTEGER, "Int64": VariableType.INT64, "UInt32": VariableType.INT64,
               "UInt64": VariableType.UINT64, "Binary": VariableType.BINARY}
 _NUMERIC = (VariableType.REAL, VariableType.INTEGER, VariableType.INT64, VariableType.UINT64)
+# arrays the master exchanges (element by element: cargo_cosim.master.fmu3); String and Binary arrays are not
+_ARRAY_TYPES = _NUMERIC + (VariableType.BOOLEAN, VariableType.ENUMERATION)
 
 
 @dataclass(frozen=True)
@@ -37,6 +39,9 @@ class FmuVariable:
     min: Optional[float] = None  # declared range (Real/Integer/Enumeration), inclusive; None = unbounded
     max: Optional[float] = None
     fmi_type: Optional[str] = None  # the modelDescription's type element ("Real", "Float64", "Int8", ...)
+    #: an FMI 3.0 array's dimensions (``<Dimension start=...>`` or the start value of the variable it names);
+    #: () for a scalar. Its elements are variables of their own too, named by ``element_names``.
+    shape: Tuple[int, ...] = ()
 
     def out_of_range(self, value: object) -> Optional[str]:
         """A phrase like ``"below the minimum 0.001"`` if ``value`` is outside [min, max], else None."""
@@ -108,7 +113,8 @@ def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
     variables = {}
     for v in md.modelVariables:
         vtype = _FMI_TYPES.get(v.type)
-        if vtype is None or getattr(v, "dimensions", None):
+        shape = tuple(int(n) for n in getattr(v, "shape", None) or ())
+        if vtype is None or (shape and vtype not in _ARRAY_TYPES):
             continue
         declared = v.declaredType
         unit = v.unit or (declared.unit if declared is not None else None)
@@ -118,7 +124,10 @@ def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
         low = v.min if v.min is not None else (declared.min if declared is not None else None)
         high = v.max if v.max is not None else (declared.max if declared is not None else None)
         variables[v.name] = FmuVariable(v.name, vtype, v.causality or "local", v.variability or "continuous",
-                                        v.initial, unit, items, _number(low), _number(high), v.type)
+                                        v.initial, unit, items, _number(low), _number(high), v.type, shape)
+        if shape:  # each element is a scalar variable of the same kind
+            for element in element_names(v.name, shape):
+                variables[element] = replace(variables[v.name], name=element, shape=())
     others = tuple(name for name, kind in (("ModelExchange", md.modelExchange),
                                            ("ScheduledExecution", getattr(md, "scheduledExecution", None)))
                    if kind is not None)

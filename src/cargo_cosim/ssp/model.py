@@ -104,6 +104,8 @@ class Connector:
     unit: Optional[str] = None
     enumeration: Optional[str] = None
     declared_type: Optional[str] = None
+    #: SSP 2.0 ``ssc:Dimension size=...`` of an array connector, outermost first; () for a scalar
+    dimensions: Tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -154,6 +156,10 @@ class Parameter:
     value: ScalarValue
     unit: Optional[str] = None
     declared_type: Optional[str] = None
+    #: SSP 2.0 array parameter: its ``ssc:Dimension`` sizes and every element's value in row-major order
+    #: (``value`` is then the first); () for a scalar
+    dimensions: Tuple[int, ...] = ()
+    elements: Tuple[ScalarValue, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -120,6 +120,14 @@ def _transformation(parent: etree._Element, where: str) -> Optional[Transformati
     return None
 
 
+def _dimension(el: etree._Element, where: str) -> int:
+    """An ``ssc:Dimension``'s fixed ``size``; a ``sizeConnector`` (sized by a structural parameter) is refused."""
+    if el.get("size") is None:
+        raise SspSchemaError(f"{where}: ssc:Dimension (line {el.sourceline}) without a size (sizeConnector "
+                             f"{el.get('sizeConnector')!r}): only fixed array sizes are supported")
+    return int(el.get("size"))
+
+
 def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
     conns = parent.find("ssd:Connectors", NS)
     if conns is None:
@@ -127,6 +135,7 @@ def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
     out = []
     for c in conns.findall("ssd:Connector", NS):
         vtype = unit = enum = declared = None
+        dims: List[int] = []
         name = c.get("name")
         if c.get("kind") not in _KINDS:  # SSP 2.0 kinds beyond SSP 1.0's
             raise SspSchemaError(f"{where}: connector {name!r}: kind {c.get('kind')!r} is not supported "
@@ -142,14 +151,13 @@ def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
             if local in _REFUSED_TYPES:
                 raise SspSchemaError(f"{where}: connector {name!r}: {_REFUSED_TYPES[local]}")
             if local == "Dimension":
-                raise SspSchemaError(f"{where}: connector {name!r}: array connectors (ssc:Dimension) are not "
-                                     "supported yet")
+                dims.append(_dimension(child, f"{where}: connector {name!r}"))
             if local in _TYPES:
                 vtype = _TYPES[local]
                 declared = local if local not in SSP1_TYPE_NAMES else None
                 unit = child.get("unit")
                 enum = child.get("name") if local == "Enumeration" else None
-        out.append(Connector(name, ConnectorKind(c.get("kind")), vtype, unit, enum, declared))
+        out.append(Connector(name, ConnectorKind(c.get("kind")), vtype, unit, enum, declared, tuple(dims)))
     return tuple(out)
 
 
@@ -163,15 +171,23 @@ def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet
             raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: {_REFUSED_TYPES[local]}")
         vtype = _TYPES[local]
         raw = typed.get("value")
-        if raw is None or p.find("ssc:Dimension", NS) is not None:  # SSP 2.0: Value elements / Dimension
-            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: array parameters (Value or Dimension "
-                                 "elements) are not supported yet")
-        if vtype is not VariableType.STRING and len(raw.split()) != 1:  # SSP 2.0: a list is an array value
-            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: {local} value {raw!r} is a list "
-                                 "(array parameters are not supported yet)")
-        value = _VALUE_PARSERS[vtype](raw)
-        params.append(Parameter(p.get("name"), vtype, value, typed.get("unit"),
-                                local if local not in SSP1_TYPE_NAMES else None))
+        where = f"{origin}: parameter {p.get('name')!r}"
+        if raw is None:  # SSP 2.0: the values as Value elements
+            raise SspSchemaError(f"{where}: array values in ssv:Value elements are not supported (write them in "
+                                 "the value attribute, row-major)")
+        dims = tuple(_dimension(d, where) for d in p.findall("ssc:Dimension", NS))
+        texts = [raw] if vtype in (VariableType.STRING, VariableType.BINARY) else raw.split()
+        if (dims and vtype in (VariableType.STRING, VariableType.BINARY)) or (not dims and len(texts) != 1):
+            raise SspSchemaError(f"{where}: {local} value {raw!r}: an array parameter needs ssc:Dimension "
+                                 "elements and a list of numbers or Booleans")
+        count = math.prod(dims)
+        if dims and len(texts) != count:
+            raise SspSchemaError(f"{where}: array size mismatch: {len(texts)} values for dimensions "
+                                 f"{'x'.join(map(str, dims))} ({count} elements)")
+        elements = tuple(_VALUE_PARSERS[vtype](text) for text in texts)
+        params.append(Parameter(p.get("name"), vtype, elements[0] if elements else "", typed.get("unit"),
+                                local if local not in SSP1_TYPE_NAMES else None, dims,
+                                elements if dims else ()))
     return ParameterSet(
         name=root.get("name"), parameters=tuple(params), units=_units(root.find("ssv:Units", NS)),
         enumerations=_enumerations(root.find("ssv:Enumerations", NS)), source_file=origin,

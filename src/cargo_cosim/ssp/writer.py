@@ -19,7 +19,7 @@ from typing import Iterable, Mapping, Optional
 from lxml import etree
 
 from ..errors import SspError
-from .flat import DefaultExperiment, VariableType
+from .flat import DefaultExperiment, ScalarValue, VariableType
 from .model import (
     OSP_ANNOTATION,
     STEP_SIZE_ANNOTATION,
@@ -71,22 +71,28 @@ def _units(parent: etree._Element, prefix: str, units: Iterable[Unit]) -> None:
             _el(ue, "ssc", "BaseUnit", **attrs)
 
 
+def _value_text(vtype: VariableType, value: ScalarValue) -> str:
+    """One parameter value as the SSV schema types it (xs:double, xs:boolean, xs:hexBinary, ...)."""
+    if isinstance(value, bytes):  # Binary: xs:hexBinary
+        return value.hex().upper()
+    if vtype is VariableType.BOOLEAN:
+        return "true" if value else "false"
+    if vtype is VariableType.REAL and isinstance(value, (int, float)):
+        return _fmt(float(value))
+    return str(value)
+
+
 def _parameter_set(parent: Optional[etree._Element], pset: ParameterSet) -> etree._Element:
     root = _el(parent, "ssv", "ParameterSet", version=pset.version or "1.0", name=pset.name,
                description=pset.description)
     params = _el(root, "ssv", "Parameters")
     for p in pset.parameters:
         pe = _el(params, "ssv", "Parameter", name=p.name)
-        if p.type is VariableType.REAL:
-            value = _fmt(p.value)
-        elif p.type is VariableType.BOOLEAN:
-            value = "true" if p.value else "false"
-        elif isinstance(p.value, bytes):  # Binary: xs:hexBinary
-            value = p.value.hex().upper()
-        else:
-            value = str(p.value)
+        value = " ".join(_value_text(p.type, v) for v in (p.elements if p.dimensions else (p.value,)))
         _el(pe, "ssv", p.declared_type or p.type.value, value=value,
             unit=p.unit if p.type is VariableType.REAL else None)
+        for size in p.dimensions:  # an array parameter: its values row-major in the list above
+            _el(pe, "ssc", "Dimension", size=str(size))
     _units(root, "ssv", pset.units)
     return root
 
@@ -101,6 +107,8 @@ def _connectors(parent: etree._Element, connectors: Iterable[Connector]) -> None
         if c.type is not None:  # the SSP 2.0 type element (Float64, Int32, ...) where the connector has one
             _el(ce, "ssc", c.declared_type or c.type.value, unit=c.unit if c.type is VariableType.REAL else None,
                 name=c.enumeration if c.type is VariableType.ENUMERATION else None)
+        for size in c.dimensions:  # (the schema puts them after the type)
+            _el(ce, "ssc", "Dimension", size=str(size))
 
 
 def _bindings(parent: etree._Element, bindings: Iterable[ParameterBinding]) -> None:

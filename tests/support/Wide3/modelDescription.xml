@@ -19,6 +19,9 @@
     <Int32 name="u64_low" valueReference="10" causality="output" variability="discrete" initial="exact" start="0" description="u64_in mod 2^20."/>
     <Int32 name="bin_len" valueReference="11" causality="output" variability="discrete" initial="exact" start="0" description="The length of bin_in in bytes."/>
     <Int32 name="bin_sum" valueReference="12" causality="output" variability="discrete" initial="exact" start="0" description="The sum of the bytes of bin_in."/>
+    <Float64 name="vec_in" valueReference="13" causality="input" variability="discrete" start="1 2 3" description="Float64 array input."><Dimension start="3"/></Float64>
+    <Float64 name="vec_out" valueReference="14" causality="output" variability="discrete" initial="exact" start="0 0 0" description="vec_in + steps done * gains."><Dimension start="3"/></Float64>
+    <Int32 name="gains" valueReference="15" causality="parameter" variability="fixed" start="1 1 1" description="Int32 array parameter."><Dimension start="3"/></Int32>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies=""/>
@@ -29,5 +32,6 @@
     <Output valueReference="10" dependencies=""/>
     <Output valueReference="11" dependencies=""/>
     <Output valueReference="12" dependencies=""/>
+    <Output valueReference="14" dependencies=""/>
   </ModelStructure>
 </fmiModelDescription>

@@ -9,11 +9,14 @@
  *   i64_low = i64_in mod 2^20, u64_low = u64_in mod 2^20 (Int32): the low bits of the 64-bit inputs, which a
  *             value that passed through a double on its way (2^53 + 1 -> 2^53) would not keep
  *   bin_len = the length of bin_in, bin_sum = the sum of its bytes (Int32)
+ *   vec_out[i] = vec_in[i] + n' gains[i]   (i = 1..3: Float64 arrays of 3 and an Int32 array parameter of 3)
  * No direct feedthrough: outputs change in doStep only.
  *
  * Value references (modelDescription.xml beside this file):
  *   0 time (Float64)  1 i64_in   2 i64_out  3 u32_in   4 u32_out  5 u64_in  6 u64_out  7 bin_in  8 bin_out
  *   9 i64_low (Int32) 10 u64_low (Int32)  11 bin_len (Int32)  12 bin_sum (Int32)
+ *  13 vec_in (Float64[3] input)  14 vec_out (Float64[3] output)  15 gains (Int32[3] parameter)
+ * An array is read and written whole: nValues must be the sum of the sizes of the variables asked for.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -21,13 +24,15 @@
 #include "fmi3Functions.h"
 
 #define TOKEN "{5a1de3f0-0c64-4b8e-9d2b-6e7f8a9b0c31}"
-#define N_VR 13
+#define N_VR 16
+#define VEC 3
 #define BIN 64
 
 typedef enum { T_F64, T_I64, T_U32, T_U64, T_BIN, T_I32 } VarType;
 static const VarType TYPES[N_VR] = {T_F64, T_I64, T_I64, T_U32, T_U32, T_U64, T_U64, T_BIN, T_BIN,
-                                    T_I32, T_I32, T_I32, T_I32};
-static const int SETTABLE[N_VR] = {0, 1, 0, 1, 0, 1, 0, 1, 0, 0, 0, 0, 0};
+                                    T_I32, T_I32, T_I32, T_I32, T_F64, T_F64, T_I32};
+static const int SETTABLE[N_VR] = {0, 1, 0, 1, 0, 1, 0, 1, 0, 0, 0, 0, 0, 1, 0, 1};
+static const size_t SIZE[N_VR] = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, VEC, VEC, VEC};
 
 typedef struct {
     double time;
@@ -36,6 +41,8 @@ typedef struct {
     fmi3UInt32 u32[N_VR];
     fmi3UInt64 u64[N_VR];
     fmi3Int32 i32[N_VR];
+    fmi3Float64 vec_in[VEC], vec_out[VEC];
+    fmi3Int32 gains[VEC];
     fmi3Byte bin[N_VR][BIN];
     size_t bin_size[N_VR];
 } Instance;
@@ -74,6 +81,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     if (!instantiationToken || strcmp(instantiationToken, TOKEN) != 0 || eventModeUsed) return NULL;
     Instance *m = calloc(1, sizeof *m);
     if (!m) return NULL;
+    for (int i = 0; i < VEC; ++i) { m->vec_in[i] = i + 1; m->gains[i] = 1; }
     outputs(m);
     return m;
 }
@@ -113,19 +121,38 @@ fmi3Status fmi3Terminate(fmi3Instance instance) { (void)instance; return fmi3OK;
 ACCESS(Int64, fmi3Int64, T_I64, i64)
 ACCESS(UInt32, fmi3UInt32, T_U32, u32)
 ACCESS(UInt64, fmi3UInt64, T_U64, u64)
-ACCESS(Int32, fmi3Int32, T_I32, i32)
 
-fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 v[], size_t n) {
-    Instance *m = c;
-    if (n != nvr) return fmi3Error;
-    for (size_t k = 0; k < nvr; ++k) {
-        if (vr[k] != 0) return fmi3Error;
-        v[k] = m->time;
-    }
-    return fmi3OK;
+/* Float64 (time, vec_in, vec_out) and Int32 (scalars 9..12, gains): arrays are read and written whole */
+static fmi3Float64 *f64_values(Instance *m, fmi3ValueReference vr) {
+    return vr == 0 ? &m->time : vr == 13 ? m->vec_in : vr == 14 ? m->vec_out : NULL;
 }
-fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Float64 v[],
-                          size_t n) UNSUPPORTED
+static fmi3Int32 *i32_values(Instance *m, fmi3ValueReference vr) {
+    return vr == 15 ? m->gains : (vr < N_VR && TYPES[vr] == T_I32) ? &m->i32[vr] : NULL;
+}
+#define ARRAY_ACCESS(NAME, CTYPE, VALUES)                                                                         \
+    fmi3Status fmi3Get##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, CTYPE v[], size_t n) { \
+        Instance *m = c;                                                                                       \
+        size_t at = 0;                                                                                         \
+        for (size_t k = 0; k < nvr; ++k) {                                                                     \
+            CTYPE *src = VALUES(m, vr[k]);                                                                     \
+            if (!src || at + SIZE[vr[k]] > n) return fmi3Error;                                                \
+            for (size_t i = 0; i < SIZE[vr[k]]; ++i) v[at++] = src[i];                                         \
+        }                                                                                                      \
+        return at == n ? fmi3OK : fmi3Error;                                                                   \
+    }                                                                                                          \
+    fmi3Status fmi3Set##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const CTYPE v[],       \
+                             size_t n) {                                                                       \
+        Instance *m = c;                                                                                       \
+        size_t at = 0;                                                                                         \
+        for (size_t k = 0; k < nvr; ++k) {                                                                     \
+            CTYPE *dst = VALUES(m, vr[k]);                                                                     \
+            if (!dst || !SETTABLE[vr[k]] || at + SIZE[vr[k]] > n) return fmi3Error;                            \
+            for (size_t i = 0; i < SIZE[vr[k]]; ++i) dst[i] = v[at++];                                         \
+        }                                                                                                      \
+        return at == n ? fmi3OK : fmi3Error;                                                                   \
+    }
+ARRAY_ACCESS(Float64, fmi3Float64, f64_values)
+ARRAY_ACCESS(Int32, fmi3Int32, i32_values)
 
 fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, size_t sizes[],
                          fmi3Binary v[], size_t n) {
@@ -160,6 +187,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     m->u32[4] = m->u32[3] + (fmi3UInt32)m->n;
     m->u64[6] = m->u64[5] + (fmi3UInt64)m->n;
     for (size_t k = 0; k < m->bin_size[7]; ++k) m->bin[8][k] = (fmi3Byte)(m->bin[7][k] + 1);
+    for (int i = 0; i < VEC; ++i) m->vec_out[i] = m->vec_in[i] + (double)m->n * m->gains[i];
     m->bin_size[8] = m->bin_size[7];
     outputs(m);
     m->time = currentCommunicationPoint + communicationStepSize;
