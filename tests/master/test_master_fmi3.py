@@ -56,9 +56,11 @@ def system_dir(built_fmus, built_native_fmus, tmp_path_factory) -> Path:
     packed = pack_ssp2_system(ssp2, {p.name: p for p in list(built_fmus.values()) + list(built_native_fmus.values())},
                               folder / "system-ssp2.ssp")
     with zipfile.ZipFile(packed) as zf:  # only the FMUs its documents use
-        assert sorted(n for n in zf.namelist() if n.endswith(".fmu")) == [
-            "resources/CargoSecuringC3.fmu", "resources/RoadProfileC3.fmu", "resources/VehicleSuspension.fmu",
-            "resources/VehicleSuspensionC3.fmu"]
+        native = [f"resources/{model}{suffix}.fmu" for model in ("CargoSecuring", "CargoSecuring6DOF",
+                                                                  "DrivingManoeuvre", "RoadProfile",
+                                                                  "VehicleSuspension") for suffix in ("C", "C3")]
+        assert sorted(n for n in zf.namelist() if n.endswith(".fmu")) == sorted(
+            native + ["resources/VehicleSuspension.fmu"])  # (the pythonfmu road and cargo are in no document)
     return folder
 
 

@@ -82,6 +82,12 @@ def test_the_schema_follows_the_document_version() -> None:
         parse_ssd(parse_bytes(_ssd("1.0", "<ssc:Float64/>"), "v1"), None)
 
 
+def test_an_array_connector_keeps_its_dimensions() -> None:
+    connector = parse_ssd(parse_bytes(_ssd("2.0", '<ssc:Float64/><ssc:Dimension size="2"/><ssc:Dimension size="3"/>'),
+                                      "t.ssd"), None).system.connectors[0]
+    assert connector.dimensions == (2, 3) and connector.declared_type == "Float64"
+
+
 @pytest.mark.parametrize("element, master_type", [
     ("<ssc:Int64/>", VariableType.INT64), ("<ssc:UInt32/>", VariableType.INT64),
     ("<ssc:UInt64/>", VariableType.UINT64), ("<ssc:Binary/>", VariableType.BINARY),
@@ -95,8 +101,8 @@ def test_ssp2_wide_integer_and_binary_connectors_keep_their_type(element: str, m
 
 @pytest.mark.parametrize("element, says", [
     ("<ssc:Clock/>", "clocks are not supported"),
-    ('<ssc:Float64/><ssc:Dimension size="3"/>', "array connectors"),
-], ids=["clock", "array"])
+    ('<ssc:Float64/><ssc:Dimension sizeConnector="n"/>', "only fixed array sizes are supported"),
+], ids=["clock", "array-sized-by-a-connector"])
 def test_unsupported_ssp2_connectors_are_refused_naming_the_connector(element: str, says: str) -> None:
     with pytest.raises(SspSchemaError, match=says) as info:
         parse_ssd(parse_bytes(_ssd("2.0", element), "t.ssd"), None)
@@ -150,7 +156,8 @@ def ssp2_folder(built_fmus, built_native_fmus, tmp_path) -> Path:
 
 @pytest.mark.parametrize("edit_ssd, edit_folder, says", [
     (_clock, None, "connector 'tick': clocks are not supported"),
-    (_array, None, "connector 'distance': array connectors"),
+    (_array, None, "connector 'road.distance': array size mismatch: the connector has dimensions 3, the FMU "
+                   "variable scalar"),
     (_float32_to_int8, None, "connection road.z -> vehicle.z_road in system 'truck': type mismatch Float32 -> Int8"),
     (None, _model_exchange_only, "FMU 'resources/RoadProfileC3.fmu' has no CoSimulation interface"),
 ], ids=["clock", "array-size", "float32-to-int8", "fmi3-model-exchange-only"])
