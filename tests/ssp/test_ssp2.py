@@ -15,6 +15,7 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from ssp_toys import SSD_HEADER
 
 from cargo_cosim.errors import SspSchemaError
 from cargo_cosim.ssp import read_ssd, read_ssv
@@ -23,8 +24,6 @@ from cargo_cosim.ssp.flat import VariableType
 from cargo_cosim.ssp.reader import parse_ssd
 from cargo_cosim.ssp.writer import ssd_to_xml
 from cargo_cosim.ssp.xmlsafe import parse_bytes
-
-from ssp_toys import SSD_HEADER
 
 REPO = Path(__file__).resolve().parents[2]
 SSP2 = REPO / "ssp" / SSP2_DIR

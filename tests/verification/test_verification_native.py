@@ -8,9 +8,16 @@ from pathlib import Path
 
 import pytest
 
-from cargo_cosim.verification.native import (PARAMETER_SETS, SIX_DOF_VARIANT, VARIANT, native_6dof_check,
-                                             native_6dof_text, native_variant_check, native_variant_text)
 from cargo_cosim.ssp.variants_6dof import NATIVE_PREFIX, VARIANTS
+from cargo_cosim.verification.native import (
+    PARAMETER_SETS,
+    SIX_DOF_VARIANT,
+    VARIANT,
+    native_6dof_check,
+    native_6dof_text,
+    native_variant_check,
+    native_variant_text,
+)
 from cargo_cosim.verification.rows import format_rows
 
 REPO = Path(__file__).resolve().parents[2]

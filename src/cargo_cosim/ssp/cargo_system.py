@@ -57,7 +57,7 @@ from .writer import pack_system, ssd_to_xml, ssv_to_xml
 
 __all__ = ["UNITS", "PARAMETER_SETS", "system_structure", "system_structure_ssp2", "write_system_files"]
 
-R, I, B = VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN
+R, I, B = VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN  # noqa: E741 -- as the tables read
 IN, OUT, CALC = ConnectorKind.INPUT, ConnectorKind.OUTPUT, ConnectorKind.CALCULATED_PARAMETER
 
 UNITS: Tuple[Unit, ...] = (

@@ -9,9 +9,9 @@ All objects are frozen: no runtime state lives on them.
 from __future__ import annotations
 
 import enum
+import itertools
 from dataclasses import dataclass, field
 from pathlib import Path
-import itertools
 from typing import List, Mapping, Optional, Tuple, Union
 
 ScalarValue = Union[float, int, bool, str, bytes]

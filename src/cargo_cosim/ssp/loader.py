@@ -11,9 +11,9 @@ from .archive import unpack_ssp
 from .bindings import collect_bindings
 from .connect import flatten_connections
 from .flat import INTEGER_RANGES, DefaultExperiment, FlatComponent, FlatSystem, ScalarValue, VariableType
+from .fmuinfo import FmuInfo
 from .model import ParameterSet, SystemStructure
 from .reader import read_ssd, read_ssv
-from .fmuinfo import FmuInfo
 from .tree import Node, Tree, build_tree
 
 __all__ = ["load_system", "locate", "parse_override"]

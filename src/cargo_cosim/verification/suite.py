@@ -190,7 +190,7 @@ def _third_party(settings: SuiteSettings, section: Section) -> None:
 
     outcome = third_party_check(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0), hosts=settings.hosts)
     section.rows += outcome.rows
-    for host, run in outcome.runs.items():
+    for run in outcome.runs.values():
         section.details.append(f"**{run.tool}** ({run.version}, {run.wall_time_s:.1f} s): `{run.invocation}`"
                                + (f" Quirks worked around: {'; '.join(run.notes)}." if run.notes else ""))
     for host, why in outcome.unavailable.items():
@@ -376,10 +376,11 @@ SECTIONS = (
      "cornering and on a 3 x 3 grid); `--variant native` vs the default system in run_ssp on paper-sine and the "
      "class E sets, and `--variant native-braking-0p8g-6dof` vs `braking-0p8g-6dof`; every native FMI 2.0 FMU in "
      "the native ecos with no Python in the process; libcosim on the native variant against our Jacobi run (1e-9, "
-     "as section 4); the win64 binaries of the native variant and of the 6-DOF braking twin under Wine vs linux64; the SSP 2.0 "
-     "system (`system-ssp2.ssp`, FMI 3.0 native FMUs, and each of its variants) vs the SSP 1.0 "
-     "system's variant of the same name in run_ssp, both algorithms, both stepping loops (modules `cargo_cosim.verification.native`, `native_alone`, `windows`, "
-     "`ssp2`). Tolerance 1e-12 of each signal's range."),
+     "as section 4); the win64 binaries of the native variant and of the 6-DOF braking twin under Wine vs "
+     "linux64; the SSP 2.0 system (`system-ssp2.ssp`, FMI 3.0 native FMUs, and each of its variants) vs the SSP 1.0 "
+     "system's variant of the same name in run_ssp, both algorithms, both stepping loops (modules "
+     "`cargo_cosim.verification.native`, `native_alone`, `windows`, `ssp2`). Tolerance 1e-12 of each signal's "
+     "range."),
 )
 
 
@@ -398,6 +399,6 @@ def run_suite(settings: SuiteSettings, progress: Optional[Progress] = None,
         if key == "swap" and not settings.c_vehicle:
             continue
         section = Section(key=key, title=title, description=description)
-        _guard(section, lambda: func(settings, section), progress, terminal)
+        _guard(section, lambda func=func, section=section: func(settings, section), progress, terminal)
         sections.append(section)
     return SuiteResult(sections=sections)
