@@ -24,7 +24,7 @@ not depend on the output interval.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
@@ -37,7 +37,8 @@ from .validate import Endpoint, ResolvedConnection
 _TYPES = (VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN, VariableType.STRING, VariableType.INT64,
           VariableType.UINT64, VariableType.BINARY)
 # numpy view of a recorded read buffer per value type (the others hold int: Integer, Enumeration, Boolean)
-_RECORD_DTYPES = {VariableType.REAL: np.float64, VariableType.INT64: np.int64, VariableType.UINT64: np.uint64}
+_RECORD_DTYPES: Dict[VariableType, Any] = {VariableType.REAL: np.float64, VariableType.INT64: np.int64,
+                                           VariableType.UINT64: np.uint64}
 
 
 @dataclass
@@ -48,10 +49,10 @@ class ReadSet:
     infos: List[VariableInfo] = field(default_factory=list)
     n_coupling: int = 0  # infos[:n_coupling] are read every step
     record_start: int = 0  # infos[record_start:] are recorded
-    buffer: object = None
+    buffer: Any = None  # a ctypes array of buffer_type(var_type)
     get_coupling: Optional[BoundCall] = None  # None when no coupling values
     get_all: Optional[BoundCall] = None  # coupling + recorded, None when nothing at all
-    late_buffer: object = None  # the recorded values read after the inputs of t_k are set (see module doc)
+    late_buffer: Any = None  # the recorded values read after the inputs of t_k are set (see module doc)
     get_late: Optional[BoundCall] = None  # None unless the recorded part is read late
 
     def slot(self, name: str) -> int:
@@ -65,7 +66,7 @@ class ReadSet:
 class WriteSet:
     var_type: VariableType
     infos: List[VariableInfo] = field(default_factory=list)
-    buffer: object = None
+    buffer: Any = None  # a ctypes array of buffer_type(var_type)
     set_call: Optional[BoundCall] = None
 
 
@@ -79,8 +80,8 @@ class ExtrapolatedCopy:
 
     __slots__ = ("dst", "di", "src", "si", "factor", "offset", "forward", "quadratic", "start", "history", "target")
 
-    def __init__(self, dst, di, src, si, factor, offset, forward: bool, quadratic: bool, target: str = "",
-                 start: bool = False) -> None:
+    def __init__(self, dst: Any, di: int, src: Any, si: int, factor: float, offset: float, forward: bool,
+                 quadratic: bool, target: str = "", start: bool = False) -> None:
         self.dst, self.di, self.src, self.si, self.target, self.start = dst, di, src, si, target, start
         self.factor, self.offset = factor, offset
         self.forward, self.quadratic = forward, quadratic
@@ -143,8 +144,10 @@ class ExtrapolatedCopy:
 class ComponentExchange:
     reads: Dict[VariableType, ReadSet]
     writes: Dict[VariableType, WriteSet]
-    real_copies: List[Tuple] = field(default_factory=list)  # (dst, di, src, si, factor, offset)
-    other_copies: List[Tuple] = field(default_factory=list)  # (dst, di, src, si, mapping | None)
+    # (dst, di, src, si, factor, offset)
+    real_copies: List[Tuple[Any, int, Any, int, float, float]] = field(default_factory=list)
+    # (dst, di, src, si, mapping | None)
+    other_copies: List[Tuple[Any, int, Any, int, Optional[Dict[int, int]]]] = field(default_factory=list)
     extrapolated: List[ExtrapolatedCopy] = field(default_factory=list)
 
     def gets(self, with_record: bool) -> Tuple[BoundCall, ...]:
@@ -164,7 +167,7 @@ class ComponentExchange:
         return tuple(ws.set_call for ws in self.writes.values() if ws.set_call is not None)
 
 
-def _normalize_mapping(var_type: VariableType, mapping):
+def _normalize_mapping(var_type: VariableType, mapping: Optional[Mapping[Any, Any]]) -> Optional[Dict[int, int]]:
     if mapping is None:
         return None
     if fmi_type(var_type) is VariableType.BOOLEAN:
@@ -236,7 +239,7 @@ def build_exchange(
                 writes[t] = ws
         plans.append(ComponentExchange(reads, writes))
 
-    stale: List[set] = [set() for _ in range(n)]  # per component: inputs not yet at t_k when the coupling is read
+    stale: List[Set[str]] = [set() for _ in range(n)]  # per component: inputs not yet at t_k when the coupling is read
     if record and late_reads:
         for rc in connections:
             if not (forward or {}).get(rc.target_name, False):
@@ -278,7 +281,7 @@ def build_exchange(
     return plans
 
 
-def _reads_stale(info: VariableInfo, stale: set) -> bool:
+def _reads_stale(info: VariableInfo, stale: Set[str]) -> bool:
     """Whether the value of ``info`` depends on one of the ``stale`` inputs (ModelStructure; unknown = yes)."""
     if not stale:
         return False

@@ -164,7 +164,7 @@ class _Collector:
         node = self.tree.nodes[owner]
         if node.is_component:
             return owner
-        for el in sorted(node.element.elements, key=lambda e: -len(e.name)):
+        for el in sorted(node.system.elements, key=lambda e: -len(e.name)):
             if name.startswith(el.name + "."):
                 return self.addressed_component(f"{owner}.{el.name}" if owner else el.name, name[len(el.name) + 1:])
         return None
@@ -172,7 +172,7 @@ class _Collector:
     def resolve(self, owner: str, name: str) -> Optional[Target]:
         node = self.tree.nodes[owner]
         if node.is_component:
-            return ("var", owner, name) if name in node.fmu.variables else None
+            return ("var", owner, name) if name in node.info.variables else None
         system = node.element
         if system.connector(name) is not None:
             return ("sys", owner, name)
@@ -224,7 +224,7 @@ class _Collector:
                     renamed = f" (mapped from {name!r})" if entry is not None else ""
                     node = self.tree.nodes[addressed]
                     self.unknown.append(f"{label}: parameter {target_name!r}{renamed} = {param.value!r}: component "
-                                        f"{addressed!r} (FMU {node.fmu.path.name}) has no variable "
+                                        f"{addressed!r} (FMU {node.info.path.name}) has no variable "
                                         f"{target_name[len(addressed) - len(owner):].lstrip('.')!r}")
                     continue
                 self.assign(target, param, entry, priority + (i,), origin, set_units, set_enums)
@@ -234,11 +234,11 @@ class _Collector:
         label = f"{owner}.{name}" if owner else name
         if kind == "var":
             node = self.tree.nodes[owner]
-            var = node.fmu.variables[name]
+            var = node.info.variables[name]
             if not var.settable_before_init:
                 raise SspError(f"{origin}: parameter {param.name!r} -> {label}: the FMU variable has causality "
                                f"{var.causality!r}, variability {var.variability!r} and cannot be set")
-            vtype, unit, items, fmu_units = var.type, var.unit, dict(var.enum_items), node.fmu.units
+            vtype, unit, items, fmu_units = var.type, var.unit, dict(var.enum_items), node.info.units
             if var.shape or param.dimensions:  # SSP 2.0 arrays: one start value per element, row-major
                 if param.dimensions != var.shape:
                     raise SspError(f"{origin}: parameter {param.name!r} -> {label}: array size mismatch: the "

@@ -120,7 +120,7 @@ class _Checker:
             return self.tree.units.get(conn.unit, Unit(conn.unit))
         var = self.tree.fmu_variable(*ep)
         if var is not None and var.unit is not None:
-            return maybe_unit(var.unit, self.tree.nodes[ep[0]].fmu.units)
+            return maybe_unit(var.unit, self.tree.nodes[ep[0]].info.units)
         return None
 
     def enum_items(self, ep: Endpoint) -> Dict[str, int]:
@@ -139,9 +139,9 @@ class _Checker:
         for node in self.tree.components:
             for c in node.element.connectors:
                 where = f"{self.origin}: connector {join(node.path, c.name)!r}"
-                var = node.fmu.variables.get(c.name)
+                var = node.info.variables.get(c.name)
                 if var is None:
-                    self.problem(f"{where}: FMU {node.fmu.path.name} has no variable {c.name!r}")
+                    self.problem(f"{where}: FMU {node.info.path.name} has no variable {c.name!r}")
                     continue
                 if c.dimensions != var.shape:  # SSP 2.0: no ssc:Dimension = a scalar connector
                     self.problem(f"{where}: array size mismatch: the connector has dimensions "
@@ -162,7 +162,7 @@ class _Checker:
                     if c.unit not in self.tree.units:
                         self.problem(f"{where}: unit {c.unit!r} is not defined in the SSD's Units")
                     elif var.unit is not None:
-                        fmu_unit = maybe_unit(var.unit, node.fmu.units)
+                        fmu_unit = maybe_unit(var.unit, node.info.units)
                         if not equivalent(self.tree.units[c.unit], fmu_unit):
                             self.problem(f"{where}: unit {c.unit!r} differs from the FMU variable's unit "
                                          f"{var.unit!r}")
@@ -181,7 +181,7 @@ class _Checker:
             self.problem(f"{where}: element {element or system.name!r} has no connector {connector!r}")
             return None
         inner = not element  # the system's own connector, seen from inside
-        if node.is_component and conn.name not in node.fmu.variables:
+        if node.is_component and conn.name not in node.info.variables:
             return None  # reported by check_component_connectors
         kind = conn.kind
         if as_start:
@@ -203,7 +203,7 @@ class _Checker:
             node = self.tree.nodes[path]
             if node.is_component:
                 continue
-            for c in node.element.connections:
+            for c in node.system.connections:
                 where = f"{self.origin}: connection {c.describe()} in system {node.element.name!r}"
                 start = self._end(path, c.start_element, c.start_connector, where, True)
                 end = self._end(path, c.end_element, c.end_connector, where, False)

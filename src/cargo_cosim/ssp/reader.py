@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import List, Optional, Tuple
+from typing import Callable, Dict, List, Optional, Tuple, Union
 
 from lxml import etree
 
 from ..errors import SspSchemaError
-from .flat import SSP1_TYPE_NAMES, DefaultExperiment, VariableType
+from .flat import SSP1_TYPE_NAMES, DefaultExperiment, ScalarValue, VariableType
 from .model import (
     FMU_GUID_ANNOTATION,
     OSP_ANNOTATION,
@@ -54,7 +54,7 @@ _REFUSED_TYPES = {
     "Clock": "clocks are not supported (run_ssp runs no clocked or scheduled-execution systems)",
 }
 # a parameter's value attribute as the schema types it (xs:double, xs:long, xs:unsignedLong, xs:hexBinary, ...)
-_VALUE_PARSERS = {
+_VALUE_PARSERS: Dict[VariableType, Callable[[str], ScalarValue]] = {
     VariableType.REAL: float, VariableType.INTEGER: int, VariableType.INT64: int, VariableType.UINT64: int,
     VariableType.BOOLEAN: lambda text: text.strip() in ("true", "1"), VariableType.STRING: str,
     VariableType.ENUMERATION: str, VariableType.BINARY: bytes.fromhex,
@@ -166,6 +166,8 @@ def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet
     for p in root.find("ssv:Parameters", NS).findall("ssv:Parameter", NS):
         typed = next((ch for ch in p if isinstance(ch.tag, str) and etree.QName(ch).namespace == NS["ssv"]
                       and etree.QName(ch).localname != "Annotations"), None)
+        if typed is None:  # pragma: no cover - the schema requires the type element
+            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r} has no type element")
         local = etree.QName(typed).localname
         if local in _REFUSED_TYPES:
             raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: {_REFUSED_TYPES[local]}")
@@ -280,7 +282,7 @@ def _connections(system: etree._Element, where: str) -> Tuple[Connection, ...]:
 def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:
     name = el.get("name")
     where = f"{ssd_path}: system {path or name!r}"
-    elements = []
+    elements: List[Union[System, Component]] = []
     container = el.find("ssd:Elements", NS)
     for child in (container if container is not None else ()):
         if not isinstance(child.tag, str):

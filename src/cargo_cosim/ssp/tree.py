@@ -36,6 +36,20 @@ class Node:
     def is_component(self) -> bool:
         return isinstance(self.element, Component)
 
+    @property
+    def info(self) -> FmuInfo:
+        """A component node's FMU (build_tree reads it for every component, or refuses the tree)."""
+        if self.fmu is None:
+            raise SspError(f"element {self.path!r} has no FMU (it is not a component)")
+        return self.fmu
+
+    @property
+    def system(self) -> System:
+        """A system node's element."""
+        if not isinstance(self.element, System):
+            raise SspError(f"element {self.path!r} is not a system")
+        return self.element
+
 
 @dataclass(frozen=True)
 class Tree:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import zipfile
 from pathlib import Path
-from typing import Iterable, Mapping, Optional
+from typing import Iterable, Iterator, Mapping, Optional
 
 from lxml import etree
 
@@ -32,6 +32,7 @@ from .model import (
     ParameterSet,
     System,
     SystemStructure,
+    Transformation,
     Unit,
 )
 from .reader import read_ssd
@@ -46,7 +47,7 @@ def _fmt(v: float) -> str:
     return repr(float(v))
 
 
-def _el(parent: Optional[etree._Element], ns: str, local: str, **attrs) -> etree._Element:
+def _el(parent: Optional[etree._Element], ns: str, local: str, **attrs: Optional[str]) -> etree._Element:
     clean = {k: str(v) for k, v in attrs.items() if v is not None}
     if parent is None:
         keys = ("ssd", "ssc", "ssv", "osp", "cc") if ns == "ssd" else (ns, "ssc")
@@ -126,7 +127,7 @@ def _bindings(parent: etree._Element, bindings: Iterable[ParameterBinding]) -> N
             raise SspError("writing inline ParameterMappings is not supported; reference an .ssm file")
 
 
-def _transformation(parent: etree._Element, tr) -> None:
+def _transformation(parent: etree._Element, tr: Optional[Transformation]) -> None:
     if isinstance(tr, LinearTransformation):
         _el(parent, "ssc", "LinearTransformation", factor=_fmt(tr.factor), offset=_fmt(tr.offset))
     elif isinstance(tr, MappingTransformation):
@@ -191,13 +192,13 @@ def ssd_to_xml(ssd: SystemStructure) -> bytes:
     if ssd.default_experiment is not None:
         _default_experiment(root, ssd.default_experiment)
     validate(root, "ssd", f"<generated SSD {ssd.name!r}>")
-    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+    return bytes(etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True))
 
 
 def ssv_to_xml(pset: ParameterSet) -> bytes:
     root = _parameter_set(None, pset)
     validate(root, "ssv", f"<generated SSV {pset.name!r}>")
-    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+    return bytes(etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True))
 
 
 def write_ssd(ssd: SystemStructure, path: Path) -> Path:
@@ -258,7 +259,7 @@ def pack_system(ssp_source_dir: Path, fmu_paths: Mapping[str, Path], out: Path) 
     return out
 
 
-def _components(system: System):
+def _components(system: System) -> Iterator[Component]:
     for e in system.elements:
         if isinstance(e, System):
             yield from _components(e)
