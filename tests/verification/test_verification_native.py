@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from cargo_cosim.ssp.variants_6dof import NATIVE_PREFIX, VARIANTS
+from cargo_cosim.cargo.variants_6dof import NATIVE_PREFIX, VARIANTS
 from cargo_cosim.verification.native import (
     PARAMETER_SETS,
     SIX_DOF_VARIANT,
@@ -65,7 +65,7 @@ def test_ssp2_system_equals_the_ssp1_system(system_ssp, built_fmus, built_native
     stepping loops, every recorded output within 1e-12 of its range."""
     import shutil
 
-    from cargo_cosim.ssp.cargo_system import SSP2_DIR, pack_ssp2_system
+    from cargo_cosim.cargo.system import SSP2_DIR, pack_ssp2_system
     from cargo_cosim.verification.ssp2 import LOOPS, PAIRS, ssp2_archive, ssp2_check
 
     archive = shutil.copy(system_ssp, tmp_path / "system.ssp")

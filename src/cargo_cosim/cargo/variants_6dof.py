@@ -1,6 +1,6 @@
 """The 6-DOF variants of the cargo-securing SSP system (issue 7), defined once here and written with the writer.
 
-``python -m cargo_cosim.ssp.variants_6dof ssp`` regenerates ``ssp/class-E-60kmh-6dof.ssd``,
+``python -m cargo_cosim.cargo.variants_6dof ssp`` regenerates ``ssp/class-E-60kmh-6dof.ssd``,
 ``ssp/braking-0p8g-6dof.ssd`` and ``ssp/cornering-0p5g-6dof.ssd`` and their native twins ``ssp/native-*-6dof.ssd``
 (every component on its native C FMU, nothing else changed); a test checks that the committed files equal the
 generated ones. Run one with ``run_ssp ssp/build/system.ssp --variant braking-0p8g-6dof``.
@@ -35,9 +35,8 @@ import sys
 from pathlib import Path
 from typing import Dict, List, Sequence, Tuple
 
-from .cargo_system import PYTHON_VEHICLE_SOURCE, SPEED_M_PER_S, UNITS as SYSTEM_UNITS, parameter_set
-from .flat import DefaultExperiment, ScalarValue, VariableType
-from .model import (
+from ..ssp.flat import DefaultExperiment, ScalarValue, VariableType
+from ..ssp.model import (
     BaseUnit,
     Component,
     Connection,
@@ -50,7 +49,8 @@ from .model import (
     SystemStructure,
     Unit,
 )
-from .writer import ssd_to_xml
+from ..ssp.writer import ssd_to_xml
+from .system import PYTHON_VEHICLE_SOURCE, SPEED_M_PER_S, UNITS as SYSTEM_UNITS, parameter_set
 
 __all__ = ["VARIANTS", "VARIANT_ALIASES", "UNITS", "NATIVE_PREFIX", "NATIVE_SOURCES_6DOF", "variant_structure",
            "generated_files", "write_variant_files"]
@@ -71,7 +71,7 @@ MANOEUVRE_SOURCE = "resources/DrivingManoeuvre.fmu"
 STEP_SIZE_S = 1e-3
 NATIVE_PREFIX = "native-"
 """``native-<variant>.ssd``: the native twin of each 6-DOF variant (issue 12): every component on its native C FMU
-(FMI 2.0, ``fmus/c/<Model>``, no Python inside), nothing else changed."""
+(FMI 2.0, ``models/<Model>``, no Python inside), nothing else changed."""
 NATIVE_SOURCES_6DOF = {"road": "resources/RoadProfileC.fmu", "vehicle": "resources/VehicleSuspensionC.fmu",
                        "manoeuvre": "resources/DrivingManoeuvreC.fmu", "cargo": "resources/CargoSecuring6DOFC.fmu"}
 
