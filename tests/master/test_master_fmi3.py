@@ -19,11 +19,11 @@ from typing import Dict
 import numpy as np
 import pytest
 
+from cargo_cosim.cargo.system import generated_files_ssp2, pack_ssp2_system, system_structure, write_system_files
 from cargo_cosim.master import Algorithm, SimulationSettings, simulate
 from cargo_cosim.master.fmu3 import Fmu3Component
 from cargo_cosim.master.settings import LoopBackend
 from cargo_cosim.ssp import load_system
-from cargo_cosim.cargo.system import generated_files_ssp2, pack_ssp2_system, system_structure, write_system_files
 from cargo_cosim.ssp.writer import ssd_to_xml
 
 STOP_S = 2.0  # 2000 steps of 1 ms: every coupling has acted many times, short enough for the suite
@@ -56,11 +56,10 @@ def system_dir(built_fmus, built_native_fmus, tmp_path_factory) -> Path:
     packed = pack_ssp2_system(ssp2, {p.name: p for p in list(built_fmus.values()) + list(built_native_fmus.values())},
                               folder / "system-ssp2.ssp")
     with zipfile.ZipFile(packed) as zf:  # only the FMUs its documents use
-        native = [f"resources/{model}{suffix}.fmu" for model in ("CargoSecuring", "CargoSecuring6DOF",
-                                                                  "DrivingManoeuvre", "RoadProfile",
-                                                                  "VehicleSuspension") for suffix in ("C", "C3")]
-        assert sorted(n for n in zf.namelist() if n.endswith(".fmu")) == sorted(
-            native + ["resources/VehicleSuspension.fmu"])  # (the pythonfmu road and cargo are in no document)
+        assert sorted(n for n in zf.namelist() if n.endswith(".fmu")) == [  # (its 6-DOF variants are not here)
+            "resources/CargoSecuringC.fmu", "resources/CargoSecuringC3.fmu", "resources/RoadProfileC.fmu",
+            "resources/RoadProfileC3.fmu", "resources/VehicleSuspension.fmu", "resources/VehicleSuspensionC.fmu",
+            "resources/VehicleSuspensionC3.fmu"]
     return folder
 
 

@@ -17,9 +17,9 @@ from pathlib import Path
 import pytest
 from ssp_toys import SSD_HEADER
 
+from cargo_cosim.cargo.system import PARAMETER_SETS, SSP2_DIR
 from cargo_cosim.errors import SspSchemaError
 from cargo_cosim.ssp import read_ssd, read_ssv
-from cargo_cosim.cargo.system import PARAMETER_SETS, SSP2_DIR
 from cargo_cosim.ssp.flat import VariableType
 from cargo_cosim.ssp.reader import parse_ssd
 from cargo_cosim.ssp.writer import ssd_to_xml

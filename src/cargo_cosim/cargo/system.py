@@ -55,7 +55,8 @@ from ..ssp.model import (
 from ..ssp.reader import read_ssd
 from ..ssp.writer import pack_system, ssd_to_xml, ssv_to_xml
 
-__all__ = ["UNITS", "PARAMETER_SETS", "system_structure", "system_structure_ssp2", "write_system_files"]
+__all__ = ["UNITS", "PARAMETER_SETS", "as_ssp2", "on_fmi3", "system_structure", "system_structure_ssp2",
+           "write_system_files"]
 
 R, I, B = VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN  # noqa: E741 -- as the tables read
 IN, OUT, CALC = ConnectorKind.INPUT, ConnectorKind.OUTPUT, ConnectorKind.CALCULATED_PARAMETER
@@ -188,16 +189,16 @@ def system_structure(literal_eq13: bool = False, vehicle_source: str = PYTHON_VE
 # FMUs' Float64 variables); those of FMI 2.0 components keep Real. Variants: ``literal-eq13`` (as in ssp/) and
 # ``mixed`` (the pythonfmu FMI 2.0 VehicleSuspension between the FMI 3.0 road and cargo), and the variants of
 # ssp/ under their names: ``c-vehicle`` (the FMI 2.0 C vehicle between the FMI 3.0 road and cargo), ``native``
-# (every component on its FMI 2.0 C FMU, in an SSP 2.0 document), the 6-DOF variants on the FMI 3.0 C FMUs and
-# their ``native-`` twins on the FMI 2.0 C FMUs (variants_6dof). The parameter sets are those of ssp/ written as
-# SSP 2.0 files.
+# (every component on its FMI 2.0 C FMU, in an SSP 2.0 document), and the 6-DOF variants on the FMI 3.0 C FMUs
+# and their ``native-`` twins on the FMI 2.0 C FMUs (written by variants_6dof, with as_ssp2 and on_fmi3). The
+# parameter sets are those of ssp/ written as SSP 2.0 files.
 SSP2_DIR = "ssp2"
 FMI3_SOURCES = {"road": "resources/RoadProfileC3.fmu", "vehicle": "resources/VehicleSuspensionC3.fmu",
                 "cargo": "resources/CargoSecuringC3.fmu"}
 _SSP2_DECLARED = {R: "Float64", I: "Int32"}  # FMI 3.0 types of the C3 FMUs' Real/Integer variables
 
 
-def _as_ssp2(structure: SystemStructure) -> SystemStructure:
+def as_ssp2(structure: SystemStructure) -> SystemStructure:
     """``structure`` as an SSP 2.0 document: version 2.0, inline parameter sets 2.0, and the connectors of FMI 3.0
     components (source ``...C3.fmu``) typed with their FMI 3.0 type."""
     def component(comp: Component) -> Component:
@@ -215,11 +216,11 @@ def _as_ssp2(structure: SystemStructure) -> SystemStructure:
 def system_structure_ssp2(literal_eq13: bool = False, mixed: bool = False) -> SystemStructure:
     """The SSP 2.0 system (comment above): FMI 3.0 native FMUs, or ``mixed`` with the pythonfmu vehicle."""
     vehicle = PYTHON_VEHICLE_SOURCE if mixed else FMI3_SOURCES["vehicle"]
-    return _as_ssp2(system_structure(literal_eq13, vehicle_source=vehicle, road_source=FMI3_SOURCES["road"],
+    return as_ssp2(system_structure(literal_eq13, vehicle_source=vehicle, road_source=FMI3_SOURCES["road"],
                                      cargo_source=FMI3_SOURCES["cargo"]))
 
 
-def _on_fmi3(structure: SystemStructure) -> SystemStructure:
+def on_fmi3(structure: SystemStructure) -> SystemStructure:
     """``structure`` with every native FMI 2.0 C FMU (``resources/<Model>C.fmu``) swapped for its FMI 3.0 twin."""
     def swap(comp: Component) -> Component:
         return replace(comp, source=comp.source[:-4] + "3.fmu") if comp.source.endswith("C.fmu") else comp
@@ -229,21 +230,16 @@ def _on_fmi3(structure: SystemStructure) -> SystemStructure:
 
 
 def generated_files_ssp2() -> Dict[str, bytes]:
-    """``ssp/ssp2/``: relative path -> content."""
-    from .variants_6dof import NATIVE_PREFIX, VARIANTS, variant_structure  # noqa: PLC0415 -- it imports this
-
+    """``ssp/ssp2/``: relative path -> content (the 6-DOF variants: ``variants_6dof.generated_files``)."""
     files = {"SystemStructure.ssd": ssd_to_xml(system_structure_ssp2()),
              "literal-eq13.ssd": ssd_to_xml(system_structure_ssp2(literal_eq13=True)),
              "mixed.ssd": ssd_to_xml(system_structure_ssp2(mixed=True)),
-             "c-vehicle.ssd": ssd_to_xml(_as_ssp2(system_structure(
+             "c-vehicle.ssd": ssd_to_xml(as_ssp2(system_structure(
                  vehicle_source=C_VEHICLE_SOURCE, road_source=FMI3_SOURCES["road"],
                  cargo_source=FMI3_SOURCES["cargo"]))),
-             "native.ssd": ssd_to_xml(_as_ssp2(system_structure(
+             "native.ssd": ssd_to_xml(as_ssp2(system_structure(
                  vehicle_source=NATIVE_SOURCES["vehicle"], road_source=NATIVE_SOURCES["road"],
                  cargo_source=NATIVE_SOURCES["cargo"])))}
-    for name in VARIANTS:
-        files[f"{name}.ssd"] = ssd_to_xml(_as_ssp2(_on_fmi3(variant_structure(name, native=True))))
-        files[f"{NATIVE_PREFIX}{name}.ssd"] = ssd_to_xml(_as_ssp2(variant_structure(name, native=True)))
     for name in PARAMETER_SETS:
         files[f"resources/{name}.ssv"] = ssv_to_xml(replace(parameter_set(name), version="2.0"))
     return files

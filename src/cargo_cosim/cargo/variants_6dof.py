@@ -50,7 +50,15 @@ from ..ssp.model import (
     Unit,
 )
 from ..ssp.writer import ssd_to_xml
-from .system import PYTHON_VEHICLE_SOURCE, SPEED_M_PER_S, UNITS as SYSTEM_UNITS, parameter_set
+from .system import (
+    PYTHON_VEHICLE_SOURCE,
+    SPEED_M_PER_S,
+    SSP2_DIR,
+    UNITS as SYSTEM_UNITS,
+    as_ssp2,
+    on_fmi3,
+    parameter_set,
+)
 
 __all__ = ["VARIANTS", "VARIANT_ALIASES", "UNITS", "NATIVE_PREFIX", "NATIVE_SOURCES_6DOF", "variant_structure",
            "generated_files", "write_variant_files"]
@@ -60,7 +68,7 @@ VARIANT_ALIASES = {"braking-0.8g-6dof": "braking-0p8g-6dof", "cornering-0.5g-6do
 ``.ssd`` suffix: tools that open a variant by name (pyssp-standard and others) split at the first dot and took
 ``.8g-6dof`` for the suffix."""
 
-R, I, B = VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN
+R, I, B = VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN  # noqa: E741 -- as the tables read
 IN, OUT, CALC = ConnectorKind.INPUT, ConnectorKind.OUTPUT, ConnectorKind.CALCULATED_PARAMETER
 
 UNITS: Tuple[Unit, ...] = SYSTEM_UNITS + (Unit("rad", BaseUnit(rad=1)), Unit("s", BaseUnit(s=1)))
@@ -183,9 +191,13 @@ def variant_structure(name: str, native: bool = False) -> SystemStructure:
 
 
 def generated_files() -> Dict[str, bytes]:
-    """``{file name in ssp/: content}`` of every 6-DOF variant and of its native twin."""
+    """``{file name in ssp/: content}`` of every 6-DOF variant and of its native twin, and both in the SSP 2.0
+    system ``ssp/ssp2/`` (issue 13: the variant on the FMI 3.0 C FMUs, its native twin on the FMI 2.0 ones)."""
     files = {f"{name}.ssd": ssd_to_xml(variant_structure(name)) for name in VARIANTS}
     files.update({f"{NATIVE_PREFIX}{name}.ssd": ssd_to_xml(variant_structure(name, native=True)) for name in VARIANTS})
+    for name in VARIANTS:
+        files[f"{SSP2_DIR}/{name}.ssd"] = ssd_to_xml(as_ssp2(on_fmi3(variant_structure(name, native=True))))
+        files[f"{SSP2_DIR}/{NATIVE_PREFIX}{name}.ssd"] = ssd_to_xml(as_ssp2(variant_structure(name, native=True)))
     return files
 
 

@@ -12,8 +12,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..master import Algorithm, LoopBackend, SimulationResult, SimulationSettings, simulate
 from ..cargo.variants_6dof import NATIVE_PREFIX, VARIANTS
+from ..master import Algorithm, LoopBackend, SimulationResult, SimulationSettings, simulate
 from .common import load, signal_range
 from .rows import CheckRow, range_row, status_row
 
