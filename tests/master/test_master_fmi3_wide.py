@@ -81,6 +81,12 @@ def _system(folder: Path, wide3_fmu: Path, connections: str = "", parameters: st
     return folder
 
 
+def test_wide3_is_a_valid_fmi3_fmu(wide3_fmu) -> None:
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(wide3_fmu)) == []
+
+
 @pytest.mark.parametrize("loop", [LoopBackend.PYTHON, LoopBackend.AUTO], ids=["python", "auto"])
 @pytest.mark.parametrize("algorithm", [Algorithm.GAUSS_SEIDEL, Algorithm.JACOBI], ids=["gauss-seidel", "jacobi"])
 def test_int64_uint32_uint64_and_binary_travel_exactly(wide3_fmu, tmp_path, algorithm, loop) -> None:
