@@ -28,12 +28,17 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
-from ..ssp.flat import ScalarValue, VariableType
+from ..errors import OptionError
+from ..ssp.flat import VariableType
 from .component import BoundCall, Component, VariableInfo, buffer_type, fmi_type
 from .settings import Extrapolation
 from .validate import Endpoint, ResolvedConnection
 
-_TYPES = (VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN, VariableType.STRING)
+_TYPES = (VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN, VariableType.STRING, VariableType.INT64,
+          VariableType.UINT64, VariableType.BINARY)
+# numpy view of a recorded read buffer per value type (the others hold int: Integer, Enumeration, Boolean)
+_RECORD_DTYPES: Dict[VariableType, Any] = {VariableType.REAL: np.float64, VariableType.INT64: np.int64,
+                                           VariableType.UINT64: np.uint64}
 
 
 @dataclass
@@ -44,7 +49,7 @@ class ReadSet:
     infos: List[VariableInfo] = field(default_factory=list)
     n_coupling: int = 0  # infos[:n_coupling] are read every step
     record_start: int = 0  # infos[record_start:] are recorded
-    buffer: Any = None
+    buffer: Any = None  # a ctypes array of buffer_type(var_type)
     get_coupling: Optional[BoundCall] = None  # None when no coupling values
     get_all: Optional[BoundCall] = None  # coupling + recorded, None when nothing at all
     late_buffer: Any = None  # the recorded values read after the inputs of t_k are set (see module doc)
@@ -61,7 +66,7 @@ class ReadSet:
 class WriteSet:
     var_type: VariableType
     infos: List[VariableInfo] = field(default_factory=list)
-    buffer: Any = None
+    buffer: Any = None  # a ctypes array of buffer_type(var_type)
     set_call: Optional[BoundCall] = None
 
 
@@ -139,8 +144,10 @@ class ExtrapolatedCopy:
 class ComponentExchange:
     reads: Dict[VariableType, ReadSet]
     writes: Dict[VariableType, WriteSet]
-    real_copies: List[Tuple[Any, ...]] = field(default_factory=list)  # (dst, di, src, si, factor, offset)
-    other_copies: List[Tuple[Any, ...]] = field(default_factory=list)  # (dst, di, src, si, mapping | None)
+    # (dst, di, src, si, factor, offset)
+    real_copies: List[Tuple[Any, int, Any, int, float, float]] = field(default_factory=list)
+    # (dst, di, src, si, mapping | None)
+    other_copies: List[Tuple[Any, int, Any, int, Optional[Dict[int, int]]]] = field(default_factory=list)
     extrapolated: List[ExtrapolatedCopy] = field(default_factory=list)
 
     def gets(self, with_record: bool) -> Tuple[BoundCall, ...]:
@@ -160,8 +167,7 @@ class ComponentExchange:
         return tuple(ws.set_call for ws in self.writes.values() if ws.set_call is not None)
 
 
-def _normalize_mapping(var_type: VariableType, mapping: Optional[Mapping[ScalarValue, ScalarValue]],
-                       ) -> Optional[Dict[Any, Any]]:
+def _normalize_mapping(var_type: VariableType, mapping: Optional[Mapping[Any, Any]]) -> Optional[Dict[int, int]]:
     if mapping is None:
         return None
     if fmi_type(var_type) is VariableType.BOOLEAN:
@@ -193,6 +199,10 @@ def build_exchange(
         if rc.source.info not in lst:
             lst.append(rc.source.info)
         inputs[rc.target.component].setdefault(fmi_type(rc.target.info.type), []).append(rc.target.info)
+    binary = [ep.info.name for ep in record if ep.info.type is VariableType.BINARY]
+    if binary:  # no result column holds bytes (the rows are numbers, Strings kept as text)
+        raise OptionError(f"record: Binary variable(s) {', '.join(binary)} cannot be recorded (a result row holds "
+                          "numbers and text; a Binary value can still be connected)")
     for ep in record:
         lst = recorded[ep.component].setdefault(fmi_type(ep.info.type), [])
         if ep.info not in lst:
@@ -243,7 +253,8 @@ def build_exchange(
 
     for rc in connections:
         t = fmi_type(rc.target.info.type)
-        rs = plans[rc.source.component].reads[t]
+        # the source's own type: an Integer source may feed an Int64 target (validate: exact widening)
+        rs = plans[rc.source.component].reads[fmi_type(rc.source.info.type)]
         src_buf = rs.buffer
         si = rs.slot(rc.source.info.name)
         ws = plans[rc.target.component].writes[t]
@@ -318,7 +329,7 @@ def record_views(plans: Sequence[ComponentExchange]) -> List[Tuple[ReadSet, np.n
         for rs in plan.reads.values():
             n_rec = len(rs.infos) - rs.record_start
             if n_rec and rs.var_type is not VariableType.STRING:
-                dtype = np.float64 if rs.var_type is VariableType.REAL else np.intc
+                dtype = _RECORD_DTYPES.get(rs.var_type, np.intc)
                 if rs.get_late is not None:
                     out.append((rs, np.frombuffer(rs.late_buffer, dtype=dtype), n_rec))
                     continue

@@ -104,6 +104,8 @@ class Connector:
     unit: Optional[str] = None
     enumeration: Optional[str] = None
     declared_type: Optional[str] = None
+    #: SSP 2.0 ``ssc:Dimension size=...`` of an array connector, outermost first; () for a scalar
+    dimensions: Tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -144,12 +146,20 @@ class Connection:
 
 @dataclass(frozen=True)
 class Parameter:
-    """One ``ssv:Parameter``; ``value`` typed by ``type`` (Enumeration: the item name as str)."""
+    """One ``ssv:Parameter``; ``value`` typed by ``type`` (Enumeration: the item name as str; Binary: bytes).
+
+    ``declared_type`` the SSP 2.0 type element when it is not an SSP 1.0 one ("Float64", "UInt32", ...), as on
+    :class:`Connector`, so that a written set names the type it was read with."""
 
     name: str
     type: VariableType
     value: ScalarValue
     unit: Optional[str] = None
+    declared_type: Optional[str] = None
+    #: SSP 2.0 array parameter: its ``ssc:Dimension`` sizes and every element's value in row-major order
+    #: (``value`` is then the first); () for a scalar
+    dimensions: Tuple[int, ...] = ()
+    elements: Tuple[ScalarValue, ...] = ()
 
 
 @dataclass(frozen=True)

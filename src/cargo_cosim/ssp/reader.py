@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Callable, Dict, List, Optional, Tuple, Union
 
 from lxml import etree
 
 from ..errors import SspSchemaError
-from .flat import DefaultExperiment, ScalarValue, VariableType
+from .flat import SSP1_TYPE_NAMES, DefaultExperiment, ScalarValue, VariableType
 from .model import (
     FMU_GUID_ANNOTATION,
     OSP_ANNOTATION,
@@ -25,7 +25,6 @@ from .model import (
     Connection,
     Connector,
     ConnectorKind,
-    Element,
     EnumerationType,
     LinearTransformation,
     MappingEntry,
@@ -46,16 +45,19 @@ __all__ = ["read_ssd", "read_ssv", "read_ssm", "parse_ssd", "parse_ssv", "parse_
 _TYPES = {t.value: t for t in VariableType}
 # SSP 2.0 (SystemStructureCommon.xsd, GTypeChoice) adds the FMI 3.0 types; they map to the master's value types
 # as cargo_cosim.master.fmu3 exchanges them: every Float32 is a double exactly, every Int8..Int32/UInt8/UInt16 an
-# int32 exactly. The element name itself is kept on the connector (``Connector.declared_type``).
+# int32 exactly, every UInt32 an int64 exactly (VariableType's doc). The element name itself is kept on the
+# connector and the parameter (``declared_type``).
 _TYPES.update({"Float64": VariableType.REAL, "Float32": VariableType.REAL, "Int32": VariableType.INTEGER,
                "Int16": VariableType.INTEGER, "UInt16": VariableType.INTEGER, "Int8": VariableType.INTEGER,
-               "UInt8": VariableType.INTEGER})
+               "UInt8": VariableType.INTEGER, "UInt32": VariableType.INT64})
 _REFUSED_TYPES = {
-    "Binary": "Binary values are not supported",
-    "Int64": "Int64 values are not supported (they do not fit the master's 32-bit Integer exactly)",
-    "UInt32": "UInt32 values are not supported (they do not fit the master's 32-bit Integer exactly)",
-    "UInt64": "UInt64 values are not supported (they do not fit the master's 32-bit Integer exactly)",
     "Clock": "clocks are not supported (run_ssp runs no clocked or scheduled-execution systems)",
+}
+# a parameter's value attribute as the schema types it (xs:double, xs:long, xs:unsignedLong, xs:hexBinary, ...)
+_VALUE_PARSERS: Dict[VariableType, Callable[[str], ScalarValue]] = {
+    VariableType.REAL: float, VariableType.INTEGER: int, VariableType.INT64: int, VariableType.UINT64: int,
+    VariableType.BOOLEAN: lambda text: text.strip() in ("true", "1"), VariableType.STRING: str,
+    VariableType.ENUMERATION: str, VariableType.BINARY: bytes.fromhex,
 }
 _KINDS = {k.value for k in ConnectorKind}
 
@@ -118,6 +120,14 @@ def _transformation(parent: etree._Element, where: str) -> Optional[Transformati
     return None
 
 
+def _dimension(el: etree._Element, where: str) -> int:
+    """An ``ssc:Dimension``'s fixed ``size``; a ``sizeConnector`` (sized by a structural parameter) is refused."""
+    if el.get("size") is None:
+        raise SspSchemaError(f"{where}: ssc:Dimension (line {el.sourceline}) without a size (sizeConnector "
+                             f"{el.get('sizeConnector')!r}): only fixed array sizes are supported")
+    return int(el.get("size"))
+
+
 def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
     conns = parent.find("ssd:Connectors", NS)
     if conns is None:
@@ -125,6 +135,7 @@ def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
     out = []
     for c in conns.findall("ssd:Connector", NS):
         vtype = unit = enum = declared = None
+        dims: List[int] = []
         name = c.get("name")
         if c.get("kind") not in _KINDS:  # SSP 2.0 kinds beyond SSP 1.0's
             raise SspSchemaError(f"{where}: connector {name!r}: kind {c.get('kind')!r} is not supported "
@@ -140,14 +151,13 @@ def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
             if local in _REFUSED_TYPES:
                 raise SspSchemaError(f"{where}: connector {name!r}: {_REFUSED_TYPES[local]}")
             if local == "Dimension":
-                raise SspSchemaError(f"{where}: connector {name!r}: array connectors (ssc:Dimension) are not "
-                                     "supported yet")
+                dims.append(_dimension(child, f"{where}: connector {name!r}"))
             if local in _TYPES:
                 vtype = _TYPES[local]
-                declared = local if local not in VariableType._value2member_map_ else None
+                declared = local if local not in SSP1_TYPE_NAMES else None
                 unit = child.get("unit")
                 enum = child.get("name") if local == "Enumeration" else None
-        out.append(Connector(name, ConnectorKind(c.get("kind")), vtype, unit, enum, declared))
+        out.append(Connector(name, ConnectorKind(c.get("kind")), vtype, unit, enum, declared, tuple(dims)))
     return tuple(out)
 
 
@@ -157,25 +167,30 @@ def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet
     for p in (parameters.findall("ssv:Parameter", NS) if parameters is not None else ()):
         typed = next((ch for ch in p if isinstance(ch.tag, str) and etree.QName(ch).namespace == NS["ssv"]
                       and etree.QName(ch).localname != "Annotations"), None)
-        if typed is None:  # the schema requires one
-            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r} has no typed value")
+        if typed is None:  # pragma: no cover - the schema requires the type element
+            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r} has no type element")
         local = etree.QName(typed).localname
         if local in _REFUSED_TYPES:
             raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: {_REFUSED_TYPES[local]}")
         vtype = _TYPES[local]
         raw = typed.get("value")
-        if raw is None or p.find("ssc:Dimension", NS) is not None:  # SSP 2.0: Value elements / Dimension
-            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: array parameters (Value or Dimension "
-                                 "elements) are not supported yet")
-        converters: Dict[VariableType, Callable[[str], ScalarValue]] = {
-            VariableType.REAL: float,
-            VariableType.INTEGER: int,
-            VariableType.BOOLEAN: _bool,
-            VariableType.STRING: str,
-            VariableType.ENUMERATION: str,
-        }
-        value = converters[vtype](raw)
-        params.append(Parameter(p.get("name"), vtype, value, typed.get("unit")))
+        where = f"{origin}: parameter {p.get('name')!r}"
+        if raw is None:  # SSP 2.0: the values as Value elements
+            raise SspSchemaError(f"{where}: array values in ssv:Value elements are not supported (write them in "
+                                 "the value attribute, row-major)")
+        dims = tuple(_dimension(d, where) for d in p.findall("ssc:Dimension", NS))
+        texts = [raw] if vtype in (VariableType.STRING, VariableType.BINARY) else raw.split()
+        if (dims and vtype in (VariableType.STRING, VariableType.BINARY)) or (not dims and len(texts) != 1):
+            raise SspSchemaError(f"{where}: {local} value {raw!r}: an array parameter needs ssc:Dimension "
+                                 "elements and a list of numbers or Booleans")
+        count = math.prod(dims)
+        if dims and len(texts) != count:
+            raise SspSchemaError(f"{where}: array size mismatch: {len(texts)} values for dimensions "
+                                 f"{'x'.join(map(str, dims))} ({count} elements)")
+        elements = tuple(_VALUE_PARSERS[vtype](text) for text in texts)
+        params.append(Parameter(p.get("name"), vtype, elements[0] if elements else "", typed.get("unit"),
+                                local if local not in SSP1_TYPE_NAMES else None, dims,
+                                elements if dims else ()))
     return ParameterSet(
         name=root.get("name"), parameters=tuple(params), units=_units(root.find("ssv:Units", NS)),
         enumerations=_enumerations(root.find("ssv:Enumerations", NS)), source_file=origin,
@@ -268,7 +283,7 @@ def _connections(system: etree._Element, where: str) -> Tuple[Connection, ...]:
 def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:
     name = el.get("name")
     where = f"{ssd_path}: system {path or name!r}"
-    elements: List[Element] = []
+    elements: List[Union[System, Component]] = []
     container = el.find("ssd:Elements", NS)
     for child in (container if container is not None else ()):
         if not isinstance(child.tag, str):
