@@ -20,7 +20,6 @@ from cargo_cosim.physics.errors import ParameterError
 from cargo_cosim.physics.road import FilteredWhiteNoiseRoad
 from cargo_cosim.physics.road_profile import RoadGenerator, RoadProfileParams, make_road
 
-
 # plain ints for the per-output branch: looking an IntEnum member up costs more than the comparison itself
 PROFILE_SINE, PROFILE_HARMONIC = int(RoadGenerator.SINE), int(RoadGenerator.HARMONIC)
 

@@ -17,17 +17,28 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-ScalarValue = float | int | bool | str
+ScalarValue = float | int | bool | str | bytes
 
 
 class VariableType(enum.Enum):
-    """FMI 2.0 scalar variable types (an SSP Enumeration connector maps to FMI Enumeration = Integer values)."""
+    """The master's value types: the FMI 2.0 scalar types (an SSP Enumeration connector maps to FMI Enumeration =
+    Integer values) and the FMI 3.0 / SSP 2.0 types that none of them holds exactly.
+
+    Each is one buffer element type of the master (:func:`cargo_cosim.master.component.buffer_type`). FMI 3.0
+    Float64/Float32 travel as REAL (a double holds every Float32 exactly), Int32/Int16/UInt16/Int8/UInt8 as
+    INTEGER (a 32-bit int holds each exactly); INT64 carries Int64 and UInt32 (a 64-bit int holds every UInt32),
+    UINT64 carries UInt64, BINARY carries Binary values as bytes. So a 64-bit value never passes through a
+    double on its way between components.
+    """
 
     REAL = "Real"
     INTEGER = "Integer"
     BOOLEAN = "Boolean"
     STRING = "String"
     ENUMERATION = "Enumeration"
+    INT64 = "Int64"
+    UINT64 = "UInt64"
+    BINARY = "Binary"
 
 
 class Causality(enum.Enum):
@@ -61,6 +72,7 @@ class Initial(enum.Enum):
 
 
 _PARAMETERS = (Causality.PARAMETER, Causality.CALCULATED_PARAMETER, Causality.STRUCTURAL_PARAMETER)
+_NUMERIC = (VariableType.REAL, VariableType.INTEGER, VariableType.INT64, VariableType.UINT64)
 
 
 @dataclass(frozen=True)
@@ -87,6 +99,9 @@ class Variable:
     initial: Initial | None = None
     enum_items: tuple[tuple[str, int], ...] = ()
     fmi_type: str | None = None
+    #: an FMI 3.0 array's dimensions (``<Dimension start=...>`` or the start value of the variable it names);
+    #: () for a scalar. Its elements are variables of their own too (``ssp.flat.element_names``).
+    shape: tuple[int, ...] = ()
 
     @property
     def is_static(self) -> bool:
@@ -107,8 +122,7 @@ class Variable:
     def out_of_range(self, value: object) -> str | None:
         """A phrase like ``"below the FMU's minimum (allowed [0.001, inf])"`` if ``value`` is outside [min, max],
         else None."""
-        if self.type not in (VariableType.REAL, VariableType.INTEGER) or not isinstance(value, (int, float)) \
-                or isinstance(value, bool):
+        if self.type not in _NUMERIC or not isinstance(value, (int, float)) or isinstance(value, bool):
             return None
         allowed = f"allowed [{_bound(self.min, '-inf')}, {_bound(self.max, 'inf')}]"
         if self.min is not None and value < self.min:
@@ -135,9 +149,20 @@ def coerce(value: ScalarValue, vtype: VariableType, enum_items: Mapping[str, int
       on/off, any case -> bool;
     - String: a str, unchanged;
     - Enumeration: an item name of ``enum_items`` -> its value; an int (or integer text) that is an item's value
-      (any int when no items are given).
-    Finiteness and ranges are not the type's business: the callers check them where their rules ask.
+      (any int when no items are given);
+    - Int64, UInt64 (FMI 3.0): as Integer, exact at any width (a Python int);
+    - Binary (FMI 3.0): bytes, or hexadecimal text (xs:hexBinary) -> bytes; bytes fit no other type.
+    Finiteness and ranges (of the variable, or of its integer type) are not the conversion's business: the
+    callers check them where their rules ask.
     """
+    if vtype is VariableType.BINARY:  # FMI 3.0 only
+        if isinstance(value, (bytes, bytearray)):
+            return bytes(value)
+        if isinstance(value, str):
+            return bytes.fromhex(value)  # as an SSV file writes it (xs:hexBinary)
+        raise ValueError(f"{value!r} is not a Binary value")
+    if isinstance(value, (bytes, bytearray)):
+        raise ValueError(f"a Binary value {value!r} for a {vtype.value} variable")
     if vtype is VariableType.REAL:
         if isinstance(value, bool):
             raise ValueError(f"a Boolean value {value!r} for a Real variable")

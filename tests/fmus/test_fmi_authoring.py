@@ -1,4 +1,4 @@
-"""The FMU authoring layer (cargo_cosim.fmi) on a tiny model of its own: tests/fmus/fmu_models/FirstOrderLag.py."""
+"""The FMU authoring layer (cargo_cosim.fmi) on a tiny model of its own: tests/support/fmu_models/FirstOrderLag.py."""
 
 from __future__ import annotations
 
@@ -11,13 +11,14 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
-from fmu_test_harness import Unpacked, free, run_steps
 
 from cargo_cosim.errors import FmuBuildError
 from cargo_cosim.fmi.build import build_fmu, module_names, rewrite_imports, source_digest
 from cargo_cosim.fmi.runtime.units import UNITS, base_unit_exponents
 
-LAG = Path(__file__).parent / "fmu_models" / "FirstOrderLag.py"
+from support.fmu_test_harness import Unpacked, free, run_steps
+
+LAG = Path(__file__).resolve().parents[1] / "support" / "fmu_models" / "FirstOrderLag.py"
 
 
 @pytest.fixture(scope="module")
@@ -74,12 +75,14 @@ def test_unknown_unit_is_refused():
     assert "furlong" not in UNITS
 
 
+@pytest.mark.slow
 def test_same_sources_build_byte_identical_fmus(lag_fmu, tmp_path):
     again = build_fmu(LAG, tmp_path)
     assert zipfile.ZipFile(again).read("modelDescription.xml") == zipfile.ZipFile(lag_fmu).read("modelDescription.xml")
     assert again.read_bytes() == lag_fmu.read_bytes()
 
 
+@pytest.mark.slow
 def test_changed_source_changes_guid_and_module_names(lag_fmu, tmp_path):
     changed = tmp_path / "src" / "FirstOrderLag.py"
     changed.parent.mkdir()
@@ -90,6 +93,7 @@ def test_changed_source_changes_guid_and_module_names(lag_fmu, tmp_path):
     assert module_names("FirstOrderLag", source_digest(changed)) != module_names("FirstOrderLag", source_digest(LAG))
 
 
+@pytest.mark.slow
 def test_two_builds_of_one_model_coexist_in_one_process(lag_fmu, tmp_path):
     # Different sources => different module names, so the second FMU does not reuse the first one's class.
     changed = tmp_path / "src" / "FirstOrderLag.py"
@@ -181,4 +185,5 @@ def test_import_rewrite_touches_import_lines_only():
     source = ('from cargo_cosim.physics.road import SineRoad\nfrom pythonfmu import Fmi2Slave\n'
               'NAME = "cargo_cosim.physics"\n')
     out = rewrite_imports(source, "x.py", "B", "B._pythonfmu")
-    assert out == 'from B.physics.road import SineRoad\nfrom B._pythonfmu import Fmi2Slave\nNAME = "cargo_cosim.physics"\n'
+    assert out == ('from B.physics.road import SineRoad\nfrom B._pythonfmu import Fmi2Slave\n'
+                   'NAME = "cargo_cosim.physics"\n')

@@ -7,7 +7,8 @@ import math
 
 import pytest
 from fmpy.fmi1 import FMICallException
-from fmu_test_harness import Unpacked, free, run_steps
+
+from support.fmu_test_harness import Unpacked, free, run_steps
 
 FMI2_ERROR = 3
 
@@ -23,6 +24,7 @@ BAD_PARAMETERS = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model, parameters, message", BAD_PARAMETERS,
                          ids=[f"{m}-{'-'.join(p)}" for m, p, _ in BAD_PARAMETERS])
 def test_out_of_range_parameter(built_fmus, model, parameters, message):

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from mini_fmu_sources import SOURCES
+from support.mini_fmu_sources import SOURCES
 
 
 @pytest.fixture(scope="session")
@@ -39,10 +39,7 @@ def cargo_ssp(system_ssp) -> Path:
 def string_counter_fmu(tmp_path_factory) -> Path:
     """``tests/support/StringCounter`` (a C FMU of our own that ends the run the FMI 2.0 way and has
     Real/Integer/Boolean/String/Enumeration variables), compiled with ``cc`` once per session."""
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
-    from string_counter_fmu import build_string_counter
+    from support.string_counter_fmu import build_string_counter
 
     return build_string_counter(tmp_path_factory.mktemp("string_counter"))
 
@@ -51,9 +48,18 @@ def string_counter_fmu(tmp_path_factory) -> Path:
 def counter3_fmu(tmp_path_factory) -> Path:
     """``tests/support/Counter3`` (a C FMU of our own that ends the run the FMI 3.0 way and has Float64, Float32,
     Int32, Int8, UInt16, Boolean, String and Enumeration variables), compiled with ``cc`` once per session."""
+    from support.counter3_fmu import build_counter3
+
+    return build_counter3(tmp_path_factory.mktemp("counter3"))
+
+
+@pytest.fixture(scope="session")
+def wide3_fmu(tmp_path_factory) -> Path:
+    """``tests/support/Wide3`` (a C FMU of our own with Int64, UInt32, UInt64 and Binary variables), compiled with
+    ``cc`` once per session."""
     import sys
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "support"))
-    from counter3_fmu import build_counter3
+    from support.counter3_fmu import build_wide3
 
-    return build_counter3(tmp_path_factory.mktemp("counter3"))
+    return build_wide3(tmp_path_factory.mktemp("wide3"))

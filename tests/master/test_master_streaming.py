@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from cargo_cosim.errors import OptionError
 from cargo_cosim.master import SimulationSettings, simulate
 from cargo_cosim.master.csv_sink import CsvSink, format_rows
 from cargo_cosim.master.mdf_sink import Mdf4Sink, sink_for
@@ -16,9 +17,8 @@ from cargo_cosim.master.partial_file import check_target, partial_path
 from cargo_cosim.master.settings import Extrapolation
 from cargo_cosim.master.sinks import BLOCK_ROWS, Column, DecimatedSink, MemorySink, Outcome, Selected
 from cargo_cosim.master.stop import StopRequest
-from cargo_cosim.errors import OptionError
 
-from fake_components import FakeComponent, clock, flat_system, follower
+from support.fake_components import FakeComponent, clock, flat_system, follower
 
 
 class Recorder:
@@ -215,6 +215,7 @@ def test_check_target_refuses_existing_files_and_leftover_partials_without_force
         check_target(tmp_path / "no" / "r.csv", force=True)
 
 
+@pytest.mark.slow
 def test_mdf4_sink_channels_with_units_descriptions_and_values(tmp_path):
     from asammdf import MDF
 

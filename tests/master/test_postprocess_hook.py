@@ -11,7 +11,6 @@ from typing import Iterator, Mapping, Optional, Tuple
 
 import numpy as np
 import pytest
-from fake_components import FakeComponent, flat_system
 
 from cargo_cosim.cargo.postprocess import SecuringPostProcessor, platform_column
 from cargo_cosim.cargo.verdict import SECURING_VARIABLES
@@ -21,6 +20,8 @@ from cargo_cosim.master.sinks import MemorySink
 from cargo_cosim.report import postprocess
 from cargo_cosim.report.postprocess import Attachment, Finding, attach_all
 from cargo_cosim.ssp.flat import FlatSystem
+
+from support.fake_components import FakeComponent, flat_system
 
 SECURING_OUTPUTS = list(SECURING_VARIABLES) + ["F_platform"]
 #: a system of FMUs that are not ours (tests/master/mini_fmu_sources.py), as a third party's SSP would be

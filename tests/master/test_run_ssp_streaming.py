@@ -50,7 +50,8 @@ def in_memory(cargo_ssp: Path, stop_time_s: float) -> SimulationResult:
     return simulate(load_system(cargo_ssp), SimulationSettings(stop_time_s=stop_time_s)).raise_if_failed()
 
 
-def test_csv_equals_the_in_memory_result_to_the_last_digit(cargo_ssp: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_csv_equals_the_in_memory_result_to_the_last_digit(cargo_ssp: Path, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "r.csv"
     assert run_ssp_main([str(cargo_ssp), "--stop-time", "2.5", "--output", str(out), "--quiet"]) == 0
     names, rows = read_csv(out)
@@ -62,7 +63,8 @@ def test_csv_equals_the_in_memory_result_to_the_last_digit(cargo_ssp: Path, tmp_
     assert not (tmp_path / "r.csv.partial").exists()
 
 
-def test_mf4_output_has_the_rows_units_and_descriptions(cargo_ssp: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_mf4_output_has_the_rows_units_and_descriptions(cargo_ssp: Path, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
     from asammdf import MDF
 
     out = tmp_path / "r.mf4"
@@ -80,7 +82,8 @@ def test_mf4_output_has_the_rows_units_and_descriptions(cargo_ssp: Path, tmp_pat
     assert "wrote" in capsys.readouterr().out
 
 
-def test_a_diverging_run_exits_1_naming_the_first_diverging_variable(cargo_ssp: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_diverging_run_exits_1_naming_the_first_diverging_variable(cargo_ssp: Path, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "r.csv"
     code = run_ssp_main([str(cargo_ssp), "--parameter-set", "ropes-class-E-60kmh", "--step-size", "0.05",
                          "--output", str(out), "--quiet"])
@@ -94,7 +97,8 @@ def test_a_diverging_run_exits_1_naming_the_first_diverging_variable(cargo_ssp: 
     assert rows[-1, 0] == t_bad and abs(rows[-1, names.index("vehicle.a_platform")]) > 1e5  # the bad row is kept
 
 
-def test_an_existing_target_is_replaced_only_at_the_end_and_only_with_force(cargo_ssp: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_an_existing_target_is_replaced_only_at_the_end_and_only_with_force(cargo_ssp: Path, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "r.csv"
     out.write_text("keep me\n")
     (tmp_path / "r.csv.partial").write_text("rows of a killed run\n")

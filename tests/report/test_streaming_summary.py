@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cargo_cosim.master.sinks import Column
 from cargo_cosim.cargo.verdict import SecuringVerdictSink, format_verdict, securing_verdict
+from cargo_cosim.master.sinks import Column
 from cargo_cosim.report.streaming import StatisticsSink, output_statistics
 
 NAMES = [f"cargo.tension_{i}" for i in range(1, 7)] + ["cargo.slack", "cargo.overload", "cargo.z_cargo",

@@ -2,7 +2,7 @@
 mapped to the master's types, round trip through the writer, and bad input refused in one line (exit 2).
 
 Sources: the SSP 2.0 schemas (modelica/ssp-standard tag v2.0, src/cargo_cosim/ssp/schema/ssp2); the FMI 3.0
-native FMUs of this repository (fmus/c, built by the ``built_native_fmus`` fixture).
+native FMUs of this repository (models/<Model>/, built by the ``built_native_fmus`` fixture).
 """
 
 from __future__ import annotations
@@ -16,15 +16,15 @@ from pathlib import Path
 
 import pytest
 
+from cargo_cosim.cargo.system import PARAMETER_SETS, SSP2_DIR
 from cargo_cosim.errors import SspSchemaError
 from cargo_cosim.ssp import read_ssd, read_ssv
-from cargo_cosim.cargo.system import PARAMETER_SETS, SSP2_DIR
 from cargo_cosim.ssp.flat import VariableType
 from cargo_cosim.ssp.reader import parse_ssd
 from cargo_cosim.ssp.writer import ssd_to_xml
 from cargo_cosim.ssp.xmlsafe import parse_bytes
 
-from ssp_toys import SSD_HEADER
+from support.ssp_toys import SSD_HEADER
 
 REPO = Path(__file__).resolve().parents[2]
 SSP2 = REPO / "ssp" / SSP2_DIR
@@ -82,12 +82,27 @@ def test_the_schema_follows_the_document_version() -> None:
         parse_ssd(parse_bytes(_ssd("1.0", "<ssc:Float64/>"), "v1"), None)
 
 
+def test_an_array_connector_keeps_its_dimensions() -> None:
+    connector = parse_ssd(parse_bytes(_ssd("2.0", '<ssc:Float64/><ssc:Dimension size="2"/><ssc:Dimension size="3"/>'),
+                                      "t.ssd"), None).system.connectors[0]
+    assert connector.dimensions == (2, 3) and connector.declared_type == "Float64"
+
+
+@pytest.mark.parametrize("element, master_type", [
+    ("<ssc:Int64/>", VariableType.INT64), ("<ssc:UInt32/>", VariableType.INT64),
+    ("<ssc:UInt64/>", VariableType.UINT64), ("<ssc:Binary/>", VariableType.BINARY),
+], ids=["int64", "uint32", "uint64", "binary"])
+def test_ssp2_wide_integer_and_binary_connectors_keep_their_type(element: str, master_type: VariableType) -> None:
+    # each travels in a master type that holds it exactly (VariableType's doc); the element name is kept
+    connector = parse_ssd(parse_bytes(_ssd("2.0", element), "t.ssd"), None).system.connectors[0]
+    assert connector.type is master_type
+    assert connector.declared_type == element[5:-2]
+
+
 @pytest.mark.parametrize("element, says", [
     ("<ssc:Clock/>", "clocks are not supported"),
-    ("<ssc:Int64/>", "Int64 values are not supported"),
-    ("<ssc:UInt64/>", "UInt64 values are not supported"),
-    ('<ssc:Float64/><ssc:Dimension size="3"/>', "array connectors"),
-], ids=["clock", "int64", "uint64", "array"])
+    ('<ssc:Float64/><ssc:Dimension sizeConnector="n"/>', "only fixed array sizes are supported"),
+], ids=["clock", "array-sized-by-a-connector"])
 def test_unsupported_ssp2_connectors_are_refused_naming_the_connector(element: str, says: str) -> None:
     with pytest.raises(SspSchemaError, match=says) as info:
         parse_ssd(parse_bytes(_ssd("2.0", element), "t.ssd"), None)
@@ -141,7 +156,8 @@ def ssp2_folder(built_fmus, built_native_fmus, tmp_path) -> Path:
 
 @pytest.mark.parametrize("edit_ssd, edit_folder, says", [
     (_clock, None, "connector 'tick': clocks are not supported"),
-    (_array, None, "connector 'distance': array connectors"),
+    (_array, None, "connector 'road.distance': array size mismatch: the connector has dimensions 3, the FMU "
+                   "variable scalar"),
     (_float32_to_int8, None, "connection road.z -> vehicle.z_road in system 'truck': type mismatch Float32 -> Int8"),
     (None, _model_exchange_only, "FMU 'resources/RoadProfileC3.fmu' has no CoSimulation interface"),
 ], ids=["clock", "array-size", "float32-to-int8", "fmi3-model-exchange-only"])

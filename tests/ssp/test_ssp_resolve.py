@@ -5,11 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from ssp_toys import connector, real, ssd, ssm, ssv, typed, units_xml
 
 from cargo_cosim.errors import SspError, SspSchemaError
 from cargo_cosim.ssp import VariableRef, VariableType, load_system
 
+from support.ssp_toys import connector, real, ssd, ssm, ssv, typed, units_xml
 
 
 class _Comp:
@@ -375,7 +375,8 @@ def test_fmu_guid_expected_by_a_parameter_set_is_checked(toy_dir, bound_on):
         elif bound_on in ("system", "system-named"):
             (res / "set.ssv").write_text(ssv_with_guid(real("sink.p", 2.0), guid,
                                                        "sink" if bound_on == "system-named" else ""))
-            write(toy_dir, system("", "", "", sys_bindings=bindings('<ssd:ParameterBinding source="resources/set.ssv"/>')))
+            binding = bindings('<ssd:ParameterBinding source="resources/set.ssv"/>')
+            write(toy_dir, system("", "", "", sys_bindings=binding))
         else:
             (res / "set.ssv").write_text(ssv("set", real("P_in", 2.0)))
             mapping = ssm('<ssm:MappingEntry source="P_in" target="p"/>').replace(

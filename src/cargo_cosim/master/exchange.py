@@ -24,16 +24,21 @@ not depend on the output interval.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
+from ..errors import OptionError
 from ..variables import Causality, Variability, VariableType
 from .component import BoundCall, Component, VariableInfo, buffer_type, fmi_type
 from .settings import Extrapolation
 from .validate import Endpoint, ResolvedConnection
 
-_TYPES = (VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN, VariableType.STRING)
+_TYPES = (VariableType.REAL, VariableType.INTEGER, VariableType.BOOLEAN, VariableType.STRING, VariableType.INT64,
+          VariableType.UINT64, VariableType.BINARY)
+# numpy view of a recorded read buffer per value type (the others hold int: Integer, Enumeration, Boolean)
+_RECORD_DTYPES: Dict[VariableType, Any] = {VariableType.REAL: np.float64, VariableType.INT64: np.int64,
+                                           VariableType.UINT64: np.uint64}
 
 
 @dataclass
@@ -44,10 +49,10 @@ class ReadSet:
     infos: List[VariableInfo] = field(default_factory=list)
     n_coupling: int = 0  # infos[:n_coupling] are read every step
     record_start: int = 0  # infos[record_start:] are recorded
-    buffer: object = None
+    buffer: Any = None  # a ctypes array of buffer_type(var_type)
     get_coupling: Optional[BoundCall] = None  # None when no coupling values
     get_all: Optional[BoundCall] = None  # coupling + recorded, None when nothing at all
-    late_buffer: object = None  # the recorded values read after the inputs of t_k are set (see module doc)
+    late_buffer: Any = None  # the recorded values read after the inputs of t_k are set (see module doc)
     get_late: Optional[BoundCall] = None  # None unless the recorded part is read late
 
     def slot(self, name: str) -> int:
@@ -61,7 +66,7 @@ class ReadSet:
 class WriteSet:
     var_type: VariableType
     infos: List[VariableInfo] = field(default_factory=list)
-    buffer: object = None
+    buffer: Any = None  # a ctypes array of buffer_type(var_type)
     set_call: Optional[BoundCall] = None
 
 
@@ -75,8 +80,8 @@ class ExtrapolatedCopy:
 
     __slots__ = ("dst", "di", "src", "si", "factor", "offset", "forward", "quadratic", "start", "history", "target")
 
-    def __init__(self, dst, di, src, si, factor, offset, forward: bool, quadratic: bool, target: str = "",
-                 start: bool = False) -> None:
+    def __init__(self, dst: Any, di: int, src: Any, si: int, factor: float, offset: float, forward: bool,
+                 quadratic: bool, target: str = "", start: bool = False) -> None:
         self.dst, self.di, self.src, self.si, self.target, self.start = dst, di, src, si, target, start
         self.factor, self.offset = factor, offset
         self.forward, self.quadratic = forward, quadratic
@@ -139,8 +144,10 @@ class ExtrapolatedCopy:
 class ComponentExchange:
     reads: Dict[VariableType, ReadSet]
     writes: Dict[VariableType, WriteSet]
-    real_copies: List[Tuple] = field(default_factory=list)  # (dst, di, src, si, factor, offset)
-    other_copies: List[Tuple] = field(default_factory=list)  # (dst, di, src, si, mapping | None)
+    # (dst, di, src, si, factor, offset)
+    real_copies: List[Tuple[Any, int, Any, int, float, float]] = field(default_factory=list)
+    # (dst, di, src, si, mapping | None)
+    other_copies: List[Tuple[Any, int, Any, int, Optional[Dict[int, int]]]] = field(default_factory=list)
     extrapolated: List[ExtrapolatedCopy] = field(default_factory=list)
 
     def gets(self, with_record: bool) -> Tuple[BoundCall, ...]:
@@ -160,7 +167,7 @@ class ComponentExchange:
         return tuple(ws.set_call for ws in self.writes.values() if ws.set_call is not None)
 
 
-def _normalize_mapping(var_type: VariableType, mapping):
+def _normalize_mapping(var_type: VariableType, mapping: Optional[Mapping[Any, Any]]) -> Optional[Dict[int, int]]:
     if mapping is None:
         return None
     if fmi_type(var_type) is VariableType.BOOLEAN:
@@ -192,6 +199,10 @@ def build_exchange(
         if rc.source.info not in lst:
             lst.append(rc.source.info)
         inputs[rc.target.component].setdefault(fmi_type(rc.target.info.type), []).append(rc.target.info)
+    binary = [ep.info.name for ep in record if ep.info.type is VariableType.BINARY]
+    if binary:  # no result column holds bytes (the rows are numbers, Strings kept as text)
+        raise OptionError(f"record: Binary variable(s) {', '.join(binary)} cannot be recorded (a result row holds "
+                          "numbers and text; a Binary value can still be connected)")
     for ep in record:
         lst = recorded[ep.component].setdefault(fmi_type(ep.info.type), [])
         if ep.info not in lst:
@@ -228,7 +239,7 @@ def build_exchange(
                 writes[t] = ws
         plans.append(ComponentExchange(reads, writes))
 
-    stale: List[set] = [set() for _ in range(n)]  # per component: inputs not yet at t_k when the coupling is read
+    stale: List[Set[str]] = [set() for _ in range(n)]  # per component: inputs not yet at t_k when the coupling is read
     if record and late_reads:
         for rc in connections:
             if not (forward or {}).get(rc.target_name, False):
@@ -242,7 +253,8 @@ def build_exchange(
 
     for rc in connections:
         t = fmi_type(rc.target.info.type)
-        rs = plans[rc.source.component].reads[t]
+        # the source's own type: an Integer source may feed an Int64 target (validate: exact widening)
+        rs = plans[rc.source.component].reads[fmi_type(rc.source.info.type)]
         src_buf = rs.buffer
         si = rs.slot(rc.source.info.name)
         ws = plans[rc.target.component].writes[t]
@@ -269,7 +281,7 @@ def build_exchange(
     return plans
 
 
-def _reads_stale(info: VariableInfo, stale: set) -> bool:
+def _reads_stale(info: VariableInfo, stale: Set[str]) -> bool:
     """Whether the value of ``info`` depends on one of the ``stale`` inputs (ModelStructure; unknown = yes)."""
     if not stale:
         return False
@@ -317,7 +329,7 @@ def record_views(plans: Sequence[ComponentExchange]) -> List[Tuple[ReadSet, np.n
         for rs in plan.reads.values():
             n_rec = len(rs.infos) - rs.record_start
             if n_rec and rs.var_type is not VariableType.STRING:
-                dtype = np.float64 if rs.var_type is VariableType.REAL else np.intc
+                dtype = _RECORD_DTYPES.get(rs.var_type, np.intc)
                 if rs.get_late is not None:
                     out.append((rs, np.frombuffer(rs.late_buffer, dtype=dtype), n_rec))
                     continue

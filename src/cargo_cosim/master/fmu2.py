@@ -13,13 +13,13 @@ import ctypes
 import functools
 import sys
 from pathlib import Path
-from typing import Dict, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from ..errors import SimulationError, SspError
-from ..ssp.fmuinfo import read_fmu_info
+from ..ssp.fmuinfo import variables_of
 from ..variables import ScalarValue, VariableType, coerce
 from .component import BoundCall, DoStep, Status, VariableInfo, buffer_type, fmi_type
-from .fmu_cache import unpacked_fmu
+from .fmu_base import FmuComponentBase
 
 _FMI2_LAST_SUCCESSFUL_TIME, _FMI2_TERMINATED = 2, 3  # fmi2StatusKind (FMI 2.0.4 section 4.2.3)
 
@@ -32,7 +32,13 @@ _RAW_NAMES = {
 }
 
 
-def _declared_float(mv, attribute: str) -> Optional[float]:
+def read_variables(model_description: Any) -> Dict[str, VariableInfo]:
+    """Map FMU variable name -> :class:`VariableInfo` from an ``fmpy`` model description: the reading of
+    :func:`cargo_cosim.ssp.fmuinfo.variables_of`, one variable model for the SSP resolver and the master."""
+    return variables_of(model_description)
+
+
+def _declared_float(mv: Any, attribute: str) -> Optional[float]:
     """``nominal``/``max`` of a Real/Integer variable as declared on it or on its declared type, else None (the
     FMI 3.0 adapter's reading; FMI 2.0 variables come from ``ssp.fmuinfo``, which reads them the same way)."""
     for source in (mv, mv.declaredType):
@@ -52,56 +58,48 @@ _LOGGING: Dict[int, "Fmu2Component"] = {}
 _NEXT_LOG_KEY = [1]
 
 
-def _dispatch_log(environment, instance_name, status, category, message) -> None:
+def _dispatch_log(environment: Any, instance_name: Any, status: int, category: Any, message: Any) -> None:
     component = _LOGGING.get(int(environment or 0))
     if component is not None:
-        component._log(environment, instance_name, status, category, message)
+        component._log(environment, instance_name, status, category, message)  # noqa: SLF001 -- our own class
     elif status >= 1:  # a message from an instance already gone (or a foreign environment): do not lose it
         name = instance_name.decode("utf-8", "replace") if isinstance(instance_name, bytes) else instance_name
         text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
         print(f"[{Status.label(status)}] {name}: {text}", file=sys.stderr)
 
 
-_SHARED_LOGGER = None
+_SHARED_LOGGER: Any = None
 
 
-def _shared_logger():
+def _shared_logger() -> Any:
     global _SHARED_LOGGER
     if _SHARED_LOGGER is None:
-        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE  # noqa: PLC0415 -- FMPy is loaded only when an FMU is opened
 
         _SHARED_LOGGER = fmi2CallbackLoggerTYPE(_dispatch_log)
     return _SHARED_LOGGER
 
 
-class Fmu2Component:
-    """One instance of an FMI 2.0 co-simulation FMU.
+class Fmu2Component(FmuComponentBase):
+    """One instance of an FMI 2.0 co-simulation FMU (life cycle and FMU state: :mod:`.fmu_base`).
 
     ``unpack_memo`` maps FMU file -> unpacked folder so that several instances of one file share one unpack.
     """
 
-    def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
-        self.name = name
-        self.fmu_path = Path(fmu_path)
-        self._folder = unpacked_fmu(self.fmu_path, unpack_memo)
-        # the description the SSP resolver read (cached by file): one reading per FMU, one variable model
-        info = read_fmu_info(self.fmu_path)
-        if info.fmi_version != "2.0":
-            raise SspError(f"{self.fmu_path}: fmiVersion {info.fmi_version!r} is not supported (expected '2.0')")
-        if not info.co_simulation:
-            raise SspError(f"{self.fmu_path}: the FMU does not support co-simulation (no <CoSimulation>)")
-        self.info = info
-        self.variables: Mapping[str, VariableInfo] = info.variables
-        self._slave = None
-        self._instance = None
-        self._raw: Dict[str, object] = {}
-        self._terminated = False
-        self.messages: list = []
-        self._callbacks = None
+    fmi_version = "2.0"
 
-    def _make_callbacks(self):
-        from fmpy import calloc, free
-        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions
+    def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
+        super().__init__(name, fmu_path, unpack_memo)
+        self.variables: Mapping[str, VariableInfo] = read_variables(self.model_description)
+        self._callbacks: Any = None
+
+    def _make_callbacks(self) -> Any:
+        from fmpy import calloc, free  # noqa: PLC0415 -- FMPy is loaded only when an FMU is opened
+        from fmpy.fmi2 import (  # noqa: PLC0415
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+        )
 
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = _shared_logger()
@@ -113,61 +111,42 @@ class Fmu2Component:
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         try:  # FMPy's proxy formats the printf-style arguments of the message
-            from fmpy.logging import addLoggerProxy
+            from fmpy.logging import addLoggerProxy  # noqa: PLC0415
 
             addLoggerProxy(ctypes.byref(callbacks))
-        except Exception:  # pragma: no cover - without the proxy the raw message is still logged
+        except Exception:  # noqa: BLE001  # pragma: no cover - without the proxy the raw message is still logged
             pass
         self._callbacks = callbacks  # the FMU keeps a pointer to it: it must outlive the instance
         return callbacks
 
-    # -- life cycle -------------------------------------------------------------------------------------------
-    def _fail(self, call: str, exc: BaseException) -> SimulationError:
-        status = getattr(exc, "status", None)
-        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(exc))
-        said = self.last_message()
-        return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
-
-    def _log(self, component, instance_name, status, category, message) -> None:
-        """fmi2CallbackLogger: keep warnings and errors (the failure's message quotes the last one) and echo
-        warnings and discards to stderr as they come; an error or fatal message reaches the user once, in the
-        one line of the failed call it explains (``_fail``)."""
-        if status >= 1:
-            text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
-            self.messages.append(text)
-            del self.messages[:-20]
-            if status < Status.ERROR:
-                # our FMUs start their messages with the instance name already
-                shown = text if text.startswith(f"{self.name}: ") else f"{self.name}: {text}"
-                print(f"[{Status.label(status)}] {shown}", file=sys.stderr)
-
-    def last_message(self) -> Optional[str]:
-        """The FMU's last warning/error log message, if any."""
-        return self.messages[-1] if self.messages else None
+    def _log(self, component: object, instance_name: object, status: int, category: object,
+             message: object) -> None:
+        """fmi2CallbackLogger: :meth:`FmuComponentBase._keep_message`."""
+        self._keep_message(status, message)
 
     def instantiate(self) -> None:
-        from fmpy.fmi2 import FMU2Slave
+        from fmpy.fmi2 import FMU2Slave  # noqa: PLC0415 -- as above
 
-        info = self.info
+        md = self.model_description
         try:
             slave = FMU2Slave(
-                guid=info.guid,
+                guid=md.guid,
                 unzipDirectory=str(self._folder),
-                modelIdentifier=info.model_identifier,
+                modelIdentifier=md.coSimulation.modelIdentifier,
                 instanceName=self.name,
             )
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises bare Exceptions (or OSError) for a bad binary
             raise SimulationError(f"component {self.name!r}: cannot load the FMU's binary: {exc}") from None
         self._slave = slave
         try:
             slave.instantiate(loggingOn=False, callbacks=self._make_callbacks())
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
             raise self._fail("fmi2Instantiate", exc) from None
         self._instance = slave.component
         self._raw = dict(slave._functions)  # noqa: SLF001 -- the raw ctypes pointers are FMPy's documented layer
 
     def set_start_values(self, values: Mapping[str, ScalarValue]) -> None:
-        groups: Dict[VariableType, list] = {}
+        groups: Dict[VariableType, List[Tuple[VariableInfo, ScalarValue]]] = {}
         for var_name, value in values.items():
             info = self.variables.get(var_name)
             if info is None:
@@ -187,46 +166,28 @@ class Fmu2Component:
     def setup_experiment(self, start_time_s: float, stop_time_s: float) -> None:
         try:
             self._slave.setupExperiment(startTime=start_time_s, stopTime=stop_time_s)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
             raise self._fail("fmi2SetupExperiment", exc) from None
 
     def enter_initialization_mode(self) -> None:
         try:
             self._slave.enterInitializationMode()
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
             raise self._fail("fmi2EnterInitializationMode", exc) from None
 
-    def exit_initialization_mode(self) -> None:
-        try:
-            self._slave.exitInitializationMode()
-        except Exception as exc:
-            raise self._fail("fmi2ExitInitializationMode", exc) from None
-
-    def terminate(self) -> None:
-        if self._slave is not None and self._instance is not None and not self._terminated:
-            self._terminated = True
-            try:
-                self._slave.terminate()
-            except Exception as exc:
-                raise self._fail("fmi2Terminate", exc) from None
-
-    def free(self) -> None:
-        """fmi2FreeInstance. The shared library stays loaded until :meth:`unload`."""
-        if self._slave is not None and self._instance is not None:
-            instance, self._instance = self._instance, None
-            self._raw = {}
-            self._slave.fmi2FreeInstance(instance)
-
     def unload(self) -> None:
-        """Unload the shared library; the master calls it only after *every* instance of the run is freed
-        (unloading one pythonfmu library while another pythonfmu FMU is still live crashes the process)."""
-        slave, self._slave = self._slave, None
-        _LOGGING.pop(getattr(self, "_log_key", 0), None)  # no instance of ours is left to log
-        if slave is not None:
-            slave.freeLibrary()
+        """:meth:`FmuComponentBase.unload`, and no instance of ours is left to log."""
+        _LOGGING.pop(getattr(self, "_log_key", 0), None)
+        super().unload()
+
+    def _free_instance(self, instance: Any) -> None:
+        self._slave.fmi2FreeInstance(instance)
+
+    def _deserialize(self, data: bytes) -> ctypes.c_void_p:
+        return self._slave.deSerializeFMUstate(data)
 
     # -- bound calls for the loop -----------------------------------------------------------------------------
-    def _bind(self, raw_name: str, value_references: Sequence[int], buffer) -> BoundCall:
+    def _bind(self, raw_name: str, value_references: Sequence[int], buffer: Any) -> BoundCall:
         n = len(value_references)
         vr_array = (ctypes.c_uint * n)(*value_references)
         raw = self._raw[raw_name]
@@ -237,18 +198,13 @@ class Fmu2Component:
                        ctypes.addressof(buffer))
         return call
 
-    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][0], value_references, buffer)
 
-    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][1], value_references, buffer)
 
     # -- termination (FMI 2.0.4 section 4.2.3: fmi2DoStep returned fmi2Discard; fmi2GetBooleanStatus) -----------
-    @property
-    def default_step_size_s(self) -> Optional[float]:
-        """The FMU's ``DefaultExperiment stepSize`` [s], None when it declares none."""
-        return self.info.default_step_size_s
-
     def terminated(self) -> bool:
         """``fmi2GetBooleanStatus(fmi2Terminated)``: the FMU asks to end the simulation (after fmi2Discard).
         False when the FMU does not answer with a status of ok/warning."""
@@ -269,16 +225,17 @@ class Fmu2Component:
         return call
 
 
-def _address(pointer) -> int:
+def _address(pointer: Any) -> int:
     """The C address of a ctypes function pointer, of a c_void_p, or an int address itself (FMPy's instance)."""
     if isinstance(pointer, int):
         return pointer
-    return ctypes.cast(pointer, ctypes.c_void_p).value
+    return ctypes.cast(pointer, ctypes.c_void_p).value or 0
 
 
 def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str) -> Union[float, int, bytes]:
     """A typed start value (:func:`cargo_cosim.variables.coerce`) as the ctypes buffer of ``var_type`` holds it
-    (fmi2Boolean and Enumeration values are ints, fmi2String UTF-8 bytes); a bad type names the variable."""
+    (fmi2Boolean and Enumeration values are ints, fmi2String UTF-8 bytes, Binary bytes); a bad type names the
+    variable."""
     try:
         if isinstance(value, str) and var_type is not VariableType.STRING:
             raise ValueError("a start value is typed, not text")
@@ -289,4 +246,5 @@ def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str) -> 
         return str(typed).encode("utf-8")
     if var_type is VariableType.BOOLEAN:
         return 1 if typed else 0
-    return typed  # type: ignore[return-value]  # float (Real) or int (Integer, Enumeration)
+    assert isinstance(typed, (float, int, bytes))  # Real, Integer/Enumeration/Int64/UInt64, Binary
+    return typed

@@ -20,11 +20,11 @@ to that system connector is later written, transformed, into the target's start 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Optional, Tuple, cast
 
 from ..errors import SspConnectionError
 from ..variables import Causality
-from .flat import FlatConnection, ScalarValue, VariableRef, VariableType
+from .flat import INTEGER_RANGES, FlatConnection, ScalarValue, VariableRef, VariableType, element_names
 from .model import Connection, ConnectorKind, LinearTransformation, MappingTransformation, Unit
 from .tree import Tree, join
 from .units import Affine, compose, conversion, equivalent, maybe_unit
@@ -33,6 +33,25 @@ __all__ = ["Endpoint", "Feed", "FlattenResult", "flatten_connections"]
 
 Endpoint = Tuple[str, str]  # (owner path, connector name)
 _SSP1_NAME = {"Float64": "Real", "Int32": "Integer"}  # FMI 2.0 types that carry the FMI 3.0 ones exactly
+
+# value types of different master types that a connection carries exactly (cargo_cosim.master.validate)
+_WIDENING = {(VariableType.INTEGER, VariableType.INT64)}
+
+
+def _dims(shape: Tuple[int, ...]) -> str:
+    """``3``, ``2x3``, or ``scalar``."""
+    return "x".join(map(str, shape)) if shape else "scalar"
+
+
+def _narrows(source: str, target: str) -> Optional[str]:
+    """Why an integer connection ``source`` -> ``target`` (FMI type names) is not exact, or None: every value of
+    the source type must fit the target type (``INTEGER_RANGES``), else a value would wrap silently."""
+    src, dst = INTEGER_RANGES.get(source), INTEGER_RANGES.get(target)
+    if src is None or dst is None or (dst[0] <= src[0] and src[1] <= dst[1]):
+        return None
+    return (f"type mismatch {source} -> {target}: {source} values outside [{dst[0]}, {dst[1]}] do not fit "
+            f"{target} (connect types whose range contains the source's)")
+
 
 _KIND_FOR_CAUSALITY = {Causality.INPUT: ConnectorKind.INPUT, Causality.OUTPUT: ConnectorKind.OUTPUT,
                        Causality.PARAMETER: ConnectorKind.PARAMETER,
@@ -89,13 +108,21 @@ class _Checker:
         var = self.tree.fmu_variable(*ep)
         return (var.fmi_type if var is not None and var.fmi_type else None) or vtype.value
 
+    def eshape(self, ep: Endpoint) -> Tuple[int, ...]:
+        """The endpoint's array dimensions: the connector's ``ssc:Dimension`` sizes, else the FMU variable's."""
+        conn = self.tree.connector(*ep)
+        if conn is not None and conn.dimensions:
+            return conn.dimensions
+        var = self.tree.fmu_variable(*ep)
+        return var.shape if var is not None else ()
+
     def eunit(self, ep: Endpoint) -> Optional[Unit]:
         conn = self.tree.connector(*ep)
         if conn is not None and conn.unit is not None:
             return self.tree.units.get(conn.unit, Unit(conn.unit))
         var = self.tree.fmu_variable(*ep)
         if var is not None and var.unit is not None:
-            return maybe_unit(var.unit, self.tree.nodes[ep[0]].fmu.units)
+            return maybe_unit(var.unit, self.tree.nodes[ep[0]].info.units)
         return None
 
     def enum_items(self, ep: Endpoint) -> Dict[str, int]:
@@ -114,10 +141,13 @@ class _Checker:
         for node in self.tree.components:
             for c in node.element.connectors:
                 where = f"{self.origin}: connector {join(node.path, c.name)!r}"
-                var = node.fmu.variables.get(c.name)
+                var = node.info.variables.get(c.name)
                 if var is None:
-                    self.problem(f"{where}: FMU {node.fmu.path.name} has no variable {c.name!r}")
+                    self.problem(f"{where}: FMU {node.info.path.name} has no variable {c.name!r}")
                     continue
+                if c.dimensions != var.shape:  # SSP 2.0: no ssc:Dimension = a scalar connector
+                    self.problem(f"{where}: array size mismatch: the connector has dimensions "
+                                 f"{_dims(c.dimensions)}, the FMU variable {_dims(var.shape)}")
                 if _KIND_FOR_CAUSALITY.get(var.causality) is not c.kind:
                     self.problem(f"{where}: kind {c.kind.value!r} does not match the FMU variable's causality "
                                  f"{var.causality.value!r}")
@@ -134,7 +164,7 @@ class _Checker:
                     if c.unit not in self.tree.units:
                         self.problem(f"{where}: unit {c.unit!r} is not defined in the SSD's Units")
                     elif var.unit is not None:
-                        fmu_unit = maybe_unit(var.unit, node.fmu.units)
+                        fmu_unit = maybe_unit(var.unit, node.info.units)
                         if not equivalent(self.tree.units[c.unit], fmu_unit):
                             self.problem(f"{where}: unit {c.unit!r} differs from the FMU variable's unit "
                                          f"{var.unit!r}")
@@ -142,7 +172,7 @@ class _Checker:
     # ---- connections ---------------------------------------------------------------------------------------
     def _end(self, system_path: str, element: Optional[str], connector: str, where: str,
              as_start: bool) -> Optional[Endpoint]:
-        system = self.tree.nodes[system_path].element
+        system = self.tree.nodes[system_path].system
         if element and system.element(element) is None:
             self.problem(f"{where}: unknown element {element!r} in system {system.name!r}")
             return None
@@ -153,7 +183,7 @@ class _Checker:
             self.problem(f"{where}: element {element or system.name!r} has no connector {connector!r}")
             return None
         inner = not element  # the system's own connector, seen from inside
-        if node.is_component and conn.name not in node.fmu.variables:
+        if node.is_component and conn.name not in node.info.variables:
             return None  # reported by check_component_connectors
         kind = conn.kind
         if as_start:
@@ -175,19 +205,28 @@ class _Checker:
             node = self.tree.nodes[path]
             if node.is_component:
                 continue
-            for c in node.element.connections:
+            for c in node.system.connections:
                 where = f"{self.origin}: connection {c.describe()} in system {node.element.name!r}"
                 start = self._end(path, c.start_element, c.start_connector, where, True)
                 end = self._end(path, c.end_element, c.end_connector, where, False)
                 if start is None or end is None:
                     continue
                 ts, te = self.etype(start), self.etype(end)
-                if ts is not None and te is not None and ts is not te:
+                if ts is not None and te is not None and ts is not te and (ts, te) not in _WIDENING:
                     self.problem(f"{where}: type mismatch {self.type_name(start, ts)} -> {self.type_name(end, te)}")
                     continue
-                t = ts or te
+                if self.eshape(start) != self.eshape(end):
+                    self.problem(f"{where}: array size mismatch {_dims(self.eshape(start))} -> "
+                                 f"{_dims(self.eshape(end))}")
+                    continue
+                if ts is not None and te is not None:
+                    narrows = _narrows(self.type_name(start, ts), self.type_name(end, te))
+                    if narrows:
+                        self.problem(f"{where}: {narrows}")
+                        continue
+                t = te or ts
                 tr = c.transformation
-                if isinstance(tr, LinearTransformation) and t not in (None, VariableType.REAL):
+                if isinstance(tr, LinearTransformation) and t is not None and t is not VariableType.REAL:
                     self.problem(f"{where}: LinearTransformation needs Real connectors, not {t.value}")
                     continue
                 if isinstance(tr, MappingTransformation) and t is not None and not (
@@ -200,6 +239,7 @@ class _Checker:
 
     def mapping_of(self, hop: _Hop) -> Dict[ScalarValue, ScalarValue]:
         tr = hop.connection.transformation
+        assert isinstance(tr, MappingTransformation)  # only hops with a mapping get here
         if tr.type is not VariableType.ENUMERATION:
             return dict(tr.entries)
         src, dst = self.enum_items(hop.start), self.enum_items(hop.end)
@@ -212,7 +252,8 @@ class _Checker:
             out[src[s]] = dst[t]
         return out
 
-    def chain_maps(self, chain: List[_Hop], vtype: Optional[VariableType]):
+    def chain_maps(self, chain: List[_Hop], vtype: Optional[VariableType],
+                   ) -> Tuple[Affine, Optional[Dict[ScalarValue, ScalarValue]]]:
         affine: Affine = (1.0, 0.0)
         mapping: Optional[Dict[ScalarValue, ScalarValue]] = None
         unit = self.eunit(chain[0].start)
@@ -265,16 +306,24 @@ def flatten_connections(tree: Tree) -> FlattenResult:
             seen.add(chain[0].start)
             chain.insert(0, up[0])
         source = chain[0].start
-        vtype = ck.etype(end) or ck.etype(source)
+        # None only when neither end declares a type: passed on unchanged, as before the annotation
+        vtype = cast(VariableType, ck.etype(end) or ck.etype(source))
         affine, mapping = ck.chain_maps(chain, vtype)
         target = VariableRef(*end)
         target_var = tree.fmu_variable(*end)
+        shape = ck.eshape(end)
         if tree.nodes[source[0]].is_component:
             if target_var is not None and target_var.causality is Causality.PARAMETER:
                 ck.problem(f"{chain[-1].where}: FMU output {join(*source)!r} cannot drive parameter "
                            f"{join(*end)!r} (only inputs can be connected to outputs)")
                 continue
-            connections.append(FlatConnection(VariableRef(*source), target, vtype, affine[0], affine[1], mapping))
+            # an array connection is one connection per element, in row-major order on both sides
+            for src_name, dst_name in zip(element_names(source[1], shape), element_names(end[1], shape)):
+                connections.append(FlatConnection(VariableRef(source[0], src_name), VariableRef(end[0], dst_name),
+                                                  vtype, affine[0], affine[1], mapping))
+        elif shape:
+            ck.problem(f"{chain[-1].where}: the array system connector {join(*source)!r} holds no value to feed "
+                       f"{join(*end)!r} (array values through system parameters are not supported)")
         else:
             feeds.append(Feed(source, target, vtype, affine, mapping))
     if ck.problems:

@@ -8,14 +8,39 @@ All objects are frozen: no runtime state lives on them.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Mapping, Optional, Tuple
+from typing import List, Mapping, Optional, Tuple
 
 from ..variables import ScalarValue, VariableType  # the shared variable model (re-exported here)
 
-__all__ = ["DefaultExperiment", "FlatComponent", "FlatConnection", "FlatSystem", "ScalarValue", "VariableRef",
-           "VariableType"]
+__all__ = ["INTEGER_RANGES", "SSP1_TYPE_NAMES", "DefaultExperiment", "FlatComponent", "FlatConnection", "FlatSystem",
+           "ScalarValue", "VariableRef", "VariableType", "element_names"]
+
+
+#: The SSP 1.0 / FMI 2.0 type names (the others are SSP 2.0 / FMI 3.0 only).
+SSP1_TYPE_NAMES = frozenset(("Real", "Integer", "Boolean", "String", "Enumeration"))
+
+#: Inclusive value range of each integer type by its FMI name (FMI 3.0.2 section 2.4.7.4 "fmi3Int8 ... fmi3UInt64"
+#: are the C99 exact-width types; FMI 2.0's Integer is a 32-bit int): a connection or a start value is exact
+#: only when every value of the source fits the target's range.
+INTEGER_RANGES = {
+    "Int8": (-2**7, 2**7 - 1), "UInt8": (0, 2**8 - 1), "Int16": (-2**15, 2**15 - 1), "UInt16": (0, 2**16 - 1),
+    "Int32": (-2**31, 2**31 - 1), "Integer": (-2**31, 2**31 - 1), "UInt32": (0, 2**32 - 1),
+    "Int64": (-2**63, 2**63 - 1), "UInt64": (0, 2**64 - 1),
+}
+
+
+def element_names(name: str, shape: Tuple[int, ...]) -> List[str]:
+    """The names of the elements of an array variable of ``shape``, in FMI's row-major order (FMI 3.0.2 section
+    2.4.7.6 "serialized in row major order"), 1-based as FMI's structured names write them: ``x[1]``, ``x[2]`` or
+    ``m[1,1]``, ``m[1,2]``, ... The master and the SSP layer exchange an array element by element under these
+    names; ``name`` itself for a scalar (``shape == ()``)."""
+    if not shape:
+        return [name]
+    return [f"{name}[{','.join(str(i + 1) for i in index)}]"
+            for index in itertools.product(*(range(n) for n in shape))]
 
 
 @dataclass(frozen=True)

@@ -1,34 +1,40 @@
 """An FMU's modelDescription.xml as data, read once with FMPy (validated, never instantiated) and cached.
 
 The SSP resolver (connector checks, bindings, ``--set``) and the master's components
-(:class:`cargo_cosim.master.fmu2.Fmu2Component`) read the same :class:`FmuInfo`: one read per FMU file (cached
-by path, mtime and size), one variable type (:class:`cargo_cosim.variables.Variable`).
+(:class:`cargo_cosim.master.fmu_base.FmuComponentBase`) parse the same modelDescription once per FMU file
+(:func:`model_description`, cached by path, mtime and size), and the resolver and the FMI 2.0 adapter see its
+variables as one type (:class:`cargo_cosim.variables.Variable`, :func:`variables_of`).
 """
 
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Dict, Optional, Tuple
+from typing import Any, Dict, Optional, Tuple, Union
 
 from ..errors import SspError
 from ..variables import Causality, Initial, Variability, Variable, VariableType
+from .flat import element_names
 from .model import BaseUnit, Unit
 
-__all__ = ["FmuVariable", "FmuInfo", "read_fmu_info", "variables_of"]
+__all__ = ["FmuInfo", "FmuVariable", "model_description", "read_fmu_info", "variables_of"]
 
 FmuVariable = Variable
 """One variable of the FMU (the shared variable model)."""
 
 _FMI_TYPES = {"Real": VariableType.REAL, "Integer": VariableType.INTEGER, "Boolean": VariableType.BOOLEAN,
               "String": VariableType.STRING, "Enumeration": VariableType.ENUMERATION,
-              # FMI 3.0 types as the master exchanges them (cargo_cosim.master.fmu3: Float32 widens to a double
-              # exactly, the small integers fit a 32-bit Integer exactly); Int64/UInt32/UInt64, Binary, Clock and
-              # arrays are not exchanged and stay out (a connector naming one is "not a variable of the FMU")
+              # FMI 3.0 types as the master exchanges them (cargo_cosim.master.fmu3 and VariableType's doc);
+              # Clock variables and arrays are not exchanged and stay out (a connector naming one is "not a
+              # variable of the FMU")
               "Float64": VariableType.REAL, "Float32": VariableType.REAL, "Int32": VariableType.INTEGER,
               "Int16": VariableType.INTEGER, "UInt16": VariableType.INTEGER, "Int8": VariableType.INTEGER,
-              "UInt8": VariableType.INTEGER}
+              "UInt8": VariableType.INTEGER, "Int64": VariableType.INT64, "UInt32": VariableType.INT64,
+              "UInt64": VariableType.UINT64, "Binary": VariableType.BINARY}
+_NUMERIC = (VariableType.REAL, VariableType.INTEGER, VariableType.INT64, VariableType.UINT64)
+# arrays the master exchanges (element by element: cargo_cosim.master.fmu3); String and Binary arrays are not
+_ARRAY_TYPES = _NUMERIC + (VariableType.BOOLEAN, VariableType.ENUMERATION)
 
 
 @dataclass(frozen=True)
@@ -40,22 +46,23 @@ class FmuInfo:
     variables: Dict[str, FmuVariable]
     units: Dict[str, Unit]
     guid: Optional[str] = None
-    model_identifier: Optional[str] = None  # of the CoSimulation interface
-    default_step_size_s: Optional[float] = None  # DefaultExperiment stepSize
+    #: the FMI 3.0 interfaces other than co-simulation it declares ("ModelExchange", "ScheduledExecution")
+    other_interfaces: Tuple[str, ...] = ()
 
 
 def variables_of(md: Any) -> Dict[str, Variable]:
-    """Name -> :class:`Variable` of the scalar variables of an ``fmpy`` model description (FMI 2.0 or 3.0 types
-    the master exchanges; arrays and other types left out: a connector naming one is "not a variable of the
-    FMU")."""
+    """Name -> :class:`Variable` of the variables of an ``fmpy`` model description that the master exchanges:
+    FMI 2.0 and 3.0 scalars, and the elements of the arrays it exchanges (``element_names``: ``x[1]``, ... each a
+    scalar of the array's kind); other types left out (a connector naming one is "not a variable of the FMU")."""
     depends: Dict[str, Optional[Tuple[str, ...]]] = {}
     for unknown in getattr(md, "outputs", None) or ():
         deps = unknown.dependencies
         depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
-    variables = {}
+    variables: Dict[str, Variable] = {}
     for v in md.modelVariables:
         vtype = _FMI_TYPES.get(v.type)
-        if vtype is None or getattr(v, "dimensions", None):
+        shape = tuple(int(n) for n in getattr(v, "shape", None) or ())
+        if vtype is None or (shape and vtype not in _ARRAY_TYPES):
             continue
         declared = v.declaredType
         unit = v.unit or (declared.unit if declared is not None else None)
@@ -67,11 +74,15 @@ def variables_of(md: Any) -> Dict[str, Variable]:
             causality=Causality(v.causality or "local"), variability=Variability(v.variability or "continuous"),
             unit=unit, depends_on=depends.get(v.name), description=v.description or "",
             nominal=_declared(v, "nominal"), max=_declared(v, "max"), min=_declared(v, "min"),
-            initial=None if v.initial is None else Initial(v.initial), enum_items=items, fmi_type=v.type)
+            initial=None if v.initial is None else Initial(v.initial), enum_items=items, fmi_type=v.type,
+            shape=shape)
+        if shape:  # each element is a scalar variable of the same kind
+            for element in element_names(v.name, shape):
+                variables[element] = replace(variables[v.name], name=element, shape=())
     return variables
 
 
-def _declared(v: Any, attribute: str) -> Optional[float]:
+def _declared(v: Any, attribute: str) -> Union[int, float, None]:
     """``nominal``/``min``/``max`` as declared on the variable, else on its declared type, else None."""
     for source in (v, v.declaredType):
         value = getattr(source, attribute, None) if source is not None else None
@@ -80,40 +91,58 @@ def _declared(v: Any, attribute: str) -> Optional[float]:
     return None
 
 
-def _number(text: object) -> Optional[float]:
+def _number(text: object) -> Union[int, float, None]:
+    """A declared min/max: an int where the text is one (a 64-bit bound stays exact), else a float."""
+    if text is None:
+        return None
     try:
-        return None if text is None else float(text)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
+        return int(str(text))
+    except ValueError:
+        pass
+    try:
+        return float(str(text))
+    except ValueError:
         return None
 
 
 @functools.lru_cache(maxsize=64)
-def _read(path: Path, mtime_ns: int, size: int) -> FmuInfo:
-    from fmpy.model_description import read_model_description
+def _parse(path: Path, mtime_ns: int, size: int) -> Any:
+    from fmpy.model_description import read_model_description  # noqa: PLC0415 -- FMPy only when an FMU is read
 
     try:
-        md = read_model_description(str(path))
-    except Exception as exc:  # fmpy raises bare Exceptions for invalid FMUs
+        return read_model_description(str(path))
+    except Exception as exc:  # noqa: BLE001 -- fmpy raises bare Exceptions for invalid FMUs
         raise SspError(f"{path}: cannot read the FMU's modelDescription.xml: {exc}") from None
+
+
+def model_description(path: Path) -> Any:
+    """The ``fmpy`` model description of the FMU at ``path`` (an .fmu file or an unpacked FMU folder), parsed
+    once per file content (cached by path, mtime and size): the resolver and the master's components share it
+    (read-only)."""
+    path = Path(path).resolve()
+    described = path / "modelDescription.xml" if path.is_dir() else path
+    if not described.is_file():
+        raise SspError(f"{path}: FMU file not found")
+    st = described.stat()
+    return _parse(path, st.st_mtime_ns, st.st_size)
+
+
+@functools.lru_cache(maxsize=64)
+def _info(md: Any, path: Path) -> FmuInfo:
     units = {}
     for u in md.unitDefinitions or ():
         b = u.baseUnit
         base = None if b is None else BaseUnit(b.kg, b.m, b.s, b.A, b.K, b.mol, b.cd, b.rad,
                                                float(b.factor), float(b.offset))
         units[u.name] = Unit(u.name, base)
-    co_simulation = md.coSimulation
-    step = getattr(md.defaultExperiment, "stepSize", None) if md.defaultExperiment is not None else None
-    return FmuInfo(path, md.modelName, md.fmiVersion, co_simulation is not None, variables_of(md), units, md.guid,
-                   co_simulation.modelIdentifier if co_simulation is not None else None,
-                   None if step is None else float(step))
+    others = tuple(name for name, kind in (("ModelExchange", md.modelExchange),
+                                           ("ScheduledExecution", getattr(md, "scheduledExecution", None)))
+                   if kind is not None)
+    return FmuInfo(path, md.modelName, md.fmiVersion, md.coSimulation is not None, variables_of(md), units, md.guid,
+                   others)
 
 
 def read_fmu_info(path: Path) -> FmuInfo:
-    """Read (and cache by path, mtime and size) the model description of the FMU at ``path`` (an .fmu file or
-    an unpacked FMU folder)."""
+    """What the resolver needs of the FMU at ``path``: its :func:`model_description` as data (cached alike)."""
     path = Path(path).resolve()
-    described = path / "modelDescription.xml" if path.is_dir() else path
-    if not described.is_file():
-        raise SspError(f"{path}: FMU file not found")
-    st = described.stat()
-    return _read(path, st.st_mtime_ns, st.st_size)
+    return _info(model_description(path), path)

@@ -7,14 +7,15 @@ from pathlib import Path
 from typing import Dict, Mapping, Optional, Sequence, Tuple, Union
 
 from ..errors import OptionError, SspError
+from ..variables import coerce
 from .archive import unpack_ssp
 from .bindings import collect_bindings
 from .connect import flatten_connections
-from ..variables import coerce
-from .flat import DefaultExperiment, FlatComponent, FlatSystem, ScalarValue
+from .flat import INTEGER_RANGES, DefaultExperiment, FlatComponent, FlatSystem, ScalarValue, VariableType
+from .fmuinfo import FmuInfo
 from .model import ParameterSet, SystemStructure
 from .reader import read_ssd, read_ssv
-from .tree import Tree, build_tree
+from .tree import Node, Tree, build_tree
 
 __all__ = ["load_system", "locate", "parse_override", "register_variant_aliases"]
 
@@ -84,6 +85,9 @@ def _parameter_set(folder: Path, name: Optional[str], shown: Path) -> Optional[P
                    "to an .ssv file)")
 
 
+_INTEGERS = (VariableType.INTEGER, VariableType.INT64, VariableType.UINT64)
+
+
 def parse_override(tree: Tree, text: str) -> Tuple[str, str, ScalarValue]:
     """Parse ``component.variable=value`` against the FMU's declared type; OptionError when it does not fit."""
     if "=" not in text:
@@ -102,15 +106,26 @@ def parse_override(tree: Tree, text: str) -> Tuple[str, str, ScalarValue]:
         raise OptionError(f"--set {text!r}: {name} has causality {var.causality.value!r} and cannot be set")
     bad = OptionError(f"--set {text!r}: {raw!r} is not a valid {var.type.value} value for {name}")
     try:
-        value = coerce(raw, var.type, dict(var.enum_items))
+        value = coerce(raw, var.type, dict(var.enum_items))  # an integer exact at any width (a Python int)
     except ValueError:
         raise bad from None
     if isinstance(value, float) and not math.isfinite(value):
         raise bad
+    bounds = INTEGER_RANGES.get(var.fmi_type or var.type.value) if var.type in _INTEGERS else None
+    if bounds is not None and isinstance(value, int) and not bounds[0] <= value <= bounds[1]:
+        raise OptionError(f"--set {text!r}: {name} = {value} is outside the range of its type "
+                          f"{var.fmi_type} [{bounds[0]}, {bounds[1]}]")
     problem = var.out_of_range(value)
     if problem:
         raise OptionError(f"--set {text!r}: {name} = {value!r} is {problem}")
     return comp, var_name, value
+
+
+def _fmu(node: Node) -> FmuInfo:
+    """A component node's FMU (build_tree refuses a tree where one is missing)."""
+    if node.fmu is None:  # pragma: no cover - build_tree raises for it first
+        raise SspError(f"component {node.path!r}: no FMU")
+    return node.fmu
 
 
 def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_set: Optional[ParameterSet],
@@ -123,7 +138,7 @@ def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_
         values[comp][var] = value
     _check_ranges(tree, values, ssd.source_file)
     components = tuple(
-        FlatComponent(node.path, node.fmu.path, dict(values[node.path])) for node in tree.components
+        FlatComponent(node.path, _fmu(node).path, dict(values[node.path])) for node in tree.components
     )
     return FlatSystem(name=ssd.name, components=components, connections=flat.connections,
                       default_experiment=ssd.default_experiment or DefaultExperiment(),

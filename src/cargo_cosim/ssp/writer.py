@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import zipfile
 from pathlib import Path
-from typing import Iterable, Mapping, Optional
+from typing import Iterable, Iterator, Mapping, Optional
 
 from lxml import etree
 
 from ..errors import SspError
-from .flat import DefaultExperiment, VariableType
+from .flat import DefaultExperiment, ScalarValue, VariableType
 from .model import (
     OSP_ANNOTATION,
     STEP_SIZE_ANNOTATION,
@@ -32,6 +32,7 @@ from .model import (
     ParameterSet,
     System,
     SystemStructure,
+    Transformation,
     Unit,
 )
 from .reader import read_ssd
@@ -42,11 +43,11 @@ __all__ = ["ssd_to_xml", "ssv_to_xml", "write_ssd", "write_ssv", "pack_system"]
 _ZIP_TIME = (2020, 1, 1, 0, 0, 0)
 
 
-def _fmt(v: float) -> str:
+def _fmt(v: ScalarValue) -> str:
     return repr(float(v))
 
 
-def _el(parent: Optional[etree._Element], ns: str, local: str, **attrs) -> etree._Element:
+def _el(parent: Optional[etree._Element], ns: str, local: str, **attrs: Optional[str]) -> etree._Element:
     clean = {k: str(v) for k, v in attrs.items() if v is not None}
     if parent is None:
         keys = ("ssd", "ssc", "ssv", "osp", "cc") if ns == "ssd" else (ns, "ssc")
@@ -71,19 +72,28 @@ def _units(parent: etree._Element, prefix: str, units: Iterable[Unit]) -> None:
             _el(ue, "ssc", "BaseUnit", **attrs)
 
 
+def _value_text(vtype: VariableType, value: ScalarValue) -> str:
+    """One parameter value as the SSV schema types it (xs:double, xs:boolean, xs:hexBinary, ...)."""
+    if isinstance(value, bytes):  # Binary: xs:hexBinary
+        return value.hex().upper()
+    if vtype is VariableType.BOOLEAN:
+        return "true" if value else "false"
+    if vtype is VariableType.REAL and isinstance(value, (int, float)):
+        return _fmt(float(value))
+    return str(value)
+
+
 def _parameter_set(parent: Optional[etree._Element], pset: ParameterSet) -> etree._Element:
     root = _el(parent, "ssv", "ParameterSet", version=pset.version or "1.0", name=pset.name,
                description=pset.description)
     params = _el(root, "ssv", "Parameters")
     for p in pset.parameters:
         pe = _el(params, "ssv", "Parameter", name=p.name)
-        if p.type is VariableType.REAL:
-            value = _fmt(p.value)
-        elif p.type is VariableType.BOOLEAN:
-            value = "true" if p.value else "false"
-        else:
-            value = str(p.value)
-        _el(pe, "ssv", p.type.value, value=value, unit=p.unit if p.type is VariableType.REAL else None)
+        value = " ".join(_value_text(p.type, v) for v in (p.elements if p.dimensions else (p.value,)))
+        _el(pe, "ssv", p.declared_type or p.type.value, value=value,
+            unit=p.unit if p.type is VariableType.REAL else None)
+        for size in p.dimensions:  # an array parameter: its values row-major in the list above
+            _el(pe, "ssc", "Dimension", size=str(size))
     _units(root, "ssv", pset.units)
     return root
 
@@ -98,6 +108,8 @@ def _connectors(parent: etree._Element, connectors: Iterable[Connector]) -> None
         if c.type is not None:  # the SSP 2.0 type element (Float64, Int32, ...) where the connector has one
             _el(ce, "ssc", c.declared_type or c.type.value, unit=c.unit if c.type is VariableType.REAL else None,
                 name=c.enumeration if c.type is VariableType.ENUMERATION else None)
+        for size in c.dimensions:  # (the schema puts them after the type)
+            _el(ce, "ssc", "Dimension", size=str(size))
 
 
 def _bindings(parent: etree._Element, bindings: Iterable[ParameterBinding]) -> None:
@@ -115,7 +127,7 @@ def _bindings(parent: etree._Element, bindings: Iterable[ParameterBinding]) -> N
             raise SspError("writing inline ParameterMappings is not supported; reference an .ssm file")
 
 
-def _transformation(parent: etree._Element, tr) -> None:
+def _transformation(parent: etree._Element, tr: Optional[Transformation]) -> None:
     if isinstance(tr, LinearTransformation):
         _el(parent, "ssc", "LinearTransformation", factor=_fmt(tr.factor), offset=_fmt(tr.offset))
     elif isinstance(tr, MappingTransformation):
@@ -180,13 +192,13 @@ def ssd_to_xml(ssd: SystemStructure) -> bytes:
     if ssd.default_experiment is not None:
         _default_experiment(root, ssd.default_experiment)
     validate(root, "ssd", f"<generated SSD {ssd.name!r}>")
-    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+    return bytes(etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True))
 
 
 def ssv_to_xml(pset: ParameterSet) -> bytes:
     root = _parameter_set(None, pset)
     validate(root, "ssv", f"<generated SSV {pset.name!r}>")
-    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+    return bytes(etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True))
 
 
 def write_ssd(ssd: SystemStructure, path: Path) -> Path:
@@ -247,7 +259,7 @@ def pack_system(ssp_source_dir: Path, fmu_paths: Mapping[str, Path], out: Path) 
     return out
 
 
-def _components(system: System):
+def _components(system: System) -> Iterator[Component]:
     for e in system.elements:
         if isinstance(e, System):
             yield from _components(e)

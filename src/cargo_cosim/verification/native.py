@@ -14,8 +14,8 @@ from typing import List, Sequence
 
 import numpy as np
 
-from ..master import SimulationSettings, simulate
 from ..cargo.system import NATIVE_SOURCES
+from ..master import SimulationSettings, simulate
 from .common import load, signal_range
 from .rows import CheckRow, range_row, status_row
 
