@@ -10,10 +10,10 @@ and the calculated parameters
     required_tension  EN 12195-1 at the corner rope's angle gamma_1            (Eq. 12)
     k_ropes_vertical  K_zz of the six ropes at the nominal pose (elastic plus geometric)
 
-What differs between the two models -- the outputs' dependencies, a wider description where a quantity means more
-(the 6-DOF's z_cargo is its centre of mass), whether the rope outputs are computed lazily as one group -- each
-model passes in. Product code (the cargo securing system) that lives here because ``fmi/runtime`` is what every
-FMU bundles; it belongs in the cargo product package once the models have their own folders.
+What differs between the 3-DOF and the 6-DOF cargo -- the outputs' dependencies, a wider description where a
+quantity means more (the 6-DOF's z_cargo is its centre of mass), whether the rope outputs are computed lazily as
+one group -- each model passes in. Product code (the cargo securing system) that lives here because
+``fmi/runtime`` and ``physics`` are what every FMU bundles; the cargo product package (``cargo/``) is not.
 """
 
 from __future__ import annotations
