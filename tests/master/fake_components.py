@@ -55,6 +55,10 @@ class FakeComponent:
         self.fail_do_step_at, self.fail_status, self.fail_instantiate = fail_do_step_at, fail_status, fail_instantiate
         self.state = "created"
         self.t = None
+        self.messages: List[str] = []  # (a fake logs nothing; the Component protocol's log)
+
+    def last_message(self) -> Optional[str]:
+        return self.messages[-1] if self.messages else None
 
     # life cycle
     def instantiate(self) -> None:

@@ -68,6 +68,13 @@ def _load(system_dir: Path, variant: str):
     return load_system(system_dir, variant=variant)
 
 
+def _simulate(system, settings, **kwargs):
+    """simulate(), and the backend that ran its stepping loop (``on_loop``)."""
+    loops = []
+    result = simulate(system, settings, on_loop=loops.append, **kwargs)
+    return result, loops[0].backend
+
+
 @pytest.fixture(scope="module")
 def results(system_dir) -> Dict[tuple, object]:
     out = {}
@@ -75,9 +82,9 @@ def results(system_dir) -> Dict[tuple, object]:
         for loop in (LoopBackend.NATIVE, LoopBackend.PYTHON):
             settings = SimulationSettings(algorithm=algorithm, stop_time_s=STOP_S, loop=loop)
             for variant in list(VARIANTS) + list(SSP2):
-                result = simulate(_load(system_dir, variant), settings)
+                result, backend = _simulate(_load(system_dir, variant), settings)
                 assert result.error is None, (variant, algorithm, loop, result.error)
-                assert result.loop_backend == loop.value, (variant, result.loop_backend, result.loop_note)
+                assert backend is loop, (variant, backend, result.loop_note)
                 out[variant, algorithm, loop] = result
     return out
 

@@ -67,9 +67,16 @@ def fmpy_reference(fmu: Path, step_s: float):
                         output=list(OUTPUTS))
 
 
+def _simulate(system, settings, **kwargs):
+    """simulate(), and the backend that ran its stepping loop (``on_loop``)."""
+    loops = []
+    result = simulate(system, settings, on_loop=loops.append, **kwargs)
+    return result, loops[0].backend
+
+
 @pytest.mark.parametrize("loop", [LoopBackend.AUTO, LoopBackend.PYTHON], ids=["auto", "python"])
 def test_equal_to_fmpy_including_fmi3_termination(counter3_system, counter3_fmu, loop) -> None:
-    result = simulate(load_system(counter3_system), SimulationSettings(loop=loop, step_size_s=0.1))
+    result, backend = _simulate(load_system(counter3_system), SimulationSettings(loop=loop, step_size_s=0.1))
     assert result.error is None, result.error
     rows = fmpy_reference(counter3_fmu, 0.1)
     # count = 2 k reaches n_stop = 30 in the step from t_14 = 1.4 s: FMPy samples 0, 0.1, ..., 1.5 (16 rows)
@@ -80,7 +87,7 @@ def test_equal_to_fmpy_including_fmi3_termination(counter3_system, counter3_fmu,
     assert list(result.column("counter.count"))[-1] == 30 and not result.column("counter.even")[0]
     assert result.terminated_by == "counter" and result.terminated_at_s == 1.5
     assert result.n_steps_done == 14  # the terminating 15th step ended the run (its row is the last one)
-    assert result.loop_backend == "python"
+    assert backend is LoopBackend.PYTHON
     if loop is LoopBackend.AUTO:
         assert "FMI 3.0" in result.loop_note and "converted in Python" in result.loop_note, result.loop_note
 

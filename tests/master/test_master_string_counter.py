@@ -84,6 +84,13 @@ def fmpy_reference(fmu: Path, step_s: float):
     return rows, texts
 
 
+def _simulate(system, settings, **kwargs):
+    """simulate(), and the backend that ran its stepping loop (``on_loop``)."""
+    loops = []
+    result = simulate(system, settings, on_loop=loops.append, **kwargs)
+    return result, loops[0].backend
+
+
 @pytest.fixture()
 def counter_system(string_counter_fmu, tmp_path) -> Path:
     return write_system(tmp_path / "one", string_counter_fmu)
@@ -91,7 +98,7 @@ def counter_system(string_counter_fmu, tmp_path) -> Path:
 
 @pytest.mark.parametrize("loop", ["python", "auto"])
 def test_equal_to_fmpy_including_termination_and_strings(counter_system, string_counter_fmu, loop):
-    result = simulate(load_system(counter_system), SimulationSettings(loop=LoopBackend(loop)))
+    result, backend = _simulate(load_system(counter_system), SimulationSettings(loop=LoopBackend(loop)))
     assert result.error is None
     rows, texts = fmpy_reference(string_counter_fmu, 0.1)
     # FMPy: 0, 0.1, ..., 1.9 on the grid, then the forced sample at the last successful time 1.95 s
@@ -106,17 +113,17 @@ def test_equal_to_fmpy_including_termination_and_strings(counter_system, string_
     assert result.terminated_by == "counter" and result.terminated_at_s == t_end
     assert result.step_size_s == 0.1 and "smallest DefaultExperiment stepSize" in result.notes[0]
     # recorded Strings: the Python loop copies their text out of the FMU's buffers, and says why
-    assert result.loop_backend == "python"
+    assert backend is LoopBackend.PYTHON
     if loop == "auto":
         assert "String" in result.loop_note
 
 
 def test_native_and_python_loops_end_the_same_way(counter_system, string_counter_fmu):
     record = tuple(f"counter.{n}" for n in ("y", "count", "phase", "even"))
-    runs = {loop: simulate(load_system(counter_system), SimulationSettings(loop=loop, record=record))
+    runs = {loop: _simulate(load_system(counter_system), SimulationSettings(loop=loop, record=record))
             for loop in (LoopBackend.NATIVE, LoopBackend.PYTHON)}
-    native, python = runs[LoopBackend.NATIVE], runs[LoopBackend.PYTHON]
-    assert native.loop_backend == "native" and python.loop_backend == "python"
+    (native, native_backend), (python, python_backend) = runs[LoopBackend.NATIVE], runs[LoopBackend.PYTHON]
+    assert native_backend is LoopBackend.NATIVE and python_backend is LoopBackend.PYTHON
     rows, _ = fmpy_reference(string_counter_fmu, 0.1)
     for run in (native, python):
         assert run.error is None and run.terminated_by == "counter"
@@ -150,10 +157,10 @@ def test_strings_integers_booleans_flow_through_connections(string_counter_fmu, 
     (1 + 2 + ... + 6 = 21) and ends the run at 0.5 + 0.05 s."""
     folder = write_system(tmp_path / "two", string_counter_fmu, names=("a", "b"),
                           connections=[("s_out", "s_in"), ("count", "k_in"), ("even", "b_in"), ("y", "u")])
-    runs = {loop: simulate(load_system(folder), SimulationSettings(loop=loop))
+    runs = {loop: _simulate(load_system(folder), SimulationSettings(loop=loop))
             for loop in (LoopBackend.AUTO, LoopBackend.PYTHON)}
-    auto, python = runs[LoopBackend.AUTO], runs[LoopBackend.PYTHON]
-    assert auto.loop_backend == "python" and "String" in auto.loop_note
+    (auto, auto_backend), (python, _) = runs[LoopBackend.AUTO], runs[LoopBackend.PYTHON]
+    assert auto_backend is LoopBackend.PYTHON and "String" in auto.loop_note
     np.testing.assert_array_equal(auto.values, python.values)
     assert auto.strings == python.strings
     r = auto

@@ -19,14 +19,15 @@ from test_master_mini_fmus import gain_system
 from cargo_cosim.errors import OptionError
 from cargo_cosim.master import Algorithm, Extrapolation, LoopBackend, SimulationSettings, simulate
 from cargo_cosim.master import native
+from cargo_cosim.master.component import Status
 from cargo_cosim.ssp import load_system
 
 
 
 @pytest.fixture(autouse=True)
 def _native_available():
-    """The C compiler that builds the FMUs' shim builds the loop too: no compiler is a failure, not a skip.
-    (A fixture, so that the library is compiled into the per-session cache folder set up before it.)"""
+    """The C compiler that builds the FMUs' shim builds the loop's extension too (at `pip install`): an
+    extension missing is a failure, not a skip (CI must run the native loop)."""
     assert native.available() == ""
 
 CASES = list(itertools.product(Algorithm, (Extrapolation.NONE, Extrapolation.LINEAR, Extrapolation.QUADRATIC),
@@ -38,10 +39,18 @@ def class_e(cargo_ssp):
     return load_system(cargo_ssp, parameter_set="class-E-60kmh")
 
 
+def _simulate(system, settings, **kwargs):
+    """simulate(), and the stepping loop it ran (``on_loop``)."""
+    loops = []
+    result = simulate(system, settings, on_loop=loops.append, **kwargs)
+    return result, loops[0]
+
+
 def _both(system, **settings):
-    runs = {b: simulate(system, SimulationSettings(loop=b, **settings)) for b in (LoopBackend.PYTHON, LoopBackend.NATIVE)}
-    assert runs[LoopBackend.PYTHON].loop_backend == "python" and runs[LoopBackend.NATIVE].loop_backend == "native"
-    return runs[LoopBackend.PYTHON], runs[LoopBackend.NATIVE]
+    runs = {b: _simulate(system, SimulationSettings(loop=b, **settings)) for b in (LoopBackend.PYTHON, LoopBackend.NATIVE)}
+    assert runs[LoopBackend.PYTHON][1].backend is LoopBackend.PYTHON
+    assert runs[LoopBackend.NATIVE][1].backend is LoopBackend.NATIVE
+    return runs[LoopBackend.PYTHON][0], runs[LoopBackend.NATIVE][0]
 
 
 @pytest.mark.parametrize("algorithm, extrapolation, interval", CASES,
@@ -73,20 +82,22 @@ def test_integer_boolean_and_mapped_connections(mini_fmus, algorithm):
 
 def test_failure_midway_is_reported_alike_and_keeps_the_rows(mini_fmus):
     py, c = _both(gain_system(mini_fmus, fail_at=0.5), extrapolation=Extrapolation.NONE)
-    assert py.error is not None and c.error == py.error
-    assert "'g1'" in c.error and "fmi2DoStep" in c.error and "t = 0.5" in c.error
+    assert py.failure is not None and c.failure == py.failure and c.error == py.error
+    assert c.failure.component == "g1" and c.failure.call == "fmi2DoStep" and c.failure.time_s == 0.5
+    assert c.failure.status > Status.WARNING
     assert np.array_equal(py.time_s, c.time_s) and len(c.time_s) == 6
     assert np.array_equal(py.values, c.values, equal_nan=True)
 
 
 def test_auto_picks_native_and_falls_back_for_python_components(class_e, mini_fmus):
-    assert simulate(class_e, SimulationSettings(stop_time_s=0.01, step_size_s=1e-3)).loop_backend == "native"
+    _, loop = _simulate(class_e, SimulationSettings(stop_time_s=0.01, step_size_s=1e-3))
+    assert loop.backend is LoopBackend.NATIVE
     from fake_components import clock, flat_system, follower  # components in Python: no raw FMI calls
 
     components = [clock(), follower()]
     system = flat_system(components, [("clock.y", "follower.u")])
-    result = simulate(system, SimulationSettings(), components=components)
-    assert result.error is None and result.loop_backend == "python"
+    result, loop = _simulate(system, SimulationSettings(), components=components)
+    assert result.error is None and loop.backend is LoopBackend.PYTHON
     components = [clock(), follower()]
     with pytest.raises(OptionError, match="--loop native is not possible for this system: .* not a raw FMI call"):
         simulate(system, SimulationSettings(loop=LoopBackend.NATIVE), components=components)
@@ -97,8 +108,10 @@ def test_switched_off_by_the_environment(cargo_ssp, tmp_path):
         "import os, sys\n"
         "from cargo_cosim.master import SimulationSettings, simulate, native\n"
         "from cargo_cosim.ssp import load_system\n"
-        f"r = simulate(load_system({str(cargo_ssp)!r}), SimulationSettings(stop_time_s=0.01, step_size_s=1e-3))\n"
-        "print(native.available(), '|', r.loop_backend, '|', r.error)\n"
+        "loops = []\n"
+        f"r = simulate(load_system({str(cargo_ssp)!r}), SimulationSettings(stop_time_s=0.01, step_size_s=1e-3),\n"
+        "             on_loop=loops.append)\n"
+        "print(native.available(), '|', loops[0].backend.value, '|', r.error)\n"
         "sys.stdout.flush(); os._exit(0)\n"
     )
     env_off = {"CARGO_COSIM_NATIVE_LOOP": "0", "CARGO_COSIM_CACHE_DIR": str(tmp_path)}

@@ -4,8 +4,10 @@ The master never calls an FMU by name of function: it asks each component once, 
 (zero-argument callables for a batched get/set on preallocated buffers, a ``do_step(t, h, no_set_prior)``
 callable) and then runs a loop of those calls. For an FMU the bound calls are the raw ``fmi2GetReal`` /
 ``fmi2SetReal`` / ``fmi2DoStep`` ctypes function pointers with their arguments bound (``functools.partial``), so
-the per-step cost is the FMI calls themselves; a fake component binds Python closures over the same buffers, so
-tests of the loop (Jacobi delay, Gauss-Seidel order, time grid) exercise exactly the code that runs FMUs.
+the per-step cost is the FMI calls themselves; each comes as a :class:`NativeCall` that also declares the same
+call as C addresses (:data:`NativeAddress`), which the native stepping loop (:mod:`cargo_cosim.master.native`)
+calls instead. A fake component binds Python closures over the same buffers, so tests of the loop (Jacobi delay,
+Gauss-Seidel order, time grid) exercise exactly the code that runs FMUs.
 
 Every bound call returns an FMI 2.0 status code (:class:`Status`); values above ``WARNING`` stop the run.
 """
@@ -15,15 +17,96 @@ from __future__ import annotations
 import ctypes
 import enum
 from dataclasses import dataclass
-from typing import Callable, Mapping, Optional, Protocol, Sequence, Tuple, runtime_checkable
+from typing import Any, Callable, Mapping, NamedTuple, Optional, Protocol, Sequence, Tuple, Union, runtime_checkable
 
 from ..ssp.flat import ScalarValue, VariableType
 
 BoundCall = Callable[[], int]
-"""A zero-argument call that reads/writes a preallocated buffer and returns an FMI status code."""
+"""A zero-argument call that reads/writes a preallocated buffer and returns an FMI status code (a plain callable,
+a :class:`NativeCall` or a :class:`PythonCall`)."""
 
 DoStep = Callable[[float, float, int], int]
 """``do_step(current_time_s, step_size_s, no_set_fmu_state_prior) -> status``."""
+
+
+class Fmi2GetSetAddress(NamedTuple):
+    """``fmi2Get<Type>/fmi2Set<Type>(instance, vr, nvr, value)`` (FMI 2.0.4 section 2.1.7) as C addresses."""
+
+    function: int
+    instance: int
+    value_references: int  # the address of nvr fmi2ValueReference
+    n: int
+    buffer: int
+
+
+class Fmi2DoStepAddress(NamedTuple):
+    """``fmi2DoStep(instance, t, h, fmi2True)`` (FMI 2.0.4 section 4.2.2) as C addresses."""
+
+    function: int
+    instance: int
+
+
+class Fmi3Conversion(enum.IntEnum):
+    """How an FMI 3.0 get/set meets the master's buffer: directly, or for Boolean through a ``bool`` scratch
+    buffer converted 0/1 after a get or before a set (:mod:`cargo_cosim.master.fmu3`)."""
+
+    DIRECT = 0
+    BOOL_GET = 1
+    BOOL_SET = 2
+
+
+class Fmi3GetSetAddress(NamedTuple):
+    """``fmi3Get<Type>/fmi3Set<Type>(instance, vr, nvr, values, nValues)`` (fmi3FunctionTypes.h) as C addresses;
+    ``scratch``: the bool buffer of a converting call, 0 for a direct one."""
+
+    function: int
+    instance: int
+    value_references: int
+    n: int
+    buffer: int
+    scratch: int
+    conversion: Fmi3Conversion
+
+
+class Fmi3DoStepAddress(NamedTuple):
+    """``fmi3DoStep(instance, t, h, true, &eventHandlingNeeded, &terminateSimulation, &earlyReturn,
+    &lastSuccessfulTime)`` as C addresses; ``outputs``: the step's output struct (``Step3Out`` of
+    ``master/native/step_loop.h``)."""
+
+    function: int
+    instance: int
+    outputs: int
+
+
+NativeAddress = Union[Fmi2GetSetAddress, Fmi2DoStepAddress, Fmi3GetSetAddress, Fmi3DoStepAddress]
+"""A bound call in the form the native stepping loop calls it."""
+
+
+@dataclass(frozen=True, eq=False)
+class NativeCall:
+    """A bound call (get/set or doStep) that is a raw FMI function with its arguments bound: Python calls
+    ``call``; the native loop calls ``native``, the same function with the same arguments as C addresses.
+    ``keepalive``: the ctypes objects those addresses point into (kept as long as the call)."""
+
+    call: Callable[..., int]
+    native: NativeAddress
+    keepalive: Tuple[object, ...] = ()
+
+    def __call__(self, *args: Any) -> int:
+        return self.call(*args)
+
+
+@dataclass(frozen=True, eq=False)
+class PythonCall:
+    """A bound call that only Python can make (it converts values on the way); ``reason`` says why, for the
+    note when the native loop cannot be used."""
+
+    call: Callable[..., int]
+    reason: str
+    keepalive: Tuple[object, ...] = ()
+
+    def __call__(self, *args: Any) -> int:
+        return self.call(*args)
 
 
 class Status(enum.IntEnum):
@@ -85,7 +168,7 @@ class VariableInfo:
         )
 
 
-def buffer_type(var_type: VariableType):
+def buffer_type(var_type: VariableType) -> Any:
     """The ctypes element type of a value buffer for ``var_type`` (fmi2Real, fmi2Integer, fmi2Boolean, fmi2String)."""
     if var_type is VariableType.REAL:
         return ctypes.c_double
@@ -109,6 +192,12 @@ class Component(Protocol):
 
     name: str
     variables: Mapping[str, VariableInfo]
+    messages: Sequence[str]
+    """The unit's recent warning and error log messages, oldest first (a failure's record quotes them)."""
+
+    def last_message(self) -> Optional[str]:
+        """The unit's last warning or error log message, None if there was none."""
+        ...
 
     def instantiate(self) -> None: ...
 
@@ -120,9 +209,9 @@ class Component(Protocol):
 
     def exit_initialization_mode(self) -> None: ...
 
-    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall: ...
+    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall: ...
 
-    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall: ...
+    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall: ...
 
     def bind_do_step(self) -> DoStep: ...
 

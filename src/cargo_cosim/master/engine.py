@@ -23,12 +23,13 @@ as at t_k: an output is consistent with the inputs set at t_k, which are the con
 t_k (after unit conversion / transformation). Limit: a source that itself has direct feedthrough feeds its
 *coupling* value (read before its own inputs of t_k were set, as the algorithm's coupling uses it), which may
 differ from its recorded, after-input value in the same row.
-Any status above warning stops the loop; the rows recorded so far are returned with ``error`` set. Whatever
+Any status above warning stops the loop; the rows recorded so far are returned with ``failure`` set
+(:class:`~cargo_cosim.master.result.RunFailure`: component, call, status, time, the FMU's messages). Whatever
 happens, every instantiated FMU is terminated (unless it failed) and freed (unless it reported fatal).
 
 FMI termination (FMI 2.0.4 section 4.2.3, DESIGN.md "Master semantics"): when ``fmi2DoStep`` returns fmi2Discard
 and ``fmi2GetBooleanStatus(fmi2Terminated)`` is true, the FMU asks to end the simulation: the run ends normally
-(no ``error``) with one last row at the FMU's ``fmi2LastSuccessfulTime`` (as FMPy's ``simulate_fmu`` records
+(no ``failure``) with one last row at the FMU's ``fmi2LastSuccessfulTime`` (as FMPy's ``simulate_fmu`` records
 it), holding every component's recorded values read right then (components earlier in the step have completed
 the step). ``SimulationResult.terminated_by`` / ``terminated_at_s`` say who and when. The status is asked only
 after a discard, outside the loop, so both backends end the same way and the loop itself does no extra work.
@@ -46,20 +47,23 @@ from __future__ import annotations
 import os
 import sys
 import time
-from typing import Dict, List, Optional, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..errors import OptionError, SimulationError, SspError
 from ..ssp.flat import FlatSystem, VariableType
-from .component import Component, Status
+from .component import Component, Status, buffer_type, fmi_type
 from .divergence import Bounds
-from .exchange import ComponentExchange, build_exchange, record_views, run_copies, string_record_reads
-from .loops import CallFailed, compile_loop, run_loop
+from .exchange import ComponentExchange, ReadSet, build_exchange, record_views, run_copies, string_record_reads
+from .loops import SteppingLoop, compile_loop, run_loop
 from .native import NativeUnavailable
 from .order import step_order
-from .result import SimulationResult
-from .sinks import BLOCK_ROWS, Column, Fanout, MemorySink, Outcome
+from .program import CallFailed
+from .result import RunFailure, SimulationResult
+from .sinks import BLOCK_ROWS, Column, Fanout, MemorySink, Outcome, Sink
 from .stop import StopRequest
 from .settings import (Algorithm, Extrapolation, FeedthroughRows, SimulationSettings, TimeGrid, default_step_size,
                        resolve_grid)
@@ -73,9 +77,33 @@ def build_components(system: FlatSystem) -> List[Component]:
     from .fmu2 import Fmu2Component
     from .fmu3 import Fmu3Component
 
-    memo: Dict = {}
+    memo: Dict[Path, Path] = {}
     return [(Fmu3Component if read_fmu_info(fc.fmu_path).fmi_version == "3.0" else Fmu2Component)(
         fc.name, fc.fmu_path, memo) for fc in system.components]
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """Everything a run is decided on before anything is instantiated (built by :func:`simulate`).
+
+    ``resolved``: every connection; ``dynamic``: those whose source can change during stepping; ``record`` and
+    ``snapshot``: the variables recorded per row and read once after initialization; ``order``: the stepping
+    order (system order for Jacobi); ``extrapolation``: mode per Real input fed by a changing source;
+    ``forward``: per input, whether its source steps before it (Gauss-Seidel); ``notes``: remarks for the result.
+    """
+
+    system: FlatSystem
+    components: Tuple[Component, ...]
+    grid: TimeGrid
+    settings: SimulationSettings
+    resolved: Tuple[ResolvedConnection, ...]
+    dynamic: Tuple[ResolvedConnection, ...]
+    record: Tuple[Endpoint, ...]
+    snapshot: Tuple[Endpoint, ...]
+    order: Tuple[int, ...]
+    extrapolation: Dict[str, Extrapolation]
+    forward: Dict[str, bool]
+    notes: Tuple[str, ...] = ()
 
 
 def simulate(
@@ -83,8 +111,9 @@ def simulate(
     settings: SimulationSettings = SimulationSettings(),
     *,
     components: Optional[Sequence[Component]] = None,
-    sinks: Optional[Sequence] = None,
+    sinks: Optional[Sequence[Sink]] = None,
     stop: Optional[StopRequest] = None,
+    on_loop: Optional[Callable[[SteppingLoop], None]] = None,
 ) -> SimulationResult:
     """Run ``system``; ``components`` replaces the FMUs (same names, same order), e.g. by in-memory fakes.
 
@@ -93,10 +122,12 @@ def simulate(
     OptionError). With ``sinks`` (:mod:`cargo_cosim.master.sinks`: CSV, MDF 4, statistics, ...) the rows are
     streamed to them in blocks and the result holds no rows (``n_rows`` says how many there were): memory
     bounded whatever the length. ``stop``: a :class:`~cargo_cosim.master.stop.StopRequest` that ends the run
-    cleanly when set (``SimulationResult.interrupted``).
+    cleanly when set (``SimulationResult.interrupted``). ``on_loop``: called once with the compiled
+    :class:`~cargo_cosim.master.loops.SteppingLoop` before stepping starts (which backend runs it, its program;
+    for tests and benchmarks).
 
     Raises UserInputError subclasses for bad settings or connections (before anything is instantiated); a
-    failure of a component or a divergence during the run is returned as ``SimulationResult.error`` with the
+    failure of a component or a divergence during the run is returned as ``SimulationResult.failure`` with the
     rows so far.
     """
     if components is None:
@@ -131,9 +162,9 @@ def simulate(
         _check_fits_in_memory(grid, len(record))
         memory = MemorySink()
         sinks = [memory]
-    run = _Run(system, components, grid, settings, resolved, dynamic, record, snapshot, order, extrapolation, forward)
-    run.notes = [step_note] if step_note else []
-    return run.execute(Fanout(sinks), memory, stop)
+    plan = RunPlan(system, tuple(components), grid, settings, tuple(resolved), tuple(dynamic), tuple(record),
+                   tuple(snapshot), tuple(order), extrapolation, forward, (step_note,) if step_note else ())
+    return _Run(plan, on_loop).execute(Fanout(sinks), memory, stop)
 
 
 def _check_fits_in_memory(grid: TimeGrid, n_columns: int) -> None:
@@ -173,13 +204,13 @@ def _extrapolation_map(settings: SimulationSettings, dynamic: Sequence[ResolvedC
 
 
 class _Run:
-    """State of one run (kept off the frozen system and settings objects)."""
+    """State of one run (kept off the frozen plan, system and settings objects)."""
 
-    def __init__(self, system, components, grid: TimeGrid, settings, resolved, dynamic, record: List[Endpoint],
-                 snapshot: List[Endpoint], order, extrapolation, forward) -> None:
-        self.system, self.components, self.grid, self.settings = system, components, grid, settings
-        self.resolved, self.dynamic, self.record, self.snapshot_eps = resolved, dynamic, record, snapshot
-        self.order, self.extrapolation, self.forward = order, extrapolation, forward
+    def __init__(self, plan: RunPlan, on_loop: Optional[Callable[[SteppingLoop], None]] = None) -> None:
+        self.plan = plan
+        self.system, self.components, self.grid, self.settings = plan.system, plan.components, plan.grid, plan.settings
+        self.record, self.order = plan.record, plan.order
+        self.on_loop = on_loop
         self.n_rows_done = 0
         self.first_row = 0  # the row in slot 0 of the row buffer
         self.interrupted: Optional[str] = None
@@ -187,27 +218,33 @@ class _Run:
         self.snapshot: Dict[str, float] = {}
         self.failed: Dict[int, int] = {}
         self.loop_wall_time_s = 0.0
-        self.loop_source = ""
-        self.loop_backend = ""
         self.loop_note = ""
         self.string_stores: List[_StringStore] = []
-        self.notes: List[str] = []
         self.terminated_by: Optional[str] = None
         self.end_time_s: Optional[float] = None  # the last row's time when a component ended the run
-
-    # -- life cycle ------------------------------------------------------------------------------------------
-    def execute(self, sink: Fanout, memory: Optional[MemorySink], stop: Optional[StopRequest]) -> SimulationResult:
-        wall0 = time.perf_counter()
-        error: Optional[str] = None
-        instantiated: List[int] = []
+        self.stop: Optional[StopRequest] = None
+        # the stepping state (_prepare_stepping): plans, row blocks and where their columns go in a row
+        self.plans: List[ComponentExchange] = []
         self.blocks: List[np.ndarray] = []
-        self.block_names: List[List[Endpoint]] = []
-        self.sink, self.stop = sink, stop
+        self.block_names: List[List[Any]] = []
+        self._views: List[np.ndarray] = []
+        self._block_components: List[int] = []
+        self._nan_column = np.full((BLOCK_ROWS, 1), np.nan)
+        self._order = np.zeros(0, dtype=np.intp)
+        self._string_columns: List[List[Optional[int]]] = []
         self.names = tuple(f"{self.components[ep.component].name}.{ep.info.name}" for ep in self.record)
         self.columns = tuple(Column(name, ep.info.type.value, ep.info.unit, ep.info.description)
                              for name, ep in zip(self.names, self.record))
         self.bounds = Bounds(self.names, [ep.info for ep in self.record], [ep.info.unit for ep in self.record],
                              self.settings.divergence_factor)
+
+    # -- life cycle ------------------------------------------------------------------------------------------
+    def execute(self, sink: Fanout, memory: Optional[MemorySink], stop: Optional[StopRequest]) -> SimulationResult:
+        wall0 = time.perf_counter()
+        failure: Optional[RunFailure] = None
+        cleanup_error: Optional[str] = None
+        instantiated: List[int] = []
+        self.sink, self.stop = sink, stop
         sink_open = False
         try:
             try:
@@ -243,26 +280,29 @@ class _Run:
                         self.loop_wall_time_s = time.perf_counter() - loop0
             except CallFailed as exc:
                 self.failed[exc.component] = exc.status
-                comp = self.components[exc.component]
-                said = getattr(comp, "last_message", lambda: None)()
-                call = exc.call.replace("fmi2", "fmi3", 1) if getattr(comp, "fmi_version", "2.0") == "3.0" else exc.call
-                error = (
-                    f"component {comp.name!r}: {call} at t = {exc.time_s!r} s "
-                    f"returned {Status.label(exc.status)} (status {exc.status})" + (f": {said}" if said else "")
-                )
+                failure = self._failure(exc)
             except SimulationError as exc:
-                error = str(exc)
+                failure = RunFailure(str(exc))
         finally:
             try:
                 cleanup_error = self._cleanup(instantiated)
             finally:
                 if sink_open:  # the rows so far are in the sinks; the files are renamed into place
-                    if error is None and cleanup_error is not None:
-                        error = cleanup_error
-                    sink.close(Outcome(self.n_rows_done, error, self.interrupted))
-        if error is None and cleanup_error is not None:
-            error = cleanup_error
-        return self._result(error, time.perf_counter() - wall0, memory)
+                    if failure is None and cleanup_error is not None:
+                        failure = RunFailure(cleanup_error)
+                    sink.close(Outcome(self.n_rows_done, None if failure is None else str(failure),
+                                       self.interrupted))
+        if failure is None and cleanup_error is not None:
+            failure = RunFailure(cleanup_error)
+        return self._result(failure, time.perf_counter() - wall0, memory)
+
+    def _failure(self, exc: CallFailed) -> RunFailure:
+        """The record of a failed call (an FMI 3.0 component's calls are named as FMI 3.0 names them)."""
+        comp = self.components[exc.component]
+        call = exc.call.replace("fmi2", "fmi3", 1) if getattr(comp, "fmi_version", "2.0") == "3.0" else exc.call
+        said = comp.last_message()
+        return RunFailure(said or "", comp.name, call, RunFailure.status_of(exc.status), exc.time_s,
+                          tuple(comp.messages))
 
     def _stopped(self) -> bool:
         if self.stop is not None and self.stop.requested and self.interrupted is None:
@@ -319,12 +359,12 @@ class _Run:
 
     # -- initialization --------------------------------------------------------------------------------------
     def _check(self, ci: int, call: str, status: int, t: float) -> None:
-        if status > 1:
+        if status > Status.WARNING:
             raise CallFailed(ci, call, status, t)
 
     def _initialize(self) -> None:
         t0 = self.grid.start_time_s
-        plans = build_exchange(self.components, self.resolved)
+        plans = build_exchange(self.components, self.plan.resolved)
         for ci, plan in enumerate(plans):
             for get in plan.gets(False):
                 self._check(ci, "fmi2Get (initialization)", get(), t0)
@@ -358,7 +398,7 @@ class _Run:
     def _read_snapshot(self) -> None:
         """Read the snapshot values once, after exitInitializationMode (calculated parameters are final there)."""
         t0 = self.grid.start_time_s
-        for ep in self.snapshot_eps:
+        for ep in self.plan.snapshot:
             comp = self.components[ep.component]
             buf = (_ctype(ep.info.type) * 1)()
             self._check(ep.component, "fmi2Get (snapshot)",
@@ -369,7 +409,7 @@ class _Run:
     def _prepare_stepping(self) -> None:
         t0 = self.grid.start_time_s
         self.plans: List[ComponentExchange] = build_exchange(
-            self.components, self.dynamic, self.record, self.extrapolation, self.forward,
+            self.components, self.plan.dynamic, self.record, self.plan.extrapolation, self.plan.forward,
             late_reads=self.settings.feedthrough_rows is FeedthroughRows.EXACT,
         )
         for rs, view, n_rec in record_views(self.plans):
@@ -451,12 +491,12 @@ class _Run:
         jacobi = self.settings.algorithm is Algorithm.JACOBI
         try:
             loop = compile_loop(jacobi, self.order, self.plans, do_steps, list(zip(self.blocks, self._views)),
-                                backend=self.settings.loop.value, string_stores=self.string_stores)
+                                backend=self.settings.loop, string_stores=self.string_stores)
         except NativeUnavailable as exc:  # only when asked for the native loop explicitly
             raise OptionError(f"--loop native is not possible for this system: {exc}") from None
-        self.loop_source = loop.source
-        self.loop_backend = loop.backend
-        self.loop_note = getattr(loop, "fallback_reason", "")
+        self.loop_note = loop.fallback_reason
+        if self.on_loop is not None:
+            self.on_loop(loop)
         n_rows = grid.n_rows
         state = [0, self.first_row]  # macro steps done, next row
         rows_per_call = BLOCK_ROWS
@@ -488,9 +528,10 @@ class _Run:
                 bar.close()
 
     # -- result ------------------------------------------------------------------------------------------------
-    def _result(self, error: Optional[str], wall_time_s: float, memory: Optional[MemorySink]) -> SimulationResult:
+    def _result(self, failure: Optional[RunFailure], wall_time_s: float,
+                memory: Optional[MemorySink]) -> SimulationResult:
         n_rows = self.n_rows_done
-        strings: Dict[str, tuple] = {}
+        strings: Dict[str, Tuple[str, ...]] = {}
         if memory is not None:
             time_s, values = memory.arrays()
             strings = {self.names[j]: tuple(texts) for j, texts in memory.texts().items()}
@@ -501,15 +542,14 @@ class _Run:
         end_time_s = self.end_time_s if ended else (float(self.grid.row_times(n_rows - 1, 1)[0]) if n_rows else None)
         return SimulationResult(
             time_s=time_s, names=self.names, values=values, units=tuple(ep.info.unit for ep in self.record),
-            error=error, snapshot=dict(self.snapshot), start_time_s=self.grid.start_time_s,
+            failure=failure, snapshot=dict(self.snapshot), start_time_s=self.grid.start_time_s,
             stop_time_s=self.grid.stop_time_s, step_size_s=self.grid.step_size_s,
             algorithm=self.settings.algorithm.value, step_order=tuple(self.components[ci].name for ci in self.order),
             n_steps_done=self.grid.row_step(grid_rows - 1) if grid_rows else 0, wall_time_s=wall_time_s,
-            loop_wall_time_s=self.loop_wall_time_s, loop_source=self.loop_source, loop_backend=self.loop_backend,
-            n_rows=n_rows, end_time_s=end_time_s,
+            loop_wall_time_s=self.loop_wall_time_s, n_rows=n_rows, end_time_s=end_time_s,
             loop_note=self.loop_note, types=tuple(ep.info.type.value for ep in self.record), strings=strings,
             terminated_by=self.terminated_by, terminated_at_s=self.end_time_s if self.terminated_by else None,
-            notes=tuple(self.notes), interrupted=self.interrupted, columns=self.columns,
+            notes=self.plan.notes, interrupted=self.interrupted, columns=self.columns,
         )
 
 

@@ -2,9 +2,10 @@
 
 Life-cycle calls go through :class:`fmpy.fmi2.FMU2Slave` (which raises on a bad status; we re-raise as
 :class:`SimulationError` naming the component). The per-step calls bypass FMPy's Python wrapper: ``bind_get`` /
-``bind_set`` / ``bind_do_step`` return ``functools.partial`` objects of the raw ctypes function pointers
-(``fmi2GetReal(c, vr, nvr, value)`` etc., FMI 2.0.4 section 2.1.7 and 4.2.2) with the instance pointer, the
-value-reference array, its length and the value buffer already bound, so a step costs one C-level call each.
+``bind_set`` / ``bind_do_step`` return :class:`~cargo_cosim.master.component.NativeCall` objects: a
+``functools.partial`` of the raw ctypes function pointer (``fmi2GetReal(c, vr, nvr, value)`` etc., FMI 2.0.4
+section 2.1.7 and 4.2.2) with the instance pointer, the value-reference array, its length and the value buffer
+already bound, so a step costs one C-level call each, and the same call as C addresses for the native loop.
 """
 
 from __future__ import annotations
@@ -13,11 +14,12 @@ import ctypes
 import functools
 import sys
 from pathlib import Path
-from typing import Dict, Mapping, Optional, Sequence
+from typing import Any, Dict, Mapping, Optional, Sequence
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType
-from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Variability, buffer_type, fmi_type
+from .component import (BoundCall, Causality, DoStep, Fmi2DoStepAddress, Fmi2GetSetAddress, NativeCall, Status,
+                        VariableInfo, Variability, buffer_type, fmi_type)
 from .fmu_cache import unpacked_fmu
 
 _TYPE_BY_NAME = {t.value: t for t in VariableType}
@@ -257,16 +259,14 @@ class Fmu2Component:
             slave.freeLibrary()
 
     # -- bound calls for the loop -----------------------------------------------------------------------------
-    def _bind(self, raw_name: str, value_references: Sequence[int], buffer) -> BoundCall:
+    def _bind(self, raw_name: str, value_references: Sequence[int], buffer: Any) -> NativeCall:
         n = len(value_references)
         vr_array = (ctypes.c_uint * n)(*value_references)
         raw = self._raw[raw_name]
-        call = functools.partial(raw, self._instance, vr_array, n, buffer)
-        call.keepalive = vr_array  # type: ignore[attr-defined]  # partial binds it; stated for the reader
-        # what the native loop calls instead (cargo_cosim.master.native): function, instance, vr, n, buffer
-        call.native = (_address(raw), _address(self._instance), ctypes.addressof(vr_array), n,  # type: ignore[attr-defined]
-                       ctypes.addressof(buffer))
-        return call
+        # Python calls the partial; the native loop (cargo_cosim.master.native) the same function by address
+        native = Fmi2GetSetAddress(_address(raw), _address(self._instance), ctypes.addressof(vr_array), n,
+                                   ctypes.addressof(buffer))
+        return NativeCall(functools.partial(raw, self._instance, vr_array, n, buffer), native, (vr_array, buffer))
 
     def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][0], value_references, buffer)
@@ -297,9 +297,8 @@ class Fmu2Component:
 
     def bind_do_step(self) -> DoStep:
         raw = self._raw["fmi2DoStep"]
-        call = functools.partial(raw, self._instance)
-        call.native = (_address(raw), _address(self._instance))  # type: ignore[attr-defined]
-        return call
+        return NativeCall(functools.partial(raw, self._instance), Fmi2DoStepAddress(_address(raw),
+                                                                                     _address(self._instance)))
 
 
 def _address(pointer) -> int:

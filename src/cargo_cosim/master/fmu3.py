@@ -17,8 +17,9 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   the master's ``int`` buffers exactly; Binary and Clock variables and arrays (``<Dimension>``) are not exchanged:
   such variables are listed in :attr:`Fmu3Component.unsupported` with the reason and refused by the checks that
   name them.
-  The converting calls have no raw form for the native loop except Boolean (``native3`` with the scratch buffer:
-  the C loop converts the same way); the others make the loop fall back to the Python backend, with the reason.
+  The converting calls have no raw form for the native loop except Boolean (a ``NativeCall`` with the scratch
+  buffer: the C loop converts the same way); the others are ``PythonCall`` objects that make the loop fall back to
+  the Python backend, with the reason.
 - ``fmi3DoStep(instance, t, h, noSetFMUStatePriorToCurrentPoint, &eventHandlingNeeded, &terminateSimulation,
   &earlyReturn, &lastSuccessfulTime)``: the four outputs land in one :class:`StepOutputs` struct per instance.
   The FMU is instantiated with ``eventModeUsed = false`` and ``earlyReturnAllowed = false``: without Event Mode
@@ -44,7 +45,8 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType
-from .component import BoundCall, Causality, DoStep, Status, VariableInfo, Variability, buffer_type, fmi_type
+from .component import (BoundCall, Causality, DoStep, Fmi3Conversion, Fmi3DoStepAddress, Fmi3GetSetAddress,
+                        NativeCall, PythonCall, Status, VariableInfo, Variability, buffer_type, fmi_type)
 from .fmu2 import _address, _declared_float, _to_buffer_value
 from .fmu_cache import unpacked_fmu
 
@@ -275,11 +277,10 @@ class Fmu3Component:
             def mixed() -> int:
                 return max(call() for call in calls)
 
-            reason = next((c.no_native for c in calls if hasattr(c, "no_native")),
+            reason = next((c.reason for c in calls if isinstance(c, PythonCall)),
                           f"component {self.name!r}: FMI 3.0 types {' and '.join(sorted(set(kinds)))} in one batch "
                           "are exchanged one by one in Python")
-            mixed.no_native = reason  # type: ignore[attr-defined]
-            return mixed
+            return PythonCall(mixed, reason)
         return self._bind_one(direction, kinds[0], value_references, buffer, 0)
 
     def _bind_one(self, direction: str, fmi3_type: str, value_references: Sequence[int], buffer,
@@ -292,13 +293,11 @@ class Fmu3Component:
         by_address = _GET_SET_BY_ADDRESS(_address(raw))
         inst, vrs = _address(self._instance), ctypes.addressof(vr_array)
         if direct and offset == 0:
-            call = functools.partial(by_address, inst, vrs, n, ctypes.addressof(buffer), n)
-            call.keepalive = (vr_array, buffer)  # type: ignore[attr-defined]
-            # the native loop: fn(inst, vr, n, buffer, n); no conversion (mode 0)
-            native3 = (_address(raw), _address(self._instance), ctypes.addressof(vr_array), n,
-                       ctypes.addressof(buffer), 0, 0)
-            call.native3 = native3  # type: ignore[attr-defined]
-            return call
+            # the native loop: fn(inst, vr, n, buffer, n); no conversion
+            native3 = Fmi3GetSetAddress(_address(raw), _address(self._instance), ctypes.addressof(vr_array), n,
+                                        ctypes.addressof(buffer), 0, Fmi3Conversion.DIRECT)
+            return NativeCall(functools.partial(by_address, inst, vrs, n, ctypes.addressof(buffer), n), native3,
+                              (vr_array, buffer))
         scratch = (element * n)()
         instance = self._instance
         stop = offset + n
@@ -315,16 +314,15 @@ class Fmu3Component:
                 scratch[:] = buffer[offset:stop]
                 return by_address(inst, vrs, n, into, n)
             call = put
-        call.keepalive = (vr_array, scratch)  # type: ignore[attr-defined]
         reason = (f"component {self.name!r}: FMI 3.0 {fmi3_type} values are converted in Python "
                   "(the C loop exchanges Float64, Int32 and Boolean)")
-        call.no_native = reason  # type: ignore[attr-defined]
         if fmi3_type == "Boolean" and offset == 0:
-            # the C loop converts int <-> bool through the same scratch buffer (mode 1 get, 2 set)
-            native3 = (_address(raw), _address(instance), ctypes.addressof(vr_array), n,
-                       ctypes.addressof(buffer), ctypes.addressof(scratch), 1 if direction == "Get" else 2)
-            call.native3 = native3  # type: ignore[attr-defined]
-        return call
+            # the C loop converts int <-> bool through the same scratch buffer
+            native3 = Fmi3GetSetAddress(_address(raw), _address(instance), ctypes.addressof(vr_array), n,
+                                        ctypes.addressof(buffer), ctypes.addressof(scratch),
+                                        Fmi3Conversion.BOOL_GET if direction == "Get" else Fmi3Conversion.BOOL_SET)
+            return NativeCall(call, native3, (vr_array, scratch))
+        return PythonCall(call, reason, (vr_array, scratch))
 
     def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
         return self._bind("Get", var_type, value_references, buffer)
@@ -375,6 +373,5 @@ class Fmu3Component:
                 return int(Status.DISCARD)
             return status
 
-        do_step.native3 = (_address(raw), _address(instance), ctypes.addressof(out))  # type: ignore[attr-defined]
-        do_step.keepalive = (out, refs)  # type: ignore[attr-defined]
-        return do_step
+        return NativeCall(do_step, Fmi3DoStepAddress(_address(raw), _address(instance), ctypes.addressof(out)),
+                          (out, refs))

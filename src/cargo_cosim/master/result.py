@@ -1,30 +1,66 @@
-"""What a run returns: the recorded time series, and the error if the run stopped midway."""
+"""What a run returns: the recorded time series, and why the run stopped midway if it did (:class:`RunFailure`)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, Optional, Tuple
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from ..errors import SimulationError
+from .component import Status
 
 _INTEGER_TYPES = ("Integer", "Enumeration")
+
+
+@dataclass(frozen=True)
+class RunFailure:
+    """Why a run stopped midway; ``str()`` is the one line the command line prints.
+
+    A failing call of a component (a status above ``Status.WARNING`` from a get, set or doStep): ``component``
+    (its name), ``call`` (``fmi2DoStep``, ``fmi3DoStep``, ``fmi2Get``, ...), ``status`` (a :class:`Status`, or the
+    int the component returned when it is none of the standard's values), ``time_s`` (the communication point
+    the call belongs to), ``message`` (the component's last warning or error message, "" if none) and
+    ``fmu_log`` (its recent warning and error messages, oldest first). Any other failure (a life-cycle call that
+    failed, initialization that does not settle, a diverging value): ``message`` is the whole text and the call
+    fields are None.
+    """
+
+    message: str
+    component: Optional[str] = None
+    call: Optional[str] = None
+    status: Optional[Union[Status, int]] = None
+    time_s: Optional[float] = None
+    fmu_log: Tuple[str, ...] = ()
+
+    def __str__(self) -> str:
+        if self.call is None or self.status is None:
+            return self.message
+        text = (f"component {self.component!r}: {self.call} at t = {self.time_s!r} s returned "
+                f"{Status.label(int(self.status))} (status {int(self.status)})")
+        return text + (f": {self.message}" if self.message else "")
+
+    @staticmethod
+    def status_of(code: int) -> Union[Status, int]:
+        """``code`` as a :class:`Status`, or the int itself when it is none of the standard's values."""
+        try:
+            return Status(code)
+        except ValueError:
+            return int(code)
 
 
 @dataclass(frozen=True)
 class SimulationResult:
     """Rows are output points: ``values[i, j]`` is ``names[j]`` at ``time_s[i]``.
 
-    ``error`` is set when the run stopped midway (an FMU returned error/discard/fatal, or initialization did not
-    settle); the rows recorded before the failure are kept. ``snapshot`` holds the values named in
+    ``failure`` (:class:`RunFailure`) is set when the run stopped midway (an FMU returned error/discard/fatal, or
+    initialization did not settle); the rows recorded before the failure are kept; ``error`` is its text. ``snapshot`` holds the values named in
     ``SimulationSettings.snapshot`` as read right after initialization. ``algorithm`` and ``step_size_s`` are the
     resolved settings; ``step_order`` the component names in stepping order; ``wall_time_s`` the whole run,
-    ``loop_wall_time_s`` the stepping loop alone (what a per-step cost is computed from); ``loop_source`` the
-    generated loop (the exact per-step FMI call sequence, for benchmarks that replicate it), ``loop_backend``
-    "native" or "python" (:class:`~cargo_cosim.master.settings.LoopBackend`), ``loop_note`` why the native loop
-    was not used when it could have been asked for (empty otherwise).
+    ``loop_wall_time_s`` the stepping loop alone (what a per-step cost is computed from); ``loop_note`` why the
+    native loop was not used when it could have been asked for (empty otherwise; which loop ran and its program:
+    ``simulate(..., on_loop=...)``).
 
     Types: ``types[j]`` is the FMI type of ``names[j]`` ("Real", "Integer", "Boolean", "Enumeration",
     "String"). ``values`` is float64: Integer/Boolean/Enumeration values are exact in it (|v| < 2^53); a String
@@ -44,7 +80,7 @@ class SimulationResult:
     names: Tuple[str, ...]
     values: np.ndarray
     units: Tuple[Optional[str], ...]
-    error: Optional[str] = None
+    failure: Optional[RunFailure] = None
     snapshot: Dict[str, float] = field(default_factory=dict)
     start_time_s: float = 0.0
     stop_time_s: float = 0.0
@@ -54,8 +90,6 @@ class SimulationResult:
     n_steps_done: int = 0
     wall_time_s: float = 0.0
     loop_wall_time_s: float = 0.0
-    loop_source: str = ""
-    loop_backend: str = ""
     loop_note: str = ""
     types: Tuple[str, ...] = ()
     strings: Dict[str, Tuple[str, ...]] = field(default_factory=dict)
@@ -65,7 +99,12 @@ class SimulationResult:
     n_rows: int = 0
     end_time_s: Optional[float] = None
     interrupted: Optional[str] = None
-    columns: Tuple = ()
+    columns: Tuple[Any, ...] = ()
+
+    @property
+    def error(self) -> Optional[str]:
+        """The failure's one-line text, None when the run did not fail."""
+        return None if self.failure is None else str(self.failure)
 
     def type_of(self, name: str) -> str:
         """The FMI type of column ``name`` ("Real" when the result carries no types)."""
@@ -98,8 +137,8 @@ class SimulationResult:
         as integers (``97``, ``1``), String quoted (``"text"``, inner quotes doubled, RFC 4180)."""
         return next(self._rows_as_text(row, row + 1))
 
-    def _rows_as_text(self, first: int, stop: int):
-        formats = []
+    def _rows_as_text(self, first: int, stop: int) -> Iterator[Tuple[str, ...]]:
+        formats: List[Tuple[str, Optional[Tuple[str, ...]]]] = []
         for j, name in enumerate(self.names):
             kind = self.types[j] if self.types else "Real"
             if kind == "String":
@@ -112,7 +151,7 @@ class SimulationResult:
             values = self.values[row].tolist()
             cells = [repr(float(self.time_s[row]))]
             for (how, texts), v in zip(formats, values):
-                if how == "s":
+                if how == "s" and texts is not None:
                     cells.append('"' + texts[row].replace('"', '""') + '"')
                 elif how == "i" and v == v and abs(v) != float("inf"):
                     cells.append(str(int(v)))
@@ -121,20 +160,19 @@ class SimulationResult:
             yield tuple(cells)
 
     def raise_if_failed(self) -> "SimulationResult":
-        if self.error is not None:
-            raise SimulationError(self.error)
+        if self.failure is not None:
+            raise SimulationError(str(self.failure))
         return self
 
-    def select(self, names) -> "SimulationResult":
+    def select(self, names: Sequence[str]) -> "SimulationResult":
         """A result with only ``names`` (in that order)."""
         idx = [self._index(n) for n in names]
         return SimulationResult(
             time_s=self.time_s, names=tuple(names), values=self.values[:, idx],
-            units=tuple(self.units[i] for i in idx), error=self.error, snapshot=dict(self.snapshot),
+            units=tuple(self.units[i] for i in idx), failure=self.failure, snapshot=dict(self.snapshot),
             start_time_s=self.start_time_s, stop_time_s=self.stop_time_s, step_size_s=self.step_size_s,
             algorithm=self.algorithm, step_order=self.step_order, n_steps_done=self.n_steps_done,
-            wall_time_s=self.wall_time_s, loop_wall_time_s=self.loop_wall_time_s, loop_source=self.loop_source,
-            loop_backend=self.loop_backend, loop_note=self.loop_note,
+            wall_time_s=self.wall_time_s, loop_wall_time_s=self.loop_wall_time_s, loop_note=self.loop_note,
             types=tuple(self.types[i] for i in idx) if self.types else (),
             strings={n: self.strings[n] for n in names if n in self.strings},
             terminated_by=self.terminated_by, terminated_at_s=self.terminated_at_s, notes=self.notes,

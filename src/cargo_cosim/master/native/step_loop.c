@@ -1,91 +1,23 @@
 /*
- * cargo-cosim native stepping loop: runs the master's per-step program (cargo_cosim.master.loops) in C.
+ * cargo-cosim native stepping loop: runs the master's per-step program (cargo_cosim.master.program) in C.
  *
- * The program is the same list of operations that the Python backend writes out as straight-line Python: FMI
- * calls through the FMUs' own function pointers (fmi2DoStep, fmi2GetReal/fmi2SetReal and the like, with bound instance, value
- * references, count and buffer), element copies between the read and write buffers, the master's input
- * extrapolation, "only at output points" blocks, and the row stores into the result blocks. Doing it in C takes
- * the ctypes call (~1 us per FMI call) and the Python loop (~9 us per step on the cargo system) out of every step;
- * what remains is the FMUs' own cost.
+ * The program is the same list of operations that the Python interpreter (cargo_cosim.master.loops) runs: FMI
+ * calls through the FMUs' own function pointers (fmi2DoStep, fmi2GetReal/fmi2SetReal and the like, with bound
+ * instance, value references, count and buffer), element copies between the read and write buffers, the
+ * master's input extrapolation, "only at output points" blocks, and the row stores into the result blocks. Doing
+ * it in C takes the ctypes call per FMI call and the Python dispatch per operation out of every step; what
+ * remains is the FMUs' own cost. The data layout is step_loop.h's.
  *
- * Arithmetic is that of the Python backend operation for operation (compiled with -ffp-contract=off: no fused
- * multiply-add), so both backends produce bit-identical results (tested).
+ * Arithmetic is that of the Python interpreter operation for operation (compiled with -ffp-contract=off: no
+ * fused multiply-add; setup.py), so both produce bit-identical results (tested).
  *
- * No Python API here: the caller (ctypes.PyDLL: the GIL stays held, so a Python-implemented FMU's
+ * No Python API here: the caller (step_loop_module.c, which keeps the GIL held, so a Python-implemented FMU's
  * PyGILState_Ensure in each FMI function costs a counter update, not a lock handoff) owns every buffer for the
  * duration of the call.
  */
-#include <stdbool.h>
-#include <stdint.h>
 #include <string.h>
 
-typedef int (*GetSetFn)(void *, const unsigned int *, size_t, void *);
-typedef int (*DoStepFn)(void *, double, double, int);
-/* FMI 3.0 (fmi3FunctionTypes.h): fmi3GetFloat64(instance, vr, nvr, values, nValues); fmi3Boolean is C bool */
-typedef int (*GetSet3Fn)(void *, const unsigned int *, size_t, void *, size_t);
-typedef int (*DoStep3Fn)(void *, double, double, bool, bool *, bool *, bool *, double *);
-
-/* fmi3DoStep's outputs (cargo_cosim.master.fmu3.StepOutputs, same layout) */
-typedef struct {
-    bool event_handling_needed;
-    bool terminate_simulation;
-    bool early_return;
-    double last_successful_time;
-} Step3Out;
-
-enum {
-    OP_STEP = 1,        /* fn(inst, t, hk, fmi2True) */
-    OP_GETSET = 2,      /* fn(inst, vr, n, buffer); when_end: the failure time is t + hk, else t */
-    OP_COPY_REAL = 3,   /* *dst = *src [* factor] [+ offset]  (flags: 1 multiply, 2 add) */
-    OP_COPY_INT = 4,    /* *dst = *src */
-    OP_EXTRAP_RUN = 5,  /* ExtrapolatedCopy.run */
-    OP_EXTRAP_END = 6,  /* ExtrapolatedCopy.run_end */
-    OP_EXTRAP_EXACT = 7,/* ExtrapolatedCopy.run_exact */
-    OP_IF_RECORD = 8,   /* if not at an output point: continue at op index `jump` */
-    OP_JUMP = 9,        /* continue at op index `jump` (the end of an if-record block with an else part) */
-    OP_COPY_MAPPED = 10,/* *dst = mapping.get(*src, *src): `vr` holds n (key, value) int pairs */
-    OP_STEP3 = 11,      /* fmi3DoStep(inst, t, hk, true, &out...) into *(Step3Out *)dst; terminateSimulation or
-                           earlyReturn with status ok/warning: reported as discard (cargo_cosim.master.fmu3) */
-    OP_GETSET3 = 12     /* fn(inst, vr, n, buffer, n); flags 1: at end; flags 2: get through the bool scratch
-                           buffer `src` into the int buffer; flags 4: set from the int buffer through `src` */
-};
-
-typedef struct {
-    int32_t code;
-    int32_t flags;
-    int64_t n;     /* value count (OP_GETSET) */
-    int64_t jump;  /* OP_IF_RECORD: index of the first op after the block; OP_EXTRAP_*: index of its state */
-    void *fn;
-    void *inst;
-    void *vr;
-    void *dst;     /* OP_GETSET: the buffer */
-    void *src;
-    double factor;
-    double offset;
-} Op;
-
-/* ExtrapolatedCopy of cargo_cosim.master.exchange: history newest last, at most 3 samples */
-typedef struct {
-    double *dst;
-    const double *src;
-    double factor, offset;
-    int32_t forward, quadratic, start, n_hist;
-    double hist[3];
-} Extrap;
-
-typedef struct {
-    double *block;      /* first element of the result block (rows x n_cols, C order, float64) */
-    const void *view;   /* the recorded values: float64 or int */
-    int64_t n_cols;
-    int64_t is_int;
-} Store;
-
-typedef struct {
-    int64_t op;         /* index of the failing operation, -1 if none */
-    int64_t status;
-    double time_s;
-    int64_t k;          /* macro steps done (the grid index reached) */
-} Failure;
+#include "step_loop.h"
 
 static void push(Extrap *e, double u) {
     if (e->n_hist == 3) {
@@ -126,11 +58,7 @@ static void extrap_end(Extrap *e) {
     *e->dst = est * e->factor + e->offset;
 }
 
-/*
- * Rows row_begin .. row_end-1 of the grid (row r ends on macro step min(r * stride, n)), from macro step *k_io
- * (updated), each stored at row - row_base of the row buffers. Returns 0, or 1 after a failing call (details in
- * *fail; the rows before it are stored and *rows_done is the next row to compute).
- */
+/* the interpreter: step_loop.h */
 int cc_run_rows(const Op *ops, int64_t n_ops, Extrap *extraps, const Store *stores, int64_t n_stores,
                 double t0, double h, int64_t n, double h_last, int64_t stride, int64_t row_begin,
                 int64_t row_end, int64_t row_base, int64_t *k_io, int64_t *rows_done, Failure *fail) {
@@ -150,43 +78,44 @@ int cc_run_rows(const Op *ops, int64_t n_ops, Extrap *extraps, const Store *stor
                 switch (op->code) {
                 case OP_STEP:
                     st = ((DoStepFn)op->fn)(op->inst, t, hk, 1);
-                    if (st > 1) goto failed_start;
+                    if (st > CC_WARNING) goto failed_start;
                     break;
                 case OP_STEP3: {
                     Step3Out *o = (Step3Out *)op->dst;
                     st = ((DoStep3Fn)op->fn)(op->inst, t, hk, true, &o->event_handling_needed,
                                              &o->terminate_simulation, &o->early_return, &o->last_successful_time);
-                    if (st <= 1 && (o->terminate_simulation || o->early_return)) st = 2;
-                    if (st > 1) goto failed_start;
+                    if (st <= CC_WARNING && (o->terminate_simulation || o->early_return)) st = CC_DISCARD;
+                    if (st > CC_WARNING) goto failed_start;
                     break;
                 }
                 case OP_GETSET3: {
                     int64_t e;
-                    if (op->flags & 4) {
+                    if (op->flags & OP_FLAG_BOOL_SET) {
                         for (e = 0; e < op->n; e++) ((bool *)op->src)[e] = ((const int *)op->dst)[e] != 0;
                     }
-                    st = ((GetSet3Fn)op->fn)(op->inst, (const unsigned int *)op->vr, (size_t)op->n,
-                                             (op->flags & 6) ? op->src : op->dst, (size_t)op->n);
-                    if (st <= 1 && (op->flags & 2)) {
+                    void *values = (op->flags & (OP_FLAG_BOOL_GET | OP_FLAG_BOOL_SET)) ? op->src : op->dst;
+                    st = ((GetSet3Fn)op->fn)(op->inst, (const unsigned int *)op->vr, (size_t)op->n, values,
+                                             (size_t)op->n);
+                    if (st <= CC_WARNING && (op->flags & OP_FLAG_BOOL_GET)) {
                         for (e = 0; e < op->n; e++) ((int *)op->dst)[e] = ((const bool *)op->src)[e] ? 1 : 0;
                     }
-                    if (st > 1) {
-                        if (op->flags & 1) goto failed_end;
+                    if (st > CC_WARNING) {
+                        if (op->flags & OP_FLAG_AT_END) goto failed_end;
                         goto failed_start;
                     }
                     break;
                 }
                 case OP_GETSET:
                     st = ((GetSetFn)op->fn)(op->inst, (const unsigned int *)op->vr, (size_t)op->n, op->dst);
-                    if (st > 1) {
-                        if (op->flags) goto failed_end;
+                    if (st > CC_WARNING) {
+                        if (op->flags & OP_FLAG_AT_END) goto failed_end;
                         goto failed_start;
                     }
                     break;
                 case OP_COPY_REAL: {
                     double v = *(const double *)op->src;
-                    if (op->flags & 1) v = v * op->factor;
-                    if (op->flags & 2) v = v + op->offset;
+                    if (op->flags & OP_FLAG_MULTIPLY) v = v * op->factor;
+                    if (op->flags & OP_FLAG_ADD) v = v + op->offset;
                     *(double *)op->dst = v;
                     break;
                 }
