@@ -262,19 +262,19 @@ def _prime(calls, fmus: _Fmus, ns) -> None:
 
 def _generate_native(calls: Sequence[Call], fmus: _Fmus):
     """Floor 2 from C: the same calls and plain copies as :func:`_generate_loop` (one macro step per period,
-    i.e. every step recorded), as a program of :mod:`cargo_cosim.master.loops` run by run_ssp's own C
+    i.e. every step recorded), as a program of :mod:`cargo_cosim.master.program` run by run_ssp's own C
     interpreter (:mod:`cargo_cosim.master.native`) -- no ctypes call and no Python per step. Returns (loop,
     buffers) with ``loop(n, t0, h, h_last, stride)`` as the Python floor's."""
-    from cargo_cosim.master import loops, native
+    from cargo_cosim.master import native, program as prog
+    from cargo_cosim.master.component import Fmi2DoStepAddress, Fmi2GetSetAddress, NativeCall
 
     def address(pointer) -> int:
         return pointer if isinstance(pointer, int) else ctypes.cast(pointer, ctypes.c_void_p).value
 
-    def bound(native_tuple):
-        def call():  # pragma: no cover - the C loop calls native_tuple, never this
+    def bound(native_address):
+        def call(*args):  # pragma: no cover - the C loop calls native_address, never this
             raise AssertionError("floor 2 native: a bound call ran in Python")
-        call.native = native_tuple
-        return call
+        return NativeCall(call, native_address)
 
     ns: Dict[str, object] = {}  # vr{i}, b{i} as _generate_loop names them (for _prime)
     buffers: Dict[str, Tuple[str, str, Tuple[int, ...], object]] = {}
@@ -288,24 +288,25 @@ def _generate_native(calls: Sequence[Call], fmus: _Fmus):
         slave = fmus.slaves[comp]
         if kind == "step":
             fn = slave._functions["fmi2DoStep"]  # noqa: SLF001 - FMPy's raw ctypes layer
-            program.append(loops.Call("step", bound((address(fn), address(slave.component))), i, "fmi2DoStep",
-                                      False))
+            program.append(prog.Call(prog.CallKind.STEP, bound(Fmi2DoStepAddress(address(fn), address(slave.component))),
+                                     i, "fmi2DoStep", False))
             continue
         if kind == "set":
             for j, vr in enumerate(vrs):
                 sc, svr, f, o = next((sc, svr, f, o) for sc, svr, dc, dvr, f, o in fmus.connections
                                      if dc == comp and dvr == vr)
                 k, sj = _latest_read(calls, i, sc, svr)
-                program.append(loops.CopyReal(ns[f"b{i}"], j, ns[f"b{k}"], sj, f, o))
+                program.append(prog.CopyReal(ns[f"b{i}"], j, ns[f"b{k}"], sj, f, o))
         fn = slave._functions[(_GET if kind == "get" else _SET)[vtype]]  # noqa: SLF001
-        program.append(loops.Call("io", bound((address(fn), address(slave.component), ctypes.addressof(ns[f"vr{i}"]),
-                                                len(vrs), ctypes.addressof(ns[f"b{i}"]))), i, kind, True))
+        program.append(prog.Call(prog.CallKind.IO, bound(Fmi2GetSetAddress(
+            address(fn), address(slave.component), ctypes.addressof(ns[f"vr{i}"]), len(vrs),
+            ctypes.addressof(ns[f"b{i}"]))), i, kind, True))
     inner = native.native_loop(program)
     _prime(calls, fmus, ns)
 
     def loop(n, t0, h, h_last, stride):
         # rows 1 .. n (row r ends on step r; nothing is stored: the program records nothing), from step 0
-        inner(t0, h, n, h_last, 1, 1, n + 1, 0, [0, 1])
+        inner.run(t0, h, n, h_last, 1, 1, n + 1, 0, [0, 1])
 
     loop.keepalive = (ns, inner)
     return loop, buffers

@@ -10,7 +10,7 @@ What is timed (``loop_s``) is the stepping alone, per runner:
   ``floor2-native-jacobi``: the same calls and copies run from C by run_ssp's own interpreter.
 * ``run_ssp-gs``/``run_ssp-jacobi``: :func:`cargo_cosim.master.simulate`'s own loop timer
   (``SimulationResult.loop_wall_time_s``: the stepping loop including recording at every step), with its default
-  (native) loop; ``run_ssp-gs-python``: the same with the generated Python loop (``--loop python``).
+  (native) loop; ``run_ssp-gs-python``: the same with the Python interpreter (``--loop python``).
   ``run_ssp-gs-out10ms`` / ``floor2-out10ms``: the same with an output interval of 10 ms, where between output
   points only the coupling values are read (what "no getReal of values nobody reads" is worth).
 * ``fmpy``: ``fmpy.ssp.simulation.simulate_ssp`` through our adapter; the loop is the time between the last
@@ -72,13 +72,14 @@ def run_ours(case: Case, algorithm_name: str, output_interval_s=None, loop: str 
     settings = SimulationSettings(stop_time_s=case.stop_time_s, step_size_s=case.step_size_s,
                                   algorithm=Algorithm(algorithm_name), output_interval_s=output_interval_s,
                                   loop=LoopBackend(loop))
-    result = simulate(system, settings)
+    loops = []  # the engine hands over its compiled stepping loop: which backend ran
+    result = simulate(system, settings, on_loop=loops.append)
     if result.error:
         raise RuntimeError(f"run_ssp failed: {result.error}")
     final = {name: float(v) for name, v in zip(result.names, result.values[-1])}
     return Measurement(runner="", n_steps=case.n_steps, loop_s=result.loop_wall_time_s,
                        total_s=time.perf_counter() - started, loop_cpu_s=shim.cpu_of_span(result.loop_wall_time_s),
-                       final=final, note=f"extrapolation={settings.extrapolation.value}, loop={result.loop_backend}")
+                       final=final, note=f"extrapolation={settings.extrapolation.value}, loop={loops[0].backend.value}")
 
 
 def _request(case: Case, system):

@@ -1,4 +1,4 @@
-"""The native (C) stepping loop against the generated Python loop: the same program, bit-identical results.
+"""The native (C) stepping loop against the Python interpreter: the same program, bit-identical results.
 
 The two backends of :mod:`cargo_cosim.master.loops` run one program; these tests hold them to the same rows (every
 value, ``np.array_equal``) on the cargo system for both algorithms, every extrapolation and two output

@@ -23,17 +23,34 @@ import ctypes
 import functools
 import hashlib
 import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any
 
 import numpy as np
 
-from .component import (Fmi2DoStepAddress, Fmi2GetSetAddress, Fmi3Conversion, Fmi3DoStepAddress,
-                        Fmi3GetSetAddress, NativeCall, PythonCall)
+from .component import (
+    Fmi2DoStepAddress,
+    Fmi2GetSetAddress,
+    Fmi3Conversion,
+    Fmi3DoStepAddress,
+    Fmi3GetSetAddress,
+    NativeCall,
+    PythonCall,
+)
 from .exchange import ExtrapolatedCopy
-from .program import Call, CallFailed, CallKind, CopyOther, CopyReal, Extrapolate, ExtrapolateMode, Operation
+from .program import (
+    Call,
+    CallFailed,
+    CallKind,
+    CopyOther,
+    CopyReal,
+    Extrapolate,
+    ExtrapolateMode,
+    Operation,
+)
 
 SOURCES = tuple(Path(__file__).resolve().parent / "native" / name
                 for name in ("step_loop.h", "step_loop.c", "step_loop_module.c"))
@@ -55,7 +72,7 @@ def sources_digest() -> str:
 
 
 @functools.lru_cache(maxsize=1)
-def _extension() -> Tuple[Optional[ModuleType], str]:
+def _extension() -> tuple[ModuleType | None, str]:
     """The extension module, or None and the reason why it cannot be used."""
     if os.environ.get(SWITCH, "1") == "0":
         return None, f"switched off by {SWITCH}=0"
@@ -80,7 +97,7 @@ def available() -> str:
 
 
 @functools.lru_cache(maxsize=1)
-def csv_interleave() -> Optional[Callable[..., int]]:
+def csv_interleave() -> Callable[..., int] | None:
     """``cc_csv_interleave`` of the extension (step_loop.h) as a ctypes function, or None without the extension."""
     module, _ = _extension()
     if module is None or module.__file__ is None:
@@ -89,7 +106,7 @@ def csv_interleave() -> Optional[Callable[..., int]]:
     fn.restype = ctypes.c_int64
     fn.argtypes = [ctypes.POINTER(ctypes.c_char_p), ctypes.POINTER(ctypes.c_int64), ctypes.POINTER(ctypes.c_int64),
                    ctypes.c_int64, ctypes.c_int64, ctypes.c_void_p]
-    return fn  # type: ignore[no-any-return]
+    return fn
 
 
 def _element(buffer: Any, index: int, ctype: Any) -> int:
@@ -108,11 +125,11 @@ class _OpFields:
     flags: int = 0
     n: int = 0
     jump: int = 0
-    fn: Optional[int] = None
-    inst: Optional[int] = None
-    vr: Optional[int] = None
-    dst: Optional[int] = None
-    src: Optional[int] = None
+    fn: int | None = None
+    inst: int | None = None
+    vr: int | None = None
+    dst: int | None = None
+    src: int | None = None
     factor: float = 0.0
     offset: float = 0.0
 
@@ -122,12 +139,12 @@ class _Encoder:
 
     def __init__(self, lib: ModuleType) -> None:
         self.lib = lib
-        self.ops: List[_OpFields] = []
-        self.calls: Dict[int, Call] = {}  # op index -> the call (for the failure)
-        self.extraps: List[ExtrapolatedCopy] = []  # index = state index
-        self._extrap_index: Dict[int, int] = {}
-        self.listing: List[str] = []
-        self.tables: List[Any] = []  # the value-mapping tables the operations point into
+        self.ops: list[_OpFields] = []
+        self.calls: dict[int, Call] = {}  # op index -> the call (for the failure)
+        self.extraps: list[ExtrapolatedCopy] = []  # index = state index
+        self._extrap_index: dict[int, int] = {}
+        self.listing: list[str] = []
+        self.tables: list[Any] = []  # the value-mapping tables the operations point into
         self._extrap_codes = {ExtrapolateMode.RUN: lib.OP_EXTRAP_RUN, ExtrapolateMode.END: lib.OP_EXTRAP_END,
                               ExtrapolateMode.EXACT: lib.OP_EXTRAP_EXACT}
 
@@ -229,12 +246,12 @@ class NativeLoop:
     :func:`cargo_cosim.master.loops.python_loop`'s loops), the encoded operations as text (``listing``), and the
     objects the C operations point into (``keepalive``)."""
 
-    run: Callable[[float, float, int, float, int, int, int, int, List[int]], None]
+    run: Callable[[float, float, int, float, int, int, int, int, list[int]], None]
     listing: str
-    keepalive: Tuple[object, ...]
+    keepalive: tuple[object, ...]
 
 
-def native_loop(program: Sequence[Operation], record_pairs: Sequence[Tuple[Any, Any]] = ()) -> NativeLoop:
+def native_loop(program: Sequence[Operation], record_pairs: Sequence[tuple[Any, Any]] = ()) -> NativeLoop:
     """The program as a loop run in C (NativeUnavailable with the reason when it cannot be)."""
     lib, reason = _extension()
     if lib is None:
@@ -253,7 +270,7 @@ def native_loop(program: Sequence[Operation], record_pairs: Sequence[Tuple[Any, 
     calls = dict(encoder.calls)
 
     def run(t0: float, h: float, n: int, h_last: float, stride: int, row_begin: int, row_end: int, row_base: int,
-            state: List[int]) -> None:
+            state: list[int]) -> None:
         for index, op in enumerate(extraps):  # from the histories the engine primed / the last call left
             compiled.set_extrap(index, _element(op.dst, op.di, ctypes.c_double),
                                 _element(op.src, op.si, ctypes.c_double), float(op.factor), float(op.offset),

@@ -23,11 +23,13 @@ Extra FMI calls therefore happen at output points only, and only for such compon
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any
 
 from .component import VariableInfo
 from .exchange import ComponentExchange, ExtrapolatedCopy
+
 
 class CallFailed(Exception):
     """A bound call returned discard/error/fatal (or a status outside the standard's values): which component
@@ -88,7 +90,7 @@ class CopyOther:
     di: int
     src: Any
     si: int
-    mapping: Optional[Mapping[int, int]]
+    mapping: Mapping[int, int] | None
 
 
 @dataclass(frozen=True)
@@ -103,26 +105,26 @@ class Extrapolate:
 class IfRecord:
     """``body`` runs on the last macro step before an output row, ``orelse`` on every other step."""
 
-    body: Tuple[Operation, ...]
-    orelse: Tuple[Operation, ...] = ()
+    body: tuple[Operation, ...]
+    orelse: tuple[Operation, ...] = ()
 
 
-Operation = Union[Call, CopyReal, CopyOther, Extrapolate, IfRecord]
+Operation = Call | CopyReal | CopyOther | Extrapolate | IfRecord
 
 
-def _copies(plan: ComponentExchange, mode: ExtrapolateMode) -> List[Operation]:
+def _copies(plan: ComponentExchange, mode: ExtrapolateMode) -> list[Operation]:
     """The copies that fill a consumer's write buffers (the extrapolated ones in ``mode``)."""
-    ops: List[Operation] = [CopyReal(*c) for c in plan.real_copies]
+    ops: list[Operation] = [CopyReal(*c) for c in plan.real_copies]
     ops += [CopyOther(*c) for c in plan.other_copies]
     ops += [Extrapolate(op, mode) for op in plan.extrapolated]
     return ops
 
 
-def _io(calls: Sequence[Callable[[], int]], ci: int, what: str, at_end: bool) -> List[Operation]:
+def _io(calls: Sequence[Callable[[], int]], ci: int, what: str, at_end: bool) -> list[Operation]:
     return [Call(CallKind.IO, call, ci, what, at_end) for call in calls]
 
 
-def _end_correction(plan: ComponentExchange, ci: int) -> List[Operation]:
+def _end_correction(plan: ComponentExchange, ci: int) -> list[Operation]:
     """For a consumer with extrapolated inputs whose outputs are read after doStep: set those inputs to their
     t_k+1 estimate (the operations, in an :class:`IfRecord` when only the output points need them).
 
@@ -150,7 +152,7 @@ def _end_correction(plan: ComponentExchange, ci: int) -> List[Operation]:
     return [IfRecord(tuple(fix))] if at_record_only else fix
 
 
-def _get(plan: ComponentExchange, ci: int) -> List[Operation]:
+def _get(plan: ComponentExchange, ci: int) -> list[Operation]:
     """The coupling reads after doStep; at output points the reads that take the recorded values along."""
     plain, rec = plan.gets(False), plan.gets(True)
     if plain == rec:
@@ -158,12 +160,12 @@ def _get(plan: ComponentExchange, ci: int) -> List[Operation]:
     return [IfRecord(tuple(_io(rec, ci, "fmi2Get", True)), tuple(_io(plain, ci, "fmi2Get", True)))]
 
 
-def _late(plan: ComponentExchange, ci: int, exact_set: bool) -> List[Operation]:
+def _late(plan: ComponentExchange, ci: int, exact_set: bool) -> list[Operation]:
     """``if record:`` [exact copies and set], the late get(s) of the recorded values (nothing if none)."""
     late = plan.late_gets()
     if not late:
         return []
-    body: List[Operation] = []
+    body: list[Operation] = []
     if exact_set and plan.sets():
         body += _copies(plan, ExtrapolateMode.EXACT) + _io(plan.sets(), ci, "fmi2Set", True)
     body += _io(late, ci, "fmi2Get", True)
@@ -171,7 +173,7 @@ def _late(plan: ComponentExchange, ci: int, exact_set: bool) -> List[Operation]:
 
 
 def build_program(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentExchange],
-                  do_steps: Sequence[Callable[[float, float, int], int]]) -> Tuple[Operation, ...]:
+                  do_steps: Sequence[Callable[[float, float, int], int]]) -> tuple[Operation, ...]:
     """The operations of one macro step.
 
     Jacobi, per step: every doStep(t_k, h) (system order); every get; every consumer's copies and set (the inputs
@@ -179,7 +181,7 @@ def build_program(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentE
     producer values, doStep, get. Components whose recorded outputs depend on stale inputs read them late (module
     doc), before the row is stored.
     """
-    ops: List[Operation] = []
+    ops: list[Operation] = []
     if jacobi:
         ops += [Call(CallKind.STEP, do_steps[ci], ci, "fmi2DoStep", False) for ci in range(len(plans))]
         for ci, plan in enumerate(plans):
@@ -205,9 +207,9 @@ def build_program(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentE
     return tuple(ops)
 
 
-def listing(program: Sequence[Operation], depth: int = 0) -> List[str]:
+def listing(program: Sequence[Operation], depth: int = 0) -> list[str]:
     """The program as text, one line per operation (what a benchmark or a reader looks at)."""
-    lines: List[str] = []
+    lines: list[str] = []
     pad = "  " * depth
     for op in program:
         if isinstance(op, Call):
