@@ -1,4 +1,4 @@
-"""The one compiled part of the package: the master's native stepping loop, ``cargo_cosim.master._step_loop``.
+"""The one compiled part of the package: the master's native stepping loop, ``cargo_cosim.master.native._step_loop``.
 
 Everything else is in pyproject.toml. The extension is built by ``pip install`` (also ``pip install -e .``) and
 is optional: without a working C compiler the install still succeeds and the master runs its Python interpreter
@@ -46,7 +46,7 @@ class BuildExt(build_ext):
 setup(
     ext_modules=[
         Extension(
-            "cargo_cosim.master._step_loop",
+            "cargo_cosim.master.native._step_loop",
             sources=[f"{_NATIVE}/step_loop.c", f"{_NATIVE}/step_loop_module.c"],
             depends=[f"{_NATIVE}/step_loop.h"],
             include_dirs=[_NATIVE],

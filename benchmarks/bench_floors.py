@@ -288,8 +288,8 @@ def _generate_native(calls: Sequence[Call], fmus: _Fmus):
         slave = fmus.slaves[comp]
         if kind == "step":
             fn = slave._functions["fmi2DoStep"]  # noqa: SLF001 - FMPy's raw ctypes layer
-            program.append(prog.Call(prog.CallKind.STEP, bound(Fmi2DoStepAddress(address(fn), address(slave.component))),
-                                     i, "fmi2DoStep", False))
+            step = bound(Fmi2DoStepAddress(address(fn), address(slave.component)))
+            program.append(prog.Call(prog.CallKind.STEP, step, i, "fmi2DoStep", False))
             continue
         if kind == "set":
             for j, vr in enumerate(vrs):

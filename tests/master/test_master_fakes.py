@@ -7,6 +7,7 @@ import pytest
 
 from cargo_cosim.errors import OptionError, SspConnectionError
 from cargo_cosim.master import Algorithm, Extrapolation, SimulationSettings, simulate
+from cargo_cosim.master.component import Status
 from cargo_cosim.ssp.flat import FlatConnection, VariableRef, VariableType
 
 from fake_components import FakeComponent, clock, flat_system, follower
@@ -138,6 +139,9 @@ def test_failure_midway_keeps_rows_and_cleans_up():
     r = run([a, b], [("a.y", "b.u")], algorithm=GS)
     assert r.error is not None
     assert "'b'" in r.error and "fmi2DoStep" in r.error and "t = 0.5" in r.error and "error" in r.error
+    f = r.failure  # the same, as fields (RunFailure)
+    assert (f.component, f.call, f.status, f.time_s) == ("b", "fmi2DoStep", Status.ERROR, 0.5)
+    assert f.status > Status.WARNING and f.message == "" and f.fmu_log == () and str(f) == r.error
     # rows up to the last completed step (t = 0.5) are kept, with their values
     np.testing.assert_allclose(r.time_s, [k * 0.1 for k in range(6)], atol=1e-15)
     np.testing.assert_allclose(r.column("a.y"), r.time_s, atol=1e-15)
@@ -148,17 +152,26 @@ def test_failure_midway_keeps_rows_and_cleans_up():
     assert all(call != "unload" for _, call in calls[: calls.index(("a", "free"))])
 
 
+def test_failure_quotes_the_components_log():
+    b = FakeComponent("b", outputs=["y"], fail_do_step_at=0.2, fail_status=3)
+    b.messages.extend(["b: getting warm", "b: broke at the rope"])  # what an FMU's logger would have kept
+    r = run([b])
+    assert r.failure.message == "b: broke at the rope" and r.failure.fmu_log == ("b: getting warm", "b: broke at the rope")
+    assert r.error == "component 'b': fmi2DoStep at t = 0.2 s returned error (status 3): b: broke at the rope"
+
+
 def test_discard_stops_like_error():
     b = FakeComponent("b", outputs=["y"], fail_do_step_at=0.0, fail_status=2)
     r = run([b])
     assert "discard" in r.error and len(r.time_s) == 1
+    assert r.failure.status is Status.DISCARD and r.failure.time_s == 0.0
 
 
 def test_fatal_is_neither_terminated_nor_freed():
     log: list = []
     b = FakeComponent("b", outputs=["y"], log=log, fail_do_step_at=0.2, fail_status=4)
     r = run([b])
-    assert "fatal" in r.error
+    assert "fatal" in r.error and r.failure.status is Status.FATAL
     assert not [e for e in log if e[1] in ("terminate", "free", "unload")]
 
 
@@ -168,6 +181,7 @@ def test_instantiate_failure_frees_the_ones_already_instantiated():
     b = FakeComponent("b", outputs=["y"], log=log, fail_instantiate=True)
     r = run([a, b])
     assert "fmi2Instantiate" in r.error and len(r.time_s) == 0
+    assert r.failure.call is None and r.failure.message == r.error  # a life-cycle failure: its text only
     assert ("a", "free", None) in log and ("b", "free", None) not in log
 
 

@@ -118,3 +118,36 @@ def test_switched_off_by_the_environment(cargo_ssp, tmp_path):
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
                          env={**__import__("os").environ, **env_off})
     assert out.stdout.strip() == "switched off by CARGO_COSIM_NATIVE_LOOP=0 | python | None", out.stderr[-2000:]
+
+
+def test_the_headers_codes_and_layout_agree_with_python():
+    """step_loop.h is the one definition of the loop's data; what Python relies on is checked against it: the
+    status codes (fmi2Status), the fmi3DoStep output struct that fmu3.StepOutputs passes, the sources built."""
+    import ctypes
+
+    from cargo_cosim.master.native import _step_loop
+    from cargo_cosim.master.fmu3 import StepOutputs
+
+    codes = (_step_loop.CC_OK, _step_loop.CC_WARNING, _step_loop.CC_DISCARD, _step_loop.CC_ERROR,
+             _step_loop.CC_FATAL, _step_loop.CC_PENDING)
+    assert codes == tuple(int(s) for s in Status)
+    fields = (StepOutputs.event_handling_needed, StepOutputs.terminate_simulation, StepOutputs.early_return,
+              StepOutputs.last_successful_time_s)
+    assert _step_loop.STEP3_OUT_LAYOUT == tuple(f.offset for f in fields) + (ctypes.sizeof(StepOutputs),)
+    assert _step_loop.SOURCES_DIGEST == native.sources_digest()
+
+
+def test_the_program_refuses_jumps_and_states_out_of_range():
+    from cargo_cosim.master.native import _step_loop
+
+    program = _step_loop.Program(2, 1, 0)
+    args = (None, None, None, None, None, 0.0, 0.0)
+    program.set_op(0, _step_loop.OP_JUMP, 0, 0, 2, *args)  # the end of the program is a valid target
+    with pytest.raises(ValueError, match="jump target 3 out of range"):
+        program.set_op(1, _step_loop.OP_IF_RECORD, 0, 0, 3, *args)
+    with pytest.raises(IndexError, match="extrapolation state index 1"):
+        program.set_op(1, _step_loop.OP_EXTRAP_RUN, 0, 0, 1, *args)
+    with pytest.raises(IndexError, match="operation index 2"):
+        program.set_op(2, _step_loop.OP_COPY_INT, 0, 0, 0, *args)
+    with pytest.raises(ValueError, match="unknown operation code 99"):
+        program.set_op(0, 99, 0, 0, 0, *args)

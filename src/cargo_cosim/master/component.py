@@ -16,9 +16,8 @@ from __future__ import annotations
 
 import ctypes
 import enum
-from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, NamedTuple, Protocol, runtime_checkable
+from typing import Any, Callable, Mapping, NamedTuple, Optional, Protocol, Sequence, Tuple, Union, runtime_checkable
 
 from ..ssp.flat import ScalarValue, VariableType
 
@@ -79,7 +78,7 @@ class Fmi3DoStepAddress(NamedTuple):
     outputs: int
 
 
-NativeAddress = Fmi2GetSetAddress | Fmi2DoStepAddress | Fmi3GetSetAddress | Fmi3DoStepAddress
+NativeAddress = Union[Fmi2GetSetAddress, Fmi2DoStepAddress, Fmi3GetSetAddress, Fmi3DoStepAddress]
 """A bound call in the form the native stepping loop calls it."""
 
 
@@ -91,7 +90,7 @@ class NativeCall:
 
     call: Callable[..., int]
     native: NativeAddress
-    keepalive: tuple[object, ...] = ()
+    keepalive: Tuple[object, ...] = ()
 
     def __call__(self, *args: Any) -> int:
         return self.call(*args)
@@ -104,7 +103,7 @@ class PythonCall:
 
     call: Callable[..., int]
     reason: str
-    keepalive: tuple[object, ...] = ()
+    keepalive: Tuple[object, ...] = ()
 
     def __call__(self, *args: Any) -> int:
         return self.call(*args)
@@ -155,11 +154,11 @@ class VariableInfo:
     type: VariableType
     causality: Causality
     variability: Variability
-    unit: str | None = None
-    depends_on: tuple[str, ...] | None = None  # outputs: the variables it depends on (ModelStructure); None = all
+    unit: Optional[str] = None
+    depends_on: Optional[Tuple[str, ...]] = None  # outputs: the variables it depends on (ModelStructure); None = all
     description: str = ""
-    nominal: float | None = None  # as declared (the variable's or its declared type's); None if not declared
-    max: float | None = None
+    nominal: Optional[float] = None  # as declared (the variable's or its declared type's); None if not declared
+    max: Optional[float] = None
 
     @property
     def is_static(self) -> bool:
@@ -198,7 +197,7 @@ class Component(Protocol):
         """The unit's recent warning and error log messages, oldest first (a failure's record quotes them)."""
         ...
 
-    def last_message(self) -> str | None:
+    def last_message(self) -> Optional[str]:
         """The unit's last warning or error log message, None if there was none."""
         ...
 

@@ -47,10 +47,9 @@ from __future__ import annotations
 import os
 import sys
 import time
-from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -58,14 +57,7 @@ from ..errors import OptionError, SimulationError, SspError
 from ..ssp.flat import FlatSystem, VariableType
 from .component import Component, Status, buffer_type, fmi_type
 from .divergence import Bounds
-from .exchange import (
-    ComponentExchange,
-    ReadSet,
-    build_exchange,
-    record_views,
-    run_copies,
-    string_record_reads,
-)
+from .exchange import ComponentExchange, ReadSet, build_exchange, record_views, run_copies, string_record_reads
 from .loops import SteppingLoop, compile_loop, run_loop
 from .native import NativeUnavailable
 from .order import step_order
@@ -82,24 +74,18 @@ from .settings import (
 )
 from .sinks import BLOCK_ROWS, Column, Fanout, MemorySink, Outcome, Sink
 from .stop import StopRequest
-from .validate import (
-    Endpoint,
-    ResolvedConnection,
-    default_record,
-    resolve_connections,
-    resolve_names,
-)
+from .validate import Endpoint, ResolvedConnection, default_record, resolve_connections, resolve_names
 
 
-def build_components(system: FlatSystem) -> list[Component]:
+def build_components(system: FlatSystem) -> List[Component]:
     """One :class:`~cargo_cosim.master.fmu2.Fmu2Component` or :class:`~cargo_cosim.master.fmu3.Fmu3Component`
     (by the FMU's fmiVersion) per FlatComponent; each FMU file unpacked once."""
     from ..ssp.fmuinfo import read_fmu_info
     from .fmu2 import Fmu2Component
     from .fmu3 import Fmu3Component
 
-    memo: dict[Path, Path] = {}
-    out: list[Component] = []
+    memo: Dict[Path, Path] = {}
+    out: List[Component] = []
     for fc in system.components:
         kind = Fmu3Component if read_fmu_info(fc.fmu_path).fmi_version == "3.0" else Fmu2Component
         out.append(kind(fc.name, fc.fmu_path, memo))
@@ -117,27 +103,27 @@ class RunPlan:
     """
 
     system: FlatSystem
-    components: tuple[Component, ...]
+    components: Tuple[Component, ...]
     grid: TimeGrid
     settings: SimulationSettings
-    resolved: tuple[ResolvedConnection, ...]
-    dynamic: tuple[ResolvedConnection, ...]
-    record: tuple[Endpoint, ...]
-    snapshot: tuple[Endpoint, ...]
-    order: tuple[int, ...]
-    extrapolation: dict[str, Extrapolation]
-    forward: dict[str, bool]
-    notes: tuple[str, ...] = ()
+    resolved: Tuple[ResolvedConnection, ...]
+    dynamic: Tuple[ResolvedConnection, ...]
+    record: Tuple[Endpoint, ...]
+    snapshot: Tuple[Endpoint, ...]
+    order: Tuple[int, ...]
+    extrapolation: Dict[str, Extrapolation]
+    forward: Dict[str, bool]
+    notes: Tuple[str, ...] = ()
 
 
 def simulate(
     system: FlatSystem,
-    settings: SimulationSettings | None = None,
+    settings: SimulationSettings = SimulationSettings(),
     *,
-    components: Sequence[Component] | None = None,
-    sinks: Sequence[Sink] | None = None,
-    stop: StopRequest | None = None,
-    on_loop: Callable[[SteppingLoop], None] | None = None,
+    components: Optional[Sequence[Component]] = None,
+    sinks: Optional[Sequence[Sink]] = None,
+    stop: Optional[StopRequest] = None,
+    on_loop: Optional[Callable[[SteppingLoop], None]] = None,
 ) -> SimulationResult:
     """Run ``system``; ``components`` replaces the FMUs (same names, same order), e.g. by in-memory fakes.
 
@@ -154,7 +140,6 @@ def simulate(
     failure of a component or a divergence during the run is returned as ``SimulationResult.failure`` with the
     rows so far.
     """
-    settings = SimulationSettings() if settings is None else settings
     if components is None:
         components = build_components(system)
     else:
@@ -216,7 +201,7 @@ def _check_start_values(system: FlatSystem, components: Sequence[Component]) -> 
         raise SspError(f"start values for unknown variables: {', '.join(unknown)}")
 
 
-def _extrapolation_map(settings: SimulationSettings, dynamic: Sequence[ResolvedConnection]) -> dict[str, Extrapolation]:
+def _extrapolation_map(settings: SimulationSettings, dynamic: Sequence[ResolvedConnection]) -> Dict[str, Extrapolation]:
     reals = {rc.target_name for rc in dynamic if rc.target.info.type is VariableType.REAL}
     per_input = dict(settings.extrapolation_per_input)
     unknown = sorted(set(per_input) - reals)
@@ -231,32 +216,32 @@ def _extrapolation_map(settings: SimulationSettings, dynamic: Sequence[ResolvedC
 class _Run:
     """State of one run (kept off the frozen plan, system and settings objects)."""
 
-    def __init__(self, plan: RunPlan, on_loop: Callable[[SteppingLoop], None] | None = None) -> None:
+    def __init__(self, plan: RunPlan, on_loop: Optional[Callable[[SteppingLoop], None]] = None) -> None:
         self.plan = plan
         self.system, self.components, self.grid, self.settings = plan.system, plan.components, plan.grid, plan.settings
         self.record, self.order = plan.record, plan.order
         self.on_loop = on_loop
         self.n_rows_done = 0
         self.first_row = 0  # the row in slot 0 of the row buffer
-        self.interrupted: str | None = None
+        self.interrupted: Optional[str] = None
         self.entered_initialization = False  # fmi2Terminate is not allowed before (FMI 2.0.4 section 4.2.4)
-        self.snapshot: dict[str, float] = {}
-        self.failed: dict[int, int] = {}
+        self.snapshot: Dict[str, float] = {}
+        self.failed: Dict[int, int] = {}
         self.loop_wall_time_s = 0.0
         self.loop_note = ""
-        self.string_stores: list[_StringStore] = []
-        self.terminated_by: str | None = None
-        self.end_time_s: float | None = None  # the last row's time when a component ended the run
-        self.stop: StopRequest | None = None
+        self.string_stores: List[_StringStore] = []
+        self.terminated_by: Optional[str] = None
+        self.end_time_s: Optional[float] = None  # the last row's time when a component ended the run
+        self.stop: Optional[StopRequest] = None
         # the stepping state (_prepare_stepping): plans, row blocks and where their columns go in a row
-        self.plans: list[ComponentExchange] = []
-        self.blocks: list[np.ndarray] = []
-        self.block_names: list[list[Any]] = []
-        self._views: list[np.ndarray] = []
-        self._block_components: list[int] = []
+        self.plans: List[ComponentExchange] = []
+        self.blocks: List[np.ndarray] = []
+        self.block_names: List[List[Any]] = []
+        self._views: List[np.ndarray] = []
+        self._block_components: List[int] = []
         self._nan_column = np.full((BLOCK_ROWS, 1), np.nan)
         self._order = np.zeros(0, dtype=np.intp)
-        self._string_columns: list[list[int | None]] = []
+        self._string_columns: List[List[Optional[int]]] = []
         self.names = tuple(f"{self.components[ep.component].name}.{ep.info.name}" for ep in self.record)
         self.columns = tuple(Column(name, ep.info.type.value, ep.info.unit, ep.info.description)
                              for name, ep in zip(self.names, self.record))
@@ -264,11 +249,11 @@ class _Run:
                              self.settings.divergence_factor)
 
     # -- life cycle ------------------------------------------------------------------------------------------
-    def execute(self, sink: Fanout, memory: MemorySink | None, stop: StopRequest | None) -> SimulationResult:
+    def execute(self, sink: Fanout, memory: Optional[MemorySink], stop: Optional[StopRequest]) -> SimulationResult:
         wall0 = time.perf_counter()
-        failure: RunFailure | None = None
-        cleanup_error: str | None = None
-        instantiated: list[int] = []
+        failure: Optional[RunFailure] = None
+        cleanup_error: Optional[str] = None
+        instantiated: List[int] = []
         self.sink, self.stop = sink, stop
         sink_open = False
         try:
@@ -350,7 +335,7 @@ class _Run:
         if getattr(comp, "step_completed", lambda: False)():
             # FMI 3.0 terminateSimulation without early return: the step completed, so the row is at its end on
             # the grid (t_k+1, not an accumulated t_k + h; FMPy's simulate_fmu records it there too)
-            k = round((exc.time_s - self.grid.start_time_s) / self.grid.step_size_s)
+            k = int(round((exc.time_s - self.grid.start_time_s) / self.grid.step_size_s))
             when = self.grid.time(k + 1)
         self.end_time_s = exc.time_s if when is None else when
         self.terminated_by = comp.name
@@ -364,8 +349,8 @@ class _Run:
             store(0)
         self._emit(1, end_time_s=self.end_time_s)
 
-    def _cleanup(self, instantiated: Sequence[int]) -> str | None:
-        first: str | None = None
+    def _cleanup(self, instantiated: Sequence[int]) -> Optional[str]:
+        first: Optional[str] = None
         for ci in reversed(instantiated):
             comp = self.components[ci]
             status = self.failed.get(ci)
@@ -395,7 +380,7 @@ class _Run:
                 self._check(ci, "fmi2Get (initialization)", get(), t0)
         s = self.settings
         for sweep in range(1, max(1, s.init_max_iterations) + 1):
-            changes: list[tuple[float, str]] = []
+            changes: List[Tuple[float, str]] = []
             for ci in self.order:
                 plan = plans[ci]
                 run_copies(plan)
@@ -447,7 +432,7 @@ class _Run:
                 if len(rs.infos) > rs.record_start and rs.var_type is not VariableType.STRING:
                     self._block_components.append(ci)
         # record order -> column of the blocks side by side (one more, all NaN, for a name no block holds)
-        position: dict[str, int] = {}
+        position: Dict[str, int] = {}
         offset = 0
         for block, infos, ci in zip(self.blocks, self.block_names, self._block_components):
             for j, info in enumerate(infos):
@@ -481,7 +466,7 @@ class _Run:
             for put in plan.sets():
                 self._check(ci, "fmi2Set", put(), t0)
 
-    def _emit(self, fill: int, end_time_s: float | None = None) -> None:
+    def _emit(self, fill: int, end_time_s: Optional[float] = None) -> None:
         """Hand the ``fill`` rows of the buffer to the sinks (after the divergence check) and start it anew;
         ``end_time_s``: the time of the one row stored after an FMU ended the run (not on the grid)."""
         if fill <= 0:
@@ -553,10 +538,10 @@ class _Run:
                 bar.close()
 
     # -- result ------------------------------------------------------------------------------------------------
-    def _result(self, failure: RunFailure | None, wall_time_s: float,
-                memory: MemorySink | None) -> SimulationResult:
+    def _result(self, failure: Optional[RunFailure], wall_time_s: float,
+                memory: Optional[MemorySink]) -> SimulationResult:
         n_rows = self.n_rows_done
-        strings: dict[str, tuple[str, ...]] = {}
+        strings: Dict[str, Tuple[str, ...]] = {}
         if memory is not None:
             time_s, values = memory.arrays()
             strings = {self.names[j]: tuple(texts) for j, texts in memory.texts().items()}
@@ -587,7 +572,7 @@ class _StringStore:
     def __init__(self, component: int, rs: ReadSet, buffer: Any, start: int, n_rows: int) -> None:
         self.component, self.buffer, self.start = component, buffer, start
         self.infos = list(rs.infos[rs.record_start:])
-        self.rows: list[tuple[str, ...]] = [()] * n_rows
+        self.rows: List[Tuple[str, ...]] = [()] * n_rows
 
     def __call__(self, row: int) -> None:
         self.rows[row] = tuple((b or b"").decode("utf-8", "replace")

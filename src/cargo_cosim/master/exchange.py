@@ -23,9 +23,8 @@ not depend on the output interval.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
@@ -42,14 +41,14 @@ class ReadSet:
     """Reads of one component for one FMI type."""
 
     var_type: VariableType
-    infos: list[VariableInfo] = field(default_factory=list)
+    infos: List[VariableInfo] = field(default_factory=list)
     n_coupling: int = 0  # infos[:n_coupling] are read every step
     record_start: int = 0  # infos[record_start:] are recorded
     buffer: Any = None
-    get_coupling: BoundCall | None = None  # None when no coupling values
-    get_all: BoundCall | None = None  # coupling + recorded, None when nothing at all
+    get_coupling: Optional[BoundCall] = None  # None when no coupling values
+    get_all: Optional[BoundCall] = None  # coupling + recorded, None when nothing at all
     late_buffer: Any = None  # the recorded values read after the inputs of t_k are set (see module doc)
-    get_late: BoundCall | None = None  # None unless the recorded part is read late
+    get_late: Optional[BoundCall] = None  # None unless the recorded part is read late
 
     def slot(self, name: str) -> int:
         for i, info in enumerate(self.infos):
@@ -61,9 +60,9 @@ class ReadSet:
 @dataclass
 class WriteSet:
     var_type: VariableType
-    infos: list[VariableInfo] = field(default_factory=list)
+    infos: List[VariableInfo] = field(default_factory=list)
     buffer: object = None
-    set_call: BoundCall | None = None
+    set_call: Optional[BoundCall] = None
 
 
 class ExtrapolatedCopy:
@@ -74,14 +73,14 @@ class ExtrapolatedCopy:
     :class:`cargo_cosim.master.settings.Extrapolation` for the formulas.
     """
 
-    __slots__ = ("di", "dst", "factor", "forward", "history", "offset", "quadratic", "si", "src", "start", "target")
+    __slots__ = ("dst", "di", "src", "si", "factor", "offset", "forward", "quadratic", "start", "history", "target")
 
     def __init__(self, dst: Any, di: int, src: Any, si: int, factor: float, offset: float, forward: bool,
                  quadratic: bool, target: str = "", start: bool = False) -> None:
         self.dst, self.di, self.src, self.si, self.target, self.start = dst, di, src, si, target, start
         self.factor, self.offset = factor, offset
         self.forward, self.quadratic = forward, quadratic
-        self.history: list[float] = []  # the last three source samples on the grid, newest last
+        self.history: List[float] = []  # the last three source samples on the grid, newest last
 
     def prime(self, first_run_sees_u0: bool) -> None:
         """Set the input to the source value at t_start and start the history there.
@@ -138,13 +137,14 @@ class ExtrapolatedCopy:
 
 @dataclass
 class ComponentExchange:
-    reads: dict[VariableType, ReadSet]
-    writes: dict[VariableType, WriteSet]
-    real_copies: list[tuple[Any, int, Any, int, float, float]] = field(default_factory=list)  # dst, di, src, si, factor, offset
-    other_copies: list[tuple[Any, int, Any, int, dict[int, int] | None]] = field(default_factory=list)  # ..., mapping
-    extrapolated: list[ExtrapolatedCopy] = field(default_factory=list)
+    reads: Dict[VariableType, ReadSet]
+    writes: Dict[VariableType, WriteSet]
+    # (dst, di, src, si, factor, offset) and (dst, di, src, si, mapping | None)
+    real_copies: List[Tuple[Any, int, Any, int, float, float]] = field(default_factory=list)
+    other_copies: List[Tuple[Any, int, Any, int, Optional[Dict[int, int]]]] = field(default_factory=list)
+    extrapolated: List[ExtrapolatedCopy] = field(default_factory=list)
 
-    def gets(self, with_record: bool) -> tuple[BoundCall, ...]:
+    def gets(self, with_record: bool) -> Tuple[BoundCall, ...]:
         """The coupling reads; ``with_record``: also the recorded values that are read together with them."""
         calls = []
         for rs in self.reads.values():
@@ -153,15 +153,15 @@ class ComponentExchange:
                 calls.append(call)
         return tuple(calls)
 
-    def late_gets(self) -> tuple[BoundCall, ...]:
+    def late_gets(self) -> Tuple[BoundCall, ...]:
         """The reads of recorded values that must wait until the inputs of the output point are set."""
         return tuple(rs.get_late for rs in self.reads.values() if rs.get_late is not None)
 
-    def sets(self) -> tuple[BoundCall, ...]:
+    def sets(self) -> Tuple[BoundCall, ...]:
         return tuple(ws.set_call for ws in self.writes.values() if ws.set_call is not None)
 
 
-def _normalize_mapping(var_type: VariableType, mapping: Mapping[Any, Any] | None) -> dict[int, int] | None:
+def _normalize_mapping(var_type: VariableType, mapping: Optional[Mapping[Any, Any]]) -> Optional[Dict[int, int]]:
     if mapping is None:
         return None
     if fmi_type(var_type) is VariableType.BOOLEAN:
@@ -173,10 +173,10 @@ def build_exchange(
     components: Sequence[Component],
     connections: Sequence[ResolvedConnection],
     record: Sequence[Endpoint] = (),
-    extrapolation: dict[str, Extrapolation] | None = None,
-    forward: dict[str, bool] | None = None,
+    extrapolation: Optional[Dict[str, Extrapolation]] = None,
+    forward: Optional[Dict[str, bool]] = None,
     late_reads: bool = True,
-) -> list[ComponentExchange]:
+) -> List[ComponentExchange]:
     """Allocate buffers and bind calls for ``connections`` (and ``record`` reads) once; see the module docstring.
 
     ``extrapolation`` maps target ``component.variable`` -> mode for continuous Real connections; ``forward``
@@ -184,9 +184,9 @@ def build_exchange(
     ``late_reads`` False: recorded feedthrough outputs are taken from the coupling read (FeedthroughRows.STALE).
     """
     n = len(components)
-    coupling: list[dict[VariableType, list[VariableInfo]]] = [{} for _ in range(n)]
-    recorded: list[dict[VariableType, list[VariableInfo]]] = [{} for _ in range(n)]
-    inputs: list[dict[VariableType, list[VariableInfo]]] = [{} for _ in range(n)]
+    coupling: List[Dict[VariableType, List[VariableInfo]]] = [{} for _ in range(n)]
+    recorded: List[Dict[VariableType, List[VariableInfo]]] = [{} for _ in range(n)]
+    inputs: List[Dict[VariableType, List[VariableInfo]]] = [{} for _ in range(n)]
     for rc in connections:
         t = fmi_type(rc.source.info.type)
         lst = coupling[rc.source.component].setdefault(t, [])
@@ -198,10 +198,10 @@ def build_exchange(
         if ep.info not in lst:
             lst.append(ep.info)
 
-    plans: list[ComponentExchange] = []
+    plans: List[ComponentExchange] = []
     for ci, comp in enumerate(components):
-        reads: dict[VariableType, ReadSet] = {}
-        writes: dict[VariableType, WriteSet] = {}
+        reads: Dict[VariableType, ReadSet] = {}
+        writes: Dict[VariableType, WriteSet] = {}
         for t in _TYPES:
             c_vars = coupling[ci].get(t, [])
             r_vars = recorded[ci].get(t, [])
@@ -229,7 +229,7 @@ def build_exchange(
                 writes[t] = ws
         plans.append(ComponentExchange(reads, writes))
 
-    stale: list[set[str]] = [set() for _ in range(n)]  # per component: inputs not yet at t_k when the coupling is read
+    stale: List[Set[str]] = [set() for _ in range(n)]  # per component: inputs not yet at t_k when the coupling is read
     if record and late_reads:
         for rc in connections:
             if not (forward or {}).get(rc.target_name, False):
@@ -270,7 +270,7 @@ def build_exchange(
     return plans
 
 
-def _reads_stale(info: VariableInfo, stale: set[str]) -> bool:
+def _reads_stale(info: VariableInfo, stale: Set[str]) -> bool:
     """Whether the value of ``info`` depends on one of the ``stale`` inputs (ModelStructure; unknown = yes)."""
     if not stale:
         return False
@@ -297,7 +297,7 @@ def _plain_copies(plan: ComponentExchange) -> None:
         dst[di] = value if mapping is None else mapping.get(value, value)
 
 
-def string_record_reads(plans: Sequence[ComponentExchange]) -> list[tuple[int, ReadSet, object, int]]:
+def string_record_reads(plans: Sequence[ComponentExchange]) -> List[Tuple[int, ReadSet, object, int]]:
     """Per String read set with recorded values: (component, read set, buffer holding them, first index)."""
     out = []
     for ci, plan in enumerate(plans):
@@ -310,7 +310,7 @@ def string_record_reads(plans: Sequence[ComponentExchange]) -> list[tuple[int, R
     return out
 
 
-def record_views(plans: Sequence[ComponentExchange]) -> list[tuple[ReadSet, np.ndarray, int]]:
+def record_views(plans: Sequence[ComponentExchange]) -> List[Tuple[ReadSet, np.ndarray, int]]:
     """Per numeric read set with recorded values: (read set, numpy view of the recorded slice, number of columns).
     Recorded Strings are not in a numeric view: :func:`string_record_reads`."""
     out = []

@@ -16,9 +16,8 @@ Both run the same operations in the same order with the same arithmetic, so thei
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable, List, Sequence, Tuple
 
 from .component import NativeCall, PythonCall, Status
 from .exchange import ComponentExchange
@@ -37,10 +36,10 @@ from .program import (
 )
 from .settings import LoopBackend, TimeGrid
 
-RowRunner = Callable[[float, float, int, float, int, int, int, int, list[int]], None]
+RowRunner = Callable[[float, float, int, float, int, int, int, int, List[int]], None]
 """``run(t0, h, n, h_last, stride, row_begin, row_end, row_base, state)``: see :func:`compile_loop`."""
 
-RecordPair = tuple[Any, Any]
+RecordPair = Tuple[Any, Any]
 """(row block: float64 array rows x columns, numpy view of the recorded part of a read buffer)."""
 
 StringStore = Callable[[int], None]
@@ -53,7 +52,7 @@ class SteppingLoop:
     loop is not native (empty otherwise), and ``run`` (:data:`RowRunner`)."""
 
     backend: LoopBackend
-    program: tuple[Operation, ...]
+    program: Tuple[Operation, ...]
     listing: str
     fallback_reason: str
     run: RowRunner
@@ -66,15 +65,15 @@ _WARNING = int(Status.WARNING)
 # what they call (a NativeCall's ctypes partial, so a step costs what the generated calls cost), the extrapolation
 # resolved to its bound method. One tuple per Operation, in the same order.
 _CALL_IO, _CALL_STEP, _COPY_REAL, _COPY, _COPY_MAPPED, _EXTRAPOLATE, _IF_RECORD = range(7)
-_Lowered = tuple[Any, ...]
+_Lowered = Tuple[Any, ...]
 
 
 def _callable(bound: Callable[..., int]) -> Callable[..., int]:
     return bound.call if isinstance(bound, (NativeCall, PythonCall)) else bound
 
 
-def _lower(program: Sequence[Operation]) -> tuple[_Lowered, ...]:
-    out: list[_Lowered] = []
+def _lower(program: Sequence[Operation]) -> Tuple[_Lowered, ...]:
+    out: List[_Lowered] = []
     for op in program:
         if isinstance(op, Call):
             kind = _CALL_STEP if op.kind is CallKind.STEP else _CALL_IO
@@ -96,7 +95,7 @@ def _lower(program: Sequence[Operation]) -> tuple[_Lowered, ...]:
     return tuple(out)
 
 
-def _step(ops: tuple[_Lowered, ...], record: bool, t: float, hk: float) -> None:
+def _step(ops: Tuple[_Lowered, ...], record: bool, t: float, hk: float) -> None:
     """One macro step [t, t + hk] of the lowered program; ``record``: the step ends on an output row."""
     for op in ops:
         code = op[0]
@@ -135,11 +134,11 @@ def python_loop(program: Sequence[Operation], record_pairs: Sequence[RecordPair]
     stores = tuple(string_stores)
 
     def run(t0: float, h: float, n: int, h_last: float, stride: int, row_begin: int, row_end: int, row_base: int,
-            state: list[int]) -> None:
+            state: List[int]) -> None:
         k = state[0]
         try:
             for row in range(row_begin, row_end):
-                k_end = min(n, row * stride)
+                k_end = row * stride if row * stride < n else n
                 while k < k_end:
                     t = t0 + k * h
                     hk = h if k != n - 1 else h_last
@@ -191,7 +190,7 @@ def compile_loop(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentEx
 
 
 def run_loop(loop: SteppingLoop, grid: TimeGrid, row_begin: int, row_end: int, row_base: int,
-             state: list[int]) -> None:
+             state: List[int]) -> None:
     """Run a compiled loop over the rows ``row_begin .. row_end - 1`` of the grid (t_k = t_start + k h, the last
     step ending on t_stop)."""
     n = grid.n_steps

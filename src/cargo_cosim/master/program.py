@@ -23,9 +23,8 @@ Extra FMI calls therefore happen at output points only, and only for such compon
 from __future__ import annotations
 
 import enum
-from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable, List, Mapping, Optional, Sequence, Tuple, Union
 
 from .component import VariableInfo
 from .exchange import ComponentExchange, ExtrapolatedCopy
@@ -90,7 +89,7 @@ class CopyOther:
     di: int
     src: Any
     si: int
-    mapping: Mapping[int, int] | None
+    mapping: Optional[Mapping[int, int]]
 
 
 @dataclass(frozen=True)
@@ -105,26 +104,26 @@ class Extrapolate:
 class IfRecord:
     """``body`` runs on the last macro step before an output row, ``orelse`` on every other step."""
 
-    body: tuple[Operation, ...]
-    orelse: tuple[Operation, ...] = ()
+    body: Tuple[Operation, ...]
+    orelse: Tuple[Operation, ...] = ()
 
 
-Operation = Call | CopyReal | CopyOther | Extrapolate | IfRecord
+Operation = Union[Call, CopyReal, CopyOther, Extrapolate, IfRecord]
 
 
-def _copies(plan: ComponentExchange, mode: ExtrapolateMode) -> list[Operation]:
+def _copies(plan: ComponentExchange, mode: ExtrapolateMode) -> List[Operation]:
     """The copies that fill a consumer's write buffers (the extrapolated ones in ``mode``)."""
-    ops: list[Operation] = [CopyReal(*c) for c in plan.real_copies]
+    ops: List[Operation] = [CopyReal(*c) for c in plan.real_copies]
     ops += [CopyOther(*c) for c in plan.other_copies]
     ops += [Extrapolate(op, mode) for op in plan.extrapolated]
     return ops
 
 
-def _io(calls: Sequence[Callable[[], int]], ci: int, what: str, at_end: bool) -> list[Operation]:
+def _io(calls: Sequence[Callable[[], int]], ci: int, what: str, at_end: bool) -> List[Operation]:
     return [Call(CallKind.IO, call, ci, what, at_end) for call in calls]
 
 
-def _end_correction(plan: ComponentExchange, ci: int) -> list[Operation]:
+def _end_correction(plan: ComponentExchange, ci: int) -> List[Operation]:
     """For a consumer with extrapolated inputs whose outputs are read after doStep: set those inputs to their
     t_k+1 estimate (the operations, in an :class:`IfRecord` when only the output points need them).
 
@@ -152,7 +151,7 @@ def _end_correction(plan: ComponentExchange, ci: int) -> list[Operation]:
     return [IfRecord(tuple(fix))] if at_record_only else fix
 
 
-def _get(plan: ComponentExchange, ci: int) -> list[Operation]:
+def _get(plan: ComponentExchange, ci: int) -> List[Operation]:
     """The coupling reads after doStep; at output points the reads that take the recorded values along."""
     plain, rec = plan.gets(False), plan.gets(True)
     if plain == rec:
@@ -160,12 +159,12 @@ def _get(plan: ComponentExchange, ci: int) -> list[Operation]:
     return [IfRecord(tuple(_io(rec, ci, "fmi2Get", True)), tuple(_io(plain, ci, "fmi2Get", True)))]
 
 
-def _late(plan: ComponentExchange, ci: int, exact_set: bool) -> list[Operation]:
+def _late(plan: ComponentExchange, ci: int, exact_set: bool) -> List[Operation]:
     """``if record:`` [exact copies and set], the late get(s) of the recorded values (nothing if none)."""
     late = plan.late_gets()
     if not late:
         return []
-    body: list[Operation] = []
+    body: List[Operation] = []
     if exact_set and plan.sets():
         body += _copies(plan, ExtrapolateMode.EXACT) + _io(plan.sets(), ci, "fmi2Set", True)
     body += _io(late, ci, "fmi2Get", True)
@@ -173,7 +172,7 @@ def _late(plan: ComponentExchange, ci: int, exact_set: bool) -> list[Operation]:
 
 
 def build_program(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentExchange],
-                  do_steps: Sequence[Callable[[float, float, int], int]]) -> tuple[Operation, ...]:
+                  do_steps: Sequence[Callable[[float, float, int], int]]) -> Tuple[Operation, ...]:
     """The operations of one macro step.
 
     Jacobi, per step: every doStep(t_k, h) (system order); every get; every consumer's copies and set (the inputs
@@ -181,7 +180,7 @@ def build_program(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentE
     producer values, doStep, get. Components whose recorded outputs depend on stale inputs read them late (module
     doc), before the row is stored.
     """
-    ops: list[Operation] = []
+    ops: List[Operation] = []
     if jacobi:
         ops += [Call(CallKind.STEP, do_steps[ci], ci, "fmi2DoStep", False) for ci in range(len(plans))]
         for ci, plan in enumerate(plans):
@@ -207,9 +206,9 @@ def build_program(jacobi: bool, order: Sequence[int], plans: Sequence[ComponentE
     return tuple(ops)
 
 
-def listing(program: Sequence[Operation], depth: int = 0) -> list[str]:
+def listing(program: Sequence[Operation], depth: int = 0) -> List[str]:
     """The program as text, one line per operation (what a benchmark or a reader looks at)."""
-    lines: list[str] = []
+    lines: List[str] = []
     pad = "  " * depth
     for op in program:
         if isinstance(op, Call):

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import math
-from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -30,11 +28,11 @@ class RunFailure:
     """
 
     message: str
-    component: str | None = None
-    call: str | None = None
-    status: Status | int | None = None
-    time_s: float | None = None
-    fmu_log: tuple[str, ...] = ()
+    component: Optional[str] = None
+    call: Optional[str] = None
+    status: Optional[Union[Status, int]] = None
+    time_s: Optional[float] = None
+    fmu_log: Tuple[str, ...] = ()
 
     def __str__(self) -> str:
         if self.call is None or self.status is None:
@@ -44,7 +42,7 @@ class RunFailure:
         return text + (f": {self.message}" if self.message else "")
 
     @staticmethod
-    def status_of(code: int) -> Status | int:
+    def status_of(code: int) -> Union[Status, int]:
         """``code`` as a :class:`Status`, or the int itself when it is none of the standard's values."""
         try:
             return Status(code)
@@ -79,32 +77,32 @@ class SimulationResult:
     """
 
     time_s: np.ndarray
-    names: tuple[str, ...]
+    names: Tuple[str, ...]
     values: np.ndarray
-    units: tuple[str | None, ...]
-    failure: RunFailure | None = None
-    snapshot: dict[str, float] = field(default_factory=dict)
+    units: Tuple[Optional[str], ...]
+    failure: Optional[RunFailure] = None
+    snapshot: Dict[str, float] = field(default_factory=dict)
     start_time_s: float = 0.0
     stop_time_s: float = 0.0
     step_size_s: float = 0.0
     algorithm: str = ""
-    step_order: tuple[str, ...] = ()
+    step_order: Tuple[str, ...] = ()
     n_steps_done: int = 0
     wall_time_s: float = 0.0
     loop_wall_time_s: float = 0.0
     loop_note: str = ""
-    types: tuple[str, ...] = ()
-    strings: dict[str, tuple[str, ...]] = field(default_factory=dict)
-    terminated_by: str | None = None
-    terminated_at_s: float | None = None
-    notes: tuple[str, ...] = ()
+    types: Tuple[str, ...] = ()
+    strings: Dict[str, Tuple[str, ...]] = field(default_factory=dict)
+    terminated_by: Optional[str] = None
+    terminated_at_s: Optional[float] = None
+    notes: Tuple[str, ...] = ()
     n_rows: int = 0
-    end_time_s: float | None = None
-    interrupted: str | None = None
-    columns: tuple[Any, ...] = ()
+    end_time_s: Optional[float] = None
+    interrupted: Optional[str] = None
+    columns: Tuple[Any, ...] = ()
 
     @property
-    def error(self) -> str | None:
+    def error(self) -> Optional[str]:
         """The failure's one-line text, None when the run did not fail."""
         return None if self.failure is None else str(self.failure)
 
@@ -134,13 +132,13 @@ class SimulationResult:
             return np.asarray(col != 0.0)
         return col
 
-    def cell_texts(self, row: int) -> tuple[str, ...]:
+    def cell_texts(self, row: int) -> Tuple[str, ...]:
         """Row ``row`` as CSV cells: time and Real as shortest round-trip float text, Integer/Boolean/Enumeration
         as integers (``97``, ``1``), String quoted (``"text"``, inner quotes doubled, RFC 4180)."""
         return next(self._rows_as_text(row, row + 1))
 
-    def _rows_as_text(self, first: int, stop: int) -> Iterator[tuple[str, ...]]:
-        formats: list[tuple[str, tuple[str, ...] | None]] = []
+    def _rows_as_text(self, first: int, stop: int) -> Iterator[Tuple[str, ...]]:
+        formats: List[Tuple[str, Optional[Tuple[str, ...]]]] = []
         for j, name in enumerate(self.names):
             kind = self.types[j] if self.types else "Real"
             if kind == "String":
@@ -155,18 +153,18 @@ class SimulationResult:
             for (how, texts), v in zip(formats, values):
                 if how == "s" and texts is not None:
                     cells.append('"' + texts[row].replace('"', '""') + '"')
-                elif how == "i" and math.isfinite(v):
+                elif how == "i" and v == v and abs(v) != float("inf"):
                     cells.append(str(int(v)))
                 else:
                     cells.append(repr(v))
             yield tuple(cells)
 
-    def raise_if_failed(self) -> SimulationResult:
+    def raise_if_failed(self) -> "SimulationResult":
         if self.failure is not None:
             raise SimulationError(str(self.failure))
         return self
 
-    def select(self, names: Sequence[str]) -> SimulationResult:
+    def select(self, names: Sequence[str]) -> "SimulationResult":
         """A result with only ``names`` (in that order)."""
         idx = [self._index(n) for n in names]
         return SimulationResult(
@@ -195,6 +193,6 @@ class SimulationResult:
         sink.open(columns)
         for start in range(0, len(self.time_s), 65536):
             stop = min(start + 65536, len(self.time_s))
-            text: dict[int, Sequence[str]] = {j: self.strings[self.names[j]][start:stop] for j in text_columns}
+            text: Dict[int, Sequence[str]] = {j: self.strings[self.names[j]][start:stop] for j in text_columns}
             sink.write(self.time_s[start:stop], self.values[start:stop], text or None)
         sink.close(Outcome(len(self.time_s), self.error, self.interrupted))

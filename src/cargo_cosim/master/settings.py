@@ -11,10 +11,15 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
-from typing import Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Optional, Sequence, Tuple
 
 from ..errors import OptionError
 from ..ssp.flat import DefaultExperiment
+
+if TYPE_CHECKING:  # numpy is imported where the grid's times are made
+    import numpy as np
+
+    from .component import Component
 
 _GRID_RTOL = 1e-9
 
@@ -30,8 +35,11 @@ class Algorithm(enum.Enum):
 
 class LoopBackend(enum.Enum):
     """Who runs the stepping loop (:mod:`cargo_cosim.master.loops`): ``AUTO`` the native C loop when it can
-    (every FMU called through raw FMI function pointers, a C compiler available), else Python; ``NATIVE`` the C
-    loop or an error saying why not; ``PYTHON`` the generated Python loop. Results are bit-identical."""
+    (every FMU called through raw FMI function pointers, the extension built when the package was installed),
+    else Python; ``NATIVE`` the C loop or an error saying why not; ``PYTHON`` the Python interpreter of the same
+    program. Results are bit-identical. The environment override ``CARGO_COSIM_NATIVE_LOOP=0`` makes ``AUTO``
+    run Python (and ``NATIVE`` fail) for a whole process, e.g. to compare the two without changing a command;
+    it is read in one place, :func:`cargo_cosim.master.native.available`."""
 
     AUTO = "auto"
     NATIVE = "native"
@@ -155,7 +163,7 @@ class TimeGrid:
         """The step index k of row ``row``: ``min(row stride, n)``."""
         return min(row * self.stride, self.n_steps)
 
-    def row_times(self, first_row: int, n: int):
+    def row_times(self, first_row: int, n: int) -> np.ndarray:
         """The times of rows ``first_row .. first_row + n - 1`` (numpy float64; the same arithmetic as
         :meth:`time`: ``t_start + k h``, t_n = t_stop exactly)."""
         import numpy as np
@@ -171,7 +179,7 @@ class TimeGrid:
         return tuple(self.row_step(r) for r in range(self.n_rows))
 
 
-def _finite(name: str, value) -> float:
+def _finite(name: str, value: Any) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -182,7 +190,7 @@ def _finite(name: str, value) -> float:
 
 
 def default_step_size(settings: SimulationSettings, experiment: DefaultExperiment,
-                      components: Sequence) -> Tuple[DefaultExperiment, Optional[str]]:
+                      components: Sequence[Component]) -> Tuple[DefaultExperiment, Optional[str]]:
     """The experiment with a step size when neither ``settings`` nor the SSD's annotation gives one: the smallest
     DefaultExperiment stepSize of ``components`` (``default_step_size_s``), so that no component is stepped
     coarser than its author asks; and the one-line note saying so (None when nothing was filled in).

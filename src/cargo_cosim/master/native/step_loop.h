@@ -4,9 +4,9 @@
  *
  * Three users, no copies of this layout elsewhere:
  *   step_loop.c         the interpreter (plain C, no Python API; also the CSV row interleaver);
- *   step_loop_module.c  the CPython extension cargo_cosim.master._step_loop (built by `pip install`, setup.py)
+ *   step_loop_module.c  the CPython extension cargo_cosim.master.native._step_loop (built by `pip install`, setup.py)
  *                       that fills these structs from Python values and exports the codes as module constants;
- *   cargo_cosim.master.native  encodes a program (cargo_cosim.master.program) through that module.
+ *   native/__init__.py  (cargo_cosim.master.native) encodes a program (cargo_cosim.master.program) through it.
  */
 #ifndef CARGO_COSIM_STEP_LOOP_H
 #define CARGO_COSIM_STEP_LOOP_H

@@ -1,6 +1,6 @@
 /*
- * cargo_cosim.master._step_loop: the CPython extension around the stepping interpreter (step_loop.c), built by
- * `pip install` (setup.py; an optional extension: without a C compiler the package installs and the master runs
+ * cargo_cosim.master.native._step_loop: the CPython extension around the stepping interpreter (step_loop.c),
+ * built by `pip install` (setup.py; an optional extension: without a C compiler the package installs and the master runs
  * its Python interpreter instead, cargo_cosim.master.native says why).
  *
  * A Program holds the C arrays of step_loop.h (operations, extrapolation states, row stores); Python fills them
@@ -235,7 +235,7 @@ static PyMethodDef Program_methods[] = {
 
 static PyTypeObject ProgramType = {
     PyVarObject_HEAD_INIT(NULL, 0)
-    .tp_name = "cargo_cosim.master._step_loop.Program",
+    .tp_name = "cargo_cosim.master.native._step_loop.Program",
     .tp_basicsize = sizeof(Program),
     .tp_dealloc = (destructor)Program_dealloc,
     .tp_flags = Py_TPFLAGS_DEFAULT,

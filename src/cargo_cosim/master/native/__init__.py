@@ -1,9 +1,9 @@
 """The native backend of the stepping loop: a program of :mod:`cargo_cosim.master.program` run by the C
 interpreter of ``native/step_loop.c``, which calls the FMUs' FMI functions directly.
 
-The interpreter is the extension module ``cargo_cosim.master._step_loop``, built by ``pip install`` from
-``native/step_loop.c``, ``native/step_loop_module.c`` and the header that defines its data layout once,
-``native/step_loop.h`` (setup.py: ``-ffp-contract=off``, no fused multiply-add, so the arithmetic is that of the
+The interpreter is the extension module ``cargo_cosim.master.native._step_loop`` beside this file, built by
+``pip install`` from ``step_loop.c``, ``step_loop_module.c`` and the header that defines its data layout once,
+``step_loop.h`` (setup.py: ``-ffp-contract=off``, no fused multiply-add, so the arithmetic is that of the
 Python interpreter bit for bit). Python fills the C arrays through the module's ``Program`` with plain numbers and
 addresses (:class:`_Encoder`); the codes (operations, flags, statuses) are the module's constants. The module runs
 the loop holding the GIL, so the ``PyGILState_Ensure`` that a Python-implemented FMU (pythonfmu) does in every FMI
@@ -23,15 +23,14 @@ import ctypes
 import functools
 import hashlib
 import os
-from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
-from typing import Any
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .component import (
+from ..component import (
     Fmi2DoStepAddress,
     Fmi2GetSetAddress,
     Fmi3Conversion,
@@ -40,23 +39,24 @@ from .component import (
     NativeCall,
     PythonCall,
 )
-from .exchange import ExtrapolatedCopy
-from .program import (
-    Call,
-    CallFailed,
-    CallKind,
-    CopyOther,
-    CopyReal,
-    Extrapolate,
-    ExtrapolateMode,
-    Operation,
-)
+from ..exchange import ExtrapolatedCopy
+from ..program import Call, CallFailed, CallKind, CopyOther, CopyReal, Extrapolate, ExtrapolateMode, Operation
 
-SOURCES = tuple(Path(__file__).resolve().parent / "native" / name
-                for name in ("step_loop.h", "step_loop.c", "step_loop_module.c"))
+SOURCES = tuple(Path(__file__).resolve().parent / name for name in ("step_loop.h", "step_loop.c", "step_loop_module.c"))
 SWITCH = "CARGO_COSIM_NATIVE_LOOP"
 """The environment override: ``CARGO_COSIM_NATIVE_LOOP=0`` keeps every loop of the process in Python (as
 ``SimulationSettings(loop=LoopBackend.PYTHON)`` does for one run); read here only."""
+
+
+_BUILT: Optional[ModuleType] = None  # the extension; None when it was not built (the reason in _NOT_BUILT)
+_NOT_BUILT = ""
+try:
+    from . import _step_loop as _built
+except ImportError as _exc:  # optional at install time (setup.py): the Python interpreter runs instead
+    _NOT_BUILT = (f"the native stepping loop was not built when cargo-cosim was installed (no C compiler then? "
+                  f"install one and run pip install again): {_exc}")
+else:
+    _BUILT = _built
 
 
 class NativeUnavailable(Exception):
@@ -72,23 +72,21 @@ def sources_digest() -> str:
 
 
 @functools.lru_cache(maxsize=1)
-def _extension() -> tuple[ModuleType | None, str]:
+def _extension() -> Tuple[Optional[ModuleType], str]:
     """The extension module, or None and the reason why it cannot be used."""
     if os.environ.get(SWITCH, "1") == "0":
         return None, f"switched off by {SWITCH}=0"
-    try:
-        from . import _step_loop
-    except ImportError as exc:
-        return None, (f"the native stepping loop was not built when cargo-cosim was installed (no C compiler then? "
-                      f"install one and run pip install again): {exc}")
+    lib = _BUILT
+    if lib is None:
+        return None, _NOT_BUILT
     try:
         current = sources_digest()
     except OSError as exc:  # pragma: no cover - the sources are package data
         return None, f"cannot read the native loop's sources: {exc}"
-    if _step_loop.SOURCES_DIGEST != current:
-        return None, (f"{_step_loop.__file__} was built from other sources than {SOURCES[0].parent}: run pip install "
+    if lib.SOURCES_DIGEST != current:
+        return None, (f"{lib.__file__} was built from other sources than {SOURCES[0].parent}: run pip install "
                       "again (an editable install builds the extension once, at install time)")
-    return _step_loop, ""
+    return lib, ""
 
 
 def available() -> str:
@@ -97,7 +95,7 @@ def available() -> str:
 
 
 @functools.lru_cache(maxsize=1)
-def csv_interleave() -> Callable[..., int] | None:
+def csv_interleave() -> Optional[Callable[..., int]]:
     """``cc_csv_interleave`` of the extension (step_loop.h) as a ctypes function, or None without the extension."""
     module, _ = _extension()
     if module is None or module.__file__ is None:
@@ -125,11 +123,11 @@ class _OpFields:
     flags: int = 0
     n: int = 0
     jump: int = 0
-    fn: int | None = None
-    inst: int | None = None
-    vr: int | None = None
-    dst: int | None = None
-    src: int | None = None
+    fn: Optional[int] = None
+    inst: Optional[int] = None
+    vr: Optional[int] = None
+    dst: Optional[int] = None
+    src: Optional[int] = None
     factor: float = 0.0
     offset: float = 0.0
 
@@ -139,12 +137,12 @@ class _Encoder:
 
     def __init__(self, lib: ModuleType) -> None:
         self.lib = lib
-        self.ops: list[_OpFields] = []
-        self.calls: dict[int, Call] = {}  # op index -> the call (for the failure)
-        self.extraps: list[ExtrapolatedCopy] = []  # index = state index
-        self._extrap_index: dict[int, int] = {}
-        self.listing: list[str] = []
-        self.tables: list[Any] = []  # the value-mapping tables the operations point into
+        self.ops: List[_OpFields] = []
+        self.calls: Dict[int, Call] = {}  # op index -> the call (for the failure)
+        self.extraps: List[ExtrapolatedCopy] = []  # index = state index
+        self._extrap_index: Dict[int, int] = {}
+        self.listing: List[str] = []
+        self.tables: List[Any] = []  # the value-mapping tables the operations point into
         self._extrap_codes = {ExtrapolateMode.RUN: lib.OP_EXTRAP_RUN, ExtrapolateMode.END: lib.OP_EXTRAP_END,
                               ExtrapolateMode.EXACT: lib.OP_EXTRAP_EXACT}
 
@@ -246,12 +244,12 @@ class NativeLoop:
     :func:`cargo_cosim.master.loops.python_loop`'s loops), the encoded operations as text (``listing``), and the
     objects the C operations point into (``keepalive``)."""
 
-    run: Callable[[float, float, int, float, int, int, int, int, list[int]], None]
+    run: Callable[[float, float, int, float, int, int, int, int, List[int]], None]
     listing: str
-    keepalive: tuple[object, ...]
+    keepalive: Tuple[object, ...]
 
 
-def native_loop(program: Sequence[Operation], record_pairs: Sequence[tuple[Any, Any]] = ()) -> NativeLoop:
+def native_loop(program: Sequence[Operation], record_pairs: Sequence[Tuple[Any, Any]] = ()) -> NativeLoop:
     """The program as a loop run in C (NativeUnavailable with the reason when it cannot be)."""
     lib, reason = _extension()
     if lib is None:
@@ -270,7 +268,7 @@ def native_loop(program: Sequence[Operation], record_pairs: Sequence[tuple[Any, 
     calls = dict(encoder.calls)
 
     def run(t0: float, h: float, n: int, h_last: float, stride: int, row_begin: int, row_end: int, row_base: int,
-            state: list[int]) -> None:
+            state: List[int]) -> None:
         for index, op in enumerate(extraps):  # from the histories the engine primed / the last call left
             compiled.set_extrap(index, _element(op.dst, op.di, ctypes.c_double),
                                 _element(op.src, op.si, ctypes.c_double), float(op.factor), float(op.offset),
