@@ -61,10 +61,12 @@ class SteppingLoop:
 # ------------------------------------------------------------------------------------------ python backend
 _WARNING = int(Status.WARNING)
 
-# The interpreter's form of an operation: a tuple whose first item says what it is; the bound calls unwrapped to
-# what they call (a NativeCall's ctypes partial, so a step costs what the generated calls cost), the extrapolation
-# resolved to its bound method. One tuple per Operation, in the same order.
-_CALL_IO, _CALL_STEP, _COPY_REAL, _COPY, _COPY_MAPPED, _EXTRAPOLATE, _IF_RECORD = range(7)
+# The interpreter's form of an operation: a tuple whose first item says what it is, the bound calls unwrapped to
+# what they call (a NativeCall's ctypes partial, so a call costs what calling the FMI function from Python costs)
+# and the extrapolation resolved to its bound method. An IfRecord is resolved when the program is lowered: the
+# program is lowered twice, once for the steps that end on an output row (bodies) and once for the others (else
+# parts), so a step runs one flat tuple of operations in program order.
+_CALL_IO, _CALL_STEP, _COPY_REAL, _COPY, _COPY_MAPPED, _EXTRAPOLATE = range(6)
 _Lowered = Tuple[Any, ...]
 
 
@@ -72,7 +74,7 @@ def _callable(bound: Callable[..., int]) -> Callable[..., int]:
     return bound.call if isinstance(bound, (NativeCall, PythonCall)) else bound
 
 
-def _lower(program: Sequence[Operation]) -> Tuple[_Lowered, ...]:
+def _lower(program: Sequence[Operation], record: bool) -> List[_Lowered]:
     out: List[_Lowered] = []
     for op in program:
         if isinstance(op, Call):
@@ -90,13 +92,13 @@ def _lower(program: Sequence[Operation]) -> Tuple[_Lowered, ...]:
             method = {ExtrapolateMode.RUN: op.op.run, ExtrapolateMode.END: op.op.run_end,
                       ExtrapolateMode.EXACT: op.op.run_exact}[op.mode]
             out.append((_EXTRAPOLATE, method))
-        else:
-            out.append((_IF_RECORD, _lower(op.body), _lower(op.orelse)))
-    return tuple(out)
+        else:  # IfRecord
+            out += _lower(op.body if record else op.orelse, record)
+    return out
 
 
-def _step(ops: Tuple[_Lowered, ...], record: bool, t: float, hk: float) -> None:
-    """One macro step [t, t + hk] of the lowered program; ``record``: the step ends on an output row."""
+def _step(ops: Tuple[_Lowered, ...], t: float, hk: float) -> None:
+    """One macro step [t, t + hk] of a lowered program."""
     for op in ops:
         code = op[0]
         if code == _CALL_IO:
@@ -111,25 +113,23 @@ def _step(ops: Tuple[_Lowered, ...], record: bool, t: float, hk: float) -> None:
             if shift:
                 value = value + offset
             dst[di] = value
+        elif code == _EXTRAPOLATE:
+            op[1]()
         elif code == _CALL_STEP:
             status = op[1](t, hk, 1)
             if status > _WARNING:
                 raise CallFailed(op[2], op[3], status, t)
-        elif code == _EXTRAPOLATE:
-            op[1]()
         elif code == _COPY:
             op[1][op[2]] = op[3][op[4]]
-        elif code == _COPY_MAPPED:
+        else:  # _COPY_MAPPED
             value = op[3][op[4]]
             op[1][op[2]] = op[5].get(value, value)
-        else:
-            _step(op[1] if record else op[2], record, t, hk)
 
 
 def python_loop(program: Sequence[Operation], record_pairs: Sequence[RecordPair] = (),
                 string_stores: Sequence[StringStore] = ()) -> RowRunner:
     """The program run by the Python interpreter (:data:`RowRunner`, semantics as :func:`compile_loop`'s)."""
-    ops = _lower(program)
+    at_rows, between_rows = tuple(_lower(program, True)), tuple(_lower(program, False))
     pairs = tuple(record_pairs)
     stores = tuple(string_stores)
 
@@ -143,7 +143,7 @@ def python_loop(program: Sequence[Operation], record_pairs: Sequence[RecordPair]
                     t = t0 + k * h
                     hk = h if k != n - 1 else h_last
                     k += 1
-                    _step(ops, k == k_end, t, hk)
+                    _step(at_rows if k == k_end else between_rows, t, hk)
                 for block, view in pairs:
                     block[row - row_base] = view
                 for store in stores:
