@@ -151,3 +151,20 @@ def test_the_program_refuses_jumps_and_states_out_of_range():
         program.set_op(2, _step_loop.OP_COPY_INT, 0, 0, 0, *args)
     with pytest.raises(ValueError, match="unknown operation code 99"):
         program.set_op(0, 99, 0, 0, 0, *args)
+
+
+def test_without_the_extension_auto_runs_python_and_says_why(mini_fmus, monkeypatch):
+    """pip install on a machine without a C compiler installs the package without the extension (optional):
+    auto then steps in Python and the result says why; native is refused with the reason."""
+    reason = "the native stepping loop was not built when cargo-cosim was installed (as on a machine without cc)"
+    monkeypatch.setattr(native, "_BUILT", None)
+    monkeypatch.setattr(native, "_NOT_BUILT", reason)
+    native._extension.cache_clear()
+    try:
+        assert native.available() == reason
+        result, loop = _simulate(gain_system(mini_fmus), SimulationSettings(extrapolation=Extrapolation.NONE))
+        assert result.failure is None and loop.backend is LoopBackend.PYTHON and result.loop_note == reason
+        with pytest.raises(OptionError, match="not built when cargo-cosim was installed"):
+            simulate(gain_system(mini_fmus), SimulationSettings(loop=LoopBackend.NATIVE))
+    finally:
+        native._extension.cache_clear()

@@ -43,10 +43,6 @@ from ..exchange import ExtrapolatedCopy
 from ..program import Call, CallFailed, CallKind, CopyOther, CopyReal, Extrapolate, ExtrapolateMode, Operation
 
 SOURCES = tuple(Path(__file__).resolve().parent / name for name in ("step_loop.h", "step_loop.c", "step_loop_module.c"))
-SWITCH = "CARGO_COSIM_NATIVE_LOOP"
-"""The environment override: ``CARGO_COSIM_NATIVE_LOOP=0`` keeps every loop of the process in Python (as
-``SimulationSettings(loop=LoopBackend.PYTHON)`` does for one run); read here only."""
-
 
 _BUILT: Optional[ModuleType] = None  # the extension; None when it was not built (the reason in _NOT_BUILT)
 _NOT_BUILT = ""
@@ -74,8 +70,10 @@ def sources_digest() -> str:
 @functools.lru_cache(maxsize=1)
 def _extension() -> Tuple[Optional[ModuleType], str]:
     """The extension module, or None and the reason why it cannot be used."""
-    if os.environ.get(SWITCH, "1") == "0":
-        return None, f"switched off by {SWITCH}=0"
+    # the environment override (read here only): every loop of the process in Python, as
+    # SimulationSettings(loop=LoopBackend.PYTHON) does for one run
+    if os.environ.get("CARGO_COSIM_NATIVE_LOOP", "1") == "0":
+        return None, "switched off by CARGO_COSIM_NATIVE_LOOP=0"
     lib = _BUILT
     if lib is None:
         return None, _NOT_BUILT
