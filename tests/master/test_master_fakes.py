@@ -156,7 +156,8 @@ def test_failure_quotes_the_components_log():
     b = FakeComponent("b", outputs=["y"], fail_do_step_at=0.2, fail_status=3)
     b.messages.extend(["b: getting warm", "b: broke at the rope"])  # what an FMU's logger would have kept
     r = run([b])
-    assert r.failure.message == "b: broke at the rope" and r.failure.fmu_log == ("b: getting warm", "b: broke at the rope")
+    assert r.failure.message == "b: broke at the rope"
+    assert r.failure.fmu_log == ("b: getting warm", "b: broke at the rope")
     assert r.error == "component 'b': fmi2DoStep at t = 0.2 s returned error (status 3): b: broke at the rope"
 
 

@@ -17,11 +17,9 @@ import pytest
 from test_master_mini_fmus import gain_system
 
 from cargo_cosim.errors import OptionError
-from cargo_cosim.master import Algorithm, Extrapolation, LoopBackend, SimulationSettings, simulate
-from cargo_cosim.master import native
+from cargo_cosim.master import Algorithm, Extrapolation, LoopBackend, SimulationSettings, native, simulate
 from cargo_cosim.master.component import Status
 from cargo_cosim.ssp import load_system
-
 
 
 @pytest.fixture(autouse=True)
@@ -47,7 +45,8 @@ def _simulate(system, settings, **kwargs):
 
 
 def _both(system, **settings):
-    runs = {b: _simulate(system, SimulationSettings(loop=b, **settings)) for b in (LoopBackend.PYTHON, LoopBackend.NATIVE)}
+    runs = {b: _simulate(system, SimulationSettings(loop=b, **settings))
+            for b in (LoopBackend.PYTHON, LoopBackend.NATIVE)}
     assert runs[LoopBackend.PYTHON][1].backend is LoopBackend.PYTHON
     assert runs[LoopBackend.NATIVE][1].backend is LoopBackend.NATIVE
     return runs[LoopBackend.PYTHON][0], runs[LoopBackend.NATIVE][0]
@@ -125,8 +124,8 @@ def test_the_headers_codes_and_layout_agree_with_python():
     status codes (fmi2Status), the fmi3DoStep output struct that fmu3.StepOutputs passes, the sources built."""
     import ctypes
 
-    from cargo_cosim.master.native import _step_loop
     from cargo_cosim.master.fmu3 import StepOutputs
+    from cargo_cosim.master.native import _step_loop
 
     codes = (_step_loop.CC_OK, _step_loop.CC_WARNING, _step_loop.CC_DISCARD, _step_loop.CC_ERROR,
              _step_loop.CC_FATAL, _step_loop.CC_PENDING)
@@ -159,7 +158,7 @@ def test_without_the_extension_auto_runs_python_and_says_why(mini_fmus, monkeypa
     reason = "the native stepping loop was not built when cargo-cosim was installed (as on a machine without cc)"
     monkeypatch.setattr(native, "_BUILT", None)
     monkeypatch.setattr(native, "_NOT_BUILT", reason)
-    native._extension.cache_clear()
+    native._extension.cache_clear()  # noqa: SLF001 -- the module's one cache of the extension state
     try:
         assert native.available() == reason
         result, loop = _simulate(gain_system(mini_fmus), SimulationSettings(extrapolation=Extrapolation.NONE))
@@ -167,4 +166,4 @@ def test_without_the_extension_auto_runs_python_and_says_why(mini_fmus, monkeypa
         with pytest.raises(OptionError, match="not built when cargo-cosim was installed"):
             simulate(gain_system(mini_fmus), SimulationSettings(loop=LoopBackend.NATIVE))
     finally:
-        native._extension.cache_clear()
+        native._extension.cache_clear()  # noqa: SLF001 -- (the real state again for the next test)
