@@ -3,8 +3,9 @@ co-simulation FMUs (mixed in one system).
 
 Public API::
 
-    simulate(system, settings=SimulationSettings(), *, components=None, sinks=None, stop=None) -> SimulationResult
-        (rows as arrays in the result for runs that fit in memory; with sinks=[...] streamed in blocks instead)
+    simulate(system, settings=None, *, components=None, sinks=None, stop=None, on_loop=None) -> SimulationResult
+        (rows as arrays in the result for runs that fit in memory; with sinks=[...] streamed in blocks instead;
+        on_loop(SteppingLoop): which backend runs the stepping loop, and its program)
     SimulationSettings(start_time_s, stop_time_s, step_size_s, algorithm, output_interval_s, record,
                        extrapolation, extrapolation_per_input, progress, init_max_iterations, init_rtol,
                        init_atol, snapshot, loop, feedthrough_rows, divergence_factor)
@@ -14,8 +15,9 @@ Public API::
     Algorithm.JACOBI | Algorithm.GAUSS_SEIDEL;  Extrapolation.NONE | LINEAR | QUADRATIC | START
     LoopBackend.AUTO | NATIVE | PYTHON (who runs the stepping loop; bit-identical results)
     FeedthroughRows.EXACT | STALE (feedthrough outputs in a row: as at its time, or as libcosim/FMPy record)
-    SimulationResult(time_s, names, values, units, error, snapshot, types, strings, terminated_by, ...)
-        .column(name) (in its own type: float64, int64, bool, str) / write_csv(path) (typed cells)
+    SimulationResult(time_s, names, values, units, failure, snapshot, types, strings, terminated_by, ...)
+        .column(name) (in its own type: float64, int64, bool, str) / write_csv(path) (typed cells);
+        .failure: RunFailure(component, call, status, time_s, message, fmu_log), .error its text
     Component (protocol), Fmu2Component, Fmu3Component (FMPy), step_order(n, edges)
 """
 
@@ -24,7 +26,7 @@ from .engine import build_components, simulate
 from .fmu2 import Fmu2Component
 from .fmu3 import Fmu3Component
 from .order import step_order
-from .result import SimulationResult
+from .result import RunFailure, SimulationResult
 from .settings import Algorithm, Extrapolation, FeedthroughRows, LoopBackend, SimulationSettings, TimeGrid, resolve_grid
 from .csv_sink import CsvSink
 from .mdf_sink import Mdf4Sink, sink_for
@@ -50,6 +52,7 @@ __all__ = [
     "Fmu2Component",
     "Fmu3Component",
     "LoopBackend",
+    "RunFailure",
     "SimulationResult",
     "SimulationSettings",
     "Status",
