@@ -27,12 +27,9 @@ import pytest
 PACKAGE = "cargo_cosim"
 PACKAGE_DIR = Path(__file__).resolve().parents[1] / "src" / PACKAGE
 
-#: Module pairs allowed to import each other for now. master.loops <-> master.native is being removed on another
-#: branch (issue 14, helper A: the operations move to a module both backends import); this allowance goes when
-#: that lands.
-ALLOWED_MODULE_CYCLES: FrozenSet[FrozenSet[str]] = frozenset({
-    frozenset({f"{PACKAGE}.master.loops", f"{PACKAGE}.master.native"}),
-})
+#: Module pairs allowed to import each other for now: none (master.loops <-> master.native went with issue 14:
+#: the operations live in master.program, which both backends import).
+ALLOWED_MODULE_CYCLES: FrozenSet[FrozenSet[str]] = frozenset()
 
 #: the generic layers (any SSP system, any FMU) and the product built on them (the cargo-securing system)
 GENERIC_LAYERS = frozenset({"physics", "fmi", "ssp", "master", "report", "errors", "cache"})
