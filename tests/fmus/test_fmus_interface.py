@@ -1,4 +1,5 @@
-"""The three FMUs' interface: exactly the variables of issue 3 (names, units, causality, defaults), valid, reproducible."""
+"""The FMUs' interface: exactly the variables of their contract (names, units, causality, defaults), valid,
+reproducible."""
 
 from __future__ import annotations
 
@@ -108,6 +109,7 @@ def test_direct_feedthrough_is_declared(built_fmus):
     assert deps["F_platform"] == ["v_platform", "z_platform"]
 
 
+@pytest.mark.slow
 def test_same_sources_give_byte_identical_model_descriptions(built_fmus, tmp_path):
     for model, script in model_scripts().items():
         again = build_fmu(script, tmp_path)

@@ -14,7 +14,8 @@ inside the declared one and the declared one to be the rule's.
 from __future__ import annotations
 
 import pytest
-from dependency_probe import START_TIME, declared, measure
+
+from support.dependency_probe import START_TIME, declared, measure
 
 ROPES = [f"tension_{i}" for i in range(1, 7)]
 FLAG_RULES = {"slack": ROPES, "overload": ["tension_max", "strength"]}  # flag -> the quantities it compares
@@ -29,6 +30,7 @@ OPERATING_POINTS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", sorted(OPERATING_POINTS))
 def test_declared_dependencies_are_the_measured_ones(built_fmus, model):
     fmu = built_fmus[model]

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from cargo_cosim.cargo.usage_doc import current_section, render_usage_section
 from cargo_cosim.errors import UserInputError
 from cargo_cosim.fmi.build import REPO_DIR
-from cargo_cosim.cargo.usage_doc import current_section, render_usage_section
 
 
 def test_readme_section_matches_the_model_descriptions(built_fmus):

@@ -118,7 +118,8 @@ def test_the_partial_of_a_killed_run_opens_with_its_whole_records(tmp_path: Path
     partial = partial_path(target)
     data = partial.read_bytes()
     assert data[:8] == ID_UNFINALIZED
-    record = sink._writer.layout.record_size if sink._writer is not None else 0
+    writer = sink._writer  # noqa: SLF001 - white-box: the record size of the file under test
+    record = writer.layout.record_size if writer is not None else 0
     cases = {"stale counts": (data, 400), "last record cut": (data[: len(data) - record // 2], 399),
              "cut in the first field": (data[: len(data) - record + 3], 399)}
     for label, (content, rows) in cases.items():

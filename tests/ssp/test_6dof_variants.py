@@ -11,12 +11,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cargo_cosim.cargo.variants_6dof import VARIANT_ALIASES, VARIANTS, generated_files
 from cargo_cosim.cli import run_ssp_main
 from cargo_cosim.fmi.build import MODELS
 from cargo_cosim.physics.suspension import QuarterVehicle, QuarterVehicleParams
 from cargo_cosim.report.figures_6dof import braking_figure, braking_figure_from_columns, six_dof_figures
 from cargo_cosim.ssp import load_system, read_ssd
-from cargo_cosim.cargo.variants_6dof import VARIANT_ALIASES, VARIANTS, generated_files
 
 REPO = Path(__file__).resolve().parents[2]
 SSP_DIR = REPO / "ssp"
@@ -184,6 +184,7 @@ def test_class_e_variant_carries_the_cargo_on_the_platform(variants_ssp, tmp_pat
     assert np.max(np.abs(default["vehicle.z_platform"] - z_p)) < 0.02 * np.max(np.abs(z_p))
 
 
+@pytest.mark.slow
 def test_braking_figure_refuses_mismatched_arrays(tmp_path):
     t = np.linspace(0.0, 1.0, 11)
     good = dict(a_longitudinal_m_per_s2=np.zeros(11), displacement_m=np.zeros((11, 3)), pitch_rad=np.zeros(11),

@@ -7,11 +7,11 @@ import pytest
 
 pytest.importorskip("mujoco", reason="MuJoCo is an optional extra (pip install 'cargo-cosim[mujoco]')")
 
-from cargo_cosim.physics import cargo6dof_analysis as an  # noqa: E402
-from cargo_cosim.physics.cargo6dof_model import Cargo6Dof  # noqa: E402
-from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, make_inputs  # noqa: E402
-from cargo_cosim.verification.mujoco_cargo import MujocoCargo, calibrate_contact, mjcf  # noqa: E402
-from cargo_cosim.verification.six_dof_mujoco import compare, params_from_fmu  # noqa: E402
+from cargo_cosim.physics import cargo6dof_analysis as an
+from cargo_cosim.physics.cargo6dof_model import Cargo6Dof
+from cargo_cosim.physics.cargo6dof_params import Cargo6DofParams, make_inputs
+from cargo_cosim.verification.mujoco_cargo import MujocoCargo, calibrate_contact, mjcf
+from cargo_cosim.verification.six_dof_mujoco import compare, params_from_fmu
 
 
 @pytest.fixture(scope="module")
@@ -37,6 +37,7 @@ def test_mujoco_cargo_is_built_from_the_parameter_table(params):
     assert scale == pytest.approx(0.99 / 3000.0, rel=1e-6)  # (1 - d) A_ii, A_ii = 1 / m for a corner's normal
 
 
+@pytest.mark.slow
 def test_mujoco_alone_rests_and_slides_where_the_physics_does(params):
     """MuJoCo from the nominal pose finds the physics' static equilibrium (tensions 1e-4, normal force 1e-6 once the
     bounce has died: 0.3 s with raised contact damping, 0.2 s without) and a

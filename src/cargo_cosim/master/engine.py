@@ -80,9 +80,9 @@ from .validate import Endpoint, ResolvedConnection, default_record, resolve_conn
 def build_components(system: FlatSystem) -> List[Component]:
     """One :class:`~cargo_cosim.master.fmu2.Fmu2Component` or :class:`~cargo_cosim.master.fmu3.Fmu3Component`
     (by the FMU's fmiVersion) per FlatComponent; each FMU file unpacked once."""
-    from ..ssp.fmuinfo import read_fmu_info
-    from .fmu2 import Fmu2Component
-    from .fmu3 import Fmu3Component
+    from ..ssp.fmuinfo import read_fmu_info  # noqa: PLC0415 - FMPy is loaded when a run opens FMUs
+    from .fmu2 import Fmu2Component  # noqa: PLC0415 - FMPy is loaded when a run opens FMUs
+    from .fmu3 import Fmu3Component  # noqa: PLC0415 - FMPy is loaded when a run opens FMUs
 
     memo: Dict[Path, Path] = {}
     out: List[Component] = []
@@ -379,7 +379,7 @@ class _Run:
             for get in plan.gets(False):
                 self._check(ci, "fmi2Get (initialization)", get(), t0)
         s = self.settings
-        for sweep in range(1, max(1, s.init_max_iterations) + 1):
+        for _sweep in range(1, max(1, s.init_max_iterations) + 1):
             changes: List[Tuple[float, str]] = []
             for ci in self.order:
                 plan = plans[ci]
@@ -422,7 +422,7 @@ class _Run:
             self.components, self.plan.dynamic, self.record, self.plan.extrapolation, self.plan.forward,
             late_reads=self.settings.feedthrough_rows is FeedthroughRows.EXACT,
         )
-        for rs, view, n_rec in record_views(self.plans):
+        for rs, _view, n_rec in record_views(self.plans):
             self.blocks.append(np.full((BLOCK_ROWS, n_rec), np.nan))
             self.block_names.append(rs.infos[rs.record_start:])
         self._views = [view for _, view, _ in record_views(self.plans)]
@@ -493,7 +493,7 @@ class _Run:
         grid = self.grid
         bar = None
         if self.settings.progress:
-            from tqdm import tqdm
+            from tqdm import tqdm  # noqa: PLC0415 - only with progress on
 
             bar = tqdm(total=grid.n_steps, unit="step", file=sys.stderr, delay=2.0, mininterval=0.5,
                        dynamic_ncols=True, leave=False)

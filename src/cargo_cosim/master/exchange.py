@@ -28,7 +28,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
-from ..ssp.flat import VariableType
+from ..ssp.flat import ScalarValue, VariableType
 from .component import BoundCall, Component, VariableInfo, buffer_type, fmi_type
 from .settings import Extrapolation
 from .validate import Endpoint, ResolvedConnection
@@ -61,7 +61,7 @@ class ReadSet:
 class WriteSet:
     var_type: VariableType
     infos: List[VariableInfo] = field(default_factory=list)
-    buffer: object = None
+    buffer: Any = None
     set_call: Optional[BoundCall] = None
 
 
@@ -139,9 +139,8 @@ class ExtrapolatedCopy:
 class ComponentExchange:
     reads: Dict[VariableType, ReadSet]
     writes: Dict[VariableType, WriteSet]
-    # (dst, di, src, si, factor, offset) and (dst, di, src, si, mapping | None)
-    real_copies: List[Tuple[Any, int, Any, int, float, float]] = field(default_factory=list)
-    other_copies: List[Tuple[Any, int, Any, int, Optional[Dict[int, int]]]] = field(default_factory=list)
+    real_copies: List[Tuple[Any, ...]] = field(default_factory=list)  # (dst, di, src, si, factor, offset)
+    other_copies: List[Tuple[Any, ...]] = field(default_factory=list)  # (dst, di, src, si, mapping | None)
     extrapolated: List[ExtrapolatedCopy] = field(default_factory=list)
 
     def gets(self, with_record: bool) -> Tuple[BoundCall, ...]:
@@ -161,7 +160,8 @@ class ComponentExchange:
         return tuple(ws.set_call for ws in self.writes.values() if ws.set_call is not None)
 
 
-def _normalize_mapping(var_type: VariableType, mapping: Optional[Mapping[Any, Any]]) -> Optional[Dict[int, int]]:
+def _normalize_mapping(var_type: VariableType, mapping: Optional[Mapping[ScalarValue, ScalarValue]],
+                       ) -> Optional[Dict[Any, Any]]:
     if mapping is None:
         return None
     if fmi_type(var_type) is VariableType.BOOLEAN:

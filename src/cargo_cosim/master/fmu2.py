@@ -14,12 +14,23 @@ import ctypes
 import functools
 import sys
 from pathlib import Path
-from typing import Any, Dict, Mapping, Optional, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, cast
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType
-from .component import (BoundCall, Causality, DoStep, Fmi2DoStepAddress, Fmi2GetSetAddress, NativeCall, Status,
-                        VariableInfo, Variability, buffer_type, fmi_type)
+from .component import (
+    BoundCall,
+    Causality,
+    DoStep,
+    Fmi2DoStepAddress,
+    Fmi2GetSetAddress,
+    NativeCall,
+    Status,
+    Variability,
+    VariableInfo,
+    buffer_type,
+    fmi_type,
+)
 from .fmu_cache import unpacked_fmu
 
 _TYPE_BY_NAME = {t.value: t for t in VariableType}
@@ -34,10 +45,10 @@ _RAW_NAMES = {
 }
 
 
-def read_variables(model_description) -> Dict[str, VariableInfo]:
+def read_variables(model_description: Any) -> Dict[str, VariableInfo]:
     """Map FMU variable name -> :class:`VariableInfo` from an ``fmpy`` model description."""
     out: Dict[str, VariableInfo] = {}
-    depends: Dict[str, Optional[tuple]] = {}
+    depends: Dict[str, Optional[Tuple[str, ...]]] = {}
     for unknown in getattr(model_description, "outputs", None) or ():
         deps = unknown.dependencies
         depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
@@ -63,7 +74,7 @@ def read_variables(model_description) -> Dict[str, VariableInfo]:
     return out
 
 
-def _declared_float(mv, attribute: str) -> Optional[float]:
+def _declared_float(mv: Any, attribute: str) -> Optional[float]:
     """``nominal``/``max`` of a Real/Integer variable as declared on it or on its declared type, else None."""
     for source in (mv, mv.declaredType):
         value = getattr(source, attribute, None) if source is not None else None
@@ -82,23 +93,23 @@ _LOGGING: Dict[int, "Fmu2Component"] = {}
 _NEXT_LOG_KEY = [1]
 
 
-def _dispatch_log(environment, instance_name, status, category, message) -> None:
+def _dispatch_log(environment: Any, instance_name: Any, status: int, category: Any, message: Any) -> None:
     component = _LOGGING.get(int(environment or 0))
     if component is not None:
-        component._log(environment, instance_name, status, category, message)
+        component._log(environment, instance_name, status, category, message)  # noqa: SLF001 - its own class
     elif status >= 1:  # a message from an instance already gone (or a foreign environment): do not lose it
         name = instance_name.decode("utf-8", "replace") if isinstance(instance_name, bytes) else instance_name
         text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
         print(f"[{Status.label(status)}] {name}: {text}", file=sys.stderr)
 
 
-_SHARED_LOGGER = None
+_SHARED_LOGGER: Any = None
 
 
-def _shared_logger():
+def _shared_logger() -> Any:
     global _SHARED_LOGGER
     if _SHARED_LOGGER is None:
-        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
         _SHARED_LOGGER = fmi2CallbackLoggerTYPE(_dispatch_log)
     return _SHARED_LOGGER
@@ -111,14 +122,14 @@ class Fmu2Component:
     """
 
     def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
-        from fmpy import read_model_description
+        from fmpy import read_model_description  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
         self.name = name
         self.fmu_path = Path(fmu_path)
         self._folder = unpacked_fmu(self.fmu_path, unpack_memo)
         try:
             md = read_model_description(str(self._folder))
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise SspError(f"{self.fmu_path}: cannot read modelDescription.xml: {exc}") from None
         if md.fmiVersion != "2.0":
             raise SspError(f"{self.fmu_path}: fmiVersion {md.fmiVersion!r} is not supported (expected '2.0')")
@@ -126,16 +137,16 @@ class Fmu2Component:
             raise SspError(f"{self.fmu_path}: the FMU does not support co-simulation (no <CoSimulation>)")
         self.model_description = md
         self.variables: Mapping[str, VariableInfo] = read_variables(md)
-        self._slave = None
-        self._instance = None
-        self._raw: Dict[str, object] = {}
+        self._slave: Any = None  # FMPy's FMU2Slave from instantiate() on
+        self._instance: Any = None
+        self._raw: Dict[str, Any] = {}
         self._terminated = False
-        self.messages: list = []
-        self._callbacks = None
+        self.messages: List[str] = []
+        self._callbacks: Any = None
 
-    def _make_callbacks(self):
-        from fmpy import calloc, free
-        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions
+    def _make_callbacks(self) -> Any:
+        from fmpy import calloc, free  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
+        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = _shared_logger()
@@ -147,10 +158,10 @@ class Fmu2Component:
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         try:  # FMPy's proxy formats the printf-style arguments of the message
-            from fmpy.logging import addLoggerProxy
+            from fmpy.logging import addLoggerProxy  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
             addLoggerProxy(ctypes.byref(callbacks))
-        except Exception:  # pragma: no cover - without the proxy the raw message is still logged
+        except Exception:  # noqa: BLE001  # pragma: no cover - without the proxy the raw message is still logged
             pass
         self._callbacks = callbacks  # the FMU keeps a pointer to it: it must outlive the instance
         return callbacks
@@ -158,11 +169,12 @@ class Fmu2Component:
     # -- life cycle -------------------------------------------------------------------------------------------
     def _fail(self, call: str, exc: BaseException) -> SimulationError:
         status = getattr(exc, "status", None)
-        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(exc))
+        labels: Dict[Any, str] = {2: "discard", 3: "error", 4: "fatal"}
+        label = labels.get(status, str(exc))
         said = self.last_message()
         return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
 
-    def _log(self, component, instance_name, status, category, message) -> None:
+    def _log(self, component: Any, instance_name: Any, status: int, category: Any, message: Any) -> None:
         """fmi2CallbackLogger: keep warnings and errors (the failure's message quotes the last one) and echo
         warnings and discards to stderr as they come; an error or fatal message reaches the user once, in the
         one line of the failed call it explains (``_fail``)."""
@@ -180,7 +192,7 @@ class Fmu2Component:
         return self.messages[-1] if self.messages else None
 
     def instantiate(self) -> None:
-        from fmpy.fmi2 import FMU2Slave
+        from fmpy.fmi2 import FMU2Slave  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
 
         md = self.model_description
         try:
@@ -190,18 +202,18 @@ class Fmu2Component:
                 modelIdentifier=md.coSimulation.modelIdentifier,
                 instanceName=self.name,
             )
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise SimulationError(f"component {self.name!r}: cannot load the FMU's binary: {exc}") from None
         self._slave = slave
         try:
             slave.instantiate(loggingOn=False, callbacks=self._make_callbacks())
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise self._fail("fmi2Instantiate", exc) from None
         self._instance = slave.component
         self._raw = dict(slave._functions)  # noqa: SLF001 -- the raw ctypes pointers are FMPy's documented layer
 
     def set_start_values(self, values: Mapping[str, ScalarValue]) -> None:
-        groups: Dict[VariableType, list] = {}
+        groups: Dict[VariableType, List[Tuple[VariableInfo, ScalarValue]]] = {}
         for var_name, value in values.items():
             info = self.variables.get(var_name)
             if info is None:
@@ -215,24 +227,25 @@ class Fmu2Component:
             status = call()
             if status > 1:
                 names = ", ".join(info.name for info, _ in items)
-                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed (status {status})")
+                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed "
+                                      f"(status {status})")
 
     def setup_experiment(self, start_time_s: float, stop_time_s: float) -> None:
         try:
             self._slave.setupExperiment(startTime=start_time_s, stopTime=stop_time_s)
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise self._fail("fmi2SetupExperiment", exc) from None
 
     def enter_initialization_mode(self) -> None:
         try:
             self._slave.enterInitializationMode()
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise self._fail("fmi2EnterInitializationMode", exc) from None
 
     def exit_initialization_mode(self) -> None:
         try:
             self._slave.exitInitializationMode()
-        except Exception as exc:
+        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
             raise self._fail("fmi2ExitInitializationMode", exc) from None
 
     def terminate(self) -> None:
@@ -240,7 +253,7 @@ class Fmu2Component:
             self._terminated = True
             try:
                 self._slave.terminate()
-            except Exception as exc:
+            except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
                 raise self._fail("fmi2Terminate", exc) from None
 
     def free(self) -> None:
@@ -268,10 +281,10 @@ class Fmu2Component:
                                    ctypes.addressof(buffer))
         return NativeCall(functools.partial(raw, self._instance, vr_array, n, buffer), native, (vr_array, buffer))
 
-    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][0], value_references, buffer)
 
-    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer) -> BoundCall:
+    def bind_set(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind(_RAW_NAMES[fmi_type(var_type)][1], value_references, buffer)
 
     # -- termination (FMI 2.0.4 section 4.2.3: fmi2DoStep returned fmi2Discard; fmi2GetBooleanStatus) -----------
@@ -301,14 +314,14 @@ class Fmu2Component:
                                                                                      _address(self._instance)))
 
 
-def _address(pointer) -> int:
+def _address(pointer: Any) -> int:
     """The C address of a ctypes function pointer, of a c_void_p, or an int address itself (FMPy's instance)."""
     if isinstance(pointer, int):
         return pointer
-    return ctypes.cast(pointer, ctypes.c_void_p).value
+    return cast(int, ctypes.cast(pointer, ctypes.c_void_p).value)  # None for NULL, passed on as before
 
 
-def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str):
+def _to_buffer_value(var_type: VariableType, value: ScalarValue, where: str) -> Any:
     """Convert a typed start value to what the ctypes buffer of ``var_type`` holds; bad types name the variable."""
     try:
         if var_type is VariableType.REAL:

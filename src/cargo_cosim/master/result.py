@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+
+if TYPE_CHECKING:
+    from .sinks import Column
 
 import numpy as np
 
@@ -99,7 +102,7 @@ class SimulationResult:
     n_rows: int = 0
     end_time_s: Optional[float] = None
     interrupted: Optional[str] = None
-    columns: Tuple[Any, ...] = ()
+    columns: Tuple[Column, ...] = ()
 
     @property
     def error(self) -> Optional[str]:
@@ -183,11 +186,12 @@ class SimulationResult:
     def write_csv(self, path: Path) -> None:
         """The rows as CSV at ``path`` (the format of :mod:`cargo_cosim.master.csv_sink`: quoted header
         ``"time","road.z",...``; cells as :meth:`cell_texts`), written to ``path.partial`` and renamed."""
-        from .csv_sink import CsvSink
-        from .sinks import Column, Outcome
+        from .csv_sink import CsvSink  # noqa: PLC0415 - the CSV writer only when asked
+        from .sinks import Column, Outcome  # noqa: PLC0415 - the CSV writer only when asked
 
         columns = self.columns or tuple(
-            Column(n, self.types[j] if self.types else "Real", u) for j, (n, u) in enumerate(zip(self.names, self.units)))
+            Column(n, self.types[j] if self.types else "Real", u)
+            for j, (n, u) in enumerate(zip(self.names, self.units)))
         text_columns = [j for j, c in enumerate(columns) if c.type == "String"]
         sink = CsvSink(Path(path))
         sink.open(columns)

@@ -11,15 +11,10 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Optional, Sequence, Tuple
+from typing import Any, Optional, Sequence, Tuple
 
 from ..errors import OptionError
 from ..ssp.flat import DefaultExperiment
-
-if TYPE_CHECKING:  # numpy is imported where the grid's times are made
-    import numpy as np
-
-    from .component import Component
 
 _GRID_RTOL = 1e-9
 
@@ -80,12 +75,11 @@ class Extrapolation(enum.Enum):
     u_k+1; delayed: ``2 u_k - u_k-1``, quadratic ``3 u_k - 3 u_k-1 + u_k-2``), but only when a read output
     depends on them (ModelStructure): otherwise a direct-feedthrough output (the cargo's F_platform depends on
     z_platform) would be evaluated with the midpoint value and carry an O(h) error back into the loop. That costs
-    one more set call per step for such a consumer. Measured on the paper-sine system against the monolithic
-    solution (10 s), max |z_cargo error|: CargoSecuring holding its inputs (PlatformMotion.HELD, the default):
-    1 ms without extrapolation 4.3 um, 10 ms LINEAR 0.45-0.51 um. CargoSecuring moving z_platform itself
-    (EXTRAPOLATED), LINEAR everywhere but ``cargo.z_platform`` = START: 1 ms plain 1.68 um (Jacobi) / 10.1 um
-    (Gauss-Seidel), 10 ms 1.35 / 0.49 um, second order (2 ms: 0.054 / 0.019 um); LINEAR on z_platform as well
-    would extrapolate it twice (64 um at 10 ms).
+    one more set call per step for such a consumer. With CargoSecuring holding its inputs
+    (PlatformMotion.HELD, the default) LINEAR at 10 ms beats no extrapolation at 1 ms against the monolithic
+    solution; with CargoSecuring moving z_platform itself (EXTRAPOLATED), ``cargo.z_platform`` takes START and
+    the rest LINEAR (second order), since LINEAR on z_platform as well would extrapolate it twice. The errors
+    per case are in benchmarks/bench_accuracy.py's results and the README's accuracy table.
     """
 
     NONE = "none"
@@ -106,9 +100,10 @@ class SimulationSettings:
     - ``record``: ``component.variable`` names to record; default every output of every component.
     - ``extrapolation``: for every continuous Real coupling input, overridden per input ``component.variable`` by
       ``extrapolation_per_input``. Default LINEAR: second-order coupling. Without it a held input lags by h/2,
-      which on this system costs more than it saves: class-E at 1 ms, max |z_cargo error| 2.9 mm with NONE vs
-      4 um with LINEAR (the road's rate is rough), and on the stiff rope securing the lag acts as negative
-      damping that makes the run drift from the monolithic answer (benchmarks/, verification/monolithic.py).
+      which on this system costs more than it saves: on class E at 1 ms the cargo's error with NONE is orders of
+      magnitude above LINEAR's (the road's rate is rough), and on the stiff rope securing the lag acts as negative
+      damping that makes the run drift from the monolithic answer (benchmarks/bench_accuracy.py,
+      verification/monolithic.py).
       NONE is the plain fixed-step Jacobi of libcosim/ecos/FMPy, which the cross-tool checks choose explicitly.
     - ``init_max_iterations``, ``init_rtol``, ``init_atol``: initialization propagates connected values until no
       value changes by more than ``atol + rtol |value|`` over one sweep.
@@ -163,10 +158,10 @@ class TimeGrid:
         """The step index k of row ``row``: ``min(row stride, n)``."""
         return min(row * self.stride, self.n_steps)
 
-    def row_times(self, first_row: int, n: int) -> np.ndarray:
+    def row_times(self, first_row: int, n: int) -> Any:
         """The times of rows ``first_row .. first_row + n - 1`` (numpy float64; the same arithmetic as
         :meth:`time`: ``t_start + k h``, t_n = t_stop exactly)."""
-        import numpy as np
+        import numpy as np  # noqa: PLC0415 - settings import without numpy
 
         ks = np.minimum(np.arange(first_row, first_row + n, dtype=np.int64) * self.stride, self.n_steps)
         t = self.start_time_s + ks * self.step_size_s
@@ -190,7 +185,7 @@ def _finite(name: str, value: Any) -> float:
 
 
 def default_step_size(settings: SimulationSettings, experiment: DefaultExperiment,
-                      components: Sequence[Component]) -> Tuple[DefaultExperiment, Optional[str]]:
+                      components: Sequence[Any]) -> Tuple[DefaultExperiment, Optional[str]]:
     """The experiment with a step size when neither ``settings`` nor the SSD's annotation gives one: the smallest
     DefaultExperiment stepSize of ``components`` (``default_step_size_s``), so that no component is stepped
     coarser than its author asks; and the one-line note saying so (None when nothing was filled in).

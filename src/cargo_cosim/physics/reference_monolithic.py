@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Protocol
+from typing import TYPE_CHECKING, Callable, Protocol, cast
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -27,6 +27,9 @@ from .errors import MonolithicSolveError, ParameterError, require_non_negative, 
 from .reference_model import Coupling, coupling_from
 from .suspension import QuarterVehicle, QuarterVehicleParams
 
+if TYPE_CHECKING:
+    from .cargo_vertical import CargoVerticalParams
+
 ForceLaw = Callable[[float, float], float]
 """``force_on_cargo(z_rel_m, v_rel_m_per_s) -> N``: the securing's force on the cargo, + up."""
 
@@ -34,9 +37,13 @@ ForceLaw = Callable[[float, float], float]
 class CargoLike(Protocol):
     """What the monolithic solve reads from the cargo parameters (``LinearCargoParams`` or ``CargoVerticalParams``)."""
 
-    m_cargo_kg: float
-    k_securing_N_per_m: float
-    c_securing_Ns_per_m: float
+    # read-only (properties), so that frozen dataclasses satisfy the protocol
+    @property
+    def m_cargo_kg(self) -> float: ...
+    @property
+    def k_securing_N_per_m(self) -> float: ...
+    @property
+    def c_securing_Ns_per_m(self) -> float: ...
 
 
 @dataclass(frozen=True)
@@ -111,10 +118,10 @@ def _default_force_law(cargo: CargoLike) -> ForceLaw:
     if getattr(cargo, "stiffness_model", None) is not None:
         # A securing.CargoVerticalParams: its own law (EQUIVALENT or ROPES). Imported here, not at module level,
         # so that the reference does not need the rope model for the linear case.
-        from .cargo_vertical import securing_force_on_cargo_N
+        from .cargo_vertical import securing_force_on_cargo_N  # noqa: PLC0415 - see the comment above
 
         def force(z_rel_m: float, v_rel_m_per_s: float) -> float:
-            return securing_force_on_cargo_N(cargo, z_rel_m, v_rel_m_per_s)
+            return securing_force_on_cargo_N(cast("CargoVerticalParams", cargo), z_rel_m, v_rel_m_per_s)
 
         return force
     try:

@@ -15,8 +15,8 @@ Discretisation: the exact update of the process over one internal step dt (no Eu
 on the grid ``t_j = j dt_internal_s`` that is fixed by the road, not by the caller, with ``xi_j = normal(key, j + 1)``
 of the portable generator (:mod:`.portable_random`, stream 2 of the seed; ``normal(key, 0)`` is the stationary
 start): the grid values depend only on the seed, never on how often or at which times the road is queried, and
-the native C road computes the same numbers. Between grid points the road is linear: ``value_at(t)`` returns the interpolated
-elevation and the slope of the current segment, so dz/dt is consistent with z.
+the native C road computes the same numbers. Between grid points the road is linear: ``value_at(t)`` returns the
+interpolated elevation and the slope of the current segment, so dz/dt is consistent with z.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ import enum
 import math
 import sys
 from dataclasses import dataclass
+
 import numpy as np
 
 from . import portable_random
@@ -63,7 +64,7 @@ class FilteredWhiteNoiseState:
     z_m: float
     z_next_m: float
     last_time_s: float
-    road_key: tuple
+    road_key: tuple[object, ...]
 
 
 class FilteredWhiteNoiseRoad:
@@ -182,6 +183,9 @@ class FilteredWhiteNoiseRoad:
             self._j += chunk
             steps -= chunk
 
+    _buffer: list[float]  # the normals from _buffer_start on (_drop_buffer empties it)
+    _buffer_start: int
+
     def _normal(self, index: int) -> float:
         """``normal(key, index)``, from a block computed ahead (the co-simulation's every-step case)."""
         offset = index - self._buffer_start
@@ -192,7 +196,7 @@ class FilteredWhiteNoiseRoad:
         return self._buffer[offset]
 
     def _drop_buffer(self) -> None:
-        self._buffer: list[float] = []
+        self._buffer = []
         self._buffer_start = 0
 
     def _advance(self, z_start_m: float, first_normal: int, steps: int) -> np.ndarray:
@@ -201,14 +205,14 @@ class FilteredWhiteNoiseRoad:
         by element (direct form II transposed: ``y = b0 x + state``), the arithmetic of the step-by-step path,
         so the grid values do not depend on how the stepping is split up.
         """
-        from scipy import signal  # here, not at import: an FMU that steps every grid point never needs it
+        from scipy import signal  # noqa: PLC0415 - here, not at import: an FMU that steps every grid point never needs it
 
         xi = portable_random.normals(self._key_noise, first_normal, steps)
         y, _ = signal.lfilter([self._beta_m], [1.0, -self._alpha], xi, zi=[self._alpha * z_start_m])
         return y
 
     # --- FMU get/set state ---------------------------------------------------------------------------------------
-    def _key(self) -> tuple:
+    def _key(self) -> tuple[object, ...]:
         return (
             self.spectrum.gd_n0_m3, self.spectrum.n0_cycles_per_m, self.speed_m_per_s, self.n00_cycles_per_m,
             self.seed, self.dt_internal_s, self.initial.value,
