@@ -478,7 +478,7 @@ class _Run:
         if bad is not None:
             fill = bad[0] + 1  # the diverging row is kept: it shows the value
             values, time_s = values[:fill], time_s[:fill]
-        text = None
+        text: Optional[Dict[int, Sequence[str]]] = None
         if self.string_stores:
             text = {j: [row[i] for row in st.rows[:fill]] for st, cols in zip(self.string_stores, self._string_columns)
                     for i, j in enumerate(cols) if j is not None}

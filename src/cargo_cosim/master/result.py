@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 if TYPE_CHECKING:
     from .sinks import Column
@@ -58,10 +58,10 @@ class SimulationResult:
     """Rows are output points: ``values[i, j]`` is ``names[j]`` at ``time_s[i]``.
 
     ``failure`` (:class:`RunFailure`) is set when the run stopped midway (an FMU returned error/discard/fatal, or
-    initialization did not settle); the rows recorded before the failure are kept; ``error`` is its text. ``snapshot`` holds the values named in
-    ``SimulationSettings.snapshot`` as read right after initialization. ``algorithm`` and ``step_size_s`` are the
-    resolved settings; ``step_order`` the component names in stepping order; ``wall_time_s`` the whole run,
-    ``loop_wall_time_s`` the stepping loop alone (what a per-step cost is computed from); ``loop_note`` why the
+    initialization did not settle); the rows recorded before the failure are kept; ``error`` is its text.
+    ``snapshot`` holds the values named in ``SimulationSettings.snapshot`` as read right after initialization.
+    ``algorithm`` and ``step_size_s`` are the resolved settings; ``step_order`` the component names in stepping
+    order; ``wall_time_s`` the whole run, ``loop_wall_time_s`` the stepping loop alone (what a per-step cost is computed from); ``loop_note`` why the
     native loop was not used when it could have been asked for (empty otherwise; which loop ran and its program:
     ``simulate(..., on_loop=...)``).
 
