@@ -61,9 +61,9 @@ class SimulationResult:
     initialization did not settle); the rows recorded before the failure are kept; ``error`` is its text.
     ``snapshot`` holds the values named in ``SimulationSettings.snapshot`` as read right after initialization.
     ``algorithm`` and ``step_size_s`` are the resolved settings; ``step_order`` the component names in stepping
-    order; ``wall_time_s`` the whole run, ``loop_wall_time_s`` the stepping loop alone (what a per-step cost is computed from); ``loop_note`` why the
-    native loop was not used when it could have been asked for (empty otherwise; which loop ran and its program:
-    ``simulate(..., on_loop=...)``).
+    order; ``wall_time_s`` the whole run, ``loop_wall_time_s`` the stepping loop alone (what a per-step cost is
+    computed from); ``loop_note`` why the native loop was not used when it could have been asked for (empty
+    otherwise; which loop ran and its program: ``simulate(..., on_loop=...)``).
 
     Types: ``types[j]`` is the FMI type of ``names[j]`` ("Real", "Integer", "Boolean", "Enumeration",
     "String"). ``values`` is float64: Integer/Boolean/Enumeration values are exact in it (|v| < 2^53); a String
