@@ -56,8 +56,9 @@ def system_dir(built_fmus, built_native_fmus, tmp_path_factory) -> Path:
     packed = pack_ssp2_system(ssp2, {p.name: p for p in list(built_fmus.values()) + list(built_native_fmus.values())},
                               folder / "system-ssp2.ssp")
     with zipfile.ZipFile(packed) as zf:  # only the FMUs its documents use
-        assert sorted(n for n in zf.namelist() if n.endswith(".fmu")) == [
-            "resources/CargoSecuringC3.fmu", "resources/RoadProfileC3.fmu", "resources/VehicleSuspension.fmu",
+        assert sorted(n for n in zf.namelist() if n.endswith(".fmu")) == [  # (its 6-DOF variants are not here)
+            "resources/CargoSecuringC.fmu", "resources/CargoSecuringC3.fmu", "resources/RoadProfileC.fmu",
+            "resources/RoadProfileC3.fmu", "resources/VehicleSuspension.fmu", "resources/VehicleSuspensionC.fmu",
             "resources/VehicleSuspensionC3.fmu"]
     return folder
 

@@ -11,15 +11,18 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   Real = Float64 (a ``double`` buffer, bound directly) or Float32 (through a ``float`` scratch buffer: widening is
   exact, a set rounds to the FMU's Float32 as the FMU would store it); Integer = Int32 (an ``int`` buffer, bound
   directly) or Int8/UInt8/Int16/UInt16 (through a scratch buffer of that type, every value fits an ``int``
-  exactly); Boolean (``fmi3Boolean`` is a one-byte C ``bool``, the master's Boolean buffers hold ``int``: through
-  a ``bool`` scratch buffer, converted 0/1 both ways); String (``fmi3String``, bound directly); Enumeration
-  (FMI 3.0 enumerations travel as Int64: through an ``int64`` scratch buffer). Int64, UInt32 and UInt64 do not fit
-  the master's ``int`` buffers exactly; Binary and Clock variables and arrays (``<Dimension>``) are not exchanged:
-  such variables are listed in :attr:`Fmu3Component.unsupported` with the reason and refused by the checks that
-  name them.
+  exactly); Int64 = Int64 (an ``int64`` buffer, bound directly) or UInt32 (through a ``uint32`` scratch buffer,
+  every value fits an int64 exactly); UInt64 = UInt64 (a ``uint64`` buffer, bound directly): 64-bit values never
+  pass through a double; Boolean (``fmi3Boolean`` is a one-byte C ``bool``, the master's Boolean buffers hold
+  ``int``: through a ``bool`` scratch buffer, converted 0/1 both ways); String (``fmi3String``, bound directly);
+  Enumeration (FMI 3.0 enumerations travel as Int64: through an ``int64`` scratch buffer); Binary
+  (``fmi3GetBinary`` gives a size and a pointer per value, valid until the FMU's next call: copied into Python
+  ``bytes`` at once; ``fmi3SetBinary`` gets pointers into ``bytes`` the master keeps alive for the call).
+  Clock variables and arrays (``<Dimension>``) are not exchanged: such variables are listed in
+  :attr:`Fmu3Component.unsupported` with the reason and refused by the checks that name them.
   The converting calls have no raw form for the native loop except Boolean (a ``NativeCall`` with the scratch
-  buffer: the C loop converts the same way); the others are ``PythonCall`` objects that make the loop fall back to
-  the Python backend, with the reason.
+  buffer: the C loop converts the same way); the others (and the 64-bit and Binary ones, whose copies the C loop
+  does not do) are ``PythonCall`` objects that make the loop fall back to the Python backend, with the reason.
 - ``fmi3DoStep(instance, t, h, noSetFMUStatePriorToCurrentPoint, &eventHandlingNeeded, &terminateSimulation,
   &earlyReturn, &lastSuccessfulTime)``: the four outputs land in one :class:`StepOutputs` struct per instance.
   The FMU is instantiated with ``eventModeUsed = false`` and ``earlyReturnAllowed = false``: without Event Mode
@@ -33,18 +36,20 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   ``earlyReturn`` true although not allowed: the step returns discard with a message, the run fails (exit 1).
 - Structural parameters (causality ``structuralParameter``) among the start values are set first, between
   ``fmi3EnterConfigurationMode`` and ``fmi3ExitConfigurationMode`` (:meth:`Fmu3Component.set_start_values`).
+- Life cycle and FMU state (``fmi3GetFMUState`` & co.): :mod:`cargo_cosim.master.fmu_base`, shared with FMI 2.0.
 """
 
 from __future__ import annotations
 
 import ctypes
 import functools
-import sys
+import math
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ..errors import SimulationError, SspError
-from ..ssp.flat import ScalarValue, VariableType
+from ..ssp.flat import ScalarValue, VariableType, element_names
 from .component import (
     BoundCall,
     Causality,
@@ -61,7 +66,7 @@ from .component import (
     fmi_type,
 )
 from .fmu2 import _address, _declared_float, _to_buffer_value
-from .fmu_cache import unpacked_fmu
+from .fmu_base import FmuComponentBase
 
 # FMI 3.0 type -> (master type, raw call family, element type of the FMU's buffer, bound directly?)
 _FMI3_TYPES: Dict[str, Tuple[VariableType, str, Any, bool]] = {
@@ -72,15 +77,15 @@ _FMI3_TYPES: Dict[str, Tuple[VariableType, str, Any, bool]] = {
     "UInt16": (VariableType.INTEGER, "UInt16", ctypes.c_uint16, False),
     "Int8": (VariableType.INTEGER, "Int8", ctypes.c_int8, False),
     "UInt8": (VariableType.INTEGER, "UInt8", ctypes.c_uint8, False),
+    "Int64": (VariableType.INT64, "Int64", ctypes.c_int64, True),
+    "UInt32": (VariableType.INT64, "UInt32", ctypes.c_uint32, False),
+    "UInt64": (VariableType.UINT64, "UInt64", ctypes.c_uint64, True),
     "Boolean": (VariableType.BOOLEAN, "Boolean", ctypes.c_bool, False),
     "String": (VariableType.STRING, "String", ctypes.c_char_p, True),
     "Enumeration": (VariableType.ENUMERATION, "Int64", ctypes.c_int64, False),
+    "Binary": (VariableType.BINARY, "Binary", ctypes.c_void_p, False),
 }
-_NOT_EXCHANGED = {"Int64": "Int64 values do not fit the master's 32-bit Integer exactly",
-                  "UInt32": "UInt32 values do not fit the master's 32-bit Integer exactly",
-                  "UInt64": "UInt64 values do not fit the master's 32-bit Integer exactly",
-                  "Binary": "Binary variables are not exchanged by the master",
-                  "Clock": "clocks are not supported (scheduled execution and clocked partitions)"}
+_NOT_EXCHANGED = {"Clock": "clocks are not supported (scheduled execution and clocked partitions)"}
 
 
 # fmi3GetFloat64TYPE & co. (instance, valueReferences, nValueReferences, values, nValues) with addresses
@@ -89,6 +94,9 @@ _GET_SET_BY_ADDRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_v
 # fmi3DoStepTYPE (fmi3FunctionTypes.h) with the instance and the output pointers as addresses
 _DO_STEP_BY_ADDRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_bool,
                                        ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p)
+# fmi3GetBinaryTYPE / fmi3SetBinaryTYPE (instance, vr, nvr, valueSizes, values, nValues) with addresses
+_BINARY_BY_ADDRESS = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t,
+                                      ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t)
 
 
 class StepOutputs(ctypes.Structure):
@@ -98,26 +106,64 @@ class StepOutputs(ctypes.Structure):
                 ("early_return", ctypes.c_bool), ("last_successful_time_s", ctypes.c_double)]
 
 
-def read_variables3(model_description: Any) -> Tuple[Dict[str, VariableInfo], Dict[str, str]]:
-    """(name -> :class:`VariableInfo`, name -> why it is not exchanged) from an FMI 3.0 ``fmpy`` description."""
+@dataclass(frozen=True)
+class ArrayElement:
+    """One element of an FMI 3.0 array variable, which the master exchanges as a variable of its own (named by
+    :func:`~cargo_cosim.ssp.flat.element_names`) under a value reference of the adapter's (:data:`ELEMENT_BASE`
+    and up: FMI value references are 32-bit, so these never meet an FMU's)."""
+
+    value_reference: int  # the array's
+    index: int  # row-major position in the array
+    n_values: int  # the array's element count
+    fmi3_type: str
+    start: Tuple[ScalarValue, ...]  # the array's start values (zeros where it declares none)
+
+
+ELEMENT_BASE = 1 << 32
+
+
+def _starts(mv: Any, n: int, master_type: VariableType) -> Tuple[ScalarValue, ...]:
+    """The start values of an array (FMI 3.0: the ``start`` attribute lists them row-major), else n zeros."""
+    texts = str(mv.start).split() if getattr(mv, "start", None) not in (None, "") else []
+    if len(texts) != n:
+        texts = texts[:1] * n if len(texts) == 1 else ["0"] * n  # FMI 3.0: one start value sets every element
+    if master_type is VariableType.REAL:
+        return tuple(float(t) for t in texts)
+    if master_type is VariableType.BOOLEAN:
+        return tuple(t in ("true", "1") for t in texts)
+    return tuple(int(t) for t in texts)
+
+
+def read_variables3(model_description: Any) -> Tuple[Dict[str, VariableInfo], Dict[str, str],
+                                                      Dict[int, ArrayElement]]:
+    """(name -> :class:`VariableInfo`, name -> why it is not exchanged, element value reference ->
+    :class:`ArrayElement`) from an FMI 3.0 ``fmpy`` description; an array is listed element by element."""
     out: Dict[str, VariableInfo] = {}
     unsupported: Dict[str, str] = {}
+    elements: Dict[int, ArrayElement] = {}
+    shapes = {mv.name: tuple(int(n) for n in getattr(mv, "shape", None) or ())
+              for mv in model_description.modelVariables}
+
+    def names(name: str) -> List[str]:  # a dependency on an array is one on each of its elements
+        return element_names(name, shapes.get(name, ()))
+
     depends: Dict[str, Optional[Tuple[str, ...]]] = {}
     for unknown in getattr(model_description, "outputs", None) or ():
         deps = unknown.dependencies
-        depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
+        depends[unknown.variable.name] = None if deps is None else tuple(e for v in deps for e in names(v.name))
     for mv in model_description.modelVariables:
-        if getattr(mv, "dimensions", None):
-            unsupported[mv.name] = "array variables (<Dimension>) are not exchanged by the master yet"
-            continue
         entry = _FMI3_TYPES.get(mv.type)
         if entry is None:
             unsupported[mv.name] = _NOT_EXCHANGED.get(mv.type, f"FMI 3.0 type {mv.type} is not supported")
             continue
+        shape = shapes[mv.name]
+        if shape and mv.type in ("String", "Binary"):
+            unsupported[mv.name] = f"{mv.type} arrays are not exchanged by the master"
+            continue
         unit = mv.unit
         if unit is None and mv.declaredType is not None:
             unit = getattr(mv.declaredType, "unit", None)
-        out[mv.name] = VariableInfo(
+        info = VariableInfo(
             name=mv.name,
             value_reference=int(mv.valueReference),
             type=entry[0],
@@ -129,78 +175,56 @@ def read_variables3(model_description: Any) -> Tuple[Dict[str, VariableInfo], Di
             nominal=_declared_float(mv, "nominal"),
             max=_declared_float(mv, "max"),
         )
-    return out, unsupported
+        if not shape:
+            out[mv.name] = info
+            continue
+        n = math.prod(shape)
+        start = _starts(mv, n, entry[0])
+        for index, element in enumerate(element_names(mv.name, shape)):
+            vr = ELEMENT_BASE + len(elements)
+            elements[vr] = ArrayElement(int(mv.valueReference), index, n, mv.type, start)
+            out[element] = replace(info, name=element, value_reference=vr)
+    return out, unsupported, elements
 
 
-class Fmu3Component:
+class Fmu3Component(FmuComponentBase):
     """One instance of an FMI 3.0 co-simulation FMU (module doc for the type mapping and ``fmi3DoStep``)."""
 
     fmi_version = "3.0"  # the engine names the FMI 3.0 functions in its messages
 
     def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
-        from fmpy import read_model_description  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
-
-        self.name = name
-        self.fmu_path = Path(fmu_path)
-        self._folder = unpacked_fmu(self.fmu_path, unpack_memo)
-        try:
-            md = read_model_description(str(self._folder))
-        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
-            raise SspError(f"{self.fmu_path}: cannot read modelDescription.xml: {exc}") from None
-        if md.fmiVersion != "3.0":
-            raise SspError(f"{self.fmu_path}: fmiVersion {md.fmiVersion!r} is not supported (expected '3.0')")
-        if md.coSimulation is None:
-            raise SspError(f"{self.fmu_path}: the FMU does not support co-simulation (no <CoSimulation>)")
-        self.model_description = md
+        super().__init__(name, fmu_path, unpack_memo)
+        md = self.model_description
         self.variables: Mapping[str, VariableInfo]
-        self.variables, self.unsupported = read_variables3(md)
-        self._fmi3_type = {mv.name: mv.type for mv in md.modelVariables if mv.name in self.variables}
+        self.variables, self.unsupported, self._elements = read_variables3(md)
+        fmi3_type = {mv.name: mv.type for mv in md.modelVariables}
         # FMI 3.0 value references are unique within an FMU (section 2.4.7), so one map finds each one's type
         # (the master asks Enumeration values with the Integer family: fmi_type)
-        self._by_vr = {info.value_reference: self._fmi3_type[info.name] for info in self.variables.values()}
-        self._slave: Any = None  # FMPy's FMU3Slave from instantiate() on
-        self._instance: Any = None
-        self._raw: Dict[str, Any] = {}
-        self._terminated = False
+        self._by_vr = {info.value_reference: fmi3_type[info.name] for info in self.variables.values()
+                       if info.value_reference < ELEMENT_BASE}
+        self._by_vr.update({vr: element.fmi3_type for vr, element in self._elements.items()})
+        self._shadows: Dict[int, Any] = {}  # array value reference -> all its values (see _bind_element)
         self._start_stop: Tuple[float, Optional[float]] = (0.0, None)
         self._outputs = StepOutputs()
-        self.messages: List[str] = []
 
-    # -- messages ---------------------------------------------------------------------------------------------
-    def _fail(self, call: str, exc: BaseException) -> SimulationError:
-        status = getattr(exc, "status", None)
-        labels: Dict[Any, str] = {2: "discard", 3: "error", 4: "fatal"}
-        label = labels.get(status, str(exc))
-        said = self.last_message()
-        return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
-
-    def _log(self, environment: Any, status: int, category: Any, message: Any) -> None:
-        """fmi3LogMessageCallback: as :meth:`Fmu2Component._log` (warnings echoed, errors kept for the failure)."""
-        if status >= 1:
-            text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
-            self.messages.append(text)
-            del self.messages[:-20]
-            if status < Status.ERROR:
-                shown = text if text.startswith(f"{self.name}: ") else f"{self.name}: {text}"
-                print(f"[{Status.label(status)}] {shown}", file=sys.stderr)
-
-    def last_message(self) -> Optional[str]:
-        return self.messages[-1] if self.messages else None
+    def _log(self, environment: object, status: int, category: object, message: object) -> None:
+        """fmi3LogMessageCallback: :meth:`FmuComponentBase._keep_message`."""
+        self._keep_message(status, message)
 
     # -- life cycle -------------------------------------------------------------------------------------------
     def instantiate(self) -> None:
-        from fmpy.fmi3 import FMU3Slave  # noqa: PLC0415 - FMPy is loaded when an FMU is opened
+        from fmpy.fmi3 import FMU3Slave  # noqa: PLC0415 -- FMPy is loaded only when an FMU is opened
 
         md = self.model_description
         try:
             slave = FMU3Slave(guid=md.instantiationToken, unzipDirectory=str(self._folder),
                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=self.name)
-        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises bare Exceptions (or OSError) for a bad binary
             raise SimulationError(f"component {self.name!r}: cannot load the FMU's binary: {exc}") from None
         self._slave = slave
         try:  # FMPy keeps the callback object alive on the slave (slave.logMessage)
             slave.instantiate(loggingOn=False, eventModeUsed=False, earlyReturnAllowed=False, logMessage=self._log)
-        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
             raise self._fail("fmi3InstantiateCoSimulation", exc) from None
         self._instance = slave.component
         self._raw = dict(slave._functions)  # noqa: SLF001 -- the raw ctypes pointers are FMPy's documented layer
@@ -221,12 +245,12 @@ class Fmu3Component:
         if structural:
             try:
                 self._slave.enterConfigurationMode()
-            except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
+            except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
                 raise self._fail("fmi3EnterConfigurationMode", exc) from None
             self._set_values(structural)
             try:
                 self._slave.exitConfigurationMode()
-            except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
+            except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
                 raise self._fail("fmi3ExitConfigurationMode", exc) from None
         self._set_values(others)
 
@@ -253,41 +277,22 @@ class Fmu3Component:
         start, stop = self._start_stop
         try:
             self._slave.enterInitializationMode(startTime=start, stopTime=stop)
-        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
+        except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
             raise self._fail("fmi3EnterInitializationMode", exc) from None
 
-    def exit_initialization_mode(self) -> None:
-        try:
-            self._slave.exitInitializationMode()
-        except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
-            raise self._fail("fmi3ExitInitializationMode", exc) from None
+    def _free_instance(self, instance: Any) -> None:
+        self._slave.fmi3FreeInstance(instance)
 
-    def terminate(self) -> None:
-        if self._slave is not None and self._instance is not None and not self._terminated:
-            self._terminated = True
-            try:
-                self._slave.terminate()
-            except Exception as exc:  # noqa: BLE001 - FMPy raises bare Exception (status, load)
-                raise self._fail("fmi3Terminate", exc) from None
-
-    def free(self) -> None:
-        """fmi3FreeInstance. The shared library stays loaded until :meth:`unload`."""
-        if self._slave is not None and self._instance is not None:
-            instance, self._instance = self._instance, None
-            self._raw = {}
-            self._slave.fmi3FreeInstance(instance)
-
-    def unload(self) -> None:
-        slave, self._slave = self._slave, None
-        if slave is not None:
-            slave.freeLibrary()
+    def _deserialize(self, data: bytes) -> ctypes.c_void_p:
+        return self._slave.deserializeFMUState(data)
 
     # -- bound calls for the loop -----------------------------------------------------------------------------
-    def _bind(self, direction: str, var_type: VariableType, value_references: Sequence[int], buffer: Any,
-              ) -> BoundCall:
+    def _bind(self, direction: str, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         kinds = [self._by_vr[int(vr)] for vr in value_references]
-        if len(set(kinds)) > 1:  # mixed FMI 3.0 types behind one master type: one call per element
-            calls = [self._bind_one(direction, kinds[i], [vr], buffer, i) for i, vr in enumerate(value_references)]
+        arrays = any(int(vr) >= ELEMENT_BASE for vr in value_references)
+        if len(set(kinds)) > 1 or arrays:  # mixed FMI 3.0 types behind one master type, or array elements
+            calls = [self._bind_element(direction, int(vr), buffer, i) if int(vr) >= ELEMENT_BASE
+                     else self._bind_one(direction, kinds[i], [vr], buffer, i) for i, vr in enumerate(value_references)]
 
             def mixed() -> int:
                 return max(call() for call in calls)
@@ -304,41 +309,113 @@ class Fmu3Component:
         n = len(value_references)
         vr_array = (ctypes.c_uint32 * n)(*value_references)
         raw = self._raw[f"fmi3{direction}{family}"]
+        if fmi3_type == "Binary":
+            return self._bind_binary(direction, raw, vr_array, buffer, offset)
         # as the doStep (bind_do_step): the function with every pointer argument an address, bound once
         by_address = _GET_SET_BY_ADDRESS(_address(raw))
         inst, vrs = _address(self._instance), ctypes.addressof(vr_array)
-        call: Callable[[], int]
+        wide = fmi3_type in ("Int64", "UInt64")  # the C loop copies 32-bit ints only (module doc)
         if direct and offset == 0:
+            partial = functools.partial(by_address, inst, vrs, n, ctypes.addressof(buffer), n)
+            if wide:
+                return PythonCall(partial, f"component {self.name!r}: FMI 3.0 {fmi3_type} values are exchanged in "
+                                  "Python (the C loop copies 32-bit Integers)", (vr_array, buffer))
             # the native loop: fn(inst, vr, n, buffer, n); no conversion
-            native3 = Fmi3GetSetAddress(_address(raw), _address(self._instance), ctypes.addressof(vr_array), n,
-                                        ctypes.addressof(buffer), 0, Fmi3Conversion.DIRECT)
-            return NativeCall(functools.partial(by_address, inst, vrs, n, ctypes.addressof(buffer), n), native3,
-                              (vr_array, buffer))
+            native3 = Fmi3GetSetAddress(_address(raw), inst, vrs, n, ctypes.addressof(buffer), 0, Fmi3Conversion.DIRECT)
+            return NativeCall(partial, native3, (vr_array, buffer))
         scratch = (element * n)()
         instance = self._instance
         stop = offset + n
         into = ctypes.addressof(scratch)
+        call: BoundCall
         # slices of ctypes arrays are Python lists: bool -> int and int -> bool convert on assignment (0/1)
         if direction == "Get":
             def get() -> int:
-                status = by_address(inst, vrs, n, into, n)
+                status: int = by_address(inst, vrs, n, into, n)
                 buffer[offset:stop] = scratch[:]
                 return status
             call = get
         else:
             def put() -> int:
                 scratch[:] = buffer[offset:stop]
-                return by_address(inst, vrs, n, into, n)
+                status: int = by_address(inst, vrs, n, into, n)
+                return status
             call = put
         reason = (f"component {self.name!r}: FMI 3.0 {fmi3_type} values are converted in Python "
                   "(the C loop exchanges Float64, Int32 and Boolean)")
         if fmi3_type == "Boolean" and offset == 0:
             # the C loop converts int <-> bool through the same scratch buffer
-            native3 = Fmi3GetSetAddress(_address(raw), _address(instance), ctypes.addressof(vr_array), n,
-                                        ctypes.addressof(buffer), ctypes.addressof(scratch),
-                                        Fmi3Conversion.BOOL_GET if direction == "Get" else Fmi3Conversion.BOOL_SET)
-            return NativeCall(call, native3, (vr_array, scratch))
+            native = Fmi3GetSetAddress(_address(raw), _address(instance), ctypes.addressof(vr_array), n,
+                                       ctypes.addressof(buffer), ctypes.addressof(scratch),
+                                       Fmi3Conversion.BOOL_GET if direction == "Get" else Fmi3Conversion.BOOL_SET)
+            return NativeCall(call, native, (vr_array, scratch))
         return PythonCall(call, reason, (vr_array, scratch))
+
+    def _bind_element(self, direction: str, element_vr: int, buffer: Any, offset: int) -> BoundCall:
+        """One array element at ``buffer[offset]``. FMI 3.0 gets and sets an array whole (``nValues`` = its size):
+        the adapter keeps the array's values (from its start values, refreshed by every get) and sets them all
+        with the one element changed. Converted in Python (no native form)."""
+        element = self._elements[element_vr]
+        _, family, ctype, _ = _FMI3_TYPES[element.fmi3_type]
+        fn = _GET_SET_BY_ADDRESS(_address(self._raw[f"fmi3{direction}{family}"]))
+        shadow = self._shadows.get(element.value_reference)
+        if shadow is None:
+            shadow = self._shadows[element.value_reference] = (ctype * element.n_values)(*element.start)
+        vr_array = (ctypes.c_uint32 * 1)(element.value_reference)
+        inst, vrs, values, n, index = (_address(self._instance), ctypes.addressof(vr_array),
+                                       ctypes.addressof(shadow), element.n_values, element.index)
+        call: BoundCall
+        if direction == "Get":
+            def get() -> int:
+                status: int = fn(inst, vrs, 1, values, n)
+                buffer[offset] = shadow[index]
+                return status
+            call = get
+        else:
+            def put() -> int:
+                shadow[index] = buffer[offset]
+                status: int = fn(inst, vrs, 1, values, n)
+                return status
+            call = put
+        return PythonCall(call, f"component {self.name!r}: FMI 3.0 array elements are exchanged in Python "
+                          "(the C loop has no array access)", (vr_array, shadow))
+
+    def _bind_binary(self, direction: str, raw: Any, vr_array: Any, buffer: Any, offset: int) -> BoundCall:
+        """``fmi3GetBinary``/``fmi3SetBinary`` on ``buffer[offset:offset + n]`` (Python ``bytes``; module doc)."""
+        n = len(vr_array)
+        fn = _BINARY_BY_ADDRESS(_address(raw))
+        inst, vrs = _address(self._instance), ctypes.addressof(vr_array)
+        sizes = (ctypes.c_size_t * n)()
+        pointers = (ctypes.c_void_p * n)()
+        at_sizes, at_pointers = ctypes.addressof(sizes), ctypes.addressof(pointers)
+        call: BoundCall
+        if direction == "Get":
+            def get() -> int:
+                status: int = fn(inst, vrs, n, at_sizes, at_pointers, n)
+                if status <= Status.WARNING:  # copy now: the FMU owns the memory only until its next call
+                    for i in range(n):
+                        at = pointers[i]
+                        buffer[offset + i] = ctypes.string_at(at, sizes[i]) if sizes[i] and at else b""
+                return status
+            call = get
+        else:
+            def put() -> int:
+                values: List[bytes] = []
+                for i in range(n):
+                    try:
+                        value = buffer[offset + i]
+                    except ValueError:  # a py_object slot never written (no value yet): the empty value
+                        value = b""
+                    values.append(bytes(value))
+                    sizes[i] = len(value)
+                # ctypes.c_char_p of bytes points into the bytes object itself, alive in `values` for the call
+                for i, value in enumerate(values):
+                    pointers[i] = ctypes.cast(ctypes.c_char_p(value), ctypes.c_void_p).value
+                status: int = fn(inst, vrs, n, at_sizes, at_pointers, n)
+                return status
+            call = put
+        return PythonCall(call, f"component {self.name!r}: FMI 3.0 Binary values are exchanged in Python "
+                          "(the C loop has no Binary copy)", (vr_array, sizes, pointers))
 
     def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind("Get", var_type, value_references, buffer)
@@ -347,12 +424,6 @@ class Fmu3Component:
         return self._bind("Set", var_type, value_references, buffer)
 
     # -- stepping and termination (module doc) ----------------------------------------------------------------
-    @property
-    def default_step_size_s(self) -> Optional[float]:
-        de = self.model_description.defaultExperiment
-        step = getattr(de, "stepSize", None) if de is not None else None
-        return None if step is None else float(step)
-
     def terminated(self) -> bool:
         """``terminateSimulation`` of the last ``fmi3DoStep``: the FMU asks to end the simulation."""
         return bool(self._outputs.terminate_simulation)
@@ -381,7 +452,7 @@ class Fmu3Component:
         refs = (raw, step)
 
         def do_step(t: float, h: float, no_set_prior: int) -> int:
-            status = step(inst, t, h, no_set_prior, event, terminate, early, last)  # c_bool takes the int
+            status: int = step(inst, t, h, no_set_prior, event, terminate, early, last)  # c_bool takes the int
             if status <= 1 and (out.terminate_simulation or out.early_return):
                 if out.early_return and not out.terminate_simulation:
                     messages.append("fmi3DoStep returned earlyReturn = true although the master instantiated the "

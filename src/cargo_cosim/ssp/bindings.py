@@ -33,13 +33,13 @@ that connector's connections into the component variables it feeds.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Dict, List, Mapping, Optional, Tuple
 
 from ..errors import SspError
 from .connect import Feed
-from .flat import ScalarValue, VariableType
+from .flat import INTEGER_RANGES, ScalarValue, VariableType, element_names
 from .model import (
     FMU_GUID_ANNOTATION,
     LinearTransformation,
@@ -99,10 +99,32 @@ def coerce(param: Parameter, vtype: VariableType, unit_name: Optional[str], enum
                 raise ValueError(f"{value!r} is not the value of an enumeration item")
             return int(value)
         raise ValueError(f"{param.type.value} value {value!r} for an Enumeration variable")
-    expected = {VariableType.INTEGER: int, VariableType.BOOLEAN: bool, VariableType.STRING: str}[vtype]
+    if vtype in _INTEGERS:  # any integer value; its range is checked against the variable's type (assign)
+        if param.type not in _INTEGERS or isinstance(value, bool):
+            raise ValueError(f"{param.type.value} value {value!r} for a {vtype.value} variable")
+        return int(value)
+    expected = {VariableType.BOOLEAN: bool, VariableType.STRING: str, VariableType.BINARY: bytes}[vtype]
     if param.type is not vtype:
         raise ValueError(f"{param.type.value} value {value!r} for a {vtype.value} variable")
     return expected(value)
+
+
+_INTEGERS = (VariableType.INTEGER, VariableType.INT64, VariableType.UINT64)
+
+
+def _dims(shape: Tuple[int, ...]) -> str:
+    return "x".join(map(str, shape)) if shape else "scalar"
+
+
+def _outside_type(value: ScalarValue, fmi_type: Optional[str]) -> Optional[str]:
+    """Why an integer ``value`` does not fit the variable's FMI type (``INTEGER_RANGES``), or None."""
+    bounds = INTEGER_RANGES.get(fmi_type or "")
+    if bounds is None or not isinstance(value, int) or isinstance(value, bool):
+        return None
+    low, high = bounds
+    if low <= value <= high:
+        return None
+    return f"outside the range of the variable's type {fmi_type} [{low}, {high}]"
 
 
 class _Collector:
@@ -223,6 +245,15 @@ class _Collector:
                 raise SspError(f"{origin}: parameter {param.name!r} -> {label}: the FMU variable has causality "
                                f"{var.causality!r}, variability {var.variability!r} and cannot be set")
             vtype, unit, items, fmu_units = var.type, var.unit, dict(var.enum_items), node.info.units
+            if var.shape or param.dimensions:  # SSP 2.0 arrays: one start value per element, row-major
+                if param.dimensions != var.shape:
+                    raise SspError(f"{origin}: parameter {param.name!r} -> {label}: array size mismatch: the "
+                                   f"parameter has dimensions {_dims(param.dimensions)}, the FMU variable "
+                                   f"{_dims(var.shape)}")
+                for element, value in zip(element_names(name, var.shape), param.elements):
+                    self.assign(("var", owner, element), replace(param, value=value, dimensions=(), elements=()),
+                                entry, priority, origin, set_units, set_enums)
+                return
         else:
             conn = self.tree.connector(owner, name)
             if conn is None:  # resolve() returned it as a connector of that system
@@ -234,6 +265,9 @@ class _Collector:
             items = set_enums.get(param.unit or "", {})
         try:
             value = coerce(param, vtype, unit, items, (set_units, self.tree.units), fmu_units, entry)
+            outside = _outside_type(value, var.fmi_type or var.type.value) if kind == "var" else None
+            if outside:
+                raise ValueError(outside)
         except ValueError as exc:
             raise SspError(f"{origin}: parameter {param.name!r} = {param.value!r} -> {label}: {exc}") from None
         old = self.assignments.get(target)

@@ -10,10 +10,11 @@ from ..errors import OptionError, SspError
 from .archive import unpack_ssp
 from .bindings import collect_bindings
 from .connect import flatten_connections
-from .flat import DefaultExperiment, FlatComponent, FlatSystem, ScalarValue, VariableType
+from .flat import INTEGER_RANGES, DefaultExperiment, FlatComponent, FlatSystem, ScalarValue, VariableType
+from .fmuinfo import FmuInfo
 from .model import ParameterSet, SystemStructure
 from .reader import read_ssd, read_ssv
-from .tree import Tree, build_tree
+from .tree import Node, Tree, build_tree
 
 __all__ = ["load_system", "locate", "parse_override", "register_variant_aliases"]
 
@@ -110,8 +111,14 @@ def parse_override(tree: Tree, text: str) -> Tuple[str, str, ScalarValue]:
             value: ScalarValue = number
             if not math.isfinite(number):
                 raise bad
-        elif var.type is VariableType.INTEGER:
-            value = int(raw)
+        elif var.type in (VariableType.INTEGER, VariableType.INT64, VariableType.UINT64):
+            value = int(raw)  # exact for any width (a Python int), the range is checked below
+            bounds = INTEGER_RANGES.get(var.fmi_type or var.type.value)
+            if bounds is not None and not bounds[0] <= value <= bounds[1]:
+                raise OptionError(f"--set {text!r}: {name} = {value} is outside the range of its type "
+                                  f"{var.fmi_type} [{bounds[0]}, {bounds[1]}]")
+        elif var.type is VariableType.BINARY:
+            value = bytes.fromhex(raw)  # as an SSV file writes it (xs:hexBinary)
         elif var.type is VariableType.BOOLEAN:
             if raw.lower() not in _TRUE | _FALSE:
                 raise bad
@@ -131,6 +138,13 @@ def parse_override(tree: Tree, text: str) -> Tuple[str, str, ScalarValue]:
     return comp, var_name, value
 
 
+def _fmu(node: Node) -> FmuInfo:
+    """A component node's FMU (build_tree refuses a tree where one is missing)."""
+    if node.fmu is None:  # pragma: no cover - build_tree raises for it first
+        raise SspError(f"component {node.path!r}: no FMU")
+    return node.fmu
+
+
 def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_set: Optional[ParameterSet],
             overrides: Sequence[str]) -> FlatSystem:
     tree = build_tree(ssd, folder, root)
@@ -141,7 +155,7 @@ def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_
         values[comp][var] = value
     _check_ranges(tree, values, ssd.source_file)
     components = tuple(
-        FlatComponent(node.path, node.info.path, dict(values[node.path])) for node in tree.components
+        FlatComponent(node.path, _fmu(node).path, dict(values[node.path])) for node in tree.components
     )
     return FlatSystem(name=ssd.name, components=components, connections=flat.connections,
                       default_experiment=ssd.default_experiment or DefaultExperiment(),

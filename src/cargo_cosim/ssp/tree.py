@@ -38,16 +38,16 @@ class Node:
 
     @property
     def info(self) -> FmuInfo:
-        """The FMU of a component node (``build_tree`` reads one for every component it keeps)."""
+        """A component node's FMU (build_tree reads it for every component, or refuses the tree)."""
         if self.fmu is None:
-            raise SspError(f"{self.path or 'the system'}: not a component with an FMU")
+            raise SspError(f"element {self.path!r} has no FMU (it is not a component)")
         return self.fmu
 
     @property
     def system(self) -> System:
-        """The element of a system node."""
+        """A system node's element."""
         if not isinstance(self.element, System):
-            raise SspError(f"{self.path}: not a system")
+            raise SspError(f"element {self.path!r} is not a system")
         return self.element
 
 
@@ -117,7 +117,11 @@ def build_tree(ssd: SystemStructure, base_dir: Path, root: Optional[Path] = None
                     else:
                         fmu = read_fmu_info(fmu_path)
                         if not fmu.co_simulation:
-                            problems.append(f"{where}: FMU {element.source!r} has no CoSimulation interface")
+                            has = (f" (it has {' and '.join(fmu.other_interfaces)} only"
+                                   + ("; clocks and scheduled execution are not supported"
+                                      if "ScheduledExecution" in fmu.other_interfaces else "") + ")"
+                                   if fmu.other_interfaces else "")
+                            problems.append(f"{where}: FMU {element.source!r} has no CoSimulation interface{has}")
                         elif fmu.fmi_version not in ("2.0", "3.0"):
                             problems.append(f"{where}: FMU {element.source!r} is FMI {fmu.fmi_version}, "
                                             "only FMI 2.0 and 3.0 are supported")
