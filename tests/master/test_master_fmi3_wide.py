@@ -90,8 +90,9 @@ def test_wide3_is_a_valid_fmi3_fmu(wide3_fmu) -> None:
 @pytest.mark.parametrize("loop", [LoopBackend.PYTHON, LoopBackend.AUTO], ids=["python", "auto"])
 @pytest.mark.parametrize("algorithm", [Algorithm.GAUSS_SEIDEL, Algorithm.JACOBI], ids=["gauss-seidel", "jacobi"])
 def test_int64_uint32_uint64_and_binary_travel_exactly(wide3_fmu, tmp_path, algorithm, loop) -> None:
+    loops: list = []  # the stepping loop the engine compiled (on_loop): which backend ran
     result = simulate(load_system(_system(tmp_path / "wide", wide3_fmu)),
-                      SimulationSettings(step_size_s=STEP_S, algorithm=algorithm, loop=loop))
+                      SimulationSettings(step_size_s=STEP_S, algorithm=algorithm, loop=loop), on_loop=loops.append)
     assert result.error is None
     rows = range(len(result.time_s))  # row k: after k steps
     assert len(rows) == 11
@@ -115,7 +116,7 @@ def test_int64_uint32_uint64_and_binary_travel_exactly(wide3_fmu, tmp_path, algo
     assert list(result.column("b.bin_sum")) == fed(lambda jj: sum(shifted))
     assert "b.bin_out" not in result.names  # no result column holds bytes (default record skips Binary)
     if loop is LoopBackend.AUTO:  # the C loop copies 32-bit ints: the run fell back to Python and says why
-        assert result.loop_backend == "python"
+        assert loops[0].backend is LoopBackend.PYTHON
         assert "FMI 3.0" in result.loop_note and "Python" in result.loop_note
 
 
