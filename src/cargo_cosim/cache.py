@@ -1,9 +1,10 @@
-"""The runtime cache: unpacked .ssp archives and FMUs, the compiled native loop; a size cap with least-recently-used
+"""The runtime cache: unpacked .ssp archives and FMUs; a size cap with least-recently-used
 eviction, safe across concurrent processes.
 
 Where: ``$CARGO_COSIM_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/cargo-cosim`` or ``~/.cache/cargo-cosim``. Each
-*entry* is one folder ``<root>/<kind>/<name>`` (kinds ``ssp``, ``fmu``, ``native``), created complete by an atomic
-rename (the callers unpack into a temporary sibling first).
+*entry* is one folder ``<root>/<kind>/<name>`` (kinds ``ssp``, ``fmu``; ``native`` held the stepping loop that
+earlier versions compiled at run time, now built by ``pip install``, and is still evicted and cleared), created
+complete by an atomic rename (the callers unpack into a temporary sibling first).
 
 Size cap: ``$CARGO_COSIM_CACHE_MAX_BYTES`` (default 2 GiB; ``0`` = no cap). After an entry is added, the least
 recently used entries are removed until the cache is under the cap; an entry in use by any process is never

@@ -2,7 +2,8 @@
 
 Each check names what it is for and, when it fails, the one command that fixes it. Required: the Python packages
 of the base install and a C compiler (``cargo-cosim build`` compiles the Python FMUs' binary and the native FMUs;
-``run_ssp`` compiles its native stepping loop, falling back to the slower Python loop without one). Optional:
+``pip install`` compiles run_ssp's native stepping loop, which falls back to the slower Python loop without one).
+Optional:
 the extras of ``pip install -e ".[all]"`` (third-party hosts and MuJoCo for ``verify``, dask for ``envelope``),
 Debian's libtbb12 (the native ecos host of ``verify``), a shared libpython (the Python FMUs in non-Python hosts),
 MinGW-w64 (the native FMUs' win64 binaries) and Wine (running them in ``verify`` and the tests).
@@ -57,15 +58,27 @@ def _package(module: str, used_by: str, required: bool, fix: str) -> Check:
     return Check(f"python: {module}", True, required, used_by, version or "importable")
 
 
+def _native_loop() -> Check:
+    """The master's native stepping loop, the extension ``pip install`` builds (optional: the Python loop runs the
+    same program, slower)."""
+    from ..master import native
+
+    reason = native.available()
+    return Check("native stepping loop", not reason, False, "run_ssp (speed; results are the same without it)",
+                 reason or "built", "" if not reason else "install a C compiler, then pip install -e . again")
+
+
+_COMPILER_USERS = "build (Python FMUs' binary, C FMUs), pip install (the native stepping loop)"
+
+
 def compiler_check() -> Check:
-    """The C compiler ``$CC`` (or ``cc``/``gcc``), as build and the native loop look for it."""
+    """The C compiler ``$CC`` (or ``cc``/``gcc``), as ``cargo-cosim build`` and ``pip install`` look for it."""
     names = [os.environ["CC"]] if os.environ.get("CC") else ["cc", "gcc"]
     found = next((shutil.which(n) for n in names if shutil.which(n)), None)
     fix = "apt-get install -y gcc (Debian/Ubuntu), or set CC to a C compiler"
     if not found:
-        return Check("C compiler", False, True, "build (Python FMUs' binary, C FMUs), run_ssp --loop native",
-                     f"none of {', '.join(names)} on PATH", fix)
-    return Check("C compiler", True, True, "build (Python FMUs' binary, C FMUs), run_ssp --loop native", found)
+        return Check("C compiler", False, True, _COMPILER_USERS, f"none of {', '.join(names)} on PATH", fix)
+    return Check("C compiler", True, True, _COMPILER_USERS, found)
 
 
 def _pythonfmu_version() -> Check:
@@ -138,6 +151,7 @@ def checks() -> List[Check]:
         _package("matplotlib", "run_ssp --plot, verify figures", True, INSTALL_ALL),
         _package("defusedxml", "SSP reading", True, INSTALL_ALL),
         compiler_check(),
+        _native_loop(),
         _package("distributed", "envelope", False, INSTALL_ALL),
         _package("libcosimpy", "verify (libcosim host)", False, INSTALL_ALL),
         _package("ecospy", "verify (ecos host)", False, INSTALL_ALL),
