@@ -20,9 +20,9 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   ``bytes`` at once; ``fmi3SetBinary`` gets pointers into ``bytes`` the master keeps alive for the call).
   Clock variables and arrays (``<Dimension>``) are not exchanged: such variables are listed in
   :attr:`Fmu3Component.unsupported` with the reason and refused by the checks that name them.
-  The converting calls have no raw form for the native loop except Boolean (``native3`` with the scratch buffer:
-  the C loop converts the same way); the others (and the 64-bit and Binary ones, whose copies the C loop does not
-  do) make the loop fall back to the Python backend, with the reason.
+  The converting calls have no raw form for the native loop except Boolean (a ``NativeCall`` with the scratch
+  buffer: the C loop converts the same way); the others (and the 64-bit and Binary ones, whose copies the C loop
+  does not do) are ``PythonCall`` objects that make the loop fall back to the Python backend, with the reason.
 - ``fmi3DoStep(instance, t, h, noSetFMUStatePriorToCurrentPoint, &eventHandlingNeeded, &terminateSimulation,
   &earlyReturn, &lastSuccessfulTime)``: the four outputs land in one :class:`StepOutputs` struct per instance.
   The FMU is instantiated with ``eventModeUsed = false`` and ``earlyReturnAllowed = false``: without Event Mode
@@ -50,7 +50,21 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType, element_names
-from .component import BoundCall, Causality, DoStep, Status, Variability, VariableInfo, buffer_type, fmi_type
+from .component import (
+    BoundCall,
+    Causality,
+    DoStep,
+    Fmi3Conversion,
+    Fmi3DoStepAddress,
+    Fmi3GetSetAddress,
+    NativeCall,
+    PythonCall,
+    Status,
+    Variability,
+    VariableInfo,
+    buffer_type,
+    fmi_type,
+)
 from .fmu2 import _address, _declared_float, _to_buffer_value
 from .fmu_base import FmuComponentBase
 
@@ -283,11 +297,10 @@ class Fmu3Component(FmuComponentBase):
             def mixed() -> int:
                 return max(call() for call in calls)
 
-            reason = next((getattr(c, "no_native") for c in calls if hasattr(c, "no_native")),  # noqa: B009
+            reason = next((c.reason for c in calls if isinstance(c, PythonCall)),
                           f"component {self.name!r}: FMI 3.0 types {' and '.join(sorted(set(kinds)))} in one batch "
                           "are exchanged one by one in Python")
-            mixed.no_native = reason  # type: ignore[attr-defined]
-            return mixed
+            return PythonCall(mixed, reason)
         return self._bind_one(direction, kinds[0], value_references, buffer, 0)
 
     def _bind_one(self, direction: str, fmi3_type: str, value_references: Sequence[int], buffer: Any,
@@ -304,16 +317,12 @@ class Fmu3Component(FmuComponentBase):
         wide = fmi3_type in ("Int64", "UInt64")  # the C loop copies 32-bit ints only (module doc)
         if direct and offset == 0:
             partial = functools.partial(by_address, inst, vrs, n, ctypes.addressof(buffer), n)
-            partial.keepalive = (vr_array, buffer)  # type: ignore[attr-defined]
             if wide:
-                partial.no_native = (  # type: ignore[attr-defined]
-                    f"component {self.name!r}: FMI 3.0 {fmi3_type} values are exchanged in Python "
-                    "(the C loop copies 32-bit Integers)")
-            else:
-                # the native loop: fn(inst, vr, n, buffer, n); no conversion (mode 0)
-                partial.native3 = (_address(raw), inst, vrs, n,  # type: ignore[attr-defined]
-                                   ctypes.addressof(buffer), 0, 0)
-            return partial
+                return PythonCall(partial, f"component {self.name!r}: FMI 3.0 {fmi3_type} values are exchanged in "
+                                  "Python (the C loop copies 32-bit Integers)", (vr_array, buffer))
+            # the native loop: fn(inst, vr, n, buffer, n); no conversion
+            native3 = Fmi3GetSetAddress(_address(raw), inst, vrs, n, ctypes.addressof(buffer), 0, Fmi3Conversion.DIRECT)
+            return NativeCall(partial, native3, (vr_array, buffer))
         scratch = (element * n)()
         instance = self._instance
         stop = offset + n
@@ -332,16 +341,15 @@ class Fmu3Component(FmuComponentBase):
                 status: int = by_address(inst, vrs, n, into, n)
                 return status
             call = put
-        call.keepalive = (vr_array, scratch)  # type: ignore[attr-defined]
         reason = (f"component {self.name!r}: FMI 3.0 {fmi3_type} values are converted in Python "
                   "(the C loop exchanges Float64, Int32 and Boolean)")
-        call.no_native = reason  # type: ignore[attr-defined]
         if fmi3_type == "Boolean" and offset == 0:
-            # the C loop converts int <-> bool through the same scratch buffer (mode 1 get, 2 set)
-            native3 = (_address(raw), _address(instance), ctypes.addressof(vr_array), n,
-                       ctypes.addressof(buffer), ctypes.addressof(scratch), 1 if direction == "Get" else 2)
-            call.native3 = native3  # type: ignore[attr-defined]
-        return call
+            # the C loop converts int <-> bool through the same scratch buffer
+            native = Fmi3GetSetAddress(_address(raw), _address(instance), ctypes.addressof(vr_array), n,
+                                       ctypes.addressof(buffer), ctypes.addressof(scratch),
+                                       Fmi3Conversion.BOOL_GET if direction == "Get" else Fmi3Conversion.BOOL_SET)
+            return NativeCall(call, native, (vr_array, scratch))
+        return PythonCall(call, reason, (vr_array, scratch))
 
     def _bind_element(self, direction: str, element_vr: int, buffer: Any, offset: int) -> BoundCall:
         """One array element at ``buffer[offset]``. FMI 3.0 gets and sets an array whole (``nValues`` = its size):
@@ -369,10 +377,8 @@ class Fmu3Component(FmuComponentBase):
                 status: int = fn(inst, vrs, 1, values, n)
                 return status
             call = put
-        call.keepalive = (vr_array, shadow)  # type: ignore[attr-defined]
-        call.no_native = (f"component {self.name!r}: FMI 3.0 array elements are exchanged in Python "  # type: ignore[attr-defined]
-                          "(the C loop has no array access)")
-        return call
+        return PythonCall(call, f"component {self.name!r}: FMI 3.0 array elements are exchanged in Python "
+                          "(the C loop has no array access)", (vr_array, shadow))
 
     def _bind_binary(self, direction: str, raw: Any, vr_array: Any, buffer: Any, offset: int) -> BoundCall:
         """``fmi3GetBinary``/``fmi3SetBinary`` on ``buffer[offset:offset + n]`` (Python ``bytes``; module doc)."""
@@ -408,10 +414,8 @@ class Fmu3Component(FmuComponentBase):
                 status: int = fn(inst, vrs, n, at_sizes, at_pointers, n)
                 return status
             call = put
-        call.keepalive = (vr_array, sizes, pointers)  # type: ignore[attr-defined]
-        call.no_native = (f"component {self.name!r}: FMI 3.0 Binary values are exchanged in Python "  # type: ignore[attr-defined]
-                          "(the C loop has no Binary copy)")
-        return call
+        return PythonCall(call, f"component {self.name!r}: FMI 3.0 Binary values are exchanged in Python "
+                          "(the C loop has no Binary copy)", (vr_array, sizes, pointers))
 
     def bind_get(self, var_type: VariableType, value_references: Sequence[int], buffer: Any) -> BoundCall:
         return self._bind("Get", var_type, value_references, buffer)
@@ -456,6 +460,5 @@ class Fmu3Component(FmuComponentBase):
                 return int(Status.DISCARD)
             return status
 
-        do_step.native3 = (_address(raw), _address(instance), ctypes.addressof(out))  # type: ignore[attr-defined]
-        do_step.keepalive = (out, refs)  # type: ignore[attr-defined]
-        return do_step
+        return NativeCall(do_step, Fmi3DoStepAddress(_address(raw), _address(instance), ctypes.addressof(out)),
+                          (out, refs))

@@ -30,8 +30,11 @@ class Algorithm(enum.Enum):
 
 class LoopBackend(enum.Enum):
     """Who runs the stepping loop (:mod:`cargo_cosim.master.loops`): ``AUTO`` the native C loop when it can
-    (every FMU called through raw FMI function pointers, a C compiler available), else Python; ``NATIVE`` the C
-    loop or an error saying why not; ``PYTHON`` the generated Python loop. Results are bit-identical."""
+    (every FMU called through raw FMI function pointers, the extension built when the package was installed),
+    else Python; ``NATIVE`` the C loop or an error saying why not; ``PYTHON`` the Python interpreter of the same
+    program. Results are bit-identical. The environment override ``CARGO_COSIM_NATIVE_LOOP=0`` makes ``AUTO``
+    run Python (and ``NATIVE`` fail) for a whole process, e.g. to compare the two without changing a command;
+    it is read in one place, :func:`cargo_cosim.master.native.available`."""
 
     AUTO = "auto"
     NATIVE = "native"
