@@ -8,7 +8,8 @@ Each side runs its own ``benchmarks/bench_worker.py`` with its own interpreter o
 ``ssp/build/system.ssp`` (run ``cargo-cosim build`` in both checkouts first), in a fresh process per run, and the
 rounds are interleaved (round r: baseline A, current A, baseline B, current B, ...), so the machine's load drifts
 hit both sides alike. Printed per runner: the median us/step of each side (wall clock of the stepping loop and
-CPU time of the process over the same span), the spread over the rounds, and the ratio current / baseline.
+CPU time of the process over the same span), the spread over the rounds, and the ratios current / baseline of the
+medians (wall, CPU) and of the fastest rounds (on a shared machine the fastest round is the least disturbed).
 ``CARGO_COSIM_CACHE_DIR`` of the baseline side is ``--baseline-cache`` when given (the runtime caches of two
 checkouts must not mix). A benchmark, not a test: nothing here asserts a time.
 """
@@ -101,7 +102,7 @@ def main(argv: Optional[List[str]] = None) -> int:
 
     print()
     print(f"{'runner':18s} {'baseline us/step (min..max)':>30s} {'current us/step (min..max)':>30s}"
-          f" {'ratio wall':>11s} {'ratio cpu':>10s}")
+          f" {'ratio wall':>11s} {'ratio cpu':>10s} {'ratio min':>10s}")
     for runner in runners:
         base, cur = samples[("baseline", runner)], samples[("current", runner)]
         if not base or not cur:
@@ -110,7 +111,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         bw, cw = [m["wall_us"] for m in base], [m["wall_us"] for m in cur]
         bc, cc = [m["cpu_us"] for m in base], [m["cpu_us"] for m in cur]
         print(f"{runner:18s} {median(bw):10.2f} ({spread(bw):>17s}) {median(cw):10.2f} ({spread(cw):>17s})"
-              f" {median(cw) / median(bw):11.3f} {median(cc) / median(bc):10.3f}")
+              f" {median(cw) / median(bw):11.3f} {median(cc) / median(bc):10.3f} {min(cw) / min(bw):10.3f}")
     return 0
 
 
