@@ -58,16 +58,22 @@ def ssp2_check(archive: Path, *, stop_time_s: float = 5.0, parameter_set: Option
                 got = simulate(load(ssp2, variant=variant2, parameter_set=parameter_set), settings)
                 tool = (f"run_ssp {algorithm.value} --loop {loop.value} {ssp2.name}"
                         + (f" --variant {variant2}" if variant2 else ""))
-                if ref.error or got.error or ref.names != got.names or not np.array_equal(ref.time_s, got.time_s):
+                # A run that fails (e.g. Jacobi's coupling of the stiff 6-DOF cargo diverging at h = 1 ms) must fail
+                # the same way in both systems; the rows kept up to the failure are then compared like any others.
+                same_failure = ref.error is not None and ref.error == got.error
+                if ((ref.error or got.error) and not same_failure) or ref.names != got.names \
+                        or not np.array_equal(ref.time_s, got.time_s):
                     rows.append(status_row(CHECK, tool, "ran, same recorded outputs and times", False,
                                            got.error or ref.error or f"{len(ref.names)} vs {len(got.names)} outputs"))
                     continue
+                stopped = f"; both stopped: {ref.error}" if same_failure else ""
                 for name in ref.names:
                     a = np.asarray(ref.column(name), dtype=float)  # Booleans come as bool columns
                     b = np.asarray(got.column(name), dtype=float)
                     rows.append(range_row(CHECK, tool, name, float(np.max(np.abs(b - a))), signal_range(a),
                                           RANGE_TOL, "", f"vs {Path(archive).name}"
-                                          + (f" --variant {variant1}" if variant1 else "") + f", {stop_time_s:g} s"))
+                                          + (f" --variant {variant1}" if variant1 else "") + f", {stop_time_s:g} s"
+                                          + stopped))
     return rows
 
 
