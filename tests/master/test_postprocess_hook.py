@@ -22,31 +22,9 @@ from cargo_cosim.report.postprocess import Attachment, Finding, attach_all
 from cargo_cosim.ssp.flat import FlatSystem
 
 from support.fake_components import FakeComponent, flat_system
+from support.mini_systems import road_gain_ssd
 
 SECURING_OUTPUTS = list(SECURING_VARIABLES) + ["F_platform"]
-#: a system of FMUs that are not ours (tests/master/mini_fmu_sources.py), as a third party's SSP would be
-MINI_SSD = """<?xml version="1.0" encoding="UTF-8"?>
-<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
-    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="1.0" name="third-party">
-  <ssd:System name="third-party">
-    <ssd:Elements>
-      <ssd:Component name="road" source="resources/MiniRoad.fmu">
-        <ssd:Connectors><ssd:Connector name="z" kind="output"><ssc:Real/></ssd:Connector></ssd:Connectors>
-      </ssd:Component>
-      <ssd:Component name="gain" source="resources/MiniGain.fmu">
-        <ssd:Connectors>
-          <ssd:Connector name="u" kind="input"><ssc:Real/></ssd:Connector>
-          <ssd:Connector name="y" kind="output"><ssc:Real/></ssd:Connector>
-        </ssd:Connectors>
-      </ssd:Component>
-    </ssd:Elements>
-    <ssd:Connections>
-      <ssd:Connection startElement="road" startConnector="z" endElement="gain" endConnector="u"/>
-    </ssd:Connections>
-  </ssd:System>
-  <ssd:DefaultExperiment startTime="0.0" stopTime="1.0"/>
-</ssd:SystemStructureDescription>
-"""
 
 
 def run_cli(capsys: pytest.CaptureFixture[str], *argv: object) -> Tuple[int, str, str]:
@@ -128,10 +106,10 @@ class _Gains:
 
 @pytest.fixture
 def mini_system(mini_fmus: Mapping[str, Path], tmp_path: Path) -> Path:
-    """MINI_SSD with its FMUs, in a folder."""
+    """The road-gain SSD of the mini FMUs (a third party's system) with its FMUs, in a folder."""
     folder = tmp_path / "third-party"
     (folder / "resources").mkdir(parents=True)
-    (folder / "SystemStructure.ssd").write_text(MINI_SSD)
+    (folder / "SystemStructure.ssd").write_text(road_gain_ssd("third-party"))
     for name in ("MiniRoad", "MiniGain"):
         shutil.copy(mini_fmus[name], folder / "resources" / f"{name}.fmu")
     return folder

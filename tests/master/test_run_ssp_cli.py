@@ -13,6 +13,8 @@ import pytest
 
 from cargo_cosim.cli import run_ssp_main
 
+from support.mini_systems import road_gain_ssd
+
 SRC = Path(__file__).resolve().parents[2] / "src"
 
 
@@ -92,34 +94,12 @@ def test_console_entry_point_has_no_traceback(tmp_path):
     assert len(proc.stderr.strip().splitlines()) == 1
 
 
-FAILING_SSD = """<?xml version="1.0" encoding="UTF-8"?>
-<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
-    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="1.0" name="failing">
-  <ssd:System name="failing">
-    <ssd:Elements>
-      <ssd:Component name="road" source="resources/MiniRoad.fmu">
-        <ssd:Connectors><ssd:Connector name="z" kind="output"><ssc:Real/></ssd:Connector></ssd:Connectors>
-      </ssd:Component>
-      <ssd:Component name="gain" source="resources/MiniGain.fmu">
-        <ssd:Connectors>
-          <ssd:Connector name="u" kind="input"><ssc:Real/></ssd:Connector>
-          <ssd:Connector name="y" kind="output"><ssc:Real/></ssd:Connector>
-        </ssd:Connectors>
-      </ssd:Component>
-    </ssd:Elements>
-    <ssd:Connections>
-      <ssd:Connection startElement="road" startConnector="z" endElement="gain" endConnector="u"/>
-    </ssd:Connections>
-  </ssd:System>
-  <ssd:DefaultExperiment startTime="0.0" stopTime="1.0"/>
-</ssd:SystemStructureDescription>
-"""
 
 
 def test_failure_midway_exit_1_and_partial_csv(mini_fmus, tmp_path, capsys):
     folder = tmp_path / "failing"
     (folder / "resources").mkdir(parents=True)
-    (folder / "SystemStructure.ssd").write_text(FAILING_SSD)
+    (folder / "SystemStructure.ssd").write_text(road_gain_ssd("failing"))
     for name in ("MiniRoad", "MiniGain"):
         shutil.copy(mini_fmus[name], folder / "resources" / f"{name}.fmu")
     csv_path = tmp_path / "partial.csv"
