@@ -15,18 +15,23 @@ converted to the target unit first, then ``target = factor * source + offset``);
 ``factor``/``offset``. Mapping transformations compose as tables; values not in a table pass unchanged.
 A chain that starts at an undriven system connector (a system parameter) is returned as a *feed*: the value bound
 to that system connector is later written, transformed, into the target's start value.
+
+Signal dictionaries (:mod:`cargo_cosim.ssp.signal_dictionary`): every connector of a SignalDictionaryReference that
+names one entry is replaced by the one endpoint that stands for the entry (``Tree.signals``), so a reader's chain
+runs back through the entry to its writer like any chain (the two legs' conversions and transformations compose);
+an entry with two writers, or read but never written, is a problem naming the entry and its dictionary.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Dict, List, Optional, Tuple, cast
+from dataclasses import dataclass, replace
+from typing import Dict, List, Mapping, Optional, Tuple, cast
 
 from ..errors import SspConnectionError
 from ..variables import Causality
 from .flat import INTEGER_RANGES, FlatConnection, ScalarValue, VariableRef, VariableType, element_names
 from .model import Connection, ConnectorKind, LinearTransformation, MappingTransformation, Unit
-from .tree import Tree, join
+from .tree import Signal, Tree, join
 from .units import Affine, compose, conversion, equivalent, maybe_unit
 
 __all__ = ["Endpoint", "Feed", "FlattenResult", "flatten_connections"]
@@ -203,7 +208,7 @@ class _Checker:
         hops: List[_Hop] = []
         for path in self.tree.order:
             node = self.tree.nodes[path]
-            if node.is_component:
+            if not node.is_system:
                 continue
             for c in node.system.connections:
                 where = f"{self.origin}: connection {c.describe()} in system {node.element.name!r}"
@@ -279,16 +284,40 @@ class _Checker:
         return affine, mapping
 
 
+def _onto_signals(hop: _Hop, signals: Mapping[Endpoint, Signal]) -> _Hop:
+    """``hop`` with a signal dictionary reference's connector at either end replaced by its entry's endpoint."""
+    start = signals[hop.start].endpoint if hop.start in signals else hop.start
+    end = signals[hop.end].endpoint if hop.end in signals else hop.end
+    return hop if (start, end) == (hop.start, hop.end) else replace(hop, start=start, end=end)
+
+
+def _check_signals(ck: _Checker, hops: List[_Hop], incoming: Dict[Endpoint, List[_Hop]]) -> Dict[Endpoint, Signal]:
+    """One writer per dictionary entry, and one for every entry that is read; the entries by their endpoint."""
+    entries = {s.endpoint: s for s in ck.tree.signals.values()}
+    for endpoint, signal in entries.items():
+        writers = incoming.get(endpoint, [])
+        readers = sorted({join(*h.end) for h in hops if h.start == endpoint})
+        if len(writers) > 1:
+            sources = ", ".join(sorted(join(*h.start) for h in writers))
+            ck.problem(f"{ck.origin}: {signal.label} has {len(writers)} writers ({sources}); an entry takes one "
+                       "writer")
+        elif not writers and readers:
+            ck.problem(f"{ck.origin}: {signal.label} is read by {', '.join(readers)} but has no writer (connect an "
+                       "output to a reference's connector of that entry)")
+    return entries
+
+
 def flatten_connections(tree: Tree) -> FlattenResult:
     """Check all connectors and connections of ``tree`` and flatten them (see the module docstring)."""
     ck = _Checker(tree)
     ck.check_component_connectors()
-    hops = ck.collect_hops()
+    hops = [_onto_signals(hop, tree.signals) for hop in ck.collect_hops()]
     incoming: Dict[Endpoint, List[_Hop]] = {}
     for hop in hops:
         incoming.setdefault(hop.end, []).append(hop)
+    entries = _check_signals(ck, hops, incoming)
     for end, hs in incoming.items():
-        if len(hs) > 1:
+        if len(hs) > 1 and end not in entries:
             sources = ", ".join(join(*h.start) for h in hs)
             ck.problem(f"{ck.origin}: {join(*end)!r} has {len(hs)} sources ({sources}); one input takes one source")
 
@@ -306,6 +335,8 @@ def flatten_connections(tree: Tree) -> FlattenResult:
             seen.add(chain[0].start)
             chain.insert(0, up[0])
         source = chain[0].start
+        if source in entries:  # a read entry without a writer (reported by _check_signals)
+            continue
         # None only when neither end declares a type: passed on unchanged, as before the annotation
         vtype = cast(VariableType, ck.etype(end) or ck.etype(source))
         affine, mapping = ck.chain_maps(chain, vtype)

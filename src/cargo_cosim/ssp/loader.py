@@ -15,6 +15,7 @@ from .flat import INTEGER_RANGES, DefaultExperiment, FlatComponent, FlatSystem, 
 from .fmuinfo import FmuInfo
 from .model import ParameterSet, SystemStructure
 from .reader import read_ssd, read_ssv
+from .signal_dictionary import resolve_signal_dictionaries
 from .tree import Node, Tree, build_tree
 
 __all__ = ["load_system", "locate", "parse_override", "register_variant_aliases"]
@@ -130,7 +131,7 @@ def _fmu(node: Node) -> FmuInfo:
 
 def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_set: Optional[ParameterSet],
             overrides: Sequence[str]) -> FlatSystem:
-    tree = build_tree(ssd, folder, root)
+    tree = resolve_signal_dictionaries(build_tree(ssd, folder, root), folder, root)
     flat = flatten_connections(tree)
     values, warnings = collect_bindings(tree, folder, root, flat.feeds, parameter_set)
     for text in overrides:

@@ -1,4 +1,4 @@
-"""SSP 1.0 files as plain, frozen data: what an .ssd, .ssv or .ssm says, before it is resolved.
+"""SSP 1.0 files as plain, frozen data: what an .ssd, .ssv, .ssm or .ssb says, before it is resolved.
 
 These dataclasses mirror the XML (SystemStructureDescription / ParameterSet / ParameterMapping, SSP 1.0 with the
 SSP1 namespaces) closely enough to be written back (:mod:`cargo_cosim.ssp.writer`). They hold no runtime state
@@ -31,6 +31,11 @@ __all__ = [
     "ParameterMapping",
     "ParameterBinding",
     "Component",
+    "DictionaryEntry",
+    "SignalDictionary",
+    "DictionaryDefinition",
+    "SignalDictionaryReference",
+    "SIGNAL_DICTIONARY_TYPE",
     "System",
     "Element",
     "SystemStructure",
@@ -214,6 +219,64 @@ class Component:
         return next((c for c in self.connectors if c.name == name), None)
 
 
+#: The MIME type of an SSP signal dictionary (the only one defined: SSP 1.0 / 2.0, "SignalDictionaries").
+SIGNAL_DICTIONARY_TYPE = "application/x-ssp-signal-dictionary"
+
+
+@dataclass(frozen=True)
+class DictionaryEntry:
+    """One ``ssb:DictionaryEntry``: a signal of a dictionary, typed as a :class:`Connector` is (``declared_type``
+    the SSP 2.0 type element when it is not an SSP 1.0 one; ``dimensions`` the SSP 2.0 ``ssc:Dimension`` sizes)."""
+
+    name: str
+    type: VariableType
+    unit: Optional[str] = None
+    enumeration: Optional[str] = None
+    declared_type: Optional[str] = None
+    dimensions: Tuple[int, ...] = ()
+
+
+@dataclass(frozen=True)
+class SignalDictionary:
+    """An ``ssb:SignalDictionary``: an .ssb file (``source_file``) or the inline content of an SSD's
+    ``ssd:SignalDictionary``. Its units and enumerations are the ones its entries use (SSP, "SSB")."""
+
+    entries: Tuple[DictionaryEntry, ...]
+    units: Tuple[Unit, ...] = ()
+    enumerations: Tuple[EnumerationType, ...] = ()
+    version: str = "1.0"
+    source_file: Optional[Path] = None
+
+    def entry(self, name: str) -> Optional[DictionaryEntry]:
+        return next((e for e in self.entries if e.name == name), None)
+
+
+@dataclass(frozen=True)
+class DictionaryDefinition:
+    """An ``ssd:SignalDictionary`` of a system's ``SignalDictionaries``: ``source`` (the .ssb URI as written,
+    relative to the SSD) or the ``inline`` dictionary."""
+
+    name: str
+    source: Optional[str] = None
+    inline: Optional[SignalDictionary] = None
+    type: str = SIGNAL_DICTIONARY_TYPE
+
+
+@dataclass(frozen=True)
+class SignalDictionaryReference:
+    """An ``ssd:SignalDictionaryReference`` element: each connector names an entry of the dictionary
+    ``dictionary``, looked up in the enclosing system, then in the systems above it (SSP, "SignalDictionaryReference").
+    ``bindings`` is always () (a reference has no parameters; kept so that every element has one)."""
+
+    name: str
+    dictionary: str
+    connectors: Tuple[Connector, ...] = ()
+    bindings: Tuple[ParameterBinding, ...] = ()
+
+    def connector(self, name: str) -> Optional[Connector]:
+        return next((c for c in self.connectors if c.name == name), None)
+
+
 @dataclass(frozen=True)
 class System:
     name: str
@@ -222,6 +285,8 @@ class System:
     connections: Tuple[Connection, ...] = ()
     bindings: Tuple[ParameterBinding, ...] = ()
     description: Optional[str] = None
+    #: the system's ``SignalDictionaries`` (SSP 1.0 / 2.0), in document order
+    signal_dictionaries: Tuple[DictionaryDefinition, ...] = ()
 
     def element(self, name: str) -> Optional["Element"]:
         return next((e for e in self.elements if e.name == name), None)
@@ -229,8 +294,11 @@ class System:
     def connector(self, name: str) -> Optional[Connector]:
         return next((c for c in self.connectors if c.name == name), None)
 
+    def signal_dictionary(self, name: str) -> Optional[DictionaryDefinition]:
+        return next((d for d in self.signal_dictionaries if d.name == name), None)
 
-Element = Union[Component, System]
+
+Element = Union[Component, System, SignalDictionaryReference]
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,10 @@
-"""Read .ssd, .ssv and .ssm files into the frozen dataclasses of :mod:`cargo_cosim.ssp.model`.
+"""Read .ssd, .ssv, .ssm and .ssb files into the frozen dataclasses of :mod:`cargo_cosim.ssp.model`.
 
 Each file is parsed safely and validated against its SSP 1.0 or 2.0 XSD first (:mod:`cargo_cosim.ssp.xmlsafe`); the
-code below can then rely on the structure the schema guarantees. Inline ``ssv:ParameterSet`` and
-``ssm:ParameterMapping`` content inside an SSD is validated against the SSV/SSM schemas too (the SSD schema
-accepts it as ``xs:any`` only).
+code below can then rely on the structure the schema guarantees. Inline ``ssv:ParameterSet``,
+``ssm:ParameterMapping`` and ``ssb:SignalDictionary`` content inside an SSD is validated against the SSV/SSM/SSB
+schemas too (the SSD schema accepts it as ``xs:any`` only). One module for the four kinds: they share the type,
+unit and enumeration elements of SystemStructureCommon.
 """
 
 from __future__ import annotations
@@ -20,12 +21,15 @@ from .flat import SSP1_TYPE_NAMES, DefaultExperiment, VariableType
 from .model import (
     FMU_GUID_ANNOTATION,
     OSP_ANNOTATION,
+    SIGNAL_DICTIONARY_TYPE,
     STEP_SIZE_ANNOTATION,
     BaseUnit,
     Component,
     Connection,
     Connector,
     ConnectorKind,
+    DictionaryDefinition,
+    DictionaryEntry,
     EnumerationType,
     LinearTransformation,
     MappingEntry,
@@ -34,6 +38,8 @@ from .model import (
     ParameterBinding,
     ParameterMapping,
     ParameterSet,
+    SignalDictionary,
+    SignalDictionaryReference,
     System,
     SystemStructure,
     Transformation,
@@ -41,7 +47,7 @@ from .model import (
 )
 from .xmlsafe import NS, parse_file, qname, validate
 
-__all__ = ["read_ssd", "read_ssv", "read_ssm", "parse_ssd", "parse_ssv", "parse_ssm"]
+__all__ = ["read_ssd", "read_ssv", "read_ssm", "read_ssb", "parse_ssd", "parse_ssv", "parse_ssm", "parse_ssb"]
 
 _TYPES = {t.value: t for t in VariableType}
 # SSP 2.0 (SystemStructureCommon.xsd, GTypeChoice) adds the FMI 3.0 types; they map to the master's value types
@@ -287,10 +293,75 @@ def _connections(system: etree._Element, where: str) -> Tuple[Connection, ...]:
     return tuple(out)
 
 
+def _dictionary_entry(e: etree._Element, where: str) -> DictionaryEntry:
+    """An ``ssb:DictionaryEntry``: its type element (exactly one, by the schema) and SSP 2.0 ``ssc:Dimension``s."""
+    where = f"{where}: dictionary entry {e.get('name')!r}"
+    typed: Optional[etree._Element] = None
+    dims: List[int] = []
+    for child in e:
+        if not isinstance(child.tag, str) or etree.QName(child).namespace != NS["ssc"]:
+            continue
+        local = etree.QName(child).localname
+        if local in _REFUSED_TYPES:
+            raise SspSchemaError(f"{where}: {_REFUSED_TYPES[local]}")
+        if local == "Dimension":
+            dims.append(_dimension(child, where))
+        elif local in _TYPES:
+            typed = child
+    if typed is None:  # pragma: no cover - the schema requires the type element
+        raise SspSchemaError(f"{where}: no type element")
+    local = etree.QName(typed).localname
+    return DictionaryEntry(e.get("name"), _TYPES[local], typed.get("unit"),
+                           typed.get("name") if local == "Enumeration" else None,
+                           local if local not in SSP1_TYPE_NAMES else None, tuple(dims))
+
+
+def _signal_dictionary(root: etree._Element, origin: Optional[Path], where: str) -> SignalDictionary:
+    """An ``ssb:SignalDictionary`` root (an .ssb file's, or inline in an SSD), already validated."""
+    entries = tuple(_dictionary_entry(e, where) for e in root.findall("ssb:DictionaryEntry", NS))
+    names = [e.name for e in entries]
+    dupes = sorted({n for n in names if names.count(n) > 1})
+    if dupes:  # SSB: "a name, which shall be unique within the signal dictionary"
+        raise SspSchemaError(f"{where}: duplicate dictionary entry names {dupes}")
+    return SignalDictionary(entries, _units(root.find("ssb:Units", NS)),
+                            _enumerations(root.find("ssb:Enumerations", NS)), root.get("version"), origin)
+
+
+def _signal_dictionaries(system: etree._Element, where: str) -> Tuple[DictionaryDefinition, ...]:
+    """A system's ``ssd:SignalDictionaries``: each an .ssb ``source`` (read when the system is resolved:
+    :mod:`cargo_cosim.ssp.signal_dictionary`) or an inline ``ssb:SignalDictionary``, never both."""
+    holder = system.find("ssd:SignalDictionaries", NS)
+    out: List[DictionaryDefinition] = []
+    for sd in (holder.findall("ssd:SignalDictionary", NS) if holder is not None else ()):
+        dwhere = f"{where}: signal dictionary {sd.get('name')!r}"
+        dtype = sd.get("type", SIGNAL_DICTIONARY_TYPE)
+        if dtype != SIGNAL_DICTIONARY_TYPE:
+            raise SspSchemaError(f"{dwhere}: type {dtype!r} is not supported (only {SIGNAL_DICTIONARY_TYPE})")
+        content = _inline(sd, "ssb", "SignalDictionary", "ssb", f"{dwhere} inline content")
+        source = sd.get("source") or None
+        if (source is None) == (content is None):
+            raise SspSchemaError(f"{dwhere}: needs either a source or inline ssb:SignalDictionary content "
+                                 f"({'both' if source else 'neither'} given)")
+        inline = _signal_dictionary(content, None, dwhere) if content is not None else None
+        out.append(DictionaryDefinition(sd.get("name"), source, inline, dtype))
+    names = [d.name for d in out]
+    dupes = sorted({n for n in names if names.count(n) > 1})
+    if dupes:  # SSD: "unique within the directly enclosing system"
+        raise SspSchemaError(f"{where}: duplicate signal dictionary names {dupes}")
+    return tuple(out)
+
+
+def _reference(el: etree._Element, where: str) -> SignalDictionaryReference:
+    if el.find("ssd:ParameterBindings", NS) is not None:
+        raise SspSchemaError(f"{where}: ParameterBindings on a signal dictionary reference are not supported (its "
+                             "connectors are signals of the dictionary, not parameters)")
+    return SignalDictionaryReference(el.get("name"), el.get("dictionary"), _connectors(el, where))
+
+
 def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:
     name = el.get("name")
     where = f"{ssd_path}: system {path or name!r}"
-    elements: List[Union[System, Component]] = []
+    elements: List[Union[System, Component, SignalDictionaryReference]] = []
     container = el.find("ssd:Elements", NS)
     for child in (container if container is not None else ()):
         if not isinstance(child.tag, str):
@@ -307,6 +378,8 @@ def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:
                 type=child.get("type", "application/x-fmu-sharedlibrary"),
                 implementation=child.get("implementation", "any"),
             ))
+        elif local == "SignalDictionaryReference":
+            elements.append(_reference(child, f"{ssd_path}: signal dictionary reference {cname!r}"))
         else:
             raise SspSchemaError(f"{where}: element {local} ({cname!r}) is not supported")
     names = [e.name for e in elements]
@@ -315,7 +388,8 @@ def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:
         raise SspSchemaError(f"{where}: duplicate element names {dupes}")
     return System(name=name, elements=tuple(elements), connectors=_connectors(el, where),
                   connections=_connections(el, where),
-                  bindings=_bindings(el, ssd_path, where), description=el.get("description"))
+                  bindings=_bindings(el, ssd_path, where), description=el.get("description"),
+                  signal_dictionaries=_signal_dictionaries(el, where))
 
 
 def _default_experiment(el: Optional[etree._Element], origin: str) -> Optional[DefaultExperiment]:
@@ -368,6 +442,12 @@ def parse_ssm(root: etree._Element, path: Optional[Path]) -> ParameterMapping:
     return _parameter_mapping(root, path)
 
 
+def parse_ssb(root: etree._Element, path: Optional[Path]) -> SignalDictionary:
+    origin = str(path) if path else "<ssb>"
+    validate(root, "ssb", origin)
+    return _signal_dictionary(root, path, origin)
+
+
 def read_ssd(path: Path) -> SystemStructure:
     """Parse and validate one .ssd file (no FMU is opened)."""
     return parse_ssd(parse_file(Path(path)), Path(path))
@@ -379,3 +459,8 @@ def read_ssv(path: Path) -> ParameterSet:
 
 def read_ssm(path: Path) -> ParameterMapping:
     return parse_ssm(parse_file(Path(path)), Path(path))
+
+
+def read_ssb(path: Path) -> SignalDictionary:
+    """Parse and validate one .ssb file (a stand-alone signal dictionary)."""
+    return parse_ssb(parse_file(Path(path)), Path(path))

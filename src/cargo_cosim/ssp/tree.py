@@ -5,16 +5,16 @@ Element paths are dotted from the top-level system (which itself has path ``""``
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Mapping, Optional, Tuple
 from urllib.parse import unquote, urlparse
 
 from ..errors import SspError
 from .fmuinfo import FmuInfo, FmuVariable, read_fmu_info
 from .model import Component, Connector, Element, System, SystemStructure, Unit
 
-__all__ = ["Node", "Tree", "build_tree", "join"]
+__all__ = ["Node", "Signal", "Tree", "build_tree", "join"]
 
 _FMU_TYPES = ("application/x-fmu-sharedlibrary",)
 
@@ -37,6 +37,10 @@ class Node:
         return isinstance(self.element, Component)
 
     @property
+    def is_system(self) -> bool:
+        return isinstance(self.element, System)
+
+    @property
     def info(self) -> FmuInfo:
         """A component node's FMU (build_tree reads it for every component, or refuses the tree)."""
         if self.fmu is None:
@@ -52,11 +56,24 @@ class Node:
 
 
 @dataclass(frozen=True)
+class Signal:
+    """A signal dictionary entry as the flattening sees it (:mod:`cargo_cosim.ssp.signal_dictionary`):
+    ``endpoint`` is the one (reference path, connector) that stands for the entry in every system that references
+    its dictionary; ``label`` names the entry and its dictionary in messages."""
+
+    endpoint: Tuple[str, str]
+    label: str
+
+
+@dataclass(frozen=True)
 class Tree:
     ssd: SystemStructure
     nodes: Dict[str, Node]
     order: Tuple[str, ...]
     units: Dict[str, Unit]
+    #: (signal dictionary reference path, connector) -> the entry it names; filled by
+    #: :func:`cargo_cosim.ssp.signal_dictionary.resolve_signal_dictionaries`
+    signals: Mapping[Tuple[str, str], Signal] = field(default_factory=dict)
 
     @property
     def components(self) -> List[Node]:

@@ -1,12 +1,12 @@
-"""Write .ssd/.ssv files from the dataclasses of :mod:`cargo_cosim.ssp.model`, and pack .ssp archives.
+"""Write .ssd/.ssv/.ssb files from the dataclasses of :mod:`cargo_cosim.ssp.model`, and pack .ssp archives.
 
-Written files use the prefixes ``ssd``/``ssc``/``ssv``/``ssm``/``osp`` exactly: libcosim and ecos match element
+Written files use the prefixes ``ssd``/``ssc``/``ssv``/``ssm``/``ssb``/``osp`` exactly: libcosim and ecos match element
 names with their prefixes (``"ssd:Connector"``), not by namespace. Every written file is validated against the
 SSP 1.0 or 2.0 XSD of its ``version`` before it is saved (an SSP 2.0 document: ``SystemStructure.version`` and
 ``ParameterSet.version`` "2.0", connectors with SSP 2.0 types in ``Connector.declared_type``).
 
 Packing (SSP 1.0 packaging rules): ``SystemStructure.ssd`` at the archive root, variant .ssd files beside it,
-FMUs and .ssv/.ssm files under ``resources/``. Entries are written in sorted order with a fixed timestamp, so the
+FMUs and .ssv/.ssm/.ssb files under ``resources/``. Entries are written in sorted order with a fixed timestamp, so the
 same inputs give a byte-identical archive.
 """
 
@@ -22,14 +22,19 @@ from ..errors import SspError
 from .flat import DefaultExperiment, ScalarValue, VariableType
 from .model import (
     OSP_ANNOTATION,
+    SIGNAL_DICTIONARY_TYPE,
     STEP_SIZE_ANNOTATION,
     Component,
     Connection,
     Connector,
+    DictionaryDefinition,
+    EnumerationType,
     LinearTransformation,
     MappingTransformation,
     ParameterBinding,
     ParameterSet,
+    SignalDictionary,
+    SignalDictionaryReference,
     System,
     SystemStructure,
     Transformation,
@@ -38,7 +43,7 @@ from .model import (
 from .reader import read_ssd
 from .xmlsafe import NS, qname, validate
 
-__all__ = ["ssd_to_xml", "ssv_to_xml", "write_ssd", "write_ssv", "pack_system"]
+__all__ = ["ssd_to_xml", "ssv_to_xml", "ssb_to_xml", "write_ssd", "write_ssv", "write_ssb", "pack_system"]
 
 _ZIP_TIME = (2020, 1, 1, 0, 0, 0)
 
@@ -159,9 +164,55 @@ def _system(parent: etree._Element, system: System) -> None:
         for e in system.elements:
             if isinstance(e, System):
                 _system(holder, e)
+            elif isinstance(e, SignalDictionaryReference):
+                _connectors(_el(holder, "ssd", "SignalDictionaryReference", name=e.name, dictionary=e.dictionary),
+                            e.connectors)
             else:
                 _component(holder, e)
     _connections(se, system.connections)
+    _signal_dictionaries(se, system.signal_dictionaries)
+
+
+def _enumerations(parent: etree._Element, prefix: str, enumerations: Iterable[EnumerationType]) -> None:
+    enumerations = list(enumerations)
+    if not enumerations:
+        return
+    holder = _el(parent, prefix, "Enumerations")
+    for e in enumerations:
+        ee = _el(holder, "ssc", "Enumeration", name=e.name)
+        for item, value in e.items:
+            _el(ee, "ssc", "Item", name=item, value=str(value))
+
+
+def _signal_dictionary(parent: Optional[etree._Element], d: SignalDictionary) -> etree._Element:
+    """An ``ssb:SignalDictionary``: a file's root (``parent`` None) or inline, declaring the ``ssb`` prefix."""
+    attrs = {"version": d.version or "1.0"}
+    if parent is None:
+        root = _el(None, "ssb", "SignalDictionary", **attrs)
+    else:
+        root = etree.SubElement(parent, qname("ssb", "SignalDictionary"), attrs, nsmap={"ssb": NS["ssb"]})
+    for entry in d.entries:
+        ee = _el(root, "ssb", "DictionaryEntry", name=entry.name)
+        _el(ee, "ssc", entry.declared_type or entry.type.value,
+            unit=entry.unit if entry.type is VariableType.REAL else None,
+            name=entry.enumeration if entry.type is VariableType.ENUMERATION else None)
+        for size in entry.dimensions:
+            _el(ee, "ssc", "Dimension", size=str(size))
+    _enumerations(root, "ssb", d.enumerations)
+    _units(root, "ssb", d.units)
+    return root
+
+
+def _signal_dictionaries(parent: etree._Element, dictionaries: Iterable[DictionaryDefinition]) -> None:
+    dictionaries = list(dictionaries)
+    if not dictionaries:
+        return
+    holder = _el(parent, "ssd", "SignalDictionaries")
+    for d in dictionaries:
+        de = _el(holder, "ssd", "SignalDictionary", name=d.name, source=d.source,
+                 type=None if d.type == SIGNAL_DICTIONARY_TYPE else d.type)
+        if d.inline is not None:
+            _signal_dictionary(de, d.inline)
 
 
 def _component(parent: etree._Element, comp: Component) -> None:
@@ -201,6 +252,12 @@ def ssv_to_xml(pset: ParameterSet) -> bytes:
     return bytes(etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True))
 
 
+def ssb_to_xml(dictionary: SignalDictionary) -> bytes:
+    root = _signal_dictionary(None, dictionary)
+    validate(root, "ssb", "<generated SSB>")
+    return bytes(etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True))
+
+
 def write_ssd(ssd: SystemStructure, path: Path) -> Path:
     path = Path(path)
     path.write_bytes(ssd_to_xml(ssd))
@@ -213,6 +270,12 @@ def write_ssv(pset: ParameterSet, path: Path) -> Path:
     return path
 
 
+def write_ssb(dictionary: SignalDictionary, path: Path) -> Path:
+    path = Path(path)
+    path.write_bytes(ssb_to_xml(dictionary))
+    return path
+
+
 def _add(zf: zipfile.ZipFile, arcname: str, data: bytes, compress: bool = True) -> None:
     info = zipfile.ZipInfo(arcname, date_time=_ZIP_TIME)
     info.compress_type = zipfile.ZIP_DEFLATED if compress else zipfile.ZIP_STORED
@@ -221,7 +284,8 @@ def _add(zf: zipfile.ZipFile, arcname: str, data: bytes, compress: bool = True) 
 
 
 def pack_system(ssp_source_dir: Path, fmu_paths: Mapping[str, Path], out: Path) -> Path:
-    """Pack ``ssp_source_dir`` (SystemStructure.ssd, variant .ssd files, resources/*.ssv|*.ssm) and the FMUs.
+    """Pack ``ssp_source_dir`` (SystemStructure.ssd, variant .ssd files, resources/*.ssv|*.ssm|*.ssb) and the
+    FMUs.
 
     ``fmu_paths`` maps the archive name under ``resources/`` (e.g. ``"RoadProfile.fmu"``) to the built FMU.
     Every .ssd is validated, and every component source of every .ssd must be one of the packed files.
@@ -234,7 +298,7 @@ def pack_system(ssp_source_dir: Path, fmu_paths: Mapping[str, Path], out: Path) 
     entries = {p.name: p.read_bytes() for p in ssds}
     res = src / "resources"
     for p in sorted(res.glob("*")) if res.is_dir() else ():
-        if p.suffix.lower() in (".ssv", ".ssm") and p.is_file():
+        if p.suffix.lower() in (".ssv", ".ssm", ".ssb") and p.is_file():
             entries[f"resources/{p.name}"] = p.read_bytes()
     for name, fmu in sorted(fmu_paths.items()):
         fmu = Path(fmu)
@@ -263,5 +327,5 @@ def _components(system: System) -> Iterator[Component]:
     for e in system.elements:
         if isinstance(e, System):
             yield from _components(e)
-        else:
+        elif isinstance(e, Component):
             yield e

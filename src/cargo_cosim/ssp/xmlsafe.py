@@ -37,11 +37,13 @@ _SCHEMA_FILES = {
     "ssd": "SystemStructureDescription.xsd",
     "ssv": "SystemStructureParameterValues.xsd",
     "ssm": "SystemStructureParameterMapping.xsd",
+    "ssb": "SystemStructureSignalDictionary.xsd",
 }
 _ROOTS = {
     "ssd": f"{{{NS['ssd']}}}SystemStructureDescription",
     "ssv": f"{{{NS['ssv']}}}ParameterSet",
     "ssm": f"{{{NS['ssm']}}}ParameterMapping",
+    "ssb": f"{{{NS['ssb']}}}SignalDictionary",
 }
 _SSP2_SCHEMA_DIR = Path(__file__).resolve().parent / "schema" / "ssp2"
 #: Largest XML file we parse (an SSD of a large system is a few MB).
@@ -100,7 +102,7 @@ def parse_file(path: Path) -> etree._Element:
 
 def validate(root: etree._Element, kind: str, origin: str) -> None:
     """Check the root element and validate ``root`` against the SSP 1.0 or 2.0 XSD (by its ``version``) of
-    ``kind`` ('ssd', 'ssv', 'ssm')."""
+    ``kind`` ('ssd', 'ssv', 'ssm', 'ssb')."""
     if root.tag != _ROOTS[kind]:
         raise SspSchemaError(f"{origin}: root element is {root.tag!r}, expected {_ROOTS[kind]!r}")
     version = ssp_version(root)
