@@ -37,6 +37,7 @@ _UNITS = """  <ssd:Units>
 """
 _GAIN_CONNECTORS = """<ssd:Connectors>
           <ssd:Connector name="u" kind="input"><ssc:{R} unit="m"/></ssd:Connector>
+          <ssd:Connector name="y" kind="output"><ssc:{R}/></ssd:Connector>
           <ssd:Connector name="n_{n}" kind="{nk}"><ssc:{I}/></ssd:Connector>
           <ssd:Connector name="b_{n}" kind="{nk}"><ssc:Boolean/></ssd:Connector>
         </ssd:Connectors>"""

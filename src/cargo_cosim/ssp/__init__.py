@@ -1,10 +1,12 @@
-"""SSP 1.0 files as data: read, validate, resolve, write and pack .ssp/.ssd/.ssv/.ssm.
+"""SSP 1.0 files as data: read, validate, resolve, write and pack .ssp/.ssd/.ssv/.ssm/.ssb.
 
 Public API::
 
     load_system(path, *, variant=None, parameter_set=None, overrides=()) -> FlatSystem
     read_ssd(path) -> SystemStructure;  read_ssv(path) -> ParameterSet;  read_ssm(path) -> ParameterMapping
-    write_ssd(ssd, path);  write_ssv(parameter_set, path);  ssd_to_xml(ssd) / ssv_to_xml(pset) -> bytes
+    read_ssb(path) -> SignalDictionary
+    write_ssd(ssd, path);  write_ssv(parameter_set, path);  write_ssb(dictionary, path)
+    ssd_to_xml(ssd) / ssv_to_xml(pset) / ssb_to_xml(dictionary) -> bytes
     pack_system(ssp_source_dir, fmu_paths, out) -> Path
     unpack_ssp(path, limits=ArchiveLimits()) -> Path
 
@@ -13,7 +15,8 @@ Public API::
 stem). ``parameter_set`` is NAME (``resources/NAME.ssv``) or a path to an .ssv; its names are hierarchical
 (``road.amplitude``) and it is applied after all of the SSD's bindings. ``overrides`` are
 ``component.variable=value`` strings, typed by the FMU variable, applied last. Precedence in detail:
-:mod:`.bindings`. Connection checks and flattening (nested systems, units, transformations): :mod:`.connect`.
+:mod:`.bindings`. Connection checks and flattening (nested systems, units, transformations): :mod:`.connect`;
+signal dictionaries (SignalDictionaryReference, .ssb) become ordinary connections: :mod:`.signal_dictionary`.
 Errors: :class:`~cargo_cosim.errors.SspError` and subclasses (archive, schema, connection) and
 :class:`~cargo_cosim.errors.OptionError` for overrides; all connection problems come in one
 :class:`~cargo_cosim.errors.SspConnectionError` (``.problems`` holds them one by one).
@@ -57,18 +60,21 @@ from .flat import (
     VariableType,
 )
 from .loader import load_system
-from .reader import read_ssd, read_ssm, read_ssv
-from .writer import pack_system, ssd_to_xml, ssv_to_xml, write_ssd, write_ssv
+from .reader import read_ssb, read_ssd, read_ssm, read_ssv
+from .writer import pack_system, ssb_to_xml, ssd_to_xml, ssv_to_xml, write_ssb, write_ssd, write_ssv
 
 __all__ = [
     "load_system",
     "read_ssd",
     "read_ssv",
     "read_ssm",
+    "read_ssb",
     "write_ssd",
     "write_ssv",
+    "write_ssb",
     "ssd_to_xml",
     "ssv_to_xml",
+    "ssb_to_xml",
     "pack_system",
     "unpack_ssp",
     "ArchiveLimits",

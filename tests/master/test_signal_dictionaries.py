@@ -1,0 +1,184 @@
+"""SSP signal dictionaries on the mini FMUs: a system wired through a dictionary (inline, an .ssb file beside the
+.ssd, an .ssb inside an .ssp archive; SSP 1.0 and 2.0) runs exactly as the same system wired directly, and bad
+dictionaries are refused in one line (``run_ssp``: exit 2). The system and its closed form:
+``support/signal_dictionary_systems.py``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cargo_cosim.cli import run_ssp_main
+from cargo_cosim.errors import SspError
+from cargo_cosim.master import Algorithm, Extrapolation, SimulationSettings, simulate
+from cargo_cosim.ssp import load_system
+from cargo_cosim.ssp.flat import FlatConnection, VariableRef, VariableType
+from cargo_cosim.ssp.writer import pack_system
+
+from support.signal_dictionary_systems import dictionary_ssb, dictionary_ssd, direct_ssd, write_system
+
+VERSIONS = ["1.0", "2.0"]
+PLACEMENTS = ["inline", "ssb-beside-ssd", "ssb-in-archive"]
+SETTINGS = SimulationSettings(step_size_s=0.1, extrapolation=Extrapolation.NONE, algorithm=Algorithm.GAUSS_SEIDEL)
+
+
+def _system(tmp_path: Path, fmus, version: str, placement: str) -> Path:
+    """The dictionary system as ``placement`` says: a folder (inline, or .ssb in resources/) or a packed .ssp."""
+    folder = tmp_path / f"dictionary-{version}-{placement}"
+    if placement == "inline":
+        return write_system(folder, dictionary_ssd(version), fmus)
+    write_system(folder, dictionary_ssd(version, "resources/signals.ssb"), fmus, dictionary_ssb(version))
+    if placement == "ssb-beside-ssd":
+        return folder / "SystemStructure.ssd"  # a bare .ssd: the .ssb resolves beside it
+    fmu_names = {f"{name}.fmu": folder / "resources" / f"{name}.fmu" for name in ("MiniRoad", "MiniGain")}
+    for fmu in fmu_names.values():  # pack_system takes the FMUs from fmu_paths, the .ssb from resources/
+        fmu.rename(fmu.with_suffix(".built"))
+    return pack_system(folder, {k: v.with_suffix(".built") for k, v in fmu_names.items()}, tmp_path / "d.ssp")
+
+
+def _sorted(connections):
+    return sorted(connections, key=lambda c: (str(c.target), str(c.source)))
+
+
+def _ref(text: str) -> VariableRef:
+    owner, _, name = text.rpartition(".")
+    return VariableRef(owner, name)
+
+
+# the closed form of support/signal_dictionary_systems.py: g1.u = 6 z + 1499, sub.g2.u = z + 250.25, n mapped 1 -> 7
+EXPECTED = _sorted([
+    FlatConnection(_ref("road.z"), _ref("g1.u"), VariableType.REAL, 6.0, 1499.0),
+    FlatConnection(_ref("road.z"), _ref("sub.g2.u"), VariableType.REAL, 1.0, 250.25),
+    FlatConnection(_ref("g1.n_out"), _ref("sub.g2.n_in"), VariableType.INTEGER, mapping={1: 7}),
+    FlatConnection(_ref("g1.b_out"), _ref("sub.g2.b_in"), VariableType.BOOLEAN),
+])
+
+
+@pytest.mark.parametrize("placement", PLACEMENTS)
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_dictionary_flattens_to_the_closed_form_connections(mini_fmus, tmp_path, version, placement):
+    flat = load_system(_system(tmp_path, mini_fmus, version, placement))
+    assert _sorted(flat.connections) == EXPECTED  # exact: every factor and offset as the closed form
+    direct = load_system(write_system(tmp_path / f"direct-{version}", direct_ssd(version), mini_fmus))
+    assert _sorted(direct.connections) == EXPECTED
+
+
+@pytest.mark.parametrize("placement", PLACEMENTS)
+@pytest.mark.parametrize("version", VERSIONS)
+def test_through_a_dictionary_runs_exactly_as_wired_directly(mini_fmus, tmp_path, version, placement):
+    through = simulate(load_system(_system(tmp_path, mini_fmus, version, placement)), SETTINGS)
+    direct = simulate(load_system(write_system(tmp_path / f"direct-{version}", direct_ssd(version), mini_fmus)),
+                      SETTINGS)
+    assert through.failure is None and direct.failure is None
+    assert through.names == direct.names and len(through.time_s) == 11
+    np.testing.assert_array_equal(through.values, direct.values)  # difference 0
+    # and what the readers get, by hand (Gauss-Seidel, no extrapolation; MiniGain: y = 2 u, n_out = n_in + 1,
+    # b_out = not b_in; MiniRoad: z = 0.0005 sin(2 pi 0.33 t))
+    z = 0.0005 * np.sin(2 * np.pi * 0.33 * through.time_s[1:])
+    np.testing.assert_allclose(through.column("g1.y")[1:], 2.0 * (6.0 * z + 1499.0), rtol=1e-15)
+    np.testing.assert_allclose(through.column("sub.g2.y")[1:], 2.0 * (z + 250.25), rtol=1e-15)
+    assert through.column("sub.g2.n_out")[1:].tolist() == [8] * 10  # g1.n_out = 1, mapped to 7 by the reader's leg
+    assert through.column("sub.g2.b_out")[1:].tolist() == [0] * 10
+
+
+_WRITE_Z = ('<ssd:Connection startElement="road" startConnector="z" endElement="bus" endConnector="z">\n'
+            '        <ssc:LinearTransformation factor="2" offset="0.5"/>\n      </ssd:Connection>')
+_SUB_REFERENCE = '<ssd:SignalDictionaryReference name="bus" dictionary="signals">\n            <ssd:Connectors>'
+
+# (edit of the SSP 1.0 inline system, what the one line must say)
+BAD = {
+    "entry-not-in-dictionary": (
+        ('<ssd:Connector name="b" kind="input"/>', '<ssd:Connector name="b" kind="input"/>'
+                                                    '<ssd:Connector name="speed" kind="input"/>'),
+        "signal dictionary reference 'bus': connector 'speed' names no entry of signal dictionary 'signals' of "
+        "system 'top' (entries: z, n, b)"),
+    "dictionary-not-found": (
+        (_SUB_REFERENCE, _SUB_REFERENCE.replace('"signals"', '"signal"')),
+        "signal dictionary reference 'sub.bus': dictionary 'signal' not found in system 'sub' or any system above "
+        "it"),
+    "two-writers": (
+        ('<ssd:Connection startElement="g1" startConnector="n_out"',
+         '<ssd:Connection startElement="g1" startConnector="y" endElement="bus" endConnector="z"/>'
+         '<ssd:Connection startElement="g1" startConnector="n_out"'),
+        "entry 'z' of signal dictionary 'signals' of system 'top' has 2 writers (g1.y, road.z); an entry takes one "
+        "writer"),
+    "reader-without-writer": (
+        (_WRITE_Z, ""),
+        "entry 'z' of signal dictionary 'signals' of system 'top' is read by g1.u, sub.g2.u but has no writer"),
+    "connector-type-differs-from-entry": (
+        ('<ssd:Connector name="n" kind="input"><ssc:Integer/>', '<ssd:Connector name="n" kind="input"><ssc:Real/>'),
+        "signal dictionary reference 'bus': connector 'n' (entry 'n' of signal dictionary 'signals' of system "
+        "'top'): type mismatch: the connector is Real, the entry Integer"),
+    "reader-type-differs-from-entry": (
+        ('startElement="bus" startConnector="b" endElement="g2" endConnector="b_in"',
+         'startElement="bus" startConnector="n" endElement="g2" endConnector="b_in"'),
+        "connection bus.n -> g2.b_in in system 'sub': type mismatch Integer -> Boolean"),
+    "unit-differs-from-entry": (
+        ('<ssd:Connector name="z" kind="output"><ssc:Real unit="km"/>',
+         '<ssd:Connector name="z" kind="output"><ssc:Real unit="m"/>'),
+        "signal dictionary reference 'sub.bus': connector 'z' (entry 'z' of signal dictionary 'signals' of system "
+        "'top'): unit 'm' differs from the entry's unit 'km'"),
+    "dictionary-of-a-subsystem-is-not-seen-above-it": (
+        ('<ssd:SignalDictionaryReference name="bus" dictionary="signals">\n        <ssd:Connectors>',
+         '<ssd:SignalDictionaryReference name="bus" dictionary="inner">\n        <ssd:Connectors>'),
+        "signal dictionary reference 'bus': dictionary 'inner' not found in system 'top' or any system above it"),
+}
+
+
+def _bad_system(tmp_path: Path, fmus, case: str) -> Path:
+    (old, new), _ = BAD[case]
+    ssd = dictionary_ssd("1.0")
+    assert ssd.count(old) == 1, case  # the edit hits exactly one place of the system
+    ssd = ssd.replace(old, new)
+    if case == "dictionary-of-a-subsystem-is-not-seen-above-it":  # "inner" is defined, but in sub only
+        ssd = ssd.replace("</ssd:Connections>\n      </ssd:System>", "</ssd:Connections>\n        "
+                          '<ssd:SignalDictionaries><ssd:SignalDictionary name="inner" source="resources/x.ssb"/>'
+                          "</ssd:SignalDictionaries>\n      </ssd:System>")
+    return write_system(tmp_path / case, ssd, fmus, dictionary_ssb("1.0") if "inner" in ssd else None, "x.ssb")
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_dictionaries_are_refused_in_one_line(mini_fmus, tmp_path, case):
+    folder = _bad_system(tmp_path, mini_fmus, case)
+    with pytest.raises(SspError) as info:
+        load_system(folder)
+    message = str(info.value)
+    assert BAD[case][1] in message and "\n" not in message
+    assert str(folder / "SystemStructure.ssd") in message  # names the file
+    assert len(getattr(info.value, "problems", (message,))) == 1  # that problem and no other
+
+
+def test_a_missing_or_invalid_ssb_is_named(mini_fmus, tmp_path):
+    folder = write_system(tmp_path / "missing", dictionary_ssd("1.0", "resources/nope.ssb"), mini_fmus)
+    with pytest.raises(SspError, match=r"signal dictionary 'signals' of system 'top': source 'resources/nope.ssb' "
+                                       r"not found"):
+        load_system(folder)
+    folder = write_system(tmp_path / "invalid", dictionary_ssd("1.0", "resources/signals.ssb"), mini_fmus,
+                          dictionary_ssb("1.0").replace('" version="1.0">', '">'))
+    with pytest.raises(SspError, match=r"signals\.ssb: does not validate against the SSP 1\.0 schema "
+                                       r"SystemStructureSignalDictionary\.xsd: .*version"):
+        load_system(folder)
+
+
+def test_a_subsystem_dictionary_shadows_the_one_above(mini_fmus, tmp_path):
+    # sub defines its own "signals" (SSD: the lookup starts in the reference's own system): sub.bus now reaches
+    # that one, which nobody writes
+    ssd = dictionary_ssd("1.0").replace(
+        "</ssd:Connections>\n      </ssd:System>",
+        '</ssd:Connections>\n        <ssd:SignalDictionaries><ssd:SignalDictionary name="signals" '
+        'source="resources/signals.ssb"/></ssd:SignalDictionaries>\n      </ssd:System>')
+    folder = write_system(tmp_path / "shadow", ssd, mini_fmus, dictionary_ssb("1.0"))
+    with pytest.raises(SspError, match=r"entry 'z' of signal dictionary 'signals' of system 'sub' is read by "
+                                       r"sub\.g2\.u but has no writer"):
+        load_system(folder)
+
+
+def test_run_ssp_refuses_a_bad_dictionary_with_exit_2(mini_fmus, tmp_path, capsys):
+    folder = _bad_system(tmp_path, mini_fmus, "two-writers")
+    code = run_ssp_main([str(folder), "--step-size", "0.1", "--output", str(tmp_path / "r.csv")])
+    out, err = capsys.readouterr()
+    assert code == 2 and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1 and BAD["two-writers"][1] in err
+    assert not (tmp_path / "r.csv").exists()
