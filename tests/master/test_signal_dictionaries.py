@@ -5,6 +5,7 @@ dictionaries are refused in one line (``run_ssp``: exit 2). The system and its c
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -182,3 +183,77 @@ def test_run_ssp_refuses_a_bad_dictionary_with_exit_2(mini_fmus, tmp_path, capsy
     assert code == 2 and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1 and BAD["two-writers"][1] in err
     assert not (tmp_path / "r.csv").exists()
+
+
+# -- SSP 2.0 array and wide-integer entries (the Wide3 FMU of tests/support: vec_out = vec_in + k gains) ---------------
+_WIDE = '''<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssb="http://ssp-standard.org/SSP1/SystemStructureSignalDictionary" version="2.0" name="wide">
+  <ssd:System name="wide">
+    <ssd:Elements>{components}{reference}</ssd:Elements>
+    <ssd:Connections>{connections}</ssd:Connections>{dictionaries}
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="1"/>
+</ssd:SystemStructureDescription>
+'''
+_WIDE_CONNECTORS = ('<ssd:Connectors><ssd:Connector name="vec_{d}" kind="{k}"><ssc:Float64/><ssc:Dimension size="3"/>'
+                    '</ssd:Connector><ssd:Connector name="u64_{d}" kind="{k}"><ssc:UInt64/></ssd:Connector>'
+                    '</ssd:Connectors>')
+_WIDE_COMPONENTS = "".join(
+    f'<ssd:Component name="{name}" source="resources/Wide3.fmu">{_WIDE_CONNECTORS.format(d=d, k=k)}</ssd:Component>'
+    for name, d, k in (("a", "out", "output"), ("b", "in", "input")))
+
+
+def _connection(start: str, end: str) -> str:
+    (se, sc), (ee, ec) = start.split("."), end.split(".")
+    return f'<ssd:Connection startElement="{se}" startConnector="{sc}" endElement="{ee}" endConnector="{ec}"/>'
+
+
+def _wide_system(folder: Path, wide3_fmu: Path, through_dictionary: bool) -> Path:
+    if through_dictionary:
+        text = _WIDE.format(
+            components=_WIDE_COMPONENTS,
+            reference='<ssd:SignalDictionaryReference name="bus" dictionary="wide"><ssd:Connectors>'
+                      '<ssd:Connector name="vec" kind="inout"/><ssd:Connector name="u64" kind="inout"/>'
+                      '</ssd:Connectors></ssd:SignalDictionaryReference>',
+            connections="".join(_connection(s, e) for s, e in (("a.vec_out", "bus.vec"), ("bus.vec", "b.vec_in"),
+                                                               ("a.u64_out", "bus.u64"), ("bus.u64", "b.u64_in"))),
+            dictionaries='<ssd:SignalDictionaries><ssd:SignalDictionary name="wide"><ssb:SignalDictionary '
+                         'version="2.0"><ssb:DictionaryEntry name="vec"><ssc:Float64/><ssc:Dimension size="3"/>'
+                         '</ssb:DictionaryEntry><ssb:DictionaryEntry name="u64"><ssc:UInt64/></ssb:DictionaryEntry>'
+                         '</ssb:SignalDictionary></ssd:SignalDictionary></ssd:SignalDictionaries>')
+    else:
+        text = _WIDE.format(components=_WIDE_COMPONENTS, reference="", dictionaries="", connections=(
+            _connection("a.vec_out", "b.vec_in") + _connection("a.u64_out", "b.u64_in")))
+    (folder / "resources").mkdir(parents=True)
+    shutil.copy(wide3_fmu, folder / "resources" / "Wide3.fmu")
+    (folder / "SystemStructure.ssd").write_text(text, encoding="utf-8")
+    return folder
+
+
+def test_an_array_and_a_uint64_entry_run_as_wired_directly(wide3_fmu, tmp_path):
+    through = load_system(_wide_system(tmp_path / "through", wide3_fmu, True))
+    direct = load_system(_wide_system(tmp_path / "direct", wide3_fmu, False))
+    assert _sorted(through.connections) == _sorted(direct.connections)
+    assert sorted(f"{c.source} -> {c.target}" for c in through.connections) == [
+        "a.u64_out -> b.u64_in", "a.vec_out[1] -> b.vec_in[1]", "a.vec_out[2] -> b.vec_in[2]",
+        "a.vec_out[3] -> b.vec_in[3]"]  # an array entry: one connection per element, row-major
+    settings = SimulationSettings(step_size_s=0.1)
+    a, b = simulate(through, settings), simulate(direct, settings)
+    assert a.failure is None and a.names == b.names
+    np.testing.assert_array_equal(a.values, b.values)
+    # b's vec_in is a's vec_out of the same step (Gauss-Seidel): 1 2 3 + k (gains 1 1 1), so b.vec_out[1] = 1 + 2k
+    assert a.column("b.vec_out[1]")[1:].tolist() == [1.0 + 2 * k for k in range(1, 11)]
+
+
+def test_an_array_entry_and_a_scalar_connector_are_refused(wide3_fmu, tmp_path):
+    folder = _wide_system(tmp_path / "mismatch", wide3_fmu, True)
+    ssd = folder / "SystemStructure.ssd"
+    ssd.write_text(ssd.read_text().replace('<ssd:Connector name="vec" kind="inout"/>',
+                                           '<ssd:Connector name="vec" kind="inout"><ssc:Float64/>'
+                                           '<ssc:Dimension size="2"/></ssd:Connector>'))
+    with pytest.raises(SspError, match=r"signal dictionary reference 'bus': connector 'vec' \(entry 'vec' of signal "
+                                       r"dictionary 'wide' of system 'wide'\): array size mismatch: the connector "
+                                       r"has dimensions 2, the entry 3"):
+        load_system(folder)

@@ -55,6 +55,11 @@ def _type_name(declared: Optional[str], vtype_value: str) -> str:
     return declared or vtype_value
 
 
+def _dims(shape: Tuple[int, ...]) -> str:
+    """``3``, ``2x3``, or ``scalar`` (as :mod:`cargo_cosim.ssp.connect` writes them)."""
+    return "x".join(map(str, shape)) if shape else "scalar"
+
+
 class _Resolver:
     def __init__(self, tree: Tree, base_dir: Path, root: Optional[Path]) -> None:
         self.tree = tree
@@ -117,8 +122,8 @@ class _Resolver:
             if mine != theirs and {mine, theirs} not in _SAME_TYPE:
                 self.problem(f"{where}: type mismatch: the connector is {mine}, the entry {theirs}")
         if c.dimensions and c.dimensions != entry.dimensions:
-            self.problem(f"{where}: array size mismatch: the connector has dimensions {c.dimensions}, the entry "
-                         f"{entry.dimensions or 'none (a scalar)'}")
+            self.problem(f"{where}: array size mismatch: the connector has dimensions {_dims(c.dimensions)}, the "
+                         f"entry {_dims(entry.dimensions)}")
         if c.unit is not None:
             if entry.unit is None:
                 self.problem(f"{where}: the connector has unit {c.unit!r}, the entry has none")
