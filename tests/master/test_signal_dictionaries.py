@@ -176,6 +176,18 @@ def test_a_subsystem_dictionary_shadows_the_one_above(mini_fmus, tmp_path):
         load_system(folder)
 
 
+def test_a_parameter_value_for_a_reference_is_refused(mini_fmus, tmp_path):
+    binding = ('<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version="1.0" '
+               'name="p" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"><ssv:Parameters>'
+               '<ssv:Parameter name="bus.z"><ssv:Real value="1"/></ssv:Parameter></ssv:Parameters></ssv:ParameterSet>'
+               '</ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>')
+    ssd = dictionary_ssd("1.0").replace('<ssd:System name="top">', '<ssd:System name="top">' + binding, 1)
+    folder = write_system(tmp_path / "binding", ssd, mini_fmus)
+    with pytest.raises(SspError, match=r"SystemStructure\.ssd: element 'top' binding 1: parameter 'bus\.z' = 1\.0: "
+                                       r"'z' of 'bus' is a signal dictionary entry, not a parameter"):
+        load_system(folder)
+
+
 def test_run_ssp_refuses_a_bad_dictionary_with_exit_2(mini_fmus, tmp_path, capsys):
     folder = _bad_system(tmp_path, mini_fmus, "two-writers")
     code = run_ssp_main([str(folder), "--step-size", "0.1", "--output", str(tmp_path / "r.csv")])

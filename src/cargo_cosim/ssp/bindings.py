@@ -179,6 +179,9 @@ class _Collector:
         node = self.tree.nodes[owner]
         if node.is_component:
             return ("var", owner, name) if name in node.info.variables else None
+        if not node.is_system:  # a SignalDictionaryReference: its connectors are dictionary entries
+            raise SspError(f"{name!r} of {owner!r} is a signal dictionary entry, not a parameter (a signal "
+                           "dictionary reference takes no parameter values)")
         system = node.system
         if system.connector(name) is not None:
             return ("sys", owner, name)
@@ -221,7 +224,10 @@ class _Collector:
             name = prefix + param.name
             for entry in entries.get(name, [None]):
                 target_name = entry.target if entry is not None else name
-                target = self.resolve(owner, target_name)
+                try:
+                    target = self.resolve(owner, target_name)
+                except SspError as exc:
+                    raise SspError(f"{label}: parameter {target_name!r} = {param.value!r}: {exc}") from None
                 if target is None:
                     addressed = self.addressed_component(owner, target_name)
                     if addressed is None:
