@@ -269,3 +269,73 @@ def test_an_array_entry_and_a_scalar_connector_are_refused(wide3_fmu, tmp_path):
                                        r"dictionary 'wide' of system 'wide'\): array size mismatch: the connector "
                                        r"has dimensions 2, the entry 3"):
         load_system(folder)
+
+
+# -- a writer in the subsystem, its reader one system up, the writer's value reaching the entry through sub's output --
+_UPWARD = '''<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssb="http://ssp-standard.org/SSP1/SystemStructureSignalDictionary" version="1.0" name="upward">
+  <ssd:System name="top">
+    <ssd:Elements>
+      <ssd:Component name="road" source="resources/MiniRoad.fmu">
+        <ssd:Connectors><ssd:Connector name="z" kind="output"/></ssd:Connectors>
+      </ssd:Component>
+      <ssd:Component name="g1" source="resources/MiniGain.fmu">
+        <ssd:Connectors><ssd:Connector name="u" kind="input"/></ssd:Connectors>
+      </ssd:Component>
+      <ssd:SignalDictionaryReference name="bus" dictionary="signals">
+        <ssd:Connectors><ssd:Connector name="y" kind="output"/><ssd:Connector name="y2" kind="inout"/></ssd:Connectors>
+      </ssd:SignalDictionaryReference>
+      <ssd:System name="sub">
+        <ssd:Connectors>
+          <ssd:Connector name="u" kind="input"/><ssd:Connector name="y2" kind="output"/>
+        </ssd:Connectors>
+        <ssd:Elements>
+          <ssd:Component name="g2" source="resources/MiniGain.fmu">
+            <ssd:Connectors>
+              <ssd:Connector name="u" kind="input"/><ssd:Connector name="y" kind="output"/>
+            </ssd:Connectors>
+          </ssd:Component>
+          <ssd:SignalDictionaryReference name="bus" dictionary="signals">
+            <ssd:Connectors><ssd:Connector name="y" kind="input"/></ssd:Connectors>
+          </ssd:SignalDictionaryReference>
+        </ssd:Elements>
+        <ssd:Connections>
+          <ssd:Connection startConnector="u" endElement="g2" endConnector="u"/>
+          <ssd:Connection startElement="g2" startConnector="y" endElement="bus" endConnector="y">
+            <ssc:LinearTransformation factor="4" offset="0.5"/>
+          </ssd:Connection>
+          <ssd:Connection startElement="g2" startConnector="y" endConnector="y2"/>
+        </ssd:Connections>
+      </ssd:System>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="road" startConnector="z" endElement="sub" endConnector="u"/>
+      <ssd:Connection startElement="bus" startConnector="y" endElement="g1" endConnector="u">
+        <ssc:LinearTransformation factor="0.25" offset="-1"/>
+      </ssd:Connection>
+      <ssd:Connection startElement="sub" startConnector="y2" endElement="bus" endConnector="y2"/>
+    </ssd:Connections>
+    <ssd:SignalDictionaries>
+      <ssd:SignalDictionary name="signals">
+        <ssb:SignalDictionary version="1.0">
+          <ssb:DictionaryEntry name="y"><ssc:Real/></ssb:DictionaryEntry>
+          <ssb:DictionaryEntry name="y2"><ssc:Real/></ssb:DictionaryEntry>
+        </ssb:SignalDictionary>
+      </ssd:SignalDictionary>
+    </ssd:SignalDictionaries>
+  </ssd:System>
+</ssd:SystemStructureDescription>
+'''
+
+
+def test_a_subsystem_writes_an_entry_its_parent_reads(mini_fmus, tmp_path):
+    # g1.u = 0.25 (4 g2.y + 0.5) - 1 = g2.y - 0.875 (no units anywhere); y2 is written through sub's output
+    # connector (sub.g2.y -> sub.y2 -> bus.y2) and read by nobody: no connection, and no error
+    flat = load_system(write_system(tmp_path / "upward", _UPWARD, mini_fmus))
+    assert _sorted(flat.connections) == _sorted([
+        FlatConnection(_ref("road.z"), _ref("sub.g2.u")),
+        FlatConnection(_ref("sub.g2.y"), _ref("g1.u"), VariableType.REAL, 1.0, -0.875),
+    ])
+
