@@ -294,9 +294,13 @@ def _onto_signals(hop: _Hop, signals: Mapping[Endpoint, Signal]) -> _Hop:
 def _check_signals(ck: _Checker, hops: List[_Hop], incoming: Dict[Endpoint, List[_Hop]]) -> Dict[Endpoint, Signal]:
     """One writer per dictionary entry, and one for every entry that is read; the entries by their endpoint."""
     entries = {s.endpoint: s for s in ck.tree.signals.values()}
+    read_by: Dict[Endpoint, List[str]] = {}
+    for h in hops:
+        if h.start in entries:
+            read_by.setdefault(h.start, []).append(join(*h.end))
     for endpoint, signal in entries.items():
         writers = incoming.get(endpoint, [])
-        readers = sorted({join(*h.end) for h in hops if h.start == endpoint})
+        readers = sorted(set(read_by.get(endpoint, ())))
         if len(writers) > 1:
             sources = ", ".join(sorted(join(*h.start) for h in writers))
             ck.problem(f"{ck.origin}: {signal.label} has {len(writers)} writers ({sources}); an entry takes one "
