@@ -8,6 +8,12 @@ output/calculatedParameter, a system's own input/parameter seen from inside, a s
 side (FMU input, a system's own output, a subsystem's input/parameter); both ends have the same type; the
 transformation fits the type; units convert; every target has at most one source.
 
+Arrays (SSP 2.0): a connection of array connectors joins them element by element (same dimensions on both ends,
+row-major); ``startIndices``/``endIndices`` restrict an end to one element, one 1-based index per dimension
+(:class:`cargo_cosim.ssp.model.Connection`), so an element connects to a scalar or to another element. Each
+element is a variable of its own from here on (``x[2]``, :func:`cargo_cosim.ssp.flat.element_names`): "one
+source" holds per element, and chains through system connectors are followed element by element.
+
 Flattening: chains through system-level connectors of nested systems are followed back to the FMU output that
 drives them. Along the chain each hop converts units (unless ``suppressUnitConversion``; a connector without a
 unit takes the unit of what flows into it) and then applies its LinearTransformation (SSP 1.0: the source is
@@ -60,10 +66,16 @@ _KIND_FOR_CAUSALITY = {Causality.INPUT: ConnectorKind.INPUT, Causality.OUTPUT: C
 
 @dataclass(frozen=True)
 class _Hop:
+    """One element of one connection: ``start``/``end`` the connectors (their type, unit, kind), ``start_key``/
+    ``end_key`` the variables it joins, (owner, element name as :func:`element_names` writes it; the connector
+    name for a scalar)."""
+
     start: Endpoint
     end: Endpoint
     connection: Connection
     where: str
+    start_key: Endpoint
+    end_key: Endpoint
 
 
 @dataclass(frozen=True)
@@ -215,9 +227,14 @@ class _Checker:
                 if ts is not None and te is not None and ts is not te and (ts, te) not in _WIDENING:
                     self.problem(f"{where}: type mismatch {self.type_name(start, ts)} -> {self.type_name(end, te)}")
                     continue
-                if self.eshape(start) != self.eshape(end):
-                    self.problem(f"{where}: array size mismatch {_dims(self.eshape(start))} -> "
-                                 f"{_dims(self.eshape(end))}")
+                start_names = self.elements(start, c.start_indices, "startIndices", where)
+                end_names = self.elements(end, c.end_indices, "endIndices", where)
+                if start_names is None or end_names is None:
+                    continue
+                start_shape = () if c.start_indices else self.eshape(start)
+                end_shape = () if c.end_indices else self.eshape(end)
+                if start_shape != end_shape:
+                    self.problem(f"{where}: array size mismatch {_dims(start_shape)} -> {_dims(end_shape)}")
                     continue
                 if ts is not None and te is not None:
                     narrows = _narrows(self.type_name(start, ts), self.type_name(end, te))
@@ -234,8 +251,29 @@ class _Checker:
                     self.problem(f"{where}: {tr.type.value}MappingTransformation does not fit {t.value} "
                                  "connectors")
                     continue
-                hops.append(_Hop(start, end, c, where))
+                # an array connection is one hop per element, in row-major order on both sides
+                hops += [_Hop(start, end, c, where, (start[0], a), (end[0], b)) for a, b in zip(start_names, end_names)]
         return hops
+
+    def elements(self, ep: Endpoint, indices: Tuple[int, ...], attribute: str, where: str) -> Optional[List[str]]:
+        """The variable names a connection end joins: every element of the connector, or the one element its
+        SSP 2.0 ``startIndices``/``endIndices`` select (one 1-based index per dimension, :class:`Connection`);
+        None after a problem naming the index."""
+        shape = self.eshape(ep)
+        if not indices:
+            return element_names(ep[1], shape)
+        written = " ".join(map(str, indices))
+        if len(indices) != len(shape):
+            self.problem(f"{where}: {attribute}={written!r} gives {len(indices)} index(es) for connector "
+                         f"{join(*ep)!r} of dimensions {_dims(shape)}: one index per dimension selects one "
+                         "element (SSP 2.0; connect each element of a subset in a connection of its own)")
+            return None
+        for index, size in zip(indices, shape):
+            if not 1 <= index <= size:
+                self.problem(f"{where}: {attribute}={written!r}: index {index} is outside 1..{size} of connector "
+                             f"{join(*ep)!r} (dimensions {_dims(shape)}; indices are 1-based, as in FMI 3.0)")
+                return None
+        return [f"{ep[1]}[{','.join(map(str, indices))}]"]
 
     def mapping_of(self, hop: _Hop) -> Dict[ScalarValue, ScalarValue]:
         tr = hop.connection.transformation
@@ -284,12 +322,12 @@ def flatten_connections(tree: Tree) -> FlattenResult:
     ck = _Checker(tree)
     ck.check_component_connectors()
     hops = ck.collect_hops()
-    incoming: Dict[Endpoint, List[_Hop]] = {}
+    incoming: Dict[Endpoint, List[_Hop]] = {}  # by the variable (element) a hop drives
     for hop in hops:
-        incoming.setdefault(hop.end, []).append(hop)
+        incoming.setdefault(hop.end_key, []).append(hop)
     for end, hs in incoming.items():
         if len(hs) > 1:
-            sources = ", ".join(join(*h.start) for h in hs)
+            sources = ", ".join(join(*h.start_key) for h in hs)
             ck.problem(f"{ck.origin}: {join(*end)!r} has {len(hs)} sources ({sources}); one input takes one source")
 
     connections: List[FlatConnection] = []
@@ -300,34 +338,31 @@ def flatten_connections(tree: Tree) -> FlattenResult:
         chain = [hs[0]]
         seen = {end}
         while not tree.nodes[chain[0].start[0]].is_component:
-            up = incoming.get(chain[0].start)
-            if not up or len(up) != 1 or chain[0].start in seen:
+            up = incoming.get(chain[0].start_key)
+            if not up or len(up) != 1 or chain[0].start_key in seen:
                 break
-            seen.add(chain[0].start)
+            seen.add(chain[0].start_key)
             chain.insert(0, up[0])
-        source = chain[0].start
+        source, source_key = chain[0].start, chain[0].start_key
         # None only when neither end declares a type: passed on unchanged, as before the annotation
-        vtype = cast(VariableType, ck.etype(end) or ck.etype(source))
+        vtype = cast(VariableType, ck.etype(chain[-1].end) or ck.etype(source))
         affine, mapping = ck.chain_maps(chain, vtype)
         target = VariableRef(*end)
         target_var = tree.fmu_variable(*end)
-        shape = ck.eshape(end)
         if tree.nodes[source[0]].is_component:
             if target_var is not None and target_var.causality is Causality.PARAMETER:
                 ck.problem(f"{chain[-1].where}: FMU output {join(*source)!r} cannot drive parameter "
-                           f"{join(*end)!r} (only inputs can be connected to outputs)")
+                           f"{join(*chain[-1].end)!r} (only inputs can be connected to outputs)")
                 continue
-            # an array connection is one connection per element, in row-major order on both sides
-            for src_name, dst_name in zip(element_names(source[1], shape), element_names(end[1], shape)):
-                connections.append(FlatConnection(VariableRef(source[0], src_name), VariableRef(end[0], dst_name),
-                                                  vtype, affine[0], affine[1], mapping))
-        elif shape:
+            connections.append(FlatConnection(VariableRef(*source_key), target, vtype, affine[0], affine[1], mapping))
+        elif ck.eshape(source):
             ck.problem(f"{chain[-1].where}: the array system connector {join(*source)!r} holds no value to feed "
-                       f"{join(*end)!r} (array values through system parameters are not supported)")
+                       f"{join(*chain[-1].end)!r} (array values through system parameters are not supported)")
         else:
             feeds.append(Feed(source, target, vtype, affine, mapping))
     if ck.problems:
-        err = SspConnectionError(f"{len(ck.problems)} connection problem(s): " + " | ".join(ck.problems))
-        err.problems = tuple(ck.problems)
+        problems = list(dict.fromkeys(ck.problems))  # an array connection's elements share a problem: say it once
+        err = SspConnectionError(f"{len(problems)} connection problem(s): " + " | ".join(problems))
+        err.problems = tuple(problems)
         raise err
     return FlattenResult(tuple(connections), tuple(feeds))

@@ -37,6 +37,7 @@ __all__ = [
     "DefaultExperiment",
     "STEP_SIZE_ANNOTATION",
     "OSP_ANNOTATION",
+    "VALUE_ELEMENT_TYPES",
 ]
 
 #: Our annotation type on DefaultExperiment: ``<cc:FixedStep stepSize="..."/>``.
@@ -46,6 +47,9 @@ STEP_SIZE_ANNOTATION = "org.cargo-cosim.fixed-step"
 #: parameter set to an FMU (SSV and SSM carry only name/version/id/description), so a tool that wants the check
 #: says so in an annotation, as SSP intends for tool-specific data (SSP 1.0, "Annotations").
 FMU_GUID_ANNOTATION = "org.cargo-cosim.fmu-guid"
+#: SSV parameter types whose values may be ``ssv:Value`` children instead of the ``value`` attribute, as an array
+#: of more than one element must give them (SSP 2.0, 6___ssv.adoc); the others list every value in ``value``.
+VALUE_ELEMENT_TYPES = frozenset(("String", "Enumeration", "Binary"))
 #: libcosim's (and ecos's) annotation type: ``<osp:Algorithm><osp:FixedStepAlgorithm baseStepSize="..."/>``.
 OSP_ANNOTATION = "com.opensimulationplatform"
 
@@ -129,7 +133,12 @@ Transformation = Union[LinearTransformation, MappingTransformation]
 
 @dataclass(frozen=True)
 class Connection:
-    """``start_element``/``end_element`` None = a connector of the enclosing system itself."""
+    """``start_element``/``end_element`` None = a connector of the enclosing system itself.
+
+    ``start_indices``/``end_indices``: SSP 2.0 ``startIndices``/``endIndices``, the one element of an array
+    connector that the connection is restricted to, one 1-based index per dimension (as FMI 3.0 and the
+    attributes' introduction in the standard, modelica/ssp-standard#8, write ``A(1,1)`` as ``"1 1"``); () = the
+    whole connector."""
 
     start_element: Optional[str]
     start_connector: str
@@ -137,11 +146,18 @@ class Connection:
     end_connector: str
     suppress_unit_conversion: bool = False
     transformation: Optional[Transformation] = None
+    start_indices: Tuple[int, ...] = ()
+    end_indices: Tuple[int, ...] = ()
 
     def describe(self) -> str:
+        """``a.x -> b.y``, an element as FMI names it: ``a.v[2] -> b.m[1,3]``."""
         start = f"{self.start_element}.{self.start_connector}" if self.start_element else self.start_connector
         end = f"{self.end_element}.{self.end_connector}" if self.end_element else self.end_connector
-        return f"{start} -> {end}"
+        return f"{start}{_subscript(self.start_indices)} -> {end}{_subscript(self.end_indices)}"
+
+
+def _subscript(indices: Tuple[int, ...]) -> str:
+    return f"[{','.join(map(str, indices))}]" if indices else ""
 
 
 @dataclass(frozen=True)

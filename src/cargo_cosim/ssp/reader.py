@@ -21,6 +21,7 @@ from .model import (
     FMU_GUID_ANNOTATION,
     OSP_ANNOTATION,
     STEP_SIZE_ANNOTATION,
+    VALUE_ELEMENT_TYPES,
     BaseUnit,
     Component,
     Connection,
@@ -168,6 +169,37 @@ def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
     return tuple(out)
 
 
+def _parameter_texts(typed: etree._Element, local: str, dims: Tuple[int, ...], where: str) -> List[str]:
+    """The value texts of one ``ssv:Parameter``'s type element, row-major: its ``ssv:Value`` children, else its
+    ``value`` attribute (a list of numbers or Booleans; one String, Enumeration item or hex Binary value)."""
+    raw = typed.get("value")
+    children = typed.findall("ssv:Value", NS)  # the schema allows them on String, Enumeration and Binary only
+    line = typed.sourceline
+    if raw is not None and children:
+        raise SspSchemaError(f"{where}: {local} (line {line}) has both a value attribute and {len(children)} "
+                             "ssv:Value elements (SSP 2.0: it is an error if both are present)")
+    count = math.prod(dims)
+    if children:
+        texts = [v.get("value") for v in children]
+    elif raw is None:
+        raise SspSchemaError(f"{where}: {local} (line {line}) has neither a value attribute nor ssv:Value elements")
+    elif local in VALUE_ELEMENT_TYPES:
+        if dims and count != 1:  # one value: "array parameters with more than one element ... MUST" use Value
+            raise SspSchemaError(f"{where}: {local} array of {count} elements (dimensions "
+                                 f"{'x'.join(map(str, dims))}) gives its values in the value attribute (line "
+                                 f"{line}); SSP 2.0 requires one ssv:Value element per element")
+        texts = [raw]
+    else:
+        texts = raw.split()
+    if len(texts) != (count if dims else 1):
+        if not dims:
+            raise SspSchemaError(f"{where}: {local} (line {line}) gives {len(texts)} values for a scalar parameter "
+                                 "(an array parameter needs ssc:Dimension elements)")
+        raise SspSchemaError(f"{where}: array size mismatch: {len(texts)} values for dimensions "
+                             f"{'x'.join(map(str, dims))} ({count} elements)")
+    return texts
+
+
 def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet:
     params: List[Parameter] = []
     parameters = root.find("ssv:Parameters", NS)  # required by the schema, validated before this runs
@@ -180,21 +212,10 @@ def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet
         if local in _REFUSED_TYPES:
             raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: {_REFUSED_TYPES[local]}")
         vtype = _TYPES[local]
-        raw = typed.get("value")
         where = f"{origin}: parameter {p.get('name')!r}"
-        if raw is None:  # SSP 2.0: the values as Value elements
-            raise SspSchemaError(f"{where}: array values in ssv:Value elements are not supported (write them in "
-                                 "the value attribute, row-major)")
         dims = tuple(_dimension(d, where) for d in p.findall("ssc:Dimension", NS))
-        texts = [raw] if vtype in (VariableType.STRING, VariableType.BINARY) else raw.split()
-        if (dims and vtype in (VariableType.STRING, VariableType.BINARY)) or (not dims and len(texts) != 1):
-            raise SspSchemaError(f"{where}: {local} value {raw!r}: an array parameter needs ssc:Dimension "
-                                 "elements and a list of numbers or Booleans")
-        count = math.prod(dims)
-        if dims and len(texts) != count:
-            raise SspSchemaError(f"{where}: array size mismatch: {len(texts)} values for dimensions "
-                                 f"{'x'.join(map(str, dims))} ({count} elements)")
-        elements = tuple(_typed(text, vtype, f"{where}: {local} value", p.sourceline) for text in texts)
+        texts = _parameter_texts(typed, local, dims, where)
+        elements = tuple(_typed(text, vtype, f"{where}: {local} value", typed.sourceline) for text in texts)
         params.append(Parameter(p.get("name"), vtype, elements[0] if elements else "", typed.get("unit"),
                                 local if local not in SSP1_TYPE_NAMES else None, dims,
                                 elements if dims else ()))
@@ -283,8 +304,16 @@ def _connections(system: etree._Element, where: str) -> Tuple[Connection, ...]:
         ends = (c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
         described = ".".join(filter(None, ends[:2])) + " -> " + ".".join(filter(None, ends[2:]))
         out.append(Connection(*ends, _bool(c.get("suppressUnitConversion")),
-                              _transformation(c, f"{where}: connection {described}")))
+                              _transformation(c, f"{where}: connection {described}"),
+                              _indices(c.get("startIndices")), _indices(c.get("endIndices"))))
     return tuple(out)
+
+
+def _indices(text: Optional[str]) -> Tuple[int, ...]:
+    """An SSP 2.0 ``startIndices``/``endIndices`` list (xs:unsignedLong, schema-checked) as written; whether it
+    fits the connector is checked against its dimensions when the system is resolved
+    (:mod:`cargo_cosim.ssp.connect`)."""
+    return tuple(int(t) for t in text.split()) if text is not None else ()
 
 
 def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import zipfile
 from pathlib import Path
-from typing import Iterable, Iterator, Mapping, Optional
+from typing import Iterable, Iterator, Mapping, Optional, Tuple
 
 from lxml import etree
 
@@ -23,6 +23,7 @@ from .flat import DefaultExperiment, ScalarValue, VariableType
 from .model import (
     OSP_ANNOTATION,
     STEP_SIZE_ANNOTATION,
+    VALUE_ELEMENT_TYPES,
     Component,
     Connection,
     Connector,
@@ -89,10 +90,16 @@ def _parameter_set(parent: Optional[etree._Element], pset: ParameterSet) -> etre
     params = _el(root, "ssv", "Parameters")
     for p in pset.parameters:
         pe = _el(params, "ssv", "Parameter", name=p.name)
-        value = " ".join(_value_text(p.type, v) for v in (p.elements if p.dimensions else (p.value,)))
-        _el(pe, "ssv", p.declared_type or p.type.value, value=value,
-            unit=p.unit if p.type is VariableType.REAL else None)
-        for size in p.dimensions:  # an array parameter: its values row-major in the list above
+        local = p.declared_type or p.type.value
+        texts = [_value_text(p.type, v) for v in (p.elements if p.dimensions else (p.value,))]
+        # SSP 2.0 (6___ssv.adoc): an array of Strings, Enumeration items or Binary values gives one ssv:Value per
+        # element (required beyond one element); numbers and Booleans, and every scalar, the value attribute
+        children = bool(p.dimensions) and local in VALUE_ELEMENT_TYPES
+        te = _el(pe, "ssv", local, value=None if children else " ".join(texts),
+                 unit=p.unit if p.type is VariableType.REAL else None)
+        for text in texts if children else ():
+            _el(te, "ssv", "Value", value=text)
+        for size in p.dimensions:  # an array parameter: its values row-major, as above
             _el(pe, "ssc", "Dimension", size=str(size))
     _units(root, "ssv", pset.units)
     return root
@@ -137,6 +144,11 @@ def _transformation(parent: etree._Element, tr: Optional[Transformation]) -> Non
             _el(me, "ssc", "MapEntry", source=conv(s), target=conv(t))
 
 
+def _indices(indices: Tuple[int, ...]) -> Optional[str]:
+    """SSP 2.0 ``startIndices``/``endIndices`` (absent for a connection of whole connectors)."""
+    return " ".join(map(str, indices)) if indices else None
+
+
 def _connections(parent: etree._Element, connections: Iterable[Connection]) -> None:
     connections = list(connections)
     if not connections:
@@ -144,7 +156,8 @@ def _connections(parent: etree._Element, connections: Iterable[Connection]) -> N
     holder = _el(parent, "ssd", "Connections")
     for c in connections:
         ce = _el(holder, "ssd", "Connection", startElement=c.start_element, startConnector=c.start_connector,
-                 endElement=c.end_element, endConnector=c.end_connector,
+                 startIndices=_indices(c.start_indices), endElement=c.end_element, endConnector=c.end_connector,
+                 endIndices=_indices(c.end_indices),
                  suppressUnitConversion="true" if c.suppress_unit_conversion else None)
         if c.transformation is not None:
             _transformation(ce, c.transformation)
