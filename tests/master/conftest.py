@@ -63,3 +63,12 @@ def wide3_fmu(tmp_path_factory) -> Path:
     from support.counter3_fmu import build_wide3
 
     return build_wide3(tmp_path_factory.mktemp("wide3"))
+
+
+@pytest.fixture(scope="session")
+def arrays3_fmu(tmp_path_factory) -> Path:
+    """``tests/support/Arrays3`` (a C FMU of our own with Float64, String, Binary and Enumeration arrays in and
+    out), compiled with ``cc`` once per session."""
+    from support.counter3_fmu import build_arrays3
+
+    return build_arrays3(tmp_path_factory.mktemp("arrays3"))

@@ -20,8 +20,8 @@ from cargo_cosim.cargo.system import PARAMETER_SETS, SSP2_DIR
 from cargo_cosim.errors import SspSchemaError
 from cargo_cosim.ssp import read_ssd, read_ssv
 from cargo_cosim.ssp.flat import VariableType
-from cargo_cosim.ssp.reader import parse_ssd
-from cargo_cosim.ssp.writer import ssd_to_xml
+from cargo_cosim.ssp.reader import parse_ssd, parse_ssv
+from cargo_cosim.ssp.writer import ssd_to_xml, ssv_to_xml
 from cargo_cosim.ssp.xmlsafe import parse_bytes
 
 from support.ssp_toys import SSD_HEADER
@@ -107,6 +107,89 @@ def test_unsupported_ssp2_connectors_are_refused_naming_the_connector(element: s
     with pytest.raises(SspSchemaError, match=says) as info:
         parse_ssd(parse_bytes(_ssd("2.0", element), "t.ssd"), None)
     assert "connector 'x'" in str(info.value)
+
+
+# -- arrays: ssv:Value elements (6___ssv.adoc) and connections to one element (5___ssd.adoc startIndices) ------
+_SSV2 = ('<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" '
+         'xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="2.0" name="p"><ssv:Parameters>'
+         '{parameters}</ssv:Parameters></ssv:ParameterSet>')
+_ARRAYS = ('<ssv:Parameter name="names"><ssv:String><ssv:Value value="a b"/><ssv:Value value=""/>'
+           '<ssv:Value value="&#228;"/></ssv:String><ssc:Dimension size="3"/></ssv:Parameter>'
+           '<ssv:Parameter name="modes"><ssv:Enumeration><ssv:Value value="high"/><ssv:Value value="low"/>'
+           '</ssv:Enumeration><ssc:Dimension size="1"/><ssc:Dimension size="2"/></ssv:Parameter>'
+           '<ssv:Parameter name="blobs"><ssv:Binary><ssv:Value value="00ff"/><ssv:Value value=""/></ssv:Binary>'
+           '<ssc:Dimension size="2"/></ssv:Parameter>'
+           '<ssv:Parameter name="one"><ssv:String><ssv:Value value="only"/></ssv:String></ssv:Parameter>'
+           '<ssv:Parameter name="single"><ssv:String value="x y"/><ssc:Dimension size="1"/></ssv:Parameter>'
+           '<ssv:Parameter name="gains"><ssv:Float64 value="1.5 -2 3e3"/><ssc:Dimension size="3"/></ssv:Parameter>')
+
+
+def _ssv(parameters: str):
+    return parse_ssv(parse_bytes(_SSV2.format(parameters=parameters).encode(), "p.ssv"), Path("p.ssv"))
+
+
+def test_ssv_value_elements_give_string_enumeration_and_binary_arrays_and_are_written_back() -> None:
+    pset = _ssv(_ARRAYS)
+    got = {p.name: (p.type, p.dimensions, p.elements, p.value) for p in pset.parameters}
+    assert got == {
+        "names": (VariableType.STRING, (3,), ("a b", "", "\u00e4"), "a b"),  # one Value per element, as written
+        "modes": (VariableType.ENUMERATION, (1, 2), ("high", "low"), "high"),
+        "blobs": (VariableType.BINARY, (2,), (bytes((0, 255)), b""), bytes((0, 255))),
+        "one": (VariableType.STRING, (), (), "only"),  # a scalar may use one Value element
+        "single": (VariableType.STRING, (1,), ("x y",), "x y"),  # a one-element array may use the attribute
+        "gains": (VariableType.REAL, (3,), (1.5, -2.0, 3000.0), 1.5),
+    }
+    written = ssv_to_xml(pset)
+    # arrays of these types as Value elements (SSP 2.0 requires them beyond one element), scalars as the attribute
+    assert b'<ssv:Value value="a b"/>' in written and b'<ssv:String value="only"/>' in written
+    assert b'<ssv:Value value="00FF"/>' in written and b'<ssv:Float64 value="1.5 -2.0 3000.0"/>' in written
+    again = parse_ssv(parse_bytes(written, "again.ssv"), Path("p.ssv"))
+    assert again == pset
+
+
+@pytest.mark.parametrize("parameter, says", [
+    ('<ssv:Parameter name="n"><ssv:String value="x"><ssv:Value value="y"/></ssv:String></ssv:Parameter>',
+     r"p\.ssv: parameter 'n': String \(line 1\) has both a value attribute and 1 ssv:Value elements \(SSP 2\.0: "
+     r"it is an error if both are present\)"),
+    ('<ssv:Parameter name="g"><ssv:Float64 value="1"><ssv:Value value="2"/></ssv:Float64></ssv:Parameter>',
+     r"p\.ssv: does not validate against the SSP 2\.0 schema SystemStructureParameterValues\.xsd: .*Value"),
+    ('<ssv:Parameter name="n"><ssv:String value="a b"/><ssc:Dimension size="2"/></ssv:Parameter>',
+     r"parameter 'n': String array of 2 elements \(dimensions 2\) gives its values in the value attribute"),
+    ('<ssv:Parameter name="n"><ssv:String><ssv:Value value="a"/><ssv:Value value="b"/></ssv:String>'
+     '</ssv:Parameter>', r"parameter 'n': String \(line 1\) gives 2 values for a scalar parameter"),
+    ('<ssv:Parameter name="n"><ssv:Binary><ssv:Value value="01"/></ssv:Binary><ssc:Dimension size="2"/>'
+     '</ssv:Parameter>', r"parameter 'n': array size mismatch: 1 values for dimensions 2 \(2 elements\)"),
+    ('<ssv:Parameter name="n"><ssv:Enumeration/></ssv:Parameter>',
+     r"parameter 'n': Enumeration \(line 1\) has neither a value attribute nor ssv:Value elements"),
+], ids=["value-and-value-elements", "value-element-on-a-float64", "string-list-in-value", "two-values-for-a-scalar",
+        "value-count", "no-value"])
+def test_bad_ssv_values_are_refused_in_one_line(parameter: str, says: str) -> None:
+    with pytest.raises(SspSchemaError, match=says) as info:
+        _ssv(parameter)
+    assert "\n" not in str(info.value)
+
+
+_INDEXED = (SSD_HEADER.format(version="2.0", name="t") + '<ssd:System name="s"><ssd:Elements>'
+            '<ssd:Component name="a" source="a.fmu"><ssd:Connectors><ssd:Connector name="m" kind="output">'
+            '<ssc:Float64/><ssc:Dimension size="2"/><ssc:Dimension size="3"/></ssd:Connector></ssd:Connectors>'
+            '</ssd:Component><ssd:Component name="b" source="b.fmu"><ssd:Connectors>'
+            '<ssd:Connector name="v" kind="input"><ssc:Float64/><ssc:Dimension size="4"/></ssd:Connector>'
+            '<ssd:Connector name="x" kind="input"><ssc:Float64/></ssd:Connector></ssd:Connectors></ssd:Component>'
+            '</ssd:Elements><ssd:Connections>'
+            '<ssd:Connection startElement="a" startConnector="m" startIndices="2 3" endElement="b" endConnector="x"/>'
+            '<ssd:Connection startElement="a" startConnector="m" startIndices="1 1" endElement="b" endConnector="v" '
+            'endIndices="4"/></ssd:Connections></ssd:System></ssd:SystemStructureDescription>')
+
+
+def test_connection_indices_are_read_and_written_back() -> None:
+    first = parse_ssd(parse_bytes(_INDEXED.encode(), "t.ssd"), None)
+    to_x, to_v = first.system.connections
+    assert (to_x.start_indices, to_x.end_indices, to_x.describe()) == ((2, 3), (), "a.m[2,3] -> b.x")
+    assert (to_v.start_indices, to_v.end_indices, to_v.describe()) == ((1, 1), (4,), "a.m[1,1] -> b.v[4]")
+    written = ssd_to_xml(first)
+    assert b'startIndices="2 3"' in written and b'endIndices="4"' in written
+    again = parse_ssd(parse_bytes(written, "t.ssd"), None)
+    assert again.system == first.system
 
 
 # -- the run_ssp command line on bad SSP 2.0 input: one line, exit 2 ---------------------------------------------

@@ -18,8 +18,10 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   Enumeration (FMI 3.0 enumerations travel as Int64: through an ``int64`` scratch buffer); Binary
   (``fmi3GetBinary`` gives a size and a pointer per value, valid until the FMU's next call: copied into Python
   ``bytes`` at once; ``fmi3SetBinary`` gets pointers into ``bytes`` the master keeps alive for the call).
-  Clock variables and arrays (``<Dimension>``) are not exchanged: such variables are listed in
-  :attr:`Fmu3Component.unsupported` with the reason and refused by the checks that name them.
+  Arrays (``<Dimension>``) of every one of these types are exchanged element by element (:class:`ArrayElement`,
+  :meth:`Fmu3Component._bind_element`: the adapter keeps the whole array and gets or sets it whole). Clock
+  variables are not exchanged: they are listed in :attr:`Fmu3Component.unsupported` with the reason and refused by
+  the checks that name them.
   The converting calls have no raw form for the native loop except Boolean (a ``NativeCall`` with the scratch
   buffer: the C loop converts the same way); the others (and the 64-bit and Binary ones, whose copies the C loop
   does not do) are ``PythonCall`` objects that make the loop fall back to the Python backend, with the reason.
@@ -50,6 +52,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType, element_names
+from ..ssp.fmuinfo import array_start_texts
 from .component import (
     BoundCall,
     Causality,
@@ -122,8 +125,16 @@ class ArrayElement:
 ELEMENT_BASE = 1 << 32
 
 
-def _starts(mv: Any, n: int, master_type: VariableType) -> Tuple[ScalarValue, ...]:
-    """The start values of an array (FMI 3.0: the ``start`` attribute lists them row-major), else n zeros."""
+def _starts(mv: Any, n: int, master_type: VariableType, texts: Optional[Sequence[str]] = None,
+            ) -> Tuple[ScalarValue, ...]:
+    """The start values of an array (FMI 3.0: the ``start`` attribute lists them row-major; a String or Binary
+    array has one ``<Start value>`` child per element, ``texts``), else n zeros (empty Strings and Binaries)."""
+    if master_type in (VariableType.STRING, VariableType.BINARY):
+        texts = list(texts or ())
+        texts = texts if len(texts) == n else texts[:1] * n if len(texts) == 1 else [""] * n
+        if master_type is VariableType.STRING:
+            return tuple(texts)
+        return tuple(bytes.fromhex(t) for t in texts)  # xs:hexBinary, as the FMU's XML was validated
     texts = str(mv.start).split() if getattr(mv, "start", None) not in (None, "") else []
     if len(texts) != n:
         texts = texts[:1] * n if len(texts) == 1 else ["0"] * n  # FMI 3.0: one start value sets every element
@@ -134,10 +145,12 @@ def _starts(mv: Any, n: int, master_type: VariableType) -> Tuple[ScalarValue, ..
     return tuple(int(t) for t in texts)
 
 
-def read_variables3(model_description: Any) -> Tuple[Dict[str, VariableInfo], Dict[str, str],
-                                                      Dict[int, ArrayElement]]:
+def read_variables3(model_description: Any, text_starts: Optional[Mapping[str, Sequence[str]]] = None,
+                    ) -> Tuple[Dict[str, VariableInfo], Dict[str, str], Dict[int, ArrayElement]]:
     """(name -> :class:`VariableInfo`, name -> why it is not exchanged, element value reference ->
-    :class:`ArrayElement`) from an FMI 3.0 ``fmpy`` description; an array is listed element by element."""
+    :class:`ArrayElement`) from an FMI 3.0 ``fmpy`` description; an array is listed element by element.
+    ``text_starts``: the ``<Start>`` texts of the String and Binary arrays
+    (:func:`cargo_cosim.ssp.fmuinfo.array_start_texts`; FMPy keeps the first only)."""
     out: Dict[str, VariableInfo] = {}
     unsupported: Dict[str, str] = {}
     elements: Dict[int, ArrayElement] = {}
@@ -157,9 +170,6 @@ def read_variables3(model_description: Any) -> Tuple[Dict[str, VariableInfo], Di
             unsupported[mv.name] = _NOT_EXCHANGED.get(mv.type, f"FMI 3.0 type {mv.type} is not supported")
             continue
         shape = shapes[mv.name]
-        if shape and mv.type in ("String", "Binary"):
-            unsupported[mv.name] = f"{mv.type} arrays are not exchanged by the master"
-            continue
         unit = mv.unit
         if unit is None and mv.declaredType is not None:
             unit = getattr(mv.declaredType, "unit", None)
@@ -179,12 +189,34 @@ def read_variables3(model_description: Any) -> Tuple[Dict[str, VariableInfo], Di
             out[mv.name] = info
             continue
         n = math.prod(shape)
-        start = _starts(mv, n, entry[0])
+        start = _starts(mv, n, entry[0], (text_starts or {}).get(mv.name))
         for index, element in enumerate(element_names(mv.name, shape)):
             vr = ELEMENT_BASE + len(elements)
             elements[vr] = ArrayElement(int(mv.valueReference), index, n, mv.type, start)
             out[element] = replace(info, name=element, value_reference=vr)
     return out, unsupported, elements
+
+
+def _copy_binaries(sizes: Any, pointers: Any) -> List[bytes]:
+    """The values an ``fmi3GetBinary`` left in ``sizes``/``pointers``, copied at once: the FMU owns that memory
+    only until its next call."""
+    return [ctypes.string_at(at, size) if size and at else b"" for size, at in zip(sizes, pointers)]
+
+
+def _slot_bytes(buffer: Any, i: int) -> bytes:
+    """``buffer[i]`` of a master Binary buffer (``py_object``) as bytes; a slot never written is the empty value."""
+    try:
+        return bytes(buffer[i])
+    except ValueError:
+        return b""
+
+
+def _point_at(values: Sequence[bytes], sizes: Any, pointers: Any) -> None:
+    """Fill an ``fmi3SetBinary``'s ``valueSizes``/``values`` with ``values``: a ``c_char_p`` of bytes points
+    into the bytes object itself, which the caller keeps alive for the call."""
+    for i, value in enumerate(values):
+        sizes[i] = len(value)
+        pointers[i] = ctypes.cast(ctypes.c_char_p(value), ctypes.c_void_p).value
 
 
 class Fmu3Component(FmuComponentBase):
@@ -196,7 +228,9 @@ class Fmu3Component(FmuComponentBase):
         super().__init__(name, fmu_path, unpack_memo)
         md = self.model_description
         self.variables: Mapping[str, VariableInfo]
-        self.variables, self.unsupported, self._elements = read_variables3(md)
+        text_arrays = any(mv.type in ("String", "Binary") and getattr(mv, "shape", None) for mv in md.modelVariables)
+        self.variables, self.unsupported, self._elements = read_variables3(
+            md, array_start_texts(self._folder) if text_arrays else None)
         fmi3_type = {mv.name: mv.type for mv in md.modelVariables}
         # FMI 3.0 value references are unique within an FMU (section 2.4.7), so one map finds each one's type
         # (the master asks Enumeration values with the Integer family: fmi_type)
@@ -204,6 +238,7 @@ class Fmu3Component(FmuComponentBase):
                        if info.value_reference < ELEMENT_BASE}
         self._by_vr.update({vr: element.fmi3_type for vr, element in self._elements.items()})
         self._shadows: Dict[int, Any] = {}  # array value reference -> all its values (see _bind_element)
+        self._binary_shadows: Dict[int, List[bytes]] = {}  # the same for Binary arrays (_bind_binary_element)
         self._start_stop: Tuple[float, Optional[float]] = (0.0, None)
         self._outputs = StepOutputs()
 
@@ -356,29 +391,74 @@ class Fmu3Component(FmuComponentBase):
         the adapter keeps the array's values (from its start values, refreshed by every get) and sets them all
         with the one element changed. Converted in Python (no native form)."""
         element = self._elements[element_vr]
+        if element.fmi3_type == "Binary":
+            return self._bind_binary_element(direction, element, buffer, offset)
+        text = element.fmi3_type == "String"
         _, family, ctype, _ = _FMI3_TYPES[element.fmi3_type]
         fn = _GET_SET_BY_ADDRESS(_address(self._raw[f"fmi3{direction}{family}"]))
         shadow = self._shadows.get(element.value_reference)
         if shadow is None:
-            shadow = self._shadows[element.value_reference] = (ctype * element.n_values)(*element.start)
+            start = [str(v).encode("utf-8") for v in element.start] if text else element.start
+            shadow = self._shadows[element.value_reference] = (ctype * element.n_values)(*start)
         vr_array = (ctypes.c_uint32 * 1)(element.value_reference)
-        inst, vrs, values, n, index = (_address(self._instance), ctypes.addressof(vr_array),
-                                       ctypes.addressof(shadow), element.n_values, element.index)
+        # a get of Strings lands in a scratch array: the FMU's char pointers are valid only until its next call, so
+        # the shadow keeps copies (bytes objects the ctypes array holds)
+        scratch = (ctype * element.n_values)() if text else shadow
+        inst, vrs, n, index = (_address(self._instance), ctypes.addressof(vr_array), element.n_values,
+                               element.index)
         call: BoundCall
         if direction == "Get":
+            into = ctypes.addressof(scratch)
+
             def get() -> int:
-                status: int = fn(inst, vrs, 1, values, n)
+                status: int = fn(inst, vrs, 1, into, n)
+                if text and status <= Status.WARNING:
+                    for i in range(n):
+                        shadow[i] = scratch[i] or b""
                 buffer[offset] = shadow[index]
                 return status
             call = get
         else:
+            values = ctypes.addressof(shadow)
+
             def put() -> int:
-                shadow[index] = buffer[offset]
+                value = buffer[offset]
+                shadow[index] = (value or b"") if text else value  # a NULL String sets the empty one
                 status: int = fn(inst, vrs, 1, values, n)
                 return status
             call = put
         return PythonCall(call, f"component {self.name!r}: FMI 3.0 array elements are exchanged in Python "
-                          "(the C loop has no array access)", (vr_array, shadow))
+                          "(the C loop has no array access)", (vr_array, shadow, scratch))
+
+    def _bind_binary_element(self, direction: str, element: ArrayElement, buffer: Any, offset: int) -> BoundCall:
+        """One element of a Binary array at ``buffer[offset]`` (Python ``bytes``), as :meth:`_bind_element`: the
+        adapter keeps every element's bytes and gets or sets the array whole (``nValues`` = its size)."""
+        n, index = element.n_values, element.index
+        values = self._binary_shadows.setdefault(element.value_reference,
+                                                   [v if isinstance(v, bytes) else b"" for v in element.start])
+        fn = _BINARY_BY_ADDRESS(_address(self._raw[f"fmi3{direction}Binary"]))
+        vr_array = (ctypes.c_uint32 * 1)(element.value_reference)
+        sizes, pointers = (ctypes.c_size_t * n)(), (ctypes.c_void_p * n)()
+        inst, vrs, at_sizes, at_pointers = (_address(self._instance), ctypes.addressof(vr_array),
+                                            ctypes.addressof(sizes), ctypes.addressof(pointers))
+        call: BoundCall
+        if direction == "Get":
+            def get() -> int:
+                status: int = fn(inst, vrs, 1, at_sizes, at_pointers, n)
+                if status <= Status.WARNING:
+                    values[:] = _copy_binaries(sizes, pointers)
+                buffer[offset] = values[index]
+                return status
+            call = get
+        else:
+            def put() -> int:
+                values[index] = _slot_bytes(buffer, offset)
+                _point_at(values, sizes, pointers)
+                status: int = fn(inst, vrs, 1, at_sizes, at_pointers, n)
+                return status
+            call = put
+        return PythonCall(call, f"component {self.name!r}: FMI 3.0 array elements are exchanged in Python "
+                          "(the C loop has no array access)", (vr_array, sizes, pointers))
 
     def _bind_binary(self, direction: str, raw: Any, vr_array: Any, buffer: Any, offset: int) -> BoundCall:
         """``fmi3GetBinary``/``fmi3SetBinary`` on ``buffer[offset:offset + n]`` (Python ``bytes``; module doc)."""
@@ -392,25 +472,14 @@ class Fmu3Component(FmuComponentBase):
         if direction == "Get":
             def get() -> int:
                 status: int = fn(inst, vrs, n, at_sizes, at_pointers, n)
-                if status <= Status.WARNING:  # copy now: the FMU owns the memory only until its next call
-                    for i in range(n):
-                        at = pointers[i]
-                        buffer[offset + i] = ctypes.string_at(at, sizes[i]) if sizes[i] and at else b""
+                if status <= Status.WARNING:
+                    buffer[offset:offset + n] = _copy_binaries(sizes, pointers)
                 return status
             call = get
         else:
             def put() -> int:
-                values: List[bytes] = []
-                for i in range(n):
-                    try:
-                        value = buffer[offset + i]
-                    except ValueError:  # a py_object slot never written (no value yet): the empty value
-                        value = b""
-                    values.append(bytes(value))
-                    sizes[i] = len(value)
-                # ctypes.c_char_p of bytes points into the bytes object itself, alive in `values` for the call
-                for i, value in enumerate(values):
-                    pointers[i] = ctypes.cast(ctypes.c_char_p(value), ctypes.c_void_p).value
+                values = [_slot_bytes(buffer, offset + i) for i in range(n)]
+                _point_at(values, sizes, pointers)  # `values` keeps the bytes alive for the call
                 status: int = fn(inst, vrs, n, at_sizes, at_pointers, n)
                 return status
             call = put

@@ -9,6 +9,7 @@ variables as one type (:class:`cargo_cosim.variables.Variable`, :func:`variables
 from __future__ import annotations
 
 import functools
+import zipfile
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Dict, Optional, Tuple, Union
@@ -17,8 +18,9 @@ from ..errors import SspError
 from ..variables import Causality, Initial, Variability, Variable, VariableType
 from .flat import element_names
 from .model import BaseUnit, Unit
+from .xmlsafe import parse_bytes, parse_file
 
-__all__ = ["FmuInfo", "FmuVariable", "model_description", "read_fmu_info", "variables_of"]
+__all__ = ["FmuInfo", "FmuVariable", "array_start_texts", "model_description", "read_fmu_info", "variables_of"]
 
 FmuVariable = Variable
 """One variable of the FMU (the shared variable model)."""
@@ -26,15 +28,15 @@ FmuVariable = Variable
 _FMI_TYPES = {"Real": VariableType.REAL, "Integer": VariableType.INTEGER, "Boolean": VariableType.BOOLEAN,
               "String": VariableType.STRING, "Enumeration": VariableType.ENUMERATION,
               # FMI 3.0 types as the master exchanges them (cargo_cosim.master.fmu3 and VariableType's doc);
-              # Clock variables and arrays are not exchanged and stay out (a connector naming one is "not a
-              # variable of the FMU")
+              # Clock variables are not exchanged and stay out (a connector naming one is "not a variable of
+              # the FMU")
               "Float64": VariableType.REAL, "Float32": VariableType.REAL, "Int32": VariableType.INTEGER,
               "Int16": VariableType.INTEGER, "UInt16": VariableType.INTEGER, "Int8": VariableType.INTEGER,
               "UInt8": VariableType.INTEGER, "Int64": VariableType.INT64, "UInt32": VariableType.INT64,
               "UInt64": VariableType.UINT64, "Binary": VariableType.BINARY}
 _NUMERIC = (VariableType.REAL, VariableType.INTEGER, VariableType.INT64, VariableType.UINT64)
-# arrays the master exchanges (element by element: cargo_cosim.master.fmu3); String and Binary arrays are not
-_ARRAY_TYPES = _NUMERIC + (VariableType.BOOLEAN, VariableType.ENUMERATION)
+# arrays the master exchanges (element by element: cargo_cosim.master.fmu3)
+_ARRAY_TYPES = _NUMERIC + (VariableType.BOOLEAN, VariableType.ENUMERATION, VariableType.STRING, VariableType.BINARY)
 
 
 @dataclass(frozen=True)
@@ -125,6 +127,22 @@ def model_description(path: Path) -> Any:
         raise SspError(f"{path}: FMU file not found")
     st = described.stat()
     return _parse(path, st.st_mtime_ns, st.st_size)
+
+
+def array_start_texts(path: Path) -> Dict[str, Tuple[str, ...]]:
+    """Name -> the ``<Start value="...">`` texts, in order, of every String and Binary array of the FMI 3.0 FMU
+    at ``path`` (an .fmu file or an unpacked folder): one per element (FMI 3.0.2 section 2.4.7.4), or one for all
+    of them. FMPy's model description keeps the first only."""
+    path = Path(path).resolve()
+    if path.is_dir():
+        root = parse_file(path / "modelDescription.xml")
+    else:
+        with zipfile.ZipFile(path) as archive:
+            root = parse_bytes(archive.read("modelDescription.xml"), f"{path}: modelDescription.xml")
+    variables = root.find("ModelVariables")
+    return {v.get("name"): tuple(s.get("value", "") for s in v.findall("Start"))
+            for v in (variables if variables is not None else ()) if v.tag in ("String", "Binary")
+            and v.find("Dimension") is not None}
 
 
 @functools.lru_cache(maxsize=64)

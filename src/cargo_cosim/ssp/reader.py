@@ -200,19 +200,21 @@ def _parameter_texts(typed: etree._Element, local: str, dims: Tuple[int, ...], w
     return texts
 
 
-def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet:
+def _parameter_set(root: etree._Element, origin: Optional[Path], label: Optional[str] = None) -> ParameterSet:
+    """``label`` names an inline set (``origin`` None) in messages: the SSD and the element that holds it."""
     params: List[Parameter] = []
+    label = str(origin) if origin is not None else label or "<inline ssv>"
     parameters = root.find("ssv:Parameters", NS)  # required by the schema, validated before this runs
     for p in (parameters.findall("ssv:Parameter", NS) if parameters is not None else ()):
         typed = next((ch for ch in p if isinstance(ch.tag, str) and etree.QName(ch).namespace == NS["ssv"]
                       and etree.QName(ch).localname != "Annotations"), None)
         if typed is None:  # pragma: no cover - the schema requires the type element
-            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r} has no type element")
+            raise SspSchemaError(f"{label}: parameter {p.get('name')!r} has no type element")
         local = etree.QName(typed).localname
         if local in _REFUSED_TYPES:
-            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: {_REFUSED_TYPES[local]}")
+            raise SspSchemaError(f"{label}: parameter {p.get('name')!r}: {_REFUSED_TYPES[local]}")
         vtype = _TYPES[local]
-        where = f"{origin}: parameter {p.get('name')!r}"
+        where = f"{label}: parameter {p.get('name')!r}"
         dims = tuple(_dimension(d, where) for d in p.findall("ssc:Dimension", NS))
         texts = _parameter_texts(typed, local, dims, where)
         elements = tuple(_typed(text, vtype, f"{where}: {local} value", typed.sourceline) for text in texts)
@@ -281,7 +283,7 @@ def _bindings(parent: etree._Element, ssd_path: Optional[Path], where: str) -> T
             if pb.get("source"):
                 raise SspSchemaError(f"{where}: ParameterBinding has both a source and inline ParameterValues")
             el = _inline(pv, "ssv", "ParameterSet", "ssv", f"{where} inline ParameterValues")
-            values = _parameter_set(el, None) if el is not None else None
+            values = _parameter_set(el, None, f"{where} inline ParameterValues") if el is not None else None
         elif not pb.get("source"):
             raise SspSchemaError(f"{where}: ParameterBinding has neither a source nor ParameterValues")
         mapping = mapping_source = None
