@@ -22,7 +22,10 @@ import pytest
 from cargo_cosim.cli import run_ssp_main
 from cargo_cosim.errors import SspConnectionError, SspError
 from cargo_cosim.master import Algorithm, LoopBackend, SimulationSettings, simulate
-from cargo_cosim.ssp import load_system
+from cargo_cosim.ssp import load_system, read_ssd
+from cargo_cosim.ssp.reader import parse_ssd
+from cargo_cosim.ssp.writer import ssd_to_xml
+from cargo_cosim.ssp.xmlsafe import parse_bytes
 
 STEP_S, STOP_S = 0.1, 0.5
 
@@ -219,3 +222,68 @@ def test_run_ssp_refuses_an_index_out_of_range_with_exit_2(arrays3_fmu, tmp_path
     lines = err.strip().splitlines()
     assert code == 2 and len(lines) == 1 and "Traceback" not in err, err
     assert lines[0].startswith("run_ssp: error: ") and "startIndices='4': index 4 is outside 1..3" in lines[0]
+
+
+NESTED = '''<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="2.0" name="nested">
+  <ssd:System name="top">
+    <ssd:Elements>
+      <ssd:Component name="a" source="resources/Arrays3.fmu"><ssd:Connectors>
+        <ssd:Connector name="v_out" kind="output"><ssc:Float64/><ssc:Dimension size="3"/></ssd:Connector>
+        <ssd:Connector name="s_out" kind="output"><ssc:String/><ssc:Dimension size="3"/></ssd:Connector>
+      </ssd:Connectors></ssd:Component>
+      <ssd:System name="sub">
+        <ssd:Connectors>
+          <ssd:Connector name="V" kind="input"><ssc:Float64/><ssc:Dimension size="3"/></ssd:Connector>
+          <ssd:Connector name="S" kind="input"><ssc:String/></ssd:Connector>
+        </ssd:Connectors>
+        <ssd:Elements>
+          <ssd:Component name="b" source="resources/Arrays3.fmu"><ssd:Connectors>
+            <ssd:Connector name="x_in" kind="input"><ssc:Float64/></ssd:Connector>
+            <ssd:Connector name="w_in" kind="input"><ssc:Float64/><ssc:Dimension size="2"/></ssd:Connector>
+            <ssd:Connector name="s_in" kind="input"><ssc:String/><ssc:Dimension size="3"/></ssd:Connector>
+          </ssd:Connectors></ssd:Component>
+        </ssd:Elements>
+        <ssd:Connections>
+          <ssd:Connection startConnector="V" startIndices="2" endElement="b" endConnector="x_in"/>
+          <ssd:Connection startConnector="V" startIndices="3" endElement="b" endConnector="w_in" endIndices="1"/>
+          <ssd:Connection startConnector="S" endElement="b" endConnector="s_in" endIndices="3"/>
+        </ssd:Connections>
+      </ssd:System>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="a" startConnector="v_out" endElement="sub" endConnector="V"/>
+      <ssd:Connection startElement="a" startConnector="s_out" startIndices="1" endElement="sub" endConnector="S"/>
+    </ssd:Connections>
+  </ssd:System>
+</ssd:SystemStructureDescription>
+'''
+
+
+def test_element_connections_chain_through_system_connectors_element_by_element(arrays3_fmu, tmp_path) -> None:
+    # a.v_out drives the whole array connector sub.V; inside, its elements 2 and 3 drive b; a's String element 1
+    # drives the scalar sub.S, which drives b.s_in[3]
+    folder = tmp_path / "nested"
+    (folder / "resources").mkdir(parents=True)
+    shutil.copy(arrays3_fmu, folder / "resources" / "Arrays3.fmu")
+    (folder / "SystemStructure.ssd").write_text(NESTED)
+    system = load_system(folder)
+    assert sorted(f"{c.source} -> {c.target}" for c in system.connections) == [
+        "a.s_out[1] -> sub.b.s_in[3]", "a.v_out[2] -> sub.b.x_in", "a.v_out[3] -> sub.b.w_in[1]"]
+    result = simulate(system, SimulationSettings(step_size_s=STEP_S, stop_time_s=0.2))
+    assert result.error is None
+    # Gauss-Seidel, a before sub.b: after step k, b.x_out = a.v_out[2] + k = 2 (1 + k) + k, b.w_out[1] =
+    # a.v_out[3] + 100 k, b.s_out[3] = "A#k#k" (a.s_in[1] = "a"), b.s_out[1] = "A#k" (its own start "a")
+    assert list(result.column("sub.b.x_out")) == [0.0, 5.0, 8.0]
+    assert list(result.column("sub.b.w_out[1]")) == [0.0, 106.0, 209.0]
+    assert list(result.column("sub.b.w_out[2]")) == [0.0, 120.0, 220.0]  # w_in[2] keeps its start value 20
+    assert list(result.column("sub.b.s_out[3]")) == ["", "A#1#1", "A#2#2"]
+    assert list(result.column("sub.b.s_out[1]")) == ["", "A#1", "A#2"]
+
+
+def test_the_arrays_system_round_trips_through_the_writer(arrays3_fmu, tmp_path) -> None:
+    first = read_ssd(_system(tmp_path / "arrays", arrays3_fmu) / "SystemStructure.ssd")
+    assert any(c.start_indices == (2, 1) for c in first.system.connections)
+    again = parse_ssd(parse_bytes(ssd_to_xml(first), "written.ssd"), None)
+    assert again.system == first.system

@@ -119,7 +119,7 @@ class ArrayElement:
     index: int  # row-major position in the array
     n_values: int  # the array's element count
     fmi3_type: str
-    start: Tuple[ScalarValue, ...]  # the array's start values (zeros where it declares none)
+    start: Tuple[ScalarValue, ...]  # the array's start values (zeros, empty Strings or Binaries where it declares none)
 
 
 ELEMENT_BASE = 1 << 32
