@@ -23,6 +23,7 @@ from .model import (
     OSP_ANNOTATION,
     SIGNAL_DICTIONARY_TYPE,
     STEP_SIZE_ANNOTATION,
+    VALUE_ELEMENT_TYPES,
     BaseUnit,
     Component,
     Connection,
@@ -174,33 +175,55 @@ def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
     return tuple(out)
 
 
-def _parameter_set(root: etree._Element, origin: Optional[Path]) -> ParameterSet:
+def _parameter_texts(typed: etree._Element, local: str, dims: Tuple[int, ...], where: str) -> List[str]:
+    """The value texts of one ``ssv:Parameter``'s type element, row-major: its ``ssv:Value`` children, else its
+    ``value`` attribute (a list of numbers or Booleans; one String, Enumeration item or hex Binary value)."""
+    raw = typed.get("value")
+    children = typed.findall("ssv:Value", NS)  # the schema allows them on String, Enumeration and Binary only
+    line = typed.sourceline
+    if raw is not None and children:
+        raise SspSchemaError(f"{where}: {local} (line {line}) has both a value attribute and {len(children)} "
+                             "ssv:Value elements (SSP 2.0: it is an error if both are present)")
+    count = math.prod(dims)
+    if children:
+        texts = [v.get("value") for v in children]
+    elif raw is None:
+        raise SspSchemaError(f"{where}: {local} (line {line}) has neither a value attribute nor ssv:Value elements")
+    elif local in VALUE_ELEMENT_TYPES:
+        if dims and count != 1:  # one value: "array parameters with more than one element ... MUST" use Value
+            raise SspSchemaError(f"{where}: {local} array of {count} elements (dimensions "
+                                 f"{'x'.join(map(str, dims))}) gives its values in the value attribute (line "
+                                 f"{line}); SSP 2.0 requires one ssv:Value element per element")
+        texts = [raw]
+    else:
+        texts = raw.split()
+    if len(texts) != (count if dims else 1):
+        if not dims:
+            raise SspSchemaError(f"{where}: {local} (line {line}) gives {len(texts)} values for a scalar parameter "
+                                 "(an array parameter needs ssc:Dimension elements)")
+        raise SspSchemaError(f"{where}: array size mismatch: {len(texts)} values for dimensions "
+                             f"{'x'.join(map(str, dims))} ({count} elements)")
+    return texts
+
+
+def _parameter_set(root: etree._Element, origin: Optional[Path], label: Optional[str] = None) -> ParameterSet:
+    """``label`` names an inline set (``origin`` None) in messages: the SSD and the element that holds it."""
     params: List[Parameter] = []
+    label = str(origin) if origin is not None else label or "<inline ssv>"
     parameters = root.find("ssv:Parameters", NS)  # required by the schema, validated before this runs
     for p in (parameters.findall("ssv:Parameter", NS) if parameters is not None else ()):
         typed = next((ch for ch in p if isinstance(ch.tag, str) and etree.QName(ch).namespace == NS["ssv"]
                       and etree.QName(ch).localname != "Annotations"), None)
         if typed is None:  # pragma: no cover - the schema requires the type element
-            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r} has no type element")
+            raise SspSchemaError(f"{label}: parameter {p.get('name')!r} has no type element")
         local = etree.QName(typed).localname
         if local in _REFUSED_TYPES:
-            raise SspSchemaError(f"{origin}: parameter {p.get('name')!r}: {_REFUSED_TYPES[local]}")
+            raise SspSchemaError(f"{label}: parameter {p.get('name')!r}: {_REFUSED_TYPES[local]}")
         vtype = _TYPES[local]
-        raw = typed.get("value")
-        where = f"{origin}: parameter {p.get('name')!r}"
-        if raw is None:  # SSP 2.0: the values as Value elements
-            raise SspSchemaError(f"{where}: array values in ssv:Value elements are not supported (write them in "
-                                 "the value attribute, row-major)")
+        where = f"{label}: parameter {p.get('name')!r}"
         dims = tuple(_dimension(d, where) for d in p.findall("ssc:Dimension", NS))
-        texts = [raw] if vtype in (VariableType.STRING, VariableType.BINARY) else raw.split()
-        if (dims and vtype in (VariableType.STRING, VariableType.BINARY)) or (not dims and len(texts) != 1):
-            raise SspSchemaError(f"{where}: {local} value {raw!r}: an array parameter needs ssc:Dimension "
-                                 "elements and a list of numbers or Booleans")
-        count = math.prod(dims)
-        if dims and len(texts) != count:
-            raise SspSchemaError(f"{where}: array size mismatch: {len(texts)} values for dimensions "
-                                 f"{'x'.join(map(str, dims))} ({count} elements)")
-        elements = tuple(_typed(text, vtype, f"{where}: {local} value", p.sourceline) for text in texts)
+        texts = _parameter_texts(typed, local, dims, where)
+        elements = tuple(_typed(text, vtype, f"{where}: {local} value", typed.sourceline) for text in texts)
         params.append(Parameter(p.get("name"), vtype, elements[0] if elements else "", typed.get("unit"),
                                 local if local not in SSP1_TYPE_NAMES else None, dims,
                                 elements if dims else ()))
@@ -266,7 +289,7 @@ def _bindings(parent: etree._Element, ssd_path: Optional[Path], where: str) -> T
             if pb.get("source"):
                 raise SspSchemaError(f"{where}: ParameterBinding has both a source and inline ParameterValues")
             el = _inline(pv, "ssv", "ParameterSet", "ssv", f"{where} inline ParameterValues")
-            values = _parameter_set(el, None) if el is not None else None
+            values = _parameter_set(el, None, f"{where} inline ParameterValues") if el is not None else None
         elif not pb.get("source"):
             raise SspSchemaError(f"{where}: ParameterBinding has neither a source nor ParameterValues")
         mapping = mapping_source = None
@@ -289,7 +312,8 @@ def _connections(system: etree._Element, where: str) -> Tuple[Connection, ...]:
         ends = (c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
         described = ".".join(filter(None, ends[:2])) + " -> " + ".".join(filter(None, ends[2:]))
         out.append(Connection(*ends, _bool(c.get("suppressUnitConversion")),
-                              _transformation(c, f"{where}: connection {described}")))
+                              _transformation(c, f"{where}: connection {described}"),
+                              _indices(c.get("startIndices")), _indices(c.get("endIndices"))))
     return tuple(out)
 
 
@@ -356,6 +380,11 @@ def _reference(el: etree._Element, where: str) -> SignalDictionaryReference:
         raise SspSchemaError(f"{where}: ParameterBindings on a signal dictionary reference are not supported (its "
                              "connectors are signals of the dictionary, not parameters)")
     return SignalDictionaryReference(el.get("name"), el.get("dictionary"), _connectors(el, where))
+def _indices(text: Optional[str]) -> Tuple[int, ...]:
+    """An SSP 2.0 ``startIndices``/``endIndices`` list (xs:unsignedLong, schema-checked) as written; whether it
+    fits the connector is checked against its dimensions when the system is resolved
+    (:mod:`cargo_cosim.ssp.connect`)."""
+    return tuple(int(t) for t in text.split()) if text is not None else ()
 
 
 def _system(el: etree._Element, ssd_path: Optional[Path], path: str) -> System:
