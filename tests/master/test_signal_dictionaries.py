@@ -339,3 +339,26 @@ def test_a_subsystem_writes_an_entry_its_parent_reads(mini_fmus, tmp_path):
         FlatConnection(_ref("sub.g2.y"), _ref("g1.u"), VariableType.REAL, 1.0, -0.875),
     ])
 
+
+
+def test_an_array_entry_element_with_two_writers_or_none_is_refused(wide3_fmu, tmp_path):
+    """Writers are counted per element of an array entry (one writer each); an element read but written by no
+    connection is named (the entry with its reader)."""
+    folder = _wide_system(tmp_path / "two", wide3_fmu, True)
+    ssd = folder / "SystemStructure.ssd"
+    text = ssd.read_text()
+    # a second Wide3 'c' written into the same entry as a: every element of 'vec' gets two writers
+    second = (f'<ssd:Component name="c" source="resources/Wide3.fmu">{_WIDE_CONNECTORS.format(d="out", k="output")}'
+              '</ssd:Component>')
+    ssd.write_text(text.replace("</ssd:Elements>", second + "</ssd:Elements>").replace(
+        _connection("a.vec_out", "bus.vec"), _connection("a.vec_out", "bus.vec") + _connection("c.vec_out", "bus.vec")))
+    with pytest.raises(SspError, match=r"entry 'vec' of signal dictionary 'wide'.*\[1\] has 2 writers "
+                                       r"\(a\.vec_out\[1\], c\.vec_out\[1\]\)"):
+        load_system(folder)
+    # only element 2 written (endIndices restrict the writer's end to one element): elements 1 and 3 have no writer
+    ssd.write_text(text.replace(
+        _connection("a.vec_out", "bus.vec"),
+        '<ssd:Connection startElement="a" startConnector="vec_out" startIndices="2" endElement="bus" '
+        'endConnector="vec" endIndices="2"/>'))
+    with pytest.raises(SspError, match=r"entry 'vec' .* is read by b\.vec_in\[1\], b\.vec_in\[3\] but has no writer"):
+        load_system(folder)

@@ -355,7 +355,7 @@ def _check_signals(ck: _Checker, hops: List[_Hop], incoming: Dict[Endpoint, List
     read_by: Dict[Endpoint, List[str]] = {}
     for h in hops:
         if h.start in entries and h.start_key not in incoming:
-            read_by.setdefault(h.start, []).append(join(*h.end))
+            read_by.setdefault(h.start, []).append(join(*h.end_key))
     for endpoint, readers in read_by.items():
         ck.problem(f"{ck.origin}: {entries[endpoint].label} is read by {', '.join(sorted(set(readers)))} but has no "
                    "writer (connect an output to a reference's connector of that entry)")
