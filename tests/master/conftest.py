@@ -63,3 +63,12 @@ def wide3_fmu(tmp_path_factory) -> Path:
     from support.counter3_fmu import build_wide3
 
     return build_wide3(tmp_path_factory.mktemp("wide3"))
+
+
+@pytest.fixture(scope="session")
+def gain3_fmu(tmp_path_factory) -> Path:
+    """``tests/support/Gain3`` (a C FMU of our own: y = k u + bias on arrays of n elements, n a structural
+    parameter), compiled with ``cc`` once per session."""
+    from support.counter3_fmu import build_gain3
+
+    return build_gain3(tmp_path_factory.mktemp("gain3"))

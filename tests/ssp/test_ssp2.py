@@ -101,8 +101,9 @@ def test_ssp2_wide_integer_and_binary_connectors_keep_their_type(element: str, m
 
 @pytest.mark.parametrize("element, says", [
     ("<ssc:Clock/>", "clocks are not supported"),
-    ('<ssc:Float64/><ssc:Dimension sizeConnector="n"/>', "only fixed array sizes are supported"),
-], ids=["clock", "array-sized-by-a-connector"])
+    ("<ssc:Float64/><ssc:Dimension/>", "an unspecified array size is not supported"),
+    ('<ssc:Float64/><ssc:Dimension size="3" sizeConnector="n"/>', "has both size='3' and sizeConnector='n'"),
+], ids=["clock", "array-of-unspecified-size", "size-and-size-connector"])
 def test_unsupported_ssp2_connectors_are_refused_naming_the_connector(element: str, says: str) -> None:
     with pytest.raises(SspSchemaError, match=says) as info:
         parse_ssd(parse_bytes(_ssd("2.0", element), "t.ssd"), None)

@@ -1,5 +1,5 @@
 """Build the FMI 3.0 test FMUs of our own in ``tests/support`` (C, see their sources): ``Counter3``
-(``Counter3/counter3.c``) and ``Wide3`` (``Wide3/wide3.c``).
+(``Counter3/counter3.c``), ``Wide3`` (``Wide3/wide3.c``) and ``Gain3`` (``Gain3/gain3.c``).
 
 ``cc -shared -fPIC`` against the FMI 3.0 headers that FMPy ships; the zip holds ``modelDescription.xml`` and
 ``binaries/x86_64-linux/<Model>.so``. Used by session fixtures: no network, only a C compiler.
@@ -43,3 +43,8 @@ def build_counter3(out_dir: Path) -> Path:
 def build_wide3(out_dir: Path) -> Path:
     """Compile and zip Wide3 into ``out_dir``; return the .fmu path."""
     return build_fmu3("Wide3", out_dir)
+
+
+def build_gain3(out_dir: Path) -> Path:
+    """Compile and zip Gain3 (arrays sized by the structural parameter n) into ``out_dir``; return the .fmu path."""
+    return build_fmu3("Gain3", out_dir)

@@ -87,8 +87,10 @@ def build_components(system: FlatSystem) -> List[Component]:
     memo: Dict[Path, Path] = {}
     out: List[Component] = []
     for fc in system.components:
-        kind = Fmu3Component if read_fmu_info(fc.fmu_path).fmi_version == "3.0" else Fmu2Component
-        out.append(kind(fc.name, fc.fmu_path, memo))
+        if read_fmu_info(fc.fmu_path).fmi_version == "3.0":  # its arrays sized by the structural start values
+            out.append(Fmu3Component(fc.name, fc.fmu_path, memo, fc.start_values))
+        else:
+            out.append(Fmu2Component(fc.name, fc.fmu_path, memo))
     return out
 
 

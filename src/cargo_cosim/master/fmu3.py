@@ -50,6 +50,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType, element_names
+from ..ssp.fmuinfo import array_shapes
 from .component import (
     BoundCall,
     Causality,
@@ -134,15 +135,16 @@ def _starts(mv: Any, n: int, master_type: VariableType) -> Tuple[ScalarValue, ..
     return tuple(int(t) for t in texts)
 
 
-def read_variables3(model_description: Any) -> Tuple[Dict[str, VariableInfo], Dict[str, str],
-                                                      Dict[int, ArrayElement]]:
+def read_variables3(model_description: Any, structural: Optional[Mapping[str, ScalarValue]] = None,
+                    ) -> Tuple[Dict[str, VariableInfo], Dict[str, str], Dict[int, ArrayElement]]:
     """(name -> :class:`VariableInfo`, name -> why it is not exchanged, element value reference ->
-    :class:`ArrayElement`) from an FMI 3.0 ``fmpy`` description; an array is listed element by element."""
+    :class:`ArrayElement`) from an FMI 3.0 ``fmpy`` description; an array is listed element by element, with
+    the size that the structural parameters' values in ``structural`` give
+    (:func:`cargo_cosim.ssp.fmuinfo.array_shapes`: computed from the values the master sets, no FMU call)."""
     out: Dict[str, VariableInfo] = {}
     unsupported: Dict[str, str] = {}
     elements: Dict[int, ArrayElement] = {}
-    shapes = {mv.name: tuple(int(n) for n in getattr(mv, "shape", None) or ())
-              for mv in model_description.modelVariables}
+    shapes = array_shapes(model_description, structural)
 
     def names(name: str) -> List[str]:  # a dependency on an array is one on each of its elements
         return element_names(name, shapes.get(name, ()))
@@ -192,11 +194,20 @@ class Fmu3Component(FmuComponentBase):
 
     fmi_version = "3.0"  # the engine names the FMI 3.0 functions in its messages
 
-    def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
+    def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None,
+                 start_values: Optional[Mapping[str, ScalarValue]] = None) -> None:
+        """``start_values``: the values :meth:`set_start_values` will set (the FlatComponent's); its structural
+        parameters size the arrays (FMI 3.0: an array sized by a structural parameter has, after Configuration
+        Mode, the size of the value set there), so :attr:`variables` lists each array's elements at that size."""
         super().__init__(name, fmu_path, unpack_memo)
         md = self.model_description
         self.variables: Mapping[str, VariableInfo]
-        self.variables, self.unsupported, self._elements = read_variables3(md)
+        self.variables, self.unsupported, self._elements = read_variables3(md, start_values)
+        given = start_values or {}
+        # structural parameter -> the size its arrays were listed at (set_start_values must set that value)
+        self._sized_by: Dict[str, int] = {
+            d.variable.name: int(str(given.get(d.variable.name, d.variable.start)))
+            for mv in md.modelVariables for d in getattr(mv, "dimensions", None) or () if d.variable is not None}
         fmi3_type = {mv.name: mv.type for mv in md.modelVariables}
         # FMI 3.0 value references are unique within an FMU (section 2.4.7), so one map finds each one's type
         # (the master asks Enumeration values with the Integer family: fmi_type)
@@ -241,7 +252,15 @@ class Fmu3Component(FmuComponentBase):
                 why = self.unsupported.get(var_name)
                 raise SspError(f"component {self.name!r} ({self.fmu_path.name}): "
                                + (f"variable {var_name!r}: {why}" if why else f"no variable {var_name!r}"))
-            (structural if info.causality is Causality.STRUCTURAL_PARAMETER else others)[var_name] = value
+            if info.causality is Causality.STRUCTURAL_PARAMETER:
+                structural[var_name] = value
+                if var_name in self._sized_by and self._sized_by[var_name] != value:
+                    # the elements were listed at the size of the value given at construction
+                    raise SspError(f"component {self.name!r}: structural parameter {var_name} = {value!r} differs "
+                                   f"from {self._sized_by[var_name]}, the size its arrays were listed at "
+                                   "(give Fmu3Component the start values)")
+            else:
+                others[var_name] = value
         if structural:
             try:
                 self._slave.enterConfigurationMode()

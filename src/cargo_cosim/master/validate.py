@@ -16,7 +16,8 @@ from ..errors import OptionError, SspConnectionError
 from ..ssp.flat import FlatConnection, FlatSystem, VariableRef, VariableType
 from .component import Causality, Component, VariableInfo, fmi_type
 
-_SOURCE_CAUSALITIES = (Causality.OUTPUT, Causality.PARAMETER, Causality.CALCULATED_PARAMETER)
+# a local is connected as an output (SSP 2.0 connector kind 'local'; FMI 3.0 lets a master get it)
+_SOURCE_CAUSALITIES = (Causality.OUTPUT, Causality.PARAMETER, Causality.CALCULATED_PARAMETER, Causality.LOCAL)
 
 
 @dataclass(frozen=True)
@@ -68,8 +69,8 @@ def resolve_connections(system: FlatSystem, components: Sequence[Component]) -> 
             ok = False
         if src.info.causality not in _SOURCE_CAUSALITIES:
             problems.append(
-                f"{where}: source causality is {src.info.causality.value!r}, expected output, parameter or "
-                "calculatedParameter"
+                f"{where}: source causality is {src.info.causality.value!r}, expected output, parameter, "
+                "calculatedParameter or local"
             )
             ok = False
         if not _carries(fmi_type(src.info.type), fmi_type(dst.info.type)):

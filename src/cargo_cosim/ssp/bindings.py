@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Dict, List, Mapping, Optional, Tuple
+from typing import Callable, Dict, List, Mapping, Optional, Tuple
 
 from ..errors import SspError
 from ..variables import coerce as to_type
@@ -56,7 +56,7 @@ from .reader import read_ssm, read_ssv
 from .tree import Tree, resolve_source
 from .units import apply, conversion, maybe_unit
 
-__all__ = ["Assignment", "collect_bindings", "coerce"]
+__all__ = ["Assignment", "bound_values", "collect_bindings", "coerce"]
 
 Target = Tuple[str, str, str]  # ("var" | "sys", owner path, variable or connector name)
 
@@ -130,10 +130,13 @@ def _outside_type(value: ScalarValue, fmi_type: Optional[str]) -> Optional[str]:
 
 
 class _Collector:
-    def __init__(self, tree: Tree, base_dir: Path, root: Optional[Path]) -> None:
+    def __init__(self, tree: Tree, base_dir: Path, root: Optional[Path],
+                 wanted: Optional[Callable[[Target], bool]] = None) -> None:
         self.tree = tree
         self.base_dir = base_dir
         self.root = root
+        #: None: every name; else only names that resolve to a target it accepts (:func:`bound_values`)
+        self.wanted = wanted
         self.assignments: Dict[Target, Assignment] = {}
         self.warnings: List[str] = []
         self.unknown: List[str] = []
@@ -222,6 +225,8 @@ class _Collector:
             for entry in entries.get(name, [None]):
                 target_name = entry.target if entry is not None else name
                 target = self.resolve(owner, target_name)
+                if self.wanted is not None and (target is None or not self.wanted(target)):
+                    continue  # the other names are collected (and their problems reported) by collect_bindings
                 if target is None:
                     addressed = self.addressed_component(owner, target_name)
                     if addressed is None:
@@ -285,16 +290,15 @@ class _Collector:
                                self.load_mapping(binding, where), (0, -node.depth, seq), where)
 
 
-def collect_bindings(tree: Tree, base_dir: Path, root: Optional[Path], feeds: Tuple[Feed, ...],
-                     parameter_set: Optional[ParameterSet]) -> Tuple[Dict[str, Dict[str, ScalarValue]], List[str]]:
-    """Start values per component path (FMU variable -> typed value) and the warnings about ignored names."""
-    c = _Collector(tree, base_dir, root)
+def _collected(tree: Tree, base_dir: Path, root: Optional[Path], feeds: Tuple[Feed, ...],
+               parameter_set: Optional[ParameterSet], wanted: Optional[Callable[[Target], bool]]) -> _Collector:
+    c = _Collector(tree, base_dir, root, wanted)
     c.collect()
     if parameter_set is not None:
         c.apply_set("", parameter_set, "", None, (1, 0, 0), str(parameter_set.source_file))
     for feed in feeds:
-        a = c.assignments.get(("sys",) + feed.system_connector)
-        if a is None:
+        a = None if feed.from_constant else c.assignments.get(("sys",) + feed.system_connector)
+        if a is None:  # an undriven system connector without a value; a constant's value: ssp.structural
             continue
         value = a.value
         if feed.type is VariableType.REAL:
@@ -305,6 +309,24 @@ def collect_bindings(tree: Tree, base_dir: Path, root: Optional[Path], feeds: Tu
         old = c.assignments.get(target)
         if old is None or old.priority <= a.priority:
             c.assignments[target] = Assignment(a.priority, value, a.origin)
+    return c
+
+
+def bound_values(tree: Tree, base_dir: Path, root: Optional[Path], feeds: Tuple[Feed, ...],
+                 parameter_set: Optional[ParameterSet], wanted: Callable[[Target], bool],
+                 ) -> Dict[Target, ScalarValue]:
+    """The values that the bindings (and ``feeds``) give the targets ``wanted`` accepts, by the same precedence
+    as :func:`collect_bindings`; names that resolve to other targets, or to none, are passed over. The
+    structural stage (:mod:`cargo_cosim.ssp.structural`) asks it for structural parameters and system
+    connectors before the arrays they size have their size."""
+    c = _collected(tree, base_dir, root, feeds, parameter_set, wanted)
+    return {target: a.value for target, a in c.assignments.items()}
+
+
+def collect_bindings(tree: Tree, base_dir: Path, root: Optional[Path], feeds: Tuple[Feed, ...],
+                     parameter_set: Optional[ParameterSet]) -> Tuple[Dict[str, Dict[str, ScalarValue]], List[str]]:
+    """Start values per component path (FMU variable -> typed value) and the warnings about ignored names."""
+    c = _collected(tree, base_dir, root, feeds, parameter_set, None)
     if c.unknown:
         raise SspError(f"{len(c.unknown)} unknown parameter name(s): " + "; ".join(c.unknown))
     values: Dict[str, Dict[str, ScalarValue]] = {n.path: {} for n in tree.components}

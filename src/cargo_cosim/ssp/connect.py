@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from typing import Dict, List, Optional, Tuple, cast
 
 from ..errors import SspConnectionError
-from ..variables import Causality
+from ..variables import Causality, Variability
 from .flat import INTEGER_RANGES, FlatConnection, ScalarValue, VariableRef, VariableType, element_names
 from .model import Connection, ConnectorKind, LinearTransformation, MappingTransformation, Unit
 from .tree import Tree, join
@@ -55,7 +55,32 @@ def _narrows(source: str, target: str) -> Optional[str]:
 
 _KIND_FOR_CAUSALITY = {Causality.INPUT: ConnectorKind.INPUT, Causality.OUTPUT: ConnectorKind.OUTPUT,
                        Causality.PARAMETER: ConnectorKind.PARAMETER,
-                       Causality.CALCULATED_PARAMETER: ConnectorKind.CALCULATED_PARAMETER}
+                       Causality.CALCULATED_PARAMETER: ConnectorKind.CALCULATED_PARAMETER,
+                       Causality.STRUCTURAL_PARAMETER: ConnectorKind.STRUCTURAL_PARAMETER,
+                       Causality.LOCAL: ConnectorKind.LOCAL}
+
+_K = ConnectorKind
+#: The SSP 2.0 kinds (5___ssd.adoc, Connector "kind"); a connection with one of them at either end must be one
+#: of the "Allowed Connections" of SSP 2.0 (:data:`_ALLOWED`). Connections of the SSP 1.0 kinds keep the SSP 1.0
+#: per-end rules of ``_Checker._end``.
+_SSP2_KINDS = (_K.STRUCTURAL_PARAMETER, _K.CONSTANT, _K.LOCAL)
+#: SSP 2.0 5___ssd.adoc "Allowed Connections": (source is the system's own connector, source kind, destination
+#: is the system's own connector, destination kind), "System" rows as True, "Element" rows as False
+_ALLOWED = frozenset(
+    [(True, _K.STRUCTURAL_PARAMETER, True, k) for k in (_K.CALCULATED_PARAMETER, _K.OUTPUT, _K.LOCAL)]
+    + [(True, _K.STRUCTURAL_PARAMETER, False, k) for k in (_K.STRUCTURAL_PARAMETER, _K.PARAMETER, _K.INPUT, _K.INOUT)]
+    + [(True, _K.PARAMETER, True, k) for k in (_K.CALCULATED_PARAMETER, _K.OUTPUT, _K.LOCAL)]
+    + [(True, _K.PARAMETER, False, k) for k in (_K.PARAMETER, _K.INPUT, _K.INOUT)]
+    + [(True, _K.INPUT, True, k) for k in (_K.OUTPUT, _K.LOCAL)]
+    + [(True, _K.INPUT, False, k) for k in (_K.INPUT, _K.INOUT)]
+    + [(False, _K.CONSTANT, False, k) for k in (_K.STRUCTURAL_PARAMETER, _K.PARAMETER, _K.INPUT, _K.INOUT)]
+    + [(False, _K.CONSTANT, True, k) for k in (_K.CONSTANT, _K.CALCULATED_PARAMETER, _K.OUTPUT, _K.LOCAL)]
+    + [(False, _K.CALCULATED_PARAMETER, False, k) for k in (_K.PARAMETER, _K.INPUT, _K.INOUT)]
+    + [(False, k, True, d) for k in (_K.CALCULATED_PARAMETER,) for d in (_K.CALCULATED_PARAMETER, _K.OUTPUT, _K.LOCAL)]
+    + [(False, k, False, d) for k in (_K.OUTPUT, _K.LOCAL) for d in (_K.INPUT, _K.INOUT)]
+    + [(False, _K.INOUT, False, _K.INPUT)]
+    + [(False, k, True, d) for k in (_K.OUTPUT, _K.LOCAL, _K.INOUT) for d in (_K.OUTPUT, _K.LOCAL)]
+)
 
 
 @dataclass(frozen=True)
@@ -75,6 +100,9 @@ class Feed:
     type: VariableType
     affine: Affine = (1.0, 0.0)
     mapping: Optional[Dict[ScalarValue, ScalarValue]] = None
+    #: True: ``system_connector`` is an element's constant (component path, FMU variable), whose start value
+    #: feeds the target (SSP 2.0 "Element constant -> Element structuralParameter / parameter / input")
+    from_constant: bool = False
 
 
 @dataclass(frozen=True)
@@ -148,7 +176,11 @@ class _Checker:
                 if c.dimensions != var.shape:  # SSP 2.0: no ssc:Dimension = a scalar connector
                     self.problem(f"{where}: array size mismatch: the connector has dimensions "
                                  f"{_dims(c.dimensions)}, the FMU variable {_dims(var.shape)}")
-                if _KIND_FOR_CAUSALITY.get(var.causality) is not c.kind:
+                if c.kind is ConnectorKind.CONSTANT:  # SSP 2.0: a constant is an FMI variability, not a causality
+                    if var.variability is not Variability.CONSTANT:
+                        self.problem(f"{where}: kind 'constant' needs an FMU variable of variability 'constant', "
+                                     f"not {var.variability.value!r} (causality {var.causality.value!r})")
+                elif _KIND_FOR_CAUSALITY.get(var.causality) is not c.kind:
                     self.problem(f"{where}: kind {c.kind.value!r} does not match the FMU variable's causality "
                                  f"{var.causality.value!r}")
                 if c.type is not None and c.type is not var.type:
@@ -186,18 +218,40 @@ class _Checker:
         if node.is_component and conn.name not in node.info.variables:
             return None  # reported by check_component_connectors
         kind = conn.kind
-        if as_start:
-            ok = kind in ((ConnectorKind.INPUT, ConnectorKind.PARAMETER, ConnectorKind.INOUT) if inner else
-                          (ConnectorKind.OUTPUT, ConnectorKind.CALCULATED_PARAMETER, ConnectorKind.INOUT))
+        if as_start:  # the SSP 2.0 kinds: the pair is checked against SSP 2.0's table (_allowed)
+            ok = kind in ((_K.INPUT, _K.PARAMETER, _K.INOUT, _K.STRUCTURAL_PARAMETER) if inner else
+                          (_K.OUTPUT, _K.CALCULATED_PARAMETER, _K.INOUT, _K.CONSTANT, _K.LOCAL))
         else:
-            ok = kind in ((ConnectorKind.OUTPUT, ConnectorKind.INOUT) if inner else
-                          (ConnectorKind.INPUT, ConnectorKind.PARAMETER, ConnectorKind.INOUT))
+            ok = kind in ((_K.OUTPUT, _K.INOUT, _K.LOCAL, _K.CONSTANT) if inner else
+                          (_K.INPUT, _K.PARAMETER, _K.INOUT, _K.STRUCTURAL_PARAMETER))
         if not ok:
             side = "start" if as_start else "end"
             self.problem(f"{where}: connector {join(owner, connector)!r} of kind {kind.value!r} cannot be the "
                          f"{side} of a connection")
             return None
         return (owner, connector)
+
+    def _allowed(self, system_path: str, start: Endpoint, end: Endpoint, where: str) -> bool:
+        """A connection with an SSP 2.0 kind at either end is one of SSP 2.0's "Allowed Connections"
+        (:data:`_ALLOWED`); a problem naming both ends otherwise. A structural parameter takes its value from a
+        system structuralParameter connector (bound by a parameter set) or from an element's constant only: the
+        value must be known before the FMU leaves Configuration Mode, before any output has a value."""
+        sc, ec = self.tree.connector(*start), self.tree.connector(*end)
+        if sc is None or ec is None or (sc.kind not in _SSP2_KINDS and ec.kind not in _SSP2_KINDS):
+            return True
+        s_inner, e_inner = start[0] == system_path, end[0] == system_path
+        if (s_inner, sc.kind, e_inner, ec.kind) in _ALLOWED:
+            return True
+        if ec.kind is _K.STRUCTURAL_PARAMETER:
+            self.problem(f"{where}: {join(*start)!r} (kind {sc.kind.value!r}) cannot drive the structural "
+                         f"parameter {join(*end)!r}: its value must be known in Configuration Mode, before "
+                         "initialization (connect an element's constant or a system structuralParameter connector)")
+        else:
+            owner = {True: "system", False: "element"}
+            self.problem(f"{where}: a connection from the {owner[s_inner]} connector {join(*start)!r} of kind "
+                         f"{sc.kind.value!r} to the {owner[e_inner]} connector {join(*end)!r} of kind "
+                         f"{ec.kind.value!r} is not one of SSP 2.0's allowed connections")
+        return False
 
     def collect_hops(self) -> List[_Hop]:
         hops: List[_Hop] = []
@@ -209,7 +263,7 @@ class _Checker:
                 where = f"{self.origin}: connection {c.describe()} in system {node.element.name!r}"
                 start = self._end(path, c.start_element, c.start_connector, where, True)
                 end = self._end(path, c.end_element, c.end_connector, where, False)
-                if start is None or end is None:
+                if start is None or end is None or not self._allowed(path, start, end, where):
                     continue
                 ts, te = self.etype(start), self.etype(end)
                 if ts is not None and te is not None and ts is not te and (ts, te) not in _WIDENING:
@@ -312,6 +366,13 @@ def flatten_connections(tree: Tree) -> FlattenResult:
         target = VariableRef(*end)
         target_var = tree.fmu_variable(*end)
         shape = ck.eshape(end)
+        source_connector = tree.connector(*source)
+        if source_connector is not None and source_connector.kind is ConnectorKind.CONSTANT:
+            # known before instantiation (an FMU constant's start value): a start value of the target, never a
+            # connection the master copies (cargo_cosim.ssp.structural.constant_values)
+            feeds.extend(Feed((source[0], s), VariableRef(end[0], d), vtype, affine, mapping, from_constant=True)
+                         for s, d in zip(element_names(source[1], shape), element_names(end[1], shape)))
+            continue
         if tree.nodes[source[0]].is_component:
             if target_var is not None and target_var.causality is Causality.PARAMETER:
                 ck.problem(f"{chain[-1].where}: FMU output {join(*source)!r} cannot drive parameter "

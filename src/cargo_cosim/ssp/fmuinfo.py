@@ -11,14 +11,14 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Dict, Optional, Tuple, Union
+from typing import Any, Dict, Mapping, Optional, Tuple, Union
 
 from ..errors import SspError
 from ..variables import Causality, Initial, Variability, Variable, VariableType
 from .flat import element_names
 from .model import BaseUnit, Unit
 
-__all__ = ["FmuInfo", "FmuVariable", "model_description", "read_fmu_info", "variables_of"]
+__all__ = ["FmuInfo", "FmuVariable", "array_shapes", "model_description", "read_fmu_info", "variables_of"]
 
 FmuVariable = Variable
 """One variable of the FMU (the shared variable model)."""
@@ -50,10 +50,39 @@ class FmuInfo:
     other_interfaces: Tuple[str, ...] = ()
 
 
-def variables_of(md: Any) -> Dict[str, Variable]:
+def array_shapes(md: Any, structural: Optional[Mapping[str, object]] = None) -> Dict[str, Tuple[int, ...]]:
+    """Name -> the dimensions of each variable of an ``fmpy`` model description (() for a scalar) with the
+    structural parameters at the values of ``structural`` (variable name -> value; the others at their start).
+
+    FMI 3.0 (section 2.4.7.6, ``<Dimension>``): a dimension is its ``start``, or the value of the structural
+    parameter (or constant) its ``valueReference`` names. So once the master has chosen the structural
+    parameters' values, the sizes follow from them without asking the FMU: the SSP loader checks connectors
+    against these shapes, and :class:`cargo_cosim.master.fmu3.Fmu3Component` lists its array elements by them.
+    A value that is not a size (negative, not an integer) is refused naming the parameter."""
+    given = structural or {}
+    shapes: Dict[str, Tuple[int, ...]] = {}
+    for v in md.modelVariables:
+        shape = []
+        for d in getattr(v, "dimensions", None) or ():
+            if d.start is not None:
+                shape.append(int(d.start))
+                continue
+            sizing = d.variable  # fmpy resolves the valueReference to the variable
+            value = given.get(sizing.name, sizing.start)
+            if isinstance(value, bool) or not isinstance(value, (int, str)) or not str(value).strip().isdigit():
+                raise SspError(f"{sizing.name} = {value!r} sizes the array {v.name!r}: an array size must be an "
+                               "integer >= 0")
+            shape.append(int(value))
+        shapes[v.name] = tuple(shape)
+    return shapes
+
+
+def variables_of(md: Any, structural: Optional[Mapping[str, object]] = None) -> Dict[str, Variable]:
     """Name -> :class:`Variable` of the variables of an ``fmpy`` model description that the master exchanges:
     FMI 2.0 and 3.0 scalars, and the elements of the arrays it exchanges (``element_names``: ``x[1]``, ... each a
-    scalar of the array's kind); other types left out (a connector naming one is "not a variable of the FMU")."""
+    scalar of the array's kind); other types left out (a connector naming one is "not a variable of the FMU").
+    Arrays have the sizes that the structural parameters' values in ``structural`` give (:func:`array_shapes`)."""
+    shapes = array_shapes(md, structural)
     depends: Dict[str, Optional[Tuple[str, ...]]] = {}
     for unknown in getattr(md, "outputs", None) or ():
         deps = unknown.dependencies
@@ -61,7 +90,7 @@ def variables_of(md: Any) -> Dict[str, Variable]:
     variables: Dict[str, Variable] = {}
     for v in md.modelVariables:
         vtype = _FMI_TYPES.get(v.type)
-        shape = tuple(int(n) for n in getattr(v, "shape", None) or ())
+        shape = shapes[v.name]
         if vtype is None or (shape and vtype not in _ARRAY_TYPES):
             continue
         declared = v.declaredType

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Dict, Mapping, Optional, Sequence, Tuple, Union
 
 from ..errors import OptionError, SspError
-from ..variables import coerce
+from ..variables import Causality, coerce
 from .archive import unpack_ssp
 from .bindings import collect_bindings
 from .connect import flatten_connections
@@ -15,6 +15,7 @@ from .flat import INTEGER_RANGES, DefaultExperiment, FlatComponent, FlatSystem, 
 from .fmuinfo import FmuInfo
 from .model import ParameterSet, SystemStructure
 from .reader import read_ssd, read_ssv
+from .structural import Override, configure, constant_values
 from .tree import Node, Tree, build_tree
 
 __all__ = ["load_system", "locate", "parse_override", "register_variant_aliases"]
@@ -130,9 +131,14 @@ def _fmu(node: Node) -> FmuInfo:
 
 def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_set: Optional[ParameterSet],
             overrides: Sequence[str]) -> FlatSystem:
+    # the structural stage first (ssp.structural): the structural parameters' values give the arrays their
+    # sizes, which every check below then sees
     tree = build_tree(ssd, folder, root)
+    tree = configure(tree, folder, root, parameter_set, _structural_overrides(tree, overrides))
     flat = flatten_connections(tree)
     values, warnings = collect_bindings(tree, folder, root, flat.feeds, parameter_set)
+    for comp, fed in constant_values(tree, flat.feeds).items():  # a connection from a constant beats a binding
+        values[comp].update(fed)
     for text in overrides:
         comp, var, value = parse_override(tree, text)
         values[comp][var] = value
@@ -143,6 +149,21 @@ def resolve(ssd: SystemStructure, folder: Path, root: Optional[Path], parameter_
     return FlatSystem(name=ssd.name, components=components, connections=flat.connections,
                       default_experiment=ssd.default_experiment or DefaultExperiment(),
                       source_file=ssd.source_file, warnings=tuple(warnings))
+
+
+def _structural_overrides(tree: Tree, overrides: Sequence[str]) -> Tuple[Override, ...]:
+    """The ``--set`` values of structural parameters, for the structural stage; the others (an array element
+    ``x[4]`` may exist only once ``n`` is applied) are parsed, and any bad one reported, after it."""
+    out = []
+    for text in overrides:
+        try:
+            comp, var_name, value = parse_override(tree, text)
+        except OptionError:
+            continue
+        var = tree.fmu_variable(comp, var_name)
+        if var is not None and var.causality is Causality.STRUCTURAL_PARAMETER:
+            out.append((comp, var_name, value))
+    return tuple(out)
 
 
 def _check_ranges(tree: Tree, values: Dict[str, Dict[str, ScalarValue]], source: Optional[Path]) -> None:

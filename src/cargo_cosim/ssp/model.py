@@ -85,11 +85,19 @@ class EnumerationType:
 
 
 class ConnectorKind(enum.Enum):
+    """SSP ``kind`` of a connector; the last three are SSP 2.0's (5___ssd.adoc, Connector "kind"): a structural
+    parameter (an FMI 3.0 ``causality="structuralParameter"`` variable, set in Configuration Mode), a constant
+    (FMI ``variability="constant"``) and a local (FMI ``causality="local"``; connected, it acts as an output).
+    ``unspecified`` (acausal connectors) is refused by the reader."""
+
     INPUT = "input"
     OUTPUT = "output"
     PARAMETER = "parameter"
     CALCULATED_PARAMETER = "calculatedParameter"
     INOUT = "inout"
+    STRUCTURAL_PARAMETER = "structuralParameter"
+    CONSTANT = "constant"
+    LOCAL = "local"
 
 
 @dataclass(frozen=True)
@@ -106,6 +114,10 @@ class Connector:
     declared_type: Optional[str] = None
     #: SSP 2.0 ``ssc:Dimension size=...`` of an array connector, outermost first; () for a scalar
     dimensions: Tuple[int, ...] = ()
+    #: the dimensions given by ``ssc:Dimension sizeConnector="m"`` instead of a size: (index into
+    #: ``dimensions``, the connector's name). Their entry in ``dimensions`` is 0 as read; the loader puts in the
+    #: size that the applied structural parameter or constant gives (:func:`cargo_cosim.ssp.structural.configure`)
+    size_connectors: Tuple[Tuple[int, str], ...] = ()
 
 
 @dataclass(frozen=True)

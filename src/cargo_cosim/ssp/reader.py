@@ -55,6 +55,9 @@ _REFUSED_TYPES = {
     "Clock": "clocks are not supported (run_ssp runs no clocked or scheduled-execution systems)",
 }
 _KINDS = {k.value for k in ConnectorKind}
+_UNSPECIFIED = ("kind 'unspecified' is not supported (SSP 2.0 uses it for acausal connectors, e.g. Modelica "
+                "physical ports; run_ssp runs causal FMI co-simulation only: give the connector its FMU variable's "
+                "kind)")
 
 
 def _bool(text: Optional[str], default: bool = False) -> bool:
@@ -128,11 +131,30 @@ def _typed(text: Optional[str], vtype: VariableType, where: str, line: Optional[
 
 
 def _dimension(el: etree._Element, where: str) -> int:
-    """An ``ssc:Dimension``'s fixed ``size``; a ``sizeConnector`` (sized by a structural parameter) is refused."""
-    if el.get("size") is None:
-        raise SspSchemaError(f"{where}: ssc:Dimension (line {el.sourceline}) without a size (sizeConnector "
-                             f"{el.get('sizeConnector')!r}): only fixed array sizes are supported")
-    return int(el.get("size"))
+    """An ``ssc:Dimension``'s fixed ``size`` (a parameter value's dimension takes a size only, SSP 2.0
+    4___common_content.adoc "Dimension"); a dimension with neither attribute (its size left unspecified) is
+    refused."""
+    size, by = el.get("size"), el.get("sizeConnector")
+    if size is not None and by is not None:
+        raise SspSchemaError(f"{where}: ssc:Dimension (line {el.sourceline}) has both size={size!r} and "
+                             f"sizeConnector={by!r} (SSP 2.0: one of them)")
+    if by is not None:
+        raise SspSchemaError(f"{where}: ssc:Dimension (line {el.sourceline}) sizeConnector={by!r}: a parameter "
+                             "value's dimension needs a fixed size (SSP 2.0)")
+    if size is None:
+        raise SspSchemaError(f"{where}: ssc:Dimension (line {el.sourceline}) without a size or sizeConnector: "
+                             "an unspecified array size is not supported")
+    return int(size)
+
+
+def _connector_dimension(el: etree._Element, where: str) -> Union[int, str]:
+    """A connector's ``ssc:Dimension``: its fixed size, or the connector name its ``sizeConnector`` gives (a
+    structural parameter or constant of the same element sizes it; the loader resolves it:
+    :func:`cargo_cosim.ssp.structural.configure`)."""
+    by = el.get("sizeConnector")
+    if by is not None and el.get("size") is None:
+        return by
+    return _dimension(el, where)
 
 
 def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
@@ -143,8 +165,11 @@ def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
     for c in conns.findall("ssd:Connector", NS):
         vtype = unit = enum = declared = None
         dims: List[int] = []
+        sized_by: List[Tuple[int, str]] = []
         name = c.get("name")
-        if c.get("kind") not in _KINDS:  # SSP 2.0 kinds beyond SSP 1.0's
+        if c.get("kind") == "unspecified":
+            raise SspSchemaError(f"{where}: connector {name!r}: {_UNSPECIFIED}")
+        if c.get("kind") not in _KINDS:  # pragma: no cover - the schema admits no other kind
             raise SspSchemaError(f"{where}: connector {name!r}: kind {c.get('kind')!r} is not supported "
                                  f"(supported: {', '.join(sorted(_KINDS))})")
         for child in c:
@@ -158,13 +183,17 @@ def _connectors(parent: etree._Element, where: str) -> Tuple[Connector, ...]:
             if local in _REFUSED_TYPES:
                 raise SspSchemaError(f"{where}: connector {name!r}: {_REFUSED_TYPES[local]}")
             if local == "Dimension":
-                dims.append(_dimension(child, f"{where}: connector {name!r}"))
+                size = _connector_dimension(child, f"{where}: connector {name!r}")
+                if isinstance(size, str):
+                    sized_by.append((len(dims), size))
+                dims.append(size if isinstance(size, int) else 0)
             if local in _TYPES:
                 vtype = _TYPES[local]
                 declared = local if local not in SSP1_TYPE_NAMES else None
                 unit = child.get("unit")
                 enum = child.get("name") if local == "Enumeration" else None
-        out.append(Connector(name, ConnectorKind(c.get("kind")), vtype, unit, enum, declared, tuple(dims)))
+        out.append(Connector(name, ConnectorKind(c.get("kind")), vtype, unit, enum, declared, tuple(dims),
+                             tuple(sized_by)))
     return tuple(out)
 
 

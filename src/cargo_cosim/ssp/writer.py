@@ -108,8 +108,12 @@ def _connectors(parent: etree._Element, connectors: Iterable[Connector]) -> None
         if c.type is not None:  # the SSP 2.0 type element (Float64, Int32, ...) where the connector has one
             _el(ce, "ssc", c.declared_type or c.type.value, unit=c.unit if c.type is VariableType.REAL else None,
                 name=c.enumeration if c.type is VariableType.ENUMERATION else None)
-        for size in c.dimensions:  # (the schema puts them after the type)
-            _el(ce, "ssc", "Dimension", size=str(size))
+        sized_by = dict(c.size_connectors)
+        for i, size in enumerate(c.dimensions):  # (the schema puts them after the type)
+            if i in sized_by:
+                _el(ce, "ssc", "Dimension", sizeConnector=sized_by[i])
+            else:
+                _el(ce, "ssc", "Dimension", size=str(size))
 
 
 def _bindings(parent: etree._Element, bindings: Iterable[ParameterBinding]) -> None:

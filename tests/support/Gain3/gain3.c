@@ -1,0 +1,271 @@
+/*
+ * Gain3: a small FMI 3.0 co-simulation FMU for the master's tests (cargo-cosim, tests/) whose arrays are sized by a
+ * structural parameter. Written against the FMI 3.0 headers that FMPy ships, as tests/support/Wide3.
+ *
+ * Model (static, no state): with n the structural parameter (1 <= n <= N_MAX, set in Configuration Mode only),
+ *   y[i] = k[i] u[i] + bias      (i = 1..n)
+ *   total = sum over i of k[i] u[i]   (a local variable)
+ *   m = 4                              (a constant output)
+ * Outputs are computed when read, so y has direct feedthrough from u and bias. Defaults (as the modelDescription
+ * states for n = 3, and for every element up to N_MAX): k[i] = i, u[i] = 0, bias = 0.
+ *
+ * Value references (modelDescription.xml beside this file):
+ *   0 time (Float64)  1 n (UInt64 structural parameter)  2 k (Float64[n] parameter)  3 u (Float64[n] input)
+ *   4 y (Float64[n] output)  5 bias (Float64 input)  6 total (Float64 local)  7 m (UInt64 constant output)
+ * An array is read and written whole: nValues must be the sum of the sizes of the variables asked for.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi3Functions.h"
+
+#define TOKEN "{9e4b7c21-3f58-4d0a-b6c1-2d8e5f7a9b04}"
+#define N_MAX 16
+
+typedef enum { INSTANTIATED, CONFIGURING, INITIALIZING, STEPPING } Mode;
+
+typedef struct {
+    Mode mode;
+    double time;
+    fmi3UInt64 n;
+    fmi3Float64 k[N_MAX], u[N_MAX], y[N_MAX];
+    fmi3Float64 bias, total;
+} Instance;
+
+static void outputs(Instance *m) {
+    m->total = 0.0;
+    for (fmi3UInt64 i = 0; i < m->n; ++i) {
+        m->y[i] = m->k[i] * m->u[i] + m->bias;
+        m->total += m->k[i] * m->u[i];
+    }
+}
+
+#define UNSUPPORTED { return fmi3Error; }
+
+const char *fmi3GetVersion(void) { return fmi3Version; }
+fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
+                               const fmi3String categories[]) {
+    (void)instance; (void)loggingOn; (void)nCategories; (void)categories;
+    return fmi3OK;
+}
+
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+    fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage) { return NULL; }
+fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
+    fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate, fmi3LockPreemptionCallback lockPreemption,
+    fmi3UnlockPreemptionCallback unlockPreemption) { return NULL; }
+
+fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
+    fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3Boolean eventModeUsed,
+    fmi3Boolean earlyReturnAllowed, const fmi3ValueReference requiredIntermediateVariables[],
+    size_t nRequiredIntermediateVariables, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback intermediateUpdate) {
+    if (!instantiationToken || strcmp(instantiationToken, TOKEN) != 0 || eventModeUsed) return NULL;
+    Instance *m = calloc(1, sizeof *m);
+    if (!m) return NULL;
+    m->mode = INSTANTIATED;
+    m->n = 3;
+    for (int i = 0; i < N_MAX; ++i) m->k[i] = i + 1;
+    outputs(m);
+    return m;
+}
+
+void fmi3FreeInstance(fmi3Instance instance) { free(instance); }
+
+/* Configuration Mode: from Instantiated only; n can be set there and only there */
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) {
+    Instance *m = instance;
+    if (m->mode != INSTANTIATED) return fmi3Error;
+    m->mode = CONFIGURING;
+    return fmi3OK;
+}
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) {
+    Instance *m = instance;
+    if (m->mode != CONFIGURING) return fmi3Error;
+    m->mode = INSTANTIATED;
+    outputs(m);
+    return fmi3OK;
+}
+
+fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
+                                       fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
+    Instance *m = instance;
+    if (m->mode != INSTANTIATED) return fmi3Error;
+    m->mode = INITIALIZING;
+    m->time = startTime;
+    return fmi3OK;
+}
+fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
+    Instance *m = instance;
+    if (m->mode != INITIALIZING) return fmi3Error;
+    m->mode = STEPPING;
+    outputs(m);
+    return fmi3OK;
+}
+fmi3Status fmi3Terminate(fmi3Instance instance) { (void)instance; return fmi3OK; }
+
+/* Float64: time (0), k (2, n values), u (3, n), y (4, n), bias (5), total (6) */
+static fmi3Float64 *f64_values(Instance *m, fmi3ValueReference vr, size_t *size) {
+    *size = (vr >= 2 && vr <= 4) ? (size_t)m->n : 1;
+    switch (vr) {
+        case 0: return &m->time;
+        case 2: return m->k;
+        case 3: return m->u;
+        case 4: return m->y;
+        case 5: return &m->bias;
+        case 6: return &m->total;
+        default: return NULL;
+    }
+}
+
+fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 v[], size_t n) {
+    Instance *m = c;
+    size_t at = 0, size;
+    outputs(m);
+    for (size_t j = 0; j < nvr; ++j) {
+        fmi3Float64 *src = f64_values(m, vr[j], &size);
+        if (!src || at + size > n) return fmi3Error;
+        for (size_t i = 0; i < size; ++i) v[at++] = src[i];
+    }
+    return at == n ? fmi3OK : fmi3Error;
+}
+
+fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Float64 v[],
+                          size_t n) {
+    Instance *m = c;
+    size_t at = 0, size;
+    for (size_t j = 0; j < nvr; ++j) {
+        fmi3Float64 *dst = f64_values(m, vr[j], &size);
+        int settable = vr[j] == 3 || vr[j] == 5 || (vr[j] == 2 && (m->mode == INSTANTIATED || m->mode == INITIALIZING));
+        if (!dst || !settable || m->mode == CONFIGURING || at + size > n) return fmi3Error;
+        for (size_t i = 0; i < size; ++i) dst[i] = v[at++];
+    }
+    return at == n ? fmi3OK : fmi3Error;
+}
+
+/* UInt64: n (1), settable in Configuration Mode only, within [1, N_MAX]; m (7), the constant 4 */
+fmi3Status fmi3GetUInt64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3UInt64 v[], size_t n) {
+    Instance *m = c;
+    if (n != nvr) return fmi3Error;
+    for (size_t j = 0; j < nvr; ++j) {
+        if (vr[j] == 1) v[j] = m->n;
+        else if (vr[j] == 7) v[j] = 4;
+        else return fmi3Error;
+    }
+    return fmi3OK;
+}
+fmi3Status fmi3SetUInt64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3UInt64 v[],
+                         size_t n) {
+    Instance *m = c;
+    if (n != nvr) return fmi3Error;
+    for (size_t j = 0; j < nvr; ++j) {
+        if (vr[j] != 1 || m->mode != CONFIGURING || v[j] < 1 || v[j] > N_MAX) return fmi3Error;
+        m->n = v[j];
+    }
+    return fmi3OK;
+}
+
+fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint,
+                      fmi3Float64 communicationStepSize, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                      fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn,
+                      fmi3Float64 *lastSuccessfulTime) {
+    Instance *m = instance;
+    if (m->mode != STEPPING) return fmi3Error;
+    m->time = currentCommunicationPoint + communicationStepSize;
+    outputs(m);
+    *eventHandlingNeeded = fmi3False;
+    *terminateSimulation = fmi3False;
+    *earlyReturn = fmi3False;
+    *lastSuccessfulTime = m->time;
+    return fmi3OK;
+}
+
+/* everything else: not supported (the model description declares no such capability) */
+fmi3Status fmi3EnterEventMode(fmi3Instance instance) UNSUPPORTED
+fmi3Status fmi3Reset(fmi3Instance instance) UNSUPPORTED
+#define UNSUPPORTED_ACCESS(NAME, CTYPE)                                                                           \
+    fmi3Status fmi3Get##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, CTYPE v[], size_t n)   \
+        UNSUPPORTED                                                                                            \
+    fmi3Status fmi3Set##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const CTYPE v[],       \
+                             size_t n) UNSUPPORTED
+UNSUPPORTED_ACCESS(Float32, fmi3Float32)
+UNSUPPORTED_ACCESS(Int8, fmi3Int8)
+UNSUPPORTED_ACCESS(UInt8, fmi3UInt8)
+UNSUPPORTED_ACCESS(Int16, fmi3Int16)
+UNSUPPORTED_ACCESS(UInt16, fmi3UInt16)
+UNSUPPORTED_ACCESS(Boolean, fmi3Boolean)
+UNSUPPORTED_ACCESS(String, fmi3String)
+UNSUPPORTED_ACCESS(Int32, fmi3Int32)
+UNSUPPORTED_ACCESS(UInt32, fmi3UInt32)
+UNSUPPORTED_ACCESS(Int64, fmi3Int64)
+fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, size_t sizes[], fmi3Binary v[],
+                         size_t n) UNSUPPORTED
+fmi3Status fmi3SetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const size_t sizes[],
+                         const fmi3Binary v[], size_t n) UNSUPPORTED
+fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    fmi3Clock values[]) UNSUPPORTED
+fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+    const fmi3Clock values[]) UNSUPPORTED
+fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference valueReference, size_t*
+    nDependencies) UNSUPPORTED
+fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent, size_t
+    elementIndicesOfDependent[], fmi3ValueReference independents[], size_t elementIndicesOfIndependents[],
+    fmi3DependencyKind dependencyKinds[], size_t nDependencies) UNSUPPORTED
+fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState* FMUState) UNSUPPORTED
+fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) UNSUPPORTED
+fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState* FMUState) UNSUPPORTED
+fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t* size) UNSUPPORTED
+fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[], size_t
+    size) UNSUPPORTED
+fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
+    fmi3FMUState* FMUState) UNSUPPORTED
+fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t
+    nUnknowns, const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
+    fmi3Float64 sensitivity[], size_t nSensitivity) UNSUPPORTED
+fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+    const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed, fmi3Float64
+    sensitivity[], size_t nSensitivity) UNSUPPORTED
+fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, fmi3Float64 intervals[], fmi3IntervalQualifier qualifiers[]) UNSUPPORTED
+fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[])
+    UNSUPPORTED
+fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, fmi3Float64 shifts[]) UNSUPPORTED
+fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, fmi3UInt64 counters[], fmi3UInt64 resolutions[]) UNSUPPORTED
+fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, const fmi3Float64 intervals[]) UNSUPPORTED
+fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[]) UNSUPPORTED
+fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, const fmi3Float64 shifts[]) UNSUPPORTED
+fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, const fmi3UInt64 counters[], const fmi3UInt64 resolutions[]) UNSUPPORTED
+fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) UNSUPPORTED
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean* discreteStatesNeedUpdate, fmi3Boolean*
+    terminateSimulation, fmi3Boolean* nominalsOfContinuousStatesChanged, fmi3Boolean*
+    valuesOfContinuousStatesChanged, fmi3Boolean* nextEventTimeDefined, fmi3Float64* nextEventTime) UNSUPPORTED
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) UNSUPPORTED
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+    fmi3Boolean* enterEventMode, fmi3Boolean* terminateSimulation) UNSUPPORTED
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) UNSUPPORTED
+fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[], size_t
+    nContinuousStates) UNSUPPORTED
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[], size_t
+    nContinuousStates) UNSUPPORTED
+fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[], size_t nEventIndicators)
+    UNSUPPORTED
+fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[], size_t nContinuousStates)
+    UNSUPPORTED
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t
+    nContinuousStates) UNSUPPORTED
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t* nEventIndicators) UNSUPPORTED
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t* nContinuousStates) UNSUPPORTED
+fmi3Status fmi3EnterStepMode(fmi3Instance instance) UNSUPPORTED
+fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t
+    nValueReferences, const fmi3Int32 orders[], fmi3Float64 values[], size_t nValues) UNSUPPORTED
+fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference, fmi3Float64
+    activationTime) UNSUPPORTED
