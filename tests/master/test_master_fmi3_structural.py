@@ -107,13 +107,13 @@ def _write(folder: Path, gain3: Path, source: str, system: str = "", elements: s
     return folder
 
 
-def _closed_form() -> Dict[str, float]:
+def _closed_form(kg=KG, ug=UG, kh=KH) -> Dict[str, float]:
     """The values of every row (module doc), in the C code's order of operations."""
-    gy = [k * u + 0.0 for k, u in zip(KG, UG)]
+    gy = [k * u + 0.0 for k, u in zip(kg, ug)]
     total = 0.0
-    for k, u in zip(KG, UG):
+    for k, u in zip(kg, ug):
         total += k * u
-    hy = [k * y + total for k, y in zip(KH, gy)]
+    hy = [k * y + total for k, y in zip(kh, gy)]
     out = {f"g.y[{i + 1}]": v for i, v in enumerate(gy)}
     out.update({f"h.y[{i + 1}]": v for i, v in enumerate(hy)})
     return out
@@ -129,12 +129,85 @@ def test_n_set_before_initialization_resizes_the_arrays(source: str, gain3_fmu: 
     assert sorted(f"{c.source} -> {c.target}" for c in system.connections) == sorted(
         [f"g.y[{i}] -> h.u[{i}]" for i in range(1, 5)] + ["g.total -> h.bias"])
     result = simulate(system, SimulationSettings(step_size_s=STEP_S, stop_time_s=STOP_S))
-    assert result.failure is None
-    expected = _closed_form()
-    assert set(expected) <= set(result.names)
+    _assert_rows(result, _closed_form())  # difference 0 at every row
+
+
+def _assert_rows(result, expected: Dict[str, float], rows: int = 4) -> None:
+    assert result.failure is None and set(expected) <= set(result.names)
     for name, value in expected.items():
         column = result.values[:, result.names.index(name)]
-        assert len(column) == 4 and all(v == value for v in column), (name, list(column), value)  # difference 0
+        assert len(column) == rows and all(v == value for v in column), (name, list(column), value)
+
+
+def test_set_on_the_command_line_sizes_the_arrays_too(gain3_fmu: Path, tmp_path: Path) -> None:
+    # --set n=5 beats the sets' n = 4; the sets' arrays have 5 elements, an element beyond 4 can be --set too
+    kg, ug, kh = KG + (4.5,), UG + (-1.0,), KH + (32.0,)
+    folder = _write(tmp_path / "s", gain3_fmu, "component", g_params=_array("k", kg) + _array("u", ug),
+                    h_params=_array("k", kh))
+    system = load_system(folder, overrides=["g.n=5", "h.n=5", "g.u[5]=-1.0"])
+    assert len(system.connections) == 6  # 5 elements of y -> u, and total -> bias
+    _assert_rows(simulate(system, SimulationSettings(step_size_s=STEP_S, stop_time_s=STOP_S)),
+                 _closed_form(kg, ug, kh))
+    four = _write(tmp_path / "t", gain3_fmu, "component")  # sets of 4 elements
+    with pytest.raises(SspError, match=r"connection g.y -> h.u in system 'gains': array size mismatch 5 -> 4"):
+        load_system(four, overrides=["g.n=5"])
+    with pytest.raises(SspError, match=r"parameter 'k' -> g.k: array size mismatch: the parameter has dimensions 4, "
+                                       r"the FMU variable 5"):
+        load_system(four, overrides=["g.n=5", "h.n=5"])
+
+
+def test_a_structural_parameter_in_a_subsystem_takes_the_value_bound_above(gain3_fmu: Path, tmp_path: Path) -> None:
+    # root binding sub.N = 4 -> the subsystem's structuralParameter connector N -> g.n and h.n inside it
+    folder = _write(tmp_path / "s", gain3_fmu, "system")
+    text = (folder / "SystemStructure.ssd").read_text()
+    inner_start, inner_end = text.index("<ssd:System name=\"gains\">"), text.index("</ssd:System>")
+    inner = text[inner_start:inner_end].replace('<ssd:System name="gains">', '<ssd:System name="sub">')
+    inner = inner.replace(_binding(_n("N", 4)), "")
+    outer = ('<ssd:System name="gains">' + _binding(_n("sub.N", 4)) + "<ssd:Elements>" + inner
+             + "</ssd:System></ssd:Elements>")
+    (folder / "SystemStructure.ssd").write_text(text[:inner_start] + outer + text[inner_end:])
+    system = load_system(folder)
+    assert system.component("sub.g").start_values["n"] == 4 and system.component("sub.h").start_values["n"] == 4
+    expected = {name.replace("g.", "sub.g.").replace("h.", "sub.h.") if name.startswith(("g.", "h.")) else name: v
+                for name, v in _closed_form().items()}
+    _assert_rows(simulate(system, SimulationSettings(step_size_s=STEP_S, stop_time_s=STOP_S)), expected)
+
+
+def test_a_system_connector_sized_by_the_system_structural_parameter(gain3_fmu: Path, tmp_path: Path) -> None:
+    # the system's output Y, sized by its structuralParameter N (bound to 4), takes g.y (4 elements)
+    y = ('<ssd:Connector name="Y" kind="output"><ssc:Float64/><ssc:Dimension sizeConnector="N"/></ssd:Connector>'
+         '</ssd:Connectors>')
+    folder = _write(tmp_path / "s", gain3_fmu, "system", connections=PAIRS + (("g", "y", "", "Y"),))
+    ssd = folder / "SystemStructure.ssd"
+    ssd.write_text(ssd.read_text().replace("</ssd:Connectors>", y, 1))
+    assert len(load_system(folder).connections) == 5
+    ssd.write_text(ssd.read_text().replace(_binding(_n("N", 4)), ""))
+    with pytest.raises(SspError) as exc:  # N unbound: no size for Y
+        load_system(folder)
+    assert "connector 'Y': ssc:Dimension sizeConnector='N': the system connector 'N' has no value" in _one_line(exc)
+
+
+@pytest.mark.parametrize("connector, says", [
+    ('<ssd:Connector name="n" kind="parameter">', "connector 'g.n': kind 'parameter' does not match the FMU "
+     "variable's causality 'structuralParameter'"),
+    ('<ssd:Connector name="bias" kind="constant">', "connector 'g.bias': kind 'constant' needs an FMU variable of "
+     "variability 'constant', not 'continuous'"),
+    ('<ssd:Connector name="total" kind="output">', "connector 'g.total': kind 'output' does not match the FMU "
+     "variable's causality 'local'"),
+], ids=["structural-as-parameter", "constant-on-a-continuous-input", "local-as-output"])
+def test_a_kind_that_does_not_match_the_fmu_variable_is_refused(connector: str, says: str, gain3_fmu: Path,
+                                                                tmp_path: Path) -> None:
+    # fixed sizes: a sizeConnector naming n of kind parameter would be refused first, for that
+    folder = _write(tmp_path / "s", gain3_fmu, "component", size='size="4"')
+    ssd = folder / "SystemStructure.ssd"
+    name = connector.split('"')[1]
+    original = next(c for c in GAIN_CONNECTORS.split("</ssd:Connector>") if f'name="{name}"' in c)
+    text = ssd.read_text()
+    first = text.index(original.split(">")[0])
+    ssd.write_text(text[:first] + connector + text[first + len(original.split(">")[0]) + 1:])
+    with pytest.raises(SspError) as exc:
+        load_system(folder)
+    assert says in _one_line(exc)
 
 
 def test_the_run_equals_fmpy_with_the_same_start_values(gain3_fmu: Path, tmp_path: Path) -> None:
