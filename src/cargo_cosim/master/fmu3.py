@@ -18,8 +18,9 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   Enumeration (FMI 3.0 enumerations travel as Int64: through an ``int64`` scratch buffer); Binary
   (``fmi3GetBinary`` gives a size and a pointer per value, valid until the FMU's next call: copied into Python
   ``bytes`` at once; ``fmi3SetBinary`` gets pointers into ``bytes`` the master keeps alive for the call).
-  Clock variables and arrays (``<Dimension>``) are not exchanged: such variables are listed in
-  :attr:`Fmu3Component.unsupported` with the reason and refused by the checks that name them.
+  Clock variables and String/Binary arrays are not exchanged: such variables are listed in
+  :attr:`Fmu3Component.unsupported` with the reason and refused by the checks that name them. Other arrays are
+  exchanged element by element (:class:`ArrayElement`).
   The converting calls have no raw form for the native loop except Boolean (a ``NativeCall`` with the scratch
   buffer: the C loop converts the same way); the others (and the 64-bit and Binary ones, whose copies the C loop
   does not do) are ``PythonCall`` objects that make the loop fall back to the Python backend, with the reason.
@@ -36,6 +37,10 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   ``earlyReturn`` true although not allowed: the step returns discard with a message, the run fails (exit 1).
 - Structural parameters (causality ``structuralParameter``) among the start values are set first, between
   ``fmi3EnterConfigurationMode`` and ``fmi3ExitConfigurationMode`` (:meth:`Fmu3Component.set_start_values`).
+  An array whose ``<Dimension valueReference>`` names one has the size of that value (FMI 3.0 section 2.4.7.6):
+  the component is built with its start values and lists the elements at that size
+  (:func:`cargo_cosim.ssp.fmuinfo.array_shapes`; computed from the values, no FMU call); setting a different
+  value later is refused.
 - Life cycle and FMU state (``fmi3GetFMUState`` & co.): :mod:`cargo_cosim.master.fmu_base`, shared with FMI 2.0.
 """
 

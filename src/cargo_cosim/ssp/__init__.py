@@ -14,6 +14,8 @@ stem). ``parameter_set`` is NAME (``resources/NAME.ssv``) or a path to an .ssv; 
 (``road.amplitude``) and it is applied after all of the SSD's bindings. ``overrides`` are
 ``component.variable=value`` strings, typed by the FMU variable, applied last. Precedence in detail:
 :mod:`.bindings`. Connection checks and flattening (nested systems, units, transformations): :mod:`.connect`.
+Structural parameters (SSP 2.0 / FMI 3.0) are applied first, so arrays they size have that size in every check:
+:mod:`.structural`.
 Errors: :class:`~cargo_cosim.errors.SspError` and subclasses (archive, schema, connection) and
 :class:`~cargo_cosim.errors.OptionError` for overrides; all connection problems come in one
 :class:`~cargo_cosim.errors.SspConnectionError` (``.problems`` holds them one by one).
