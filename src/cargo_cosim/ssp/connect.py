@@ -367,9 +367,11 @@ def flatten_connections(tree: Tree) -> FlattenResult:
         target_var = tree.fmu_variable(*end)
         shape = ck.eshape(end)
         source_connector = tree.connector(*source)
-        if source_connector is not None and source_connector.kind is ConnectorKind.CONSTANT:
+        if (source_connector is not None and source_connector.kind is ConnectorKind.CONSTANT
+                and tree.nodes[source[0]].is_component):
             # known before instantiation (an FMU constant's start value): a start value of the target, never a
-            # connection the master copies (cargo_cosim.ssp.structural.constant_values)
+            # connection the master copies (cargo_cosim.ssp.structural.constant_values); an undriven system
+            # constant is a system connector like the others (its value bound by a parameter set: a feed below)
             feeds.extend(Feed((source[0], s), VariableRef(end[0], d), vtype, affine, mapping, from_constant=True)
                          for s, d in zip(element_names(source[1], shape), element_names(end[1], shape)))
             continue

@@ -183,11 +183,23 @@ def _sized(tree: Tree, node: Node, connector: Connector, structural: Mapping[str
     return replace(connector, dimensions=tuple(dims))
 
 
+def _has_structure(tree: Tree) -> bool:
+    """True if an FMU has a structural parameter or a connector is a structural parameter, a constant or sized
+    by a sizeConnector."""
+    if any(var.causality is Causality.STRUCTURAL_PARAMETER for node in tree.components
+           for var in node.info.variables.values()):
+        return True
+    return any(c.kind in _STRUCTURE_KINDS or c.size_connectors
+               for node in tree.nodes.values() for c in node.element.connectors)
+
+
 def configure(tree: Tree, base_dir: Path, root: Optional[Path], parameter_set: Optional[ParameterSet],
               overrides: Sequence[Override] = ()) -> Tree:
     """``tree`` with the structural parameters' values applied to the array sizes (module doc): every
     component's variables at the sizes they make, every connector's ``sizeConnector`` resolved.
     ``overrides``: the ``--set`` values of structural parameters, already parsed."""
+    if not _has_structure(tree):  # nothing to size (every SSP 1.0 system): no second reading of the sets
+        return tree
     view = _structural_view(tree)
     structural, systems = _structural_values(view, base_dir, root, parameter_set, overrides)
     nodes: Dict[str, Node] = {}
