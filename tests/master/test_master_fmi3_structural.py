@@ -210,8 +210,26 @@ def test_a_kind_that_does_not_match_the_fmu_variable_is_refused(connector: str, 
     assert says in _one_line(exc)
 
 
-def test_the_run_equals_fmpy_with_the_same_start_values(gain3_fmu: Path, tmp_path: Path) -> None:
-    result = simulate(load_system(_write(tmp_path / "s", gain3_fmu, "component")),
+def test_a_constant_feeds_an_input_as_its_start_value(gain3_fmu: Path, tmp_path: Path) -> None:
+    # SSP 2.0 "Element constant -> Element input": c.half = 0.5 is h.bias's start value, not a run-time copy
+    elements = _component("c", '<ssd:Connector name="half" kind="constant"><ssc:Float64/></ssd:Connector>')
+    system = load_system(_write(tmp_path / "s", gain3_fmu, "component", elements=elements,
+                                connections=(PAIRS[0], ("c", "half", "h", "bias"))))
+    assert system.component("h").start_values["bias"] == 0.5
+    assert all(c.source.component != "c" for c in system.connections)
+    expected = {f"h.y[{i + 1}]": kh * (kg * ug + 0.0) + 0.5 for i, (kg, ug, kh) in enumerate(zip(KG, UG, KH))}
+    _assert_rows(simulate(system, SimulationSettings(step_size_s=STEP_S, stop_time_s=STOP_S)), expected)
+
+
+def test_gain3_is_a_valid_fmu(gain3_fmu: Path) -> None:
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(gain3_fmu)) == []
+
+
+@pytest.mark.parametrize("source", ["component", "system", "constant"])
+def test_the_run_equals_fmpy_with_the_same_start_values(source: str, gain3_fmu: Path, tmp_path: Path) -> None:
+    result = simulate(load_system(_write(tmp_path / "s", gain3_fmu, source)),
                       SimulationSettings(step_size_s=STEP_S, stop_time_s=STOP_S))
     # FMPy runs g and h one by one; h's inputs are g's (static) outputs
     g = fmpy_with_structure(gain3_fmu, {"n": 4}, {"k": list(KG), "u": list(UG)}, STOP_S, STEP_S, ["y", "total"])

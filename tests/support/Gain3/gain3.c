@@ -5,13 +5,14 @@
  * Model (static, no state): with n the structural parameter (1 <= n <= N_MAX, set in Configuration Mode only),
  *   y[i] = k[i] u[i] + bias      (i = 1..n)
  *   total = sum over i of k[i] u[i]   (a local variable)
- *   m = 4                              (a constant output)
+ *   m = 4, half = 0.5                  (constant outputs)
  * Outputs are computed when read, so y has direct feedthrough from u and bias. Defaults (as the modelDescription
  * states for n = 3, and for every element up to N_MAX): k[i] = i, u[i] = 0, bias = 0.
  *
  * Value references (modelDescription.xml beside this file):
  *   0 time (Float64)  1 n (UInt64 structural parameter)  2 k (Float64[n] parameter)  3 u (Float64[n] input)
  *   4 y (Float64[n] output)  5 bias (Float64 input)  6 total (Float64 local)  7 m (UInt64 constant output)
+ *   8 half (Float64 constant output)
  * An array is read and written whole: nValues must be the sum of the sizes of the variables asked for.
  */
 #include <stdlib.h>
@@ -29,7 +30,7 @@ typedef struct {
     double time;
     fmi3UInt64 n;
     fmi3Float64 k[N_MAX], u[N_MAX], y[N_MAX];
-    fmi3Float64 bias, total;
+    fmi3Float64 bias, total, half;
 } Instance;
 
 static void outputs(Instance *m) {
@@ -67,6 +68,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     if (!m) return NULL;
     m->mode = INSTANTIATED;
     m->n = 3;
+    m->half = 0.5;
     for (int i = 0; i < N_MAX; ++i) m->k[i] = i + 1;
     outputs(m);
     return m;
@@ -106,7 +108,7 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
 }
 fmi3Status fmi3Terminate(fmi3Instance instance) { (void)instance; return fmi3OK; }
 
-/* Float64: time (0), k (2, n values), u (3, n), y (4, n), bias (5), total (6) */
+/* Float64: time (0), k (2, n values), u (3, n), y (4, n), bias (5), total (6), half (8) */
 static fmi3Float64 *f64_values(Instance *m, fmi3ValueReference vr, size_t *size) {
     *size = (vr >= 2 && vr <= 4) ? (size_t)m->n : 1;
     switch (vr) {
@@ -116,6 +118,7 @@ static fmi3Float64 *f64_values(Instance *m, fmi3ValueReference vr, size_t *size)
         case 4: return m->y;
         case 5: return &m->bias;
         case 6: return &m->total;
+        case 8: return &m->half;
         default: return NULL;
     }
 }

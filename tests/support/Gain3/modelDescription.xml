@@ -14,10 +14,12 @@
     <Float64 name="bias" valueReference="5" causality="input" variability="continuous" start="0" description="Added to every y[i]."/>
     <Float64 name="total" valueReference="6" causality="local" variability="continuous" description="The sum of k[i] u[i]."/>
     <UInt64 name="m" valueReference="7" causality="output" variability="constant" start="4" description="A constant, 4 (a size for another instance's n)."/>
+    <Float64 name="half" valueReference="8" causality="output" variability="constant" start="0.5" description="A constant, 0.5."/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="4" dependencies="3 5"/>
     <Output valueReference="7" dependencies=""/>
+    <Output valueReference="8" dependencies=""/>
     <InitialUnknown valueReference="4" dependencies="2 3 5"/>
   </ModelStructure>
 </fmiModelDescription>
