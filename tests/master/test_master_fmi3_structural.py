@@ -245,6 +245,9 @@ def test_the_run_equals_fmpy_with_the_same_start_values(source: str, gain3_fmu: 
 def test_the_component_lists_its_elements_at_the_applied_size(gain3_fmu: Path) -> None:
     sized = Fmu3Component("g", gain3_fmu, None, {"n": 5})
     assert [name for name in sized.variables if name.startswith("u[")] == [f"u[{i}]" for i in range(1, 6)]
+    with pytest.raises(SspError, match=r"component 'g' \(Gain3.fmu\): n = -1 sizes the array 'k': an array size "
+                                       r"must be an integer >= 0"):
+        Fmu3Component("g", gain3_fmu, None, {"n": -1})
     default = Fmu3Component("g", gain3_fmu)  # no structural value given: the modelDescription's n = 3
     assert [name for name in default.variables if name.startswith("y[")] == ["y[1]", "y[2]", "y[3]"]
     default.instantiate()
@@ -291,3 +294,11 @@ def test_run_ssp_exits_2_with_one_line_for_a_size_mismatch(gain3_fmu: Path, tmp_
     lines: List[str] = err.strip().splitlines()
     assert code == 2 and len(lines) == 1 and "Traceback" not in err, err
     assert "array size mismatch" in lines[0] and "the FMU variable 4" in lines[0]
+
+
+def test_a_structural_value_outside_the_fmu_range_is_refused_before_any_array_is_sized(gain3_fmu: Path,
+                                                                                      tmp_path: Path) -> None:
+    folder = _write(tmp_path / "s", gain3_fmu, "", g_params=_n("n", 17) + _array("k", KG) + _array("u", UG))
+    with pytest.raises(SspError) as exc:
+        load_system(folder)
+    assert "structural parameter g.n = 17 is above the FMU's maximum (allowed [1, 16])" in _one_line(exc)

@@ -207,7 +207,10 @@ class Fmu3Component(FmuComponentBase):
         super().__init__(name, fmu_path, unpack_memo)
         md = self.model_description
         self.variables: Mapping[str, VariableInfo]
-        self.variables, self.unsupported, self._elements = read_variables3(md, start_values)
+        try:
+            self.variables, self.unsupported, self._elements = read_variables3(md, start_values)
+        except SspError as exc:  # a structural value that is no size
+            raise SspError(f"component {name!r} ({self.fmu_path.name}): {exc}") from None
         given = start_values or {}
         # structural parameter -> the size its arrays were listed at (set_start_values must set that value)
         self._sized_by: Dict[str, int] = {

@@ -9,6 +9,8 @@ variables as one type (:class:`cargo_cosim.variables.Variable`, :func:`variables
 from __future__ import annotations
 
 import functools
+import math
+import zipfile
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Dict, Mapping, Optional, Tuple, Union
@@ -17,6 +19,7 @@ from ..errors import SspError
 from ..variables import Causality, Initial, Variability, Variable, VariableType
 from .flat import element_names
 from .model import BaseUnit, Unit
+from .xmlsafe import parse_bytes
 
 __all__ = ["FmuInfo", "FmuVariable", "array_shapes", "model_description", "read_fmu_info", "variables_of"]
 
@@ -50,6 +53,11 @@ class FmuInfo:
     other_interfaces: Tuple[str, ...] = ()
 
 
+#: The most elements an array may have: the master lists and exchanges each as a variable of its own (one
+#: Variable and one value reference each), so a structural parameter of 10^9 must not get that far.
+MAX_ARRAY_ELEMENTS = 100_000
+
+
 def array_shapes(md: Any, structural: Optional[Mapping[str, object]] = None) -> Dict[str, Tuple[int, ...]]:
     """Name -> the dimensions of each variable of an ``fmpy`` model description (() for a scalar) with the
     structural parameters at the values of ``structural`` (variable name -> value; the others at their start).
@@ -73,6 +81,10 @@ def array_shapes(md: Any, structural: Optional[Mapping[str, object]] = None) -> 
                 raise SspError(f"{sizing.name} = {value!r} sizes the array {v.name!r}: an array size must be an "
                                "integer >= 0")
             shape.append(int(value))
+        if math.prod(shape) > MAX_ARRAY_ELEMENTS:
+            raise SspError(f"the array {v.name!r} would have {math.prod(shape)} elements (dimensions "
+                           f"{'x'.join(map(str, shape))}), more than the {MAX_ARRAY_ELEMENTS} the master exchanges "
+                           "one by one")
         shapes[v.name] = tuple(shape)
     return shapes
 
@@ -139,9 +151,31 @@ def _parse(path: Path, mtime_ns: int, size: int) -> Any:
     from fmpy.model_description import read_model_description  # noqa: PLC0415 -- FMPy only when an FMU is read
 
     try:
-        return read_model_description(str(path))
+        md = read_model_description(str(path))
     except Exception as exc:  # noqa: BLE001 -- fmpy raises bare Exceptions for invalid FMUs
         raise SspError(f"{path}: cannot read the FMU's modelDescription.xml: {exc}") from None
+    _unsigned_bounds(md, path)
+    return md
+
+
+def _unsigned_bounds(md: Any, path: Path) -> None:
+    """FMPy 0.3.32 reads ``min``/``max`` of the FMI 3.0 Float and Int types but not of UInt8..UInt64 (its
+    attribute list is chosen by the type name starting with "Float" or "Int"): put them back from the file, so
+    that a UInt start value or structural parameter is checked against its range like the others."""
+    unsigned = {v.name: v for v in md.modelVariables if str(v.type).startswith("UInt")}
+    if not unsigned:
+        return
+    if path.is_dir():
+        data = (path / "modelDescription.xml").read_bytes()
+    else:
+        with zipfile.ZipFile(path) as archive:
+            data = archive.read("modelDescription.xml")
+    root = parse_bytes(data, f"{path}: modelDescription.xml")
+    for element in root.iterfind("ModelVariables/*"):
+        variable = unsigned.get(element.get("name"))
+        if variable is not None:
+            variable.min = element.get("min", variable.min)
+            variable.max = element.get("max", variable.max)
 
 
 def model_description(path: Path) -> Any:

@@ -91,10 +91,14 @@ def _start(node: Node, name: str, vtype: VariableType) -> ScalarValue:
         names = element_names(mv.name, tuple(int(n) for n in getattr(mv, "shape", None) or ()))
         index = names.index(name) if name in names else -1
     texts = str(mv.start).split() if mv is not None and mv.start not in (None, "") else []
+    where = f"component {node.path!r} (FMU {node.info.path.name}): variable {name!r}"
     if mv is None or not texts or index < 0:
-        raise SspError(f"component {node.path!r} (FMU {node.info.path.name}): constant {name!r} has no start value")
+        raise SspError(f"{where} has no start value")
     text = texts[index] if len(texts) > 1 else texts[0]  # FMI 3.0: one start value sets every element
-    return coerce(text, VariableType.INTEGER if vtype is VariableType.ENUMERATION else vtype)
+    try:
+        return coerce(text, VariableType.INTEGER if vtype is VariableType.ENUMERATION else vtype)
+    except ValueError as exc:
+        raise SspError(f"{where}: start value {text!r} is not a {vtype.value} value: {exc}") from None
 
 
 def constant_values(tree: Tree, feeds: Sequence[Feed]) -> Dict[str, Dict[str, ScalarValue]]:
