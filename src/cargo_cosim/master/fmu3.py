@@ -38,6 +38,10 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   ``earlyReturn`` true although not allowed: the step returns discard with a message, the run fails (exit 1).
 - Structural parameters (causality ``structuralParameter``) among the start values are set first, between
   ``fmi3EnterConfigurationMode`` and ``fmi3ExitConfigurationMode`` (:meth:`Fmu3Component.set_start_values`).
+  An array whose ``<Dimension valueReference>`` names one has the size of that value (FMI 3.0 section 2.4.7.6):
+  the component is built with its start values and lists the elements at that size
+  (:func:`cargo_cosim.ssp.fmuinfo.array_shapes`; computed from the values, no FMU call); setting a different
+  value later is refused.
 - Life cycle and FMU state (``fmi3GetFMUState`` & co.): :mod:`cargo_cosim.master.fmu_base`, shared with FMI 2.0.
 """
 
@@ -52,7 +56,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType, element_names
-from ..ssp.fmuinfo import array_start_texts
+from ..ssp.fmuinfo import array_shapes, array_start_texts
 from .component import (
     BoundCall,
     Causality,
@@ -145,17 +149,19 @@ def _starts(mv: Any, n: int, master_type: VariableType, texts: Optional[Sequence
     return tuple(int(t) for t in texts)
 
 
-def read_variables3(model_description: Any, text_starts: Optional[Mapping[str, Sequence[str]]] = None,
+def read_variables3(model_description: Any, structural: Optional[Mapping[str, ScalarValue]] = None,
+                    text_starts: Optional[Mapping[str, Sequence[str]]] = None,
                     ) -> Tuple[Dict[str, VariableInfo], Dict[str, str], Dict[int, ArrayElement]]:
     """(name -> :class:`VariableInfo`, name -> why it is not exchanged, element value reference ->
-    :class:`ArrayElement`) from an FMI 3.0 ``fmpy`` description; an array is listed element by element.
+    :class:`ArrayElement`) from an FMI 3.0 ``fmpy`` description; an array is listed element by element, with
+    the size that the structural parameters' values in ``structural`` give
+    (:func:`cargo_cosim.ssp.fmuinfo.array_shapes`: computed from the values the master sets, no FMU call).
     ``text_starts``: the ``<Start>`` texts of the String and Binary arrays
     (:func:`cargo_cosim.ssp.fmuinfo.array_start_texts`; FMPy keeps the first only)."""
     out: Dict[str, VariableInfo] = {}
     unsupported: Dict[str, str] = {}
     elements: Dict[int, ArrayElement] = {}
-    shapes = {mv.name: tuple(int(n) for n in getattr(mv, "shape", None) or ())
-              for mv in model_description.modelVariables}
+    shapes = array_shapes(model_description, structural)
 
     def names(name: str) -> List[str]:  # a dependency on an array is one on each of its elements
         return element_names(name, shapes.get(name, ()))
@@ -224,13 +230,25 @@ class Fmu3Component(FmuComponentBase):
 
     fmi_version = "3.0"  # the engine names the FMI 3.0 functions in its messages
 
-    def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None) -> None:
+    def __init__(self, name: str, fmu_path: Path, unpack_memo: Optional[Dict[Path, Path]] = None,
+                 start_values: Optional[Mapping[str, ScalarValue]] = None) -> None:
+        """``start_values``: the values :meth:`set_start_values` will set (the FlatComponent's); its structural
+        parameters size the arrays (FMI 3.0: an array sized by a structural parameter has, after Configuration
+        Mode, the size of the value set there), so :attr:`variables` lists each array's elements at that size."""
         super().__init__(name, fmu_path, unpack_memo)
         md = self.model_description
         self.variables: Mapping[str, VariableInfo]
         text_arrays = any(mv.type in ("String", "Binary") and getattr(mv, "shape", None) for mv in md.modelVariables)
-        self.variables, self.unsupported, self._elements = read_variables3(
-            md, array_start_texts(self._folder) if text_arrays else None)
+        try:
+            self.variables, self.unsupported, self._elements = read_variables3(
+                md, start_values, array_start_texts(self._folder) if text_arrays else None)
+        except SspError as exc:  # a structural value that is no size
+            raise SspError(f"component {name!r} ({self.fmu_path.name}): {exc}") from None
+        given = start_values or {}
+        # structural parameter -> the size its arrays were listed at (set_start_values must set that value)
+        self._sized_by: Dict[str, int] = {
+            d.variable.name: int(str(given.get(d.variable.name, d.variable.start)))
+            for mv in md.modelVariables for d in getattr(mv, "dimensions", None) or () if d.variable is not None}
         fmi3_type = {mv.name: mv.type for mv in md.modelVariables}
         # FMI 3.0 value references are unique within an FMU (section 2.4.7), so one map finds each one's type
         # (the master asks Enumeration values with the Integer family: fmi_type)
@@ -276,7 +294,15 @@ class Fmu3Component(FmuComponentBase):
                 why = self.unsupported.get(var_name)
                 raise SspError(f"component {self.name!r} ({self.fmu_path.name}): "
                                + (f"variable {var_name!r}: {why}" if why else f"no variable {var_name!r}"))
-            (structural if info.causality is Causality.STRUCTURAL_PARAMETER else others)[var_name] = value
+            if info.causality is Causality.STRUCTURAL_PARAMETER:
+                structural[var_name] = value
+                if var_name in self._sized_by and self._sized_by[var_name] != value:
+                    # the elements were listed at the size of the value given at construction
+                    raise SspError(f"component {self.name!r}: structural parameter {var_name} = {value!r} differs "
+                                   f"from {self._sized_by[var_name]}, the size its arrays were listed at "
+                                   "(give Fmu3Component the start values)")
+            else:
+                others[var_name] = value
         if structural:
             try:
                 self._slave.enterConfigurationMode()

@@ -9,10 +9,11 @@ variables as one type (:class:`cargo_cosim.variables.Variable`, :func:`variables
 from __future__ import annotations
 
 import functools
+import math
 import zipfile
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Dict, Optional, Tuple, Union
+from typing import Any, Dict, Mapping, Optional, Tuple, Union
 
 from ..errors import SspError
 from ..variables import Causality, Initial, Variability, Variable, VariableType
@@ -20,7 +21,8 @@ from .flat import element_names
 from .model import BaseUnit, Unit
 from .xmlsafe import parse_bytes, parse_file
 
-__all__ = ["FmuInfo", "FmuVariable", "array_start_texts", "model_description", "read_fmu_info", "variables_of"]
+__all__ = ["FmuInfo", "FmuVariable", "array_shapes", "array_start_texts", "model_description", "read_fmu_info",
+           "variables_of"]
 
 FmuVariable = Variable
 """One variable of the FMU (the shared variable model)."""
@@ -52,10 +54,48 @@ class FmuInfo:
     other_interfaces: Tuple[str, ...] = ()
 
 
-def variables_of(md: Any) -> Dict[str, Variable]:
+#: The most elements an array may have: the master lists and exchanges each as a variable of its own (one
+#: Variable and one value reference each), so a structural parameter of 10^9 must not get that far.
+MAX_ARRAY_ELEMENTS = 100_000
+
+
+def array_shapes(md: Any, structural: Optional[Mapping[str, object]] = None) -> Dict[str, Tuple[int, ...]]:
+    """Name -> the dimensions of each variable of an ``fmpy`` model description (() for a scalar) with the
+    structural parameters at the values of ``structural`` (variable name -> value; the others at their start).
+
+    FMI 3.0 (section 2.4.7.6, ``<Dimension>``): a dimension is its ``start``, or the value of the structural
+    parameter (or constant) its ``valueReference`` names. So once the master has chosen the structural
+    parameters' values, the sizes follow from them without asking the FMU: the SSP loader checks connectors
+    against these shapes, and :class:`cargo_cosim.master.fmu3.Fmu3Component` lists its array elements by them.
+    A value that is not a size (negative, not an integer) is refused naming the parameter."""
+    given = structural or {}
+    shapes: Dict[str, Tuple[int, ...]] = {}
+    for v in md.modelVariables:
+        shape = []
+        for d in getattr(v, "dimensions", None) or ():
+            if d.start is not None:
+                shape.append(int(d.start))
+                continue
+            sizing = d.variable  # fmpy resolves the valueReference to the variable
+            value = given.get(sizing.name, sizing.start)
+            if isinstance(value, bool) or not isinstance(value, (int, str)) or not str(value).strip().isdigit():
+                raise SspError(f"{sizing.name} = {value!r} sizes the array {v.name!r}: an array size must be an "
+                               "integer >= 0")
+            shape.append(int(value))
+        if math.prod(shape) > MAX_ARRAY_ELEMENTS:
+            raise SspError(f"the array {v.name!r} would have {math.prod(shape)} elements (dimensions "
+                           f"{'x'.join(map(str, shape))}), more than the {MAX_ARRAY_ELEMENTS} the master exchanges "
+                           "one by one")
+        shapes[v.name] = tuple(shape)
+    return shapes
+
+
+def variables_of(md: Any, structural: Optional[Mapping[str, object]] = None) -> Dict[str, Variable]:
     """Name -> :class:`Variable` of the variables of an ``fmpy`` model description that the master exchanges:
     FMI 2.0 and 3.0 scalars, and the elements of the arrays it exchanges (``element_names``: ``x[1]``, ... each a
-    scalar of the array's kind); other types left out (a connector naming one is "not a variable of the FMU")."""
+    scalar of the array's kind); other types left out (a connector naming one is "not a variable of the FMU").
+    Arrays have the sizes that the structural parameters' values in ``structural`` give (:func:`array_shapes`)."""
+    shapes = array_shapes(md, structural)
     depends: Dict[str, Optional[Tuple[str, ...]]] = {}
     for unknown in getattr(md, "outputs", None) or ():
         deps = unknown.dependencies
@@ -63,7 +103,7 @@ def variables_of(md: Any) -> Dict[str, Variable]:
     variables: Dict[str, Variable] = {}
     for v in md.modelVariables:
         vtype = _FMI_TYPES.get(v.type)
-        shape = tuple(int(n) for n in getattr(v, "shape", None) or ())
+        shape = shapes[v.name]
         if vtype is None or (shape and vtype not in _ARRAY_TYPES):
             continue
         declared = v.declaredType
@@ -112,9 +152,31 @@ def _parse(path: Path, mtime_ns: int, size: int) -> Any:
     from fmpy.model_description import read_model_description  # noqa: PLC0415 -- FMPy only when an FMU is read
 
     try:
-        return read_model_description(str(path))
+        md = read_model_description(str(path))
     except Exception as exc:  # noqa: BLE001 -- fmpy raises bare Exceptions for invalid FMUs
         raise SspError(f"{path}: cannot read the FMU's modelDescription.xml: {exc}") from None
+    _unsigned_bounds(md, path)
+    return md
+
+
+def _unsigned_bounds(md: Any, path: Path) -> None:
+    """FMPy 0.3.32 reads ``min``/``max`` of the FMI 3.0 Float and Int types but not of UInt8..UInt64 (its
+    attribute list is chosen by the type name starting with "Float" or "Int"): put them back from the file, so
+    that a UInt start value or structural parameter is checked against its range like the others."""
+    unsigned = {v.name: v for v in md.modelVariables if str(v.type).startswith("UInt")}
+    if not unsigned:
+        return
+    if path.is_dir():
+        data = (path / "modelDescription.xml").read_bytes()
+    else:
+        with zipfile.ZipFile(path) as archive:
+            data = archive.read("modelDescription.xml")
+    root = parse_bytes(data, f"{path}: modelDescription.xml")
+    for element in root.iterfind("ModelVariables/*"):
+        variable = unsigned.get(element.get("name"))
+        if variable is not None:
+            variable.min = element.get("min", variable.min)
+            variable.max = element.get("max", variable.max)
 
 
 def model_description(path: Path) -> Any:
