@@ -155,8 +155,9 @@ class SecuringVerdictSink:
         self.n_rows = 0
         self.end_time_s: Optional[float] = None
 
-    def write(self, time_s: np.ndarray, values: np.ndarray,
-              text: Optional[Dict[int, Sequence[str]]] = None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None,
+              integers: Optional[Dict[int, np.ndarray]] = None) -> None:
+        # (exact Int64/UInt64 values are not needed: the verdict reads Real columns only)
         if not len(time_s):
             return
         self.non_finite += int((~np.isfinite(values[:, self._used])).sum())

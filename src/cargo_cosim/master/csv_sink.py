@@ -3,7 +3,9 @@
 Format (as the whole-array writer before it): comma separated, the header's names quoted (``"`` doubled), time
 first; Real values in shortest round-trip text (the fewest digits that read back to the same double, the digits
 of Python's ``repr``; exponents without padding: ``2.5e-7``), Integer/Enumeration/Boolean values as integers,
-String values quoted; not-a-number and infinities as ``nan``, ``inf``, ``-inf``.
+Int64/UInt64 values as their exact integers (from the block's ``integers``, :mod:`cargo_cosim.master.sinks`: a
+double holds them only up to 2^53), String values quoted; not-a-number and infinities as ``nan``, ``inf``,
+``-inf``.
 
 Speed: the digits come from ``orjson`` (a Ryu-class shortest round-trip formatter in compiled code, an order of
 magnitude faster than ``repr``), one call per column of the block ("a,b,c,..."); the native library of the
@@ -38,7 +40,7 @@ import numpy as np
 import orjson
 
 from .partial_file import PartialFile
-from .sinks import Column, Outcome
+from .sinks import Column, Integers, Outcome, exact_column
 
 _NUMPY = orjson.OPT_SERIALIZE_NUMPY
 
@@ -68,6 +70,25 @@ def _whole_text(column: np.ndarray) -> bytes:
                     for v in column.tolist()).encode()
 
 
+def _exact_text(column: np.ndarray) -> bytes:
+    """An int64 / uint64 column's cells (orjson writes every 64-bit integer exactly)."""
+    return orjson.dumps(np.ascontiguousarray(column), option=_NUMPY)[1:-1]
+
+
+def _column_texts(columns: Sequence[Column], values: np.ndarray, integers: Integers) -> list[bytes]:
+    """The comma-separated cells of every non-String column (b"" for a String column)."""
+    transposed = np.ascontiguousarray(values.T)  # one contiguous array per column
+    texts = []
+    for j, col in enumerate(columns):
+        if col.type == "String":
+            texts.append(b"")
+        elif col.is_wide:
+            texts.append(_exact_text(exact_column(values, integers, j, col)))
+        else:
+            texts.append((_whole_text if col.is_whole else _real_text)(transposed[j]))
+    return texts
+
+
 def _quoted(values: Sequence[str]) -> list[bytes]:
     return [('"' + str(v).replace('"', '""') + '"').encode("utf-8") for v in values]
 
@@ -90,24 +111,22 @@ def _interleave(texts: Sequence[bytes], n_rows: int) -> bytes:
 
 
 def format_rows(columns: Sequence[Column], time_s: np.ndarray, values: np.ndarray,
-                text: dict[int, Sequence[str]] | None = None) -> bytes:
+                text: dict[int, Sequence[str]] | None = None, integers: Integers = None) -> bytes:
     """The CSV lines of a block (without the header). ``text``: column index -> the String values of the block
-    (the float block holds no Strings)."""
+    (the float block holds no Strings); ``integers``: column index -> the exact Int64/UInt64 values."""
     n = len(time_s)
     if n == 0:
         return b""
-    transposed = np.ascontiguousarray(values.T)  # one contiguous array per column
+    texts = _column_texts(columns, values, integers)
     if any(col.type == "String" for col in columns):
         cells = [_real_text(np.asarray(time_s, dtype=float)).split(b",")]
         for j, col in enumerate(columns):
             if col.type == "String":
                 cells.append(_quoted((text or {}).get(j, [""] * n)))
             else:
-                cells.append((_whole_text if col.is_whole else _real_text)(transposed[j]).split(b","))
+                cells.append(texts[j].split(b","))
         return b"\n".join(map(b",".join, zip(*cells))) + b"\n"
-    texts = [_real_text(np.asarray(time_s, dtype=float))]
-    texts += [(_whole_text if col.is_whole else _real_text)(transposed[j]) for j, col in enumerate(columns)]
-    return _interleave(texts, n)
+    return _interleave([_real_text(np.asarray(time_s, dtype=float))] + texts, n)
 
 
 class CsvSink:
@@ -124,10 +143,11 @@ class CsvSink:
         self._file = PartialFile(self.target)
         self._file.write(header_line(self.columns))
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text: dict[int, Sequence[str]] | None = None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: dict[int, Sequence[str]] | None = None,
+              integers: Integers = None) -> None:
         if self._file is None:
             raise RuntimeError(f"{self.target}: write before open")
-        self._file.write(format_rows(self.columns, time_s, values, text))
+        self._file.write(format_rows(self.columns, time_s, values, text, integers))
         self.n_rows += len(time_s)
 
     def flush(self) -> None:

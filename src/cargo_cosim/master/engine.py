@@ -76,6 +76,9 @@ from .sinks import BLOCK_ROWS, Column, Fanout, MemorySink, Outcome, Sink
 from .stop import StopRequest
 from .validate import Endpoint, ResolvedConnection, default_record, resolve_connections, resolve_names
 
+# the recorded types a double does not hold exactly: their row blocks are int64 / uint64 (module doc)
+_WIDE = (VariableType.INT64, VariableType.UINT64)
+
 
 def build_components(system: FlatSystem) -> List[Component]:
     """One :class:`~cargo_cosim.master.fmu2.Fmu2Component` or :class:`~cargo_cosim.master.fmu3.Fmu3Component`
@@ -169,7 +172,7 @@ def simulate(
     }
     memory = None
     if sinks is None:
-        _check_fits_in_memory(grid, len(record))
+        _check_fits_in_memory(grid, len(record), sum(ep.info.type in _WIDE for ep in record))
         memory = MemorySink()
         sinks = [memory]
     plan = RunPlan(system, tuple(components), grid, settings, tuple(resolved), tuple(dynamic), tuple(record),
@@ -177,9 +180,10 @@ def simulate(
     return _Run(plan, on_loop).execute(Fanout(sinks), memory, stop)
 
 
-def _check_fits_in_memory(grid: TimeGrid, n_columns: int) -> None:
-    """Arrays in the result: refuse a run whose rows cannot fit (half the physical memory) before it starts."""
-    need = grid.n_rows * (n_columns + 1) * 8.0
+def _check_fits_in_memory(grid: TimeGrid, n_columns: int, n_wide: int = 0) -> None:
+    """Arrays in the result: refuse a run whose rows cannot fit (half the physical memory) before it starts
+    (an Int64/UInt64 column is kept twice: as doubles in ``values`` and exact in ``integers``)."""
+    need = grid.n_rows * (n_columns + n_wide + 1) * 8.0
     try:
         physical = float(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
     except (AttributeError, ValueError, OSError):  # pragma: no cover - not POSIX
@@ -242,6 +246,7 @@ class _Run:
         self._nan_column = np.full((BLOCK_ROWS, 1), np.nan)
         self._order = np.zeros(0, dtype=np.intp)
         self._string_columns: List[List[Optional[int]]] = []
+        self._wide_columns: List[Tuple[int, int, int]] = []  # (record index, block, column) per Int64/UInt64 column
         self.names = tuple(f"{self.components[ep.component].name}.{ep.info.name}" for ep in self.record)
         self.columns = tuple(Column(name, ep.info.type.value, ep.info.unit, ep.info.description)
                              for name, ep in zip(self.names, self.record))
@@ -422,8 +427,11 @@ class _Run:
             self.components, self.plan.dynamic, self.record, self.plan.extrapolation, self.plan.forward,
             late_reads=self.settings.feedthrough_rows is FeedthroughRows.EXACT,
         )
-        for rs, _view, n_rec in record_views(self.plans):
-            self.blocks.append(np.full((BLOCK_ROWS, n_rec), np.nan))
+        for rs, view, n_rec in record_views(self.plans):
+            # Int64/UInt64 rows in a block of their own type (exact); every other one in float64 (NaN: not read)
+            wide = rs.var_type in _WIDE
+            self.blocks.append(np.zeros((BLOCK_ROWS, n_rec), dtype=view.dtype) if wide else
+                               np.full((BLOCK_ROWS, n_rec), np.nan))
             self.block_names.append(rs.infos[rs.record_start:])
         self._views = [view for _, view, _ in record_views(self.plans)]
         self._block_components = []
@@ -433,13 +441,17 @@ class _Run:
                     self._block_components.append(ci)
         # record order -> column of the blocks side by side (one more, all NaN, for a name no block holds)
         position: Dict[str, int] = {}
+        in_block: Dict[str, Tuple[int, int]] = {}
         offset = 0
-        for block, infos, ci in zip(self.blocks, self.block_names, self._block_components):
+        for b, (block, infos, ci) in enumerate(zip(self.blocks, self.block_names, self._block_components)):
             for j, info in enumerate(infos):
                 position.setdefault(f"{self.components[ci].name}.{info.name}", offset + j)
+                in_block.setdefault(f"{self.components[ci].name}.{info.name}", (b, j))
             offset += block.shape[1]
         self._nan_column = np.full((BLOCK_ROWS, 1), np.nan)
         self._order = np.array([position.get(name, offset) for name in self.names], dtype=np.intp)
+        self._wide_columns = [(j, *in_block[name]) for j, (name, ep) in enumerate(zip(self.names, self.record))
+                              if ep.info.type in _WIDE and name in in_block]
         # String values are kept as Python text per row of the buffer (no numeric block can hold them)
         self.string_stores = [_StringStore(ci, rs, buffer, start, BLOCK_ROWS)
                               for ci, rs, buffer, start in string_record_reads(self.plans)]
@@ -472,6 +484,7 @@ class _Run:
         if fill <= 0:
             return
         parts = [block[:fill] for block in self.blocks] + [self._nan_column[:fill]]
+        # (an Int64/UInt64 block joins the float64 rows rounded to doubles; its exact values go beside them)
         values = np.concatenate(parts, axis=1)[:, self._order] if len(parts) > 1 else parts[0][:, self._order]
         time_s = self.grid.row_times(self.first_row, fill) if end_time_s is None else np.array([end_time_s])
         bad = self.bounds.first_violation(values)
@@ -482,7 +495,10 @@ class _Run:
         if self.string_stores:
             text = {j: [row[i] for row in st.rows[:fill]] for st, cols in zip(self.string_stores, self._string_columns)
                     for i, j in enumerate(cols) if j is not None}
-        self.sink.write(time_s, values, text)
+        if self._wide_columns:
+            self.sink.write(time_s, values, text, {j: self.blocks[b][:fill, c] for j, b, c in self._wide_columns})
+        else:
+            self.sink.write(time_s, values, text)
         self.first_row += fill
         self.n_rows_done = self.first_row
         if bad is not None:
@@ -542,9 +558,11 @@ class _Run:
                 memory: Optional[MemorySink]) -> SimulationResult:
         n_rows = self.n_rows_done
         strings: Dict[str, Tuple[str, ...]] = {}
+        integers: Dict[str, np.ndarray] = {}
         if memory is not None:
             time_s, values = memory.arrays()
             strings = {self.names[j]: tuple(texts) for j, texts in memory.texts().items()}
+            integers = {self.names[j]: exact for j, exact in memory.integers().items()}
         else:
             time_s, values = np.empty(0), np.empty((0, len(self.names)))
         ended = self.terminated_by is not None  # the last row is the one after an FMU ended the run
@@ -559,7 +577,7 @@ class _Run:
             loop_wall_time_s=self.loop_wall_time_s, n_rows=n_rows, end_time_s=end_time_s,
             loop_note=self.loop_note, types=tuple(ep.info.type.value for ep in self.record), strings=strings,
             terminated_by=self.terminated_by, terminated_at_s=self.end_time_s if self.terminated_by else None,
-            notes=self.plan.notes, interrupted=self.interrupted, columns=self.columns,
+            notes=self.plan.notes, interrupted=self.interrupted, columns=self.columns, integers=integers,
         )
 
 

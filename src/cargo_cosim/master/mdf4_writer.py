@@ -216,9 +216,10 @@ class Mdf4Writer:
                 runs.append((offset, dtype, j, 1))
         return runs
 
-    def append(self, time_s: np.ndarray, values: np.ndarray) -> None:
+    def append(self, time_s: np.ndarray, values: np.ndarray, integers: Mapping[int, np.ndarray] | None = None) -> None:
         """Records of ``time_s`` (n,) and ``values`` (n, channels) float64, converted to the channels' types
-        (whole floats to integers), written with one ``write``."""
+        (whole floats to integers), written with one ``write``; the channels in ``integers`` (channel index ->
+        n values, e.g. int64 / uint64) are taken from there instead, exactly (a double holds only 53 bits)."""
         n = len(time_s)
         if n == 0:
             return
@@ -232,6 +233,8 @@ class Mdf4Writer:
                 view = np.ndarray((n, count), dtype=dtype, buffer=rec, offset=offset,
                                   strides=(size, dtype.itemsize))
                 np.copyto(view, values[:, first:first + count], casting="unsafe")
+        for j, exact in (integers or {}).items():  # (over the rounded copy: one more copy of those columns only)
+            rec[f"c{j}"] = exact
         self._write_all(rec.view(np.uint8).data)
         self.n_records += n
 

@@ -3,7 +3,8 @@ one channel per recorded column, with its unit and description (the modelDescrip
 
 MDF 4 is the measurement format of the automotive tool chain (CANape, CarMaker, asammdf's viewer open it): binary,
 so a long run costs neither the text formatting nor the size of a CSV. Real columns are float64, Integer and
-Enumeration int64, Boolean uint8.
+Enumeration int64, Boolean uint8, FMI 3.0 Int64 (and UInt32) signed and UInt64 unsigned 64-bit integer channels
+holding the exact values (the block's ``integers``, :mod:`cargo_cosim.master.sinks`).
 
 The file is written as the run goes (:mod:`cargo_cosim.master.mdf4_writer`, our streaming writer: asammdf's
 writer keeps the rows in a temporary file until ``save``, which leaves nothing after a kill -9 and costs more per
@@ -27,15 +28,13 @@ from ..errors import OptionError
 from .csv_sink import CsvSink
 from .mdf4_writer import Channel, Mdf4Writer
 from .partial_file import PartialFile
-from .sinks import Column, Outcome
+from .sinks import Column, Integers, Outcome
 
 
 def _dtype(column: Column) -> np.dtype:
     if column.type == "Boolean":
         return np.dtype(np.uint8)
-    if column.is_whole:
-        return np.dtype(np.int64)
-    return np.dtype(np.float64)
+    return column.dtype
 
 
 class Mdf4Sink:
@@ -64,10 +63,11 @@ class Mdf4Sink:
             self._file = None
             raise
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text: dict[int, Sequence[str]] | None = None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: dict[int, Sequence[str]] | None = None,
+              integers: Integers = None) -> None:
         if self._writer is None:
             raise RuntimeError(f"{self.target}: write before open")
-        self._writer.append(time_s, values)
+        self._writer.append(time_s, values, integers)
         self.n_rows = self._writer.n_records
 
     def flush(self) -> None:

@@ -15,6 +15,8 @@ from ..errors import SimulationError
 from .component import Status
 
 _INTEGER_TYPES = ("Integer", "Enumeration")
+# FMI 3.0 Int64 (which also carries UInt32) and UInt64: exact in ``integers``, rounded in ``values``
+_WIDE_DTYPES = {"Int64": np.int64, "UInt64": np.uint64}
 
 
 @dataclass(frozen=True)
@@ -65,13 +67,15 @@ class SimulationResult:
     computed from); ``loop_note`` why the native loop was not used when it could have been asked for (empty
     otherwise; which loop ran and its program: ``simulate(..., on_loop=...)``).
 
-    Types: ``types[j]`` is the FMI type of ``names[j]`` ("Real", "Integer", "Boolean", "Enumeration",
-    "String"). ``values`` is float64: Integer/Boolean/Enumeration values are exact in it (|v| < 2^53); a String
-    column holds NaN there and its text is in ``strings[name]`` (one str per row). :meth:`column` gives each
-    column in its own type (float64, int64, bool or str objects). Termination: ``terminated_by`` names the
-    component that ended the run the FMI way (fmi2Terminated) and ``terminated_at_s`` its last row's time; the
-    run is then complete, not failed. ``notes``: one-line remarks about the run's settings (e.g. where the step
-    size came from).
+    Types: ``types[j]`` is the master type of ``names[j]`` ("Real", "Integer", "Boolean", "Enumeration",
+    "String", and FMI 3.0's "Int64" (Int64 and UInt32 variables) and "UInt64"). ``values`` is float64:
+    Integer/Boolean/Enumeration values are exact in it (32-bit); an Int64/UInt64 column holds its values rounded
+    to the nearest double there (exact only up to 2^53) and exactly in ``integers[name]`` (numpy int64 / uint64,
+    one per row); a String column holds NaN there and its text is in ``strings[name]`` (one str per row).
+    :meth:`column` gives each column in its own type (float64, int64, uint64, bool or str objects), exact.
+    Termination: ``terminated_by`` names the component that ended the run the FMI way (fmi2Terminated) and
+    ``terminated_at_s`` its last row's time; the run is then complete, not failed. ``notes``: one-line remarks
+    about the run's settings (e.g. where the step size came from).
 
     ``n_rows`` rows were recorded, the last at ``end_time_s`` (None without rows); the arrays hold them when the
     run kept its rows in memory (the default of :func:`~cargo_cosim.master.simulate`), and are empty when they were
@@ -103,6 +107,7 @@ class SimulationResult:
     end_time_s: Optional[float] = None
     interrupted: Optional[str] = None
     columns: Tuple[Column, ...] = ()
+    integers: Dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def error(self) -> Optional[str]:
@@ -122,12 +127,19 @@ class SimulationResult:
 
     def column(self, name: str) -> np.ndarray:
         """The time series of ``name`` (``component.variable``) in its own type: float64 for Real, int64 for
-        Integer/Enumeration, bool for Boolean, an object array of str for String; KeyError naming the known
-        columns."""
+        Integer/Enumeration/Int64, uint64 for UInt64 (exact, from ``integers``), bool for Boolean, an object array
+        of str for String; KeyError naming the known columns."""
         j = self._index(name)
         kind = self.types[j] if self.types else "Real"
         if kind == "String":
             return np.array(self.strings[name], dtype=object)
+        if kind in _WIDE_DTYPES:
+            exact = self.integers.get(name)
+            if exact is not None:
+                return exact
+            # a result made without exact values (streamed, or built by hand): what the doubles hold
+            with np.errstate(invalid="ignore"):
+                return self.values[:, j].astype(_WIDE_DTYPES[kind])
         col = self.values[:, j]
         if kind in _INTEGER_TYPES:
             return col.astype(np.int64)
@@ -137,15 +149,20 @@ class SimulationResult:
 
     def cell_texts(self, row: int) -> Tuple[str, ...]:
         """Row ``row`` as CSV cells: time and Real as shortest round-trip float text, Integer/Boolean/Enumeration
-        as integers (``97``, ``1``), String quoted (``"text"``, inner quotes doubled, RFC 4180)."""
+        as integers (``97``, ``1``), Int64/UInt64 as their exact integers (``9007199254740993``), String quoted
+        (``"text"``, inner quotes doubled, RFC 4180)."""
         return next(self._rows_as_text(row, row + 1))
 
     def _rows_as_text(self, first: int, stop: int) -> Iterator[Tuple[str, ...]]:
         formats: List[Tuple[str, Optional[Tuple[str, ...]]]] = []
+        exact: Dict[int, np.ndarray] = {}
         for j, name in enumerate(self.names):
             kind = self.types[j] if self.types else "Real"
             if kind == "String":
                 formats.append(("s", self.strings[name]))
+            elif kind in _WIDE_DTYPES:
+                formats.append(("w", None))
+                exact[j] = self.column(name)
             elif kind in _INTEGER_TYPES or kind == "Boolean":
                 formats.append(("i", None))
             else:
@@ -153,9 +170,11 @@ class SimulationResult:
         for row in range(first, stop):
             values = self.values[row].tolist()
             cells = [repr(float(self.time_s[row]))]
-            for (how, texts), v in zip(formats, values):
+            for j, ((how, texts), v) in enumerate(zip(formats, values)):
                 if how == "s" and texts is not None:
                     cells.append('"' + texts[row].replace('"', '""') + '"')
+                elif how == "w":
+                    cells.append(str(int(exact[j][row])))
                 elif how == "i" and v == v and abs(v) != float("inf"):
                     cells.append(str(int(v)))
                 else:
@@ -178,6 +197,7 @@ class SimulationResult:
             wall_time_s=self.wall_time_s, loop_wall_time_s=self.loop_wall_time_s, loop_note=self.loop_note,
             types=tuple(self.types[i] for i in idx) if self.types else (),
             strings={n: self.strings[n] for n in names if n in self.strings},
+            integers={n: self.integers[n] for n in names if n in self.integers},
             terminated_by=self.terminated_by, terminated_at_s=self.terminated_at_s, notes=self.notes,
             n_rows=self.n_rows, end_time_s=self.end_time_s, interrupted=self.interrupted,
             columns=tuple(self.columns[i] for i in idx) if self.columns else (),
@@ -193,10 +213,12 @@ class SimulationResult:
             Column(n, self.types[j] if self.types else "Real", u)
             for j, (n, u) in enumerate(zip(self.names, self.units)))
         text_columns = [j for j, c in enumerate(columns) if c.type == "String"]
+        wide = {j: self.column(self.names[j]) for j, c in enumerate(columns) if c.is_wide}
         sink = CsvSink(Path(path))
         sink.open(columns)
         for start in range(0, len(self.time_s), 65536):
             stop = min(start + 65536, len(self.time_s))
             text: Dict[int, Sequence[str]] = {j: self.strings[self.names[j]][start:stop] for j in text_columns}
-            sink.write(self.time_s[start:stop], self.values[start:stop], text or None)
+            sink.write(self.time_s[start:stop], self.values[start:stop], text or None,
+                       {j: exact[start:stop] for j, exact in wide.items()} or None)
         sink.close(Outcome(len(self.time_s), self.error, self.interrupted))

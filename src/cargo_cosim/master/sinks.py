@@ -5,10 +5,13 @@ filled part of it to its sinks, in time order, so the memory a run needs does no
 anything with
 
 - ``open(columns)``: the recorded columns (:class:`Column`, in record order), once, before the first rows;
-- ``write(time_s, values, text=None)``: a block of rows, ``time_s`` shape (n,), ``values`` shape
-  (n, len(columns)) float64 (Integer/Boolean values as whole floats, NaN for String columns); ``text`` maps the
-  index of each String column to its n values (None when no String is recorded); the arrays are the master's
-  buffer, valid only during the call (copy what you keep);
+- ``write(time_s, values, text=None, integers=None)``: a block of rows, ``time_s`` shape (n,), ``values`` shape
+  (n, len(columns)) float64 (Integer/Boolean values as whole floats, NaN for String columns, Int64/UInt64 values
+  rounded to the nearest double); ``text`` maps the index of each String column to its n values (None when no
+  String is recorded); ``integers`` maps the index of each Int64/UInt64 column to its n exact values (numpy int64
+  / uint64: a double holds integers exactly only up to 2^53); the arrays are the master's buffer, valid only
+  during the call (copy what you keep). :class:`Fanout` passes ``integers`` only when there are such columns, so
+  a sink written for the three-argument form keeps working for every other system;
 - ``flush()``: make the rows so far durable (a file sink hands them to the operating system), called at least
   once per second of wall time and at every failure;
 - ``close(outcome)``: the run ended (:class:`Outcome`); called on every path, once.
@@ -29,11 +32,17 @@ import numpy as np
 #: rows in the master's buffer: 1024 rows of 27 columns are 221 KiB
 BLOCK_ROWS = 1024
 
+#: the column types whose values a double does not hold exactly, and the numpy type that does
+WIDE_DTYPES: Dict[str, type] = {"Int64": np.int64, "UInt64": np.uint64}
+
+Integers = Optional[Dict[int, np.ndarray]]
+"""A block's exact Int64/UInt64 values: column index -> its n values (int64 / uint64), None when none."""
+
 
 @dataclass(frozen=True)
 class Column:
     """A recorded column: ``component.variable``, its type ("Real", "Integer", "Boolean", "Enumeration",
-    "String"), unit and description (from the modelDescription)."""
+    "String", "Int64", "UInt64"), unit and description (from the modelDescription)."""
 
     name: str
     type: str = "Real"
@@ -42,8 +51,20 @@ class Column:
 
     @property
     def is_whole(self) -> bool:
-        """Integer, Enumeration and Boolean values: written as integers."""
-        return self.type in ("Integer", "Enumeration", "Boolean")
+        """Integer, Enumeration, Boolean, Int64 and UInt64 values: written as integers."""
+        return self.type in ("Integer", "Enumeration", "Boolean", "Int64", "UInt64")
+
+    @property
+    def is_wide(self) -> bool:
+        """Int64 and UInt64 values (FMI 3.0; Int64 also carries UInt32): exact only in a sink's ``integers``."""
+        return self.type in WIDE_DTYPES
+
+    @property
+    def dtype(self) -> np.dtype:
+        """The numpy type that holds this column's values exactly (float64 for Real and String)."""
+        if self.type in WIDE_DTYPES:
+            return np.dtype(WIDE_DTYPES[self.type])
+        return np.dtype(np.int64) if self.is_whole else np.dtype(np.float64)
 
 
 @dataclass(frozen=True)
@@ -64,7 +85,7 @@ class Sink(Protocol):
     def open(self, columns: Sequence[Column]) -> None: ...
 
     def write(self, time_s: np.ndarray, values: np.ndarray,
-              text: Optional[Dict[int, Sequence[str]]] = None) -> None: ...
+              text: Optional[Dict[int, Sequence[str]]] = None, integers: Integers = None) -> None: ...
 
     def flush(self) -> None: ...
 
@@ -72,27 +93,40 @@ class Sink(Protocol):
 
 
 class MemorySink:
-    """Every row in memory; :meth:`arrays` gives ``(time_s, values)`` after the run."""
+    """Every row in memory; :meth:`arrays` gives ``(time_s, values)`` after the run, :meth:`integers` the exact
+    Int64/UInt64 columns, :meth:`texts` the String columns."""
 
     def __init__(self) -> None:
         self.columns: Tuple[Column, ...] = ()
         self._times: List[np.ndarray] = []
         self._blocks: List[np.ndarray] = []
         self._texts: Dict[int, List[str]] = {}
+        self._wide: Dict[int, List[np.ndarray]] = {}
 
     def open(self, columns: Sequence[Column]) -> None:
         self.columns = tuple(columns)
         self._texts = {j: [] for j, c in enumerate(self.columns) if c.type == "String"}
+        self._wide = {j: [] for j, c in enumerate(self.columns) if c.is_wide}
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None,
+              integers: Integers = None) -> None:
         self._times.append(np.array(time_s, dtype=float))
         self._blocks.append(np.array(values, dtype=float))
         for j, texts in self._texts.items():
             texts.extend((text or {}).get(j, [""] * len(time_s)))
+        for j, parts in self._wide.items():
+            parts.append(exact_column(values, integers, j, self.columns[j]))
 
     def texts(self) -> Dict[int, List[str]]:
         """String column index -> its values, one per row."""
         return self._texts
+
+    def integers(self) -> Dict[int, np.ndarray]:
+        """Int64/UInt64 column index -> its exact values (int64 / uint64), one per row."""
+        for j, parts in self._wide.items():
+            if len(parts) != 1:  # one array, and the blocks' memory is released
+                self._wide[j] = [np.concatenate(parts) if parts else np.empty(0, dtype=self.columns[j].dtype)]
+        return {j: parts[0] for j, parts in self._wide.items()}
 
     def flush(self) -> None:
         pass
@@ -106,6 +140,16 @@ class MemorySink:
         if len(self._blocks) > 1:  # one array, and the blocks' memory is released
             self._times, self._blocks = [np.concatenate(self._times)], [np.concatenate(self._blocks)]
         return self._times[0], self._blocks[0]
+
+
+def exact_column(values: np.ndarray, integers: Integers, j: int, column: Column) -> np.ndarray:
+    """Column ``j`` of a block in ``column``'s exact type (a copy): from ``integers`` when it holds the column,
+    else converted from the float block (a writer that had no exact values: exact up to 2^53)."""
+    exact = (integers or {}).get(j)
+    if exact is not None:
+        return np.array(exact, dtype=column.dtype)
+    with np.errstate(invalid="ignore"):  # (a non-finite whole value ends the run: divergence.py)
+        return values[:, j].astype(column.dtype)
 
 
 class DecimatedSink:
@@ -127,7 +171,9 @@ class DecimatedSink:
         self._time = np.empty(self.max_rows)
         self._values = np.empty((self.max_rows, len(columns)))
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None,
+              integers: Integers = None) -> None:
+        # (the rows of a figure: the float values, Int64/UInt64 rounded to doubles)
         # kept rows are exactly the rows whose index in the run is a multiple of `every` (stored row j is run
         # row j * every), so halving keeps the stored rows 0, 2, 4, ...
         while True:
@@ -173,12 +219,20 @@ class Selected:
         self._index = None if index == list(range(len(columns))) else np.array(index, dtype=np.intp)
         self.sink.open([columns[i] for i in index])
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None,
+              integers: Integers = None) -> None:
+        where = {int(j): i for i, j in enumerate(self._index)} if self._index is not None else None
         if text:
-            where = {int(j): i for i, j in enumerate(self._index)} if self._index is not None else None
             text = {(where[j] if where is not None else j): t for j, t in text.items()
                     if where is None or j in where} or None
-        self.sink.write(time_s, values if self._index is None else values[:, self._index], text)
+        if integers:
+            integers = {(where[j] if where is not None else j): v for j, v in integers.items()
+                        if where is None or j in where} or None
+        selected = values if self._index is None else values[:, self._index]
+        if integers:
+            self.sink.write(time_s, selected, text, integers)
+        else:  # (the three-argument form: module doc)
+            self.sink.write(time_s, selected, text)
 
     def flush(self) -> None:
         self.sink.flush()
@@ -198,9 +252,13 @@ class Fanout:
         for s in self.sinks:
             s.open(columns)
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text: Optional[Dict[int, Sequence[str]]] = None,
+              integers: Integers = None) -> None:
         for s in self.sinks:
-            s.write(time_s, values, text)
+            if integers:
+                s.write(time_s, values, text, integers)
+            else:  # (the three-argument form: module doc)
+                s.write(time_s, values, text)
 
     def flush(self) -> None:
         for s in self.sinks:

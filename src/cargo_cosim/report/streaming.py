@@ -41,7 +41,8 @@ class StatisticsSink:
         self._min = np.full(m, np.inf)
         self._max = np.full(m, -np.inf)
 
-    def write(self, time_s: np.ndarray, values: np.ndarray, text=None) -> None:
+    def write(self, time_s: np.ndarray, values: np.ndarray, text=None, integers=None) -> None:
+        # (statistics of Int64/UInt64 columns are computed on their doubles: min, max and RMS are floats anyway)
         if not len(values):
             return
         squares = np.empty((len(values) + 1, values.shape[1]))
