@@ -31,6 +31,7 @@ from cargo_cosim.master.mdf_sink import Mdf4Sink
 from cargo_cosim.master.sinks import BLOCK_ROWS, MemorySink, Selected
 from cargo_cosim.ssp import load_system
 from cargo_cosim.ssp.flat import FlatConnection, VariableRef, VariableType
+
 from support.fake_components import FakeComponent, flat_system
 
 ALGORITHMS = pytest.mark.parametrize("algorithm", [Algorithm.GAUSS_SEIDEL, Algorithm.JACOBI],

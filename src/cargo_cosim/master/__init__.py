@@ -16,8 +16,8 @@ Public API::
     Algorithm.JACOBI | Algorithm.GAUSS_SEIDEL;  Extrapolation.NONE | LINEAR | QUADRATIC | START
     LoopBackend.AUTO | NATIVE | PYTHON (who runs the stepping loop; bit-identical results)
     FeedthroughRows.EXACT | STALE (feedthrough outputs in a row: as at its time, or as libcosim/FMPy record)
-    SimulationResult(time_s, names, values, units, failure, snapshot, types, strings, terminated_by, ...)
-        .column(name) (in its own type: float64, int64, bool, str) / write_csv(path) (typed cells);
+    SimulationResult(time_s, names, values, units, failure, snapshot, types, strings, integers, terminated_by, ...)
+        .column(name) (in its own type, exact: float64, int64, uint64, bool, str) / write_csv(path) (typed cells);
         .failure: RunFailure(component, call, status, time_s, message, fmu_log), .error its text
     Component (protocol), Fmu2Component, Fmu3Component (FMPy), step_order(n, edges)
 """

@@ -38,6 +38,10 @@ Rows as a stream (DESIGN.md "Results as streams"): the loop stores rows into a b
 sinks`) -- when the buffer is full, at least every half second of wall time, and before the run ends on any path
 -- after the divergence check (:mod:`cargo_cosim.master.divergence`). So a run needs the same memory whatever its
 length; only the default :class:`~cargo_cosim.master.sinks.MemorySink` (arrays in the result) grows with it.
+The buffer is one block per read set with recorded values: float64 (Integer/Boolean/Enumeration exact in it), or
+int64 / uint64 for Int64 / UInt64, which a double holds exactly only up to 2^53; the sinks get one float64 block of
+all columns (the 64-bit ones rounded, for divergence checks, statistics and plots) and the 64-bit columns exactly
+beside it (``integers``, :mod:`cargo_cosim.master.sinks`). A system without 64-bit columns records as before.
 A :class:`~cargo_cosim.master.stop.StopRequest` is polled between blocks (and during instantiation and
 initialization): the run then ends as interrupted, with its rows.
 """

@@ -40,7 +40,9 @@ RowRunner = Callable[[float, float, int, float, int, int, int, int, List[int]], 
 """``run(t0, h, n, h_last, stride, row_begin, row_end, row_base, state)``: see :func:`compile_loop`."""
 
 RecordPair = Tuple[Any, Any]
-"""(row block: float64 array rows x columns, numpy view of the recorded part of a read buffer)."""
+"""(row block: array rows x columns, numpy view of the recorded part of a read buffer). The block is float64,
+or int64 / uint64 for Int64 / UInt64 values (exact; their reads are Python calls, so only this interpreter fills
+such a block)."""
 
 StringStore = Callable[[int], None]
 """``store(row)`` keeps the recorded String values of a row (text copied out of the FMU's buffers)."""
