@@ -120,9 +120,9 @@ __all__ = ["CHECK", "PARAMETER_SETS", "SIX_DOF_VARIANT", "VARIANT", "native_6dof
 
 
 def no_python_rows(native_fmus, workdir: Path) -> List[CheckRow]:
-    """Each native FMI 2.0 FMU in the native ecos executable (no Python anywhere in that process), with
-    LD_PRELOAD, PYTHONPATH and PYTHONHOME removed: it runs and its first output is finite; and its linux64
-    binary needs no libpython (``ldd``)."""
+    """Each native FMU (FMI 2.0 and 3.0) in the native ecos executable (no Python anywhere in that process),
+    with LD_PRELOAD, PYTHONPATH and PYTHONHOME removed: it runs and its first output is finite; and its Linux
+    binary (``binaries/linux64``, FMI 3.0: ``binaries/x86_64-linux``) needs no libpython (``ldd``)."""
     import subprocess
     import zipfile
 
@@ -134,10 +134,9 @@ def no_python_rows(native_fmus, workdir: Path) -> List[CheckRow]:
 
     rows: List[CheckRow] = []
     for stem, fmu in sorted(native_fmus.items()):
-        if stem.endswith("C3"):
-            continue  # ecos is an FMI 2.0 host
         md = read_model_description(str(fmu))
-        first = next(v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real")
+        first = next(v.name for v in md.modelVariables
+                     if v.causality == "output" and v.type in ("Real", "Float64"))
         try:
             invocation, series = run_without_python(Path(fmu), Path(workdir) / stem, variables=(f"instance.{first}",))
             ok = bool(np.all(np.isfinite(series[f"instance.{first}"])))
@@ -148,10 +147,11 @@ def no_python_rows(native_fmus, workdir: Path) -> List[CheckRow]:
         folder = Path(workdir) / stem / "unzipped"
         with zipfile.ZipFile(fmu) as archive:
             archive.extractall(folder)
-        library = folder / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+        platform = "x86_64-linux" if md.fmiVersion.startswith("3") else "linux64"
+        library = folder / "binaries" / platform / f"{md.coSimulation.modelIdentifier}.so"
         ldd = subprocess.run(["ldd", str(library)], capture_output=True, text=True)
         needed = [line.split()[0] for line in ldd.stdout.splitlines() if "=>" in line or "ld-linux" in line]
-        rows.append(status_row(CHECK, "ldd", f"{stem}: binaries/linux64 needs no libpython",
+        rows.append(status_row(CHECK, "ldd", f"{stem}: binaries/{platform} needs no libpython",
                                ldd.returncode == 0 and not any("python" in n for n in needed), " ".join(needed)))
     return rows
 

@@ -130,8 +130,12 @@ class Driver:
 
 
 def run(unpacked: Unpacked, parameters: Mapping[str, float], inputs: Callable[[float], Dict[str, float]],
-        outputs: Sequence[str], h_s: float, n_steps: int) -> np.ndarray:
-    """Outputs at t = 0, h, ..., n h (rows), inputs ``inputs(t_k)`` set before the step from t_k (t = k h)."""
+        outputs: Sequence[str], h_s: float, n_steps: int,
+        communication_points_s: Optional[Sequence[float]] = None) -> np.ndarray:
+    """Outputs at t = 0, h, ..., n h (rows), inputs ``inputs(t_k)`` set before the step from t_k (t = k h).
+
+    ``communication_points_s``: the times passed to doStep instead of k h (step size still ``h_s``), e.g. those of
+    a host that accumulates its time (ecos: t_(k+1) = t_k + h); the inputs stay ``inputs(k h)``."""
     driver = unpacked.instance("model")
     driver.instantiate()
     driver.enter_initialization(0.0)
@@ -142,7 +146,7 @@ def run(unpacked: Unpacked, parameters: Mapping[str, float], inputs: Callable[[f
     for k in range(n_steps):
         t = k * h_s
         driver.set(**inputs(t))
-        driver.step(t, h_s)
+        driver.step(t if communication_points_s is None else float(communication_points_s[k]), h_s)
         rows.append(driver.get(outputs))
     driver.close()
     return np.array(rows)

@@ -285,6 +285,7 @@ def _six_dof_mujoco(settings: SuiteSettings, section: Section) -> None:
 def _native(settings: SuiteSettings, section: Section) -> None:
     import zipfile
 
+    from .ecos_fmi3 import ecos_alone_rows, ecos_system_rows
     from .hosts import HostUnavailable
     from .native import libcosim_rows, native_6dof_check, native_variant_check, no_python_rows
     from .native_alone import native_alone_rows
@@ -314,6 +315,11 @@ def _native(settings: SuiteSettings, section: Section) -> None:
     section.rows += native_6dof_check(settings.ssp_path, stop_time_s=settings.duration(4.5, 0.5),
                                       overrides=("manoeuvre.manoeuvre_start=0",) if settings.quick else ())
     section.rows += no_python_rows(native, work / "ecos")
+    # the FMI 3.0 FMUs in ecos, a third-party FMI 3.0 host: alone, and the FMI 3.0 system as SSP 1.0 (ecos refuses 2.0)
+    for rows, details in (ecos_alone_rows(native), ecos_system_rows(settings.ssp_path, work / "ecos-fmi3",
+                                                                     stop_time_s=settings.duration(10.0, 2.0))):
+        section.rows += rows
+        section.details += details
     section.rows += libcosim_rows(settings.ssp_path, stop_time_s=settings.duration(10.0, 2.0))
     try:
         section.rows += windows_check(settings.ssp_path, work / "windows", stop_time_s=settings.duration(5.0, 1.0))
@@ -374,13 +380,16 @@ SECTIONS = (
      "Each native FMU alone vs the pythonfmu FMU in FMPy on the same inputs (road with every generator, vehicle, "
      "cargo with both stiffness models and slack episodes, every manoeuvre, the 6-DOF cargo held, sliding, "
      "cornering and on a 3 x 3 grid); `--variant native` vs the default system in run_ssp on paper-sine and the "
-     "class E sets, and `--variant native-braking-0p8g-6dof` vs `braking-0p8g-6dof`; every native FMI 2.0 FMU in "
-     "the native ecos with no Python in the process; libcosim on the native variant against our Jacobi run (1e-9, "
-     "as section 4); the win64 binaries of the native variant and of the 6-DOF braking twin under Wine vs "
-     "linux64; the SSP 2.0 system (`system-ssp2.ssp`, FMI 3.0 native FMUs, and each of its variants) vs the SSP 1.0 "
-     "system's variant of the same name in run_ssp, both algorithms, both stepping loops (modules "
-     "`cargo_cosim.verification.native`, `native_alone`, `windows`, `ssp2`). Tolerance 1e-12 of each signal's "
-     "range."),
+     "class E sets, and `--variant native-braking-0p8g-6dof` vs `braking-0p8g-6dof`; every native FMU (FMI 2.0 and "
+     "3.0) in the native ecos with no Python in the process; libcosim on the native variant against our Jacobi run "
+     "(1e-9, as section 4); each FMI 3.0 FMU alone in ecos (every case above) against the FMI 2.0 FMU in ecos and "
+     "against FMPy from ecos' communication points, the parameters (Int32 ones too) read back; the FMI 3.0 system "
+     "in ecos (as an SSP 1.0 file: ecos refuses SSP 2.0) against run_ssp Jacobi on `system-ssp2.ssp` (1e-9, as "
+     "section 4) and against the FMI 2.0 system in ecos; the win64 binaries of the native variant and of the 6-DOF "
+     "braking twin under Wine vs linux64; the SSP 2.0 system (`system-ssp2.ssp`, FMI 3.0 native FMUs, and each of "
+     "its variants) vs the SSP 1.0 system's variant of the same name in run_ssp, both algorithms, both stepping "
+     "loops (modules `cargo_cosim.verification.native`, `native_alone`, `ecos_fmi3`, `windows`, `ssp2`). Tolerance "
+     "1e-12 of each signal's range unless stated."),
 )
 
 

@@ -51,13 +51,15 @@ RECORDS_AFTER_INPUTS = {"libcosim": False, "ecos-lib": True, "ecos-cli": True, "
 
 
 def compared_outputs(system: FlatSystem) -> Tuple[str, ...]:
-    """Every Real output of every component (the inputs are their sources' outputs, compared there)."""
+    """Every Real (FMI 2.0) or Float64 (FMI 3.0) output of every component (the inputs are their sources'
+    outputs, compared there)."""
     from fmpy import read_model_description
 
     names = []
     for comp in system.components:
         md = read_model_description(str(comp.fmu_path))
-        names += [f"{comp.name}.{v.name}" for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+        names += [f"{comp.name}.{v.name}" for v in md.modelVariables if v.causality == "output"
+                  and v.type in ("Real", "Float64")]
     return tuple(names)
 
 
