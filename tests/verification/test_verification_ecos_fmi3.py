@@ -129,3 +129,17 @@ def test_fmi3_system_in_ecos(system_ssp, built_fmus, built_native_fmus, ecos_exe
     written = (tmp_path / "work" / FMI3_FOLDER / "SystemStructure.ssd").read_text(encoding="utf-8")
     assert all(source in written for source in FMI3_SOURCES.values())
     assert any("Unsupported SSP version: '2.0'" in d for d in details), details
+
+
+@pytest.mark.thirdparty
+@pytest.mark.slow
+def test_fmi3_fmu_runs_in_native_ecos_without_python(built_native_fmus, ecos_executable, tmp_path):
+    """The native ecos executable with LD_PRELOAD, PYTHONPATH and PYTHONHOME removed runs an FMI 3.0 FMU, whose
+    binaries/x86_64-linux library links no libpython."""
+    from cargo_cosim.verification.native import no_python_rows
+
+    rows = no_python_rows({"CargoSecuringC3": built_native_fmus["CargoSecuringC3"]}, tmp_path)
+    assert [(r.tool, r.passed) for r in rows] == [("ecos (native CLI), no Python", True), ("ldd", True)], \
+        format_rows(rows)
+    assert rows[1].quantity == "CargoSecuringC3: binaries/x86_64-linux needs no libpython"
+    assert "libm" in rows[1].note or "libc" in rows[1].note  # ldd listed what it does link
