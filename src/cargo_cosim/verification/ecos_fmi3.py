@@ -151,7 +151,7 @@ def ecos_system_rows(archive: Path, workdir: Path, *, stop_time_s: float = 10.0)
                            parameter_set=BINDINGS)
 
     try:
-        run_isolated("ecos-lib", request(ssp2))
+        run_isolated("ecos-lib", request(ssp2), f"ecos-lib on {ssp2.name} (a probe: ecos 0.7 reads SSP 1.0 only)")
         details.append(f"ecos loaded {ssp2.name} (SSP 2.0) itself: compare it directly now.")
     except HostUnavailable as exc:
         return [failure_row(CHECK, "ecos", "the FMI 3.0 system ran in ecos", f"not available: {exc}")], details

@@ -50,12 +50,13 @@ def _request_from_json(text: str) -> HostRequest:
                        parameter_set=d["parameter_set"], start_values={k: v for k, v in d["start_values"]})
 
 
-def run_isolated(adapter: str, request: HostRequest) -> HostRun:
-    """Run adapter ``adapter`` ("libcosim", "ecos-cli", "ecos-lib", "fmpy-ssp") on ``request`` in a child."""
+def run_isolated(adapter: str, request: HostRequest, label: str = "") -> HostRun:
+    """Run adapter ``adapter`` ("libcosim", "ecos-cli", "ecos-lib", "fmpy-ssp") on ``request`` in a child;
+    ``label`` names the run in the progress line (a run expected to fail says so there)."""
     if adapter not in _adapters():
         raise HostError(f"unknown host adapter {adapter!r} (known: {', '.join(_adapters())})")
     with tempfile.TemporaryDirectory(prefix="cargo-cosim-host-") as folder, \
-            progress.step(f"{adapter}, {request.stop_time_s:g} s"):
+            progress.step(label or f"{adapter}, {request.stop_time_s:g} s"):
         out = Path(folder) / "run.npz"
         command = [sys.executable, "-m", "cargo_cosim.verification.hosts.isolated", adapter, str(out)]
         try:
