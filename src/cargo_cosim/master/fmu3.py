@@ -19,7 +19,9 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   (``fmi3GetBinary`` gives a size and a pointer per value, valid until the FMU's next call: copied into Python
   ``bytes`` at once; ``fmi3SetBinary`` gets pointers into ``bytes`` the master keeps alive for the call).
   Arrays (``<Dimension>``) of every one of these types are exchanged element by element (:class:`ArrayElement`,
-  :meth:`Fmu3Component._bind_element`: the adapter keeps the whole array and gets or sets it whole). Clock
+  :meth:`Fmu3Component._bind_element`: the adapter keeps the whole array and gets or sets it whole, its copy
+  starting at the modelDescription's start values, or, for an array a structural parameter resized, read from the
+  FMU once before its first set). Clock
   variables are not exchanged: they are listed in :attr:`Fmu3Component.unsupported` with the reason and refused by
   the checks that name them.
   The converting calls have no raw form for the native loop except Boolean (a ``NativeCall`` with the scratch
@@ -41,7 +43,10 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   An array whose ``<Dimension valueReference>`` names one has the size of that value (FMI 3.0 section 2.4.7.6):
   the component is built with its start values and lists the elements at that size
   (:func:`cargo_cosim.ssp.fmuinfo.array_shapes`; computed from the values, no FMU call); setting a different
-  value later is refused.
+  value later is refused. The modelDescription's start values of a resized array are for its old size, so the
+  adapter reads the array from the FMU once before it first sets it (Initialization Mode on, where FMI 3.0 allows
+  ``fmi3Get``), and refuses start values (set in the Instantiated state, where it does not) for some but not all of
+  its elements.
 - Life cycle and FMU state (``fmi3GetFMUState`` & co.): :mod:`cargo_cosim.master.fmu_base`, shared with FMI 2.0.
 """
 
@@ -52,7 +57,7 @@ import functools
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Set, Tuple
 
 from ..errors import SimulationError, SspError
 from ..ssp.flat import ScalarValue, VariableType, element_names
@@ -124,6 +129,11 @@ class ArrayElement:
     n_values: int  # the array's element count
     fmi3_type: str
     start: Tuple[ScalarValue, ...]  # the array's start values (zeros, empty Strings or Binaries where it declares none)
+    array: str = ""  # the array's name
+    # "" when the array has its modelDescription size, so ``start`` holds the FMU's own start values; else the
+    # structural parameters that resized it ("n = 4"): the modelDescription's start values are for another size,
+    # and the adapter reads the FMU's values instead (:meth:`Fmu3Component._bind_element`)
+    resized_by: str = ""
 
 
 ELEMENT_BASE = 1 << 32
@@ -162,6 +172,10 @@ def read_variables3(model_description: Any, structural: Optional[Mapping[str, Sc
     unsupported: Dict[str, str] = {}
     elements: Dict[int, ArrayElement] = {}
     shapes = array_shapes(model_description, structural)
+    try:  # the sizes the modelDescription's start values are written for
+        declared = array_shapes(model_description)
+    except SspError:  # a structural start value that is no size (``structural`` gives the one used): none
+        declared = {}
 
     def names(name: str) -> List[str]:  # a dependency on an array is one on each of its elements
         return element_names(name, shapes.get(name, ()))
@@ -196,9 +210,12 @@ def read_variables3(model_description: Any, structural: Optional[Mapping[str, Sc
             continue
         n = math.prod(shape)
         start = _starts(mv, n, entry[0], (text_starts or {}).get(mv.name))
+        resized_by = "" if shape == declared.get(mv.name) else ", ".join(
+            f"{d.variable.name} = {(structural or {}).get(d.variable.name, d.variable.start)}"
+            for d in mv.dimensions if d.variable is not None)
         for index, element in enumerate(element_names(mv.name, shape)):
             vr = ELEMENT_BASE + len(elements)
-            elements[vr] = ArrayElement(int(mv.valueReference), index, n, mv.type, start)
+            elements[vr] = ArrayElement(int(mv.valueReference), index, n, mv.type, start, mv.name, resized_by)
             out[element] = replace(info, name=element, value_reference=vr)
     return out, unsupported, elements
 
@@ -257,6 +274,16 @@ class Fmu3Component(FmuComponentBase):
         self._by_vr.update({vr: element.fmi3_type for vr, element in self._elements.items()})
         self._shadows: Dict[int, Any] = {}  # array value reference -> all its values (see _bind_element)
         self._binary_shadows: Dict[int, List[bytes]] = {}  # the same for Binary arrays (_bind_binary_element)
+        # the arrays a structural parameter resized (ArrayElement.resized_by): value reference -> element names
+        self._resized: Dict[int, List[str]] = {}
+        for info in self.variables.values():
+            element = self._elements.get(info.value_reference)
+            if element is not None and element.resized_by:
+                self._resized.setdefault(element.value_reference, []).append(info.name)
+        self._unread: Set[int] = set(self._resized)  # resized arrays whose shadow does not hold the FMU's values
+        self._may_get = False  # fmi3Get{VariableType} is allowed from Initialization Mode on
+        if start_values:
+            self._check_resized_starts(start_values)
         self._start_stop: Tuple[float, Optional[float]] = (0.0, None)
         self._outputs = StepOutputs()
 
@@ -281,11 +308,15 @@ class Fmu3Component(FmuComponentBase):
             raise self._fail("fmi3InstantiateCoSimulation", exc) from None
         self._instance = slave.component
         self._raw = dict(slave._functions)  # noqa: SLF001 -- the raw ctypes pointers are FMPy's documented layer
+        # a new instance has its own values: the copies of the arrays start anew (bound calls are built after this)
+        self._shadows, self._binary_shadows = {}, {}
+        self._unread, self._may_get = set(self._resized), False
 
     def set_start_values(self, values: Mapping[str, ScalarValue]) -> None:
         """Set start values in the Instantiated state; structural parameters first, in Configuration Mode
         (fmi3EnterConfigurationMode / fmi3ExitConfigurationMode: FMI 3.0 lets a fixed structural parameter change
         only there)."""
+        self._check_resized_starts(values)
         structural: Dict[str, ScalarValue] = {}
         others: Dict[str, ScalarValue] = {}
         for var_name, value in values.items():
@@ -313,7 +344,28 @@ class Fmu3Component(FmuComponentBase):
                 self._slave.exitConfigurationMode()
             except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
                 raise self._fail("fmi3ExitConfigurationMode", exc) from None
+        for vr, names in self._resized.items():
+            if names[0] in others:  # all its elements are given (_check_resized_starts): no read needed
+                self._unread.discard(vr)
         self._set_values(others)
+
+    def _check_resized_starts(self, values: Mapping[str, ScalarValue]) -> None:
+        """Refuse start values for some but not all elements of a resized array (all or none is fine): start
+        values are set in the Instantiated state, where FMI 3.0 allows ``fmi3Set{VariableType}`` but no
+        ``fmi3Get{VariableType}`` (section 2.3, "State Machine and Semantics", state Instantiated), and an array is
+        set whole, so the master would have to invent the other elements' values (the modelDescription's start
+        values are for another size)."""
+        for names in self._resized.values():
+            given = [name for name in names if name in values]
+            if given and len(given) < len(names):
+                element = self._elements[self.variables[names[0]].value_reference]
+                family = _FMI3_TYPES[element.fmi3_type][1]
+                raise SspError(
+                    f"component {self.name!r} ({self.fmu_path.name}): start values for {', '.join(given)} but not "
+                    f"for the other elements of the array {element.array!r} (size {element.n_values}, set by the "
+                    f"structural parameter {element.resized_by}): FMI 3.0 sets an array whole and allows no "
+                    f"fmi3Get{family} before Initialization Mode, so the FMU's values of the others are unknown "
+                    f"there; give all {element.n_values} elements or none")
 
     def _set_values(self, values: Mapping[str, ScalarValue]) -> None:
         groups: Dict[VariableType, List[Tuple[VariableInfo, ScalarValue]]] = {}
@@ -340,6 +392,7 @@ class Fmu3Component(FmuComponentBase):
             self._slave.enterInitializationMode(startTime=start, stopTime=stop)
         except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
             raise self._fail("fmi3EnterInitializationMode", exc) from None
+        self._may_get = True
 
     def _free_instance(self, instance: Any) -> None:
         self._slave.fmi3FreeInstance(instance)
@@ -415,7 +468,8 @@ class Fmu3Component(FmuComponentBase):
     def _bind_element(self, direction: str, element_vr: int, buffer: Any, offset: int) -> BoundCall:
         """One array element at ``buffer[offset]``. FMI 3.0 gets and sets an array whole (``nValues`` = its size):
         the adapter keeps the array's values (from its start values, refreshed by every get) and sets them all
-        with the one element changed. Converted in Python (no native form)."""
+        with the one element changed; a resized array's values are read from the FMU before its first set
+        (:meth:`_read_before_first_set`). Converted in Python (no native form)."""
         element = self._elements[element_vr]
         if element.fmi3_type == "Binary":
             return self._bind_binary_element(direction, element, buffer, offset)
@@ -453,8 +507,46 @@ class Fmu3Component(FmuComponentBase):
                 status: int = fn(inst, vrs, 1, values, n)
                 return status
             call = put
+            if element.resized_by:
+                read_fn = _GET_SET_BY_ADDRESS(_address(self._raw[f"fmi3Get{family}"]))
+                into = ctypes.addressof(scratch)
+
+                def read() -> int:  # the FMU's values of the whole array into the shadow
+                    status: int = read_fn(inst, vrs, 1, into, n)
+                    if text and status <= Status.WARNING:
+                        for i in range(n):
+                            shadow[i] = scratch[i] or b""
+                    return status
+                call = self._read_before_first_set(element, read, put)
         return PythonCall(call, f"component {self.name!r}: FMI 3.0 array elements are exchanged in Python "
                           "(the C loop has no array access)", (vr_array, shadow, scratch))
+
+    def _read_before_first_set(self, element: ArrayElement, read: Callable[[], int],
+                               put: Callable[[], int]) -> Callable[[], int]:
+        """``put`` of an element of a resized array, preceded once per instance by ``read`` (the whole array from
+        the FMU into the adapter's copy): the modelDescription's start values are for another size, and the FMU's
+        own values of the elements nobody sets must survive the whole-array set. Connections are set from
+        Initialization Mode on (the engine: start values, ``fmi3EnterInitializationMode``, then the connected
+        inputs), where FMI 3.0 allows ``fmi3Get{VariableType}`` (section 2.3, state Initialization Mode); start
+        values, set before, give every element or none (:meth:`_check_resized_starts`). An array whose start
+        values are the FMU's (not resized) is bound without this check."""
+        unread, vr, messages = self._unread, element.value_reference, self.messages
+        family = _FMI3_TYPES[element.fmi3_type][1]
+
+        def read_once_then_put() -> int:
+            if vr in unread:
+                if not self._may_get:
+                    messages.append(f"the array {element.array!r} (resized by {element.resized_by}) would be set "
+                                    "before Initialization Mode without all its elements")
+                    return int(Status.ERROR)
+                status = read()
+                if status > Status.WARNING:
+                    messages.append(f"fmi3Get{family} of the array {element.array!r} (read once before its first "
+                                    f"set: resized by {element.resized_by}) failed (status {status})")
+                    return status
+                unread.discard(vr)
+            return put()
+        return read_once_then_put
 
     def _bind_binary_element(self, direction: str, element: ArrayElement, buffer: Any, offset: int) -> BoundCall:
         """One element of a Binary array at ``buffer[offset]`` (Python ``bytes``), as :meth:`_bind_element`: the
@@ -483,6 +575,15 @@ class Fmu3Component(FmuComponentBase):
                 status: int = fn(inst, vrs, 1, at_sizes, at_pointers, n)
                 return status
             call = put
+            if element.resized_by:
+                read_fn = _BINARY_BY_ADDRESS(_address(self._raw["fmi3GetBinary"]))
+
+                def read() -> int:  # the FMU's values of the whole array into the adapter's copy
+                    status: int = read_fn(inst, vrs, 1, at_sizes, at_pointers, n)
+                    if status <= Status.WARNING:
+                        values[:] = _copy_binaries(sizes, pointers)
+                    return status
+                call = self._read_before_first_set(element, read, put)
         return PythonCall(call, f"component {self.name!r}: FMI 3.0 array elements are exchanged in Python "
                           "(the C loop has no array access)", (vr_array, sizes, pointers))
 

@@ -7,7 +7,9 @@
  *   total = sum over i of k[i] u[i]   (a local variable)
  *   m = 4, half = 0.5                  (constant outputs)
  * Outputs are computed when read, so y has direct feedthrough from u and bias. Defaults (as the modelDescription
- * states for n = 3, and for every element up to N_MAX): k[i] = i, u[i] = 0, bias = 0.
+ * states for n = 3, and for every element up to N_MAX, so also for the elements a larger n adds): k[i] = i,
+ * u[i] = i / 4, bias = 0. They are not zero so that a master which sets an array whole from wrong values of the
+ * elements it does not drive (zeros) changes y visibly.
  *
  * Value references (modelDescription.xml beside this file):
  *   0 time (Float64)  1 n (UInt64 structural parameter)  2 k (Float64[n] parameter)  3 u (Float64[n] input)
@@ -69,7 +71,10 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     m->mode = INSTANTIATED;
     m->n = 3;
     m->half = 0.5;
-    for (int i = 0; i < N_MAX; ++i) m->k[i] = i + 1;
+    for (int i = 0; i < N_MAX; ++i) {
+        m->k[i] = i + 1;
+        m->u[i] = 0.25 * (i + 1);
+    }
     outputs(m);
     return m;
 }

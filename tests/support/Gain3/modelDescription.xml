@@ -9,7 +9,7 @@
     <Float64 name="time" valueReference="0" causality="independent" variability="continuous" description="Simulation time."/>
     <UInt64 name="n" valueReference="1" causality="structuralParameter" variability="fixed" start="3" min="1" max="16" description="The size of k, u and y (set in Configuration Mode)."/>
     <Float64 name="k" valueReference="2" causality="parameter" variability="fixed" start="1 2 3" description="Gains, k[i] = i by default."><Dimension valueReference="1"/></Float64>
-    <Float64 name="u" valueReference="3" causality="input" variability="continuous" start="0 0 0" description="Inputs."><Dimension valueReference="1"/></Float64>
+    <Float64 name="u" valueReference="3" causality="input" variability="continuous" start="0.25 0.5 0.75" description="Inputs, u[i] = i/4 by default."><Dimension valueReference="1"/></Float64>
     <Float64 name="y" valueReference="4" causality="output" variability="continuous" description="y[i] = k[i] u[i] + bias."><Dimension valueReference="1"/></Float64>
     <Float64 name="bias" valueReference="5" causality="input" variability="continuous" start="0" description="Added to every y[i]."/>
     <Float64 name="total" valueReference="6" causality="local" variability="continuous" description="The sum of k[i] u[i]."/>
