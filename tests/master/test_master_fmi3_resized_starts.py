@@ -6,12 +6,15 @@ Configuration Mode the master reads the array from the FMU once before its first
 refuses start values for some but not all of its elements (they are set in the Instantiated state, where FMI 3.0
 allows no ``fmi3Get``).
 
-Expected values, from ``gain3.c``: every element up to N_MAX starts at k[i] = i and u[i] = i/4 (so also the one
-n = 4 adds), bias = 0, and y[i] = k[i] u[i] + bias (static, the same at every row). A Gain3 ``s`` (n = 3, k = 3 5 7)
-drives only g.u[1] (``startIndices``/``endIndices``): s.y[1] = 3 * 0.25 + 0 = 0.75, so g.y[1] = k[1] * 0.75 + 0 and
-g.y[i] = k[i] * i/4 + 0 for i = 2..4. All of these are exact in binary, and the C code's operations give exactly
-these doubles (difference 0). FMPy's ``simulate_fmu`` (``support.structural_reference``) on Gain3 with n = 4 and u
-left alone gives the FMU's own y[2..4] independently of the master.
+Expected values, from ``gain3.c``: every element up to N_MAX starts at k[i] = i, u[i] = i/4, label[i] = "L<i>" and
+blob[i] = the byte i (so also the one n = 4 adds), bias = 0; y[i] = k[i] u[i] + bias, label_out[i] = label[i] + "!",
+blob_out[i] = blob[i] with every byte + 1, blob_sum[i] = 1000 (bytes of blob[i]) + their sum (static, the same at
+every row; Binary is not recorded, blob_sum shows blob). A Gain3 ``s`` (n = 3, k = 3 5 7) drives only element 1 of
+g's inputs (``startIndices``/``endIndices``): s.y[1] = 3 * 0.25 + 0 = 0.75, so g.y[1] = k[1] * 0.75 + 0 and g.y[i] =
+k[i] * i/4 + 0 for i = 2..4; g.label_out = "L1!!", "L2!", ...; g.blob_sum = 1002 (g.blob[1] = s.blob_out[1] = 02),
+1002, 1003, ... The numbers are exact in binary, and the C code's operations give exactly these doubles
+(difference 0). FMPy's ``simulate_fmu`` (``support.structural_reference``) on Gain3 with n = 4 and u left alone
+gives the FMU's own y[2..4] independently of the master.
 """
 
 from __future__ import annotations
@@ -42,17 +45,27 @@ SSD = '''<?xml version="1.0" encoding="UTF-8"?>
       <ssd:Component name="s" source="resources/Gain3.fmu"><ssd:Connectors>
         <ssd:Connector name="k" kind="parameter"><ssc:Float64/><ssc:Dimension size="3"/></ssd:Connector>
         <ssd:Connector name="y" kind="output"><ssc:Float64/><ssc:Dimension size="3"/></ssd:Connector>
+        <ssd:Connector name="label_out" kind="output"><ssc:String/><ssc:Dimension size="3"/></ssd:Connector>
+        <ssd:Connector name="blob_out" kind="output"><ssc:Binary/><ssc:Dimension size="3"/></ssd:Connector>
       </ssd:Connectors>{s_binding}</ssd:Component>
       <ssd:Component name="g" source="resources/Gain3.fmu"><ssd:Connectors>
         <ssd:Connector name="n" kind="structuralParameter"><ssc:UInt64/></ssd:Connector>
         <ssd:Connector name="k" kind="parameter"><ssc:Float64/><ssc:Dimension sizeConnector="n"/></ssd:Connector>
         <ssd:Connector name="u" kind="input"><ssc:Float64/><ssc:Dimension sizeConnector="n"/></ssd:Connector>
         <ssd:Connector name="y" kind="output"><ssc:Float64/><ssc:Dimension sizeConnector="n"/></ssd:Connector>
+        <ssd:Connector name="label" kind="input"><ssc:String/><ssc:Dimension sizeConnector="n"/></ssd:Connector>
+        <ssd:Connector name="label_out" kind="output"><ssc:String/><ssc:Dimension sizeConnector="n"/></ssd:Connector>
+        <ssd:Connector name="blob" kind="input"><ssc:Binary/><ssc:Dimension sizeConnector="n"/></ssd:Connector>
+        <ssd:Connector name="blob_out" kind="output"><ssc:Binary/><ssc:Dimension sizeConnector="n"/></ssd:Connector>
       </ssd:Connectors>{g_binding}</ssd:Component>
     </ssd:Elements>
     <ssd:Connections>
       <ssd:Connection startElement="s" startConnector="y" startIndices="1" endElement="g" endConnector="u"
           endIndices="1"/>
+      <ssd:Connection startElement="s" startConnector="label_out" startIndices="1" endElement="g"
+          endConnector="label" endIndices="1"/>
+      <ssd:Connection startElement="s" startConnector="blob_out" startIndices="1" endElement="g"
+          endConnector="blob" endIndices="1"/>
     </ssd:Connections>
   </ssd:System>
   <ssd:DefaultExperiment startTime="0" stopTime="{stop}"/>
@@ -80,12 +93,23 @@ def _write(folder: Path, gain3: Path, g_binding: str) -> Path:
     return folder
 
 
-def _g_y(folder: Path) -> List[List[float]]:
-    """g.y[1..n] of every row of the run of ``folder``."""
+def _g_outputs(folder: Path) -> Dict[str, List[List[object]]]:
+    """g.y, g.label_out and g.blob_sum: per element 1..n, its value at every row of the run of ``folder``."""
     result = simulate(load_system(folder), SimulationSettings(step_size_s=STEP_S, stop_time_s=STOP_S))
     assert result.failure is None and len(result.time_s) == ROWS
-    columns = sorted((name for name in result.names if name.startswith("g.y[")), key=lambda c: int(c[4:-1]))
-    return [[float(v) for v in result.values[:, result.names.index(name)]] for name in columns]
+    out: Dict[str, List[List[object]]] = {}
+    for array in ("y", "label_out", "blob_sum"):
+        prefix = f"g.{array}["
+        columns = sorted((c for c in result.names if c.startswith(prefix)), key=lambda c: int(c[len(prefix):-1]))
+        out[array] = [list(result.column(name)) for name in columns]
+    return out
+
+
+def _texts(n: int) -> Dict[str, List[List[object]]]:
+    """g.label_out and g.blob_sum at every row (module doc): element 1 through s, the others g's own defaults."""
+    labels = ["L1!!"] + [f"L{i}!" for i in range(2, n + 1)]
+    sums = [1000.0 + 2] + [1000.0 + i for i in range(2, n + 1)]
+    return {"label_out": [[v] * ROWS for v in labels], "blob_sum": [[v] * ROWS for v in sums]}
 
 
 def _fmu_own_y(gain3: Path, n: int, start_values: Dict[str, List[float]]) -> List[List[float]]:
@@ -101,10 +125,12 @@ def test_the_elements_nobody_drives_keep_the_fmus_values(k, gain3_fmu: Path, tmp
     folder = _write(tmp_path / "s", gain3_fmu, _parameters({"k": k} if k else {}, n=4))
     gains = k or (1.0, 2.0, 3.0, 4.0)  # gain3.c's defaults k[i] = i
     expected = [gains[0] * S_Y1 + 0.0] + [gains[i] * (0.25 * (i + 1)) + 0.0 for i in range(1, 4)]
-    ours = _g_y(folder)
+    outputs = _g_outputs(folder)
+    ours = outputs.pop("y")
     assert ours == [[value] * ROWS for value in expected]  # difference 0; with zeros for u[2..4], y[2..4] = 0
     reference = _fmu_own_y(gain3_fmu, 4, {"k": list(k)} if k else {})
     assert ours[1:] == reference[1:]  # difference 0 to FMPy for the elements nobody drives
+    assert outputs == _texts(4)  # with empty values for label[2..4], blob[2..4]: "!" and 0
 
 
 def test_start_values_for_some_elements_of_a_resized_array_are_refused(gain3_fmu: Path, tmp_path: Path,
@@ -128,7 +154,9 @@ def test_partial_start_values_of_an_array_that_was_not_resized_keep_the_declared
         n: int, gain3_fmu: Path, tmp_path: Path) -> None:
     # n = 3 is the size k's start values "1 2 3" are written for: only k[1] is given, k[2], k[3] stay 2 and 3
     folder = _write(tmp_path / "s", gain3_fmu, _parameters({"k[1]": [10.0]}, n=n))
-    ours = _g_y(folder)
+    outputs = _g_outputs(folder)
+    ours = outputs.pop("y")
     expected = [10.0 * S_Y1 + 0.0, 2.0 * 0.5 + 0.0, 3.0 * 0.75 + 0.0]  # u[1] from s, u[2], u[3] their starts
     assert ours == [[value] * ROWS for value in expected]  # difference 0
+    assert outputs == _texts(3)
     assert ours[1:] == _fmu_own_y(gain3_fmu, 3, {"k": [10.0, 2.0, 3.0]})[1:]  # FMPy with k set whole
