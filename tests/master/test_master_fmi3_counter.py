@@ -109,11 +109,13 @@ def test_fmpy_validates_the_test_fmu(counter3_fmu) -> None:
 
 
 def test_a_refused_call_fails_the_run_in_one_message_and_frees_the_fmu(counter3_system) -> None:
-    """Counter3 refuses to set its output y (fmi3Error, counter3.c): the run fails naming the component and the
-    variable, and the instance is freed (a second run in the same process works)."""
+    """Counter3 refuses to set its output y (fmi3Error and a logged reason, counter3.c): the run fails naming the
+    component, the variables and the FMU's own reason, and the instance is freed (a second run in the same process
+    works)."""
     result = simulate(load_system(counter3_system, overrides=["counter.y=1.0"]), SimulationSettings(step_size_s=0.1))
     # the Real start values go in one batch (f_in from the binding, y): the message names the batch
-    assert result.error == "component 'counter': setting start values of f_in, y failed (status 3)"
+    assert result.error == ("component 'counter': setting start values of f_in, y failed (error): value reference 3 "
+                            "is not settable (an output or a constant)")
     again = simulate(load_system(counter3_system), SimulationSettings(step_size_s=0.1))
     assert again.error is None and again.terminated_by == "counter"
 

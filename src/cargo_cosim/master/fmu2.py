@@ -170,9 +170,7 @@ class Fmu2Component(FmuComponentBase):
             call = self.bind_set(var_type, [info.value_reference for info, _ in items], buf)
             status = call()
             if status > 1:
-                names = ", ".join(info.name for info, _ in items)
-                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed "
-                                      f"(status {status})")
+                raise self._start_values_failed([info.name for info, _ in items], status)
 
     def setup_experiment(self, start_time_s: float, stop_time_s: float) -> None:
         try:

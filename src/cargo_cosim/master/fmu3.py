@@ -378,9 +378,7 @@ class Fmu3Component(FmuComponentBase):
                 buf[i] = _to_buffer_value(var_type, value, f"{self.name}.{info.name}")
             status = self.bind_set(var_type, [info.value_reference for info, _ in items], buf)()
             if status > 1:
-                names = ", ".join(info.name for info, _ in items)
-                raise SimulationError(f"component {self.name!r}: setting start values of {names} failed "
-                                      f"(status {status})")
+                raise self._start_values_failed([info.name for info, _ in items], status)
 
     def setup_experiment(self, start_time_s: float, stop_time_s: float) -> None:
         """FMI 3.0 has no fmi2SetupExperiment: start and stop time go to fmi3EnterInitializationMode."""

@@ -18,7 +18,7 @@ from __future__ import annotations
 import ctypes
 import sys
 from pathlib import Path
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Sequence
 
 from ..errors import SimulationError, SspError
 from ..ssp.fmuinfo import model_description
@@ -81,6 +81,13 @@ class FmuComponentBase:
         label = _STATUS_LABELS.get(status, str(exc)) if isinstance(status, int) else str(exc)
         said = self.last_message()
         return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
+
+    def _start_values_failed(self, names: Sequence[str], status: int) -> SimulationError:
+        """One error naming the component, the variables whose start values the FMU refused, the status and the
+        FMU's last message (which says why, e.g. a Reference FMU's "Expected nValues >= 2 but was 1.")."""
+        said = self.last_message()
+        return SimulationError(f"component {self.name!r}: setting start values of {', '.join(names)} failed "
+                               f"({_STATUS_LABELS.get(status, f'status {status}')})" + (f": {said}" if said else ""))
 
     def _keep_message(self, status: int, message: object) -> None:
         """Keep warnings and errors (the failure's message quotes the last one) and echo warnings and discards

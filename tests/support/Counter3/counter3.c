@@ -52,7 +52,16 @@ typedef struct {
     double time;
     int terminated;
     int configuring;
+    fmi3LogMessageCallback log; /* the host's, to say why a call is refused */
+    fmi3InstanceEnvironment environment;
 } Instance;
+
+static fmi3Status refuse(const Instance *m, fmi3ValueReference vr, const char *why) {
+    char text[96];
+    snprintf(text, sizeof text, "value reference %u %s", (unsigned)vr, why);
+    if (m->log) m->log(m->environment, fmi3Error, "logStatusError", text);
+    return fmi3Error;
+}
 
 static void outputs(Instance *m) {
     long long count = m->ints[6];
@@ -87,6 +96,8 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     if (!instantiationToken || strcmp(instantiationToken, TOKEN) != 0 || eventModeUsed) return NULL;
     Instance *m = calloc(1, sizeof *m);
     if (!m) return NULL;
+    m->log = logMessage;
+    m->environment = instanceEnvironment;
     m->f64[1] = 0.5; m->f32[2] = 0.25f;
     m->ints[5] = 1; m->ints[7] = 20;
     snprintf(m->label, TEXT, "step");
@@ -124,7 +135,8 @@ fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) { ((Instance *)insta
         Instance *m = c;                                                                                       \
         if (n != nvr) return fmi3Error;                                                                        \
         for (size_t k = 0; k < nvr; ++k) {                                                                     \
-            if (vr[k] >= N_VR || !(CHECK) || !SETTABLE[vr[k]]) return fmi3Error;                               \
+            if (vr[k] >= N_VR || !(CHECK)) return fmi3Error;                                                    \
+            if (!SETTABLE[vr[k]]) return refuse(m, vr[k], "is not settable (an output or a constant)");          \
             if ((SETTABLE[vr[k]] == 2) != (m->configuring != 0)) return fmi3Error;                              \
             SET;                                                                                               \
         }                                                                                                      \
