@@ -1,9 +1,29 @@
 /* The FMI 3.0 functions none of the C test FMUs of tests/support supports: each returns fmi3Error (their
  * model descriptions declare no Model Exchange, Scheduled Execution, FMU state, clocks, Event Mode or
- * directional derivatives). Included by Counter3, Wide3, Arrays3 and Gain3 after their own definitions of
- * UNSUPPORTED. */
+ * directional derivatives), and the few they all define alike (fmi3GetVersion, fmi3SetDebugLogging, the two
+ * non-co-simulation instantiations: NULL). Included once by Counter3, Wide3, Arrays3 and Gain3. */
 #ifndef FMI3_UNSUPPORTED_H
 #define FMI3_UNSUPPORTED_H
+
+#include <stddef.h>
+#include "fmi3Functions.h"
+
+#define UNSUPPORTED { return fmi3Error; }
+
+const char *fmi3GetVersion(void) { return fmi3Version; }
+fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
+                               const fmi3String categories[]) {
+    (void)instance; (void)loggingOn; (void)nCategories; (void)categories;
+    return fmi3OK;
+}
+
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+    fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage) { return NULL; }
+fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
+    fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate, fmi3LockPreemptionCallback lockPreemption,
+    fmi3UnlockPreemptionCallback unlockPreemption) { return NULL; }
 
 fmi3Status fmi3EnterEventMode(fmi3Instance instance) UNSUPPORTED
 fmi3Status fmi3Reset(fmi3Instance instance) UNSUPPORTED

@@ -56,22 +56,7 @@ static void outputs(Instance *m) {
     m->i32[12] = sum;
 }
 
-#define UNSUPPORTED { return fmi3Error; }
-
-const char *fmi3GetVersion(void) { return fmi3Version; }
-fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
-                               const fmi3String categories[]) {
-    (void)instance; (void)loggingOn; (void)nCategories; (void)categories;
-    return fmi3OK;
-}
-
-fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
-    fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
-    fmi3LogMessageCallback logMessage) { return NULL; }
-fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
-    fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
-    fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate, fmi3LockPreemptionCallback lockPreemption,
-    fmi3UnlockPreemptionCallback unlockPreemption) { return NULL; }
+#include "../fmi3_unsupported.h" /* what every test FMU defines alike, and what none supports */
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
     fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3Boolean eventModeUsed,
@@ -201,7 +186,6 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
 /* everything else: not supported (the model description declares no such capability) */
 fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) UNSUPPORTED
 fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) UNSUPPORTED
-#include "../fmi3_unsupported.h" /* the FMI 3.0 functions no test FMU supports */
 #define UNSUPPORTED_ACCESS(NAME, CTYPE)                                                                           \
     fmi3Status fmi3Get##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, CTYPE v[], size_t n)   \
         UNSUPPORTED                                                                                            \
