@@ -81,3 +81,12 @@ def gain3_fmu(tmp_path_factory) -> Path:
     from support.counter3_fmu import build_gain3
 
     return build_gain3(tmp_path_factory.mktemp("gain3"))
+
+
+@pytest.fixture(scope="session")
+def pythonfmu3_fmus(tmp_path_factory) -> dict:
+    """model identifier -> .fmu of ``tests/support/pythonfmu3_models`` (Feedthrough, BouncingBall, Stair, Gain,
+    ArrayInput), built once per session by the third-party exporter pythonfmu3 (its FMI 3.0 C++ binary)."""
+    from support.pythonfmu3_fmus import build_pythonfmu3_fmus
+
+    return build_pythonfmu3_fmus(tmp_path_factory.mktemp("pythonfmu3"))
