@@ -5,16 +5,19 @@ co-simulation library (cppfmu) is the FMI 3.0 side. It stands in for issue 13's 
 themselves, which cannot be built here (no allowed channel ships their sources).
 
 Each FMU alone in an SSP 2.0 system equals ``fmpy.simulate_fmu`` on the same FMU with the same start values,
-value for value (difference 0: the same computation, the same step). Connected (Stair and BouncingBall into a
-Feedthrough a, chained into a Feedthrough b by whole-array, element (``startIndices``/``endIndices``) and scalar
-connections of every type) the values follow from the direct feedthrough: a output is its input at the moment it
-is read, so at row k
+value for value (difference 0: the same computation, the same step, inputs held over the step). Connected (Stair
+and BouncingBall into a Feedthrough a, chained into a Feedthrough b by whole-array, element (``startIndices``/
+``endIndices``) and scalar connections of every type) the values follow from the direct feedthrough (an output is
+its input at the moment it is read) and the master's semantics (``cargo_cosim.master.engine``): with rows EXACT
+(the default) a row holds a's outputs read after a's inputs of that row's time are set, while b is fed a's coupling
+value, read when a stepped; with rows STALE every output as its coupling read. At row k, source(j) the source's
+row j of its own run alone (j clamped at 0: initialization propagates the start values):
 
-    Gauss-Seidel (stair, ball, a, b):  a.x_out = b.x_out = source(k)
-    Jacobi (inputs from the row before): a.x_out = source(k - 1),  b.x_out = source(k - 2)
+    Gauss-Seidel (stair, ball, a, b), EXACT or STALE:  a.x_out = b.x_out = source(k)
+    Jacobi, EXACT:  a.x_out = source(k),      b.x_out = source(k - 1)
+    Jacobi, STALE:  a.x_out = source(k - 1),  b.x_out = source(k - 2)
 
-with source(j) the source's value at row j of its own run alone (row 0 before j < 0: see the tests). What
-pythonfmu3 0.3.4 gets wrong is documented by strict xfails at the end.
+What pythonfmu3 0.3.4 gets wrong is documented by strict xfails at the end.
 """
 
 from __future__ import annotations
@@ -29,10 +32,12 @@ import numpy as np
 import pytest
 
 from cargo_cosim.cli import run_ssp_main
-from cargo_cosim.master import Algorithm, LoopBackend, SimulationSettings, simulate
+from cargo_cosim.master import Algorithm, Extrapolation, FeedthroughRows, LoopBackend, SimulationSettings, simulate
 from cargo_cosim.ssp import load_system
 
-STEP_S = 0.1
+# dyadic: t_k = k h is exact, so FMPy's step t_k+1 - t_k is h exactly, as the master's is (with h = 0.1 the two
+# hosts pass steps an ulp apart, and BouncingBall's results differ in the last bits)
+STEP_S = 0.125
 LOOPS = pytest.mark.parametrize("loop", [LoopBackend.PYTHON, LoopBackend.AUTO], ids=["python", "auto"])
 ALGORITHMS = pytest.mark.parametrize("algorithm", [Algorithm.GAUSS_SEIDEL, Algorithm.JACOBI],
                                      ids=["gauss-seidel", "jacobi"])
@@ -43,9 +48,7 @@ SSD = '''<?xml version="1.0" encoding="UTF-8"?>
     xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="2.0" name="pythonfmu3">
   <ssd:System name="pythonfmu3">
     <ssd:Elements>{elements}
-    </ssd:Elements>
-    <ssd:Connections>{connections}
-    </ssd:Connections>
+    </ssd:Elements>{connections}
   </ssd:System>
   <ssd:DefaultExperiment startTime="0" stopTime="{stop}"/>
 </ssd:SystemStructureDescription>
@@ -114,6 +117,8 @@ def _system(folder: Path, fmus: Mapping[str, Path], elements: str, connections: 
     (folder / "resources").mkdir(parents=True)
     for name, fmu in fmus.items():
         shutil.copy(fmu, folder / "resources" / f"{name}.fmu")
+    if connections:
+        connections = f"\n    <ssd:Connections>{connections}\n    </ssd:Connections>"
     (folder / "SystemStructure.ssd").write_text(SSD.format(elements=elements, connections=connections,
                                                            stop=stop_s), encoding="utf-8")
     return folder
@@ -126,9 +131,12 @@ def _fmpy(fmu: Path, stop_s: float, start_values: Mapping[str, object] = (), out
                         start_values=dict(start_values), output=output)
 
 
-def _run(folder: Path, loop: LoopBackend, algorithm: Algorithm = Algorithm.GAUSS_SEIDEL, overrides=()):
+def _run(folder: Path, loop: LoopBackend, algorithm: Algorithm = Algorithm.GAUSS_SEIDEL, overrides=(),
+         rows: FeedthroughRows = FeedthroughRows.EXACT):
+    # inputs held over the step (no extrapolation), as FMPy and the closed forms have them
     result = simulate(load_system(folder, overrides=list(overrides)),
-                      SimulationSettings(step_size_s=STEP_S, algorithm=algorithm, loop=loop))
+                      SimulationSettings(step_size_s=STEP_S, algorithm=algorithm, loop=loop,
+                                         extrapolation=Extrapolation.NONE, feedthrough_rows=rows))
     assert result.error is None, result.error
     return result
 
@@ -141,3 +149,97 @@ def test_the_pythonfmu3_fmus_are_valid_fmi3_fmus_of_its_binary(pythonfmu3_fmus, 
     assert validate_fmu(str(pythonfmu3_fmus[model])) == []
     description = read_model_description(str(pythonfmu3_fmus[model]))
     assert description.fmiVersion == "3.0" and description.generationTool == "PythonFMU3 0.3.4"
+
+
+def _feedthrough_alone(folder: Path, fmus) -> Path:
+    return _system(folder, {"Feedthrough": fmus["Feedthrough"]},
+                   _component("f", "Feedthrough", FEEDTHROUGH_CONNECTORS, STARTS_XML), stop_s=0.5)
+
+
+@LOOPS
+def test_feedthrough_alone_equals_fmpy_for_every_type(pythonfmu3_fmus, tmp_path, loop) -> None:
+    result = _run(_feedthrough_alone(tmp_path / "ft", pythonfmu3_fmus), loop)
+    rows = _fmpy(pythonfmu3_fmus["Feedthrough"], 0.5, STARTS)
+    assert len(rows) == 5
+    np.testing.assert_array_equal(result.time_s, rows["time"])
+    for stem, _, size in FEEDTHROUGH:
+        if stem == "string":  # FMPy records no String
+            continue
+        names = [f"f.{stem}_out[{i}]" for i in range(1, size + 1)] if size else [f"f.{stem}_out"]
+        ours = np.stack([result.column(n) for n in names], axis=1) if size else result.column(names[0])
+        np.testing.assert_array_equal(ours, rows[f"{stem}_out"], err_msg=stem)
+        assert ours.dtype == rows[f"{stem}_out"].dtype or stem.startswith("int32"), (stem, ours.dtype)
+    # exact beyond the doubles, and the text FMPy does not record
+    assert list(result.column("f.int64_out")) == [2**62 + 1] * 5
+    assert list(result.column("f.uint64_out")) == [2**64 - 1] * 5
+    assert list(result.column("f.int64_array_out[1]")) == [-(2**63)] * 5
+    assert list(result.column("f.string_out")) == [STARTS["string_in"]] * 5
+
+
+# the connected system: Stair and BouncingBall feed Feedthrough a, chained into Feedthrough b
+CHAIN = (
+    _link("stair.counter", "a.int32_in") + _link("ball.h", "a.float64_in")
+    + _link("ball.v", "a.float64_array_in", end_indices="2")  # a.float64_array_in[1] and [3] keep their starts
+    + "".join(_link(f"a.{stem}_out", f"b.{stem}_in") for stem, _, size in FEEDTHROUGH
+              if stem not in ("int64", "int64_array"))
+    + _link("a.int64_array_out", "b.int64_in", start_indices="2")  # one element to a scalar: 2^53 + 1
+    + _link("a.int64_out", "b.int64_array_in", end_indices="1"))  # a scalar to one element; [2] keeps its start
+A_STARTS = {k: v for k, v in STARTS.items() if k not in ("int32_in", "float64_in")}
+
+
+def _chain(folder: Path, fmus, stop_s: float) -> Path:
+    a_starts = "".join(_parameter(f"{stem}_in", ssp_type, STARTS[f"{stem}_in"]) for stem, ssp_type, _ in FEEDTHROUGH
+                       if f"{stem}_in" in A_STARTS)
+    elements = (_component("stair", "Stair", _connector("counter", "output", "Int32"))
+                + _component("ball", "BouncingBall", _connector("h", "output", "Float64")
+                             + _connector("v", "output", "Float64"))
+                + _component("a", "Feedthrough", FEEDTHROUGH_CONNECTORS, a_starts)
+                + _component("b", "Feedthrough", FEEDTHROUGH_CONNECTORS))
+    return _system(folder, fmus, elements, CHAIN, stop_s)
+
+
+def _delays(algorithm: Algorithm, rows: FeedthroughRows) -> tuple:
+    """(a's, b's) delay in rows behind their sources (the module docstring's table)."""
+    if algorithm is Algorithm.GAUSS_SEIDEL:
+        return 0, 0
+    return (0, 1) if rows is FeedthroughRows.EXACT else (1, 2)
+
+
+@pytest.mark.parametrize("rows", [FeedthroughRows.EXACT, FeedthroughRows.STALE], ids=["exact", "stale"])
+@ALGORITHMS
+@LOOPS
+def test_a_chain_of_feedthroughs_carries_stair_and_ball_with_the_algorithms_delay(pythonfmu3_fmus, tmp_path,
+                                                                                  algorithm, loop, rows) -> None:
+    result = _run(_chain(tmp_path / "chain", pythonfmu3_fmus, stop_s=12.0), loop, algorithm, rows=rows)
+    stair = _fmpy(pythonfmu3_fmus["Stair"], 12.0)
+    ball = _fmpy(pythonfmu3_fmus["BouncingBall"], 9.0)
+    # Stair ends the run at t = 9 s (stop time 12 s), as it ends FMPy's: 73 rows, the last one at 9.0
+    assert len(stair) == 73 and stair["time"][-1] == 9.0
+    np.testing.assert_array_equal(result.time_s, stair["time"])
+    assert result.terminated_by == "stair" and result.terminated_at_s == 9.0
+    np.testing.assert_array_equal(result.column("stair.counter"), stair["counter"])
+    np.testing.assert_array_equal(result.column("ball.h"), ball["h"])
+    np.testing.assert_array_equal(result.column("ball.v"), ball["v"])
+
+    # the last row, at Stair's end: the components after Stair in the step (ball, a, b) did not do that step, so
+    # they hold their values of the row before (cargo_cosim.master.engine: "components earlier in the step have
+    # completed the step"); the ball rests on the ground by then (h = v = 0 from t = 2.5 s), so FMPy's ball agrees
+    k = np.minimum(np.arange(len(result.time_s)), len(result.time_s) - 2)
+    a_delay, b_delay = _delays(algorithm, rows)
+    for source, a_name, b_name in ((stair["counter"], "a.int32_out", "b.int32_out"),
+                                   (ball["h"], "a.float64_out", "b.float64_out"),
+                                   (ball["v"], "a.float64_array_out[2]", "b.float64_array_out[2]")):
+        np.testing.assert_array_equal(result.column(a_name), source[np.maximum(k - a_delay, 0)], err_msg=a_name)
+        np.testing.assert_array_equal(result.column(b_name), source[np.maximum(k - b_delay, 0)], err_msg=b_name)
+    # the constant values: a's start values through a into b, exactly (Int64 beyond 2^53, UInt64 beyond 2^63)
+    constant = {
+        "b.int64_out": STARTS["int64_array_in"][1],  # a.int64_array_out[2] -> b.int64_in
+        "b.int64_array_out[1]": STARTS["int64_in"],  # a.int64_out -> b.int64_array_in[1]
+        "b.int64_array_out[2]": 2**53 + 3,  # not connected: b's own start value (feedthrough.py)
+        "b.uint64_out": STARTS["uint64_in"], "b.boolean_out": STARTS["boolean_in"],
+        "b.string_out": STARTS["string_in"],
+        "b.float64_array_out[1]": STARTS["float64_array_in"][0], "b.float64_array_out[3]": STARTS["float64_array_in"][2],
+        **{f"b.{stem}_out[{i}]": STARTS[f"{stem}_in"][i - 1] for stem in ("int32_array", "uint64_array",
+                                                                      "boolean_array") for i in (1, 2)}}
+    for name, value in constant.items():
+        assert list(result.column(name)) == [value] * len(result.time_s), name
