@@ -100,8 +100,9 @@ STARTS_XML = "".join(_parameter(f"{stem}_in", ssp_type, STARTS[f"{stem}_in"]) fo
 
 
 def _component(name: str, fmu: str, connectors: str = "", parameters: str = "") -> str:
-    return (f'\n      <ssd:Component name="{name}" source="resources/{fmu}.fmu"><ssd:Connectors>{connectors}'
-            f'</ssd:Connectors>{_bindings(parameters) if parameters else ""}</ssd:Component>')
+    connectors = f"<ssd:Connectors>{connectors}</ssd:Connectors>" if connectors else ""
+    return (f'\n      <ssd:Component name="{name}" source="resources/{fmu}.fmu">{connectors}'
+            f'{_bindings(parameters) if parameters else ""}</ssd:Component>')
 
 
 def _link(start: str, end: str, start_indices: str = "", end_indices: str = "") -> str:
@@ -243,3 +244,92 @@ def test_a_chain_of_feedthroughs_carries_stair_and_ball_with_the_algorithms_dela
                                                                       "boolean_array") for i in (1, 2)}}
     for name, value in constant.items():
         assert list(result.column(name)) == [value] * len(result.time_s), name
+
+
+G_M_PER_S2, H0_M, V_MIN_M_PER_S = 9.81, 1.0, 0.1  # bouncing_ball.py's g, start height and slowest rebound
+
+
+def ball_closed_form(t_s: float, e: float) -> tuple:
+    """(h, v) of the bouncing ball at ``t_s`` from its bounce times, independent of the step: the first impact at
+    T_1 = sqrt(2 h0 / g) with speed v_1 = g T_1, then flights of 2 w_n / g at rebound speeds w_n = e^n v_1 until a
+    rebound is slower than v_min (the ball then rests, h = v = 0)."""
+    impact_s = math.sqrt(2.0 * H0_M / G_M_PER_S2)
+    if t_s < impact_s:
+        return H0_M - 0.5 * G_M_PER_S2 * t_s * t_s, -G_M_PER_S2 * t_s
+    rebound = e * G_M_PER_S2 * impact_s
+    while rebound >= V_MIN_M_PER_S:
+        flight_s = 2.0 * rebound / G_M_PER_S2
+        if t_s < impact_s + flight_s:
+            s = t_s - impact_s
+            return rebound * s - 0.5 * G_M_PER_S2 * s * s, rebound - G_M_PER_S2 * s
+        impact_s += flight_s
+        rebound *= e
+    return 0.0, 0.0
+
+
+@pytest.mark.parametrize("e", [0.7, 0.5], ids=["e=0.7", "e=0.5"])
+@LOOPS
+def test_bouncing_ball_equals_fmpy_and_its_closed_form(pythonfmu3_fmus, tmp_path, loop, e) -> None:
+    folder = _system(tmp_path / "ball", {"BouncingBall": pythonfmu3_fmus["BouncingBall"]},
+                     _component("ball", "BouncingBall"), stop_s=3.0)
+    result = _run(folder, loop, overrides=[f"ball.e={e}"])
+    rows = _fmpy(pythonfmu3_fmus["BouncingBall"], 3.0, {"e": e})
+    assert len(rows) == 25
+    np.testing.assert_array_equal(result.time_s, rows["time"])
+    np.testing.assert_array_equal(result.column("ball.h"), rows["h"])
+    np.testing.assert_array_equal(result.column("ball.v"), rows["v"])
+    expected = np.array([ball_closed_form(t, e) for t in result.time_s])
+    # the FMU advances h and v from step to step, the closed form from the last bounce: rounding apart only
+    # (measured at most 4.5e-16 m and 2.7e-15 m/s for these two e); the ball bounces (v changes sign) and rests
+    np.testing.assert_allclose(result.column("ball.h"), expected[:, 0], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(result.column("ball.v"), expected[:, 1], rtol=0, atol=1e-13)
+    assert (np.diff(np.sign(result.column("ball.v"))) > 0).any() and result.column("ball.h")[-1] == 0.0
+
+
+@LOOPS
+def test_stair_ends_the_run_at_9_s_with_fmpys_rows(pythonfmu3_fmus, tmp_path, loop) -> None:
+    folder = _system(tmp_path / "stair", {"Stair": pythonfmu3_fmus["Stair"]}, _component("stair", "Stair"),
+                     stop_s=12.0)
+    result = _run(folder, loop)
+    rows = _fmpy(pythonfmu3_fmus["Stair"], 12.0)
+    assert len(rows) == 73 and len(result.time_s) == 73  # 0 .. 9 s in steps of 1/8 s, not to the stop time 12 s
+    np.testing.assert_array_equal(result.time_s, rows["time"])
+    np.testing.assert_array_equal(result.column("stair.counter"), rows["counter"])
+    assert list(result.column("stair.counter")) == [1 + int(t) for t in result.time_s]  # 1 + whole seconds
+    assert result.terminated_by == "stair" and result.terminated_at_s == 9.0 and result.error is None
+
+
+N = 5  # Gain's structural parameter n (its start value is 3)
+KG, UG, KH = (0.5, 1.5, -2.5, 3.5, 1e10), (1.0, -2.0, 3.0, 0.25, 1e-10), (2.0, 4.0, 8.0, 16.0, -1.0)
+
+
+def _gain(name: str, k: tuple, u: tuple = ()) -> str:
+    size = '<ssc:Dimension sizeConnector="n"/>'
+    connectors = (_connector("n", "structuralParameter", "UInt64") + _connector("k", "parameter", "Float64")
+                  + _connector("u", "input", "Float64") + _connector("y", "output", "Float64"))
+    connectors = connectors.replace("<ssc:Float64/>", f"<ssc:Float64/>{size}")
+    parameters = (_parameter("n", "UInt64", N) + _parameter("k", "Float64", list(k))
+                  + (_parameter("u", "Float64", list(u)) if u else ""))
+    return _component(name, "Gain", connectors, parameters)
+
+
+@ALGORITHMS
+@LOOPS
+def test_gain_arrays_sized_by_a_structural_parameter_equal_fmpy_and_k_u(pythonfmu3_fmus, tmp_path, algorithm,
+                                                                          loop) -> None:
+    """n = 5 set in Configuration Mode sizes k, u and y (``<Dimension valueReference>``) in pythonfmu3's binary;
+    g.y -> h.u connects the resized arrays. y is static, so every row holds g.y = kg ug and h.y = kh (kg ug)."""
+    from support.structural_reference import fmpy_with_structure
+
+    folder = _system(tmp_path / "gain", {"Gain": pythonfmu3_fmus["Gain"]}, _gain("g", KG, UG) + _gain("h", KH),
+                     _link("g.y", "h.u"), stop_s=0.5)
+    result = _run(folder, loop, algorithm)
+    alone = fmpy_with_structure(pythonfmu3_fmus["Gain"], {"n": N}, {"k": list(KG), "u": list(UG)}, 0.5, STEP_S,
+                                ["y"])
+    assert len(alone) == len(result.time_s) == 5
+    g_y = np.stack([result.column(f"g.y[{i}]") for i in range(1, N + 1)], axis=1)
+    h_y = np.stack([result.column(f"h.y[{i}]") for i in range(1, N + 1)], axis=1)
+    np.testing.assert_array_equal(g_y, alone["y"])
+    kg_ug = np.array(KG) * np.array(UG)
+    np.testing.assert_array_equal(g_y, np.tile(kg_ug, (5, 1)))
+    np.testing.assert_array_equal(h_y, np.tile(np.array(KH) * kg_ug, (5, 1)))
