@@ -25,6 +25,8 @@ from __future__ import annotations
 import csv
 import math
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 from typing import Dict, Mapping
 
@@ -238,8 +240,8 @@ def test_a_chain_of_feedthroughs_carries_stair_and_ball_with_the_algorithms_dela
         "b.int64_array_out[1]": STARTS["int64_in"],  # a.int64_out -> b.int64_array_in[1]
         "b.int64_array_out[2]": 2**53 + 3,  # not connected: b's own start value (feedthrough.py)
         "b.uint64_out": STARTS["uint64_in"], "b.boolean_out": STARTS["boolean_in"],
-        "b.string_out": STARTS["string_in"],
-        "b.float64_array_out[1]": STARTS["float64_array_in"][0], "b.float64_array_out[3]": STARTS["float64_array_in"][2],
+        "b.string_out": STARTS["string_in"], "b.float64_array_out[1]": STARTS["float64_array_in"][0],
+        "b.float64_array_out[3]": STARTS["float64_array_in"][2],
         **{f"b.{stem}_out[{i}]": STARTS[f"{stem}_in"][i - 1] for stem in ("int32_array", "uint64_array",
                                                                       "boolean_array") for i in (1, 2)}}
     for name, value in constant.items():
@@ -333,3 +335,119 @@ def test_gain_arrays_sized_by_a_structural_parameter_equal_fmpy_and_k_u(pythonfm
     kg_ug = np.array(KG) * np.array(UG)
     np.testing.assert_array_equal(g_y, np.tile(kg_ug, (5, 1)))
     np.testing.assert_array_equal(h_y, np.tile(np.array(KH) * kg_ug, (5, 1)))
+
+
+def test_run_ssp_writes_the_chain_to_csv_with_exact_64_bit_integers(pythonfmu3_fmus, tmp_path, capsys) -> None:
+    folder = _chain(tmp_path / "chain", pythonfmu3_fmus, stop_s=12.0)
+    csv_path = tmp_path / "chain.csv"
+    code = run_ssp_main([str(folder), "--step-size", str(STEP_S), "--extrapolation", "none", "--output",
+                         str(csv_path), "--quiet"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    with open(csv_path, newline="", encoding="utf-8") as handle:
+        header, *rows = list(csv.reader(handle))
+    at = {name: [row[j] for row in rows] for j, name in enumerate(header)}
+    assert len(rows) == 73 and at["time"][-1] == "9.0"  # Stair ended the run at 9 s: exit 0, not a failure
+    assert at["stair.counter"][-1] == "10"
+    # the exact integers as text, not doubles (2^53 + 1, 2^62 + 1, 2^64 - 1, -2^63)
+    assert set(at["b.int64_out"]) == {"9007199254740993"}
+    assert set(at["b.int64_array_out[1]"]) == {"4611686018427387905"}
+    assert set(at["b.uint64_out"]) == {"18446744073709551615"}
+    assert set(at["a.int64_array_out[1]"]) == {"-9223372036854775808"}
+    assert set(at["b.string_out"]) == {STARTS["string_in"]}
+
+
+# What pythonfmu3 0.3.4 does wrong: each strict xfail fails while the fault is there and turns into a failure
+# (XPASS) once a release fixes it, so the pin in pyproject.toml is revisited then.
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="pythonfmu3 0.3.4: Fmi3SlaveBase.get_int64/set_int64 read var.dimensions and call "
+                          "var.size(), which its Enumeration class (not Arrayable) lacks: an Enumeration input "
+                          "cannot be read (the build, which reads its start value, fails with AttributeError) "
+                          "nor set")
+def test_an_enumeration_feedthrough_builds_and_runs(tmp_path) -> None:
+    from fmpy import simulate_fmu
+
+    from support.pythonfmu3_fmus import ENUMERATION_MODEL, build_pythonfmu3_model
+
+    done = build_pythonfmu3_model(ENUMERATION_MODEL, tmp_path)
+    assert done.returncode == 0, (done.stderr.strip().splitlines() or [""])[-1]
+    rows = simulate_fmu(str(tmp_path / "EnumerationFeedthrough.fmu"), step_size=STEP_S, stop_time=0.25,
+                        start_values={"level_in": 3})
+    assert list(rows["level_out"]) == [3, 3, 3]
+
+
+NUMPY_2_4 = tuple(int(p) for p in np.__version__.split(".")[:2]) >= (2, 4)
+RUN_SSP = "import sys; from cargo_cosim.cli import run_ssp_main; sys.exit(run_ssp_main())"
+
+
+def _array_input_system(folder: Path, fmus) -> Path:
+    return _system(folder, {"ArrayInput": fmus["ArrayInput"]},
+                   _component("x", "ArrayInput", parameters=_parameter("u", "Float64", [3.0, 4.5])), stop_s=0.25)
+
+
+def _run_ssp_elsewhere(*argv: str) -> subprocess.CompletedProcess:
+    """run_ssp in a process of its own: after a fatal Python exception pythonfmu3 0.3.4's binary leaves the
+    interpreter corrupted (a later garbage collection crashes it), which must not happen to the test session."""
+    return subprocess.run([sys.executable, "-c", RUN_SSP, *argv], capture_output=True, text=True, timeout=120,
+                          check=False)
+
+
+@pytest.mark.xfail(NUMPY_2_4, strict=True, raises=AssertionError,
+                   reason="pythonfmu3 0.3.4's default setter of an array variable calls np.reshape(v, newshape=...), "
+                          "a keyword NumPy 2.4 removed: every fmi3Set of an array of a model that relies on it "
+                          "fails with fmi3Fatal (our other models pass their own setter)")
+def test_an_array_input_with_pythonfmu3s_default_setter_can_be_set(pythonfmu3_fmus, tmp_path) -> None:
+    folder = _array_input_system(tmp_path / "array", pythonfmu3_fmus)
+    csv_path = tmp_path / "array.csv"
+    done = _run_ssp_elsewhere(str(folder), "--step-size", str(STEP_S), "--output", str(csv_path), "--quiet")
+    assert done.returncode == 0, done.stderr.strip()
+    with open(csv_path, newline="", encoding="utf-8") as handle:
+        assert [row[1] for row in csv.reader(handle)] == ["x.total", "7.5", "7.5", "7.5"]
+
+
+@pytest.mark.skipif(not NUMPY_2_4, reason="the default array setter of pythonfmu3 0.3.4 fails only with NumPy 2.4+")
+def test_a_fatal_python_exception_in_pythonfmu3s_binary_fails_the_run_in_one_line(pythonfmu3_fmus, tmp_path) -> None:
+    """The strict xfail above, seen from the master and from run_ssp: the binary logs the exception over two lines;
+    the failure quotes it on one, naming the component and the variables, and run_ssp exits 1. The instance is
+    not freed after the fatal (FMI 3.0.2 section 2.2.3: no call after fmi3Fatal; this binary, which released its
+    Python objects at the fatal, releases them again in fmi3FreeInstance and crashed the process)."""
+    import json
+
+    from support import SCRIPTS
+
+    folder = _array_input_system(tmp_path / "array", pythonfmu3_fmus)
+    done = subprocess.run([sys.executable, str(SCRIPTS / "pythonfmu3_fatal.py"), str(folder), str(STEP_S)],
+                          capture_output=True, text=True, timeout=120, check=False)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(next(line for line in done.stdout.splitlines() if line.startswith("RESULT "))[7:])
+    error = ("component 'x': setting start values of u[1], u[2] failed (fatal): Fatal py exception encountered: "
+             "[setFloat64] PyObject_CallMethod \"reshape() got an unexpected keyword argument 'newshape'\"")
+    assert result == {"error": error, "freed": []}
+    cli = _run_ssp_elsewhere(str(folder), "--step-size", str(STEP_S), "--quiet")
+    assert cli.returncode == 1 and "Traceback" not in cli.stderr, cli.stderr
+    assert [line for line in cli.stderr.splitlines() if "newshape" in line] == [f"run_ssp: simulation failed: {error}"]
+
+
+@pytest.mark.xfail(strict=True, reason="pythonfmu3 0.3.4's fmi3SetUInt64 accepts a fixed structural parameter in "
+                                       "Step Mode (FMI 3.0: only in Configuration Mode; fmi3Error otherwise), and "
+                                       "its arrays then change size under the importer")
+def test_a_structural_parameter_is_refused_outside_configuration_mode(pythonfmu3_fmus) -> None:
+    from fmpy import extract, read_model_description
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi3 import FMU3Slave
+
+    fmu = str(pythonfmu3_fmus["Gain"])
+    md = read_model_description(fmu)
+    n_vr = next(v.valueReference for v in md.modelVariables if v.name == "n")
+    slave = FMU3Slave(guid=md.instantiationToken, unzipDirectory=extract(fmu), modelIdentifier="Gain")
+    slave.instantiate()
+    try:
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        with pytest.raises(FMICallException):
+            slave.setUInt64([n_vr], [4])
+    finally:
+        slave.terminate()
+        slave.freeInstance()

@@ -67,6 +67,10 @@ class FmuComponentBase:
         self._instance: Any = None
         self._raw: Dict[str, Any] = {}
         self._terminated = False
+        # set when a call returned fatal: no function of the FMU may be called after it (FMI 2.0.4 section 2.1.3,
+        # FMI 3.0.2 section 2.2.3), so terminate, free and unload do nothing (pythonfmu3 0.3.4's binary releases
+        # its Python objects at a fatal and again in fmi3FreeInstance: a later free crashes the process)
+        self._fatal = False
         self.messages: List[str] = []
 
     @property
@@ -78,6 +82,7 @@ class FmuComponentBase:
     def _fail(self, call: str, exc: BaseException) -> SimulationError:
         """One error naming the component, the FMI function, the status and the FMU's last message."""
         status = getattr(exc, "status", None)
+        self._fatal = self._fatal or status == Status.FATAL
         label = _STATUS_LABELS.get(status, str(exc)) if isinstance(status, int) else str(exc)
         said = self.last_message()
         return SimulationError(f"component {self.name!r}: {call} failed ({label})" + (f": {said}" if said else ""))
@@ -85,6 +90,7 @@ class FmuComponentBase:
     def _start_values_failed(self, names: Sequence[str], status: int) -> SimulationError:
         """One error naming the component, the variables whose start values the FMU refused, the status and the
         FMU's last message (which says why, e.g. a Reference FMU's "Expected nValues >= 2 but was 1.")."""
+        self._fatal = self._fatal or status == Status.FATAL
         said = self.last_message()
         return SimulationError(f"component {self.name!r}: setting start values of {', '.join(names)} failed "
                                f"({_STATUS_LABELS.get(status, f'status {status}')})" + (f": {said}" if said else ""))
@@ -103,8 +109,12 @@ class FmuComponentBase:
                 print(f"[{Status.label(status)}] {shown}", file=sys.stderr)
 
     def last_message(self) -> Optional[str]:
-        """The FMU's last warning/error log message, if any."""
-        return self.messages[-1] if self.messages else None
+        """The FMU's last warning/error log message, if any, on one line: a message may span lines (pythonfmu3's
+        binary logs a Python exception as its call, a line break and the exception), and the failure that quotes
+        it is one line."""
+        if not self.messages:
+            return None
+        return " ".join(line.strip() for line in self.messages[-1].splitlines() if line.strip())
 
     # -- life cycle -------------------------------------------------------------------------------------------
     def exit_initialization_mode(self) -> None:
@@ -114,7 +124,7 @@ class FmuComponentBase:
             raise self._fail(f"{self._prefix}ExitInitializationMode", exc) from None
 
     def terminate(self) -> None:
-        if self._slave is not None and self._instance is not None and not self._terminated:
+        if self._slave is not None and self._instance is not None and not self._terminated and not self._fatal:
             self._terminated = True
             try:
                 self._slave.terminate()
@@ -122,8 +132,9 @@ class FmuComponentBase:
                 raise self._fail(f"{self._prefix}Terminate", exc) from None
 
     def free(self) -> None:
-        """fmi2FreeInstance / fmi3FreeInstance. The shared library stays loaded until :meth:`unload`."""
-        if self._slave is not None and self._instance is not None:
+        """fmi2FreeInstance / fmi3FreeInstance (not after a fatal status: see ``_fatal``). The shared library
+        stays loaded until :meth:`unload`."""
+        if self._slave is not None and self._instance is not None and not self._fatal:
             instance, self._instance = self._instance, None
             self._raw = {}
             self._free_instance(instance)
@@ -134,7 +145,10 @@ class FmuComponentBase:
 
     def unload(self) -> None:
         """Unload the shared library; the master calls it only after *every* instance of the run is freed
-        (unloading one pythonfmu library while another pythonfmu FMU is still live crashes the process)."""
+        (unloading one pythonfmu library while another pythonfmu FMU is still live crashes the process); an FMU
+        that reported fatal keeps its instance, so its library stays loaded."""
+        if self._fatal:
+            return
         slave, self._slave = self._slave, None
         if slave is not None:
             slave.freeLibrary()

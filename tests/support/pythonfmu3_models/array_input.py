@@ -5,7 +5,7 @@ pass their own setter.
 """
 
 import numpy as np
-from pythonfmu3 import Dimension, Fmi3Causality, Fmi3Slave, Fmi3Variability, Float64
+from pythonfmu3 import Dimension, Float64, Fmi3Causality, Fmi3Slave, Fmi3Variability
 
 
 class ArrayInput(Fmi3Slave):

@@ -9,7 +9,7 @@ Reference FMU does. Written for cargo-cosim's cross-tool tests (tests/master/tes
 
 import math
 
-from pythonfmu3 import Fmi3Causality, Fmi3Initial, Fmi3Slave, Fmi3Variability, Float64, Unit
+from pythonfmu3 import Float64, Fmi3Causality, Fmi3Initial, Fmi3Slave, Fmi3Variability, Unit
 
 
 class BouncingBall(Fmi3Slave):

@@ -9,7 +9,18 @@ cross-tool tests (tests/master/test_master_pythonfmu3.py); built by ``python -m 
 """
 
 import numpy as np
-from pythonfmu3 import Boolean, Dimension, Fmi3Causality, Fmi3Slave, Fmi3Variability, Float64, Int32, Int64, String, UInt64
+from pythonfmu3 import (
+    Boolean,
+    Dimension,
+    Float64,
+    Fmi3Causality,
+    Fmi3Slave,
+    Fmi3Variability,
+    Int32,
+    Int64,
+    String,
+    UInt64,
+)
 
 SCALARS = (("float64", Float64, 0.5), ("int32", Int32, -7), ("int64", Int64, 2**53 + 1),
            ("uint64", UInt64, 2**63 + 5), ("boolean", Boolean, True), ("string", String, "start"))

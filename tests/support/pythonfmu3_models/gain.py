@@ -5,7 +5,7 @@ cross-tool tests (tests/master/test_master_pythonfmu3.py).
 """
 
 import numpy as np
-from pythonfmu3 import Dimension, Fmi3Causality, Fmi3Initial, Fmi3Slave, Fmi3Variability, Float64, UInt64
+from pythonfmu3 import Dimension, Float64, Fmi3Causality, Fmi3Initial, Fmi3Slave, Fmi3Variability, UInt64
 
 U_START = 0.5
 

@@ -5,7 +5,7 @@ section 4.2.1). Written for cargo-cosim's cross-tool tests (tests/master/test_ma
 
 import math
 
-from pythonfmu3 import Fmi3Causality, Fmi3Initial, Fmi3Slave, Fmi3StepResult, Fmi3Variability, Float64, Int32
+from pythonfmu3 import Float64, Fmi3Causality, Fmi3Initial, Fmi3Slave, Fmi3StepResult, Fmi3Variability, Int32
 
 END_S = 9.0
 # the step ends at t_k + h, which rounding puts a few ulp beside the whole second it reaches (0.1 + ... + 0.1):
