@@ -394,6 +394,7 @@ def _run_ssp_elsewhere(*argv: str) -> subprocess.CompletedProcess:
                           check=False)
 
 
+@pytest.mark.slow  # a fresh interpreter
 @pytest.mark.xfail(NUMPY_2_4, strict=True, raises=AssertionError,
                    reason="pythonfmu3 0.3.4's default setter of an array variable calls np.reshape(v, newshape=...), "
                           "a keyword NumPy 2.4 removed: every fmi3Set of an array of a model that relies on it "
@@ -407,6 +408,7 @@ def test_an_array_input_with_pythonfmu3s_default_setter_can_be_set(pythonfmu3_fm
         assert [row[1] for row in csv.reader(handle)] == ["x.total", "7.5", "7.5", "7.5"]
 
 
+@pytest.mark.slow  # two fresh interpreters
 @pytest.mark.skipif(not NUMPY_2_4, reason="the default array setter of pythonfmu3 0.3.4 fails only with NumPy 2.4+")
 def test_a_fatal_python_exception_in_pythonfmu3s_binary_fails_the_run_in_one_line(pythonfmu3_fmus, tmp_path) -> None:
     """The strict xfail above, seen from the master and from run_ssp: the binary logs the exception over two lines;
