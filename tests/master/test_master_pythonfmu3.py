@@ -17,6 +17,8 @@ row j of its own run alone (j clamped at 0: initialization propagates the start 
     Jacobi, EXACT:  a.x_out = source(k),      b.x_out = source(k - 1)
     Jacobi, STALE:  a.x_out = source(k - 1),  b.x_out = source(k - 2)
 
+except in the last row, at Stair's end, where the components after Stair in the step hold their row before.
+
 What pythonfmu3 0.3.4 gets wrong is documented by strict xfails at the end.
 """
 
