@@ -9,6 +9,12 @@
 #include "fmi3Functions.h"
 
 #define UNSUPPORTED { return fmi3Error; }
+/* the get and set of an FMI 3.0 type the FMU has no variable of */
+#define UNSUPPORTED_ACCESS(NAME, CTYPE)                                                                           \
+    fmi3Status fmi3Get##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, CTYPE v[], size_t n)   \
+        UNSUPPORTED                                                                                            \
+    fmi3Status fmi3Set##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const CTYPE v[],       \
+                             size_t n) UNSUPPORTED
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,

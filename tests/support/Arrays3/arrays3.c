@@ -231,11 +231,6 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
 /* everything else: not supported (the model description declares no such capability) */
 fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) UNSUPPORTED
 fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) UNSUPPORTED
-#define UNSUPPORTED_ACCESS(NAME, CTYPE)                                                                           \
-    fmi3Status fmi3Get##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, CTYPE v[], size_t n)   \
-        UNSUPPORTED                                                                                            \
-    fmi3Status fmi3Set##NAME(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const CTYPE v[],       \
-                             size_t n) UNSUPPORTED
 UNSUPPORTED_ACCESS(Float32, fmi3Float32)
 UNSUPPORTED_ACCESS(Int8, fmi3Int8)
 UNSUPPORTED_ACCESS(UInt8, fmi3UInt8)
