@@ -102,6 +102,16 @@ class Variable:
     #: an FMI 3.0 array's dimensions (``<Dimension start=...>`` or the start value of the variable it names);
     #: () for a scalar. Its elements are variables of their own too (``ssp.flat.element_names``).
     shape: tuple[int, ...] = ()
+    #: the name of the variable this one is another name of, None for the variable itself: an FMI 3.0
+    #: ``<Alias>`` (of an array: each element is the base's element of the same index, ``yy[2]`` -> ``y[2]``), or
+    #: in FMI 2.0 a later ScalarVariable of an alias set (same value reference and type: the first one in the
+    #: modelDescription's order is the base). One variable, one value: recorded once, set by one source.
+    alias_of: str | None = None
+
+    @property
+    def base_name(self) -> str:
+        """The name of the variable itself (``alias_of`` or ``name``)."""
+        return self.alias_of or self.name
 
     @property
     def is_static(self) -> bool:

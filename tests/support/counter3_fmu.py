@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import os
 import platform
+import re
 import subprocess
 import zipfile
 from pathlib import Path
+from typing import Optional
 
 from cargo_cosim.fmi.native.build import fmi_header_dir
 
@@ -21,8 +23,9 @@ SOURCE_DIR = SUPPORT_DIR / "Counter3"
 MODEL_IDENTIFIER = "Counter3"
 
 
-def build_fmu3(model: str, out_dir: Path) -> Path:
-    """Compile ``tests/support/<model>/<model lower case>.c`` and zip the FMU into ``out_dir``; the .fmu path."""
+def build_fmu3(model: str, out_dir: Path, model_description: Optional[str] = None) -> Path:
+    """Compile ``tests/support/<model>/<model lower case>.c`` and zip the FMU into ``out_dir``; the .fmu path.
+    ``model_description``: the text to ship instead of ``tests/support/<model>/modelDescription.xml``."""
     source_dir = SUPPORT_DIR / model
     out_dir.mkdir(parents=True, exist_ok=True)
     library = out_dir / f"{model}.so"
@@ -31,7 +34,10 @@ def build_fmu3(model: str, out_dir: Path) -> Path:
                    check=True, capture_output=True, text=True)
     fmu = out_dir / f"{model}.fmu"
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as zf:
-        zf.write(source_dir / "modelDescription.xml", "modelDescription.xml")
+        if model_description is None:
+            zf.write(source_dir / "modelDescription.xml", "modelDescription.xml")
+        else:
+            zf.writestr("modelDescription.xml", model_description)
         zf.write(library, f"binaries/{platform.machine()}-linux/{model}.so")
     return fmu
 
@@ -54,3 +60,28 @@ def build_arrays3(out_dir: Path) -> Path:
 def build_gain3(out_dir: Path) -> Path:
     """Compile and zip Gain3 (arrays sized by the structural parameter n) into ``out_dir``; return the .fmu path."""
     return build_fmu3("Gain3", out_dir)
+
+
+#: The FMI 3.0 aliases of :func:`build_gain3_aliased`: variable -> the ``<Alias>`` element it gets
+GAIN3_ALIASES = {
+    "k": '<Alias name="gains" description="k under another name"/>',
+    "u": '<Alias name="uu" description="u under another name"/>',
+    "y": '<Alias name="yy" description="y under another name"/>',
+    "bias": '<Alias name="offset" description="bias under another name"/>',
+}
+
+
+def build_gain3_aliased(out_dir: Path) -> Path:
+    """Gain3 (same binary) whose modelDescription gives k, u, y and bias one ``<Alias>`` each
+    (:data:`GAIN3_ALIASES`; FMI 3.0 section 2.4.7.1: after the ``<Dimension>`` elements); the .fmu path.
+
+    Not the shared Gain3: ``fmpy.validation.validate_fmu`` (0.3.32) lists the aliases as variables of their own,
+    so it expects the output alias yy among ModelStructure's InitialUnknowns, which FMI 3.0 does not (an alias is
+    not a variable); the test of this FMU asserts that this is its only problem."""
+    text = (SUPPORT_DIR / "Gain3" / "modelDescription.xml").read_text(encoding="utf-8")
+    for name, alias in GAIN3_ALIASES.items():
+        # <Float64 name=... .../> or <Float64 name=... ...>children</Float64>: the alias goes last among the children
+        text, count = re.subn(rf'(<Float64 name="{name}" [^>]*?)(?:/>|>(.*?)</Float64>)',
+                              lambda m: f"{m.group(1)}>{m.group(2) or ''}{alias}</Float64>", text)
+        assert count == 1, name
+    return build_fmu3("Gain3", out_dir, text)

@@ -58,7 +58,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from ..errors import OptionError, SimulationError, SspError
-from ..ssp.flat import FlatSystem, VariableType
+from ..ssp.flat import FlatSystem, ScalarValue, VariableType
 from .component import Component, Status, buffer_type, fmi_type
 from .divergence import Bounds
 from .exchange import ComponentExchange, ReadSet, build_exchange, record_views, run_copies, string_record_reads
@@ -209,6 +209,16 @@ def _check_start_values(system: FlatSystem, components: Sequence[Component]) -> 
                if var not in by_name[fc.name].variables]
     if unknown:
         raise SspError(f"start values for unknown variables: {', '.join(unknown)}")
+    for fc in system.components:  # two names of one variable (aliases) with two values: which one is meant?
+        variables = by_name[fc.name].variables
+        given: Dict[str, Tuple[str, ScalarValue]] = {}
+        for var, value in fc.start_values.items():
+            base = variables[var].base_name
+            first = given.setdefault(base, (var, value))
+            if first[0] != var and first[1] != value:
+                raise SspError(f"component {fc.name!r}: start values {fc.name}.{first[0]} = {first[1]!r} and "
+                               f"{fc.name}.{var} = {value!r} differ, but {first[0]} and {var} are aliases of one "
+                               f"variable ({fc.name}.{base}): give one value")
 
 
 def _extrapolation_map(settings: SimulationSettings, dynamic: Sequence[ResolvedConnection]) -> Dict[str, Extrapolation]:

@@ -21,7 +21,9 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   Arrays (``<Dimension>``) of every one of these types are exchanged element by element (:class:`ArrayElement`,
   :meth:`Fmu3Component._bind_element`: the adapter keeps the whole array and gets or sets it whole, its copy
   starting at the modelDescription's start values, or, for an array a structural parameter resized, read from the
-  FMU once before its first set). Clock
+  FMU once before its first set). An ``<Alias>`` of an array (FMI 3.0 section 2.4.7.1: another name of the same
+  variable) names the base's elements: the same element value references, so the same copy (two copies of one
+  array would overwrite each other's elements with stale values). Clock
   variables are not exchanged: they are listed in :attr:`Fmu3Component.unsupported` with the reason and refused by
   the checks that name them.
   The converting calls have no raw form for the native loop except Boolean (a ``NativeCall`` with the scratch
@@ -184,11 +186,15 @@ def read_variables3(model_description: Any, structural: Optional[Mapping[str, Sc
     for unknown in getattr(model_description, "outputs", None) or ():
         deps = unknown.dependencies
         depends[unknown.variable.name] = None if deps is None else tuple(e for v in deps for e in names(v.name))
+    # an array's element value references by its name: an alias's elements are the base's (module doc)
+    element_vrs: Dict[str, List[int]] = {}
     for mv in model_description.modelVariables:
         entry = _FMI3_TYPES.get(mv.type)
         if entry is None:
             unsupported[mv.name] = _NOT_EXCHANGED.get(mv.type, f"FMI 3.0 type {mv.type} is not supported")
             continue
+        base = getattr(mv, "alias", None)  # FMPy lists an <Alias> after every variable, as a copy of its base
+        base_name = None if base is None else str(base.name)
         shape = shapes[mv.name]
         unit = mv.unit
         if unit is None and mv.declaredType is not None:
@@ -200,13 +206,19 @@ def read_variables3(model_description: Any, structural: Optional[Mapping[str, Sc
             causality=Causality(mv.causality or "local"),
             variability=Variability(mv.variability or "continuous"),
             unit=unit,
-            depends_on=depends.get(mv.name),
+            depends_on=depends.get(base_name or mv.name),
             description=mv.description or "",
             nominal=_declared_float(mv, "nominal"),
             max=_declared_float(mv, "max"),
+            alias_of=base_name,
         )
         if not shape:
             out[mv.name] = info
+            continue
+        if base_name is not None:  # the base's elements under other names: one array, one copy in the adapter
+            for element, of, vr in zip(element_names(mv.name, shape), element_names(base_name, shape),
+                                       element_vrs.get(base_name, ())):
+                out[element] = replace(info, name=element, value_reference=vr, alias_of=of)
             continue
         n = math.prod(shape)
         start = _starts(mv, n, entry[0], (text_starts or {}).get(mv.name))
@@ -217,6 +229,7 @@ def read_variables3(model_description: Any, structural: Optional[Mapping[str, Sc
             vr = ELEMENT_BASE + len(elements)
             elements[vr] = ArrayElement(int(mv.valueReference), index, n, mv.type, start, mv.name, resized_by)
             out[element] = replace(info, name=element, value_reference=vr)
+            element_vrs.setdefault(mv.name, []).append(vr)
     return out, unsupported, elements
 
 
@@ -278,7 +291,7 @@ class Fmu3Component(FmuComponentBase):
         self._resized: Dict[int, List[str]] = {}
         for info in self.variables.values():
             element = self._elements.get(info.value_reference)
-            if element is not None and element.resized_by:
+            if element is not None and element.resized_by and info.alias_of is None:  # an alias's are the base's
                 self._resized.setdefault(element.value_reference, []).append(info.name)
         self._unread: Set[int] = set(self._resized)  # resized arrays whose shadow does not hold the FMU's values
         self._may_get = False  # fmi3Get{VariableType} is allowed from Initialization Mode on
@@ -344,8 +357,9 @@ class Fmu3Component(FmuComponentBase):
                 self._slave.exitConfigurationMode()
             except Exception as exc:  # noqa: BLE001 -- FMPy raises FMICallException
                 raise self._fail("fmi3ExitConfigurationMode", exc) from None
+        named = {self.variables[n].base_name for n in others}
         for vr, names in self._resized.items():
-            if names[0] in others:  # all its elements are given (_check_resized_starts): no read needed
+            if names[0] in named:  # all its elements are given (_check_resized_starts): no read needed
                 self._unread.discard(vr)
         self._set_values(others)
 
@@ -355,8 +369,9 @@ class Fmu3Component(FmuComponentBase):
         ``fmi3Get{VariableType}`` (section 2.3, "State Machine and Semantics", state Instantiated), and an array is
         set whole, so the master would have to invent the other elements' values (the modelDescription's start
         values are for another size)."""
+        named = {self.variables[n].base_name if n in self.variables else n for n in values}  # aliases too
         for names in self._resized.values():
-            given = [name for name in names if name in values]
+            given = [name for name in names if name in named]
             if given and len(given) < len(names):
                 element = self._elements[self.variables[names[0]].value_reference]
                 family = _FMI3_TYPES[element.fmi3_type][1]

@@ -3,7 +3,9 @@
 A connection is accepted when both ends exist, the target is an input (FMI 2.0 co-simulation lets a master set
 inputs during stepping), the source is an output, parameter or calculated parameter, both ends have the same FMI
 type family (Enumeration travels as Integer; an Integer may feed an Int64, which holds it exactly) and no input
-has two sources. Real connections carry factor/offset,
+has two sources, also through two names of one variable (an FMI 3.0 ``<Alias>``, an FMI 2.0 alias set:
+:attr:`cargo_cosim.variables.Variable.alias_of`; the master would set it twice a step, the last set winning).
+Real connections carry factor/offset,
 Integer/Boolean/Enumeration connections an optional mapping.
 """
 
@@ -44,7 +46,8 @@ def resolve_connections(system: FlatSystem, components: Sequence[Component]) -> 
     index = {comp.name: i for i, comp in enumerate(components)}
     problems: List[str] = []
     resolved: List[ResolvedConnection] = []
-    seen_targets: Dict[Tuple[str, str], str] = {}
+    # (component, the variable itself) -> (the target's name, its source): an alias is the variable's other name
+    seen_targets: Dict[Tuple[str, str], Tuple[str, str]] = {}
 
     def lookup(ref: VariableRef, role: str) -> Optional[Endpoint]:
         ci = index.get(ref.component)
@@ -86,12 +89,19 @@ def resolve_connections(system: FlatSystem, components: Sequence[Component]) -> 
         if (conn.factor != 1.0 or conn.offset != 0.0) and fmi_type(dst.info.type) is not VariableType.REAL:
             problems.append(f"{where}: factor/offset are only allowed on Real connections")
             ok = False
-        key = (conn.target.component, conn.target.variable)
+        key = (conn.target.component, dst.info.base_name)
         if key in seen_targets:
-            problems.append(f"input {conn.target} has two sources: {seen_targets[key]} and {conn.source}")
+            first_target, first_source = seen_targets[key]
+            if first_target == str(conn.target):
+                problems.append(f"input {conn.target} has two sources: {first_source} and {conn.source}")
+            else:
+                problems.append(
+                    f"connections {first_source} -> {first_target} and {conn.source} -> {conn.target} set one "
+                    f"input: {first_target} and {conn.target} are aliases of one variable "
+                    f"({conn.target.component}.{dst.info.base_name}), which takes one source")
             ok = False
         else:
-            seen_targets[key] = str(conn.source)
+            seen_targets[key] = (str(conn.target), str(conn.source))
         if ok:
             resolved.append(ResolvedConnection(src, dst, conn))
     if problems:
@@ -139,10 +149,12 @@ def _split_name(name: str, components: Sequence[Component]) -> Optional[Endpoint
 
 def default_record(components: Sequence[Component]) -> List[Endpoint]:
     """Every output of every component, in system and model order, except Binary ones (no result column holds
-    bytes: :func:`cargo_cosim.master.exchange.build_exchange`)."""
+    bytes: :func:`cargo_cosim.master.exchange.build_exchange`), each once under its own name: an alias
+    (:attr:`cargo_cosim.variables.Variable.alias_of`) is the same value, recorded only when asked for by name."""
     out: List[Endpoint] = []
     for ci, comp in enumerate(components):
         for info in comp.variables.values():
-            if info.causality is Causality.OUTPUT and info.type is not VariableType.BINARY:
+            if (info.causality is Causality.OUTPUT and info.type is not VariableType.BINARY
+                    and info.alias_of is None):
                 out.append(Endpoint(ci, info))
     return out

@@ -21,8 +21,8 @@ from .flat import element_names
 from .model import BaseUnit, Unit
 from .xmlsafe import parse_bytes, parse_file
 
-__all__ = ["FmuInfo", "FmuVariable", "array_shapes", "array_start_texts", "model_description", "read_fmu_info",
-           "variables_of"]
+__all__ = ["FmuInfo", "FmuVariable", "alias_bases", "array_shapes", "array_start_texts", "model_description",
+           "read_fmu_info", "variables_of"]
 
 FmuVariable = Variable
 """One variable of the FMU (the shared variable model)."""
@@ -94,18 +94,22 @@ def variables_of(md: Any, structural: Optional[Mapping[str, object]] = None) -> 
     """Name -> :class:`Variable` of the variables of an ``fmpy`` model description that the master exchanges:
     FMI 2.0 and 3.0 scalars, and the elements of the arrays it exchanges (``element_names``: ``x[1]``, ... each a
     scalar of the array's kind); other types left out (a connector naming one is "not a variable of the FMU").
-    Arrays have the sizes that the structural parameters' values in ``structural`` give (:func:`array_shapes`)."""
+    Arrays have the sizes that the structural parameters' values in ``structural`` give (:func:`array_shapes`).
+    Aliases (:attr:`Variable.alias_of`: FMI 3.0 ``<Alias>``, which FMPy lists as variables of their own after
+    the others, and FMI 2.0 alias sets) have the base's type, causality and unit."""
     shapes = array_shapes(md, structural)
     depends: Dict[str, Optional[Tuple[str, ...]]] = {}
     for unknown in getattr(md, "outputs", None) or ():
         deps = unknown.dependencies
         depends[unknown.variable.name] = None if deps is None else tuple(v.name for v in deps)
+    bases = alias_bases(md)
     variables: Dict[str, Variable] = {}
     for v in md.modelVariables:
         vtype = _FMI_TYPES.get(v.type)
         shape = shapes[v.name]
         if vtype is None or (shape and vtype not in _ARRAY_TYPES):
             continue
+        base = bases.get(v.name)
         declared = v.declaredType
         unit = v.unit or (declared.unit if declared is not None else None)
         items: Tuple[Tuple[str, int], ...] = ()
@@ -114,14 +118,38 @@ def variables_of(md: Any, structural: Optional[Mapping[str, object]] = None) -> 
         variables[v.name] = Variable(
             name=v.name, value_reference=int(v.valueReference), type=vtype,
             causality=Causality(v.causality or "local"), variability=Variability(v.variability or "continuous"),
-            unit=unit, depends_on=depends.get(v.name), description=v.description or "",
+            unit=unit, depends_on=depends.get(base or v.name), description=v.description or "",
             nominal=_declared(v, "nominal"), max=_declared(v, "max"), min=_declared(v, "min"),
             initial=None if v.initial is None else Initial(v.initial), enum_items=items, fmi_type=v.type,
-            shape=shape)
-        if shape:  # each element is a scalar variable of the same kind
-            for element in element_names(v.name, shape):
-                variables[element] = replace(variables[v.name], name=element, shape=())
+            shape=shape, alias_of=base)
+        if shape:  # each element is a scalar variable of the same kind (an alias's: another name of the base's)
+            for element, of in zip(element_names(v.name, shape), element_names(base or v.name, shape)):
+                variables[element] = replace(variables[v.name], name=element, shape=(),
+                                             alias_of=of if base else None)
     return variables
+
+
+def alias_bases(md: Any) -> Dict[str, str]:
+    """Alias name -> the name of the variable it is another name of, for an ``fmpy`` model description.
+
+    FMI 3.0 (section 2.4.7.1, ``<Alias>``): an alias is another name of its variable, not a variable of its own;
+    FMPy 0.3.32 lists each as one more ModelVariable with ``alias`` set to the base. FMI 2.0 (section 2.2.7):
+    the ScalarVariables with one value reference and one base type (Enumeration sharing Integer's, as the
+    fmi2GetInteger family does) are one alias set, one value; the first in the modelDescription is the base."""
+    out: Dict[str, str] = {}
+    if str(md.fmiVersion).startswith("3"):
+        for v in md.modelVariables:
+            base = getattr(v, "alias", None)
+            if base is not None:
+                out[v.name] = base.name
+        return out
+    first: Dict[Tuple[str, int], str] = {}
+    for v in md.modelVariables:
+        family = "Integer" if v.type == "Enumeration" else str(v.type)
+        name = first.setdefault((family, int(v.valueReference)), v.name)
+        if name != v.name:
+            out[v.name] = name
+    return out
 
 
 def _declared(v: Any, attribute: str) -> Union[int, float, None]:
@@ -172,11 +200,14 @@ def _unsigned_bounds(md: Any, path: Path) -> None:
         with zipfile.ZipFile(path) as archive:
             data = archive.read("modelDescription.xml")
     root = parse_bytes(data, f"{path}: modelDescription.xml")
+    aliases = {name: [v for v in unsigned.values() if getattr(v, "alias", None) is base]
+               for name, base in unsigned.items()}
     for element in root.iterfind("ModelVariables/*"):
         variable = unsigned.get(element.get("name"))
-        if variable is not None:
-            variable.min = element.get("min", variable.min)
-            variable.max = element.get("max", variable.max)
+        if variable is not None:  # and its FMI 3.0 aliases, FMPy's copies of it made before this
+            for each in [variable] + aliases[variable.name]:
+                each.min = element.get("min", variable.min)
+                each.max = element.get("max", variable.max)
 
 
 def model_description(path: Path) -> Any:
