@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 import platform
-import re
 import subprocess
 import zipfile
 from pathlib import Path
@@ -61,27 +60,3 @@ def build_gain3(out_dir: Path) -> Path:
     """Compile and zip Gain3 (arrays sized by the structural parameter n) into ``out_dir``; return the .fmu path."""
     return build_fmu3("Gain3", out_dir)
 
-
-#: The FMI 3.0 aliases of :func:`build_gain3_aliased`: variable -> the ``<Alias>`` element it gets
-GAIN3_ALIASES = {
-    "k": '<Alias name="gains" description="k under another name"/>',
-    "u": '<Alias name="uu" description="u under another name"/>',
-    "y": '<Alias name="yy" description="y under another name"/>',
-    "bias": '<Alias name="offset" description="bias under another name"/>',
-}
-
-
-def build_gain3_aliased(out_dir: Path) -> Path:
-    """Gain3 (same binary) whose modelDescription gives k, u, y and bias one ``<Alias>`` each
-    (:data:`GAIN3_ALIASES`; FMI 3.0 section 2.4.7.1: after the ``<Dimension>`` elements); the .fmu path.
-
-    Not the shared Gain3: ``fmpy.validation.validate_fmu`` (0.3.32) lists the aliases as variables of their own,
-    so it expects the output alias yy among ModelStructure's InitialUnknowns, which FMI 3.0 does not (an alias is
-    not a variable); the test of this FMU asserts that this is its only problem."""
-    text = (SUPPORT_DIR / "Gain3" / "modelDescription.xml").read_text(encoding="utf-8")
-    for name, alias in GAIN3_ALIASES.items():
-        # <Float64 name=... .../> or <Float64 name=... ...>children</Float64>: the alias goes last among the children
-        text, count = re.subn(rf'(<Float64 name="{name}" [^>]*?)(?:/>|>(.*?)</Float64>)',
-                              lambda m: f"{m.group(1)}>{m.group(2) or ''}{alias}</Float64>", text)
-        assert count == 1, name
-    return build_fmu3("Gain3", out_dir, text)
