@@ -9,8 +9,10 @@ Every y is static in time, so at every row (the modelDescription's k = 1 2 3, u 
     b.u = (a.y[2], a.y[1], 0.75) = (2.5, 0.25, 0.75),  b.bias = a.yy[3] = 2.25
     b.y = (2.5 + 2.25, 2 * 0.25 + 2.25, 3 * 0.75 + 2.25) = (4.75, 2.75, 4.5)
 
-every value a binary fraction, so exact (difference 0). b.u[1] and b.uu[2] set one array: with a copy of its own
-per name the second set would put the first copy's stale u[1] = 0.25 back (b.y[1] = 2.5).
+every value a binary fraction, so exact (difference 0). b.u[1] and b.uu[2] set one array, which FMI 3.0 sets whole
+from the adapter's one copy of it (``fmu3._bind_element``): a copy per name would set one of them back to its
+start value. An alias's elements are the base's (same value references), so a resized array's start values are
+complete when each element is given once, by either name.
 
 FMI 2.0: ``support.alias_fmus.alias_fmi2``, MiniGain (y = gain u, computed in ``do_step``) with u_alias and y_alias
 on u's and y's value references. g1 (gain 3, start u_alias = 1.5) -> g1.y_alias -> g2.u_alias (gain 2), Gauss-Seidel
@@ -128,6 +130,23 @@ def test_two_start_values_through_an_alias_must_agree(gain3_aliased: Path) -> No
     same = simulate(_gains(gain3_aliased, a_starts={"gains[2]": 5.0, "k[2]": 5.0}), SimulationSettings())
     _assert_rows(list(same.names), same.values, CLOSED_FORM)  # one value through two names: accepted
 
+
+
+def test_a_resized_array_takes_its_start_values_through_the_base_or_the_alias(gain3_aliased: Path) -> None:
+    # n = 4: an array's start values are all its elements or none (fmu3: no fmi3Get before Initialization Mode);
+    # the alias's elements are the base's, so 4 values, by either name, are all of them. y = k u, exact products
+    k, u = (0.5, 1.5, 2.5, 3.5), (1.0, -2.0, 3.0, 0.25)
+    expected = {f"a.y[{i + 1}]": k[i] * u[i] for i in range(4)}
+    for names in (("k",) * 4, ("gains",) * 4, ("k", "gains", "k", "gains")):
+        starts = {"n": 4, **{f"{name}[{i + 1}]": k[i] for i, name in enumerate(names)},
+                  **{f"uu[{i + 1}]": u[i] for i in range(4)}}
+        system = FlatSystem("one", (FlatComponent("a", gain3_aliased, starts),), (),
+                            DefaultExperiment(0.0, STOP_S, STEP_S))
+        result = simulate(system, SimulationSettings(record=tuple(expected)))
+        _assert_rows(list(result.names), result.values, expected)
+    with pytest.raises(SspError) as exc:
+        Fmu3Component("a", gain3_aliased, None, {"n": 4, "k[1]": 1.0, "gains[2]": 2.0})
+    assert "start values for k[1], k[2] but not for the other elements of the array 'k' (size 4" in _one_line(exc)
 
 SSD = '''<?xml version="1.0" encoding="UTF-8"?>
 <ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
