@@ -199,14 +199,21 @@ def test_run_ssp_connects_alias_connectors_and_records_each_value_once(gain3_ali
         assert next(csv.reader(f)) == ["time", "a.yy[2]", "a.y[2]"]
 
 
-def test_run_ssp_exits_2_with_one_line_for_two_sources_through_an_alias(gain3_aliased: Path, tmp_path: Path,
-                                                                       capsys) -> None:
-    more = '\n      <ssd:Connection startElement="a" startConnector="total" endElement="b" endConnector="bias"/>'
-    code = run_ssp_main([str(_ssp(tmp_path / "s", gain3_aliased, more)), "--step-size", "0.1", "--quiet"])
+@pytest.mark.parametrize("more, options, says", [
+    ('\n      <ssd:Connection startElement="a" startConnector="total" endElement="b" endConnector="bias"/>', [],
+     "connections a.total -> b.offset and a.total -> b.bias set one input: b.offset and b.bias are aliases of one "
+     "variable (b.bias), which takes one source"),
+    ("", ["--set", "a.bias=1.0", "--set", "a.offset=2.0"],
+     "component 'a': start values a.bias = 1.0 and a.offset = 2.0 differ, but bias and offset are aliases of one "
+     "variable (a.bias): give one value"),
+], ids=["two-sources", "two-start-values"])
+def test_run_ssp_exits_2_with_one_line_for_one_variable_set_twice_through_an_alias(
+        more: str, options: List[str], says: str, gain3_aliased: Path, tmp_path: Path, capsys) -> None:
+    code = run_ssp_main([str(_ssp(tmp_path / "s", gain3_aliased, more)), "--step-size", "0.1", "--quiet", *options])
     err = capsys.readouterr().err
     lines = err.strip().splitlines()
     assert code == 2 and len(lines) == 1 and "Traceback" not in err, err
-    assert "b.offset and b.bias are aliases of one variable (b.bias), which takes one source" in lines[0]
+    assert lines[0].endswith(says), lines[0]
 
 
 # -- FMI 2.0 alias sets -------------------------------------------------------------------------------------------
