@@ -34,7 +34,7 @@ def build_gain3_aliased(out_dir: Path) -> Path:
     for name, alias in GAIN3_ALIASES.items():
         # <Float64 name=... .../> or <Float64 name=... ...>children</Float64>: the alias goes last among the children
         text, count = re.subn(rf'(<Float64 name="{name}" [^>]*?)(?:/>|>(.*?)</Float64>)',
-                              lambda m: f"{m.group(1)}>{m.group(2) or ''}{alias}</Float64>", text)
+                              lambda m, alias=alias: f"{m.group(1)}>{m.group(2) or ''}{alias}</Float64>", text)
         assert count == 1, name
     return build_fmu3("Gain3", out_dir, text)
 
