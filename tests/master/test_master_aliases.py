@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Dict, List
 
 import pytest
@@ -30,8 +31,10 @@ import pytest
 from cargo_cosim.cli import run_ssp_main
 from cargo_cosim.errors import SspConnectionError, SspError
 from cargo_cosim.master import Extrapolation, SimulationSettings, simulate
+from cargo_cosim.master.component import Causality, Variability, VariableInfo
 from cargo_cosim.master.fmu3 import Fmu3Component
-from cargo_cosim.ssp.flat import DefaultExperiment, FlatComponent, FlatConnection, FlatSystem
+from cargo_cosim.master.validate import default_record
+from cargo_cosim.ssp.flat import DefaultExperiment, FlatComponent, FlatConnection, FlatSystem, VariableType
 from cargo_cosim.ssp.fmuinfo import read_fmu_info
 
 from support.alias_fmus import alias_fmi2, build_gain3_aliased
@@ -230,6 +233,18 @@ def test_the_fmi2_alias_set_adds_no_validation_problem(mini_fmus, mini_gain_alia
     assert (variables["u_alias"].alias_of, variables["y_alias"].alias_of) == ("u", "y")
     assert variables["y_alias"].value_reference == variables["y"].value_reference == 3
 
+
+
+def test_an_output_in_the_alias_set_of_a_local_is_still_recorded_by_default() -> None:
+    # FMI 2.0 exporters put an output in the alias set of an internal variable listed before it: the value is
+    # recorded once, under the output's name (the local is no output)
+    def variable(name: str, causality: Causality, alias_of=None) -> VariableInfo:
+        return VariableInfo(name, 7, VariableType.REAL, causality, Variability.CONTINUOUS, alias_of=alias_of)
+
+    component = SimpleNamespace(name="c", variables={
+        "x": variable("x", Causality.LOCAL), "y": variable("y", Causality.OUTPUT, "x"),
+        "y2": variable("y2", Causality.OUTPUT, "x"), "z": variable("z", Causality.OUTPUT)})
+    assert [e.info.name for e in default_record([component])] == ["y", "z"]
 
 def _minis(fmu: Path, connections, g1_starts=None) -> FlatSystem:
     comps = (FlatComponent("g1", fmu, g1_starts or {"gain": 3.0, "u_alias": 1.5}),

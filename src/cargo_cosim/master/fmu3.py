@@ -22,8 +22,9 @@ calls as ``functools.partial`` objects of the raw ctypes function pointers with 
   :meth:`Fmu3Component._bind_element`: the adapter keeps the whole array and gets or sets it whole, its copy
   starting at the modelDescription's start values, or, for an array a structural parameter resized, read from the
   FMU once before its first set). An ``<Alias>`` of an array (FMI 3.0 section 2.4.7.1: another name of the same
-  variable) names the base's elements: the same element value references, so the same copy (two copies of one
-  array would overwrite each other's elements with stale values). Clock
+  variable) names the base's elements: the same element value references (and the one copy, kept by the array's
+  value reference), so an element is one variable to the master's checks and counts once among a resized
+  array's start values. Clock
   variables are not exchanged: they are listed in :attr:`Fmu3Component.unsupported` with the reason and refused by
   the checks that name them.
   The converting calls have no raw form for the native loop except Boolean (a ``NativeCall`` with the scratch

@@ -12,7 +12,7 @@ Integer/Boolean/Enumeration connections an optional mapping.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Set, Tuple
 
 from ..errors import OptionError, SspConnectionError
 from ..ssp.flat import FlatConnection, FlatSystem, VariableRef, VariableType
@@ -149,12 +149,17 @@ def _split_name(name: str, components: Sequence[Component]) -> Optional[Endpoint
 
 def default_record(components: Sequence[Component]) -> List[Endpoint]:
     """Every output of every component, in system and model order, except Binary ones (no result column holds
-    bytes: :func:`cargo_cosim.master.exchange.build_exchange`), each once under its own name: an alias
-    (:attr:`cargo_cosim.variables.Variable.alias_of`) is the same value, recorded only when asked for by name."""
+    bytes: :func:`cargo_cosim.master.exchange.build_exchange`), each value once: an alias
+    (:attr:`cargo_cosim.variables.Variable.alias_of`) is the same value, recorded only when asked for by name.
+    The name is the variable's own (FMPy lists FMI 3.0 aliases after every variable; an FMI 2.0 alias set's base
+    is its first member), or the first output name of a value whose own name is no output (an FMI 2.0 output
+    in the alias set of a local: the output is still recorded)."""
     out: List[Endpoint] = []
     for ci, comp in enumerate(components):
+        recorded: Set[str] = set()  # the variables themselves (base names) recorded so far
         for info in comp.variables.values():
             if (info.causality is Causality.OUTPUT and info.type is not VariableType.BINARY
-                    and info.alias_of is None):
+                    and info.base_name not in recorded):
+                recorded.add(info.base_name)
                 out.append(Endpoint(ci, info))
     return out
