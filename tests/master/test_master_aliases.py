@@ -34,6 +34,7 @@ from cargo_cosim.master import Extrapolation, SimulationSettings, simulate
 from cargo_cosim.master.component import Causality, Variability, VariableInfo
 from cargo_cosim.master.fmu3 import Fmu3Component
 from cargo_cosim.master.validate import default_record
+from cargo_cosim.ssp import load_system
 from cargo_cosim.ssp.flat import DefaultExperiment, FlatComponent, FlatConnection, FlatSystem, VariableType
 from cargo_cosim.ssp.fmuinfo import read_fmu_info
 
@@ -218,6 +219,17 @@ def test_run_ssp_exits_2_with_one_line_for_one_variable_set_twice_through_an_ali
     assert code == 2 and len(lines) == 1 and "Traceback" not in err, err
     assert lines[0].endswith(says), lines[0]
 
+
+
+def test_the_ssp_loader_refuses_two_sources_through_an_alias_before_any_fmu_runs(gain3_aliased: Path,
+                                                                                 tmp_path: Path) -> None:
+    more = '\n      <ssd:Connection startElement="a" startConnector="total" endElement="b" endConnector="bias"/>'
+    folder = _ssp(tmp_path / "s", gain3_aliased, more)
+    with pytest.raises(SspError) as exc:
+        load_system(folder)
+    assert _one_line(exc).endswith(
+        f"{folder / 'SystemStructure.ssd'}: connections a.total -> b.offset and a.total -> b.bias set one input: "
+        "b.offset and b.bias are aliases of one variable (b.bias), which takes one source")
 
 # -- FMI 2.0 alias sets -------------------------------------------------------------------------------------------
 def test_the_fmi2_alias_set_adds_no_validation_problem(mini_fmus, mini_gain_aliased: Path) -> None:

@@ -6,7 +6,8 @@ causality matches the connector kind and whose type matches the connector type (
 error); the connector's unit agrees with the FMU variable's; a connection runs from a source side (FMU
 output/calculatedParameter, a system's own input/parameter seen from inside, a subsystem's output) to a target
 side (FMU input, a system's own output, a subsystem's input/parameter); both ends have the same type; the
-transformation fits the type; units convert; every target has at most one source.
+transformation fits the type; units convert; every target has at most one source (through any of its names:
+FMI aliases are one variable).
 
 Arrays (SSP 2.0): a connection of array connectors joins them element by element (same dimensions on both ends,
 row-major); ``startIndices``/``endIndices`` restrict an end to one element, one 1-based index per dimension
@@ -416,6 +417,23 @@ def _check_signals(ck: _Checker, hops: List[_Hop], incoming: Dict[Endpoint, List
     return entries
 
 
+def _check_aliases(ck: _Checker, incoming: Dict[Endpoint, List[_Hop]]) -> None:
+    """One input driven through two of its names (FMI 3.0 ``<Alias>``, FMI 2.0 alias set:
+    :attr:`cargo_cosim.variables.Variable.alias_of`) has two sources too: the master would set it twice a step."""
+    by_variable: Dict[Endpoint, List[Tuple[Endpoint, _Hop]]] = {}
+    for end, hs in incoming.items():
+        node = ck.tree.nodes[end[0]]
+        variable = node.info.variables.get(end[1]) if node.is_component else None
+        if variable is not None and len(hs) == 1:  # more than one source is reported above
+            by_variable.setdefault((end[0], variable.base_name), []).append((end, hs[0]))
+    for (owner, base), ends in by_variable.items():
+        if len(ends) > 1:
+            (first, a), (second, b) = ends[:2]
+            ck.problem(f"{ck.origin}: connections {join(*a.start_key)} -> {join(*first)} and {join(*b.start_key)} "
+                       f"-> {join(*second)} set one input: {join(*first)} and {join(*second)} are aliases of one "
+                       f"variable ({join(owner, base)}), which takes one source")
+
+
 def flatten_connections(tree: Tree) -> FlattenResult:
     """Check all connectors and connections of ``tree`` and flatten them (see the module docstring)."""
     ck = _Checker(tree)
@@ -429,6 +447,7 @@ def flatten_connections(tree: Tree) -> FlattenResult:
         if len(hs) > 1 and hs[0].end not in entries:
             sources = ", ".join(join(*h.start_key) for h in hs)
             ck.problem(f"{ck.origin}: {join(*end)!r} has {len(hs)} sources ({sources}); one input takes one source")
+    _check_aliases(ck, incoming)
 
     connections: List[FlatConnection] = []
     feeds: List[Feed] = []
