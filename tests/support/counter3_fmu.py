@@ -13,6 +13,7 @@ import platform
 import subprocess
 import zipfile
 from pathlib import Path
+from typing import Optional
 
 from cargo_cosim.fmi.native.build import fmi_header_dir
 
@@ -21,8 +22,9 @@ SOURCE_DIR = SUPPORT_DIR / "Counter3"
 MODEL_IDENTIFIER = "Counter3"
 
 
-def build_fmu3(model: str, out_dir: Path) -> Path:
-    """Compile ``tests/support/<model>/<model lower case>.c`` and zip the FMU into ``out_dir``; the .fmu path."""
+def build_fmu3(model: str, out_dir: Path, model_description: Optional[str] = None) -> Path:
+    """Compile ``tests/support/<model>/<model lower case>.c`` and zip the FMU into ``out_dir``; the .fmu path.
+    ``model_description``: the text to ship instead of ``tests/support/<model>/modelDescription.xml``."""
     source_dir = SUPPORT_DIR / model
     out_dir.mkdir(parents=True, exist_ok=True)
     library = out_dir / f"{model}.so"
@@ -31,7 +33,10 @@ def build_fmu3(model: str, out_dir: Path) -> Path:
                    check=True, capture_output=True, text=True)
     fmu = out_dir / f"{model}.fmu"
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as zf:
-        zf.write(source_dir / "modelDescription.xml", "modelDescription.xml")
+        if model_description is None:
+            zf.write(source_dir / "modelDescription.xml", "modelDescription.xml")
+        else:
+            zf.writestr("modelDescription.xml", model_description)
         zf.write(library, f"binaries/{platform.machine()}-linux/{model}.so")
     return fmu
 
@@ -54,3 +59,4 @@ def build_arrays3(out_dir: Path) -> Path:
 def build_gain3(out_dir: Path) -> Path:
     """Compile and zip Gain3 (arrays sized by the structural parameter n) into ``out_dir``; return the .fmu path."""
     return build_fmu3("Gain3", out_dir)
+
